@@ -1,0 +1,79 @@
+cmake_minimum_required(VERSION 3.22)
+project(plumb VERSION 0.1.0 LANGUAGES CXX)
+
+# Tests and install on by default only when plumb is the top-level project (fmt's habit).
+if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)
+  set(PLUMB_MASTER_PROJECT ON)
+else()
+  set(PLUMB_MASTER_PROJECT OFF)
+endif()
+option(PLUMB_TESTS "Build the tests" ${PLUMB_MASTER_PROJECT})
+option(PLUMB_BENCH "Build the benchmarks" ${PLUMB_MASTER_PROJECT})
+option(PLUMB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(PLUMB_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_path(FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)
+
+# The library: every algorithm lives here. One folder per area (see README "Layout").
+file(GLOB_RECURSE PLUMB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(plumb ${PLUMB_SOURCES})
+add_library(plumb::plumb ALIAS plumb)
+target_compile_features(plumb PUBLIC cxx_std_20)
+target_include_directories(plumb
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR})
+target_link_libraries(plumb PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp fmt::fmt)
+target_compile_definitions(plumb PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
+target_compile_options(plumb PRIVATE -Wall -Wextra -Wpedantic)
+
+# The command-line tool: a thin layer over the library.
+file(GLOB PLUMB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/plumb/*.cpp)
+add_executable(plumb_cli ${PLUMB_APP_SOURCES})
+set_target_properties(plumb_cli PROPERTIES OUTPUT_NAME plumb)
+target_link_libraries(plumb_cli PRIVATE plumb::plumb CLI11::CLI11 fmt::fmt)
+target_compile_options(plumb_cli PRIVATE -Wall -Wextra -Wpedantic)
+
+if(PLUMB_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PLUMB_BENCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    add_subdirectory(bench)
+  endif()
+endif()
+
+if(PLUMB_MASTER_PROJECT)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS plumb EXPORT plumbTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(TARGETS plumb_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/plumb DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT plumbTargets NAMESPACE plumb:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plumb)
+  configure_package_config_file(cmake/plumbConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/plumbConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plumb)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/plumbConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/plumbConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/plumbConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/plumb)
+endif()

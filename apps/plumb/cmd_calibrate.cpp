@@ -1,0 +1,168 @@
+// plumb calibrate: the accelerometer (and, with gyro columns, the gyroscope) from one log.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/export/equations.hpp"
+#include "plumb/io/calibration_file.hpp"
+
+namespace plumb::cli {
+namespace {
+
+struct CalibrateArgs {
+  LogArgs log;
+  std::string output;
+  std::string output_units;
+  double gravity = 0;
+  double threshold = 0;
+  double window_s = 1.0;
+  double min_pose_s = 1.0;
+  double min_still_start_s = 5.0;
+  bool show_poses = false;
+  bool quiet = false;
+};
+
+std::string fmt_vec(const Eigen::Vector3d& v, int prec = 4) {
+  return fmt::format("({:.{}f}, {:.{}f}, {:.{}f})", v[0], prec, v[1], prec, v[2], prec);
+}
+
+// Significant decimals for a group of numbers: 4 for O(1), more for small ones (counts).
+int decimals_for(double magnitude) {
+  if (!(magnitude > 0) || magnitude >= 0.1) return 4;
+  return 3 + static_cast<int>(std::ceil(-std::log10(magnitude)));
+}
+
+void print_matrix(const char* name, const Eigen::Matrix3d& m, int prec) {
+  for (int r = 0; r < 3; ++r)
+    fmt::print("{:<4}{} {:>{w}.{p}f} {:>{w}.{p}f} {:>{w}.{p}f} {}\n", r == 0 ? name : "",
+               r == 0 ? "[" : " ", m(r, 0), m(r, 1), m(r, 2), r == 2 ? "]" : "",
+               fmt::arg("w", prec + 4), fmt::arg("p", prec));
+}
+
+void run(const CalibrateArgs& args) {
+  const io::ImuLog log = args.log.read();
+  for (const auto& d : log.decisions) note(args.quiet, "read: " + d);
+  for (const auto& w : log.warnings) note(args.quiet, "warning: " + w);
+
+  calib::AccelCalibrationOptions opt;
+  opt.detector.window_s = args.window_s;
+  opt.detector.min_pose_s = args.min_pose_s;
+  opt.detector.min_still_start_s = args.min_still_start_s;
+  if (args.threshold > 0) opt.threshold_factor = args.threshold;
+  if (!args.output_units.empty()) {
+    auto u = parse_accel_units(args.output_units);
+    if (!u || *u == AccelUnits::kCounts)
+      throw CLI::ValidationError("--output-units", "expected g or m/s^2");
+    opt.output_units = u;
+  }
+  opt.gravity = args.gravity;
+  std::string why;
+  if (!opt.detector.IsValid(&why)) throw CLI::ValidationError("detector", why);
+
+  const calib::AccelCalibration cal = calib::calibrate_accel(log, opt);
+  for (const auto& n : cal.notes) note(args.quiet, n);
+  const auto& fit = cal.fit;
+  const auto& m = fit.model;
+  const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
+
+  fmt::print("plumb {} calibrate: accelerometer\n", PLUMB_VERSION);
+  fmt::print("log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
+             log.rate_hz, log.duration_s());
+  const auto& ss = cal.still_start.range;
+  fmt::print("still start: {:.2f} - {:.2f} s ({:.1f} s)\n", log.t_s[ss.begin], log.t_s[ss.end - 1],
+             log.t_s[ss.end - 1] - log.t_s[ss.begin]);
+  fmt::print("threshold:   {:g} x the still start's variance ({})\n", cal.threshold_factor,
+             cal.threshold_auto ? "chosen: lowest residual per pose, corrected for pose count"
+                                : "--threshold");
+  if (cal.threshold_auto && !args.quiet) {
+    std::string row1 = "  factor  ", row2 = "  poses   ", row3 = "  sigma   ";
+    for (const auto& t : cal.sweep) {
+      row1 += fmt::format("{:>9g}", t.factor);
+      row2 += fmt::format("{:>9}", t.poses);
+      row3 += t.failure.empty() && std::isfinite(t.sigma_hat) ? fmt::format("{:>9.3g}", t.sigma_hat)
+                                                              : fmt::format("{:>9}", "-");
+    }
+    fmt::print("{}\n{}\n{}\n", row1, row2, row3);
+  }
+  fmt::print("units:       {} -> {}, |g| = {:.10g} {}\n", in_u, out_u, fit.gravity, out_u);
+  fmt::print("poses:       {}\n", cal.poses.size());
+  fmt::print("RMSE of |a| - g over {} poses: {:.6f} {} ({}) -> {:.6f} {}\n", cal.poses.size(),
+             fit.rmse_before, out_u, fit.before_model, fit.rmse_after, out_u);
+  if (args.show_poses) {
+    fmt::print("  pose   t [s]          samples  |a|-g before  |a|-g after\n");
+    for (std::size_t i = 0; i < cal.poses.size(); ++i)
+      fmt::print("  {:>4}   {:>6.1f}-{:<6.1f}  {:>7}  {:>12.6f}  {:>11.6f}\n", i + 1,
+                 cal.poses[i].t_begin_s, cal.poses[i].t_end_s, cal.poses[i].samples(),
+                 fit.residual_before[i], fit.residual_after[i]);
+  }
+  const int ps = decimals_for(m.scale.cwiseAbs().maxCoeff());
+  print_matrix("T", m.T(), 4);
+  fmt::print("S = diag{}\n", fmt_vec(m.scale, ps));
+  fmt::print(
+      "b = {} {}\n",
+      fmt_vec(m.bias,
+              decimals_for(m.bias.cwiseAbs().maxCoeff() > 1 ? 1 : m.bias.cwiseAbs().maxCoeff())),
+      in_u);
+  if (fit.sigma.any()) {
+    const auto& s = fit.sigma;
+    fmt::print("1-sigma: b {} {}, S {}, T (t_yx, t_zx, t_zy) {}\n",
+               fmt_vec(s.segment<3>(0), decimals_for(s.segment<3>(0).maxCoeff()) + 1), in_u,
+               fmt_vec(s.segment<3>(3), decimals_for(s.segment<3>(3).maxCoeff()) + 1),
+               fmt_vec(s.segment<3>(6), decimals_for(s.segment<3>(6).maxCoeff()) + 1));
+  }
+  fmt::print("compensation (acc_n raw in {}, ACC_f calibrated in {}):\n", in_u, out_u);
+  for (const auto& e : exporters::accel_equations(m)) fmt::print("  {}\n", e);
+  for (const auto& w : fit.warnings) note(args.quiet, "warning: " + w);
+
+  if (!args.output.empty()) {
+    io::CalibrationFile file;
+    file.generator = std::string("plumb ") + PLUMB_VERSION;
+    io::AccelBlock block;
+    block.model = m;
+    if (fit.sigma.any()) block.sigma = fit.sigma;
+    block.fit =
+        io::AccelFitInfo{cal.poses.size(), fit.rmse_before,      fit.rmse_after, fit.before_model,
+                         fit.gravity,      cal.threshold_factor, m.output_units};
+    file.accelerometer = block;
+    io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());
+    note(args.quiet, fmt::format("wrote {}", args.output));
+  }
+}
+
+}  // namespace
+
+void add_calibrate(CLI::App& app) {
+  auto args = std::make_shared<CalibrateArgs>();
+  auto* sub = app.add_subcommand("calibrate", "Calibrate the accelerometer from still poses");
+  args->log.add_to(*sub);
+  sub->add_option("-o,--output", args->output, "Write the calibration file (YAML)");
+  sub->add_option(
+      "--output-units", args->output_units,
+      "Units of the calibrated acceleration: g or m/s^2 (default: input units, g for counts)");
+  sub->add_option("--gravity", args->gravity,
+                  "|g| in the output units (default 1 g or 9.80665 m/s^2)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--threshold", args->threshold,
+                  "Still threshold, x the still start's variance (default: chosen by a sweep)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--window", args->window_s, "Variance window [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--min-pose", args->min_pose_s, "Shortest still pose kept [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--min-still-start", args->min_still_start_s, "Shortest still start [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--poses", args->show_poses, "Print the residual of every pose");
+  sub->add_flag("-q,--quiet", args->quiet, "Print only the summary");
+  sub->callback([args] { run(*args); });
+}
+
+}  // namespace plumb::cli

@@ -1,0 +1,115 @@
+// plumb simulate: a protocol recording from known error models, and its truth file.
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "plumb/io/calibration_file.hpp"
+#include "plumb/sim/protocol_simulator.hpp"
+
+namespace plumb::cli {
+namespace {
+
+struct SimulateArgs {
+  std::string output, truth;
+  std::uint64_t seed = 1;
+  int poses = 24;
+  double rate_hz = 100;
+  double still_start_s = 30, hold_s = 4, move_s = 2;
+  std::string units = "counts";
+  double acc_noise = 150e-6;  // g/sqrt(Hz), a typical MEMS part
+  double gyro_noise = 0.005;  // deg/s/sqrt(Hz)
+  double acc_walk = 1e-5, gyro_walk = 1e-4;
+  double jitter = 0;
+  bool quiet = false;
+};
+
+void run(const SimulateArgs& a) {
+  sim::ProtocolOptions o;
+  o.seed = a.seed;
+  o.poses = a.poses;
+  o.rate_hz = a.rate_hz;
+  o.still_start_s = a.still_start_s;
+  o.hold_s = a.hold_s;
+  o.move_s = a.move_s;
+  o.timestamp_jitter = a.jitter;
+  // A plausible cheap MEMS part: ±2 g at 16384 LSB/g and ±250 deg/s at 131 LSB/(deg/s),
+  // with percent-level scale errors, a few mrad of non-orthogonality and misalignment.
+  auto& acc = o.accel;
+  acc.output_units = AccelUnits::kG;
+  acc.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  auto& gyr = o.gyro;
+  gyr.output_units = GyroUnits::kDegPerSecond;
+  Eigen::Matrix3d Mg;
+  Mg << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
+  if (a.units == "counts") {
+    acc.input_units = AccelUnits::kCounts;
+    acc.scale = Eigen::Vector3d(1.0064, 0.9969, 0.9937) / 16384.0;
+    acc.bias << 15, -85, 223;
+    gyr.input_units = GyroUnits::kCounts;
+    gyr.matrix = Mg / 131.0;
+    gyr.bias << -427.5, 147.9, -80.7;
+    o.quantize = true;
+  } else {
+    acc.input_units = AccelUnits::kG;
+    acc.scale << 1.0064, 0.9969, 0.9937;
+    acc.bias << 0.0009, -0.0052, 0.0136;
+    gyr.input_units = GyroUnits::kDegPerSecond;
+    gyr.matrix = Mg;
+    gyr.bias << 1.2, -0.4, 0.6;
+  }
+  o.accel_noise_density = a.acc_noise;
+  o.accel_bias_walk = a.acc_walk;
+  o.gyro_noise_density = a.gyro_noise;
+  o.gyro_bias_walk = a.gyro_walk;
+  const auto rec = sim::simulate_protocol(o);
+  sim::write_log_csv(rec.log, a.output);
+  note(a.quiet, fmt::format("wrote {} ({} samples, {} poses, {:.1f} s)", a.output, rec.log.size(),
+                            a.poses, rec.log.duration_s()));
+  if (!a.truth.empty()) {
+    io::CalibrationFile truth;
+    truth.generator = fmt::format("plumb {} simulate --seed {}", PLUMB_VERSION, a.seed);
+    truth.accelerometer = io::AccelBlock{acc, std::nullopt, std::nullopt};
+    truth.gyroscope = io::GyroBlock{gyr, std::nullopt, std::nullopt};
+    io::write_file_atomic(a.truth, io::to_yaml(truth), {a.output});
+    note(a.quiet, fmt::format("wrote {} (the true models)", a.truth));
+  }
+}
+
+}  // namespace
+
+void add_simulate(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  auto* sub = app.add_subcommand("simulate", "Simulate a calibration recording from known models");
+  sub->add_option("-o,--output", a->output, "Recording to write (CSV)")->required();
+  sub->add_option("--truth", a->truth, "Write the true models as a calibration file");
+  sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+  sub->add_option("--poses", a->poses, "Still poses, the still start included")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--still-start", a->still_start_s, "Still start [s]")->capture_default_str();
+  sub->add_option("--hold", a->hold_s, "Hold of each pose [s]")->capture_default_str();
+  sub->add_option("--move", a->move_s, "Each rotation between poses [s]")->capture_default_str();
+  sub->add_option("--units", a->units, "Raw units: counts (MPU-6050-like) or physical (g, deg/s)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"counts", "physical"}));
+  sub->add_option("--acc-noise", a->acc_noise, "Accel white noise [g/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--acc-walk", a->acc_walk, "Accel bias random walk [g/s/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--gyro-noise", a->gyro_noise, "Gyro white noise [deg/s/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--gyro-walk", a->gyro_walk, "Gyro bias random walk [deg/s^2/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--jitter", a->jitter, "Timestamp jitter, fraction of a period")
+      ->capture_default_str();
+  sub->add_flag("-q,--quiet", a->quiet, "Print nothing");
+  sub->callback([a] { run(*a); });
+}
+
+}  // namespace plumb::cli

@@ -1,0 +1,12 @@
+#pragma once
+// One function per subcommand: it adds the subcommand to the app and sets its callback.
+
+#include <CLI/CLI.hpp>
+
+namespace plumb::cli {
+
+void add_calibrate(CLI::App& app);
+void add_inspect(CLI::App& app);
+void add_simulate(CLI::App& app);
+
+}  // namespace plumb::cli

@@ -1,0 +1,37 @@
+// plumb: calibrate inertial sensors without a turntable. A thin layer over the library:
+// parse flags, call plumb::, print. Exit codes: see plumb::ExitCode and the README.
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "commands.hpp"
+#include "plumb/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"plumb: calibrate accelerometers, gyroscopes and magnetometers without a turntable"};
+  app.set_version_flag("--version", std::string("plumb ") + PLUMB_VERSION);
+  app.require_subcommand(1);
+  plumb::cli::add_calibrate(app);
+  plumb::cli::add_inspect(app);
+  plumb::cli::add_simulate(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "plumb: %s\n", e.what());
+    return static_cast<int>(plumb::ExitCode::kUsage);
+  } catch (const plumb::Error& e) {
+    std::fprintf(stderr, "plumb: %s\n", e.what());
+    return static_cast<int>(e.exit_code());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plumb: internal error: %s\n", e.what());
+    return static_cast<int>(plumb::ExitCode::kInternal);
+  }
+  return 0;
+}

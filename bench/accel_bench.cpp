@@ -1,0 +1,73 @@
+// Speed of log loading and of the accelerometer calibration.
+//   ./build/bench/plumb_bench --benchmark_filter=.
+// LoadCsv reports MB/s over a generated 100 MB log (7 columns, ~1.4 M rows); the XSens
+// benchmarks need ../shared/data and are skipped (with a message) without it.
+
+#include <benchmark/benchmark.h>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/io/imu_log.hpp"
+
+namespace {
+
+std::string make_log(std::size_t target_bytes) {
+  const auto path = (std::filesystem::temp_directory_path() / "plumb_bench_100mb.csv").string();
+  if (std::filesystem::exists(path) && std::filesystem::file_size(path) >= target_bytes)
+    return path;
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  std::fputs("t,ax,ay,az,gx,gy,gz\n", f);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> nd;
+  std::size_t bytes = 0;
+  for (std::size_t i = 0; bytes < target_bytes; ++i) {
+    const std::string line = fmt::format(
+        "{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f},{:.5f}\n", i * 0.0025, 0.01 * nd(rng),
+        0.01 * nd(rng), 1 + 0.01 * nd(rng), 0.1 * nd(rng), 0.1 * nd(rng), 0.1 * nd(rng));
+    std::fputs(line.c_str(), f);
+    bytes += line.size();
+  }
+  std::fclose(f);
+  return path;
+}
+
+void LoadCsv100MB(benchmark::State& state) {
+  const std::string path = make_log(100u << 20);
+  const auto size = std::filesystem::file_size(path);
+  std::size_t rows = 0;
+  for (auto _ : state) {
+    const auto log = plumb::io::read_log(path);
+    rows = log.size();
+    benchmark::DoNotOptimize(log.accel_raw.data());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * size));
+  state.counters["rows"] = static_cast<double>(rows);
+}
+BENCHMARK(LoadCsv100MB)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+std::string xsens(const char* name) {
+  return (std::filesystem::path(PLUMB_SHARED_DATA) / "imu_tk" / name).string();
+}
+
+void XsensLoadAndCalibrateAccel(benchmark::State& state) {
+  if (!std::filesystem::exists(xsens("xsens_acc.mat"))) {
+    state.SkipWithError("skipped: ../shared/data/imu_tk not found");
+    return;
+  }
+  for (auto _ : state) {
+    const auto log =
+        plumb::io::read_split_logs({xsens("xsens_acc.mat"), xsens("xsens_gyro.mat"), ""});
+    plumb::calib::AccelCalibrationOptions o;
+    o.output_units = plumb::AccelUnits::kMetersPerSecond2;
+    o.gravity = 9.81744;
+    const auto cal = plumb::calib::calibrate_accel(log, o);
+    benchmark::DoNotOptimize(cal.fit.rmse_after);
+  }
+}
+BENCHMARK(XsensLoadAndCalibrateAccel)->Unit(benchmark::kMillisecond);
+
+}  // namespace

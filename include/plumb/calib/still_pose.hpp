@@ -1,0 +1,34 @@
+#pragma once
+/// @file
+/// A still pose: one static interval of a log reduced to the statistics the calibrators use.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "plumb/io/imu_log.hpp"
+#include "plumb/signal/static_detector.hpp"
+
+namespace plumb::calib {
+
+struct StillPose {
+  signal::SampleRange range;                                 ///< span of the pose's samples
+  std::vector<signal::SampleRange> parts;                    ///< the still intervals in it
+  std::size_t sample_count = 0;                              ///< samples in `parts`
+  double t_begin_s = 0.0, t_end_s = 0.0;                     ///< time span [s]
+  Eigen::Vector3d accel_mean_raw = Eigen::Vector3d::Zero();  ///< [accel input units]
+  Eigen::Matrix3d accel_cov_raw = Eigen::Matrix3d::Zero();   ///< sample covariance [in^2]
+  Eigen::Vector3d gyro_mean_raw = Eigen::Vector3d::Zero();   ///< [gyro input units], if any
+  double temp_mean_c = 0.0;                                  ///< [degC], NaN without temperature
+  [[nodiscard]] std::size_t samples() const { return sample_count; }
+  [[nodiscard]] double duration_s() const { return t_end_s - t_begin_s; }
+};
+
+/// Means and covariances of each interval. Consecutive intervals whose accelerometer
+/// directions differ by less than `merge_angle_deg` (a pose interrupted by a brief twitch)
+/// are one pose; 0 keeps every interval apart. Directions are taken about the centre of a
+/// sphere fitted to the interval means, so raw counts with large offsets work.
+std::vector<StillPose> summarize_poses(const io::ImuLog& log,
+                                       const std::vector<signal::SampleRange>& ranges,
+                                       double merge_angle_deg = 0.0);
+
+}  // namespace plumb::calib

@@ -1,0 +1,32 @@
+#pragma once
+/// @file
+/// The correction written out as one equation per output axis, in the seed's expanded form
+/// with the bias folded into the offset:
+///
+///     ACC_fx = 1.0064*acc_nx - 0.0009
+///     ACC_fy = -0.0157*acc_nx + 0.9969*acc_ny + 0.0052
+///
+/// (`acc_n*` the raw reading, `ACC_f*` the calibrated one.)
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "plumb/models/accel_model.hpp"
+#include "plumb/models/gyro_model.hpp"
+
+namespace plumb::exporters {
+
+/// An affine map y = A·x + c written as equations `out_prefix + "x" = ...` over the inputs
+/// `in_prefix + "x"`. `decimals` < 0 picks 4 significant decimals relative to the largest
+/// coefficient of each row (4 for coefficients near 1, as the seed prints them).
+std::vector<std::string> affine_equations(const Eigen::Matrix3d& A, const Eigen::Vector3d& c,
+                                          const std::string& out_prefix,
+                                          const std::string& in_prefix, int decimals = -1);
+
+/// The accelerometer correction: A = T·S, c = −T·S·b.
+std::vector<std::string> accel_equations(const models::AccelModel& m, int decimals = -1);
+/// The gyroscope correction: A = M, c = −M·b.
+std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals = -1);
+
+}  // namespace plumb::exporters

@@ -1,0 +1,79 @@
+#pragma once
+/// @file
+/// The calibration file, `format: plumb-calibration/1` (YAML). One block per sensor, each
+/// with the units of the raw readings its parameters apply to, the parameters, and
+/// optionally the fit that produced them and 1-sigma uncertainties:
+///
+///     format: plumb-calibration/1
+///     accelerometer:
+///       model: seed9
+///       input_units: counts        # units of the raw readings the parameters apply to
+///       output_units: m/s^2
+///       bias: [bx, by, bz]         # input units
+///       scale: [sx, sy, sz]        # S
+///       nonorthogonality: [t_yx, t_zx, t_zy]   # T below the diagonal
+///       matrix: [[..],[..],[..]]   # T·S: calibrated = matrix (raw - bias)
+///       sigma: {bias: [..], scale: [..], nonorthogonality: [..]}
+///       fit: {poses: 38, rmse_before: .., rmse_after: .., units: m/s^2}
+///
+/// Files are written atomically (a temporary file renamed into place), never over an input.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plumb/models/accel_model.hpp"
+#include "plumb/models/gyro_model.hpp"
+
+namespace plumb::io {
+
+inline constexpr const char* kCalibrationFormat = "plumb-calibration/1";
+
+struct AccelFitInfo {
+  std::size_t poses = 0;
+  double rmse_before = 0.0;       ///< RMSE of |a| − g over the pose means before [units]
+  double rmse_after = 0.0;        ///< and after
+  std::string before_model;       ///< "identity" or "sphere fit"
+  double gravity = 0.0;           ///< |g| fitted to [units]
+  double threshold_factor = 0.0;  ///< still threshold used (× still-start variance)
+  AccelUnits units = AccelUnits::kG;
+};
+
+struct AccelBlock {
+  models::AccelModel model;
+  std::optional<models::AccelModel::Params> sigma;  ///< 1-sigma, AccelModel::Params order
+  std::optional<AccelFitInfo> fit;
+};
+
+struct GyroFitInfo {
+  std::size_t motions = 0;
+  double residual_before_deg = 0.0;  ///< RMS gravity-prediction error before [deg]
+  double residual_after_deg = 0.0;   ///< and after [deg]
+};
+
+struct GyroBlock {
+  models::GyroModel model;
+  std::optional<models::GyroModel::Params> sigma;  ///< 1-sigma, GyroModel::Params order
+  std::optional<GyroFitInfo> fit;
+};
+
+struct CalibrationFile {
+  std::optional<AccelBlock> accelerometer;
+  std::optional<GyroBlock> gyroscope;
+  std::string generator;  ///< "plumb 0.1.0", informational
+};
+
+/// The file's text.
+std::string to_yaml(const CalibrationFile& file);
+/// Parses a calibration file's text; `source` names it in errors. Throws InputError naming
+/// the key that is missing, unknown or malformed.
+CalibrationFile parse_calibration(const std::string& text, const std::string& source);
+/// Reads and parses a calibration file.
+CalibrationFile read_calibration(const std::string& path);
+
+/// Writes `content` to `path` through a temporary file in the same folder and a rename, so a
+/// reader never sees half a file. Refuses (InputError) when `path` is one of `inputs`.
+void write_file_atomic(const std::string& path, const std::string& content,
+                       const std::vector<std::string>& inputs = {});
+
+}  // namespace plumb::io

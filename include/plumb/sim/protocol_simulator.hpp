@@ -1,0 +1,60 @@
+#pragma once
+/// @file
+/// Simulates a calibration recording: a still start, then still poses joined by smooth hand
+/// rotations, read through known accelerometer and gyroscope error models with white noise
+/// and bias random walk. The ground truth for every test.
+///
+/// Frames: `R_w_b` maps body (sensor) vectors into the world frame, world z up. A still
+/// accelerometer reads the specific force f_b = R_w_bᵀ·(0, 0, g): +g on an axis pointing up.
+/// Rotation between poses: R_w_b(t) = R_w_a·Exp(s(t)·φ) with s the minimum-jerk profile
+/// 10τ³ − 15τ⁴ + 6τ⁵, so the body rate is exactly ω_b = ṡ(t)·φ.
+///
+/// Noise (Basalt/OpenVINS convention): white noise of continuous density σ_c [unit/√Hz] adds
+/// σ_c·√rate per sample; the bias random walk σ_b [unit/s/√Hz] steps by σ_b/√rate per sample.
+/// Both are applied on the calibrated side, in the output units, before the inverse model.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <vector>
+
+#include "plumb/io/imu_log.hpp"
+#include "plumb/models/accel_model.hpp"
+#include "plumb/models/gyro_model.hpp"
+
+namespace plumb::sim {
+
+struct ProtocolOptions {
+  std::uint64_t seed = 1;  ///< every noise source draws from its own generator seeded from this
+  double rate_hz = 100.0;  ///< sampling rate [Hz]
+  double still_start_s = 30.0;       ///< still start [s]
+  int poses = 24;                    ///< still poses including the still start
+  double hold_s = 4.0;               ///< hold of each later pose [s]
+  double move_s = 2.0;               ///< each rotation between poses [s]
+  double gravity = 1.0;              ///< |g| in the accelerometer's output units
+  models::AccelModel accel;          ///< truth: raw = accel.invert(f_b)
+  models::GyroModel gyro;            ///< truth: raw = gyro.invert(w_b); rates in gyro output units
+  double accel_noise_density = 0.0;  ///< [accel out units/√Hz]
+  double accel_bias_walk = 0.0;      ///< [accel out units/s/√Hz]
+  double gyro_noise_density = 0.0;   ///< [gyro out units/√Hz]
+  double gyro_bias_walk = 0.0;       ///< [gyro out units/s/√Hz]
+  double timestamp_jitter = 0.0;     ///< uniform jitter of each timestamp, fraction of a period
+  bool quantize = false;             ///< round raw readings to integers (counts)
+  bool with_gyro = true;
+};
+
+struct ProtocolRecording {
+  io::ImuLog log;                                ///< the simulated log (raw readings)
+  std::vector<Eigen::Quaterniond> orientations;  ///< R_w_b of each pose
+  std::vector<std::pair<double, double>> holds;  ///< [begin, end) time of each still pose [s]
+};
+
+/// The recording described by `options`.
+ProtocolRecording simulate_protocol(const ProtocolOptions& options);
+
+/// Well-spread gravity directions for n poses (a Fibonacci sphere rotated by the seed).
+std::vector<Eigen::Vector3d> spread_directions(int n, std::uint64_t seed);
+
+/// Writes a log as CSV with a header (`t,ax,ay,az,gx,gy,gz[,temp]`), atomically.
+void write_log_csv(const io::ImuLog& log, const std::string& path);
+
+}  // namespace plumb::sim

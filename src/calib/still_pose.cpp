@@ -1,0 +1,90 @@
+#include "plumb/calib/still_pose.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "plumb/calib/ellipsoid_fit.hpp"
+
+namespace plumb::calib {
+namespace {
+
+Eigen::Vector3d mean_of(const std::vector<Eigen::Vector3d>& x, const signal::SampleRange& r) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (std::size_t i = r.begin; i < r.end; ++i) m += x[i];
+  return m / static_cast<double>(r.size());
+}
+
+StillPose summarize(const io::ImuLog& log, const std::vector<signal::SampleRange>& parts) {
+  StillPose p;
+  p.parts = parts;
+  p.range = {parts.front().begin, parts.back().end};
+  p.t_begin_s = log.t_s[p.range.begin];
+  p.t_end_s = log.t_s[p.range.end - 1];
+  std::size_t count = 0;
+  for (const auto& r : parts) count += r.size();
+  p.sample_count = count;
+  const double n = static_cast<double>(count);
+  if (log.has_accel()) {
+    // Two passes: the mean, then the covariance about it (no cancellation on raw counts).
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& r : parts)
+      for (std::size_t i = r.begin; i < r.end; ++i) m += log.accel_raw[i];
+    m /= n;
+    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    for (const auto& r : parts)
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        const Eigen::Vector3d d = log.accel_raw[i] - m;
+        c += d * d.transpose();
+      }
+    p.accel_mean_raw = m;
+    p.accel_cov_raw = c / std::max(1.0, n - 1);
+  }
+  if (log.has_gyro()) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (const auto& r : parts)
+      for (std::size_t i = r.begin; i < r.end; ++i) m += log.gyro_raw[i];
+    p.gyro_mean_raw = m / n;
+  }
+  p.temp_mean_c = std::numeric_limits<double>::quiet_NaN();
+  if (log.has_temp()) {
+    double s = 0;
+    for (const auto& r : parts)
+      for (std::size_t i = r.begin; i < r.end; ++i) s += log.temp_c[i];
+    p.temp_mean_c = s / n;
+  }
+  return p;
+}
+
+}  // namespace
+
+std::vector<StillPose> summarize_poses(const io::ImuLog& log,
+                                       const std::vector<signal::SampleRange>& ranges,
+                                       double merge_angle_deg) {
+  std::vector<StillPose> out;
+  if (ranges.empty()) return out;
+  std::vector<std::vector<signal::SampleRange>> groups;
+  std::optional<Ellipsoid> sphere;
+  std::vector<Eigen::Vector3d> means;
+  if (merge_angle_deg > 0 && log.has_accel() && ranges.size() >= 4) {
+    for (const auto& r : ranges) means.push_back(mean_of(log.accel_raw, r));
+    sphere = fit_sphere(means);
+  }
+  const double cos_max = std::cos(merge_angle_deg * kPi / 180.0);
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    bool same = false;
+    if (sphere && i > 0) {
+      const Eigen::Vector3d a = (means[i - 1] - sphere->center).normalized();
+      const Eigen::Vector3d b = (means[i] - sphere->center).normalized();
+      same = a.dot(b) > cos_max;
+    }
+    if (same)
+      groups.back().push_back(ranges[i]);
+    else
+      groups.push_back({ranges[i]});
+  }
+  out.reserve(groups.size());
+  for (const auto& g : groups) out.push_back(summarize(log, g));
+  return out;
+}
+
+}  // namespace plumb::calib

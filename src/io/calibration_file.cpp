@@ -1,0 +1,332 @@
+#include "plumb/io/calibration_file.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <sys/stat.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "plumb/core/error.hpp"
+
+namespace plumb::io {
+namespace {
+
+std::string vec(const Eigen::Vector3d& v) {
+  return fmt::format("[{:.10g}, {:.10g}, {:.10g}]", v[0], v[1], v[2]);
+}
+std::string mat(const Eigen::Matrix3d& m) {
+  return fmt::format("[{}, {}, {}]", vec(m.row(0).transpose()), vec(m.row(1).transpose()),
+                     vec(m.row(2).transpose()));
+}
+
+[[noreturn]] void bad(const std::string& source, const std::string& what) {
+  throw InputError(fmt::format("{}: {}", source, what));
+}
+
+void check_keys(const YAML::Node& node, const std::string& where,
+                const std::set<std::string>& allowed, const std::string& source) {
+  for (const auto& kv : node) {
+    const auto key = kv.first.as<std::string>();
+    if (!allowed.contains(key))
+      bad(source,
+          fmt::format("{}: unknown key '{}' (known: {})", where, key, fmt::join(allowed, ", ")));
+  }
+}
+
+YAML::Node need(const YAML::Node& node, const std::string& key, const std::string& where,
+                const std::string& source) {
+  const YAML::Node n = node[key];
+  if (!n) bad(source, fmt::format("{}: missing key '{}'", where, key));
+  return n;
+}
+
+double number(const YAML::Node& n, const std::string& where, const std::string& source) {
+  try {
+    return n.as<double>();
+  } catch (const YAML::Exception&) {
+    bad(source, fmt::format("{}: expected a number (line {})", where, n.Mark().line + 1));
+  }
+}
+
+Eigen::Vector3d vector3(const YAML::Node& n, const std::string& where, const std::string& source) {
+  if (!n.IsSequence() || n.size() != 3)
+    bad(source,
+        fmt::format("{}: expected a list of 3 numbers (line {})", where, n.Mark().line + 1));
+  return {number(n[0], where, source), number(n[1], where, source), number(n[2], where, source)};
+}
+
+Eigen::Matrix3d matrix3(const YAML::Node& n, const std::string& where, const std::string& source) {
+  if (!n.IsSequence() || n.size() != 3)
+    bad(source,
+        fmt::format("{}: expected 3 rows of 3 numbers (line {})", where, n.Mark().line + 1));
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r) m.row(r) = vector3(n[r], where, source).transpose();
+  return m;
+}
+
+template <typename Units, typename Parse>
+Units units(const YAML::Node& node, const std::string& key, const std::string& where,
+            const std::string& source, Parse parse) {
+  const auto text = need(node, key, where, source).as<std::string>();
+  auto u = parse(text);
+  if (!u) bad(source, fmt::format("{}.{}: unknown units '{}'", where, key, text));
+  return *u;
+}
+
+AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
+  const std::string w = "accelerometer";
+  check_keys(n, w,
+             {"model", "input_units", "output_units", "bias", "scale", "nonorthogonality", "matrix",
+              "sigma", "fit"},
+             source);
+  if (n["model"] && n["model"].as<std::string>() != "seed9")
+    bad(source, fmt::format("{}.model: '{}' is not known to this version (known: seed9)", w,
+                            n["model"].as<std::string>()));
+  AccelBlock b;
+  b.model.input_units = units<AccelUnits>(n, "input_units", w, source, parse_accel_units);
+  b.model.output_units = units<AccelUnits>(n, "output_units", w, source, parse_accel_units);
+  b.model.bias = vector3(need(n, "bias", w, source), w + ".bias", source);
+  if (n["scale"]) {
+    b.model.scale = vector3(n["scale"], w + ".scale", source);
+    b.model.nonorthogonality = n["nonorthogonality"]
+                                   ? vector3(n["nonorthogonality"], w + ".nonorthogonality", source)
+                                   : Eigen::Vector3d::Zero();
+    if (n["matrix"]) {
+      const Eigen::Matrix3d m = matrix3(n["matrix"], w + ".matrix", source);
+      if ((m - b.model.matrix()).norm() > 1e-6 * m.norm())
+        bad(source, fmt::format("{}: 'matrix' is not T*S of 'scale' and 'nonorthogonality'", w));
+    }
+  } else if (n["matrix"]) {
+    const Eigen::Matrix3d m = matrix3(n["matrix"], w + ".matrix", source);
+    if (std::abs(m(0, 1)) + std::abs(m(0, 2)) + std::abs(m(1, 2)) > 1e-12 * m.norm())
+      bad(source, fmt::format("{}.matrix: must be lower triangular (T*S) for model seed9", w));
+    b.model.scale = m.diagonal();
+    b.model.nonorthogonality << m(1, 0) / m(0, 0), m(2, 0) / m(0, 0), m(2, 1) / m(1, 1);
+  } else {
+    bad(source, fmt::format("{}: missing key 'scale' (or 'matrix')", w));
+  }
+  if (n["sigma"]) {
+    const auto& s = n["sigma"];
+    check_keys(s, w + ".sigma", {"bias", "scale", "nonorthogonality"}, source);
+    models::AccelModel::Params p;
+    p << vector3(need(s, "bias", w + ".sigma", source), w + ".sigma.bias", source),
+        vector3(need(s, "scale", w + ".sigma", source), w + ".sigma.scale", source),
+        vector3(need(s, "nonorthogonality", w + ".sigma", source), w + ".sigma.nonorthogonality",
+                source);
+    b.sigma = p;
+  }
+  if (n["fit"]) {
+    const auto& f = n["fit"];
+    const std::string fw = w + ".fit";
+    check_keys(f, fw,
+               {"poses", "rmse_before", "rmse_after", "units", "before_model", "gravity",
+                "threshold_factor"},
+               source);
+    AccelFitInfo fi;
+    fi.poses =
+        static_cast<std::size_t>(number(need(f, "poses", fw, source), fw + ".poses", source));
+    fi.rmse_before = number(need(f, "rmse_before", fw, source), fw + ".rmse_before", source);
+    fi.rmse_after = number(need(f, "rmse_after", fw, source), fw + ".rmse_after", source);
+    fi.units = units<AccelUnits>(f, "units", fw, source, parse_accel_units);
+    if (f["before_model"]) fi.before_model = f["before_model"].as<std::string>();
+    if (f["gravity"]) fi.gravity = number(f["gravity"], fw + ".gravity", source);
+    if (f["threshold_factor"])
+      fi.threshold_factor = number(f["threshold_factor"], fw + ".threshold_factor", source);
+    b.fit = fi;
+  }
+  if (!(b.model.scale.minCoeff() > 0))
+    bad(source, fmt::format("{}.scale: scale factors must be positive", w));
+  return b;
+}
+
+GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
+  const std::string w = "gyroscope";
+  check_keys(
+      n, w,
+      {"model", "input_units", "output_units", "bias", "matrix", "sigma", "fit", "decomposition"},
+      source);
+  GyroBlock b;
+  b.model.input_units = units<GyroUnits>(n, "input_units", w, source, parse_gyro_units);
+  b.model.output_units = units<GyroUnits>(n, "output_units", w, source, parse_gyro_units);
+  b.model.bias = vector3(need(n, "bias", w, source), w + ".bias", source);
+  b.model.matrix = matrix3(need(n, "matrix", w, source), w + ".matrix", source);
+  if (std::abs(b.model.matrix.determinant()) < 1e-300)
+    bad(source, fmt::format("{}.matrix: singular", w));
+  if (n["sigma"]) {
+    const auto& s = n["sigma"];
+    check_keys(s, w + ".sigma", {"bias", "matrix"}, source);
+    models::GyroModel::Params p;
+    p.head<3>() = vector3(need(s, "bias", w + ".sigma", source), w + ".sigma.bias", source);
+    const Eigen::Matrix3d m =
+        matrix3(need(s, "matrix", w + ".sigma", source), w + ".sigma.matrix", source);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) p[3 + 3 * r + c] = m(r, c);
+    b.sigma = p;
+  }
+  if (n["fit"]) {
+    const auto& f = n["fit"];
+    const std::string fw = w + ".fit";
+    check_keys(f, fw, {"motions", "residual_before_deg", "residual_after_deg"}, source);
+    GyroFitInfo fi;
+    fi.motions =
+        static_cast<std::size_t>(number(need(f, "motions", fw, source), fw + ".motions", source));
+    fi.residual_before_deg =
+        number(need(f, "residual_before_deg", fw, source), fw + ".residual_before_deg", source);
+    fi.residual_after_deg =
+        number(need(f, "residual_after_deg", fw, source), fw + ".residual_after_deg", source);
+    b.fit = fi;
+  }
+  return b;
+}
+
+}  // namespace
+
+std::string to_yaml(const CalibrationFile& file) {
+  std::string out;
+  out += fmt::format("format: {}\n", kCalibrationFormat);
+  if (!file.generator.empty()) out += fmt::format("generator: {}\n", file.generator);
+  if (file.accelerometer) {
+    const auto& a = *file.accelerometer;
+    const auto& m = a.model;
+    out += "accelerometer:\n";
+    out +=
+        "  model: seed9                # calibrated = T*S*(raw - bias), T unit lower-triangular\n";
+    out += fmt::format(
+        "  input_units: {}           # units of the raw readings the parameters apply to\n",
+        to_string(m.input_units));
+    out += fmt::format("  output_units: {}\n", to_string(m.output_units));
+    out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
+    out += fmt::format("  scale: {}    # S, output units per input unit\n", vec(m.scale));
+    out += fmt::format("  nonorthogonality: {}    # t_yx, t_zx, t_zy: T below the diagonal\n",
+                       vec(m.nonorthogonality));
+    out +=
+        fmt::format("  matrix: {}    # T*S: calibrated = matrix (raw - bias)\n", mat(m.matrix()));
+    if (a.sigma) {
+      const auto& s = *a.sigma;
+      out += fmt::format(
+          "  sigma: {{bias: {}, scale: {}, nonorthogonality: {}}}    # 1-sigma, same order and "
+          "units\n",
+          vec(s.segment<3>(0)), vec(s.segment<3>(3)), vec(s.segment<3>(6)));
+    }
+    if (a.fit) {
+      const auto& f = *a.fit;
+      out += fmt::format(
+          "  fit: {{poses: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, units: {}, before_model: "
+          "{}, gravity: {:.10g}, threshold_factor: {:g}}}\n",
+          f.poses, f.rmse_before, f.rmse_after, to_string(f.units),
+          f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor);
+    }
+  }
+  if (file.gyroscope) {
+    const auto& g = *file.gyroscope;
+    const auto& m = g.model;
+    out += "gyroscope:\n";
+    out +=
+        "  model: matrix               # calibrated = matrix*(raw - bias), in the accelerometer "
+        "frame\n";
+    out += fmt::format("  input_units: {}\n", to_string(m.input_units));
+    out += fmt::format("  output_units: {}\n", to_string(m.output_units));
+    out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
+    out += fmt::format("  matrix: {}    # output units per input unit\n", mat(m.matrix));
+    const auto d = m.decompose();
+    out += fmt::format(
+        "  decomposition: {{misalignment_euler_zyx_deg: {}, nonorthogonality: {}, scale: {}}}    "
+        "# matrix = R(euler)*T*S\n",
+        vec(d.euler_zyx_rad * kDegPerRad), vec(d.nonorthogonality), vec(d.scale));
+    if (g.sigma) {
+      const auto& s = *g.sigma;
+      Eigen::Matrix3d sm;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) sm(r, c) = s[3 + 3 * r + c];
+      out += fmt::format("  sigma: {{bias: {}, matrix: {}}}    # 1-sigma\n", vec(s.head<3>()),
+                         mat(sm));
+    }
+    if (g.fit)
+      out += fmt::format(
+          "  fit: {{motions: {}, residual_before_deg: {:.6g}, residual_after_deg: {:.6g}}}\n",
+          g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
+  }
+  return out;
+}
+
+CalibrationFile parse_calibration(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    bad(source, fmt::format("line {}: not valid YAML: {}", e.mark.line + 1, e.msg));
+  }
+  if (!root.IsMap()) bad(source, "not a plumb calibration file (expected a YAML mapping)");
+  const YAML::Node fmtn = root["format"];
+  if (!fmtn) bad(source, fmt::format("missing key 'format' (expected '{}')", kCalibrationFormat));
+  const auto version = fmtn.as<std::string>();
+  if (version != kCalibrationFormat)
+    bad(source,
+        fmt::format("format '{}' is not supported (expected '{}')", version, kCalibrationFormat));
+  check_keys(root, "top level",
+             {"format", "generator", "accelerometer", "gyroscope", "magnetometer", "noise"},
+             source);
+  CalibrationFile f;
+  if (root["generator"]) f.generator = root["generator"].as<std::string>();
+  try {
+    if (root["accelerometer"]) f.accelerometer = parse_accel(root["accelerometer"], source);
+    if (root["gyroscope"]) f.gyroscope = parse_gyro(root["gyroscope"], source);
+  } catch (const YAML::Exception& e) {
+    bad(source, fmt::format("line {}: {}", e.mark.line + 1, e.msg));
+  }
+  if (!f.accelerometer && !f.gyroscope) bad(source, "no sensor block (accelerometer, gyroscope)");
+  return f;
+}
+
+CalibrationFile read_calibration(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_calibration(ss.str(), path);
+}
+
+void write_file_atomic(const std::string& path, const std::string& content,
+                       const std::vector<std::string>& inputs) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const auto& in : inputs) {
+    if (in.empty()) continue;
+    if (fs::exists(path, ec) && fs::equivalent(path, in, ec))
+      throw InputError(fmt::format("{}: refusing to write over an input file", path));
+  }
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
+  const int fd = mkstemp(tmpl.data());
+  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
+  std::size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
+    if (w < 0) {
+      const int err = errno;
+      ::close(fd);
+      std::remove(tmpl.c_str());
+      throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+    }
+    done += static_cast<std::size_t>(w);
+  }
+  ::fsync(fd);
+  ::fchmod(fd, 0644);
+  ::close(fd);
+  if (std::rename(tmpl.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(tmpl.c_str());
+    throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
+  }
+}
+
+}  // namespace plumb::io

@@ -1,0 +1,277 @@
+#include "plumb/io/imu_log.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plumb/core/error.hpp"
+
+namespace plumb::io {
+namespace {
+
+enum class Only { kAny, kAccel, kGyro, kMag };
+
+// Columns for a headerless per-sensor file: `x y z` or `t x y z`.
+std::vector<Role> sensor_columns(Only only, bool with_time) {
+  std::vector<Role> r;
+  if (with_time) r.push_back(Role::kTime);
+  const Role first = only == Only::kGyro ? Role::kGx : only == Only::kMag ? Role::kMx : Role::kAx;
+  for (int k = 0; k < 3; ++k) r.push_back(static_cast<Role>(static_cast<int>(first) + k));
+  return r;
+}
+
+struct Series {
+  std::vector<double> t_s;
+  bool synthesised = false;
+  std::vector<Eigen::Vector3d> acc, gyr, mag;
+  std::vector<double> temp;
+  Layout layout;
+};
+
+template <typename Units, typename Parse>
+std::optional<Units> unit_hint(const Layout& layout, Role a, Role b, Role c, Parse parse) {
+  for (Role r : {a, b, c}) {
+    const std::string& h = layout.unit_hints[static_cast<int>(r)];
+    if (h.empty()) continue;
+    if (auto u = parse(h)) return u;
+  }
+  return std::nullopt;
+}
+
+Series read_series(const std::string& path, ReadOptions options, Only only) {
+  const std::vector<Role> explicit_columns = options.columns;
+  // A per-sensor file without a header is `t x y z` or `x y z`: peek at it with a plain
+  // reader and map its columns to that sensor.
+  if (only != Only::kAny && options.columns.empty()) {
+    LogReader peek(path, options);
+    const Layout& l = peek.layout();
+    if (!l.has_header && (l.roles.size() == 3 || l.roles.size() == 4))
+      options.columns = sensor_columns(only, l.roles.size() == 4);
+    else if (l.has_header && only != Only::kAccel) {
+      // Header names like "x,y,z" or "ax,ay,az" in a gyro/mag file: take xyz as that sensor.
+      std::vector<Role> roles = l.roles;
+      int k = 0;
+      for (std::size_t i = 0; i < roles.size(); ++i)
+        if (roles[i] >= Role::kAx && roles[i] <= Role::kMz && k < 3)
+          roles[i] = sensor_columns(only, false)[k++];
+      if (k == 3) options.columns = roles;
+    }
+  }
+  const bool mapped_here =
+      only != Only::kAny && !options.columns.empty() && explicit_columns.empty();
+  LogReader reader(path, options);
+  const Layout& layout = reader.layout();
+  Series s;
+  s.layout = layout;
+  if (mapped_here) {
+    std::string names;
+    for (Role r : options.columns)
+      names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
+    for (auto& d : s.layout.decisions)
+      if (d == "columns as given by --columns") d = "per-sensor file: columns read as " + names;
+  }
+  const bool has_t = layout.has(Role::kTime);
+  const bool has_a = layout.has(Role::kAx) && layout.has(Role::kAy) && layout.has(Role::kAz);
+  const bool has_g = layout.has(Role::kGx) && layout.has(Role::kGy) && layout.has(Role::kGz);
+  const bool has_m = layout.has(Role::kMx) && layout.has(Role::kMy) && layout.has(Role::kMz);
+  const bool has_temp = layout.has(Role::kTemp);
+  for (auto [present, any, name] :
+       {std::tuple{has_a, layout.has(Role::kAx) || layout.has(Role::kAy) || layout.has(Role::kAz),
+                   "accelerometer"},
+        std::tuple{has_g, layout.has(Role::kGx) || layout.has(Role::kGy) || layout.has(Role::kGz),
+                   "gyroscope"},
+        std::tuple{has_m, layout.has(Role::kMx) || layout.has(Role::kMy) || layout.has(Role::kMz),
+                   "magnetometer"}}) {
+    if (any && !present)
+      throw InputError(
+          fmt::format("{}:{}: only some {} axes found among the columns; name all "
+                      "three (e.g. --columns)",
+                      path, layout.first_data_line, name));
+  }
+  if (!has_a && !has_g && !has_m)
+    throw InputError(
+        fmt::format("{}: no accelerometer, gyroscope or magnetometer columns "
+                    "recognised in '{}'; pass --columns (e.g. t,ax,ay,az,gx,gy,gz)",
+                    path, fmt::join(layout.names, ",")));
+  const double tscale = has_t ? seconds_per(layout.time_units.value_or(TimeUnits::kSeconds)) : 1.0;
+  std::optional<double> rate = options.rate_hz ? options.rate_hz : layout.preamble_rate_hz;
+  if (!has_t && !rate)
+    throw InputError(
+        fmt::format("{}: no time column and no rate; pass --rate HZ (or "
+                    "--columns with a 't' column)",
+                    path));
+
+  const std::size_t expect = reader.estimated_rows();
+  s.t_s.reserve(expect);
+  if (has_a) s.acc.reserve(expect);
+  if (has_g) s.gyr.reserve(expect);
+  if (has_m) s.mag.reserve(expect);
+  if (has_temp) s.temp.reserve(expect);
+  Row row;
+  double prev_t = -std::numeric_limits<double>::infinity();
+  std::uint64_t prev_line = 0;
+  auto v3 = [&row](Role r) {
+    const int k = static_cast<int>(r);
+    return Eigen::Vector3d(row.value[k], row.value[k + 1], row.value[k + 2]);
+  };
+  std::uint64_t n = 0;
+  std::uint64_t dropped_t = 0;
+  while (reader.next(row)) {
+    double t;
+    if (has_t) {
+      t = row.value[static_cast<int>(Role::kTime)] * tscale;
+      if (!(t > prev_t)) {
+        const std::string what = fmt::format(
+            "column '{}': timestamp {:.9g} is {} the previous row's ({}:{}); timestamps must "
+            "increase",
+            layout.names[layout.column_of(Role::kTime)], row.value[0],
+            t == prev_t ? "the same as" : "before", path, prev_line);
+        if (!options.skip_bad_rows)
+          throw InputError(fmt::format("{}:{}: {}", path, row.line, what));
+        ++dropped_t;
+        continue;
+      }
+    } else {
+      t = static_cast<double>(n) / *rate;
+    }
+    prev_t = t;
+    prev_line = row.line;
+    s.t_s.push_back(t);
+    if (has_a) s.acc.push_back(v3(Role::kAx));
+    if (has_g) s.gyr.push_back(v3(Role::kGx));
+    if (has_m) s.mag.push_back(v3(Role::kMx));
+    if (has_temp) s.temp.push_back(row.value[static_cast<int>(Role::kTemp)]);
+    ++n;
+  }
+  if (s.t_s.empty()) throw InputError(fmt::format("{}: no data rows", path));
+  s.synthesised = !has_t;
+  if (reader.skipped_rows() + dropped_t > 0)
+    s.layout.decisions.push_back(fmt::format(
+        "warning: skipped {} malformed rows (--skip-bad-rows); first: {}",
+        reader.skipped_rows() + dropped_t,
+        reader.skipped_rows() > 0 ? reader.first_skip_message() : "timestamp not increasing"));
+  if (!has_t)
+    s.layout.decisions.push_back(
+        fmt::format("no time column: timestamps from the rate {} Hz", *rate));
+  return s;
+}
+
+double mean_rate(const std::vector<double>& t) {
+  if (t.size() < 2) return 0.0;
+  return static_cast<double>(t.size() - 1) / (t.back() - t.front());
+}
+
+void check_gaps(const std::vector<double>& t, const std::string& what, ImuLog& log) {
+  if (t.size() < 3) return;
+  std::vector<double> steps(t.size() - 1);
+  for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
+  std::vector<double> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  std::size_t gaps = 0;
+  double worst = 0, at = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (steps[i] > 20 * median && steps[i] > 0.05) {
+      ++gaps;
+      if (steps[i] > worst) {
+        worst = steps[i];
+        at = t[i];
+      }
+    }
+  }
+  if (gaps > 0)
+    log.warnings.push_back(
+        fmt::format("{}: {} gaps in the timestamps, the longest {:.3g} s at "
+                    "t = {:.3f} s (median step {:.3g} s)",
+                    what, gaps, worst, at, median));
+}
+
+void adopt(ImuLog& log, Series& s, const std::string& path) {
+  for (auto& d : s.layout.decisions) log.decisions.push_back(fmt::format("{}: {}", path, d));
+  if (!log.accel_units)
+    log.accel_units =
+        unit_hint<AccelUnits>(s.layout, Role::kAx, Role::kAy, Role::kAz, parse_accel_units);
+  if (!log.gyro_units)
+    log.gyro_units =
+        unit_hint<GyroUnits>(s.layout, Role::kGx, Role::kGy, Role::kGz, parse_gyro_units);
+  if (!log.mag_units)
+    log.mag_units = unit_hint<MagUnits>(s.layout, Role::kMx, Role::kMy, Role::kMz, parse_mag_units);
+}
+
+}  // namespace
+
+ImuLog read_log(const std::string& path, const ReadOptions& options) {
+  Series s = read_series(path, options, Only::kAny);
+  ImuLog log;
+  log.source = path;
+  adopt(log, s, path);
+  log.t_s = std::move(s.t_s);
+  log.timestamps_synthesised = s.synthesised;
+  log.accel_raw = std::move(s.acc);
+  log.gyro_raw = std::move(s.gyr);
+  log.temp_c = std::move(s.temp);
+  if (!s.mag.empty()) {
+    log.mag_t_s = log.t_s;
+    log.mag_raw = std::move(s.mag);
+  }
+  log.rate_hz = mean_rate(log.t_s);
+  if (!log.timestamps_synthesised) check_gaps(log.t_s, path, log);
+  return log;
+}
+
+ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
+  ImuLog log;
+  std::vector<std::string> sources;
+  Series acc, gyr;
+  if (!paths.accel.empty()) {
+    acc = read_series(paths.accel, options, Only::kAccel);
+    if (acc.acc.empty()) throw InputError(fmt::format("{}: no accelerometer columns", paths.accel));
+    adopt(log, acc, paths.accel);
+    sources.push_back(paths.accel);
+    log.t_s = acc.t_s;
+    log.timestamps_synthesised = acc.synthesised;
+    log.accel_raw = std::move(acc.acc);
+    log.temp_c = std::move(acc.temp);
+  }
+  if (!paths.gyro.empty()) {
+    gyr = read_series(paths.gyro, options, Only::kGyro);
+    if (gyr.gyr.empty()) throw InputError(fmt::format("{}: no gyroscope columns", paths.gyro));
+    adopt(log, gyr, paths.gyro);
+    sources.push_back(paths.gyro);
+    if (log.t_s.empty()) {
+      log.t_s = gyr.t_s;
+      log.timestamps_synthesised = gyr.synthesised;
+    } else {
+      if (gyr.t_s.size() != log.t_s.size())
+        throw InputError(
+            fmt::format("{}: {} rows, but {} has {}; accelerometer and gyroscope "
+                        "files must hold the same samples",
+                        paths.gyro, gyr.t_s.size(), paths.accel, log.t_s.size()));
+      for (std::size_t i = 0; i < gyr.t_s.size(); ++i) {
+        if (std::abs(gyr.t_s[i] - log.t_s[i]) > 1e-6 * std::max(1.0, std::abs(log.t_s[i])))
+          throw InputError(fmt::format(
+              "{}: data row {}: timestamp {:.9g} s differs from {}'s {:.9g} s; accelerometer and "
+              "gyroscope files must share timestamps",
+              paths.gyro, i + 1, gyr.t_s[i], paths.accel, log.t_s[i]));
+      }
+    }
+    log.gyro_raw = std::move(gyr.gyr);
+    if (log.temp_c.empty()) log.temp_c = std::move(gyr.temp);
+  }
+  if (!paths.mag.empty()) {
+    Series mag = read_series(paths.mag, options, Only::kMag);
+    if (mag.mag.empty()) throw InputError(fmt::format("{}: no magnetometer columns", paths.mag));
+    adopt(log, mag, paths.mag);
+    sources.push_back(paths.mag);
+    log.mag_t_s = std::move(mag.t_s);
+    log.mag_raw = std::move(mag.mag);
+  }
+  PLUMB_ENSURE(!sources.empty(), "read_split_logs needs at least one path");
+  log.source = fmt::format("{}", fmt::join(sources, " + "));
+  log.rate_hz = mean_rate(log.t_s.empty() ? log.mag_t_s : log.t_s);
+  if (!log.timestamps_synthesised) check_gaps(log.t_s, log.source, log);
+  return log;
+}
+
+}  // namespace plumb::io

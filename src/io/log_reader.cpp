@@ -1,0 +1,553 @@
+#include "plumb/io/log_reader.hpp"
+
+#include <fast_float/fast_float.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include "plumb/core/error.hpp"
+
+namespace plumb::io {
+namespace {
+
+constexpr std::size_t kSampleLines = 256;
+constexpr std::size_t kChunkBytes = 1 << 20;
+
+bool is_blank(char c) { return c == ' ' || c == '\t'; }
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (is_blank(s.front()) || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (is_blank(s.back()) || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// Lower-case alphanumerics only: "Acc_X [g]" -> "accxg".
+std::string squash(std::string_view s) {
+  std::string out;
+  for (char c : s) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u)) out.push_back(static_cast<char>(std::tolower(u)));
+  }
+  return out;
+}
+
+// Names without units: the role a squashed header name stands for.
+std::optional<Role> exact_role(const std::string& n) {
+  static const std::map<std::string, Role> kNames = [] {
+    std::map<std::string, Role> m;
+    for (const char* s : {"t", "time", "timestamp", "stamp", "sec", "seconds", "timesec",
+                          "timestamps", "tstamp", "unixtime", "epoch"})
+      m[s] = Role::kTime;
+    const char* acc[] = {"a",      "acc",    "accel",  "accelerometer", "acceleration",
+                         "linacc", "accraw", "rawacc", "imua",          "f",
+                         "sf"};
+    const char* gyr[] = {"g",    "gyr",     "gyro",    "gyroscope",       "w",   "omega", "angvel",
+                         "rate", "gyroraw", "rawgyro", "angularvelocity", "imuw"};
+    const char* mag[] = {"m",      "mag",    "magn", "magnetometer", "compass", "field",
+                         "magraw", "rawmag", "h"};
+    const Role ax[] = {Role::kAx, Role::kAy, Role::kAz};
+    const Role gx[] = {Role::kGx, Role::kGy, Role::kGz};
+    const Role mx[] = {Role::kMx, Role::kMy, Role::kMz};
+    const char axes[] = {'x', 'y', 'z'};
+    for (int i = 0; i < 3; ++i) {
+      for (const char* p : acc) {
+        m[std::string(p) + axes[i]] = ax[i];
+        m[std::string(1, axes[i]) + p] = ax[i];
+      }
+      for (const char* p : gyr) {
+        m[std::string(p) + axes[i]] = gx[i];
+        m[std::string(1, axes[i]) + p] = gx[i];
+      }
+      for (const char* p : mag) {
+        m[std::string(p) + axes[i]] = mx[i];
+        m[std::string(1, axes[i]) + p] = mx[i];
+      }
+    }
+    for (const char* s : {"temp", "temperature", "tmp", "dietemp", "imutemp", "thermometer"})
+      m[s] = Role::kTemp;
+    return m;
+  }();
+  auto it = kNames.find(n);
+  if (it == kNames.end()) return std::nullopt;
+  return it->second;
+}
+
+// Unit suffixes a header name may carry, longest first so "ms2" wins over "s".
+constexpr std::string_view kUnitSuffixes[] = {
+    "counts", "gauss", "mps2", "degs", "rads", "ms2", "dps", "lsb", "raw", "deg",
+    "rad",    "ut",    "nt",   "ms",   "us",   "ns",  "g",   "s",   "c"};
+
+}  // namespace
+
+std::string_view role_name(Role r) {
+  static constexpr std::string_view kNames[] = {"t",  "ax", "ay", "az", "gx",   "gy",
+                                                "gz", "mx", "my", "mz", "temp", "-"};
+  return kNames[static_cast<int>(r)];
+}
+
+std::optional<Role> parse_role(std::string_view s) {
+  const std::string q = squash(s);
+  if (q.empty() || s == "-" || s == "_" || q == "skip" || q == "none") return Role::kNone;
+  for (int i = 0; i < kNumRoles; ++i)
+    if (q == role_name(static_cast<Role>(i))) return static_cast<Role>(i);
+  if (auto r = exact_role(q)) return r;
+  return std::nullopt;
+}
+
+HeaderGuess guess_role(std::string_view header_name) {
+  // A unit in brackets ("ax [m/s^2]", "t(ms)") is taken apart first.
+  std::string_view name = header_name;
+  std::string unit;
+  if (auto open = name.find_first_of("[("); open != std::string_view::npos) {
+    auto close = name.find_first_of("])", open);
+    unit =
+        squash(name.substr(open + 1, close == std::string_view::npos ? close : close - open - 1));
+    name = name.substr(0, open);
+  }
+  const std::string q = squash(name);
+  if (auto r = exact_role(q)) return {*r, unit};
+  for (std::string_view suffix : kUnitSuffixes) {
+    if (q.size() > suffix.size() &&
+        q.compare(q.size() - suffix.size(), suffix.size(), suffix) == 0) {
+      if (auto r = exact_role(q.substr(0, q.size() - suffix.size())))
+        return {*r, unit.empty() ? std::string(suffix) : unit};
+    }
+  }
+  return {Role::kNone, unit};
+}
+
+int Layout::column_of(Role r) const {
+  for (std::size_t i = 0; i < roles.size(); ++i)
+    if (roles[i] == r) return static_cast<int>(i);
+  return -1;
+}
+
+void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& out) {
+  out.clear();
+  if (delimiter == ' ') {
+    std::size_t i = 0;
+    const std::size_t n = line.size();
+    while (i < n) {
+      while (i < n && (is_blank(line[i]) || line[i] == '\r')) ++i;
+      if (i >= n) break;
+      std::size_t j = i;
+      while (j < n && !is_blank(line[j]) && line[j] != '\r') ++j;
+      out.push_back(line.substr(i, j - i));
+      i = j;
+    }
+    return;
+  }
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t pos = line.find(delimiter, start);
+    if (pos == std::string_view::npos) {
+      out.push_back(trim(line.substr(start)));
+      return;
+    }
+    out.push_back(trim(line.substr(start, pos - start)));
+    start = pos + 1;
+  }
+}
+
+bool parse_double(std::string_view field, double& value) {
+  if (field.empty()) return false;
+  const char* first = field.data();
+  const char* last = first + field.size();
+  if (*first == '+') ++first;  // fast_float rejects a leading '+', which loggers do write
+  const auto res = fast_float::from_chars(first, last, value);
+  return res.ec == std::errc() && res.ptr == last && std::isfinite(value);
+}
+
+LogReader::LogReader(std::string path, ReadOptions options)
+    : path_(std::move(path)), options_(std::move(options)) {
+  file_ = std::fopen(path_.c_str(), "rb");
+  if (file_ == nullptr)
+    throw InputError(fmt::format("{}: cannot open: {}", path_, std::strerror(errno)));
+  if (std::fseek(file_, 0, SEEK_END) == 0) {
+    const long size = std::ftell(file_);
+    file_size_ = size > 0 ? static_cast<std::uint64_t>(size) : 0;
+    std::fseek(file_, 0, SEEK_SET);
+  }
+  buffer_.resize(kChunkBytes);
+  detect_layout();
+}
+
+LogReader::~LogReader() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+void LogReader::fail(std::uint64_t line, const std::string& what) const {
+  if (line == 0) throw InputError(fmt::format("{}: {}", path_, what));
+  throw InputError(fmt::format("{}:{}: {}", path_, line, what));
+}
+
+bool LogReader::read_line(std::string_view& out, std::uint64_t& number) {
+  while (true) {
+    const char* base = buffer_.data();
+    const void* nl = std::memchr(base + begin_, '\n', end_ - begin_);
+    if (nl != nullptr) {
+      const auto pos = static_cast<std::size_t>(static_cast<const char*>(nl) - base);
+      out = std::string_view(base + begin_, pos - begin_);
+      bytes_consumed_ += pos + 1 - begin_;
+      begin_ = pos + 1;
+      break;
+    }
+    if (eof_) {
+      if (begin_ == end_) return false;
+      out = std::string_view(base + begin_, end_ - begin_);
+      bytes_consumed_ += end_ - begin_;
+      begin_ = end_;
+      break;
+    }
+    // Move the partial line to the front and read more; grow for long lines up to the limit.
+    if (begin_ > 0) {
+      std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+      end_ -= begin_;
+      begin_ = 0;
+    }
+    if (end_ == buffer_.size()) {
+      if (buffer_.size() > options_.max_line_bytes)
+        fail(line_number_ + 1,
+             fmt::format("line longer than {} bytes: not a text log?", options_.max_line_bytes));
+      buffer_.resize(buffer_.size() * 2);
+    }
+    const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+    end_ += got;
+    if (got == 0) {
+      if (std::ferror(file_)) fail(0, "read error");
+      eof_ = true;
+    }
+  }
+  ++line_number_;
+  number = line_number_;
+  if (number == 1 && out.size() >= 3 && std::memcmp(out.data(), "\xEF\xBB\xBF", 3) == 0)
+    out.remove_prefix(3);  // UTF-8 byte-order mark
+  if (!out.empty() && out.back() == '\r') out.remove_suffix(1);
+  if (out.size() > options_.max_line_bytes)
+    fail(number,
+         fmt::format("line longer than {} bytes: not a text log?", options_.max_line_bytes));
+  return true;
+}
+
+namespace {
+
+bool is_comment(std::string_view t) {
+  return !t.empty() && (t.front() == '#' || t.front() == '%' || t.starts_with("//"));
+}
+
+bool looks_binary(std::string_view t) {
+  for (char c : t) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u == 0 || (u < 0x20 && c != '\t')) return true;
+  }
+  return false;
+}
+
+struct Shape {
+  std::size_t fields = 0;
+  std::vector<bool> numeric;
+  bool operator==(const Shape&) const = default;
+  bool operator<(const Shape& o) const {
+    return fields != o.fields ? fields < o.fields : numeric < o.numeric;
+  }
+  [[nodiscard]] std::size_t numeric_count() const {
+    return static_cast<std::size_t>(std::count(numeric.begin(), numeric.end(), true));
+  }
+};
+
+Shape shape_of(std::string_view line, char delim, std::vector<std::string_view>& scratch) {
+  split_fields(line, delim, scratch);
+  Shape s;
+  s.fields = scratch.size();
+  s.numeric.resize(scratch.size());
+  double v;
+  for (std::size_t i = 0; i < scratch.size(); ++i) {
+    // "nan" is numeric for the layout's sake, so a NaN row is reported as such later.
+    const auto f = scratch[i];
+    s.numeric[i] = parse_double(f, v) || squash(f) == "nan" || squash(f) == "inf" ||
+                   squash(f) == "inf" || squash(f) == "infinity";
+  }
+  return s;
+}
+
+std::optional<double> preamble_rate(std::string_view line) {
+  std::vector<std::string_view> parts;
+  for (char d : {',', ':', '=', ';', '\t', ' '}) {
+    split_fields(line, d, parts);
+    if (parts.size() != 2) continue;
+    const std::string key = squash(parts[0]);
+    static const char* kKeys[] = {
+        "fs", "rate", "samplerate", "samplingrate", "samplingfrequency", "frequency", "freq",
+        "hz", "odr",  "ratehz",     "fshz",         "sampleratehz",      "datarate"};
+    double v;
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) != std::end(kKeys) &&
+        parse_double(parts[1], v) && v > 0)
+      return v;
+  }
+  return std::nullopt;
+}
+
+std::optional<TimeUnits> units_from_step(double step) {
+  // Plausible IMU rates are 10 Hz .. 5 kHz; in those bands the four units do not overlap.
+  if (step >= 2e-4 && step <= 0.1) return TimeUnits::kSeconds;
+  if (step >= 0.2 && step <= 100) return TimeUnits::kMilliseconds;
+  if (step >= 200 && step <= 1e5) return TimeUnits::kMicroseconds;
+  if (step >= 2e5 && step <= 1e8) return TimeUnits::kNanoseconds;
+  return std::nullopt;
+}
+
+}  // namespace
+
+void LogReader::detect_layout() {
+  std::vector<Line> sample;
+  std::vector<std::string> skipped_lines;  // comments and blanks before data, for the preamble
+  std::string_view text;
+  std::uint64_t number = 0;
+  while (sample.size() < kSampleLines && read_line(text, number)) {
+    const std::string_view t = trim(text);
+    if (t.empty()) continue;
+    if (looks_binary(t)) fail(number, "binary data where a text line was expected");
+    if (is_comment(t)) {
+      if (sample.empty()) layout_.preamble.emplace_back(t);
+      continue;
+    }
+    sample.push_back({number, std::string(t)});
+  }
+  if (sample.empty()) fail(0, "empty file: no data rows");
+
+  // Delimiter from the last sampled line, which is data in any log longer than its preamble.
+  const std::string& probe = sample.back().text;
+  layout_.delimiter = probe.find(',') != std::string::npos   ? ','
+                      : probe.find(';') != std::string::npos ? ';'
+                                                             : ' ';
+  std::vector<std::string_view> scratch;
+  std::vector<Shape> shapes;
+  shapes.reserve(sample.size());
+  for (const auto& l : sample) shapes.push_back(shape_of(l.text, layout_.delimiter, scratch));
+
+  // The data's shape: the one with the most numbers among shapes seen at least twice (a
+  // preamble line like `Fs,100` carries fewer numbers than a data row), the most frequent
+  // on a tie. The data starts at its first occurrence; a stray bad row later is the reader's.
+  std::map<Shape, std::size_t> counts;
+  for (const auto& s : shapes)
+    if (s.numeric_count() > 0) ++counts[s];
+  if (counts.empty()) {
+    if (sample.size() == 1) fail(sample[0].number, "header only: no data rows");
+    fail(sample.back().number, "no numeric data rows found");
+  }
+  const std::size_t min_count = shapes.size() >= 4 ? 2 : 1;
+  const Shape* data_ptr = nullptr;
+  for (const auto& [shape, count] : counts) {
+    if (count < min_count) continue;
+    if (data_ptr == nullptr || shape.numeric_count() > data_ptr->numeric_count() ||
+        (shape.numeric_count() == data_ptr->numeric_count() && count > counts[*data_ptr]))
+      data_ptr = &shape;
+  }
+  if (data_ptr == nullptr) fail(sample.back().number, "no two data rows alike: not a log?");
+  const Shape data_shape = *data_ptr;
+  std::size_t d = 0;
+  while (d < shapes.size() && !(shapes[d] == data_shape)) ++d;
+  PLUMB_ENSURE(d < shapes.size(), "data shape must occur");
+  const std::size_t ncol = data_shape.fields;
+  layout_.has_header = d > 0 && shapes[d - 1].fields == ncol &&
+                       shapes[d - 1].numeric_count() < data_shape.numeric_count();
+  const std::size_t preamble_end = layout_.has_header ? d - 1 : d;
+  for (std::size_t i = 0; i < preamble_end; ++i) {
+    layout_.preamble.push_back(sample[i].text);
+    if (!layout_.preamble_rate_hz) layout_.preamble_rate_hz = preamble_rate(sample[i].text);
+  }
+  if (layout_.preamble_rate_hz)
+    layout_.decisions.push_back(
+        fmt::format("rate {} Hz from the preamble", *layout_.preamble_rate_hz));
+  layout_.first_data_line = sample[d].number;
+  layout_.text_columns.resize(ncol);
+  for (std::size_t i = 0; i < ncol; ++i) layout_.text_columns[i] = !data_shape.numeric[i];
+
+  if (layout_.has_header) {
+    split_fields(sample[d - 1].text, layout_.delimiter, scratch);
+    for (auto f : scratch) layout_.names.emplace_back(f);
+  } else {
+    for (std::size_t i = 0; i < ncol; ++i) layout_.names.push_back(fmt::format("col{}", i + 1));
+  }
+
+  // Roles.
+  layout_.roles.assign(ncol, Role::kNone);
+  if (!options_.columns.empty()) {
+    if (options_.columns.size() != ncol)
+      fail(layout_.first_data_line,
+           fmt::format("--columns names {} columns but the data rows have {}",
+                       options_.columns.size(), ncol));
+    layout_.roles = options_.columns;
+    layout_.decisions.push_back("columns as given by --columns");
+  } else if (layout_.has_header) {
+    for (std::size_t i = 0; i < ncol; ++i) {
+      if (layout_.text_columns[i]) continue;
+      const HeaderGuess g = guess_role(layout_.names[i]);
+      if (g.role == Role::kNone) continue;
+      if (layout_.has(g.role)) {
+        layout_.decisions.push_back(fmt::format("column '{}' also looks like '{}'; using the first",
+                                                layout_.names[i], role_name(g.role)));
+        continue;
+      }
+      layout_.roles[i] = g.role;
+      layout_.unit_hints[static_cast<int>(g.role)] = g.unit;
+    }
+    std::string mapped;
+    for (std::size_t i = 0; i < ncol; ++i)
+      if (layout_.roles[i] != Role::kNone)
+        mapped += fmt::format("{}{}={}", mapped.empty() ? "" : " ", layout_.names[i],
+                              role_name(layout_.roles[i]));
+    layout_.decisions.push_back("columns from the header: " + (mapped.empty() ? "none" : mapped));
+  } else {
+    std::vector<std::size_t> numeric;
+    for (std::size_t i = 0; i < ncol; ++i)
+      if (!layout_.text_columns[i]) numeric.push_back(i);
+    std::vector<Role> order;
+    switch (numeric.size()) {
+      case 3:
+        order = {Role::kAx, Role::kAy, Role::kAz};
+        break;
+      case 4:
+        order = {Role::kTime, Role::kAx, Role::kAy, Role::kAz};
+        break;
+      case 6:
+        order = {Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy, Role::kGz};
+        break;
+      case 7:
+        order = {Role::kTime, Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy, Role::kGz};
+        break;
+      case 9:
+        order = {Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy,
+                 Role::kGz, Role::kMx, Role::kMy, Role::kMz};
+        break;
+      case 10:
+        order = {Role::kTime, Role::kAx, Role::kAy, Role::kAz, Role::kGx,
+                 Role::kGy,   Role::kGz, Role::kMx, Role::kMy, Role::kMz};
+        break;
+      default:
+        fail(layout_.first_data_line,
+             fmt::format("no header and {} numeric columns: cannot tell which is which; pass "
+                         "--columns (e.g. --columns t,ax,ay,az,gx,gy,gz)",
+                         numeric.size()));
+    }
+    for (std::size_t k = 0; k < numeric.size(); ++k) layout_.roles[numeric[k]] = order[k];
+    std::string names;
+    for (Role r : order) names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
+    layout_.decisions.push_back(
+        fmt::format("no header; {} numeric columns read as {}", numeric.size(), names));
+  }
+
+  // Time units.
+  const int tcol = layout_.column_of(Role::kTime);
+  if (tcol >= 0) {
+    const std::string& hint = layout_.unit_hints[static_cast<int>(Role::kTime)];
+    if (options_.time_units) {
+      layout_.time_units = options_.time_units;
+    } else if (auto u = parse_time_units(hint); u && !hint.empty()) {
+      layout_.time_units = u;
+      layout_.decisions.push_back(fmt::format("time units {} from the column name '{}'",
+                                              to_string(*u), layout_.names[tcol]));
+    } else {
+      std::vector<double> steps;
+      double prev = std::numeric_limits<double>::quiet_NaN();
+      for (std::size_t i = d; i < sample.size(); ++i) {
+        split_fields(sample[i].text, layout_.delimiter, scratch);
+        double v;
+        if (scratch.size() != ncol || !parse_double(scratch[tcol], v)) continue;
+        if (v > prev) steps.push_back(v - prev);
+        prev = v;
+      }
+      if (steps.empty()) {
+        layout_.time_units = TimeUnits::kSeconds;
+      } else {
+        std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+        const double median = steps[steps.size() / 2];
+        const auto u = units_from_step(median);
+        if (!u)
+          fail(layout_.first_data_line,
+               fmt::format("column '{}': cannot tell the time units from a median step of {:g}; "
+                           "pass --time-units s|ms|us|ns",
+                           layout_.names[tcol], median));
+        layout_.time_units = u;
+        layout_.decisions.push_back(
+            fmt::format("time units {} from the median step {:g}", to_string(*u), median));
+      }
+    }
+  }
+
+  std::size_t sampled_bytes = 0;
+  for (std::size_t i = d; i < sample.size(); ++i) sampled_bytes += sample[i].text.size() + 1;
+  const double per_row =
+      static_cast<double>(sampled_bytes) / static_cast<double>(sample.size() - d);
+  estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
+  pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
+                  std::make_move_iterator(sample.end()));
+}
+
+bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
+                          std::string& error) const {
+  split_fields(text, layout_.delimiter, row.fields);
+  row.line = number;
+  if (row.fields.size() != layout_.roles.size()) {
+    error = fmt::format("expected {} fields, found {}", layout_.roles.size(), row.fields.size());
+    return false;
+  }
+  row.value.fill(std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < layout_.roles.size(); ++i) {
+    const Role r = layout_.roles[i];
+    if (r == Role::kNone) continue;
+    double v;
+    if (!parse_double(row.fields[i], v)) {
+      const std::string_view f = row.fields[i];
+      const std::string q = squash(f);
+      std::string_view why = f.empty()                              ? "empty field"
+                             : (q == "nan" || q.starts_with("inf")) ? "not a finite number"
+                                                                    : "not a number";
+      double big;
+      const auto res = fast_float::from_chars(f.data(), f.data() + f.size(), big);
+      if (res.ec == std::errc() && res.ptr == f.data() + f.size() && !std::isfinite(big))
+        why = q.starts_with("inf") || q == "nan" ? "not a finite number" : "beyond double range";
+      error = f.empty()
+                  ? fmt::format("column '{}': {}", layout_.names[i], why)
+                  : fmt::format("column '{}': {}: \"{}\"", layout_.names[i], why, f.substr(0, 40));
+      return false;
+    }
+    row.value[static_cast<int>(r)] = v;
+  }
+  return true;
+}
+
+bool LogReader::next(Row& row) {
+  while (true) {
+    std::string_view text;
+    std::uint64_t number = 0;
+    if (pending_pos_ < pending_.size()) {
+      line_storage_ = std::move(pending_[pending_pos_].text);
+      number = pending_[pending_pos_].number;
+      ++pending_pos_;
+      text = line_storage_;
+    } else {
+      if (!pending_.empty()) {
+        pending_.clear();
+        pending_.shrink_to_fit();
+      }
+      if (!read_line(text, number)) return false;
+      text = trim(text);
+      if (text.empty() || is_comment(text)) continue;
+      if (looks_binary(text)) {
+        if (!options_.skip_bad_rows) fail(number, "binary data where a text line was expected");
+      }
+    }
+    std::string error;
+    if (parse_row(text, number, row, error)) return true;
+    if (!options_.skip_bad_rows) fail(number, error);
+    if (skipped_++ == 0) first_skip_ = fmt::format("{}:{}: {}", path_, number, error);
+  }
+}
+
+}  // namespace plumb::io

@@ -1,0 +1,164 @@
+#include "plumb/sim/protocol_simulator.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <random>
+
+#include "plumb/core/error.hpp"
+#include "plumb/io/calibration_file.hpp"
+
+namespace plumb::sim {
+namespace {
+
+Eigen::Quaterniond exp_so3(const Eigen::Vector3d& phi) {
+  const double a = phi.norm();
+  if (a < 1e-15) return Eigen::Quaterniond::Identity();
+  return Eigen::Quaterniond(Eigen::AngleAxisd(a, phi / a));
+}
+
+Eigen::Vector3d log_so3(const Eigen::Quaterniond& q) {
+  Eigen::AngleAxisd aa(q.normalized());
+  double angle = aa.angle();
+  Eigen::Vector3d axis = aa.axis();
+  if (angle > kPi) {
+    angle -= 2 * kPi;
+  }
+  return axis * angle;
+}
+
+// Minimum-jerk profile and its derivative, tau in [0, 1].
+double smooth(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
+double smooth_dot(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> spread_directions(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed ^ 0x5eed5eedULL);
+  std::normal_distribution<double> nd;
+  const Eigen::Quaterniond spin =
+      Eigen::Quaterniond(Eigen::Vector4d(nd(rng), nd(rng), nd(rng), nd(rng)).normalized());
+  std::vector<Eigen::Vector3d> out;
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = golden * i;
+    out.push_back(spin * Eigen::Vector3d(r * std::cos(phi), r * std::sin(phi), z));
+  }
+  return out;
+}
+
+ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
+  PLUMB_ENSURE(o.rate_hz > 0 && o.poses >= 1, "simulate_protocol: rate and poses must be positive");
+  ProtocolRecording rec;
+  std::mt19937_64 rng_yaw(o.seed * 7 + 1), rng_an(o.seed * 7 + 2), rng_ab(o.seed * 7 + 3),
+      rng_gn(o.seed * 7 + 4), rng_gb(o.seed * 7 + 5), rng_jit(o.seed * 7 + 6);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-1.0, 1.0);
+
+  // Orientation of each pose: the body direction u points up, with a random yaw.
+  const auto dirs = spread_directions(o.poses, o.seed);
+  for (const auto& u : dirs) {
+    // R_w_b such that R_w_bᵀ·e_z = u, i.e. R_w_b·u = e_z.
+    const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(u, Eigen::Vector3d::UnitZ());
+    const Eigen::Quaterniond yaw(Eigen::AngleAxisd(kPi * ud(rng_yaw), Eigen::Vector3d::UnitZ()));
+    rec.orientations.push_back((yaw * tilt).normalized());
+  }
+
+  // Segments: hold 0 (still start), then move, hold, move, hold ...
+  struct Segment {
+    double t0, t1;
+    int pose;  // hold: pose index; move: target pose index
+    bool moving;
+    Eigen::Vector3d phi;  // rotation vector of a move, in the start pose's body frame
+  };
+  std::vector<Segment> segs;
+  double t = 0;
+  segs.push_back({t, t + o.still_start_s, 0, false, Eigen::Vector3d::Zero()});
+  t += o.still_start_s;
+  for (int i = 1; i < o.poses; ++i) {
+    const Eigen::Quaterniond dq = rec.orientations[i - 1].conjugate() * rec.orientations[i];
+    segs.push_back({t, t + o.move_s, i, true, log_so3(dq)});
+    t += o.move_s;
+    segs.push_back({t, t + o.hold_s, i, false, Eigen::Vector3d::Zero()});
+    t += o.hold_s;
+  }
+  for (const auto& s : segs)
+    if (!s.moving) rec.holds.emplace_back(s.t0, s.t1);
+
+  const double dt = 1.0 / o.rate_hz;
+  const auto n = static_cast<std::size_t>(std::floor(t * o.rate_hz));
+  const double sa = o.accel_noise_density * std::sqrt(o.rate_hz);
+  const double sab = o.accel_bias_walk * std::sqrt(dt);
+  const double sg = o.gyro_noise_density * std::sqrt(o.rate_hz);
+  const double sgb = o.gyro_bias_walk * std::sqrt(dt);
+  Eigen::Vector3d ba = Eigen::Vector3d::Zero(), bg = Eigen::Vector3d::Zero();
+  auto& log = rec.log;
+  log.source = "simulated";
+  log.t_s.reserve(n);
+  log.accel_raw.reserve(n);
+  if (o.with_gyro) log.gyro_raw.reserve(n);
+  const Eigen::Vector3d g_w(0, 0, o.gravity);
+  std::size_t seg = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    double tk = static_cast<double>(k) * dt;
+    if (o.timestamp_jitter > 0 && k > 0) tk += o.timestamp_jitter * dt * 0.5 * ud(rng_jit);
+    while (seg + 1 < segs.size() && tk >= segs[seg].t1) ++seg;
+    const Segment& s = segs[seg];
+    Eigen::Quaterniond q;
+    Eigen::Vector3d w_b = Eigen::Vector3d::Zero();
+    if (s.moving) {
+      const double tau = std::clamp((tk - s.t0) / (s.t1 - s.t0), 0.0, 1.0);
+      q = rec.orientations[s.pose - 1] * exp_so3(smooth(tau) * s.phi);
+      w_b = smooth_dot(tau) / (s.t1 - s.t0) * s.phi;
+    } else {
+      q = rec.orientations[s.pose];
+    }
+    const Eigen::Vector3d f_b = q.conjugate() * g_w;
+    Eigen::Vector3d a = f_b + ba + sa * Eigen::Vector3d(nd(rng_an), nd(rng_an), nd(rng_an));
+    ba += sab * Eigen::Vector3d(nd(rng_ab), nd(rng_ab), nd(rng_ab));
+    Eigen::Vector3d a_raw = o.accel.invert(a);
+    if (o.quantize) a_raw = a_raw.array().round().matrix();
+    log.t_s.push_back(tk);
+    log.accel_raw.push_back(a_raw);
+    if (o.with_gyro) {
+      // The gyro's output units: rad/s or deg/s; w_b is in rad/s.
+      const double unit = o.gyro.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0;
+      Eigen::Vector3d w =
+          unit * w_b + bg + sg * Eigen::Vector3d(nd(rng_gn), nd(rng_gn), nd(rng_gn));
+      bg += sgb * Eigen::Vector3d(nd(rng_gb), nd(rng_gb), nd(rng_gb));
+      Eigen::Vector3d w_raw = o.gyro.invert(w);
+      if (o.quantize) w_raw = w_raw.array().round().matrix();
+      log.gyro_raw.push_back(w_raw);
+    }
+  }
+  log.rate_hz = n > 1 ? static_cast<double>(n - 1) / (log.t_s.back() - log.t_s.front()) : o.rate_hz;
+  log.accel_units = o.accel.input_units;
+  if (o.with_gyro) log.gyro_units = o.gyro.input_units;
+  return rec;
+}
+
+void write_log_csv(const io::ImuLog& log, const std::string& path) {
+  std::string out;
+  out.reserve(log.size() * 96);
+  const bool g = log.has_gyro(), tc = log.has_temp();
+  out += "t,ax,ay,az";
+  if (g) out += ",gx,gy,gz";
+  if (tc) out += ",temp";
+  out += '\n';
+  for (std::size_t i = 0; i < log.size(); ++i) {
+    const auto& a = log.accel_raw[i];
+    fmt::format_to(std::back_inserter(out), "{:.9f},{:.10g},{:.10g},{:.10g}", log.t_s[i], a[0],
+                   a[1], a[2]);
+    if (g) {
+      const auto& w = log.gyro_raw[i];
+      fmt::format_to(std::back_inserter(out), ",{:.10g},{:.10g},{:.10g}", w[0], w[1], w[2]);
+    }
+    if (tc) fmt::format_to(std::back_inserter(out), ",{:.4f}", log.temp_c[i]);
+    out += '\n';
+  }
+  io::write_file_atomic(path, out);
+}
+
+}  // namespace plumb::sim

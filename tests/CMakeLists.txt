@@ -1,0 +1,17 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Where the public recordings live (beside the checkout); tests that need them skip, saying
+# so, when the folder is absent.
+set(PLUMB_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Public recordings")
+
+file(GLOB_RECURSE PLUMB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(plumb_tests ${PLUMB_TEST_SOURCES} support/test_support.cpp)
+target_include_directories(plumb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(plumb_tests PRIVATE plumb::plumb GTest::gtest GTest::gtest_main fmt::fmt)
+target_compile_definitions(plumb_tests PRIVATE
+  PLUMB_SHARED_DATA="${PLUMB_SHARED_DATA}"
+  PLUMB_CLI="$<TARGET_FILE:plumb_cli>"
+  PLUMB_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(plumb_tests plumb_cli)
+gtest_discover_tests(plumb_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)

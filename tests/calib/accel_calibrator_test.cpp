@@ -1,0 +1,206 @@
+#include "plumb/calib/accel_calibrator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "plumb/core/error.hpp"
+#include "plumb/sim/protocol_simulator.hpp"
+#include "support/test_support.hpp"
+
+namespace plumb::calib {
+namespace {
+
+using models::AccelModel;
+
+AccelModel truth_counts() {
+  AccelModel m;
+  m.input_units = AccelUnits::kCounts;
+  m.output_units = AccelUnits::kG;
+  m.scale = Eigen::Vector3d(1.0064, 0.9969, 0.9937) / 16384.0;
+  m.bias << 15, -85, 223;
+  m.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  return m;
+}
+
+sim::ProtocolOptions protocol(double noise, std::uint64_t seed = 3) {
+  sim::ProtocolOptions o;
+  o.seed = seed;
+  o.poses = 24;
+  o.rate_hz = 100;
+  o.still_start_s = 20;
+  o.hold_s = 4;
+  o.move_s = 2;
+  o.accel = truth_counts();
+  o.gyro.input_units = GyroUnits::kRadPerSecond;
+  o.gyro.output_units = GyroUnits::kRadPerSecond;
+  o.accel_noise_density = noise;
+  o.gyro_noise_density = noise > 0 ? 1e-4 : 0.0;
+  return o;
+}
+
+AccelCalibrationOptions options_g() {
+  AccelCalibrationOptions o;
+  o.input_units = AccelUnits::kCounts;
+  o.output_units = AccelUnits::kG;
+  return o;
+}
+
+TEST(AccelNormResidual, AnalyticJacobianMatchesCentralDifferences) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> nd;
+  for (int trial = 0; trial < 200; ++trial) {
+    AccelModel::Params p;
+    p << 100 * nd(rng), 100 * nd(rng), 100 * nd(rng), 1e-4 * (1 + 0.1 * nd(rng)),
+        1e-4 * (1 + 0.1 * nd(rng)), 1e-4 * (1 + 0.1 * nd(rng)), 0.05 * nd(rng), 0.05 * nd(rng),
+        0.05 * nd(rng);
+    const Eigen::Vector3d a(1e4 * nd(rng), 1e4 * nd(rng), 1e4 * nd(rng));
+    Eigen::Matrix<double, 1, 9> J;
+    accel_norm_residual(p, a, 1.0, &J);
+    for (int k = 0; k < 9; ++k) {
+      const double h = 1e-6 * std::max(1e-4, std::abs(p[k]));
+      AccelModel::Params pp = p, pm = p;
+      pp[k] += h;
+      pm[k] -= h;
+      const double num =
+          (accel_norm_residual(pp, a, 1.0, nullptr) - accel_norm_residual(pm, a, 1.0, nullptr)) /
+          (2 * h);
+      ASSERT_NEAR(J[k], num, 1e-6 * std::max(1.0, std::abs(num)))
+          << "trial " << trial << " parameter " << k;
+    }
+  }
+}
+
+TEST(AccelCalibration, NoiselessSimulationRecoversAllNineParameters) {
+  const auto rec = sim::simulate_protocol(protocol(0.0));
+  const auto cal = calibrate_accel(rec.log, options_g());
+  const AccelModel truth = truth_counts();
+  const AccelModel& m = cal.fit.model;
+  EXPECT_EQ(cal.poses.size(), 24u);
+  // Bias compared in output units (counts × scale), scale relatively, angles absolutely.
+  EXPECT_TRUE(
+      test::near_vec(truth.bias.cwiseProduct(truth.scale), m.bias.cwiseProduct(truth.scale), 1e-9));
+  EXPECT_TRUE(test::near_vec(Eigen::Vector3d::Ones(), m.scale.cwiseQuotient(truth.scale), 1e-9));
+  EXPECT_TRUE(test::near_vec(truth.nonorthogonality, m.nonorthogonality, 1e-9));
+  EXPECT_LT(cal.fit.rmse_after, 1e-12);
+}
+
+// The bound the noise implies: white noise of density σ_c gives per-sample σ = σ_c·√rate on
+// each axis; the norm of a pose mean over n samples then has σ/√n. The Cramér–Rao bound of
+// the 9 parameters is (Jᵀ·W·J)⁻¹ with J the residual Jacobian at the truth over the true pose
+// readings, W = diag(n_i/σ²). Each parameter's error must be within 4 of its bound's sigmas.
+TEST(AccelCalibration, NoisyErrorsWithinFourSigmaOfTheNoiseBound) {
+  const double density = 150e-6;  // g/√Hz
+  int within = 0, total = 0;
+  for (std::uint64_t seed : {11u, 12u, 13u, 14u, 15u}) {
+    const auto o = protocol(density, seed);
+    const auto rec = sim::simulate_protocol(o);
+    const auto cal = calibrate_accel(rec.log, options_g());
+    ASSERT_EQ(cal.poses.size(), 24u) << "seed " << seed;
+    const AccelModel truth = truth_counts();
+    const double sigma = density * std::sqrt(o.rate_hz);
+    Eigen::MatrixXd J(cal.poses.size(), 9);
+    for (std::size_t i = 0; i < cal.poses.size(); ++i) {
+      const Eigen::Vector3d ideal =
+          truth.invert(truth.apply(cal.poses[i].accel_mean_raw).normalized());
+      Eigen::Matrix<double, 1, 9> row;
+      accel_norm_residual(truth.params(), ideal, 1.0, &row);
+      J.row(static_cast<Eigen::Index>(i)) = row * std::sqrt(double(cal.poses[i].samples())) / sigma;
+    }
+    const Eigen::MatrixXd cov = (J.transpose() * J).inverse();
+    const AccelModel::Params err = cal.fit.model.params() - truth.params();
+    for (int k = 0; k < 9; ++k) {
+      const double bound = std::sqrt(cov(k, k));
+      EXPECT_LT(std::abs(err[k]), 4 * bound) << "seed " << seed << " parameter " << k;
+      // The reported uncertainty agrees with the bound (same information, estimated noise).
+      EXPECT_NEAR(cal.fit.sigma[k], bound, 0.6 * bound) << "seed " << seed << " parameter " << k;
+      within += std::abs(err[k]) < 2 * bound;
+      ++total;
+    }
+  }
+  // Over 45 errors, about 95 % fall inside 2 sigma; fewer than 80 % would mean a biased fit.
+  EXPECT_GE(within, total * 8 / 10);
+}
+
+TEST(AccelCalibration, PhysicalUnitsInAndOut) {
+  auto o = protocol(0.0);
+  o.accel.input_units = AccelUnits::kMetersPerSecond2;
+  o.accel.output_units = AccelUnits::kMetersPerSecond2;
+  o.accel.scale << 1.0064, 0.9969, 0.9937;
+  o.accel.bias << 0.0088, -0.051, 0.133;
+  o.gravity = kStandardGravity;
+  const auto rec = sim::simulate_protocol(o);
+  AccelCalibrationOptions opt;  // units detected from the still start
+  const auto cal = calibrate_accel(rec.log, opt);
+  EXPECT_EQ(cal.fit.model.input_units, AccelUnits::kMetersPerSecond2);
+  EXPECT_EQ(cal.fit.model.output_units, AccelUnits::kMetersPerSecond2);
+  EXPECT_DOUBLE_EQ(cal.fit.gravity, kStandardGravity);
+  EXPECT_TRUE(test::near_vec(o.accel.params(), cal.fit.model.params(), 1e-8));
+  EXPECT_EQ(cal.fit.before_model, "identity");
+}
+
+TEST(AccelCalibration, TooFewPosesIsAnErrorThatSaysWhatToDo) {
+  auto o = protocol(100e-6);
+  o.poses = 7;
+  const auto rec = sim::simulate_protocol(o);
+  try {
+    (void)calibrate_accel(rec.log, options_g());
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("only 7 static poses found; need at least 9"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(AccelCalibration, PosesInOnePlaneDoNotPinTheModel) {
+  // Every pose has z horizontal: z's bias and scale cannot be told apart.
+  std::vector<StillPose> poses;
+  const AccelModel truth = truth_counts();
+  for (int i = 0; i < 16; ++i) {
+    const double a = 2 * kPi * i / 16;
+    StillPose p;
+    p.accel_mean_raw = truth.invert(Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
+    p.accel_cov_raw = Eigen::Matrix3d::Identity() * 4.0;
+    p.sample_count = 300;
+    poses.push_back(p);
+  }
+  AccelFitOptions fo;
+  fo.input_units = AccelUnits::kCounts;
+  try {
+    (void)fit_accel(poses, fo);
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("z near +g"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("z near -g"), std::string::npos) << msg;
+  }
+}
+
+TEST(AccelCalibration, NoStillStartIsAnError) {
+  auto o = protocol(100e-6);
+  o.still_start_s = 2.0;
+  o.hold_s = 2.0;
+  const auto rec = sim::simulate_protocol(o);
+  EXPECT_THROW((void)calibrate_accel(rec.log, options_g()), DataError);
+}
+
+TEST(AccelCalibration, ThresholdSweepPicksAUsableFactorAndReportsIt) {
+  const auto rec = sim::simulate_protocol(protocol(150e-6));
+  const auto cal = calibrate_accel(rec.log, options_g());
+  ASSERT_EQ(cal.sweep.size(), AccelCalibrationOptions{}.sweep_factors.size());
+  EXPECT_TRUE(cal.threshold_auto);
+  bool found = false;
+  for (const auto& t : cal.sweep) {
+    if (t.factor == cal.threshold_factor) {
+      found = true;
+      for (const auto& u : cal.sweep)
+        if (u.failure.empty()) EXPECT_LE(t.sigma_hat, u.sigma_hat);
+    }
+  }
+  EXPECT_TRUE(found);
+}
+
+}  // namespace
+}  // namespace plumb::calib

@@ -1,0 +1,90 @@
+// The plumb command line, end to end: exit codes, messages, and files written or not.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "plumb/io/calibration_file.hpp"
+#include "support/test_support.hpp"
+
+namespace plumb {
+namespace {
+
+using test::run_cli;
+using test::TempDir;
+
+class CalibrateCli : public ::testing::Test {
+ protected:
+  TempDir dir;
+  std::string out() const { return dir.path("calib.yaml"); }
+};
+
+TEST_F(CalibrateCli, SimulateThenCalibrateRecoversTheTruth) {
+  const std::string rec = dir.path("rec.csv"), truth = dir.path("truth.yaml");
+  auto sim = run_cli("simulate -q -o " + rec + " --truth " + truth + " --seed 5");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  auto r = run_cli("calibrate " + rec + " -o " + out());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("RMSE of |a| - g over 24 poses"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("ACC_fy = "), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("accelerometer units: counts"), std::string::npos) << r.err;
+  const auto cal = io::read_calibration(out());
+  const auto t = io::read_calibration(truth);
+  ASSERT_TRUE(cal.accelerometer && t.accelerometer);
+  const auto& m = cal.accelerometer->model;
+  const auto& mt = t.accelerometer->model;
+  // Default simulation noise (150 ug/sqrt(Hz)) allows about 1e-4 on scale and angles.
+  EXPECT_TRUE(test::near_vec(Eigen::Vector3d::Ones(), m.scale.cwiseQuotient(mt.scale), 5e-4));
+  EXPECT_TRUE(test::near_vec(mt.nonorthogonality, m.nonorthogonality, 1e-3));
+  EXPECT_TRUE(test::near_vec(mt.bias, m.bias, 10.0));  // counts, at 16384 per g
+  ASSERT_TRUE(cal.accelerometer->fit.has_value());
+  EXPECT_EQ(cal.accelerometer->fit->poses, 24u);
+  EXPECT_LT(cal.accelerometer->fit->rmse_after, cal.accelerometer->fit->rmse_before);
+}
+
+TEST_F(CalibrateCli, BadNumberIsOneLineExitTwoAndNoOutput) {
+  const auto log =
+      dir.write("log.csv", "t,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n0.02,0,0,1\n0.03,0,0,1.2.3\n");
+  auto r = run_cli("calibrate " + log + " -o " + out());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "plumb: " + log + ":5: column 'az': not a number: \"1.2.3\"\n");
+  EXPECT_FALSE(std::filesystem::exists(out()));
+}
+
+TEST_F(CalibrateCli, TooFewPosesIsExitThreeAndNoOutput) {
+  const std::string rec = dir.path("rec.csv");
+  ASSERT_EQ(run_cli("simulate -q -o " + rec + " --poses 7").exit_code, 0);
+  auto r = run_cli("calibrate -q " + rec + " -o " + out());
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("only 7 static poses found; need at least 9"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << "no confident numbers: " << r.out;
+  EXPECT_FALSE(std::filesystem::exists(out()));
+}
+
+TEST_F(CalibrateCli, RefusesToWriteOverItsInput) {
+  const std::string rec = dir.path("rec.csv");
+  ASSERT_EQ(run_cli("simulate -q -o " + rec).exit_code, 0);
+  const std::string before = test::slurp(rec);
+  auto r = run_cli("calibrate -q " + rec + " -o " + rec);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("refusing to write over an input file"), std::string::npos) << r.err;
+  EXPECT_EQ(test::slurp(rec), before);
+}
+
+TEST_F(CalibrateCli, UsageErrorIsExitOne) {
+  auto r = run_cli("calibrate --no-such-flag");
+  EXPECT_EQ(r.exit_code, 1);
+}
+
+TEST_F(CalibrateCli, InspectListsTheStillIntervals) {
+  const std::string rec = dir.path("rec.csv");
+  ASSERT_EQ(run_cli("simulate -q -o " + rec + " --poses 12").exit_code, 0);
+  auto r = run_cli("inspect " + rec);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("still start: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("still intervals at 6 x the still start's variance: 12"), std::string::npos)
+      << r.out;
+}
+
+}  // namespace
+}  // namespace plumb

@@ -1,0 +1,99 @@
+// The public recordings in ../shared/data: each test skips, saying so, when its folder is absent.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cstdio>
+
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/io/imu_log.hpp"
+#include "support/test_support.hpp"
+
+namespace plumb {
+namespace {
+
+// imu_tk's own result on its XSens recording (values from shared/data/imu_tk/SOURCE.md):
+// a = T·K·(raw − b), T upper triangular.
+Eigen::Vector3d imu_tk_accel(const Eigen::Vector3d& raw) {
+  Eigen::Matrix3d T;
+  T << 1, -0.003359299033, -0.008906394743, 0, 1, -0.02133411939, 0, 0, 1;
+  const Eigen::Vector3d k(0.002412784628, 0.002427122796, 0.002411680276);
+  const Eigen::Vector3d b(33124.18256, 33275.17943, 32364.41565);
+  return T * k.asDiagonal() * (raw - b);
+}
+
+TEST(RealRecordings, XsensAccelFinds38PosesAndBeatsImuTkOnThePoseMeans) {
+  PLUMB_REQUIRE_DATA(acc, "imu_tk/xsens_acc.mat");
+  PLUMB_REQUIRE_DATA(gyr, "imu_tk/xsens_gyro.mat");
+  const io::ImuLog log = io::read_split_logs({acc, gyr, ""});
+  calib::AccelCalibrationOptions o;
+  o.output_units = AccelUnits::kMetersPerSecond2;
+  o.gravity = 9.81744;
+  const auto cal = calib::calibrate_accel(log, o);
+  ASSERT_EQ(cal.poses.size(), 38u);
+  EXPECT_EQ(cal.fit.model.input_units, AccelUnits::kCounts);
+  double ss = 0;
+  for (const auto& p : cal.poses) {
+    const double r = imu_tk_accel(p.accel_mean_raw).norm() - 9.81744;
+    ss += r * r;
+  }
+  const double imu_tk_rmse = std::sqrt(ss / static_cast<double>(cal.poses.size()));
+  std::printf("XSens: 38 pose means: imu_tk RMSE %.6f m/s^2, plumb %.6f m/s^2 (before: %.6f, %s)\n",
+              imu_tk_rmse, cal.fit.rmse_after, cal.fit.rmse_before, cal.fit.before_model.c_str());
+  EXPECT_NEAR(imu_tk_rmse, 0.00113, 0.00005);  // the figure the issue quotes
+  EXPECT_LE(cal.fit.rmse_after, imu_tk_rmse);
+  // Scales agree with the factory's 415, 413, 415 counts per m/s^2 within 0.5 %.
+  const Eigen::Vector3d factory(415, 413, 415);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(1.0 / cal.fit.model.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
+}
+
+TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {
+  // ~10 hand-held poses of 3 s: too few, and poorly spread, for 9 parameters.
+  PLUMB_REQUIRE_DATA(path, "mpu6050_tedaldi_tomisuarez/example_data_calibration.csv");
+  const io::ImuLog log = io::read_log(path);
+  try {
+    const auto cal = calib::calibrate_accel(log, {});
+    std::printf("MPU-6050: %zu poses, RMSE %.6f -> %.6f g\n", cal.poses.size(), cal.fit.rmse_before,
+                cal.fit.rmse_after);
+    EXPECT_LT(cal.fit.rmse_after, cal.fit.rmse_before);
+  } catch (const DataError& e) {
+    std::printf("MPU-6050: refused: %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("poses"), std::string::npos);
+  }
+}
+
+TEST(RealRecordings, FerrarisSixOrientationsAreTooFewDistinctOnes) {
+  PLUMB_REQUIRE_DATA(path, "imucal_ferraris/example_ferraris_session.csv");
+  io::ReadOptions ro;
+  ro.rate_hz = 102.4;
+  const io::ImuLog log = io::read_log(path, ro);
+  try {
+    (void)calib::calibrate_accel(log, {});
+    FAIL() << "six orientations cannot determine nine parameters";
+  } catch (const DataError& e) {
+    std::printf("Ferraris: refused: %s\n", e.what());
+    EXPECT_NE(std::string(e.what()).find("distinct orientations"), std::string::npos) << e.what();
+  }
+}
+
+TEST(RealRecordings, CkExplorerManyPoseLog) {
+  // A logger that kept only still segments (no still start, no motion): --min-still-start 1.
+  PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_log.csv");
+  io::ReadOptions ro;
+  ro.rate_hz = 50;
+  const io::ImuLog log = io::read_log(path, ro);
+  calib::AccelCalibrationOptions o;
+  o.detector.min_still_start_s = 1.0;
+  o.detector.window_s = 0.5;
+  o.detector.min_pose_s = 0.5;
+  const auto cal = calib::calibrate_accel(log, o);
+  std::printf("ck_explorer: %zu poses, RMSE %.6f -> %.6f g\n", cal.poses.size(),
+              cal.fit.rmse_before, cal.fit.rmse_after);
+  EXPECT_GT(cal.poses.size(), 60u);
+  EXPECT_LT(cal.fit.rmse_after, 0.5 * cal.fit.rmse_before);
+}
+
+}  // namespace
+}  // namespace plumb

@@ -1,0 +1,57 @@
+#pragma once
+// Helpers shared by the tests: temporary folders, the public recordings, running the CLI,
+// and matchers that print expected, actual and difference.
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+
+namespace plumb::test {
+
+/// A fresh temporary folder, removed with the object.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] std::string path(const std::string& name) const;
+  /// Writes `content` to `name` in the folder and returns its path.
+  std::string write(const std::string& name, const std::string& content) const;
+
+ private:
+  std::filesystem::path dir_;
+};
+
+/// `../shared/data/<rel>`; empty when the folder is absent.
+std::string shared_data(const std::string& rel);
+
+/// Skips the test (saying so) when a public recording is absent.
+#define PLUMB_REQUIRE_DATA(var, rel)                       \
+  const std::string var = ::plumb::test::shared_data(rel); \
+  if (var.empty()) GTEST_SKIP() << "skipped: " << (rel) << " not found in " << PLUMB_SHARED_DATA
+
+/// Result of running the plumb binary.
+struct CliResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+/// Runs `plumb <args>` (a shell-quoted argument string).
+CliResult run_cli(const std::string& args);
+
+/// Reads a whole file.
+std::string slurp(const std::string& path);
+
+inline ::testing::AssertionResult near_vec(const Eigen::VectorXd& expected,
+                                           const Eigen::VectorXd& actual, double tol) {
+  const double err = (expected - actual).cwiseAbs().maxCoeff();
+  if (err <= tol) return ::testing::AssertionSuccess();
+  Eigen::IOFormat f(Eigen::FullPrecision, Eigen::DontAlignCols, ", ", ", ", "", "", "[", "]");
+  return ::testing::AssertionFailure()
+         << "expected " << expected.transpose().format(f) << "\n  actual "
+         << actual.transpose().format(f) << "\n  max |diff| " << err << " > " << tol;
+}
+
+}  // namespace plumb::test
