@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -45,11 +46,7 @@ void print_matrix(const char* name, const Eigen::Matrix3d& m, int prec) {
                fmt::arg("w", prec + 4), fmt::arg("p", prec));
 }
 
-void run(const CalibrateArgs& args) {
-  const io::ImuLog log = args.log.read();
-  for (const auto& d : log.decisions) note(args.quiet, "read: " + d);
-  for (const auto& w : log.warnings) note(args.quiet, "warning: " + w);
-
+calib::AccelCalibration fit_accel_from_args(const CalibrateArgs& args, const io::ImuLog& log) {
   calib::AccelCalibrationOptions opt;
   opt.detector.window_s = args.window_s;
   opt.detector.min_pose_s = args.min_pose_s;
@@ -64,16 +61,15 @@ void run(const CalibrateArgs& args) {
   opt.gravity = args.gravity;
   std::string why;
   if (!opt.detector.IsValid(&why)) throw CLI::ValidationError("detector", why);
+  return calib::calibrate_accel(log, opt);
+}
 
-  const calib::AccelCalibration cal = calib::calibrate_accel(log, opt);
-  for (const auto& n : cal.notes) note(args.quiet, n);
+void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
+                 const calib::AccelCalibration& cal) {
   const auto& fit = cal.fit;
   const auto& m = fit.model;
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
-
-  fmt::print("plumb {} calibrate: accelerometer\n", PLUMB_VERSION);
-  fmt::print("log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
-             log.rate_hz, log.duration_s());
+  fmt::print("accelerometer\n");
   const auto& ss = cal.still_start.range;
   fmt::print("still start: {:.2f} - {:.2f} s ({:.1f} s)\n", log.t_s[ss.begin], log.t_s[ss.end - 1],
              log.t_s[ss.end - 1] - log.t_s[ss.begin]);
@@ -104,11 +100,8 @@ void run(const CalibrateArgs& args) {
   const int ps = decimals_for(m.scale.cwiseAbs().maxCoeff());
   print_matrix("T", m.T(), 4);
   fmt::print("S = diag{}\n", fmt_vec(m.scale, ps));
-  fmt::print(
-      "b = {} {}\n",
-      fmt_vec(m.bias,
-              decimals_for(m.bias.cwiseAbs().maxCoeff() > 1 ? 1 : m.bias.cwiseAbs().maxCoeff())),
-      in_u);
+  fmt::print("b = {} {}\n",
+             fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
   if (fit.sigma.any()) {
     const auto& s = fit.sigma;
     fmt::print("1-sigma: b {} {}, S {}, T (t_yx, t_zx, t_zy) {}\n",
@@ -118,18 +111,49 @@ void run(const CalibrateArgs& args) {
   }
   fmt::print("compensation (acc_n raw in {}, ACC_f calibrated in {}):\n", in_u, out_u);
   for (const auto& e : exporters::accel_equations(m)) fmt::print("  {}\n", e);
-  for (const auto& w : fit.warnings) note(args.quiet, "warning: " + w);
+}
+
+io::AccelBlock accel_block(const calib::AccelCalibration& cal) {
+  const auto& fit = cal.fit;
+  io::AccelBlock block;
+  block.model = fit.model;
+  if (fit.sigma.any()) block.sigma = fit.sigma;
+  block.fit = io::AccelFitInfo{cal.poses.size(),      fit.rmse_before, fit.rmse_after,
+                               fit.before_model,      fit.gravity,     cal.threshold_factor,
+                               fit.model.output_units};
+  return block;
+}
+
+void run(const CalibrateArgs& args) {
+  const io::ImuLog log = args.log.read();
+  for (const auto& d : log.decisions) note(args.quiet, "read: " + d);
+  for (const auto& w : log.warnings) note(args.quiet, "warning: " + w);
+  if (!log.has_accel() && !log.has_mag())
+    throw InputError(
+        fmt::format("{}: no accelerometer or magnetometer columns to calibrate", log.source));
+
+  // Fit everything first, so a sensor the data cannot support stops plumb before any number
+  // is printed or written.
+  std::optional<calib::AccelCalibration> acc;
+  if (log.has_accel()) acc = fit_accel_from_args(args, log);
+  for (const auto& n : acc ? acc->notes : std::vector<std::string>{}) note(args.quiet, n);
+  // [gyroscope: fit]
+  // [magnetometer: fit]
+
+  fmt::print("plumb {} calibrate\n", PLUMB_VERSION);
+  fmt::print("log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
+             log.rate_hz, log.duration_s());
+  io::CalibrationFile file;
+  file.generator = std::string("plumb ") + PLUMB_VERSION;
+  if (acc) {
+    print_accel(args, log, *acc);
+    file.accelerometer = accel_block(*acc);
+    for (const auto& w : acc->fit.warnings) note(args.quiet, "warning: " + w);
+  }
+  // [gyroscope: print and file]
+  // [magnetometer: print and file]
 
   if (!args.output.empty()) {
-    io::CalibrationFile file;
-    file.generator = std::string("plumb ") + PLUMB_VERSION;
-    io::AccelBlock block;
-    block.model = m;
-    if (fit.sigma.any()) block.sigma = fit.sigma;
-    block.fit =
-        io::AccelFitInfo{cal.poses.size(), fit.rmse_before,      fit.rmse_after, fit.before_model,
-                         fit.gravity,      cal.threshold_factor, m.output_units};
-    file.accelerometer = block;
     io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());
     note(args.quiet, fmt::format("wrote {}", args.output));
   }
@@ -139,7 +163,8 @@ void run(const CalibrateArgs& args) {
 
 void add_calibrate(CLI::App& app) {
   auto args = std::make_shared<CalibrateArgs>();
-  auto* sub = app.add_subcommand("calibrate", "Calibrate the accelerometer from still poses");
+  auto* sub = app.add_subcommand(
+      "calibrate", "Calibrate the accelerometer (and gyroscope, magnetometer) from one recording");
   args->log.add_to(*sub);
   sub->add_option("-o,--output", args->output, "Write the calibration file (YAML)");
   sub->add_option(
@@ -162,6 +187,8 @@ void add_calibrate(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--poses", args->show_poses, "Print the residual of every pose");
   sub->add_flag("-q,--quiet", args->quiet, "Print only the summary");
+  // [gyroscope: flags]
+  // [magnetometer: flags]
   sub->callback([args] { run(*args); });
 }
 
