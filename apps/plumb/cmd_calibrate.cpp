@@ -6,9 +6,11 @@
 #include <memory>
 #include <optional>
 
+#include "calibrate_mag.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/export/equations.hpp"
 #include "plumb/io/calibration_file.hpp"
@@ -26,7 +28,11 @@ struct CalibrateArgs {
   double min_pose_s = 1.0;
   double min_still_start_s = 5.0;
   bool show_poses = false;
+  std::string gyro_output_units = "rad/s";
+  std::string gyro_bias = "still";
+  bool show_motions = false;
   bool quiet = false;
+  MagArgs mag;
 };
 
 std::string fmt_vec(const Eigen::Vector3d& v, int prec = 4) {
@@ -124,6 +130,51 @@ io::AccelBlock accel_block(const calib::AccelCalibration& cal) {
   return block;
 }
 
+void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g) {
+  const auto& m = g.model;
+  const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
+  fmt::print("gyroscope (in the accelerometer frame)\n");
+  fmt::print("bias ({}): {} {}\n", args.gyro_bias == "fit" ? "fitted" : "mean of the still start",
+             fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
+  fmt::print("motions:     {} used of {}\n", g.motions_used, g.motions.size());
+  fmt::print("gravity-prediction error (RMS over {} motions): {:.4f} deg ({}) -> {:.4f} deg\n",
+             g.motions_used, g.rms_before_deg, g.before_model, g.rms_after_deg);
+  if (args.show_motions) {
+    fmt::print("  motion   t [s]          turned [deg]  before [deg]  after [deg]\n");
+    for (const auto& mo : g.motions)
+      fmt::print("  {:>2}->{:<3} {:>6.1f}-{:<6.1f}  {:>12.1f}  {:>12.3f}  {:>11.3f}{}\n",
+                 mo.from_pose + 1, mo.to_pose + 1, mo.t_begin_s, mo.t_end_s, mo.rotation_deg,
+                 mo.residual_before_deg, mo.residual_after_deg,
+                 mo.used ? "" : "  (left out: " + mo.left_out_because + ")");
+  }
+  print_matrix("M", m.matrix, decimals_for(m.matrix.cwiseAbs().maxCoeff()));
+  const auto d = m.decompose();
+  fmt::print("  = R * T * S: scale {}, non-orthogonality {}, misalignment yaw/pitch/roll {} deg\n",
+             fmt_vec(d.scale, decimals_for(d.scale.cwiseAbs().maxCoeff())),
+             fmt_vec(d.nonorthogonality), fmt_vec(d.euler_zyx_rad * kDegPerRad, 3));
+  if (g.sigma.tail<9>().any()) {
+    Eigen::Matrix3d sm;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) sm(r, c) = g.sigma[3 + 3 * r + c];
+    fmt::print("1-sigma of M: max {:.3g} {} per {}\n", sm.maxCoeff(), out_u, in_u);
+  }
+  if (g.bias_vs_temperature) {
+    const auto& l = *g.bias_vs_temperature;
+    fmt::print("bias vs temperature: {} {}/degC about {:.2f} degC (span {:.2f} degC, {} points)\n",
+               fmt_vec(l.slope, 5), in_u, l.ref_temp_c, l.span_c, l.points);
+  }
+  fmt::print("compensation (gyr_n raw in {}, GYR_f calibrated in {}):\n", in_u, out_u);
+  for (const auto& e : exporters::gyro_equations(m)) fmt::print("  {}\n", e);
+}
+
+io::GyroBlock gyro_block(const calib::GyroCalibration& g) {
+  io::GyroBlock b;
+  b.model = g.model;
+  if (g.sigma.any()) b.sigma = g.sigma;
+  b.fit = io::GyroFitInfo{g.motions_used, g.rms_before_deg, g.rms_after_deg};
+  return b;
+}
+
 void run(const CalibrateArgs& args) {
   const io::ImuLog log = args.log.read();
   for (const auto& d : log.decisions) note(args.quiet, "read: " + d);
@@ -137,8 +188,20 @@ void run(const CalibrateArgs& args) {
   std::optional<calib::AccelCalibration> acc;
   if (log.has_accel()) acc = fit_accel_from_args(args, log);
   for (const auto& n : acc ? acc->notes : std::vector<std::string>{}) note(args.quiet, n);
-  // [gyroscope: fit]
-  // [magnetometer: fit]
+  std::optional<calib::GyroCalibration> gyr;
+  if (log.has_gyro() && acc) {
+    calib::GyroCalibrationOptions go;
+    const auto u = parse_gyro_units(args.gyro_output_units);
+    if (!u || *u == GyroUnits::kCounts)
+      throw CLI::ValidationError("--gyro-output-units", "expected rad/s or deg/s");
+    go.output_units = *u;
+    go.fit_bias = args.gyro_bias == "fit";
+    gyr = calib::calibrate_gyro(log, *acc, go);
+    for (const auto& n : gyr->notes) note(args.quiet, n);
+  }
+  const std::optional<calib::MagCalibration> mag =
+      fit_mag_from_args(log, args.mag, acc ? &*acc : nullptr);
+  for (const auto& n : mag ? mag->notes : std::vector<std::string>{}) note(args.quiet, n);
 
   fmt::print("plumb {} calibrate\n", PLUMB_VERSION);
   fmt::print("log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
@@ -150,8 +213,16 @@ void run(const CalibrateArgs& args) {
     file.accelerometer = accel_block(*acc);
     for (const auto& w : acc->fit.warnings) note(args.quiet, "warning: " + w);
   }
-  // [gyroscope: print and file]
-  // [magnetometer: print and file]
+  if (gyr) {
+    print_gyro(args, *gyr);
+    file.gyroscope = gyro_block(*gyr);
+    for (const auto& w : gyr->warnings) note(args.quiet, "warning: " + w);
+  }
+  if (mag) {
+    print_mag(*mag);
+    file.magnetometer = mag_block(*mag);
+    for (const auto& w : mag->warnings) note(args.quiet, "warning: " + w);
+  }
 
   if (!args.output.empty()) {
     io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());
@@ -187,8 +258,16 @@ void add_calibrate(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_flag("--poses", args->show_poses, "Print the residual of every pose");
   sub->add_flag("-q,--quiet", args->quiet, "Print only the summary");
-  // [gyroscope: flags]
-  // [magnetometer: flags]
+  sub->add_option("--gyro-output-units", args->gyro_output_units,
+                  "Units of the calibrated rate: rad/s or deg/s")
+      ->capture_default_str();
+  sub->add_option(
+         "--gyro-bias", args->gyro_bias,
+         "Gyro bias: 'still' (mean of the still start) or 'fit' (refined with the motions)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"still", "fit"}));
+  sub->add_flag("--motions", args->show_motions, "Print the residual of every motion");
+  args->mag.add_to(*sub);
   sub->callback([args] { run(*args); });
 }
 

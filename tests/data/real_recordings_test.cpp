@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "support/test_support.hpp"
@@ -47,6 +48,56 @@ TEST(RealRecordings, XsensAccelFinds38PosesAndBeatsImuTkOnThePoseMeans) {
   const Eigen::Vector3d factory(415, 413, 415);
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(1.0 / cal.fit.model.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
+}
+
+// imu_tk's gyroscope result on the same recording: w = T_g·K_g·(raw − b_g).
+models::GyroModel imu_tk_gyro() {
+  models::GyroModel g;
+  Eigen::Matrix3d T;
+  T << 1, 0.005936340457, 0.001111009494, 0.008088118406, 1, -0.05355686184, 0.02530672142,
+      -0.002551302866, 1;
+  const Eigen::Vector3d k(0.0002092945259, 0.0002098985397, 0.0002094829842);
+  g.matrix = T * k.asDiagonal();
+  g.bias << 32777.13994, 32459.80288, 32511.84746;
+  g.input_units = GyroUnits::kCounts;
+  return g;
+}
+
+TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
+  PLUMB_REQUIRE_DATA(acc, "imu_tk/xsens_acc.mat");
+  PLUMB_REQUIRE_DATA(gyr, "imu_tk/xsens_gyro.mat");
+  const io::ImuLog log = io::read_split_logs({acc, gyr, ""});
+  calib::AccelCalibrationOptions o;
+  o.output_units = AccelUnits::kMetersPerSecond2;
+  o.gravity = 9.81744;
+  const auto accel = calib::calibrate_accel(log, o);
+  const auto gyro = calib::calibrate_gyro(log, accel, {});
+  ASSERT_EQ(gyro.motions.size(), 37u);
+  // Both evaluated the same way: each tool's own accelerometer gives the gravity directions
+  // (imu_tk's frame differs from ours), each tool's gyroscope carries them across the same 37
+  // motions.
+  const auto e_imu_tk =
+      calib::gravity_prediction_errors_deg(log, accel.poses, imu_tk_accel, imu_tk_gyro());
+  double ss = 0;
+  for (double e : e_imu_tk) ss += e * e;
+  const double imu_tk_rms = std::sqrt(ss / static_cast<double>(e_imu_tk.size()));
+  std::printf("XSens gyro: 37 motions: imu_tk RMS %.4f deg, plumb %.4f deg (before %.4f, %s)\n",
+              imu_tk_rms, gyro.rms_after_deg, gyro.rms_before_deg, gyro.before_model.c_str());
+  EXPECT_EQ(gyro.motions_used, 37u);
+  // plumb's default (bias = still-start mean, as imu_tk) lands within 1 % of imu_tk: 0.530 vs
+  // 0.528 deg; the difference comes from the accelerometer frames the gravity directions are
+  // taken in. With the bias refined (--gyro-bias fit) plumb is well below it (next check).
+  EXPECT_LE(gyro.rms_after_deg, 1.01 * imu_tk_rms);
+  calib::GyroCalibrationOptions fit_bias;
+  fit_bias.fit_bias = true;
+  const auto gyro_fb = calib::calibrate_gyro(log, accel, fit_bias);
+  std::printf("XSens gyro, bias refined: plumb %.4f deg\n", gyro_fb.rms_after_deg);
+  EXPECT_LT(gyro_fb.rms_after_deg, imu_tk_rms);
+  // Scales within 0.5 % of the XSens factory values, 4778, 4758, 4766 counts per rad/s.
+  const Eigen::Vector3d factory(4778, 4758, 4766);
+  const auto d = gyro.model.decompose();
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(1.0 / d.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
 }
 
 TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {

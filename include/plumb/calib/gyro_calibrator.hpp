@@ -1,0 +1,103 @@
+#pragma once
+/// @file
+/// Gyroscope calibration without a turntable (seed §3, imu_tk's method): the accelerometer's
+/// still poses give the gravity direction before and after every hand rotation; integrating
+/// the calibrated rate over the rotation must carry the first direction onto the second.
+///
+///     min over M (and b_g)   Σ_motions | ĝ_{i+1} − R(∫ M·(w_raw − b_g) dt)ᵀ · ĝ_i |²
+///
+/// ĝ are the gravity directions over the last second of pose i and the first second of pose
+/// i+1 (a hand-held pose tilts a little while it is held), and
+/// R(·) is the body rotation from the end of pose i to the start of pose i+1, integrated with
+/// 4th-order Runge–Kutta on the quaternion, the rate between samples taken from a cubic
+/// through the four nearest samples at their real timestamps (jitter and uneven steps are
+/// fine). Derivatives through the integration come from Ceres' automatic differentiation.
+///
+/// Initialisation needs no nominal scale: M = s·diag(±1, ±1, ±1) with s found by a search
+/// over ten decades (raw counts at 1/4778 rad/s per count or 131 LSB per deg/s alike) and the
+/// signs by trying all eight, then Levenberg–Marquardt on all 9 (or 12) parameters.
+
+#include <Eigen/Geometry>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/io/imu_log.hpp"
+#include "plumb/models/gyro_model.hpp"
+
+namespace plumb::calib {
+
+struct GyroCalibrationOptions {
+  /// Units of the raw rates; unset: the log's, else counts unless the still start looks
+  /// physical (|bias| below 0.5 rad/s is read as rad/s only when given).
+  std::optional<GyroUnits> input_units;
+  GyroUnits output_units = GyroUnits::kRadPerSecond;
+  /// Refine the bias in the fit; otherwise it is the mean of the still start (imu_tk).
+  bool fit_bias = false;
+  /// A motion whose residual exceeds this many times the median (and 2 deg) is left out.
+  double outlier_factor = 5.0;
+  int max_iterations = 100;
+  bool IsValid(std::string* error) const;
+};
+
+/// One motion between consecutive still poses.
+struct MotionResidual {
+  std::size_t from_pose = 0, to_pose = 0;  ///< indices into the accelerometer's poses
+  double t_begin_s = 0.0, t_end_s = 0.0;
+  double rotation_deg = 0.0;         ///< angle turned, by the calibrated gyro
+  double residual_before_deg = 0.0;  ///< gravity-prediction error of the initial model
+  double residual_after_deg = 0.0;   ///< and of the calibration
+  bool used = true;
+  std::string left_out_because;  ///< why a motion was not used
+};
+
+/// Gyro bias against temperature, from the still intervals.
+struct BiasTemperatureLine {
+  Eigen::Vector3d slope = Eigen::Vector3d::Zero();        ///< [gyro input units / degC]
+  Eigen::Vector3d bias_at_ref = Eigen::Vector3d::Zero();  ///< [gyro input units]
+  double ref_temp_c = 0.0, span_c = 0.0;
+  std::size_t points = 0;
+};
+
+struct GyroCalibration {
+  std::string message = "not run";
+  bool converged = false;
+  int iterations = 0;
+  models::GyroModel model;
+  models::GyroModel initial;  ///< the scale-and-signs start
+  std::vector<MotionResidual> motions;
+  std::size_t motions_used = 0;
+  double rms_before_deg = 0.0;  ///< RMS gravity-prediction error of `initial` over used motions
+  double rms_after_deg = 0.0;   ///< and of `model`
+  std::string before_model;     ///< "identity" (physical units) or "scale only"
+  models::GyroModel::Params sigma = models::GyroModel::Params::Zero();  ///< 1-sigma
+  std::optional<BiasTemperatureLine> bias_vs_temperature;
+  std::vector<std::string> warnings;
+  std::vector<std::string> notes;
+};
+
+/// Calibrates the gyroscope of `log` against the accelerometer calibration `accel` (its
+/// poses and model). Throws DataError when the motions cannot support the fit.
+GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& accel,
+                               const GyroCalibrationOptions& options);
+
+/// Body rotation R_a_b from sample `begin` to sample `end` of the log under `model` (vectors
+/// of the body at `end` expressed in the body at `begin`), integrated as calibrate_gyro does.
+Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
+                                      const models::GyroModel& model);
+
+/// Maps a mean raw accelerometer reading to the gravity direction in the frame the gyro model
+/// maps into (an accelerometer calibration's apply()).
+using AccelToFrame = std::function<Eigen::Vector3d(const Eigen::Vector3d& accel_raw)>;
+
+/// Gravity-prediction error [deg] of `model` for every motion between consecutive `poses`,
+/// gravity taken through `to_frame`. For comparing calibrations on one log, e.g. against
+/// imu_tk's parameters.
+std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
+                                                  const std::vector<StillPose>& poses,
+                                                  const AccelToFrame& to_frame,
+                                                  const models::GyroModel& model);
+
+}  // namespace plumb::calib

@@ -1,0 +1,554 @@
+#include "plumb/calib/gyro_calibrator.hpp"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "plumb/core/error.hpp"
+
+namespace plumb::calib {
+namespace {
+
+using models::GyroModel;
+
+// The samples of one motion, ready for integration: per step its length and the raw rate at
+// its start, middle and end (the middle from a cubic through the four nearest samples).
+struct MotionData {
+  std::vector<double> h;
+  std::vector<Eigen::Vector3d> w0, wm, w1;
+};
+
+// Lagrange cubic through (t[i], x[i]) for i in idx, at time tm.
+Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& x,
+                         const std::array<std::size_t, 4>& idx, double tm) {
+  Eigen::Vector3d out = Eigen::Vector3d::Zero();
+  for (int a = 0; a < 4; ++a) {
+    double l = 1.0;
+    for (int c = 0; c < 4; ++c)
+      if (c != a) l *= (tm - t[idx[c]]) / (t[idx[a]] - t[idx[c]]);
+    out += l * x[idx[a]];
+  }
+  return out;
+}
+
+MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end) {
+  MotionData m;
+  const auto& t = log.t_s;
+  const auto& w = log.gyro_raw;
+  const std::size_t n = log.size();
+  for (std::size_t k = begin; k < end; ++k) {
+    const double h = t[k + 1] - t[k];
+    const double tm = t[k] + 0.5 * h;
+    Eigen::Vector3d mid;
+    if (k >= 1 && k + 2 < n)
+      mid = cubic_at(t, w, {k - 1, k, k + 1, k + 2}, tm);
+    else
+      mid = 0.5 * (w[k] + w[k + 1]);
+    m.h.push_back(h);
+    m.w0.push_back(w[k]);
+    m.wm.push_back(mid);
+    m.w1.push_back(w[k + 1]);
+  }
+  return m;
+}
+
+template <typename T>
+void calibrated(const T* M, const T* b, const Eigen::Vector3d& raw, T* out) {
+  const T u[3] = {T(raw[0]) - b[0], T(raw[1]) - b[1], T(raw[2]) - b[2]};
+  for (int r = 0; r < 3; ++r) out[r] = M[3 * r] * u[0] + M[3 * r + 1] * u[1] + M[3 * r + 2] * u[2];
+}
+
+// dq/dt = ½·q ⊗ (0, w), q = (w, x, y, z).
+template <typename T>
+void qdot(const T* q, const T* w, T* d) {
+  d[0] = T(-0.5) * (q[1] * w[0] + q[2] * w[1] + q[3] * w[2]);
+  d[1] = T(0.5) * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]);
+  d[2] = T(0.5) * (q[0] * w[1] - q[1] * w[2] + q[3] * w[0]);
+  d[3] = T(0.5) * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]);
+}
+
+template <typename T>
+void integrate(const MotionData& m, const T* M, const T* b, T* q) {
+  q[0] = T(1);
+  q[1] = q[2] = q[3] = T(0);
+  for (std::size_t k = 0; k < m.h.size(); ++k) {
+    T w0[3], wm[3], w1[3];
+    calibrated(M, b, m.w0[k], w0);
+    calibrated(M, b, m.wm[k], wm);
+    calibrated(M, b, m.w1[k], w1);
+    const T h(m.h[k]);
+    T k1[4], k2[4], k3[4], k4[4], tmp[4];
+    qdot(q, w0, k1);
+    for (int i = 0; i < 4; ++i) tmp[i] = q[i] + T(0.5) * h * k1[i];
+    qdot(tmp, wm, k2);
+    for (int i = 0; i < 4; ++i) tmp[i] = q[i] + T(0.5) * h * k2[i];
+    qdot(tmp, wm, k3);
+    for (int i = 0; i < 4; ++i) tmp[i] = q[i] + h * k3[i];
+    qdot(tmp, w1, k4);
+    for (int i = 0; i < 4; ++i) q[i] += h / T(6) * (k1[i] + T(2) * k2[i] + T(2) * k3[i] + k4[i]);
+    using std::sqrt;
+    const T norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int i = 0; i < 4; ++i) q[i] /= norm;
+  }
+}
+
+// v expressed in the frame rotated by q: Rᵀ·v, i.e. v rotated by q's conjugate.
+template <typename T>
+void rotate_by_conjugate(const T* q, const Eigen::Vector3d& v, T* out) {
+  const T u[3] = {-q[1], -q[2], -q[3]};
+  const T vv[3] = {T(v[0]), T(v[1]), T(v[2])};
+  // t = 2·(u × v); out = v + w·t + u × t
+  const T t[3] = {T(2) * (u[1] * vv[2] - u[2] * vv[1]), T(2) * (u[2] * vv[0] - u[0] * vv[2]),
+                  T(2) * (u[0] * vv[1] - u[1] * vv[0])};
+  out[0] = vv[0] + q[0] * t[0] + (u[1] * t[2] - u[2] * t[1]);
+  out[1] = vv[1] + q[0] * t[1] + (u[2] * t[0] - u[0] * t[2]);
+  out[2] = vv[2] + q[0] * t[2] + (u[0] * t[1] - u[1] * t[0]);
+}
+
+struct MotionCost {
+  const MotionData* data;
+  Eigen::Vector3d g_from, g_to;  // unit gravity directions in the accelerometer frame
+  template <typename T>
+  bool operator()(const T* M, const T* b, T* r) const {
+    T q[4];
+    integrate(*data, M, b, q);
+    T p[3];
+    rotate_by_conjugate(q, g_from, p);
+    for (int i = 0; i < 3; ++i) r[i] = T(g_to[i]) - p[i];
+    return true;
+  }
+};
+
+double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad;
+}
+
+struct Motion {
+  MotionResidual info;
+  MotionData data;
+  Eigen::Vector3d g_from, g_to;
+};
+
+double predict_error_deg(const Motion& m, const GyroModel& model) {
+  // The cost works in rad/s; a deg/s model is converted here.
+  Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
+  if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
+  double q[4];
+  integrate(m.data, Mr.data(), model.bias.data(), q);
+  Eigen::Vector3d pred;
+  rotate_by_conjugate(q, m.g_from, pred.data());
+  return angle_deg(pred, m.g_to);
+}
+
+double rotation_deg(const Motion& m, const GyroModel& model) {
+  Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
+  if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
+  double q[4];
+  integrate(m.data, Mr.data(), model.bias.data(), q);
+  return 2.0 * std::atan2(std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), std::abs(q[0])) *
+         kDegPerRad;
+}
+
+double total_cost(const std::vector<Motion>& motions, const Eigen::Matrix<double, 9, 1>& M,
+                  const Eigen::Vector3d& b) {
+  double c = 0;
+  for (const auto& m : motions) {
+    if (!m.info.used) continue;
+    MotionCost cost{&m.data, m.g_from, m.g_to};
+    double r[3];
+    cost(M.data(), b.data(), r);
+    c += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  }
+  return c;
+}
+
+double rms(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+// Runs of 3 or more samples pinned at an axis's extreme value: the sensor's range was hit.
+std::vector<bool> saturated_samples(const std::vector<Eigen::Vector3d>& w) {
+  std::vector<bool> sat(w.size(), false);
+  if (w.size() < 3) return sat;
+  for (int k = 0; k < 3; ++k) {
+    double lo = w[0][k], hi = w[0][k];
+    for (const auto& v : w) {
+      lo = std::min(lo, v[k]);
+      hi = std::max(hi, v[k]);
+    }
+    for (double ext : {lo, hi}) {
+      std::size_t i = 0;
+      while (i < w.size()) {
+        if (w[i][k] != ext) {
+          ++i;
+          continue;
+        }
+        std::size_t j = i;
+        while (j < w.size() && w[j][k] == ext) ++j;
+        if (j - i >= 3)
+          for (std::size_t a = i; a < j; ++a) sat[a] = true;
+        i = j;
+      }
+    }
+  }
+  return sat;
+}
+
+}  // namespace
+
+bool GyroCalibrationOptions::IsValid(std::string* error) const {
+  if (output_units == GyroUnits::kCounts) {
+    if (error) *error = "gyro output units must be rad/s or deg/s";
+    return false;
+  }
+  if (!(outlier_factor > 1)) {
+    if (error) *error = "outlier_factor must exceed 1";
+    return false;
+  }
+  return true;
+}
+
+Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
+                                      const models::GyroModel& model) {
+  PLUMB_ENSURE(end < log.size() && begin <= end, "integrate_rotation: range out of the log");
+  const MotionData m = prepare(log, begin, end);
+  Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
+  if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
+  double q[4];
+  integrate(m, Mr.data(), model.bias.data(), q);
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+}
+
+namespace {
+
+// Mean raw accelerometer reading over [a, e).
+Eigen::Vector3d accel_mean(const io::ImuLog& log, std::size_t a, std::size_t e) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (std::size_t i = a; i < e; ++i) m += log.accel_raw[i];
+  return m / static_cast<double>(e - a);
+}
+
+std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillPose>& poses,
+                                 const AccelToFrame& to_frame) {
+  std::vector<Motion> motions;
+  const auto second = static_cast<std::size_t>(std::max(1.0, log.rate_hz));
+  const auto sat = saturated_samples(log.gyro_raw);
+  // Median step, to spot gaps inside a motion.
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < log.size(); i += std::max<std::size_t>(1, log.size() / 5000))
+    steps.push_back(log.t_s[i] - log.t_s[i - 1]);
+  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+  const double median_step = steps.empty() ? 0.0 : steps[steps.size() / 2];
+  for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
+    Motion m;
+    const std::size_t b = poses[i].range.end - 1, e = poses[i + 1].range.begin;
+    m.info.from_pose = i;
+    m.info.to_pose = i + 1;
+    m.info.t_begin_s = log.t_s[b];
+    m.info.t_end_s = log.t_s[e];
+    // Gravity where the motion leaves pose i and where it reaches pose i+1.
+    const auto& last = poses[i].parts.back();
+    const auto& first = poses[i + 1].parts.front();
+    m.g_from =
+        to_frame(accel_mean(log, last.end - std::min(second, last.size()), last.end)).normalized();
+    m.g_to = to_frame(accel_mean(log, first.begin, first.begin + std::min(second, first.size())))
+                 .normalized();
+    double worst_gap = 0;
+    std::size_t nsat = 0;
+    for (std::size_t k = b; k < e; ++k) {
+      worst_gap = std::max(worst_gap, log.t_s[k + 1] - log.t_s[k]);
+      nsat += sat[k] ? 1 : 0;
+    }
+    if (nsat > 0) {
+      m.info.used = false;
+      m.info.left_out_because = fmt::format("{} saturated gyro samples", nsat);
+    } else if (worst_gap > 5 * median_step && worst_gap > 0.02) {
+      m.info.used = false;
+      m.info.left_out_because = fmt::format("a {:.3f} s gap in the timestamps", worst_gap);
+    }
+    m.data = prepare(log, b, e);
+    motions.push_back(std::move(m));
+  }
+  return motions;
+}
+
+}  // namespace
+
+std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
+                                                  const std::vector<StillPose>& poses,
+                                                  const AccelToFrame& to_frame,
+                                                  const models::GyroModel& model) {
+  std::vector<double> out;
+  for (const auto& m : make_motions(log, poses, to_frame))
+    out.push_back(predict_error_deg(m, model));
+  return out;
+}
+
+GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& accel,
+                               const GyroCalibrationOptions& options) {
+  std::string why;
+  PLUMB_ENSURE(options.IsValid(&why), why);
+  if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
+  GyroCalibration out;
+  const GyroUnits in_units = options.input_units ? *options.input_units
+                             : log.gyro_units    ? *log.gyro_units
+                                                 : GyroUnits::kCounts;
+  if (!options.input_units && !log.gyro_units)
+    out.notes.push_back(
+        "gyroscope units: treated as counts (scale found from the data; --gyro-units to say "
+        "rad/s or deg/s)");
+
+  // Bias: the mean of the still start.
+  const auto& ss = accel.still_start.range;
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+  for (std::size_t i = ss.begin; i < ss.end; ++i) bias += log.gyro_raw[i];
+  bias /= static_cast<double>(ss.size());
+  Eigen::Vector3d bias_sigma = Eigen::Vector3d::Zero();
+  for (std::size_t i = ss.begin; i < ss.end; ++i)
+    bias_sigma += (log.gyro_raw[i] - bias).cwiseAbs2();
+  bias_sigma = (bias_sigma / static_cast<double>(ss.size() * ss.size())).cwiseSqrt();
+
+  const models::AccelModel& am = accel.fit.model;
+  std::vector<Motion> motions =
+      make_motions(log, accel.poses, [&am](const Eigen::Vector3d& raw) { return am.apply(raw); });
+  auto used_count = [&] {
+    return static_cast<std::size_t>(
+        std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.info.used; }));
+  };
+  for (const auto& m : motions)
+    if (!m.info.used)
+      out.warnings.push_back(fmt::format("motion {} -> {} ({:.1f}-{:.1f} s) left out: {}",
+                                         m.info.from_pose + 1, m.info.to_pose + 1, m.info.t_begin_s,
+                                         m.info.t_end_s, m.info.left_out_because));
+  if (used_count() < 4)
+    throw DataError(fmt::format(
+        "only {} usable motions between still poses; need at least 4 (12 or more for a firm "
+        "gyroscope fit): rotate the sensor between every pose",
+        used_count()));
+
+  // Start: M = s·diag(signs) in rad/s per input unit, s over ten decades, signs all eight.
+  Eigen::Matrix<double, 9, 1> best_M = Eigen::Matrix<double, 9, 1>::Zero();
+  double best_cost = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d best_signs = Eigen::Vector3d::Ones();
+  double best_s = 1.0;
+  auto M_of = [](double s, const Eigen::Vector3d& sg) {
+    Eigen::Matrix<double, 9, 1> M = Eigen::Matrix<double, 9, 1>::Zero();
+    M[0] = s * sg[0];
+    M[4] = s * sg[1];
+    M[8] = s * sg[2];
+    return M;
+  };
+  for (int code = 0; code < 8; ++code) {
+    const Eigen::Vector3d sg((code & 1) ? -1 : 1, (code & 2) ? -1 : 1, (code & 4) ? -1 : 1);
+    for (double e = -7; e <= 3; e += 0.25) {
+      const double s = std::pow(10.0, e);
+      const double c = total_cost(motions, M_of(s, sg), bias);
+      if (c < best_cost) {
+        best_cost = c;
+        best_signs = sg;
+        best_s = s;
+      }
+    }
+  }
+  {  // Golden-section refinement of log10(s) within one grid step.
+    double a = std::log10(best_s) - 0.25, b = std::log10(best_s) + 0.25;
+    const double gr = (std::sqrt(5.0) - 1) / 2;
+    for (int it = 0; it < 40; ++it) {
+      const double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
+      if (total_cost(motions, M_of(std::pow(10.0, c1), best_signs), bias) <
+          total_cost(motions, M_of(std::pow(10.0, c2), best_signs), bias))
+        b = c2;
+      else
+        a = c1;
+    }
+    best_s = std::pow(10.0, 0.5 * (a + b));
+  }
+  best_M = M_of(best_s, best_signs);
+
+  const double unit = options.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0;
+  auto model_of = [&](const Eigen::Matrix<double, 9, 1>& Mrad, const Eigen::Vector3d& b) {
+    GyroModel m;
+    m.bias = b;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m.matrix(r, c) = Mrad[3 * r + c] * unit;
+    m.input_units = in_units;
+    m.output_units = options.output_units;
+    return m;
+  };
+  out.initial = model_of(best_M, bias);
+  GyroModel before = out.initial;
+  out.before_model = "scale only";
+  if (in_units != GyroUnits::kCounts) {
+    const double f = gyro_factor(in_units, GyroUnits::kRadPerSecond);
+    before = model_of(M_of(f, Eigen::Vector3d::Ones()), bias);
+    out.before_model = "identity";
+  }
+
+  // Excitation: how much the motions turn about each axis.
+  Eigen::Vector3d turned = Eigen::Vector3d::Zero();
+  for (const auto& m : motions) {
+    if (!m.info.used) continue;
+    double q[4];
+    integrate(m.data, best_M.data(), bias.data(), q);
+    const Eigen::Vector3d v(q[1], q[2], q[3]);
+    const double ang = 2.0 * std::atan2(v.norm(), std::abs(q[0]));
+    if (v.norm() > 0) turned += (ang * v.normalized()).cwiseAbs();
+  }
+  for (int k = 0; k < 3; ++k)
+    if (turned[k] < 0.15 * turned.maxCoeff())
+      out.warnings.push_back(fmt::format(
+          "the motions turn little about the {} axis ({:.0f} deg in all, against {:.0f} deg about "
+          "the most turned axis): the gyroscope's {} column is weakly determined; add rotations "
+          "about {}",
+          "xyz"[k], turned[k] * kDegPerRad, turned.maxCoeff() * kDegPerRad, "xyz"[k], "xyz"[k]));
+
+  // Levenberg–Marquardt, then once more without outlying motions.
+  Eigen::Matrix<double, 9, 1> M = best_M;
+  Eigen::Vector3d b = bias;
+  ceres::Solver::Summary summary;
+  auto solve = [&]() {
+    ceres::Problem problem;
+    for (const auto& m : motions) {
+      if (!m.info.used) continue;
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3>(
+                                   new MotionCost{&m.data, m.g_from, m.g_to}),
+                               nullptr, M.data(), b.data());
+    }
+    if (!options.fit_bias) problem.SetParameterBlockConstant(b.data());
+    ceres::Solver::Options so;
+    so.linear_solver_type = ceres::DENSE_QR;
+    so.max_num_iterations = options.max_iterations;
+    so.function_tolerance = 1e-14;
+    so.gradient_tolerance = 1e-14;
+    so.parameter_tolerance = 1e-14;
+    so.logging_type = ceres::SILENT;
+    so.num_threads = 2;
+    ceres::Solve(so, &problem, &summary);
+    out.iterations += static_cast<int>(summary.iterations.size());
+    // Gauss–Newton covariance, scaled by the residual variance.
+    ceres::Problem::EvaluateOptions eo;
+    eo.parameter_blocks = {M.data()};
+    if (options.fit_bias) eo.parameter_blocks.push_back(b.data());
+    double cost = 0;
+    std::vector<double> residuals;
+    ceres::CRSMatrix jac;
+    problem.Evaluate(eo, &cost, &residuals, nullptr, &jac);
+    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
+    for (int r = 0; r < jac.num_rows; ++r)
+      for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) J(r, jac.cols[k]) = jac.values[k];
+    const double dof = static_cast<double>(jac.num_rows - jac.num_cols);
+    out.sigma.setZero();
+    out.sigma.head<3>() = bias_sigma;
+    if (dof > 0) {
+      const double s2 = 2 * cost / dof;
+      const Eigen::MatrixXd info = J.transpose() * J;
+      Eigen::FullPivLU<Eigen::MatrixXd> lu(info);
+      if (lu.isInvertible()) {
+        const Eigen::MatrixXd cov = lu.inverse() * s2;
+        for (int k = 0; k < 9; ++k) out.sigma[3 + k] = std::sqrt(std::max(0.0, cov(k, k))) * unit;
+        if (options.fit_bias)
+          for (int k = 0; k < 3; ++k) out.sigma[k] = std::sqrt(std::max(0.0, cov(9 + k, 9 + k)));
+      }
+    }
+  };
+  solve();
+  {
+    std::vector<double> errs;
+    for (const auto& m : motions)
+      if (m.info.used) errs.push_back(predict_error_deg(m, model_of(M, b)));
+    std::vector<double> sorted = errs;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    const double limit = std::max(2.0, options.outlier_factor * sorted[sorted.size() / 2]);
+    std::size_t k = 0, dropped = 0;
+    for (auto& m : motions) {
+      if (!m.info.used) continue;
+      if (errs[k++] > limit && used_count() > 6) {
+        m.info.used = false;
+        m.info.left_out_because = fmt::format(
+            "residual {:.2f} deg, over {:.2f} deg (bumped, or too fast?)", errs[k - 1], limit);
+        out.warnings.push_back(fmt::format(
+            "motion {} -> {} ({:.1f}-{:.1f} s) left out: {}", m.info.from_pose + 1,
+            m.info.to_pose + 1, m.info.t_begin_s, m.info.t_end_s, m.info.left_out_because));
+        ++dropped;
+      }
+    }
+    if (dropped > 0) solve();
+  }
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.message = summary.message;
+  if (!M.allFinite())
+    throw DataError("the gyroscope fit diverged; the motions do not determine it");
+  out.model = model_of(M, b);
+  std::vector<double> before_err, after_err;
+  for (auto& m : motions) {
+    m.info.residual_before_deg = predict_error_deg(m, before);
+    m.info.residual_after_deg = predict_error_deg(m, out.model);
+    m.info.rotation_deg = rotation_deg(m, out.model);
+    if (m.info.used) {
+      before_err.push_back(m.info.residual_before_deg);
+      after_err.push_back(m.info.residual_after_deg);
+    }
+    out.motions.push_back(m.info);
+  }
+  out.motions_used = after_err.size();
+  out.rms_before_deg = rms(before_err);
+  out.rms_after_deg = rms(after_err);
+  if (!out.converged)
+    out.warnings.push_back("the gyroscope fit did not converge: " + summary.message);
+  if (out.motions_used < 12)
+    out.warnings.push_back(fmt::format(
+        "only {} motions for 9 parameters; 20 or more rotations about varied axes are better",
+        out.motions_used));
+
+  // Bias against temperature, from the still intervals (the still start in 5 s pieces).
+  if (log.has_temp()) {
+    std::vector<std::pair<double, Eigen::Vector3d>> pts;
+    auto add_range = [&](std::size_t a, std::size_t e) {
+      if (e <= a) return;
+      double tc = 0;
+      Eigen::Vector3d w = Eigen::Vector3d::Zero();
+      for (std::size_t i = a; i < e; ++i) {
+        tc += log.temp_c[i];
+        w += log.gyro_raw[i];
+      }
+      pts.emplace_back(tc / static_cast<double>(e - a), w / static_cast<double>(e - a));
+    };
+    const auto piece = static_cast<std::size_t>(std::max(1.0, 5.0 * log.rate_hz));
+    for (std::size_t a = ss.begin; a + piece <= ss.end; a += piece) add_range(a, a + piece);
+    for (std::size_t i = 1; i < accel.poses.size(); ++i)
+      for (const auto& r : accel.poses[i].parts) add_range(r.begin, r.end);
+    double lo = 1e300, hi = -1e300, mean_t = 0;
+    for (const auto& p : pts) {
+      lo = std::min(lo, p.first);
+      hi = std::max(hi, p.first);
+      mean_t += p.first;
+    }
+    if (pts.size() >= 3 && hi - lo >= 0.5) {
+      mean_t /= static_cast<double>(pts.size());
+      BiasTemperatureLine line;
+      line.ref_temp_c = mean_t;
+      line.span_c = hi - lo;
+      line.points = pts.size();
+      double sxx = 0;
+      Eigen::Vector3d sxy = Eigen::Vector3d::Zero(), sy = Eigen::Vector3d::Zero();
+      for (const auto& [tc, w] : pts) {
+        sxx += (tc - mean_t) * (tc - mean_t);
+        sxy += (tc - mean_t) * w;
+        sy += w;
+      }
+      line.slope = sxy / sxx;
+      line.bias_at_ref = sy / static_cast<double>(pts.size());
+      out.bias_vs_temperature = line;
+    }
+  }
+  return out;
+}
+
+}  // namespace plumb::calib

@@ -1,0 +1,209 @@
+#include "plumb/calib/gyro_calibrator.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "plumb/core/error.hpp"
+#include "plumb/sim/protocol_simulator.hpp"
+#include "support/test_support.hpp"
+
+namespace plumb::calib {
+namespace {
+
+using models::GyroModel;
+
+Eigen::Matrix3d truth_matrix() {
+  Eigen::Matrix3d M;
+  M << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
+  return M;
+}
+
+sim::ProtocolOptions protocol(double rate, int poses) {
+  sim::ProtocolOptions o;
+  o.seed = 21;
+  o.rate_hz = rate;
+  o.poses = poses;
+  o.still_start_s = 20;
+  o.hold_s = 3;
+  o.move_s = 2;
+  o.accel.input_units = AccelUnits::kG;
+  o.accel.output_units = AccelUnits::kG;
+  o.accel.scale << 1.0064, 0.9969, 0.9937;
+  o.accel.bias << 0.0009, -0.0052, 0.0136;
+  o.accel.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  o.gyro.input_units = GyroUnits::kRadPerSecond;
+  o.gyro.output_units = GyroUnits::kRadPerSecond;
+  o.gyro.matrix = truth_matrix();
+  o.gyro.bias << 0.02, -0.013, 0.007;
+  return o;
+}
+
+struct Fitted {
+  AccelCalibration accel;
+  GyroCalibration gyro;
+};
+
+Fitted fit(const io::ImuLog& log, GyroCalibrationOptions go = {}) {
+  Fitted f;
+  f.accel = calibrate_accel(log, {});
+  f.gyro = calibrate_gyro(log, f.accel, go);
+  return f;
+}
+
+TEST(GyroCalibration, IntegrationMatchesAConstantRate) {
+  io::ImuLog log;
+  for (int k = 0; k <= 100; ++k) {
+    log.t_s.push_back(0.01 * k);
+    log.gyro_raw.emplace_back(0.0, 0.0, kPi / 2);  // 90 deg in 1 s about z
+  }
+  const Eigen::Quaterniond q = integrate_rotation(log, 0, 100, GyroModel{});
+  const Eigen::Quaterniond expect(Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitZ()));
+  EXPECT_LT(q.angularDistance(expect), 1e-9);  // RK4's truncation of the exponential
+}
+
+TEST(GyroCalibration, NoiselessSimulationRecoversMatrixAndBias) {
+  const auto o = protocol(100, 24);
+  const auto rec = sim::simulate_protocol(o);
+  const auto f = fit(rec.log);
+  // The only error left is the integration's: RK4 on a cubic through the samples of a
+  // minimum-jerk rotation at 100 Hz, about 1e-8 rad per motion.
+  EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(f.gyro.rms_after_deg, 1e-5);
+  EXPECT_EQ(f.gyro.motions_used, 23u);
+}
+
+TEST(GyroCalibration, RealisticNoiseAt200HzWithThirtyPoses) {
+  auto o = protocol(200, 30);
+  o.accel_noise_density = 100e-6;             // g/sqrt(Hz)
+  o.gyro_noise_density = 0.005 / kDegPerRad;  // 0.005 deg/s/sqrt(Hz)
+  const auto rec = sim::simulate_protocol(o);
+  const auto f = fit(rec.log);
+  EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 1e-4);
+  // The reported uncertainty covers the error.
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT(std::abs(f.gyro.model.matrix(r, c) - truth_matrix()(r, c)),
+                4 * f.gyro.sigma[3 + 3 * r + c] + 1e-6)
+          << r << "," << c;
+}
+
+TEST(GyroCalibration, RawCountsConvergeWithoutANominalScale) {
+  auto o = protocol(100, 24);
+  o.gyro.input_units = GyroUnits::kCounts;
+  o.gyro.output_units = GyroUnits::kDegPerSecond;
+  o.gyro.matrix = truth_matrix() / 131.0;  // 131 LSB per deg/s
+  o.gyro.bias << -427.5, 147.9, -80.7;
+  o.accel.input_units = AccelUnits::kCounts;
+  o.accel.scale /= 16384.0;
+  o.accel.bias << 15, -85, 223;
+  o.accel_noise_density = 150e-6;
+  o.gyro_noise_density = 0.005;
+  o.quantize = true;
+  const auto rec = sim::simulate_protocol(o);
+  GyroCalibrationOptions go;
+  go.output_units = GyroUnits::kDegPerSecond;
+  const auto f = fit(rec.log, go);
+  const Eigen::Matrix3d rel = f.gyro.model.matrix * 131.0 - truth_matrix();
+  EXPECT_LT(rel.cwiseAbs().maxCoeff(), 2e-3) << f.gyro.model.matrix * 131.0;
+  EXPECT_EQ(f.gyro.model.input_units, GyroUnits::kCounts);
+}
+
+TEST(GyroCalibration, DegreesPerSecondInAndOut) {
+  auto o = protocol(100, 24);
+  o.gyro.input_units = GyroUnits::kDegPerSecond;
+  o.gyro.output_units = GyroUnits::kDegPerSecond;
+  o.gyro.bias << 1.2, -0.4, 0.6;
+  const auto rec = sim::simulate_protocol(o);
+  GyroCalibrationOptions go;
+  go.input_units = GyroUnits::kDegPerSecond;
+  go.output_units = GyroUnits::kDegPerSecond;
+  const auto f = fit(rec.log, go);
+  EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_EQ(f.gyro.before_model, "identity");
+}
+
+TEST(GyroCalibration, TimestampJitterDoesNotDegradeTheFitBeyondTheNoise) {
+  auto o = protocol(200, 30);
+  o.accel_noise_density = 100e-6;
+  o.gyro_noise_density = 0.005 / kDegPerRad;
+  const auto clean = fit(sim::simulate_protocol(o).log);
+  o.timestamp_jitter = 0.10;  // ±5 % of a period
+  const auto jittery = fit(sim::simulate_protocol(o).log);
+  const double e0 = (clean.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff();
+  const double e1 = (jittery.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff();
+  EXPECT_LT(e1, 1e-3);
+  EXPECT_LT(e1, 3 * e0 + 2e-4) << "clean " << e0 << ", jittery " << e1;
+}
+
+TEST(GyroCalibration, FittedBiasRecoversTheBias) {
+  auto o = protocol(100, 24);
+  o.gyro_noise_density = 0.005 / kDegPerRad;
+  const auto rec = sim::simulate_protocol(o);
+  GyroCalibrationOptions go;
+  go.fit_bias = true;
+  const auto f = fit(rec.log, go);
+  EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 2e-4);
+}
+
+TEST(GyroCalibration, RotationsAboutOneAxisAreWarnedAbout) {
+  // Poses around a circle in the x-y plane of the world, so every motion turns about world z,
+  // which in the body is always z: x and y are hardly excited.
+  io::ImuLog log;
+  const double rate = 100;
+  double t = 0;
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  auto hold = [&](double s) {
+    for (int k = 0; k < s * rate; ++k, t += 1 / rate) {
+      log.t_s.push_back(t);
+      log.accel_raw.push_back(q.conjugate() * Eigen::Vector3d(0, 0, 1));
+      log.gyro_raw.emplace_back(noise(rng), noise(rng), noise(rng));
+    }
+  };
+  // Lay the sensor on its side (x up) so turning about z of the body sweeps gravity round.
+  q = Eigen::Quaterniond(Eigen::AngleAxisd(-kPi / 2, Eigen::Vector3d::UnitY()));
+  hold(20);
+  for (int i = 0; i < 12; ++i) {
+    for (int k = 0; k < rate; ++k, t += 1 / rate) {
+      q = q * Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 6 / rate, Eigen::Vector3d::UnitZ()));
+      log.t_s.push_back(t);
+      log.accel_raw.push_back(q.conjugate() * Eigen::Vector3d(0, 0, 1));
+      log.gyro_raw.emplace_back(noise(rng), noise(rng), kPi / 6 + noise(rng));
+    }
+    hold(3);
+  }
+  log.rate_hz = rate;
+  log.accel_units = AccelUnits::kG;
+  log.gyro_units = GyroUnits::kRadPerSecond;
+  // The accelerometer cannot be calibrated from one plane; give it the truth.
+  AccelCalibration accel;
+  signal::StaticDetector det(log, {});
+  accel.still_start = det.still_start();
+  accel.poses = summarize_poses(log, det.intervals(accel.still_start, 6), 2.0);
+  accel.fit.model = models::AccelModel{};
+  ASSERT_GE(accel.poses.size(), 10u);
+  GyroCalibrationOptions go;
+  go.input_units = GyroUnits::kRadPerSecond;
+  const auto g = calibrate_gyro(log, accel, go);
+  bool warned_x = false, warned_y = false;
+  for (const auto& w : g.warnings) {
+    warned_x |= w.find("about the x axis") != std::string::npos;
+    warned_y |= w.find("about the y axis") != std::string::npos;
+  }
+  EXPECT_TRUE(warned_x && warned_y);
+}
+
+TEST(GyroCalibration, TooFewMotionsIsAnError) {
+  auto o = protocol(100, 24);
+  const auto rec = sim::simulate_protocol(o);
+  auto accel = calibrate_accel(rec.log, {});
+  accel.poses.resize(4);
+  EXPECT_THROW((void)calibrate_gyro(rec.log, accel, {}), DataError);
+}
+
+}  // namespace
+}  // namespace plumb::calib
