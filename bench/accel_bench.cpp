@@ -1,4 +1,4 @@
-// Speed of log loading and of the accelerometer calibration.
+// Speed of log loading and of the accelerometer and gyroscope calibrations.
 //   ./build/bench/plumb_bench --benchmark_filter=.
 // LoadCsv reports MB/s over a generated 100 MB log (7 columns, ~1.4 M rows); the XSens
 // benchmarks need ../shared/data and are skipped (with a message) without it.
@@ -11,6 +11,7 @@
 #include <random>
 
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/io/imu_log.hpp"
 
 namespace {
@@ -69,5 +70,24 @@ void XsensLoadAndCalibrateAccel(benchmark::State& state) {
   }
 }
 BENCHMARK(XsensLoadAndCalibrateAccel)->Unit(benchmark::kMillisecond);
+
+// What `plumb calibrate --accel xsens_acc.mat --gyro xsens_gyro.mat` does (imu_tk: ~0.8 s).
+void XsensLoadAndCalibrateAccelGyro(benchmark::State& state) {
+  if (!std::filesystem::exists(xsens("xsens_acc.mat"))) {
+    state.SkipWithError("skipped: ../shared/data/imu_tk not found");
+    return;
+  }
+  for (auto _ : state) {
+    const auto log =
+        plumb::io::read_split_logs({xsens("xsens_acc.mat"), xsens("xsens_gyro.mat"), ""});
+    plumb::calib::AccelCalibrationOptions o;
+    o.output_units = plumb::AccelUnits::kMetersPerSecond2;
+    o.gravity = 9.81744;
+    const auto acc = plumb::calib::calibrate_accel(log, o);
+    const auto gyr = plumb::calib::calibrate_gyro(log, acc, {});
+    benchmark::DoNotOptimize(gyr.rms_after_deg);
+  }
+}
+BENCHMARK(XsensLoadAndCalibrateAccelGyro)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -345,11 +345,15 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
     M[8] = s * sg[2];
     return M;
   };
+  // The coarse search looks at a dozen motions; the refinement and the fit at all of them.
+  std::vector<Motion> probe;
+  for (const auto& m : motions)
+    if (m.info.used && probe.size() < 12) probe.push_back(m);
   for (int code = 0; code < 8; ++code) {
     const Eigen::Vector3d sg((code & 1) ? -1 : 1, (code & 2) ? -1 : 1, (code & 4) ? -1 : 1);
     for (double e = -7; e <= 3; e += 0.25) {
       const double s = std::pow(10.0, e);
-      const double c = total_cost(motions, M_of(s, sg), bias);
+      const double c = total_cost(probe, M_of(s, sg), bias);
       if (c < best_cost) {
         best_cost = c;
         best_signs = sg;
@@ -360,7 +364,7 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
   {  // Golden-section refinement of log10(s) within one grid step.
     double a = std::log10(best_s) - 0.25, b = std::log10(best_s) + 0.25;
     const double gr = (std::sqrt(5.0) - 1) / 2;
-    for (int it = 0; it < 40; ++it) {
+    for (int it = 0; it < 25; ++it) {
       const double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
       if (total_cost(motions, M_of(std::pow(10.0, c1), best_signs), bias) <
           total_cost(motions, M_of(std::pow(10.0, c2), best_signs), bias))
