@@ -27,7 +27,7 @@ void LogArgs::add_to(CLI::App& app, bool positional_required) {
   app.add_flag("--skip-bad-rows", skip_bad_rows, "Skip malformed rows with a counted warning");
 }
 
-io::ImuLog LogArgs::read() const {
+io::ReadOptions LogArgs::read_options() const {
   io::ReadOptions o;
   if (!columns.empty()) {
     std::size_t start = 0;
@@ -49,6 +49,11 @@ io::ImuLog LogArgs::read() const {
   if (rate_hz > 0) o.rate_hz = rate_hz;
   if (!time_units.empty()) o.time_units = parse_time_units(time_units);
   o.skip_bad_rows = skip_bad_rows;
+  return o;
+}
+
+io::ImuLog LogArgs::read() const {
+  const io::ReadOptions o = read_options();
   io::ImuLog result;
   const bool split = !accel.empty() || !gyro.empty() || !mag.empty();
   if (split && !log.empty())

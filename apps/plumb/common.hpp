@@ -20,6 +20,8 @@ struct LogArgs {
   bool skip_bad_rows = false;
 
   void add_to(CLI::App& app, bool positional_required = false);
+  /// The reader options the flags give (--columns, --rate, --time-units, --skip-bad-rows).
+  [[nodiscard]] io::ReadOptions read_options() const;
   /// Reads the log the flags name; throws InputError or CLI::ValidationError.
   [[nodiscard]] io::ImuLog read() const;
   /// The input files, so outputs never overwrite them.

@@ -6,9 +6,11 @@
 #include <cstdio>
 
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/compare.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/io/imu_tk_calib.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
@@ -98,6 +100,41 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   const auto d = gyro.model.decompose();
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(1.0 / d.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
+}
+
+TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
+  PLUMB_REQUIRE_DATA(acc, "imu_tk/xsens_acc.mat");
+  PLUMB_REQUIRE_DATA(gyr, "imu_tk/xsens_gyro.mat");
+  const io::ImuLog log = io::read_split_logs({acc, gyr, ""});
+  // imu_tk's .calib files, written from the values in SOURCE.md.
+  io::ImuTkTriad ta, tg;
+  ta.misalignment << 1, -0.003359299033, -0.008906394743, 0, 1, -0.02133411939, 0, 0, 1;
+  ta.scale = Eigen::Vector3d(0.002412784628, 0.002427122796, 0.002411680276).asDiagonal();
+  ta.bias << 33124.18256, 33275.17943, 32364.41565;
+  tg =
+      io::parse_imu_tk_calib(io::to_imu_tk_calib(io::gyro_to_imu_tk({imu_tk_gyro(), {}, {}})), "g");
+  const auto ta2 = io::parse_imu_tk_calib(io::to_imu_tk_calib(ta), "a");
+  const auto theirs = io::from_imu_tk(ta2, &tg, AccelUnits::kCounts, AccelUnits::kMetersPerSecond2,
+                                      GyroUnits::kCounts, GyroUnits::kRadPerSecond);
+  calib::AccelCalibrationOptions o;
+  o.output_units = AccelUnits::kMetersPerSecond2;
+  o.gravity = 9.81744;
+  const auto accel = calib::calibrate_accel(log, o);
+  io::CalibrationFile ours;
+  ours.accelerometer =
+      io::AccelBlock{accel.fit.model, std::nullopt,
+                     io::AccelFitInfo{38, 0, 0, "", 9.81744, 0, AccelUnits::kMetersPerSecond2}};
+  ours.gyroscope =
+      io::GyroBlock{calib::calibrate_gyro(log, accel, {}).model, std::nullopt, std::nullopt};
+  const auto c = calib::compare_calibrations(ours, theirs, log);
+  std::printf(
+      "compare on XSens: %zu poses: accel RMSE plumb %.6f imu_tk %.6f m/s^2; gyro %.4f vs %.4f "
+      "deg\n",
+      c.poses, c.a.accel_rmse, c.b.accel_rmse, *c.a.gyro_rms_deg, *c.b.gyro_rms_deg);
+  EXPECT_EQ(c.poses, 38u);
+  EXPECT_NEAR(c.b.accel_rmse, 0.00113, 0.00005);
+  EXPECT_LT(c.a.accel_rmse, c.b.accel_rmse);
+  EXPECT_NEAR(*c.a.gyro_rms_deg, *c.b.gyro_rms_deg, 0.02 * *c.b.gyro_rms_deg);
 }
 
 TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {

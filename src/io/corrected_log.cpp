@@ -1,0 +1,175 @@
+#include "plumb/io/corrected_log.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <optional>
+
+#include "plumb/core/error.hpp"
+#include "plumb/io/atomic_file.hpp"
+
+namespace plumb::io {
+
+std::string unit_suffix(AccelUnits u) {
+  return u == AccelUnits::kG ? "g" : u == AccelUnits::kMetersPerSecond2 ? "mps2" : "counts";
+}
+std::string unit_suffix(GyroUnits u) {
+  return u == GyroUnits::kRadPerSecond ? "rads" : u == GyroUnits::kDegPerSecond ? "dps" : "counts";
+}
+
+namespace {
+
+// One sensor to correct: its three columns and the affine map out = A·raw + c.
+struct Correction {
+  std::array<int, 3> cols{-1, -1, -1};
+  Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  std::string suffix;  // appended to the column names; empty: names kept
+};
+
+std::optional<std::array<int, 3>> columns_of(const Layout& l, Role first) {
+  std::array<int, 3> c{};
+  for (int k = 0; k < 3; ++k) {
+    c[k] = l.column_of(static_cast<Role>(static_cast<int>(first) + k));
+    if (c[k] < 0) return std::nullopt;
+  }
+  return c;
+}
+
+template <typename Units, typename Parse>
+void check_units(const Layout& l, const std::string& path, Role first, Units expected, Parse parse,
+                 const char* sensor) {
+  for (int k = 0; k < 3; ++k) {
+    const Role r = static_cast<Role>(static_cast<int>(first) + k);
+    const std::string& hint = l.unit_hints[static_cast<int>(r)];
+    if (hint.empty()) continue;
+    const auto u = parse(hint);
+    if (u && *u != expected)
+      throw InputError(fmt::format(
+          "{}: column '{}' is in {} by its name, but the calibration's {} takes {} (already "
+          "corrected, or the wrong calibration?)",
+          path, l.names[l.column_of(r)], to_string(*u), sensor, to_string(expected)));
+  }
+}
+
+}  // namespace
+
+ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_path,
+                             const std::string& out_path, const ApplyOptions& options) {
+  ApplyStats stats;
+  LogReader reader(log_path, options.read);
+  const Layout& l = reader.layout();
+  std::vector<Correction> corrections;
+  auto add = [&](const char* sensor, Role first, bool in_cal, auto make) {
+    const auto cols = columns_of(l, first);
+    if (cols && in_cal) {
+      Correction c = make();
+      c.cols = *cols;
+      corrections.push_back(c);
+      stats.notes.push_back(fmt::format("{}: corrected", sensor));
+    } else if (cols) {
+      stats.notes.push_back(
+          fmt::format("{}: copied unchanged (the calibration has no {} block)", sensor, sensor));
+    } else if (in_cal) {
+      stats.notes.push_back(fmt::format("{}: not in the log", sensor));
+    }
+  };
+  if (cal.accelerometer && columns_of(l, Role::kAx))
+    check_units(l, log_path, Role::kAx, cal.accelerometer->model.input_units, parse_accel_units,
+                "accelerometer");
+  if (cal.gyroscope && columns_of(l, Role::kGx))
+    check_units(l, log_path, Role::kGx, cal.gyroscope->model.input_units, parse_gyro_units,
+                "gyroscope");
+  add("accelerometer", Role::kAx, cal.accelerometer.has_value(), [&] {
+    const auto& m = cal.accelerometer->model;
+    Correction c;
+    c.A = m.matrix();
+    c.c = -c.A * m.bias;
+    c.suffix = unit_suffix(m.output_units);
+    return c;
+  });
+  add("gyroscope", Role::kGx, cal.gyroscope.has_value(), [&] {
+    const auto& m = cal.gyroscope->model;
+    Correction c;
+    c.A = m.matrix;
+    c.c = -c.A * m.bias;
+    c.suffix = unit_suffix(m.output_units);
+    return c;
+  });
+  add("magnetometer", Role::kMx, cal.magnetometer.has_value(), [&] {
+    const auto& m = cal.magnetometer->model;
+    Correction c;
+    c.A = m.matrix;
+    c.c = -c.A * m.offset;
+    return c;
+  });
+  if (corrections.empty())
+    throw InputError(fmt::format(
+        "{}: none of the calibration's sensors has its three columns in this log (columns: {}); "
+        "pass --columns",
+        log_path, fmt::join(l.names, ",")));
+
+  AtomicFile out(out_path, {log_path});
+  const char delim = l.delimiter;
+  std::string buf;
+  buf.reserve(1 << 21);
+  for (const auto& p : l.preamble) buf += p + '\n';
+  std::vector<std::string> names = l.names;
+  if (!l.has_header)
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (l.roles[i] != Role::kNone) names[i] = std::string(role_name(l.roles[i]));
+  for (const auto& c : corrections)
+    if (!c.suffix.empty())
+      for (int col : c.cols) names[col] += "_" + c.suffix;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (i) buf += delim;
+    buf += names[i];
+  }
+  buf += '\n';
+
+  Row row;
+  std::vector<std::string> replaced(l.roles.size());
+  std::vector<bool> is_replaced(l.roles.size(), false);
+  for (const auto& c : corrections)
+    for (int col : c.cols) is_replaced[col] = true;
+  std::uint64_t next_progress = 0;
+  while (reader.next(row)) {
+    for (const auto& c : corrections) {
+      const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
+                                row.value[static_cast<int>(l.roles[c.cols[1]])],
+                                row.value[static_cast<int>(l.roles[c.cols[2]])]);
+      const Eigen::Vector3d v = c.A * raw + c.c;
+      for (int k = 0; k < 3; ++k) {
+        replaced[c.cols[k]].clear();
+        fmt::format_to(std::back_inserter(replaced[c.cols[k]]), "{:.9g}", v[k]);
+      }
+    }
+    for (std::size_t i = 0; i < row.fields.size(); ++i) {
+      if (i) buf += delim;
+      if (is_replaced[i])
+        buf += replaced[i];
+      else
+        buf.append(row.fields[i].data(), row.fields[i].size());
+    }
+    buf += '\n';
+    ++stats.rows;
+    if (buf.size() > (1u << 20)) {
+      out.write(buf);
+      buf.clear();
+      if (options.progress && reader.bytes_read() >= next_progress) {
+        options.progress(reader.bytes_read(), reader.file_size());
+        next_progress = reader.bytes_read() + reader.file_size() / 100;
+      }
+    }
+  }
+  out.write(buf);
+  out.commit();
+  if (options.progress) options.progress(reader.file_size(), reader.file_size());
+  stats.bytes = reader.file_size();
+  if (reader.skipped_rows() > 0)
+    stats.notes.push_back(fmt::format("skipped {} malformed rows (--skip-bad-rows); first: {}",
+                                      reader.skipped_rows(), reader.first_skip_message()));
+  return stats;
+}
+
+}  // namespace plumb::io

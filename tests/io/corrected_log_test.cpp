@@ -1,0 +1,104 @@
+#include "plumb/io/corrected_log.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "plumb/core/error.hpp"
+#include "plumb/io/imu_log.hpp"
+#include "support/test_support.hpp"
+
+namespace plumb::io {
+namespace {
+
+using test::TempDir;
+
+CalibrationFile seed_calibration() {
+  CalibrationFile f;
+  AccelBlock a;
+  a.model.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  a.model.scale << 1.0064, 0.9969, 0.9937;
+  a.model.bias << 0.0009, -0.0052, 0.0136;
+  f.accelerometer = a;
+  GyroBlock g;
+  g.model.matrix << 1.01, 0.002, 0, -0.003, 0.99, 0.001, 0, 0.004, 1.02;
+  g.model.bias << 0.1, -0.2, 0.3;
+  g.model.input_units = GyroUnits::kDegPerSecond;
+  g.model.output_units = GyroUnits::kRadPerSecond;
+  f.gyroscope = g;
+  return f;
+}
+
+TEST(ApplyCalibration, CorrectsSensorColumnsAndCopiesTheRest) {
+  TempDir d;
+  const auto in = d.write("log.csv",
+                          "Fs,100\nt,ax,ay,az,gx,gy,gz,temp,label\n"
+                          "0.00,0.1,0.2,0.97,1,2,3,25.5,a\n0.01,0.11,0.21,0.96,1.5,2,3,25.5,b\n"
+                          "0.02,0.1,0.2,0.97,1,2,3,25.6,c\n");
+  const auto out = d.path("out.csv");
+  const auto cal = seed_calibration();
+  const auto stats = apply_calibration(cal, in, out);
+  EXPECT_EQ(stats.rows, 3u);
+  const std::string text = test::slurp(out);
+  EXPECT_EQ(text.substr(0, text.find('\n', 7) + 1),
+            "Fs,100\nt,ax_g,ay_g,az_g,gx_rads,gy_rads,gz_rads,temp,label\n");
+  EXPECT_NE(text.find(",25.5,a\n"), std::string::npos) << text;
+  // The corrected log reads back with its units from the names, equal to the model.
+  ReadOptions ro;
+  const ImuLog back = read_log(out, ro);
+  ASSERT_EQ(back.size(), 3u);
+  EXPECT_EQ(back.accel_units, AccelUnits::kG);
+  EXPECT_EQ(back.gyro_units, GyroUnits::kRadPerSecond);
+  EXPECT_TRUE(
+      test::near_vec(cal.accelerometer->model.apply({0.11, 0.21, 0.96}), back.accel_raw[1], 1e-8));
+  EXPECT_TRUE(test::near_vec(cal.gyroscope->model.apply({1.5, 2, 3}), back.gyro_raw[1], 1e-8));
+}
+
+TEST(ApplyCalibration, RefusesAnAlreadyCorrectedLog) {
+  TempDir d;
+  const auto in = d.write("c.csv", "t,ax_g,ay_g,az_g\n0,0,0,1\n0.01,0,0,1\n0.02,0,0,1\n");
+  auto cal = seed_calibration();
+  cal.accelerometer->model.input_units = AccelUnits::kCounts;
+  try {
+    (void)apply_calibration(cal, in, d.path("o.csv"));
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("column 'ax_g' is in g by its name, but the calibration's "
+                                         "accelerometer takes counts"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(d.path("o.csv")));
+}
+
+TEST(ApplyCalibration, NeverWritesOverItsInput) {
+  TempDir d;
+  const auto in = d.write("l.csv", "t,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n0.02,0,0,1\n");
+  const std::string before = test::slurp(in);
+  EXPECT_THROW((void)apply_calibration(seed_calibration(), in, in), InputError);
+  EXPECT_EQ(test::slurp(in), before);
+}
+
+TEST(ApplyCalibration, ABadRowLeavesNoOutput) {
+  TempDir d;
+  std::string text = "t,ax,ay,az\n";
+  for (int i = 0; i < 20000; ++i) text += std::to_string(i * 0.01) + ",0,0,1\n";
+  text += "200.0,0,x,1\n";
+  const auto in = d.write("b.csv", text);
+  EXPECT_THROW((void)apply_calibration(seed_calibration(), in, d.path("o.csv")), InputError);
+  EXPECT_FALSE(std::filesystem::exists(d.path("o.csv")));
+  for (const auto& e : std::filesystem::directory_iterator(d.path("")))
+    EXPECT_EQ(e.path().filename().string().find(".o.csv"), std::string::npos)
+        << "temporary left behind";
+}
+
+TEST(ApplyCalibration, HeaderlessLogGetsRoleNames) {
+  TempDir d;
+  const auto in = d.write("x.mat", "0.00 1 2 3\n0.01 1 2 3\n0.02 1 2 3\n");
+  const auto out = d.path("x.csv");
+  (void)apply_calibration(seed_calibration(), in, out);
+  EXPECT_EQ(test::slurp(out).substr(0, 20), "t ax_g ay_g az_g\n0.0");
+}
+
+}  // namespace
+}  // namespace plumb::io
