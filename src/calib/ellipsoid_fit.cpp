@@ -3,6 +3,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/QR>
+#include <cmath>
+#include <complex>
 
 namespace plumb::calib {
 namespace {
@@ -96,6 +98,101 @@ std::optional<Ellipsoid> fit_sphere(const std::vector<Eigen::Vector3d>& points) 
   const double r2 = th[3] + c.squaredNorm();
   if (!(r2 > 0) || !c.allFinite()) return std::nullopt;
   return nrm.back({c, Eigen::Matrix3d::Identity() / r2});
+}
+
+namespace {
+
+// Li & Griffiths' constraint matrix for k·J − I² (their eq. 7), 6×6 over (a, b, c, f, g, h).
+Eigen::Matrix<double, 6, 6> constraint_matrix(double k) {
+  Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
+  const double m = k / 2.0 - 1.0;
+  C.topLeftCorner<3, 3>().setConstant(m);
+  C.topLeftCorner<3, 3>().diagonal().setConstant(-1.0);
+  C.bottomRightCorner<3, 3>().diagonal().setConstant(-k);
+  return C;
+}
+
+// The ellipsoid-specific fit for one k, on the reduced scatter matrix (their eqs. 11–14):
+// the eigenvector of C1⁻¹·(S11 − S12·S22⁻¹·S21) with the largest eigenvalue, which is the only
+// one with v1ᵀ·C1·v1 > 0.
+std::optional<Ellipsoid> specific_fit_for_k(const Eigen::Matrix<double, 6, 6>& M,
+                                            const Eigen::Matrix<double, 4, 6>& back, double k) {
+  const Eigen::Matrix<double, 6, 6> C = constraint_matrix(k);
+  const Eigen::Matrix<double, 6, 6> CinvM = C.inverse() * M;
+  Eigen::EigenSolver<Eigen::Matrix<double, 6, 6>> es(CinvM);
+  if (es.info() != Eigen::Success) return std::nullopt;
+  int best = -1;
+  for (int i = 0; i < 6; ++i) {
+    const std::complex<double> l = es.eigenvalues()[i];
+    if (std::abs(l.imag()) > 1e-9 * (1.0 + std::abs(l.real()))) continue;
+    if (best < 0 || l.real() > es.eigenvalues()[best].real()) best = i;
+  }
+  if (best < 0) return std::nullopt;
+  Eigen::Matrix<double, 6, 1> v1 = es.eigenvectors().col(best).real();
+  if (!(v1.dot(C * v1) > 0)) return std::nullopt;
+  const Eigen::Vector4d v2 = back * v1;
+  // a, b, c, f (yz), g (xz), h (xy); p, q, r, d.
+  Eigen::Matrix3d Q;
+  Q << v1[0], v1[5], v1[4], v1[5], v1[1], v1[3], v1[4], v1[3], v1[2];
+  Eigen::Vector3d lin = v2.head<3>();
+  double d = v2[3];
+  if (Q.trace() < 0) {
+    Q = -Q;
+    lin = -lin;
+    d = -d;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> qs(Q);
+  if (qs.info() != Eigen::Success || !(qs.eigenvalues().minCoeff() > 0)) return std::nullopt;
+  const Eigen::Vector3d c = -Q.ldlt().solve(lin);
+  const double rhs = c.dot(Q * c) - d;  // (x − c)ᵀ·Q·(x − c) = rhs
+  if (!(rhs > 0) || !c.allFinite()) return std::nullopt;
+  return Ellipsoid{c, Q / rhs};
+}
+
+}  // namespace
+
+std::optional<Ellipsoid> fit_ellipsoid_specific(const std::vector<Eigen::Vector3d>& points) {
+  if (points.size() < 10) return std::nullopt;
+  const Normaliser nrm(points);
+  // Scatter matrix of the design rows (x², y², z², 2yz, 2xz, 2xy, 2x, 2y, 2z, 1), accumulated
+  // row by row so 10⁶ points need no N×10 matrix.
+  Eigen::Matrix<double, 10, 10> S = Eigen::Matrix<double, 10, 10>::Zero();
+  for (const auto& x : points) {
+    const Eigen::Vector3d p = nrm.to(x);
+    Eigen::Matrix<double, 10, 1> row;
+    row << p.x() * p.x(), p.y() * p.y(), p.z() * p.z(), 2 * p.y() * p.z(), 2 * p.x() * p.z(),
+        2 * p.x() * p.y(), 2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0;
+    S.selfadjointView<Eigen::Lower>().rankUpdate(row);
+  }
+  S = S.selfadjointView<Eigen::Lower>();
+  const Eigen::Matrix<double, 6, 6> S11 = S.topLeftCorner<6, 6>();
+  const Eigen::Matrix<double, 6, 4> S12 = S.topRightCorner<6, 4>();
+  const Eigen::Matrix4d S22 = S.bottomRightCorner<4, 4>();
+  const auto S22_dec = S22.completeOrthogonalDecomposition();
+  const Eigen::Matrix<double, 4, 6> back = -S22_dec.solve(S12.transpose());
+  if (!back.allFinite()) return std::nullopt;
+  const Eigen::Matrix<double, 6, 6> M = S11 + S12 * back;
+
+  std::optional<Ellipsoid> best = specific_fit_for_k(M, back, 4.0);
+  if (!best) return std::nullopt;
+  // Bisection on k (in log k) for the largest k whose fit is still an ellipsoid: a larger k
+  // is a weaker constraint, so that fit is closer to the unconstrained least squares.
+  constexpr double kMax = 1e6;
+  if (auto e = specific_fit_for_k(M, back, kMax)) {
+    best = e;
+  } else {
+    double lo = std::log(4.0), hi = std::log(kMax);
+    for (int it = 0; it < 40 && hi - lo > 1e-3; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (auto e = specific_fit_for_k(M, back, std::exp(mid))) {
+        best = e;
+        lo = mid;
+      } else {
+        hi = mid;
+      }
+    }
+  }
+  return nrm.back(*best);
 }
 
 }  // namespace plumb::calib

@@ -187,6 +187,49 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   return b;
 }
 
+MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
+  const std::string w = "magnetometer";
+  check_keys(n, w,
+             {"input_units", "offset", "matrix", "field_norm", "aligned_to_accelerometer",
+              "dip_deg", "fit"},
+             source);
+  MagBlock b;
+  b.model.input_units = units<MagUnits>(n, "input_units", w, source, parse_mag_units);
+  b.model.offset = vector3(need(n, "offset", w, source), w + ".offset", source);
+  b.model.matrix = matrix3(need(n, "matrix", w, source), w + ".matrix", source);
+  b.model.field_norm = number(need(n, "field_norm", w, source), w + ".field_norm", source);
+  if (!(b.model.field_norm > 0)) bad(source, fmt::format("{}.field_norm: must be positive", w));
+  const YAML::Node al = need(n, "aligned_to_accelerometer", w, source);
+  try {
+    b.model.aligned_to_accelerometer = al.as<bool>();
+  } catch (const YAML::Exception&) {
+    bad(source, fmt::format("{}.aligned_to_accelerometer: expected true or false (line {})", w,
+                            al.Mark().line + 1));
+  }
+  if (std::abs(b.model.matrix.determinant()) < 1e-300)
+    bad(source, fmt::format("{}.matrix: singular", w));
+  const Eigen::Matrix3d& m = b.model.matrix;
+  if (!b.model.aligned_to_accelerometer && (m - m.transpose()).norm() > 1e-6 * m.norm())
+    bad(source,
+        fmt::format("{}.matrix: must be symmetric when aligned_to_accelerometer is false", w));
+  if (n["dip_deg"]) b.dip_deg = number(n["dip_deg"], w + ".dip_deg", source);
+  if (n["fit"]) {
+    const auto& f = n["fit"];
+    const std::string fw = w + ".fit";
+    check_keys(f, fw, {"samples", "rejected", "rmse_before", "rmse_after", "coverage"}, source);
+    MagFitInfo fi;
+    fi.samples =
+        static_cast<std::size_t>(number(need(f, "samples", fw, source), fw + ".samples", source));
+    fi.rejected =
+        static_cast<std::size_t>(number(need(f, "rejected", fw, source), fw + ".rejected", source));
+    fi.rmse_before = number(need(f, "rmse_before", fw, source), fw + ".rmse_before", source);
+    fi.rmse_after = number(need(f, "rmse_after", fw, source), fw + ".rmse_after", source);
+    fi.coverage = number(need(f, "coverage", fw, source), fw + ".coverage", source);
+    b.fit = fi;
+  }
+  return b;
+}
+
 }  // namespace
 
 std::string to_yaml(const CalibrationFile& file) {
@@ -254,6 +297,29 @@ std::string to_yaml(const CalibrationFile& file) {
           "  fit: {{motions: {}, residual_before_deg: {:.6g}, residual_after_deg: {:.6g}}}\n",
           g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
   }
+  if (file.magnetometer) {
+    const auto& g = *file.magnetometer;
+    const auto& m = g.model;
+    out += "magnetometer:                  # calibrated = matrix*(raw - offset)\n";
+    out += fmt::format(
+        "  input_units: {}           # units of the raw readings the parameters apply to\n",
+        to_string(m.input_units));
+    out += fmt::format("  offset: {}    # h (hard iron), input units\n", vec(m.offset));
+    out += fmt::format("  matrix: {}    # {}\n", mat(m.matrix),
+                       m.aligned_to_accelerometer
+                           ? "R_a_m*A: soft iron, then into the accelerometer frame"
+                           : "A (soft iron), symmetric");
+    out += fmt::format("  field_norm: {:.10g}    # |calibrated field|\n", m.field_norm);
+    out += fmt::format("  aligned_to_accelerometer: {}\n",
+                       m.aligned_to_accelerometer ? "true" : "false");
+    if (g.dip_deg)
+      out += fmt::format("  dip_deg: {:.6g}    # inclination below the horizon\n", *g.dip_deg);
+    if (g.fit)
+      out += fmt::format(
+          "  fit: {{samples: {}, rejected: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, coverage: "
+          "{:.4g}}}    # rmse in percent of the field\n",
+          g.fit->samples, g.fit->rejected, g.fit->rmse_before, g.fit->rmse_after, g.fit->coverage);
+  }
   return out;
 }
 
@@ -279,10 +345,12 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& so
   try {
     if (root["accelerometer"]) f.accelerometer = parse_accel(root["accelerometer"], source);
     if (root["gyroscope"]) f.gyroscope = parse_gyro(root["gyroscope"], source);
+    if (root["magnetometer"]) f.magnetometer = parse_mag(root["magnetometer"], source);
   } catch (const YAML::Exception& e) {
     bad(source, fmt::format("line {}: {}", e.mark.line + 1, e.msg));
   }
-  if (!f.accelerometer && !f.gyroscope) bad(source, "no sensor block (accelerometer, gyroscope)");
+  if (!f.accelerometer && !f.gyroscope && !f.magnetometer)
+    bad(source, "no sensor block (accelerometer, gyroscope, magnetometer)");
   return f;
 }
 

@@ -24,6 +24,7 @@
 
 #include "plumb/models/accel_model.hpp"
 #include "plumb/models/gyro_model.hpp"
+#include "plumb/models/mag_model.hpp"
 
 namespace plumb::io {
 
@@ -57,9 +58,35 @@ struct GyroBlock {
   std::optional<GyroFitInfo> fit;
 };
 
+/// How the magnetometer block was fitted (`fit:` in the `magnetometer:` block).
+struct MagFitInfo {
+  std::size_t samples = 0;   ///< magnetometer samples fitted
+  std::size_t rejected = 0;  ///< spikes beyond the robust threshold
+  double rmse_before = 0.0;  ///< RMS of |m| − r under a sphere fit [% of the field]
+  double rmse_after = 0.0;   ///< and under the calibration [% of the field]
+  double coverage = 0.0;     ///< fraction of icosphere directions sampled [1]
+};
+
+/// The `magnetometer:` block:
+///
+///     magnetometer:
+///       input_units: counts
+///       offset: [hx, hy, hz]         # h, input units
+///       matrix: [[..],[..],[..]]     # A, or R_a_m·A when aligned
+///       field_norm: 1                # |calibrated field| = |matrix (raw - offset)|
+///       aligned_to_accelerometer: true
+///       dip_deg: 64.1                # when aligned
+///       fit: {samples: .., rejected: .., rmse_before: .., rmse_after: .., coverage: ..}
+struct MagBlock {
+  models::MagModel model;
+  std::optional<double> dip_deg;  ///< inclination found by the alignment [deg]
+  std::optional<MagFitInfo> fit;
+};
+
 struct CalibrationFile {
   std::optional<AccelBlock> accelerometer;
   std::optional<GyroBlock> gyroscope;
+  std::optional<MagBlock> magnetometer;
   std::string generator;  ///< "plumb 0.1.0", informational
 };
 

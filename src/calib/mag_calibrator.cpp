@@ -1,0 +1,649 @@
+#include "plumb/calib/mag_calibrator.hpp"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "plumb/calib/ellipsoid_fit.hpp"
+#include "plumb/core/error.hpp"
+
+namespace plumb::calib {
+namespace {
+
+using Options = MagCalibrationOptions;
+
+// Geometric residual in normalised coordinates: x = (m_raw − c0)/s0, h' = (h − c0)/s0,
+// A' = A·s0/r, so r_i = |A'·(x_i − h')| − 1 is in fractions of the field. A' is symmetric,
+// stored as its upper triangle (a00, a01, a02, a11, a12, a22).
+struct GeometricResidual {
+  Eigen::Vector3d x;
+  template <typename T>
+  bool operator()(const T* h, const T* a, T* r) const {
+    const T d0 = T(x[0]) - h[0], d1 = T(x[1]) - h[1], d2 = T(x[2]) - h[2];
+    const T v0 = a[0] * d0 + a[1] * d1 + a[2] * d2;
+    const T v1 = a[1] * d0 + a[3] * d1 + a[4] * d2;
+    const T v2 = a[2] * d0 + a[4] * d1 + a[5] * d2;
+    r[0] = sqrt(v0 * v0 + v1 * v1 + v2 * v2) - T(1.0);
+    return true;
+  }
+};
+
+// Dot-product residual of the alignment: ĝᵀ·R·m̂ − s, R from a unit quaternion (x, y, z, w).
+struct DipResidual {
+  Eigen::Vector3d down, field;
+  template <typename T>
+  bool operator()(const T* q, const T* s, T* r) const {
+    const Eigen::Quaternion<T> Q(q[3], q[0], q[1], q[2]);
+    const Eigen::Matrix<T, 3, 1> v = Q * field.cast<T>();
+    r[0] = down.cast<T>().dot(v) - s[0];
+    return true;
+  }
+};
+
+Eigen::Matrix3d sym_from_upper(const std::array<double, 6>& a) {
+  Eigen::Matrix3d m;
+  m << a[0], a[1], a[2], a[1], a[3], a[4], a[2], a[4], a[5];
+  return m;
+}
+
+// The symmetric positive (semi)definite square root of a symmetric matrix.
+Eigen::Matrix3d sqrt_spd(const Eigen::Matrix3d& m) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (m + m.transpose()));
+  return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
+         es.eigenvectors().transpose();
+}
+
+double rms(const std::vector<double>& v) {
+  if (v.empty()) return 0.0;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / static_cast<double>(v.size()));
+}
+
+// 1.4826 × the median of |r|: the standard deviation of Gaussian residuals, unmoved by
+// a few spikes.
+double robust_sigma(const std::vector<double>& r) {
+  if (r.empty()) return 0.0;
+  std::vector<double> a(r.size());
+  std::transform(r.begin(), r.end(), a.begin(), [](double x) { return std::abs(x); });
+  const auto mid = a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2);
+  std::nth_element(a.begin(), mid, a.end());
+  return 1.4826 * *mid;
+}
+
+ceres::LossFunction* make_loss(Options::Loss loss, double scale) {
+  switch (loss) {
+    case Options::Loss::kHuber:
+      return new ceres::HuberLoss(scale);
+    case Options::Loss::kCauchy:
+      return new ceres::CauchyLoss(scale);
+    case Options::Loss::kNone:
+      return new ceres::TrivialLoss();
+  }
+  return new ceres::TrivialLoss();
+}
+
+ceres::Solver::Options solver_options(int max_iterations) {
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = 1e-15;
+  so.gradient_tolerance = 1e-15;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+  so.num_threads = 1;
+  return so;
+}
+
+// Residuals (loss not applied) and the dense Jacobian of a problem at its current parameters.
+void evaluate(ceres::Problem& problem, std::vector<double>& residuals, Eigen::MatrixXd* J) {
+  ceres::Problem::EvaluateOptions eo;
+  eo.apply_loss_function = false;
+  eo.num_threads = 1;
+  ceres::CRSMatrix crs;
+  problem.Evaluate(eo, nullptr, &residuals, nullptr, J ? &crs : nullptr);
+  if (!J) return;
+  J->setZero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r)
+    for (int k = crs.rows[static_cast<std::size_t>(r)];
+         k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k)
+      (*J)(r, crs.cols[static_cast<std::size_t>(k)]) = crs.values[static_cast<std::size_t>(k)];
+}
+
+// Worst sqrt(n·[(JᵀJ)⁻¹]_kk) over the parameters (infinite when JᵀJ is singular), with
+// the inverse information for the covariance.
+double amplification(const Eigen::MatrixXd& J, Eigen::MatrixXd* info_inv,
+                     std::vector<double>* per_param = nullptr) {
+  const Eigen::MatrixXd info = J.transpose() * J;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(info);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  const auto p = info.cols();
+  if (!(ev[0] > 1e-14 * ev[p - 1])) {
+    if (info_inv) info_inv->setZero(p, p);
+    if (per_param) per_param->assign(static_cast<std::size_t>(p), HUGE_VAL);
+    return HUGE_VAL;
+  }
+  const Eigen::MatrixXd inv =
+      es.eigenvectors() * ev.cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+  const double n = static_cast<double>(J.rows());
+  if (info_inv) *info_inv = inv;
+  if (per_param) {
+    per_param->resize(static_cast<std::size_t>(p));
+    for (Eigen::Index k = 0; k < p; ++k)
+      (*per_param)[static_cast<std::size_t>(k)] = std::sqrt(n * inv(k, k));
+  }
+  return std::sqrt(n * inv.diagonal().maxCoeff());
+}
+
+std::string axis_name(int axis, int sign) {
+  return fmt::format("{}{}", sign > 0 ? "+" : "-", "xyz"[axis]);
+}
+
+}  // namespace
+
+bool MagCalibrationOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(field_norm > 0) || !std::isfinite(field_norm)) return bad("field_norm must be positive");
+  if (min_samples < 10) return bad("min_samples must be at least 10");
+  if (!(robust_threshold_sigmas > 0)) return bad("robust_threshold_sigmas must be positive");
+  if (!(min_robust_threshold > 0)) return bad("min_robust_threshold must be positive");
+  if (!(min_thickness >= 0 && min_thickness < 1)) return bad("min_thickness must be in [0, 1)");
+  if (!(max_amplification > warn_amplification)) return bad("max_amplification must exceed warn");
+  if (!(warn_coverage >= 0 && warn_coverage <= 1)) return bad("warn_coverage must be in [0, 1]");
+  if (coverage_subdivisions < 0 || coverage_subdivisions > 4)
+    return bad("coverage_subdivisions must be 0 to 4");
+  if (max_iterations < 1) return bad("max_iterations must be positive");
+  if (!(align_gravity_tolerance > 0)) return bad("align_gravity_tolerance must be positive");
+  if (!(max_accel_gap_s > 0)) return bad("max_accel_gap_s must be positive");
+  if (min_align_samples < 4) return bad("min_align_samples must be at least 4");
+  if (!(align_robust_sigmas > 0)) return bad("align_robust_sigmas must be positive");
+  return true;
+}
+
+std::vector<Eigen::Vector3d> icosphere(int subdivisions) {
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
+                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
+                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  for (auto& x : v) x.normalize();
+  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+  for (int s = 0; s < subdivisions; ++s) {
+    std::map<std::pair<int, int>, int> mid;
+    auto midpoint = [&](int a, int b) {
+      const auto key = std::minmax(a, b);
+      auto it = mid.find(key);
+      if (it != mid.end()) return it->second;
+      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
+      const int id = static_cast<int>(v.size()) - 1;
+      mid.emplace(key, id);
+      return id;
+    };
+    std::vector<std::array<int, 3>> next;
+    next.reserve(f.size() * 4);
+    for (const auto& tri : f) {
+      const int a = midpoint(tri[0], tri[1]), b = midpoint(tri[1], tri[2]),
+                c = midpoint(tri[2], tri[0]);
+      next.push_back({tri[0], a, c});
+      next.push_back({tri[1], b, a});
+      next.push_back({tri[2], c, b});
+      next.push_back({a, b, c});
+    }
+    f = std::move(next);
+  }
+  return v;
+}
+
+std::string MagCalibration::BriefReport() const {
+  std::string s = fmt::format(
+      "{} samples; RMS of |m| - r {:.3f} % ({}) -> {:.3f} %; {} spikes beyond {:.3g} %; coverage "
+      "{:.0f} %; cond(A) {:.3g}; {} after {} iterations",
+      samples, rmse_before_percent, before_model, rmse_after_percent, rejected,
+      robust_threshold_percent, 100 * coverage, condition,
+      converged ? "converged" : "NOT converged", iterations);
+  if (alignment)
+    s += fmt::format(
+        "; aligned to the accelerometer over {} samples: dip {:.2f} deg, spread {:.2f} "
+        "deg (unaligned {:.2f} deg)",
+        alignment->samples, alignment->dip_deg, alignment->dip_spread_deg,
+        alignment->dip_spread_before_deg);
+  return s;
+}
+
+MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Options& options) {
+  std::string why;
+  PLUMB_ENSURE(options.IsValid(&why), why);
+  const std::size_t n = mag_raw.size();
+  const double r = options.field_norm;
+  const MagUnits units = options.input_units.value_or(MagUnits::kCounts);
+  MagCalibration s;
+  s.samples = n;
+  if (n < options.min_samples)
+    throw DataError(fmt::format(
+        "only {} magnetometer samples; need at least {}; log while tumbling the sensor through "
+        "all directions",
+        n, options.min_samples));
+
+  // The samples must fill a volume: samples in a plane (a circle: rotation about one axis)
+  // leave the ellipsoid's extent across that plane free.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& m : mag_raw) mean += m;
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& m : mag_raw) cov += (m - mean) * (m - mean).transpose();
+  cov /= static_cast<double>(n);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> pca(cov);
+  const Eigen::Vector3d ev = pca.eigenvalues().cwiseMax(0.0);
+  if (!(ev[2] > 0))
+    throw DataError(fmt::format(
+        "all {} magnetometer samples are equal; tumble the sensor through all directions", n));
+  const double thickness = std::sqrt(ev[0] / ev[2]);
+  if (thickness < options.min_thickness) {
+    const Eigen::Vector3d normal = pca.eigenvectors().col(0);
+    throw DataError(fmt::format(
+        "the {} magnetometer samples lie close to a plane (thinnest spread {:.1f} % of the "
+        "widest, across ({:.2f}, {:.2f}, {:.2f}) in the sensor frame): the sensor turned about "
+        "one axis only; tumble it through all directions",
+        n, 100 * thickness, normal[0], normal[1], normal[2]));
+  }
+
+  // Algebraic start.
+  const auto e = fit_ellipsoid_specific(mag_raw);
+  if (!e)
+    throw DataError(fmt::format(
+        "no ellipsoid fits the {} magnetometer samples; tumble the sensor through all directions",
+        n));
+  s.initial.offset = e->center;
+  s.initial.matrix = sqrt_spd(e->shape) * r;
+  s.initial.field_norm = r;
+  s.initial.input_units = units;
+
+  // Normalised coordinates about the start's centre, in units of its mean radius.
+  const Eigen::Vector3d c0 = e->center;
+  double ss = 0;
+  for (const auto& m : mag_raw) ss += (m - c0).squaredNorm();
+  const double s0 = std::sqrt(ss / static_cast<double>(n));
+  PLUMB_ENSURE(s0 > 0, "zero spread after the ellipsoid fit");
+  Eigen::Vector3d h = Eigen::Vector3d::Zero();
+  const Eigen::Matrix3d A0 = s.initial.matrix * (s0 / r);
+  std::array<double, 6> a = {A0(0, 0), A0(0, 1), A0(0, 2), A0(1, 1), A0(1, 2), A0(2, 2)};
+
+  std::vector<double> res(n);
+  auto residuals_now = [&] {
+    const Eigen::Matrix3d A = sym_from_upper(a);
+    for (std::size_t i = 0; i < n; ++i) res[i] = (A * ((mag_raw[i] - c0) / s0 - h)).norm() - 1.0;
+  };
+  residuals_now();
+  s.rmse_initial_percent = 100 * rms(res);
+
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  double delta =
+      std::max(options.robust_threshold_sigmas * robust_sigma(res), options.min_robust_threshold);
+  ceres::LossFunctionWrapper loss(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+  for (std::size_t i = 0; i < n; ++i)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeometricResidual, 1, 3, 6>(
+                                 new GeometricResidual{(mag_raw[i] - c0) / s0}),
+                             &loss, h.data(), a.data());
+  const ceres::Solver::Options so = solver_options(options.max_iterations);
+  ceres::Solver::Summary cs;
+  // Iteratively re-scaled: the threshold from the start's residuals, then from the fit's.
+  for (int pass = 0; pass < 3; ++pass) {
+    ceres::Solve(so, &problem, &cs);
+    s.iterations += static_cast<int>(cs.iterations.size());
+    residuals_now();
+    const double next =
+        std::max(options.robust_threshold_sigmas * robust_sigma(res), options.min_robust_threshold);
+    if (options.loss == Options::Loss::kNone || std::abs(next - delta) < 0.05 * delta) break;
+    delta = next;
+    loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+  }
+  s.converged = cs.termination_type == ceres::CONVERGENCE;
+  s.message = cs.message;
+  if (!h.allFinite() || !std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); }))
+    throw DataError("the magnetometer fit diverged; the samples do not determine the ellipsoid");
+
+  // |A·x| only sees AᵀA: take the positive-definite A with the same AᵀA.
+  const Eigen::Matrix3d As = sym_from_upper(a);
+  const Eigen::Matrix3d Apd = sqrt_spd(As * As);
+  s.unaligned.offset = c0 + s0 * h;
+  s.unaligned.matrix = Apd * (r / s0);
+  s.unaligned.field_norm = r;
+  s.unaligned.input_units = units;
+  s.model = s.unaligned;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(s.unaligned.matrix);
+  s.condition = svd.singularValues()[0] / svd.singularValues()[2];
+
+  // Residuals, spikes.
+  residuals_now();
+  s.robust_threshold_percent = 100 * delta;
+  std::vector<double> inliers;
+  inliers.reserve(n);
+  for (double x : res) {
+    if (std::abs(x) > delta)
+      ++s.rejected;
+    else
+      inliers.push_back(x);
+  }
+  s.rmse_after_percent = 100 * rms(res);
+  s.rmse_after_inliers_percent = 100 * rms(inliers);
+  if (auto sph = fit_sphere(mag_raw)) {
+    const double R = 1.0 / std::sqrt(sph->shape(0, 0));
+    std::vector<double> before(n);
+    for (std::size_t i = 0; i < n; ++i) before[i] = (mag_raw[i] - sph->center).norm() / R - 1.0;
+    s.rmse_before_percent = 100 * rms(before);
+  }
+
+  // Uncertainty and excitation: Gauss–Newton information of the (unweighted) residuals.
+  Eigen::MatrixXd J;
+  std::vector<double> dummy;
+  evaluate(problem, dummy, &J);
+  Eigen::MatrixXd info_inv;
+  std::vector<double> amp;
+  s.worst_amplification = amplification(J, &info_inv, &amp);
+  if (s.worst_amplification > options.max_amplification) {
+    static constexpr const char* kNames[9] = {"h_x",  "h_y",  "h_z",  "A_xx", "A_xy",
+                                              "A_xz", "A_yy", "A_yz", "A_zz"};
+    std::vector<std::string> weak;
+    for (int k = 0; k < 9; ++k)
+      if (amp[static_cast<std::size_t>(k)] > options.warn_amplification) weak.push_back(kNames[k]);
+    throw DataError(fmt::format(
+        "the {} magnetometer samples do not pin the ellipsoid down (weakly determined: {}; noise "
+        "amplified {:.3g}x); tumble the sensor through all directions",
+        n, fmt::join(weak, ", "), s.worst_amplification));
+  }
+  if (inliers.size() > 9) {
+    double ssr = 0;
+    for (double x : inliers) ssr += x * x;
+    const double var = ssr / static_cast<double>(inliers.size() - 9);
+    const Eigen::VectorXd sd = (info_inv.diagonal() * var).cwiseSqrt();
+    s.offset_sigma = sd.head<3>() * s0;
+    std::array<double, 6> sa{};
+    for (int k = 0; k < 6; ++k) sa[static_cast<std::size_t>(k)] = sd[3 + k] * r / s0;
+    s.matrix_sigma = sym_from_upper(sa);
+  }
+
+  // Coverage of the calibrated field's directions.
+  const auto grid = icosphere(options.coverage_subdivisions);
+  std::vector<char> hit(grid.size(), 0);
+  std::array<double, 6> best_axis{-1, -1, -1, -1, -1, -1};
+  for (const auto& m : mag_raw) {
+    const Eigen::Vector3d u = s.unaligned.apply(m).normalized();
+    std::size_t bi = 0;
+    double bd = -2;
+    for (std::size_t g = 0; g < grid.size(); ++g) {
+      const double d = grid[g].dot(u);
+      if (d > bd) {
+        bd = d;
+        bi = g;
+      }
+    }
+    hit[bi] = 1;
+    for (int k = 0; k < 3; ++k) {
+      best_axis[2 * static_cast<std::size_t>(k)] =
+          std::max(best_axis[2 * static_cast<std::size_t>(k)], u[k]);
+      best_axis[2 * static_cast<std::size_t>(k) + 1] =
+          std::max(best_axis[2 * static_cast<std::size_t>(k) + 1], -u[k]);
+    }
+  }
+  s.coverage_directions = grid.size();
+  s.coverage =
+      static_cast<double>(std::count(hit.begin(), hit.end(), 1)) / static_cast<double>(grid.size());
+  for (int k = 0; k < 3; ++k)
+    for (int sign : {+1, -1})
+      if (best_axis[2 * static_cast<std::size_t>(k) + (sign > 0 ? 0 : 1)] <
+          std::cos(45.0 / kDegPerRad))
+        s.missing_directions.push_back(axis_name(k, sign));
+
+  // Warnings.
+  if (s.coverage < options.warn_coverage || !s.missing_directions.empty())
+    s.warnings.push_back(fmt::format(
+        "sphere coverage {:.0f} % of {} directions{}; tumble the sensor through the missing "
+        "directions",
+        100 * s.coverage, s.coverage_directions,
+        s.missing_directions.empty() ? std::string()
+                                     : fmt::format(": no samples with {} along the field",
+                                                   fmt::join(s.missing_directions, ", "))));
+  if (s.worst_amplification > options.warn_amplification)
+    s.warnings.push_back(fmt::format(
+        "the ellipsoid is weakly determined (noise amplified {:.3g}x); cover more directions",
+        s.worst_amplification));
+  if (s.rejected > n / 20)
+    s.warnings.push_back(fmt::format(
+        "{} of {} samples ({:.1f} %) lie beyond the robust threshold: interference, or a field "
+        "that changed during the recording",
+        s.rejected, n, 100.0 * static_cast<double>(s.rejected) / static_cast<double>(n)));
+  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", cs.message));
+  return s;
+}
+
+MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
+                                const std::vector<Eigen::Vector3d>& field_m,
+                                const Options& options) {
+  std::string why;
+  PLUMB_ENSURE(options.IsValid(&why), why);
+  PLUMB_ENSURE(down_a.size() == field_m.size(), "alignment: unequal numbers of vectors");
+  const std::size_t n = down_a.size();
+  if (n < options.min_align_samples)
+    throw DataError(fmt::format(
+        "only {} magnetometer samples have a usable accelerometer sample for the alignment; need "
+        "at least {}",
+        n, options.min_align_samples));
+
+  auto mean_dot = [&](const Eigen::Matrix3d& R) {
+    double m = 0;
+    for (std::size_t i = 0; i < n; ++i) m += down_a[i].dot(R * field_m[i]);
+    return m / static_cast<double>(n);
+  };
+  auto cost = [&](const Eigen::Matrix3d& R) {
+    const double m = mean_dot(R);
+    double c = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = down_a[i].dot(R * field_m[i]) - m;
+      c += d * d;
+    }
+    return c;
+  };
+
+  // Candidates: the 24 axis permutations with signs that are rotations (boards mount their
+  // chips in any of these), and the linear solution of ĝᵀ·M·m̂ − s = 0 over the 9 entries of
+  // M and s, projected onto SO(3).
+  std::vector<Eigen::Matrix3d> candidates;
+  const std::array<std::array<int, 3>, 6> perms = {
+      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  for (const auto& p : perms)
+    for (int signs = 0; signs < 8; ++signs) {
+      Eigen::Matrix3d R = Eigen::Matrix3d::Zero();
+      for (int k = 0; k < 3; ++k) R(k, p[static_cast<std::size_t>(k)]) = (signs >> k) & 1 ? -1 : 1;
+      if (R.determinant() > 0) candidates.push_back(R);
+    }
+  {
+    Eigen::Matrix<double, 10, 10> N = Eigen::Matrix<double, 10, 10>::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Matrix<double, 10, 1> row;
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) row[j + 3 * k] = down_a[i][j] * field_m[i][k];
+      row[9] = -1.0;
+      N.selfadjointView<Eigen::Lower>().rankUpdate(row);
+    }
+    N = N.selfadjointView<Eigen::Lower>();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> es(N);
+    const Eigen::Matrix<double, 10, 1> x = es.eigenvectors().col(0);
+    Eigen::Matrix3d M;
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) M(j, k) = x[j + 3 * k];
+    if (M.determinant() < 0) M = -M;
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+    if (R.determinant() < 0) {
+      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+      D(2, 2) = -1;
+      R = svd.matrixU() * D * svd.matrixV().transpose();
+    }
+    if (R.allFinite()) candidates.push_back(R);
+  }
+  std::vector<std::pair<double, std::size_t>> ranked;
+  for (std::size_t c = 0; c < candidates.size(); ++c) ranked.emplace_back(cost(candidates[c]), c);
+  std::sort(ranked.begin(), ranked.end());
+
+  // Refine the three best candidates; keep the lowest robust cost.
+  MagAlignment out;
+  double best_cost = HUGE_VAL;
+  Eigen::Quaterniond best_q = Eigen::Quaterniond::Identity();
+  double best_s = 0;
+  const ceres::Solver::Options so = solver_options(options.max_iterations);
+  for (std::size_t c = 0; c < std::min<std::size_t>(3, ranked.size()); ++c) {
+    const Eigen::Quaterniond q0(candidates[ranked[c].second]);
+    std::array<double, 4> q = {q0.x(), q0.y(), q0.z(), q0.w()};
+    double sdot = mean_dot(candidates[ranked[c].second]);
+    std::vector<double> res(n);
+    auto residuals_now = [&] {
+      const Eigen::Quaterniond Q(q[3], q[0], q[1], q[2]);
+      const Eigen::Matrix3d R = Q.normalized().toRotationMatrix();
+      for (std::size_t i = 0; i < n; ++i) res[i] = down_a[i].dot(R * field_m[i]) - sdot;
+    };
+    residuals_now();
+    double delta =
+        std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
+    ceres::Problem::Options po;
+    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    ceres::Problem problem(po);
+    ceres::LossFunctionWrapper loss(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+    for (std::size_t i = 0; i < n; ++i)
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DipResidual, 1, 4, 1>(
+                                   new DipResidual{down_a[i], field_m[i]}),
+                               &loss, q.data(), &sdot);
+    problem.SetManifold(q.data(), new ceres::EigenQuaternionManifold);
+    ceres::Solver::Summary cs;
+    for (int pass = 0; pass < 3; ++pass) {
+      ceres::Solve(so, &problem, &cs);
+      residuals_now();
+      const double next =
+          std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
+      if (options.loss == Options::Loss::kNone || std::abs(next - delta) < 0.05 * delta) break;
+      delta = next;
+      loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+    }
+    // Candidates compare by the robust spread of their residuals (spikes do not count).
+    const double robust_cost = robust_sigma(res);
+    if (c == 0 || robust_cost < best_cost) {
+      best_cost = robust_cost;
+      best_q = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
+      best_s = sdot;
+      out.converged = cs.termination_type == ceres::CONVERGENCE;
+    }
+  }
+  out.R_a_m = best_q.toRotationMatrix();
+  out.samples = n;
+  out.dip_deg = std::asin(std::clamp(best_s, -1.0, 1.0)) * kDegPerRad;
+  auto spread = [&](const Eigen::Matrix3d& R) {
+    double m = 0, m2 = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = std::asin(std::clamp(down_a[i].dot(R * field_m[i]), -1.0, 1.0)) * kDegPerRad;
+      m += d;
+      m2 += d * d;
+    }
+    m /= static_cast<double>(n);
+    return std::sqrt(std::max(0.0, m2 / static_cast<double>(n) - m * m));
+  };
+  out.dip_spread_deg = spread(out.R_a_m);
+  out.dip_spread_before_deg = spread(Eigen::Matrix3d::Identity());
+
+  // Excitation: the rotation is pinned only when the gravity directions vary enough.
+  Eigen::MatrixXd J(static_cast<Eigen::Index>(n), 4);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d v = out.R_a_m * field_m[i];
+    // d(ĝᵀ·Exp(θ)·v)/dθ at θ = 0 is (v × ĝ)ᵀ.
+    J.row(static_cast<Eigen::Index>(i)) << v.cross(down_a[i]).transpose(), -1.0;
+  }
+  const double amp = amplification(J, nullptr);
+  if (amp > options.max_amplification)
+    throw DataError(fmt::format(
+        "the {} sample pairs do not pin the magnetometer-to-accelerometer rotation down (noise "
+        "amplified {:.3g}x); the gravity direction must vary: tilt the sensor through all "
+        "directions",
+        n, amp));
+  return out;
+}
+
+MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
+                             const MagAlignmentReference* reference) {
+  if (!log.has_mag()) throw InputError(fmt::format("{}: no magnetometer columns", log.source));
+  Options o = options;
+  std::vector<std::string> notes;
+  if (!o.input_units) {
+    if (log.mag_units) {
+      o.input_units = log.mag_units;
+    } else {
+      o.input_units = MagUnits::kCounts;
+      notes.push_back(
+          "magnetometer units: counts (not stated in the log; override with --mag-units)");
+    }
+  }
+  MagCalibration s = fit_mag(log.mag_raw, o);
+  s.notes = std::move(notes);
+  if (!reference || !log.has_accel()) return s;
+
+  // Pairs: the calibrated accelerometer interpolated to each magnetometer timestamp.
+  std::vector<char> still;
+  if (!reference->still.empty()) {
+    still.assign(log.size(), 0);
+    for (const auto& r : reference->still)
+      for (std::size_t i = r.begin; i < std::min(r.end, log.size()); ++i) still[i] = 1;
+  }
+  std::vector<Eigen::Vector3d> down, field;
+  const double g = reference->gravity;
+  for (std::size_t j = 0; j < log.mag_raw.size(); ++j) {
+    const double t = log.mag_t_s[j];
+    auto it = std::lower_bound(log.t_s.begin(), log.t_s.end(), t);
+    if (it == log.t_s.end()) continue;
+    std::size_t i1 = static_cast<std::size_t>(it - log.t_s.begin());
+    std::size_t i0 = i1;
+    if (log.t_s[i1] > t) {
+      if (i1 == 0) continue;
+      i0 = i1 - 1;
+    }
+    if (log.t_s[i1] - log.t_s[i0] > o.max_accel_gap_s) continue;
+    if (!still.empty() && !(still[i0] && still[i1])) continue;
+    const double w = i1 == i0 ? 0.0 : (t - log.t_s[i0]) / (log.t_s[i1] - log.t_s[i0]);
+    const Eigen::Vector3d a_raw = (1 - w) * log.accel_raw[i0] + w * log.accel_raw[i1];
+    const Eigen::Vector3d f = reference->accel.apply(a_raw);
+    if (still.empty() && std::abs(f.norm() - g) > o.align_gravity_tolerance * g) continue;
+    down.push_back(-f.normalized());
+    field.push_back(s.unaligned.apply(log.mag_raw[j]).normalized());
+  }
+  MagAlignment al = align_mag_to_accel(down, field, o);
+  al.selection = still.empty()
+                     ? fmt::format("|a| within {:g} % of g", 100 * o.align_gravity_tolerance)
+                     : std::string("still intervals");
+  s.notes.push_back(
+      fmt::format("alignment: {} magnetometer samples paired with the accelerometer ({})",
+                  al.samples, al.selection));
+  s.model.matrix = al.R_a_m * s.unaligned.matrix;
+  s.model.aligned_to_accelerometer = true;
+  if (al.dip_spread_deg > 5.0)
+    s.warnings.push_back(fmt::format(
+        "the dip angle varies by {:.1f} deg (1 sigma) over the paired samples: the sensor was "
+        "moving, or the field was disturbed; the alignment is uncertain",
+        al.dip_spread_deg));
+  s.alignment = al;
+  return s;
+}
+
+}  // namespace plumb::calib
