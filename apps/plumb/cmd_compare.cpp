@@ -19,11 +19,11 @@ struct CompareArgs {
   std::string imu_tk_accel_out = "m/s^2", imu_tk_gyro_out = "rad/s";
 };
 
-// A calibration named on the command line: a plumb YAML file, an imu_tk accelerometer
-// `.calib`, or `ACC.calib,GYRO.calib`. imu_tk files carry no units: the input units are the
-// other calibration's, the output units from --imu-tk-units.
-io::CalibrationFile load(const std::string& spec, const io::CalibrationFile* other,
-                         const CompareArgs& args) {
+}  // namespace
+
+io::CalibrationFile load_calibration_spec(const std::string& spec, const io::CalibrationFile* other,
+                                          const std::string& imu_tk_accel_out,
+                                          const std::string& imu_tk_gyro_out) {
   if (spec.find(".calib") == std::string::npos) return io::read_calibration(spec);
   const auto comma = spec.find(',');
   const auto acc = io::read_imu_tk_calib(spec.substr(0, comma));
@@ -33,24 +33,26 @@ io::CalibrationFile load(const std::string& spec, const io::CalibrationFile* oth
       other && other->accelerometer ? other->accelerometer->model.input_units : AccelUnits::kCounts;
   const GyroUnits gin =
       other && other->gyroscope ? other->gyroscope->model.input_units : GyroUnits::kCounts;
-  const auto aout = parse_accel_units(args.imu_tk_accel_out);
-  const auto gout = parse_gyro_units(args.imu_tk_gyro_out);
+  const auto aout = parse_accel_units(imu_tk_accel_out);
+  const auto gout = parse_gyro_units(imu_tk_gyro_out);
   if (!aout || !gout)
     throw CLI::ValidationError("--imu-tk-*-units", "expected m/s^2 or g, rad/s or deg/s");
   return io::from_imu_tk(acc, gyr ? &*gyr : nullptr, ain, *aout, gin, *gout);
 }
 
+namespace {
+
 std::string v3(const Eigen::Vector3d& v) {
   return fmt::format("({:.6g}, {:.6g}, {:.6g})", v[0], v[1], v[2]);
 }
 
-void run(const CompareArgs& args) {
-  const io::CalibrationFile a = load(args.a, nullptr, args);
-  const io::CalibrationFile b = load(args.b, &a, args);
-  const io::ImuLog log = args.log.read();
+}  // namespace
+
+void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b,
+                      const io::ImuLog& log, const std::string& name_a, const std::string& name_b) {
   const auto c = calib::compare_calibrations(a, b, log);
-  fmt::print("plumb compare on {} ({} still poses, {} motions)\n", log.source, c.poses, c.motions);
-  fmt::print("  A: {}\n  B: {}\n", args.a, args.b);
+  fmt::print("compare on {} ({} still poses, {} motions)\n", log.source, c.poses, c.motions);
+  fmt::print("  A: {}\n  B: {}\n", name_a, name_b);
   const auto& ma = a.accelerometer->model;
   const auto& mb = b.accelerometer->model;
   const double f = accel_factor(mb.output_units, ma.output_units);
@@ -78,6 +80,16 @@ void run(const CompareArgs& args) {
       fmt::print("  gravity-prediction RMS over {} motions: A {:.4f} deg  B {:.4f} deg\n",
                  c.motions, *c.a.gyro_rms_deg, *c.b.gyro_rms_deg);
   }
+}
+
+namespace {
+
+void run(const CompareArgs& args) {
+  const io::CalibrationFile a =
+      load_calibration_spec(args.a, nullptr, args.imu_tk_accel_out, args.imu_tk_gyro_out);
+  const io::CalibrationFile b =
+      load_calibration_spec(args.b, &a, args.imu_tk_accel_out, args.imu_tk_gyro_out);
+  print_comparison(a, b, args.log.read(), args.a, args.b);
 }
 
 }  // namespace

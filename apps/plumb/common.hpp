@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 
 namespace plumb::cli {
@@ -27,6 +28,16 @@ struct LogArgs {
   /// The input files, so outputs never overwrite them.
   [[nodiscard]] std::vector<std::string> inputs() const;
 };
+
+/// A calibration named on the command line: a plumb YAML file, an imu_tk accelerometer
+/// `.calib`, or `ACC.calib,GYRO.calib`. imu_tk files carry no units: the input units are
+/// `other`'s (counts without one), the output units as given.
+io::CalibrationFile load_calibration_spec(const std::string& spec, const io::CalibrationFile* other,
+                                          const std::string& imu_tk_accel_out = "m/s^2",
+                                          const std::string& imu_tk_gyro_out = "rad/s");
+/// Prints the parameters of `a` and `b` side by side and their residuals on `log`.
+void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b,
+                      const io::ImuLog& log, const std::string& name_a, const std::string& name_b);
 
 /// Prints to stderr unless quiet.
 void note(bool quiet, const std::string& line);

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cctype>
+#include <charconv>
 #include <optional>
 
 #include "plumb/core/error.hpp"
@@ -24,7 +26,8 @@ struct Correction {
   std::array<int, 3> cols{-1, -1, -1};
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  std::string suffix;  // appended to the column names; empty: names kept
+  std::string suffix;   // appended to the column names; empty: names kept
+  std::string display;  // the units as written in brackets
 };
 
 std::optional<std::array<int, 3>> columns_of(const Layout& l, Role first) {
@@ -50,6 +53,29 @@ void check_units(const Layout& l, const std::string& path, Role first, Units exp
           "corrected, or the wrong calibration?)",
           path, l.names[l.column_of(r)], to_string(*u), sensor, to_string(expected)));
   }
+}
+
+// `name` with its unit replaced: "ax [counts]" -> "ax [g]", "ax_counts" -> "ax_g",
+// "ax" -> "ax_g".
+std::string with_units(const std::string& name, const std::string& suffix,
+                       const std::string& display) {
+  if (const auto open = name.find_first_of("[("); open != std::string::npos) {
+    const char close = name[open] == '[' ? ']' : ')';
+    return name.substr(0, open + 1) + display + close;
+  }
+  const HeaderGuess g = guess_role(name);
+  if (!g.unit.empty()) {
+    // Drop the trailing unit (and the separator before it) that guess_role found.
+    std::size_t keep = name.size(), seen = 0;
+    while (keep > 0 && seen < g.unit.size()) {
+      const char ch = name[keep - 1];
+      if (std::isalnum(static_cast<unsigned char>(ch))) ++seen;
+      --keep;
+    }
+    while (keep > 0 && !std::isalnum(static_cast<unsigned char>(name[keep - 1]))) --keep;
+    return name.substr(0, keep) + "_" + suffix;
+  }
+  return name + "_" + suffix;
 }
 
 }  // namespace
@@ -86,6 +112,7 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
     c.A = m.matrix();
     c.c = -c.A * m.bias;
     c.suffix = unit_suffix(m.output_units);
+    c.display = std::string(to_string(m.output_units));
     return c;
   });
   add("gyroscope", Role::kGx, cal.gyroscope.has_value(), [&] {
@@ -94,6 +121,7 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
     c.A = m.matrix;
     c.c = -c.A * m.bias;
     c.suffix = unit_suffix(m.output_units);
+    c.display = std::string(to_string(m.output_units));
     return c;
   });
   add("magnetometer", Role::kMx, cal.magnetometer.has_value(), [&] {
@@ -120,7 +148,7 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       if (l.roles[i] != Role::kNone) names[i] = std::string(role_name(l.roles[i]));
   for (const auto& c : corrections)
     if (!c.suffix.empty())
-      for (int col : c.cols) names[col] += "_" + c.suffix;
+      for (int col : c.cols) names[col] = with_units(names[col], c.suffix, c.display);
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (i) buf += delim;
     buf += names[i];
@@ -128,7 +156,13 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
   buf += '\n';
 
   Row row;
-  std::vector<std::string> replaced(l.roles.size());
+  // Shortest form at 9 significant digits (float precision and then some); std::to_chars is
+  // several times faster than a format string on this hot path.
+  struct Field {
+    std::array<char, 32> text;
+    std::size_t size = 0;
+  };
+  std::vector<Field> replaced(l.roles.size());
   std::vector<bool> is_replaced(l.roles.size(), false);
   for (const auto& c : corrections)
     for (int col : c.cols) is_replaced[col] = true;
@@ -140,14 +174,16 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
                                 row.value[static_cast<int>(l.roles[c.cols[2]])]);
       const Eigen::Vector3d v = c.A * raw + c.c;
       for (int k = 0; k < 3; ++k) {
-        replaced[c.cols[k]].clear();
-        fmt::format_to(std::back_inserter(replaced[c.cols[k]]), "{:.9g}", v[k]);
+        Field& f = replaced[c.cols[k]];
+        const auto res = std::to_chars(f.text.data(), f.text.data() + f.text.size(), v[k],
+                                       std::chars_format::general, 9);
+        f.size = static_cast<std::size_t>(res.ptr - f.text.data());
       }
     }
     for (std::size_t i = 0; i < row.fields.size(); ++i) {
       if (i) buf += delim;
       if (is_replaced[i])
-        buf += replaced[i];
+        buf.append(replaced[i].text.data(), replaced[i].size);
       else
         buf.append(row.fields[i].data(), row.fields[i].size());
     }
