@@ -31,6 +31,7 @@ struct CalibrateArgs {
   std::string gyro_output_units = "rad/s";
   std::string gyro_bias = "still";
   bool show_motions = false;
+  std::string compare;
   bool quiet = false;
   MagArgs mag;
 };
@@ -228,6 +229,9 @@ void run(const CalibrateArgs& args) {
     io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());
     note(args.quiet, fmt::format("wrote {}", args.output));
   }
+  if (!args.compare.empty() && file.accelerometer)
+    print_comparison(file, load_calibration_spec(args.compare, &file), log, "this calibration",
+                     args.compare);
 }
 
 }  // namespace
@@ -267,6 +271,9 @@ void add_calibrate(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"still", "fit"}));
   sub->add_flag("--motions", args->show_motions, "Print the residual of every motion");
+  sub->add_option("--compare", args->compare,
+                  "Compare with another calibration on this log: plumb YAML, or imu_tk "
+                  "ACC.calib[,GYRO.calib] (output units m/s^2 and rad/s)");
   args->mag.add_to(*sub);
   sub->callback([args] { run(*args); });
 }
