@@ -565,13 +565,21 @@ MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
   out.dip_spread_deg = spread(out.R_a_m);
   out.dip_spread_before_deg = spread(Eigen::Matrix3d::Identity());
 
-  // Excitation: the rotation is pinned only when the gravity directions vary enough.
+  // Excitation: the rotation is pinned only when the gravity directions vary enough. The
+  // Jacobian of the residuals in (rotation increment θ, s) is taken by central differences,
+  // R(θ) = Exp(θ)·R_a_m (only the refusal uses it, so no analytic form to keep checked).
   Eigen::MatrixXd J(static_cast<Eigen::Index>(n), 4);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d v = out.R_a_m * field_m[i];
-    // d(ĝᵀ·Exp(θ)·v)/dθ at θ = 0 is (v × ĝ)ᵀ.
-    J.row(static_cast<Eigen::Index>(i)) << v.cross(down_a[i]).transpose(), -1.0;
+  constexpr double kStep = 1e-6;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Matrix3d Rp =
+        Eigen::AngleAxisd(kStep, Eigen::Vector3d::Unit(k)).toRotationMatrix() * out.R_a_m;
+    const Eigen::Matrix3d Rm =
+        Eigen::AngleAxisd(-kStep, Eigen::Vector3d::Unit(k)).toRotationMatrix() * out.R_a_m;
+    for (std::size_t i = 0; i < n; ++i)
+      J(static_cast<Eigen::Index>(i), k) =
+          (down_a[i].dot(Rp * field_m[i]) - down_a[i].dot(Rm * field_m[i])) / (2 * kStep);
   }
+  J.col(3).setConstant(-1.0);
   const double amp = amplification(J, nullptr);
   if (amp > options.max_amplification)
     throw DataError(fmt::format(
