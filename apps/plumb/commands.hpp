@@ -8,5 +8,6 @@ namespace plumb::cli {
 void add_calibrate(CLI::App& app);
 void add_inspect(CLI::App& app);
 void add_simulate(CLI::App& app);
+void add_record(CLI::App& app);
 
 }  // namespace plumb::cli

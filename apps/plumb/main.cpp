@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   plumb::cli::add_calibrate(app);
   plumb::cli::add_inspect(app);
   plumb::cli::add_simulate(app);
+  plumb::cli::add_record(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

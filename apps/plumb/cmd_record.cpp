@@ -1,0 +1,568 @@
+// plumb record: guided live capture from a serial IMU (or standard input), a live terminal
+// display of the protocol's progress, then the calibration of what was recorded.
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <poll.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/gyro_calibrator.hpp"
+#include "plumb/calib/live_session.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/io/calibration_file.hpp"
+#include "plumb/io/imu_log.hpp"
+#include "plumb/io/line_parser.hpp"
+#include "plumb/io/serial_port.hpp"
+
+namespace plumb::cli {
+namespace {
+
+struct RecordArgs {
+  std::string port;
+  int baud = 115200;
+  bool use_stdin = false;
+  std::string output, calibration;
+  bool until_complete = false;
+  std::string timeout;
+  std::size_t min_poses = 20;
+  double min_coverage = 0.5;
+  double min_rotation_deg = 180;
+  double still_start_s = 10;
+  double min_hold_s = 2;
+  std::string columns, time_units;
+  double rate_hz = 0;
+  std::string display = "auto";
+  bool quiet = false;
+};
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_interrupt(int) { g_interrupted = true; }
+
+// "10m", "90s", "1.5h", "600" (seconds) -> seconds; 0 when empty.
+double parse_duration_s(const std::string& s) {
+  if (s.empty()) return 0;
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &used);
+  } catch (const std::exception&) {
+    throw CLI::ValidationError("--timeout", "expected a duration such as 90s, 10m or 1h");
+  }
+  const std::string unit = s.substr(used);
+  const double f = unit.empty() || unit == "s"    ? 1
+                   : unit == "m" || unit == "min" ? 60
+                   : unit == "h"                  ? 3600
+                                                  : -1;
+  if (f < 0 || !(v > 0))
+    throw CLI::ValidationError("--timeout", "expected a duration such as 90s, 10m or 1h");
+  return v * f;
+}
+
+enum class End { kComplete, kClosed, kEnter, kTimeout, kInterrupted };
+
+std::string_view end_text(End e) {
+  switch (e) {
+    case End::kComplete:
+      return "the protocol is complete";
+    case End::kClosed:
+      return "end of input (the stream closed)";
+    case End::kEnter:
+      return "Enter pressed";
+    case End::kTimeout:
+      return "timeout";
+    case End::kInterrupted:
+      return "interrupted";
+  }
+  return "?";
+}
+
+// Writes every byte, retrying short writes; the saved stream must lose nothing.
+void write_all(int fd, const char* data, std::size_t n, const std::string& path) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      throw InputError(fmt::format("{}: write: {}", path, std::strerror(errno)));
+    }
+    data += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// The live display: 80x24, ASCII, redrawn in place (cursor home, each line cleared to its
+// end), so it reads the same on a local terminal, over SSH and under tmux.
+
+constexpr std::size_t kWidth = 80;
+
+struct Frame {
+  std::vector<std::string> lines;
+  void add(std::string s) {
+    if (s.size() >= kWidth) s.resize(kWidth - 1);
+    lines.push_back(std::move(s));
+  }
+};
+
+std::string cell_mark(const calib::LiveSession& s, int cell, int now, int next) {
+  if (cell == now) return "*";
+  const int n = s.cell_counts()[static_cast<std::size_t>(cell)];
+  if (n > 0) return n > 9 ? "9" : fmt::format("{}", n);
+  if (cell == next) return "?";
+  return ".";
+}
+
+std::vector<std::string> wrap(const std::string& text, std::size_t width) {
+  std::vector<std::string> out;
+  std::string line;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t sp = text.find(' ', pos);
+    if (sp == std::string::npos) sp = text.size();
+    const std::string word = text.substr(pos, sp - pos);
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      out.push_back(line);
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + word;
+    pos = sp + 1;
+  }
+  if (!line.empty()) out.push_back(line);
+  return out;
+}
+
+Frame render(const RecordArgs& a, const std::string& source, const calib::LiveSession& s,
+             const io::LineParser& p, double wall_s, bool enter_ends) {
+  Frame f;
+  f.add(fmt::format("plumb record  {} -> {}", source, a.output));
+  f.add(fmt::format("{:.1f} s recorded ({:.0f} s wall)  {} lines  {} bad  {} samples",
+                    s.elapsed_s(), wall_s, p.lines(), p.bad_lines(), p.samples()));
+  f.add("");
+  std::string state;
+  switch (s.state()) {
+    case calib::LiveState::kWaiting:
+      state = p.layout() ? "WAITING FOR DATA" : "WAITING FOR DATA (reading the layout)";
+      break;
+    case calib::LiveState::kStillStart:
+      state = fmt::format("STILL START: keep it still {:.1f} s more", s.still_start_remaining_s());
+      break;
+    case calib::LiveState::kStill:
+      state = s.still_for_s() < a.min_hold_s
+                  ? fmt::format("HOLD STILL  {:.1f} s (a pose after {:.1f} s)", s.still_for_s(),
+                                a.min_hold_s)
+                  : fmt::format("HOLD STILL  {:.1f} s  pose captured: turn to the next",
+                                s.still_for_s());
+      break;
+    case calib::LiveState::kMoving:
+      state = "MOVING";
+      break;
+  }
+  f.add("state:     " + state);
+  f.add(fmt::format("poses:     {} of {}", s.poses().size(), a.min_poses));
+  const int need = static_cast<int>(std::ceil(a.min_coverage * calib::kCoverageCells - 1e-9));
+  f.add(fmt::format("coverage:  {} of {} direction cells (need {})", s.cells_covered(),
+                    calib::kCoverageCells, need));
+  if (s.has_gyro())
+    f.add(fmt::format("rotation:  about x {:.0f}  y {:.0f}  z {:.0f} deg (need {:.0f} each)",
+                      s.rotation_deg()[0], s.rotation_deg()[1], s.rotation_deg()[2],
+                      a.min_rotation_deg));
+  else
+    f.add("rotation:  no gyroscope columns");
+  if (s.fit() && s.fit_ok() && s.fit_poses() <= 9)
+    f.add(fmt::format("residual:  none yet: {} poses fit the 9 parameters exactly", s.fit_poses()));
+  else if (s.fit() && s.fit_ok())
+    f.add(fmt::format("residual:  {:.6f} g RMS of |a| - g over {} poses (accelerometer fit)",
+                      s.fit()->rmse_after, s.fit_poses()));
+  else if (!s.fit_message().empty())
+    f.add("residual:  no fit yet: " + s.fit_message());
+  else
+    f.add(fmt::format("residual:  the fit runs from {} poses", s.options().fit.min_poses));
+  const int next = s.suggested_cell();
+  const auto completion = s.completion();
+  if (completion.complete)
+    f.add("next:      COMPLETE");
+  else if (!s.still_start_done())
+    f.add("next:      keep the sensor still on the table");
+  else if (next >= 0)
+    f.add("next:      turn the sensor so that " + calib::coverage_cell_name(next) + " points up");
+  else
+    f.add("next:      any new orientation");
+  f.add("");
+  f.add("gravity: body axes pointing up   N poses in the cell  * now  ? next  . none");
+  static const char* kAz[] = {"+X", "+X+Y", "+Y", "-X+Y", "-X", "-X-Y", "-Y", "+X-Y"};
+  std::string head = "             ";
+  for (const char* az : kAz) head += fmt::format("{:<6}", az);
+  f.add(head);
+  const int now = s.samples() > 0 ? calib::coverage_cell_of(s.current_direction()) : -1;
+  auto ring = [&](const char* name, int first) {
+    std::string row = fmt::format("  {:<11}", name);
+    for (int k = 0; k < 8; ++k) row += fmt::format("{:<6}", cell_mark(s, first + k, now, next));
+    f.add(row);
+  };
+  f.add(fmt::format("  {:<11}{:>24}{}", "+Z", "", cell_mark(s, 0, now, next)));
+  ring("+Z, 45 up", 1);
+  ring("level", 9);
+  ring("-Z, 45 up", 17);
+  f.add(fmt::format("  {:<11}{:>24}{}", "-Z", "",
+                    cell_mark(s, calib::kCoverageCells - 1, now, next)));
+  f.add("");
+  if (completion.complete) {
+    f.add("COMPLETE: stopping to calibrate");
+  } else {
+    std::string missing = "missing: ";
+    for (std::size_t i = 0; i < completion.missing.size(); ++i)
+      missing += (i ? "; " : "") + completion.missing[i];
+    auto lines = wrap(missing, kWidth - 1);
+    for (std::size_t i = 0; i < lines.size() && i < 2; ++i)
+      f.add(i == 1 && lines.size() > 2 ? lines[i].substr(0, kWidth - 5) + " ..." : lines[i]);
+  }
+  while (f.lines.size() < 23) f.add("");
+  f.add(enter_ends ? "Enter: stop and calibrate    Ctrl-C: stop, keep the recording"
+                   : "stops when complete or at the end of input");
+  return f;
+}
+
+void draw(const Frame& f) {
+  std::string out = "\x1b[H";
+  for (std::size_t i = 0; i < f.lines.size(); ++i) {
+    out += f.lines[i];
+    out += "\x1b[K";
+    if (i + 1 < f.lines.size()) out += "\r\n";
+  }
+  out += "\x1b[J";
+  write_all(STDOUT_FILENO, out.data(), out.size(), "stdout");
+}
+
+// ---------------------------------------------------------------------------------------
+
+std::string default_calibration_path(const std::string& output) {
+  std::filesystem::path p(output);
+  return (p.parent_path() / (p.stem().string() + ".calib.yaml")).string();
+}
+
+io::ReadOptions read_options(const RecordArgs& a) {
+  io::ReadOptions ro;
+  if (!a.columns.empty()) {
+    std::vector<std::string> parts;
+    std::string cur;
+    for (char c : a.columns + ",") {
+      if (c == ',') {
+        auto r = io::parse_role(cur);
+        if (!r) throw CLI::ValidationError("--columns", "unknown column role '" + cur + "'");
+        ro.columns.push_back(*r);
+        cur.clear();
+      } else {
+        cur.push_back(c);
+      }
+    }
+  }
+  if (!a.time_units.empty()) {
+    auto u = parse_time_units(a.time_units);
+    if (!u) throw CLI::ValidationError("--time-units", "expected s, ms, us or ns");
+    ro.time_units = u;
+  }
+  if (a.rate_hz > 0) ro.rate_hz = a.rate_hz;
+  return ro;
+}
+
+void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
+  io::ReadOptions ro = read_options(a);
+  ro.skip_bad_rows = true;  // the stream's bad lines were counted already
+  const io::ImuLog log = io::read_log(a.output, ro);
+  for (const auto& w : log.warnings) note(a.quiet, "warning: " + w);
+  if (!log.has_accel())
+    throw InputError(fmt::format("{}: no accelerometer columns to calibrate", a.output));
+  calib::AccelCalibrationOptions ao;
+  ao.detector.min_still_start_s = std::min(5.0, a.still_start_s);
+  const calib::AccelCalibration acc = calib::calibrate_accel(log, ao);
+  for (const auto& n : acc.notes) note(a.quiet, n);
+  std::optional<calib::GyroCalibration> gyr;
+  if (log.has_gyro()) gyr = calib::calibrate_gyro(log, acc, calib::GyroCalibrationOptions{});
+
+  io::CalibrationFile file;
+  file.generator = std::string("plumb ") + PLUMB_VERSION + " record";
+  const auto& fit = acc.fit;
+  io::AccelBlock ab;
+  ab.model = fit.model;
+  if (fit.sigma.any()) ab.sigma = fit.sigma;
+  ab.fit = io::AccelFitInfo{acc.poses.size(),      fit.rmse_before, fit.rmse_after,
+                            fit.before_model,      fit.gravity,     acc.threshold_factor,
+                            fit.model.output_units};
+  file.accelerometer = ab;
+  const std::string au(to_string(fit.model.output_units));
+  fmt::print("accelerometer: {} poses, RMSE of |a| - g {:.6f} {} ({}) -> {:.6f} {}\n",
+             acc.poses.size(), fit.rmse_before, au, fit.before_model, fit.rmse_after, au);
+  for (const auto& w : fit.warnings) note(a.quiet, "warning: " + w);
+  if (gyr) {
+    io::GyroBlock gb;
+    gb.model = gyr->model;
+    if (gyr->sigma.any()) gb.sigma = gyr->sigma;
+    gb.fit = io::GyroFitInfo{gyr->motions_used, gyr->rms_before_deg, gyr->rms_after_deg};
+    file.gyroscope = gb;
+    fmt::print(
+        "gyroscope:     {} motions, gravity-prediction error {:.4f} deg ({}) -> {:.4f} deg\n",
+        gyr->motions_used, gyr->rms_before_deg, gyr->before_model, gyr->rms_after_deg);
+    for (const auto& w : gyr->warnings) note(a.quiet, "warning: " + w);
+  }
+  io::write_file_atomic(cal_path, io::to_yaml(file), {a.output});
+  fmt::print("wrote {}\n", cal_path);
+  std::fflush(stdout);
+}
+
+void run(const RecordArgs& a) {
+  if (a.use_stdin == !a.port.empty())
+    throw CLI::ValidationError("record", "give either --port PATH or --stdin");
+  if (!a.port.empty() && std::filesystem::exists(a.output) &&
+      std::filesystem::equivalent(a.port, a.output))
+    throw InputError(fmt::format("{}: refusing to write over the port", a.output));
+  if (!io::is_supported_baud(a.baud))
+    throw CLI::ValidationError("--baud", fmt::format("{} is not a supported baud rate", a.baud));
+  const double timeout_s = parse_duration_s(a.timeout);
+  const std::string cal_path =
+      a.calibration.empty() ? default_calibration_path(a.output) : a.calibration;
+
+  calib::LiveSessionOptions so;
+  so.min_poses = a.min_poses;
+  so.min_coverage = a.min_coverage;
+  so.min_rotation_deg = a.min_rotation_deg;
+  so.still_start_s = a.still_start_s;
+  so.min_hold_s = a.min_hold_s;
+  std::string why;
+  if (!so.IsValid(&why)) throw CLI::ValidationError("record", why);
+  io::LineParserOptions po;
+  po.read = read_options(a);
+
+  io::FdReader src = a.use_stdin ? io::stdin_reader() : io::open_serial_port(a.port, a.baud);
+  const std::string source = a.use_stdin ? std::string("stdin") : a.port;
+  const int out = ::open(a.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0)
+    throw InputError(fmt::format("{}: cannot create: {}", a.output, std::strerror(errno)));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{out};
+
+  const bool enter_ends = !a.until_complete && !a.use_stdin && ::isatty(STDIN_FILENO);
+  const bool show = a.display == "always" ||
+                    (a.display == "auto" && !a.until_complete && ::isatty(STDOUT_FILENO));
+  g_interrupted = false;
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int {
+  }, old_term{};
+  ::sigaction(SIGINT, &sa, &old_int);
+  ::sigaction(SIGTERM, &sa, &old_term);
+  // Typed keys are not echoed over the display; Enter is still read.
+  termios tty_before{};
+  const bool echo_off = enter_ends && show && ::tcgetattr(STDIN_FILENO, &tty_before) == 0;
+  if (echo_off) {
+    termios t = tty_before;
+    t.c_lflag &= ~static_cast<tcflag_t>(ECHO);
+    ::tcsetattr(STDIN_FILENO, TCSANOW, &t);
+  }
+  struct Restore {
+    bool show, echo_off;
+    struct sigaction i, t;
+    termios tty;
+    ~Restore() {
+      ::sigaction(SIGINT, &i, nullptr);
+      ::sigaction(SIGTERM, &t, nullptr);
+      if (echo_off) ::tcsetattr(STDIN_FILENO, TCSANOW, &tty);
+      if (show) {
+        const char* s = "\x1b[?25h\r\n";
+        (void)!::write(STDOUT_FILENO, s, std::strlen(s));
+      }
+    }
+  } restore{show, echo_off, old_int, old_term, tty_before};
+  if (show) {
+    const char* s = "\x1b[?25l\x1b[2J";
+    write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
+  }
+
+  io::LineSplitter splitter;
+  io::LineParser parser(po);
+  calib::LiveSession session(so);
+  std::vector<std::string> lines;
+  std::vector<io::LiveSample> samples;
+  std::string raw_tail;  // bytes after the last newline, saved when their line ends
+  std::vector<char> buf(1 << 16);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  double next_draw = 0;
+  std::size_t announced = 0;
+  End end = End::kClosed;
+
+  auto consume = [&](std::vector<io::LiveSample>& got) {
+    for (const auto& s : got) {
+      const bool g = s.gyro_raw.allFinite();
+      session.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
+    }
+    got.clear();
+    if (!parser.layout_error().empty())
+      throw InputError(fmt::format("{}: {}", source, parser.layout_error()));
+    if (const auto& L = parser.layout()) {
+      if (!L->has(io::Role::kAx))
+        throw InputError(fmt::format("{}: no accelerometer columns in the stream ({})", source,
+                                     fmt::join(L->names, ",")));
+      if (!L->has(io::Role::kTime) && !po.read.rate_hz && !L->preamble_rate_hz)
+        throw InputError(fmt::format("{}: the stream has no time column; pass --rate HZ", source));
+    }
+    if (!show && session.poses().size() > announced) {
+      announced = session.poses().size();
+      note(a.quiet,
+           fmt::format("pose {} at {:.1f} s, coverage {} of {} cells", announced,
+                       session.elapsed_s(), session.cells_covered(), calib::kCoverageCells));
+    }
+  };
+
+  while (true) {
+    const io::ReadResult r = src.read_some(buf.data(), buf.size(), 100);
+    if (r.status == io::ReadStatus::kData) {
+      const std::string_view chunk(buf.data(), r.bytes);
+      // Save through the last newline of the chunk: whole lines, each written as it ends.
+      const std::size_t nl = chunk.rfind('\n');
+      if (nl != std::string_view::npos) {
+        raw_tail.append(chunk.substr(0, nl + 1));
+        write_all(out, raw_tail.data(), raw_tail.size(), a.output);
+        raw_tail.assign(chunk.substr(nl + 1));
+      } else {
+        raw_tail.append(chunk);
+      }
+      splitter.feed(chunk, lines);
+      for (const auto& l : lines) parser.add_line(l, samples);
+      lines.clear();
+      consume(samples);
+    }
+    if (session.complete()) {
+      end = End::kComplete;
+      break;
+    }
+    if (r.status == io::ReadStatus::kClosed) {
+      end = End::kClosed;
+      break;
+    }
+    if (g_interrupted) {
+      end = End::kInterrupted;
+      break;
+    }
+    if (timeout_s > 0 && wall() >= timeout_s) {
+      end = End::kTimeout;
+      break;
+    }
+    if (enter_ends) {
+      pollfd p{STDIN_FILENO, POLLIN, 0};
+      if (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) {
+        char c[256];
+        const ssize_t n = ::read(STDIN_FILENO, c, sizeof c);
+        if (n > 0 && std::memchr(c, '\n', static_cast<std::size_t>(n)) != nullptr) {
+          end = End::kEnter;
+          break;
+        }
+      }
+    }
+    if (show && wall() >= next_draw) {
+      draw(render(a, source, session, parser, wall(), enter_ends));
+      next_draw = wall() + 0.1;
+    }
+  }
+  // What arrived after the last newline is data too.
+  if (!raw_tail.empty()) write_all(out, raw_tail.data(), raw_tail.size(), a.output);
+  // A line cut off by the end of the stream is data; one cut off because plumb stopped
+  // reading is the start of a line still arriving (it is saved, not counted as bad).
+  if (auto last = splitter.finish(); last && end == End::kClosed) parser.add_line(*last, samples);
+  parser.finish(samples);
+  consume(samples);
+  if (show) draw(render(a, source, session, parser, wall(), enter_ends));
+
+  const auto completion = session.completion();
+  std::string bad;
+  if (parser.bad_lines() > 0)
+    bad = fmt::format(" ({} bad, first: {})", parser.bad_lines(), parser.first_bad_message());
+  if (show) fmt::print("\x1b[?25h\n");
+  fmt::print("record: ended: {}\n", end_text(end));
+  fmt::print("record: {} lines{}, {} samples over {:.1f} s, saved to {}\n", parser.lines(), bad,
+             parser.samples(), session.elapsed_s(), a.output);
+  fmt::print("record: {} poses, coverage {} of {} cells{}\n", session.poses().size(),
+             session.cells_covered(), calib::kCoverageCells,
+             session.has_gyro() ? fmt::format(", rotation about x/y/z {:.0f}/{:.0f}/{:.0f} deg",
+                                              session.rotation_deg()[0], session.rotation_deg()[1],
+                                              session.rotation_deg()[2])
+                                : std::string());
+  if (completion.complete) {
+    fmt::print("record: protocol complete\n");
+  } else {
+    fmt::print("record: protocol incomplete; missing: {}\n", fmt::join(completion.missing, "; "));
+  }
+  std::fflush(stdout);
+  ::fsync(out);
+
+  if (!completion.complete && end != End::kEnter)
+    throw DataError(fmt::format(
+        "the recording ended before the protocol was complete (missing: {}); all {} lines "
+        "received are in {}; `plumb calibrate {}` tries anyway",
+        fmt::join(completion.missing, "; "), parser.lines(), a.output, a.output));
+  calibrate_recording(a, cal_path);
+}
+
+}  // namespace
+
+void add_record(CLI::App& app) {
+  auto a = std::make_shared<RecordArgs>();
+  auto* sub = app.add_subcommand(
+      "record", "Record from a serial IMU with live guidance, then calibrate the recording");
+  sub->add_option("--port", a->port, "Serial port to read (e.g. /dev/ttyACM0)");
+  sub->add_option("--baud", a->baud, "Baud rate")->capture_default_str();
+  sub->add_flag("--stdin", a->use_stdin, "Read the stream from standard input instead");
+  sub->add_option("-o,--output", a->output, "Save the raw stream here (CSV, as received)")
+      ->required();
+  sub->add_option("--calibration", a->calibration,
+                  "Calibration file to write (default: <output stem>.calib.yaml beside -o)");
+  sub->add_flag("--until-complete", a->until_complete,
+                "Non-interactive: no display, no Enter; stop when complete, at the end of "
+                "input or at --timeout");
+  sub->add_option("--timeout", a->timeout, "Stop after this long (90s, 10m, 1h)");
+  sub->add_option("--min-poses", a->min_poses, "Poses the protocol needs, still start included")
+      ->capture_default_str()
+      ->check(CLI::Range(9, 10000));
+  sub->add_option("--min-coverage", a->min_coverage,
+                  "Fraction of the 26 direction cells the poses must cover")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--min-rotation", a->min_rotation_deg,
+                  "Rotation about every body axis the gyroscope needs [deg]")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--still-start", a->still_start_s, "Still start to count down [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--hold", a->min_hold_s, "A still stretch becomes a pose after this long [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--columns", a->columns, "Column roles, e.g. t,ax,ay,az,gx,gy,gz");
+  sub->add_option("--time-units", a->time_units, "Time column units: s, ms, us or ns");
+  sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz] when the stream has no time column")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--display", a->display,
+                  "Live display: auto (when stdout is a terminal), "
+                  "always or never")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  sub->add_flag("-q,--quiet", a->quiet, "Print only the summary");
+  sub->callback([a] { run(*a); });
+}
+
+}  // namespace plumb::cli
