@@ -9,5 +9,7 @@ void add_calibrate(CLI::App& app);
 void add_inspect(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_record(CLI::App& app);
+void add_noise(CLI::App& app);
+void add_simulate_still(CLI::App& app);
 
 }  // namespace plumb::cli

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   plumb::cli::add_inspect(app);
   plumb::cli::add_simulate(app);
   plumb::cli::add_record(app);
+  plumb::cli::add_noise(app);
+  plumb::cli::add_simulate_still(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

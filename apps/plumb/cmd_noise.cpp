@@ -1,0 +1,277 @@
+// plumb noise: Allan deviation and noise terms of a still recording, Kalibr's imu.yaml.
+// plumb simulate-still: a still recording with known noise, streamed to a file.
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "commands.hpp"
+#include "common.hpp"
+#include "plumb/calib/noise_analysis.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/export/adev_plot.hpp"
+#include "plumb/io/calibration_file.hpp"
+#include "plumb/io/kalibr_yaml.hpp"
+#include "plumb/sim/still_simulator.hpp"
+
+namespace plumb::cli {
+namespace {
+
+struct NoiseArgs {
+  LogArgs log;
+  std::string output, csv, plot, calibration;
+  std::string rostopic = "/imu0";
+  double acc_lsb_per_g = 0, gyro_lsb_per_dps = 0;
+  bool split_gaps = false;
+  double max_gap_s = 0;
+  int points_per_decade = 10;
+  double max_tau_fraction = 0.1;
+  bool progress = false, quiet = false;
+};
+
+// The subset of LogArgs that a streamed single log takes.
+io::ReadOptions read_options(const LogArgs& a) {
+  if (!a.accel.empty() || !a.gyro.empty() || !a.mag.empty())
+    throw CLI::ValidationError("--accel/--gyro",
+                               "plumb noise reads one log with every column (LOG), streamed; "
+                               "per-sensor files are not supported");
+  if (a.log.empty()) throw CLI::ValidationError("LOG", "no log given");
+  io::ReadOptions o;
+  if (!a.columns.empty()) {
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = a.columns.find(',', start);
+      const std::string name =
+          a.columns.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      const auto r = io::parse_role(name);
+      if (!r)
+        throw CLI::ValidationError("--columns", fmt::format("unknown column role '{}'", name));
+      o.columns.push_back(*r);
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  if (a.rate_hz > 0) o.rate_hz = a.rate_hz;
+  if (!a.time_units.empty()) o.time_units = parse_time_units(a.time_units);
+  o.skip_bad_rows = a.skip_bad_rows;
+  return o;
+}
+
+std::string sci(double v) { return fmt::format("{:.4g}", v); }
+
+void print_summary(const calib::NoiseAnalysis& r) {
+  fmt::print("plumb {} noise\n", PLUMB_VERSION);
+  fmt::print("log:      {} ({} samples, {:.6g} Hz, {:.1f} s{})\n", r.source, r.samples, r.rate_hz,
+             r.duration_s, r.segments > 1 ? fmt::format(", {} pieces", r.segments) : "");
+  const double tau_max =
+      r.axes.empty() || r.axes[0].curve.points.empty() ? 0.0 : r.axes[0].curve.points.back().tau_s;
+  fmt::print(
+      "curve:    {} averaging times, {:.3g} .. {:.4g} s; memory for the sums {:.1f} MB\n",
+      r.axes.empty() ? 0 : r.axes[0].curve.points.size(),
+      r.axes.empty() || r.axes[0].curve.points.empty() ? 0.0 : r.axes[0].curve.points[0].tau_s,
+      tau_max, static_cast<double>(r.memory_bytes) / 1e6);
+  fmt::print(
+      "units: N white noise density [u/sqrt(Hz)], B bias instability [u], K rate random walk "
+      "[u/s/sqrt(Hz)];\n       discrete: sigma_d = N*sqrt(rate) [u], sigma_bd = K/sqrt(rate) "
+      "[u]\n");
+  for (const auto& a : r.axes) {
+    const double disp = a.gyro ? kDegPerRad : 1.0 / kStandardGravity;
+    const char* du = a.gyro ? "deg/s" : "g";
+    const auto& f = a.fit;
+    fmt::print("{:<8} adev(1 s) = {} {} ({} {})\n", a.name, sci(a.adev_1s * disp), du,
+               sci(a.adev_1s), a.unit);
+    fmt::print("         fit:      N = {} +- {}  B = {} +- {}  K = {}{} +- {}   (u = {})\n",
+               sci(f.fit.white), sci(f.sigma.white), sci(f.fit.bias_instability),
+               sci(f.sigma.bias_instability), f.random_walk_is_bound ? "<= " : "",
+               sci(f.random_walk_reported), sci(f.sigma.rate_random_walk), a.unit);
+    if (f.fit.quantization > 0 || f.fit.drift > 0)
+      fmt::print("                   Q = {} [{}*s]  R = {} [{}/s]\n", sci(f.fit.quantization),
+                 a.unit, sci(f.fit.drift), a.unit);
+    fmt::print("         read-off: N = {} (tau {:.3g} s)  B = {} (min {} at {:.4g} s)  K = {}{}\n",
+               sci(f.read_off.white), f.read_off.white_tau_s, sci(f.read_off.bias_instability),
+               sci(f.read_off.min_adev), f.read_off.min_tau_s, sci(f.read_off.rate_random_walk),
+               f.read_off.rate_random_walk_tau_s > 0
+                   ? fmt::format(" (tau {:.4g} s)", f.read_off.rate_random_walk_tau_s)
+                   : " (no +1/2 slope)");
+    fmt::print("         discrete: sigma_d = {} {}  sigma_bd = {} {}   chi2/dof {:.3g}\n",
+               sci(f.fit.white_discrete(r.rate_hz)), a.unit,
+               sci(f.random_walk_reported / std::sqrt(r.rate_hz)), a.unit, f.chi2_per_dof);
+  }
+}
+
+void run_noise(const NoiseArgs& a) {
+  calib::NoiseAnalysisOptions o;
+  o.read = read_options(a.log);
+  if (!a.log.acc_units.empty()) {
+    o.accel_units = parse_accel_units(a.log.acc_units);
+    if (!o.accel_units) throw CLI::ValidationError("--acc-units", "expected g, m/s^2 or counts");
+  }
+  if (!a.log.gyro_units.empty()) {
+    o.gyro_units = parse_gyro_units(a.log.gyro_units);
+    if (!o.gyro_units)
+      throw CLI::ValidationError("--gyro-units", "expected rad/s, deg/s or counts");
+  }
+  if (!a.calibration.empty()) o.calibration = io::read_calibration(a.calibration);
+  o.accel_counts_per_g = a.acc_lsb_per_g;
+  o.gyro_counts_per_dps = a.gyro_lsb_per_dps;
+  o.split_gaps = a.split_gaps;
+  o.max_gap_s = a.max_gap_s;
+  o.allan.points_per_decade = a.points_per_decade;
+  o.allan.max_tau_fraction = a.max_tau_fraction;
+  const bool show_progress = !a.quiet && (a.progress || isatty(STDERR_FILENO));
+  const auto t0 = std::chrono::steady_clock::now();
+  int last_pct = -1;
+  if (show_progress)
+    o.progress = [&](std::uint64_t done, std::uint64_t total) {
+      if (total == 0) return;
+      const int pct =
+          static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total));
+      if (pct == last_pct) return;
+      last_pct = pct;
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const int bar = pct / 4;
+      std::fprintf(stderr, "\rreading [%-25s] %3d%% %.0f/%.0f MB %.1f s",
+                   std::string(bar, '#').c_str(), pct, static_cast<double>(done) / 1e6,
+                   static_cast<double>(total) / 1e6, el);
+      if (done >= total) std::fprintf(stderr, "\n");
+      std::fflush(stderr);
+    };
+  const calib::NoiseAnalysis r = calib::analyze_still_log(a.log.log, o);
+  for (const auto& d : r.decisions) note(a.quiet, d);
+  for (const auto& w : r.warnings) note(a.quiet, "warning: " + w);
+  for (const auto& ax : r.axes)
+    for (const auto& n : ax.fit.notes) note(a.quiet, fmt::format("{}: {}", ax.name, n));
+  std::vector<std::string> inputs = a.log.inputs();
+  if (!a.calibration.empty()) inputs.push_back(a.calibration);
+  if (!a.quiet) print_summary(r);
+  if (!a.output.empty()) {
+    io::KalibrImuNoise k = r.kalibr();
+    k.rostopic = a.rostopic;
+    k.header_comments.push_back(
+        fmt::format("written by plumb {} noise from {}", PLUMB_VERSION, r.source));
+    k.header_comments.push_back(
+        fmt::format("{} samples at {:.6g} Hz ({:.1f} s); weighted fit of the Allan variance "
+                    "3Q^2/tau^2 + N^2/tau + (2ln2/pi)B^2 + K^2 tau/3 + R^2 tau^2/2",
+                    r.samples, r.rate_hz, r.duration_s));
+    io::write_kalibr_yaml(a.output, k, inputs);
+    note(a.quiet, fmt::format("wrote {} (Kalibr imu.yaml)", a.output));
+  }
+  if (!a.csv.empty()) {
+    io::write_file_atomic(a.csv, exporters::adev_csv(r), inputs);
+    note(a.quiet, fmt::format("wrote {} (Allan deviation per axis)", a.csv));
+  }
+  if (!a.plot.empty()) {
+    io::write_file_atomic(
+        a.plot,
+        exporters::adev_svg(r, fmt::format("Allan deviation: {} ({:.6g} Hz, {:.0f} s)", r.source,
+                                           r.rate_hz, r.duration_s)),
+        inputs);
+    note(a.quiet, fmt::format("wrote {} (plot)", a.plot));
+  }
+}
+
+struct SimulateStillArgs {
+  std::string output;
+  std::uint64_t seed = 1;
+  double hours = 1, rate_hz = 200;
+  double acc_noise = 1.5e-3, acc_walk = 1e-4;    // m/s^2/sqrt(Hz), m/s^3/sqrt(Hz)
+  double gyro_noise = 1.5e-4, gyro_walk = 2e-6;  // rad/s/sqrt(Hz), rad/s^2/sqrt(Hz)
+  double acc_lsb_per_g = 0, gyro_lsb_per_dps = 0;
+  bool quiet = false;
+};
+
+void run_simulate_still(const SimulateStillArgs& a) {
+  sim::StillOptions o;
+  o.seed = a.seed;
+  o.rate_hz = a.rate_hz;
+  o.duration_s = a.hours * 3600.0;
+  o.accel_noise_density.setConstant(a.acc_noise);
+  o.accel_bias_walk.setConstant(a.acc_walk);
+  o.gyro_noise_density.setConstant(a.gyro_noise);
+  o.gyro_bias_walk.setConstant(a.gyro_walk);
+  if (a.acc_lsb_per_g > 0) o.accel_counts_per_unit = a.acc_lsb_per_g / kStandardGravity;
+  if (a.gyro_lsb_per_dps > 0) o.gyro_counts_per_unit = a.gyro_lsb_per_dps * kDegPerRad;
+  const bool tty = !a.quiet && isatty(STDERR_FILENO);
+  sim::write_still_csv(o, a.output, [tty](std::uint64_t done, std::uint64_t total) {
+    if (!tty || total == 0) return;
+    std::fprintf(stderr, "\rwriting %3d%%", static_cast<int>(100.0 * done / total));
+    if (done >= total) std::fprintf(stderr, "\n");
+  });
+  note(a.quiet,
+       fmt::format("wrote {} ({:.0f} samples, {:g} h at {:g} Hz; accel N = {:g} m/s^2/sqrt(Hz), "
+                   "K = {:g} m/s^3/sqrt(Hz); gyro N = {:g} rad/s/sqrt(Hz), K = {:g} "
+                   "rad/s^2/sqrt(Hz))",
+                   a.output, std::floor(o.duration_s * o.rate_hz), a.hours, a.rate_hz, a.acc_noise,
+                   a.acc_walk, a.gyro_noise, a.gyro_walk));
+}
+
+}  // namespace
+
+void add_noise(CLI::App& app) {
+  auto a = std::make_shared<NoiseArgs>();
+  auto* sub = app.add_subcommand(
+      "noise", "Allan deviation and noise terms of a still recording; Kalibr's imu.yaml");
+  a->log.add_to(*sub, true);
+  sub->add_option("-o,--output", a->output, "Kalibr imu.yaml to write");
+  sub->add_option("--csv", a->csv, "Allan deviation per axis to write (CSV)");
+  sub->add_option("--plot", a->plot, "Allan deviation plot to write (SVG)");
+  sub->add_option("--calibration", a->calibration,
+                  "Calibration file whose models turn raw counts into physical units");
+  sub->add_option("--acc-lsb-per-g", a->acc_lsb_per_g,
+                  "Nominal accelerometer scale of raw counts [counts/g], e.g. 16384")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--gyro-lsb-per-dps", a->gyro_lsb_per_dps,
+                  "Nominal gyroscope scale of raw counts [counts/(deg/s)], e.g. 131")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--rostopic", a->rostopic, "rostopic written to imu.yaml")->capture_default_str();
+  sub->add_flag("--split-gaps", a->split_gaps,
+                "Cut the log at gaps in the timestamps and pool the pieces (default: refuse)");
+  sub->add_option("--max-gap", a->max_gap_s,
+                  "A step longer than this is a gap [s] (default: 25 mean steps, at least 0.25 s)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--per-decade", a->points_per_decade, "Averaging times per decade")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  sub->add_option("--max-tau", a->max_tau_fraction,
+                  "Longest averaging time as a fraction of the record")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 0.5));
+  sub->add_flag("--progress", a->progress, "Show progress even when stderr is not a terminal");
+  sub->add_flag("-q,--quiet", a->quiet, "Print nothing but errors");
+  sub->callback([a] { run_noise(*a); });
+}
+
+void add_simulate_still(CLI::App& app) {
+  auto a = std::make_shared<SimulateStillArgs>();
+  auto* sub = app.add_subcommand(
+      "simulate-still", "Simulate a still recording with known white noise and bias random walk");
+  sub->add_option("-o,--output", a->output, "Recording to write (CSV, streamed)")->required();
+  sub->add_option("--hours", a->hours, "Length [h]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
+  sub->add_option("--acc-noise", a->acc_noise, "Accel white noise [m/s^2/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--acc-walk", a->acc_walk, "Accel bias random walk [m/s^3/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--gyro-noise", a->gyro_noise, "Gyro white noise [rad/s/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--gyro-walk", a->gyro_walk, "Gyro bias random walk [rad/s^2/sqrt(Hz)]")
+      ->capture_default_str();
+  sub->add_option("--acc-lsb-per-g", a->acc_lsb_per_g,
+                  "Write the accelerometer as integer counts at this scale [counts/g]");
+  sub->add_option("--gyro-lsb-per-dps", a->gyro_lsb_per_dps,
+                  "Write the gyroscope as integer counts at this scale [counts/(deg/s)]");
+  sub->add_flag("-q,--quiet", a->quiet, "Print nothing");
+  sub->callback([a] { run_simulate_still(*a); });
+}
+
+}  // namespace plumb::cli
