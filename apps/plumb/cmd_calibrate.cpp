@@ -32,6 +32,7 @@ struct CalibrateArgs {
   std::string gyro_bias = "still";
   bool show_motions = false;
   std::string compare;
+  std::string accel_from;
   bool quiet = false;
   MagArgs mag;
 };
@@ -187,7 +188,19 @@ void run(const CalibrateArgs& args) {
   // Fit everything first, so a sensor the data cannot support stops plumb before any number
   // is printed or written.
   std::optional<calib::AccelCalibration> acc;
-  if (log.has_accel()) acc = fit_accel_from_args(args, log);
+  if (log.has_accel() && !args.accel_from.empty()) {
+    const auto given = load_calibration_spec(args.accel_from, nullptr);
+    if (!given.accelerometer)
+      throw InputError(fmt::format("{}: no accelerometer block", args.accel_from));
+    calib::AccelCalibrationOptions d;
+    d.detector.window_s = args.window_s;
+    d.detector.min_pose_s = args.min_pose_s;
+    d.detector.min_still_start_s = args.min_still_start_s;
+    acc = calib::accel_with_known_model(log, given.accelerometer->model, d.detector,
+                                        args.threshold > 0 ? args.threshold : 6.0);
+  } else if (log.has_accel()) {
+    acc = fit_accel_from_args(args, log);
+  }
   for (const auto& n : acc ? acc->notes : std::vector<std::string>{}) note(args.quiet, n);
   std::optional<calib::GyroCalibration> gyr;
   if (log.has_gyro() && acc) {
@@ -209,7 +222,14 @@ void run(const CalibrateArgs& args) {
              log.rate_hz, log.duration_s());
   io::CalibrationFile file;
   file.generator = std::string("plumb ") + PLUMB_VERSION;
-  if (acc) {
+  if (acc && !args.accel_from.empty()) {
+    fmt::print("accelerometer: given by {} (not fitted); {} poses; RMSE of |a| - g {:.6f} {}\n",
+               args.accel_from, acc->poses.size(), acc->fit.rmse_after,
+               to_string(acc->fit.model.output_units));
+    io::AccelBlock given;
+    given.model = acc->fit.model;
+    file.accelerometer = given;
+  } else if (acc) {
     print_accel(args, log, *acc);
     file.accelerometer = accel_block(*acc);
     for (const auto& w : acc->fit.warnings) note(args.quiet, "warning: " + w);
@@ -271,6 +291,10 @@ void add_calibrate(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"still", "fit"}));
   sub->add_flag("--motions", args->show_motions, "Print the residual of every motion");
+  sub->add_option("--accel-from", args->accel_from,
+                  "Use this accelerometer calibration instead of fitting one (plumb YAML or imu_tk "
+                  ".calib), e.g. to calibrate the gyroscope when the poses cannot pin the "
+                  "accelerometer");
   sub->add_option("--compare", args->compare,
                   "Compare with another calibration on this log: plumb YAML, or imu_tk "
                   "ACC.calib[,GYRO.calib] (output units m/s^2 and rad/s)");

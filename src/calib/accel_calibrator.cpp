@@ -342,6 +342,31 @@ AccelUnits detect_accel_units(double norm) {
   return AccelUnits::kCounts;
 }
 
+AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::AccelModel& model,
+                                        const signal::StaticDetectorOptions& detector_options,
+                                        double threshold_factor, double merge_angle_deg) {
+  if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
+  AccelCalibration out;
+  signal::StaticDetector detector(log, detector_options);
+  out.still_start = detector.still_start();
+  out.threshold_factor = threshold_factor;
+  out.poses =
+      summarize_poses(log, detector.intervals(out.still_start, threshold_factor), merge_angle_deg);
+  out.fit.model = model;
+  out.fit.message = "given, not fitted";
+  out.fit.gravity = model.output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
+  std::vector<double> r;
+  for (const auto& p : out.poses)
+    r.push_back(model.apply(p.accel_mean_raw).norm() - out.fit.gravity);
+  out.fit.residual_after = r;
+  out.fit.rmse_after = rms(r);
+  out.notes.push_back(
+      fmt::format("accelerometer: the given model, {} poses at {:g} x the still "
+                  "start's variance",
+                  out.poses.size(), threshold_factor));
+  return out;
+}
+
 AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
   AccelCalibration out;

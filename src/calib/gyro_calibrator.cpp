@@ -327,11 +327,17 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
       out.warnings.push_back(fmt::format("motion {} -> {} ({:.1f}-{:.1f} s) left out: {}",
                                          m.info.from_pose + 1, m.info.to_pose + 1, m.info.t_begin_s,
                                          m.info.t_end_s, m.info.left_out_because));
-  if (used_count() < 4)
+  if (used_count() < 4) {
+    std::string why;
+    for (const auto& m : motions)
+      if (!m.info.used)
+        why += fmt::format("; motion {} -> {} left out: {}", m.info.from_pose + 1,
+                           m.info.to_pose + 1, m.info.left_out_because);
     throw DataError(fmt::format(
-        "only {} usable motions between still poses; need at least 4 (12 or more for a firm "
-        "gyroscope fit): rotate the sensor between every pose",
-        used_count()));
+        "only {} usable motions between {} still poses; need at least 4 (12 or more for a firm "
+        "gyroscope fit): rotate the sensor between every pose, within the gyro's range{}",
+        used_count(), accel.poses.size(), why));
+  }
 
   // Start: M = s·diag(signs) in rad/s per input unit, s over ten decades, signs all eight.
   Eigen::Matrix<double, 9, 1> best_M = Eigen::Matrix<double, 9, 1>::Zero();

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cstdio>
+#include <sstream>
 
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/calib/compare.hpp"
@@ -135,6 +136,74 @@ TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
   EXPECT_NEAR(c.b.accel_rmse, 0.00113, 0.00005);
   EXPECT_LT(c.a.accel_rmse, c.b.accel_rmse);
   EXPECT_NEAR(*c.a.gyro_rms_deg, *c.b.gyro_rms_deg, 0.02 * *c.b.gyro_rms_deg);
+}
+
+// The MPU-6050's hand-held poses cannot pin its accelerometer (see the next test), so its
+// gyroscope is calibrated against the authors' accelerometer result (reference_params_acc.csv,
+// a = T·K·(raw + b) with T = [1 −a_yz a_zy; 0 1 −a_zx; 0 0 1]), as `plumb calibrate
+// --accel-from` does; then applied to the separate 90° rotation recording, it must carry the
+// gravity direction before the rotation onto the one after within 0.5°.
+TEST(RealRecordings, Mpu6050GyroIntegratesTheNinetyDegreeTestWithinHalfADegree) {
+  PLUMB_REQUIRE_DATA(cal_path, "mpu6050_tedaldi_tomisuarez/example_data_calibration.csv");
+  PLUMB_REQUIRE_DATA(rot_path, "mpu6050_tedaldi_tomisuarez/imu_90_x_rot.csv");
+  PLUMB_REQUIRE_DATA(ref_path, "mpu6050_tedaldi_tomisuarez/reference_params_acc.csv");
+  const std::string ref_text = test::slurp(ref_path);
+  std::vector<double> v;
+  std::istringstream in(ref_text);
+  for (double x; in >> x;) v.push_back(x);
+  ASSERT_EQ(v.size(), 9u);
+  io::ImuTkTriad t;
+  t.misalignment << 1, -v[0], v[1], 0, 1, -v[2], 0, 0, 1;
+  t.scale = Eigen::Vector3d(v[3], v[4], v[5]).asDiagonal();
+  t.bias << -v[6], -v[7], -v[8];
+  const auto given = io::from_imu_tk(t, nullptr, AccelUnits::kCounts, AccelUnits::kMetersPerSecond2,
+                                     GyroUnits::kCounts, GyroUnits::kDegPerSecond);
+  const io::ImuLog log = io::read_log(cal_path);
+  const auto accel = calib::accel_with_known_model(log, given.accelerometer->model, {}, 100.0);
+  calib::GyroCalibrationOptions go;
+  go.output_units = GyroUnits::kDegPerSecond;
+  const auto gyro = calib::calibrate_gyro(log, accel, go);
+  std::printf("MPU-6050 gyro: %zu motions, %.3f -> %.3f deg; scales %.2f %.2f %.2f LSB/(deg/s)\n",
+              gyro.motions_used, gyro.rms_before_deg, gyro.rms_after_deg,
+              1 / gyro.model.decompose().scale[0], 1 / gyro.model.decompose().scale[1],
+              1 / gyro.model.decompose().scale[2]);
+
+  const io::ImuLog rot = io::read_log(rot_path);
+  signal::StaticDetector det(rot, {});
+  const auto start = det.still_start();
+  const auto still = det.intervals(start, 20.0);
+  ASSERT_GE(still.size(), 2u);
+  const auto& before = still.front();
+  const auto& after = still.back();
+  auto mean = [&](std::size_t a, std::size_t e) {
+    Eigen::Vector3d m = Eigen::Vector3d::Zero();
+    for (std::size_t i = a; i < e; ++i) m += rot.accel_raw[i];
+    return given.accelerometer->model.apply(m / static_cast<double>(e - a)).normalized();
+  };
+  const Eigen::Vector3d g0 = mean(before.end - 100, before.end);
+  const Eigen::Vector3d g1 = mean(after.begin, after.begin + 100);
+  // The gyro's turn-on bias differs from one power-up to the next, so the bias is taken, as
+  // firmware does at start-up, from this recording's still start; scale and axes come from
+  // the calibration.
+  models::GyroModel applied = gyro.model;
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (std::size_t i = start.range.begin; i < start.range.end; ++i) b += rot.gyro_raw[i];
+  applied.bias = b / static_cast<double>(start.range.size());
+  std::printf(
+      "MPU-6050 gyro bias: calibration log (%.1f, %.1f, %.1f), 90 deg log (%.1f, %.1f, %.1f) "
+      "counts\n",
+      gyro.model.bias[0], gyro.model.bias[1], gyro.model.bias[2], applied.bias[0], applied.bias[1],
+      applied.bias[2]);
+  const Eigen::Quaterniond q = calib::integrate_rotation(rot, before.end - 1, after.begin, applied);
+  const Eigen::Vector3d predicted = q.conjugate() * g0;
+  const double tilt = std::acos(std::clamp(g0.dot(g1), -1.0, 1.0)) * kDegPerRad;
+  const double err = std::acos(std::clamp(predicted.dot(g1), -1.0, 1.0)) * kDegPerRad;
+  std::printf(
+      "MPU-6050 90 deg test: accelerometer tilt %.2f deg, gyro-predicted gravity off by %.3f deg "
+      "(rotation %.2f deg)\n",
+      tilt, err, 2 * std::acos(std::min(1.0, std::abs(q.w()))) * kDegPerRad);
+  EXPECT_NEAR(tilt, 90.0, 5.0);
+  EXPECT_LT(err, 0.5);
 }
 
 TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {

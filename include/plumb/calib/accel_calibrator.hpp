@@ -127,6 +127,13 @@ struct AccelCalibration {
 /// is m/s^2, anything else raw counts.
 AccelUnits detect_accel_units(double norm);
 
+/// The still start and poses of `log` (at `threshold_factor`) with a given, not fitted,
+/// accelerometer model: for calibrating the gyroscope against a known accelerometer (one from
+/// an earlier session, or a vendor's) when this log's poses cannot pin the accelerometer.
+AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::AccelModel& model,
+                                        const signal::StaticDetectorOptions& detector,
+                                        double threshold_factor, double merge_angle_deg = 2.0);
+
 /// Detects the still start and the poses, chooses the threshold, fits. Throws DataError
 /// (no still start, too few poses, unpinned parameters) with what to record differently.
 AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options);
