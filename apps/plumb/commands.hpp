@@ -6,6 +6,8 @@
 namespace plumb::cli {
 
 void add_calibrate(CLI::App& app);
+void add_apply(CLI::App& app);
+void add_compare(CLI::App& app);
 void add_inspect(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_record(CLI::App& app);

@@ -13,6 +13,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("plumb ") + PLUMB_VERSION);
   app.require_subcommand(1);
   plumb::cli::add_calibrate(app);
+  plumb::cli::add_apply(app);
+  plumb::cli::add_compare(app);
   plumb::cli::add_inspect(app);
   plumb::cli::add_simulate(app);
   plumb::cli::add_record(app);
