@@ -9,6 +9,7 @@ void add_calibrate(CLI::App& app);
 void add_apply(CLI::App& app);
 void add_compare(CLI::App& app);
 void add_inspect(CLI::App& app);
+void add_export(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_record(CLI::App& app);
 void add_noise(CLI::App& app);

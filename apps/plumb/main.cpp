@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   plumb::cli::add_apply(app);
   plumb::cli::add_compare(app);
   plumb::cli::add_inspect(app);
+  plumb::cli::add_export(app);
   plumb::cli::add_simulate(app);
   plumb::cli::add_record(app);
   plumb::cli::add_noise(app);

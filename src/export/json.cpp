@@ -1,0 +1,174 @@
+#include "plumb/export/json.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "plumb/core/units.hpp"
+
+namespace plumb::exporters {
+namespace {
+
+// The shortest text that reads back to the same double (full precision, no noise digits).
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  return fmt::format("{}", v);
+}
+
+std::string str(std::string_view s) {
+  std::string o = "\"";
+  for (const char ch : s) {
+    switch (ch) {
+      case '"':
+        o += "\\\"";
+        break;
+      case '\\':
+        o += "\\\\";
+        break;
+      case '\n':
+        o += "\\n";
+        break;
+      case '\r':
+        o += "\\r";
+        break;
+      case '\t':
+        o += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(ch) < 0x20)
+          o += fmt::format("\\u{:04x}", static_cast<unsigned>(ch));
+        else
+          o += ch;
+    }
+  }
+  return o + "\"";
+}
+
+std::string vec(const Eigen::Vector3d& v) {
+  return fmt::format("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]));
+}
+std::string mat(const Eigen::Matrix3d& m) {
+  return fmt::format("[{}, {}, {}]", vec(m.row(0).transpose()), vec(m.row(1).transpose()),
+                     vec(m.row(2).transpose()));
+}
+
+/// An object written member by member, at a given indent.
+class Object {
+ public:
+  explicit Object(int indent) : indent_(indent) {}
+  Object& add(const std::string& key, const std::string& json_value) {
+    members_.push_back(fmt::format("{:{}}{}: {}", "", indent_ + 2, str(key), json_value));
+    return *this;
+  }
+  [[nodiscard]] std::string text() const {
+    if (members_.empty()) return "{}";
+    std::string o = "{\n";
+    for (std::size_t i = 0; i < members_.size(); ++i)
+      o += members_[i] + (i + 1 < members_.size() ? ",\n" : "\n");
+    return o + fmt::format("{:{}}}}", "", indent_);
+  }
+
+ private:
+  int indent_;
+  std::vector<std::string> members_;
+};
+
+std::string accel(const io::AccelBlock& a) {
+  const auto& m = a.model;
+  Object o(2);
+  o.add("model", str("seed9"))
+      .add("input_units", str(to_string(m.input_units)))
+      .add("output_units", str(to_string(m.output_units)))
+      .add("bias", vec(m.bias))
+      .add("scale", vec(m.scale))
+      .add("nonorthogonality", vec(m.nonorthogonality))
+      .add("matrix", mat(m.matrix()));
+  if (a.sigma) {
+    Object s(4);
+    s.add("bias", vec(a.sigma->segment<3>(0)))
+        .add("scale", vec(a.sigma->segment<3>(3)))
+        .add("nonorthogonality", vec(a.sigma->segment<3>(6)));
+    o.add("sigma", s.text());
+  }
+  if (a.fit) {
+    const auto& f = *a.fit;
+    Object s(4);
+    s.add("poses", std::to_string(f.poses))
+        .add("rmse_before", num(f.rmse_before))
+        .add("rmse_after", num(f.rmse_after))
+        .add("units", str(to_string(f.units)))
+        .add("before_model", str(f.before_model.empty() ? "identity" : f.before_model))
+        .add("gravity", num(f.gravity))
+        .add("threshold_factor", num(f.threshold_factor));
+    o.add("fit", s.text());
+  }
+  return o.text();
+}
+
+std::string gyro(const io::GyroBlock& g) {
+  const auto& m = g.model;
+  Object o(2);
+  o.add("model", str("matrix"))
+      .add("input_units", str(to_string(m.input_units)))
+      .add("output_units", str(to_string(m.output_units)))
+      .add("bias", vec(m.bias))
+      .add("matrix", mat(m.matrix));
+  const auto d = m.decompose();
+  Object dj(4);
+  dj.add("misalignment_euler_zyx_deg", vec(d.euler_zyx_rad * kDegPerRad))
+      .add("nonorthogonality", vec(d.nonorthogonality))
+      .add("scale", vec(d.scale));
+  o.add("decomposition", dj.text());
+  if (g.sigma) {
+    Eigen::Matrix3d sm;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) sm(r, c) = (*g.sigma)[3 + 3 * r + c];
+    Object s(4);
+    s.add("bias", vec(g.sigma->head<3>())).add("matrix", mat(sm));
+    o.add("sigma", s.text());
+  }
+  if (g.fit) {
+    Object s(4);
+    s.add("motions", std::to_string(g.fit->motions))
+        .add("residual_before_deg", num(g.fit->residual_before_deg))
+        .add("residual_after_deg", num(g.fit->residual_after_deg));
+    o.add("fit", s.text());
+  }
+  return o.text();
+}
+
+std::string mag(const io::MagBlock& b) {
+  const auto& m = b.model;
+  Object o(2);
+  o.add("input_units", str(to_string(m.input_units)))
+      .add("offset", vec(m.offset))
+      .add("matrix", mat(m.matrix))
+      .add("field_norm", num(m.field_norm))
+      .add("aligned_to_accelerometer", m.aligned_to_accelerometer ? "true" : "false");
+  if (b.dip_deg) o.add("dip_deg", num(*b.dip_deg));
+  if (b.fit) {
+    const auto& f = *b.fit;
+    Object s(4);
+    s.add("samples", std::to_string(f.samples))
+        .add("rejected", std::to_string(f.rejected))
+        .add("rmse_before", num(f.rmse_before))
+        .add("rmse_after", num(f.rmse_after))
+        .add("coverage", num(f.coverage));
+    o.add("fit", s.text());
+  }
+  return o.text();
+}
+
+}  // namespace
+
+std::string to_json(const io::CalibrationFile& file) {
+  Object root(0);
+  root.add("format", str(io::kCalibrationFormat));
+  if (!file.generator.empty()) root.add("generator", str(file.generator));
+  if (file.accelerometer) root.add("accelerometer", accel(*file.accelerometer));
+  if (file.gyroscope) root.add("gyroscope", gyro(*file.gyroscope));
+  if (file.magnetometer) root.add("magnetometer", mag(*file.magnetometer));
+  return root.text() + "\n";
+}
+
+}  // namespace plumb::exporters
