@@ -54,25 +54,9 @@ std::string xsens(const char* name) {
   return (std::filesystem::path(PLUMB_SHARED_DATA) / "imu_tk" / name).string();
 }
 
-void XsensLoadAndCalibrateAccel(benchmark::State& state) {
-  if (!std::filesystem::exists(xsens("xsens_acc.mat"))) {
-    state.SkipWithError("skipped: ../shared/data/imu_tk not found");
-    return;
-  }
-  for (auto _ : state) {
-    const auto log =
-        plumb::io::read_split_logs({xsens("xsens_acc.mat"), xsens("xsens_gyro.mat"), ""});
-    plumb::calib::AccelCalibrationOptions o;
-    o.output_units = plumb::AccelUnits::kMetersPerSecond2;
-    o.gravity = 9.81744;
-    const auto cal = plumb::calib::calibrate_accel(log, o);
-    benchmark::DoNotOptimize(cal.fit.rmse_after);
-  }
-}
-BENCHMARK(XsensLoadAndCalibrateAccel)->Unit(benchmark::kMillisecond);
-
-// What `plumb calibrate --accel xsens_acc.mat --gyro xsens_gyro.mat` does (imu_tk: ~0.8 s).
-void XsensLoadAndCalibrateAccelGyro(benchmark::State& state) {
+// What `plumb calibrate --accel xsens_acc.mat --gyro xsens_gyro.mat` does, without and with
+// the gyroscope (imu_tk: ~0.8 s for both).
+void XsensCalibrate(benchmark::State& state, bool with_gyro) {
   if (!std::filesystem::exists(xsens("xsens_acc.mat"))) {
     state.SkipWithError("skipped: ../shared/data/imu_tk not found");
     return;
@@ -84,10 +68,16 @@ void XsensLoadAndCalibrateAccelGyro(benchmark::State& state) {
     o.output_units = plumb::AccelUnits::kMetersPerSecond2;
     o.gravity = 9.81744;
     const auto acc = plumb::calib::calibrate_accel(log, o);
-    const auto gyr = plumb::calib::calibrate_gyro(log, acc, {});
-    benchmark::DoNotOptimize(gyr.rms_after_deg);
+    benchmark::DoNotOptimize(acc.fit.rmse_after);
+    if (with_gyro) {
+      const auto gyr = plumb::calib::calibrate_gyro(log, acc, {});
+      benchmark::DoNotOptimize(gyr.rms_after_deg);
+    }
   }
 }
+void XsensLoadAndCalibrateAccel(benchmark::State& state) { XsensCalibrate(state, false); }
+void XsensLoadAndCalibrateAccelGyro(benchmark::State& state) { XsensCalibrate(state, true); }
+BENCHMARK(XsensLoadAndCalibrateAccel)->Unit(benchmark::kMillisecond);
 BENCHMARK(XsensLoadAndCalibrateAccelGyro)->Unit(benchmark::kMillisecond);
 
 }  // namespace

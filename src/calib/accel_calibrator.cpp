@@ -11,6 +11,7 @@
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/linalg.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -45,13 +46,6 @@ class PoseNormCost final : public ceres::SizedCostFunction<1, 9> {
   double gravity_;
   double inv_sigma_;
 };
-
-double rms(const std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
-}
 
 // A model whose K = T·S maps the ellipsoid onto the sphere of radius g.
 std::optional<models::AccelModel> model_from_ellipsoid(const Ellipsoid& e, double g, AccelUnits in,

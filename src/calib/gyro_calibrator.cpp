@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -164,13 +165,6 @@ double total_cost(const std::vector<Motion>& motions, const Eigen::Matrix<double
     c += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
   }
   return c;
-}
-
-double rms(const std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
 }
 
 // Runs of 3 or more samples pinned at an axis's extreme value: the sensor's range was hit.

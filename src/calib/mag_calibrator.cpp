@@ -15,6 +15,7 @@
 
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -60,13 +61,6 @@ Eigen::Matrix3d sqrt_spd(const Eigen::Matrix3d& m) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (m + m.transpose()));
   return es.eigenvectors() * es.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal() *
          es.eigenvectors().transpose();
-}
-
-double rms(const std::vector<double>& v) {
-  if (v.empty()) return 0.0;
-  double s = 0;
-  for (double x : v) s += x * x;
-  return std::sqrt(s / static_cast<double>(v.size()));
 }
 
 // 1.4826 × the median of |r|: the standard deviation of Gaussian residuals, unmoved by
