@@ -311,7 +311,14 @@ void LogReader::detect_layout() {
   while (sample.size() < kSampleLines && read_line(text, number)) {
     const std::string_view t = trim(text);
     if (t.empty()) continue;
-    if (looks_binary(t)) fail(number, "binary data where a text line was expected");
+    if (looks_binary(t)) {
+      // A logger's garbage at connect: skipped and counted when the user asked for that.
+      if (!options_.skip_bad_rows) fail(number, "binary data where a text line was expected");
+      if (skipped_++ == 0)
+        first_skip_ =
+            fmt::format("{}:{}: binary data where a text line was expected", path_, number);
+      continue;
+    }
     if (is_comment(t)) {
       if (sample.empty()) layout_.preamble.emplace_back(t);
       continue;
@@ -541,6 +548,10 @@ bool LogReader::next(Row& row) {
       if (text.empty() || is_comment(text)) continue;
       if (looks_binary(text)) {
         if (!options_.skip_bad_rows) fail(number, "binary data where a text line was expected");
+        if (skipped_++ == 0)
+          first_skip_ =
+              fmt::format("{}:{}: binary data where a text line was expected", path_, number);
+        continue;
       }
     }
     std::string error;

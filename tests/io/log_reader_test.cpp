@@ -201,6 +201,17 @@ TEST(ReadLogErrors, BinaryData) {
   EXPECT_NE(error_of(p).find("binary data"), std::string::npos);
 }
 
+TEST(ReadLogErrors, SkipBadRowsAlsoSkipsGarbageAtConnect) {
+  TempDir d;
+  const auto p = d.write("g.csv", std::string("\x01\x02\xff junk\n", 9) +
+                                      "t,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n\x03\x04\n0.02,0,0,1\n");
+  EXPECT_NE(error_of(p).find("binary data"), std::string::npos);
+  ReadOptions o;
+  o.skip_bad_rows = true;
+  const ImuLog log = read_log(p, o);
+  EXPECT_EQ(log.size(), 3u);
+}
+
 TEST(ReadLogErrors, MissingFile) {
   EXPECT_NE(error_of("/nonexistent/log.csv").find("/nonexistent/log.csv: cannot open"),
             std::string::npos);
