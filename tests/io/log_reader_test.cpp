@@ -197,7 +197,7 @@ TEST(ReadLogErrors, NoTimeAndNoRate) {
 
 TEST(ReadLogErrors, BinaryData) {
   TempDir d;
-  const auto p = d.write("bin.csv", std::string("t,ax\x01\x02\x00\x03", 10));
+  const auto p = d.write("bin.csv", std::string("t,ax\x01\x02\x00\x03", 8));
   EXPECT_NE(error_of(p).find("binary data"), std::string::npos);
 }
 
