@@ -20,18 +20,6 @@ std::string_view trim(std::string_view s) {
   return s;
 }
 
-// As the log reader treats them: comments are skipped, control bytes mean binary noise.
-bool is_comment(std::string_view t) {
-  return !t.empty() && (t.front() == '#' || t.front() == '%' || t.starts_with("//"));
-}
-bool looks_binary(std::string_view t) {
-  for (char c : t) {
-    const auto u = static_cast<unsigned char>(c);
-    if (u == 0 || (u < 0x20 && c != '\t')) return true;
-  }
-  return false;
-}
-
 struct FileCloser {
   void operator()(std::FILE* f) const { std::fclose(f); }
 };
@@ -92,12 +80,12 @@ void LineParser::add_line(std::string_view line, std::vector<LiveSample>& out) {
   const std::uint64_t number = ++line_number_;
   const std::string_view t = trim(line);
   if (layout_) {
-    if (t.empty() || is_comment(t)) return;
+    if (t.empty() || is_comment_line(t)) return;
     parse(number, t, out);
     return;
   }
   if (!layout_error_.empty()) {
-    if (!t.empty() && !is_comment(t)) bad(number, "no layout: " + layout_error_);
+    if (!t.empty() && !is_comment_line(t)) bad(number, "no layout: " + layout_error_);
     return;
   }
   if (looks_binary(t)) {
@@ -107,12 +95,12 @@ void LineParser::add_line(std::string_view line, std::vector<LiveSample>& out) {
     return;
   }
   held_.push_back({number, std::string(t)});
-  if (!t.empty() && !is_comment(t)) ++held_content_;
+  if (!t.empty() && !is_comment_line(t)) ++held_content_;
   if (held_content_ >= next_attempt_ && try_decide(false)) {
     std::vector<Held> held = std::move(held_);
     held_.clear();
     for (const auto& h : held) {
-      if (h.text.empty() || is_comment(h.text)) continue;
+      if (h.text.empty() || is_comment_line(h.text)) continue;
       if (h.number < layout_->first_data_line)
         ++header_lines_;
       else
@@ -127,7 +115,7 @@ void LineParser::finish(std::vector<LiveSample>& out) {
   std::vector<Held> held = std::move(held_);
   held_.clear();
   for (const auto& h : held) {
-    if (h.text.empty() || is_comment(h.text)) continue;
+    if (h.text.empty() || is_comment_line(h.text)) continue;
     if (h.number < layout_->first_data_line)
       ++header_lines_;
     else

@@ -234,9 +234,7 @@ bool LogReader::read_line(std::string_view& out, std::uint64_t& number) {
   return true;
 }
 
-namespace {
-
-bool is_comment(std::string_view t) {
+bool is_comment_line(std::string_view t) {
   return !t.empty() && (t.front() == '#' || t.front() == '%' || t.starts_with("//"));
 }
 
@@ -247,6 +245,8 @@ bool looks_binary(std::string_view t) {
   }
   return false;
 }
+
+namespace {
 
 struct Shape {
   std::size_t fields = 0;
@@ -319,7 +319,7 @@ void LogReader::detect_layout() {
             fmt::format("{}:{}: binary data where a text line was expected", path_, number);
       continue;
     }
-    if (is_comment(t)) {
+    if (is_comment_line(t)) {
       if (sample.empty()) layout_.preamble.emplace_back(t);
       continue;
     }
@@ -545,7 +545,7 @@ bool LogReader::next(Row& row) {
       }
       if (!read_line(text, number)) return false;
       text = trim(text);
-      if (text.empty() || is_comment(text)) continue;
+      if (text.empty() || is_comment_line(text)) continue;
       if (looks_binary(text)) {
         if (!options_.skip_bad_rows) fail(number, "binary data where a text line was expected");
         if (skipped_++ == 0)

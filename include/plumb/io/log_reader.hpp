@@ -149,6 +149,11 @@ class LogReader {
 /// Split `line` on `delimiter` (' ' = runs of blanks), trimming blanks around each field.
 void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& out);
 
+/// True for a comment line (`#`, `%` or `//` first), which readers skip.
+bool is_comment_line(std::string_view trimmed_line);
+/// True when a line holds control bytes (NUL, or below 0x20 other than tab): binary noise.
+bool looks_binary(std::string_view line);
+
 /// Parse a whole field as a finite double; false if it is not exactly one number.
 bool parse_double(std::string_view field, double& value);
 
