@@ -30,6 +30,7 @@ struct CalibrateArgs {
   bool show_poses = false;
   std::string gyro_output_units = "rad/s";
   std::string gyro_bias = "still";
+  std::string gyro_model = "seed";
   bool show_motions = false;
   std::string compare;
   std::string accel_from;
@@ -132,11 +133,15 @@ io::AccelBlock accel_block(const calib::AccelCalibration& cal) {
   return block;
 }
 
-void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g) {
+void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g, AccelUnits acc_units) {
   const auto& m = g.model;
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   fmt::print("gyroscope (in the accelerometer frame)\n");
-  fmt::print("bias ({}): {} {}\n", args.gyro_bias == "fit" ? "fitted" : "mean of the still start",
+  const bool gs = m.g_sensitive();
+  fmt::print("bias ({}): {} {}\n",
+             args.gyro_bias == "fit" ? "fitted"
+             : gs                    ? "from the still poses, with G"
+                                     : "mean of the still start",
              fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
   fmt::print("motions:     {} used of {}\n", g.motions_used, g.motions.size());
   fmt::print("gravity-prediction error (RMS over {} motions): {:.4f} deg ({}) -> {:.4f} deg\n",
@@ -160,19 +165,35 @@ void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g) {
       for (int c = 0; c < 3; ++c) sm(r, c) = g.sigma[3 + 3 * r + c];
     fmt::print("1-sigma of M: max {:.3g} {} per {}\n", sm.maxCoeff(), out_u, in_u);
   }
+  if (g.pose_rates && g.pose_rates->poses > 0) {
+    const auto& p = *g.pose_rates;
+    fmt::print("still-pose rates: RMS spread {:.3g} {} over {} poses, {:.3g} {} about b + G*a "
+               "(F = {:.1f})\n",
+               p.spread_constant, out_u, p.poses, p.spread_linear, out_u, p.f_statistic);
+  }
+  if (gs) {
+    print_matrix("G", m.g_sensitivity, decimals_for(m.g_sensitivity.cwiseAbs().maxCoeff()));
+    fmt::print("  g-sensitivity [{} per m/s^2]; 1-sigma max {:.2g}\n", out_u,
+               g.g_sensitivity_sigma.maxCoeff());
+  }
   if (g.bias_vs_temperature) {
     const auto& l = *g.bias_vs_temperature;
     fmt::print("bias vs temperature: {} {}/degC about {:.2f} degC (span {:.2f} degC, {} points)\n",
                fmt_vec(l.slope, 5), in_u, l.ref_temp_c, l.span_c, l.points);
   }
-  fmt::print("compensation (gyr_n raw in {}, GYR_f calibrated in {}):\n", in_u, out_u);
-  for (const auto& e : exporters::gyro_equations(m)) fmt::print("  {}\n", e);
+  fmt::print("compensation (gyr_n raw in {}, GYR_f calibrated in {}{}):\n", in_u, out_u,
+             gs ? fmt::format(", ACC_f the calibrated accelerometer in {}", to_string(acc_units))
+                : "");
+  for (const auto& e : exporters::gyro_equations(
+           m, -1, accel_factor(acc_units, AccelUnits::kMetersPerSecond2)))
+    fmt::print("  {}\n", e);
 }
 
 io::GyroBlock gyro_block(const calib::GyroCalibration& g) {
   io::GyroBlock b;
   b.model = g.model;
   if (g.sigma.any()) b.sigma = g.sigma;
+  if (g.model.g_sensitive()) b.g_sensitivity_sigma = g.g_sensitivity_sigma;
   b.fit = io::GyroFitInfo{g.motions_used, g.rms_before_deg, g.rms_after_deg};
   return b;
 }
@@ -210,6 +231,7 @@ void run(const CalibrateArgs& args) {
       throw CLI::ValidationError("--gyro-output-units", "expected rad/s or deg/s");
     go.output_units = *u;
     go.fit_bias = args.gyro_bias == "fit";
+    go.g_sensitive = args.gyro_model == "g-sensitive";
     gyr = calib::calibrate_gyro(log, *acc, go);
     for (const auto& n : gyr->notes) note(args.quiet, n);
   }
@@ -235,7 +257,7 @@ void run(const CalibrateArgs& args) {
     for (const auto& w : acc->fit.warnings) note(args.quiet, "warning: " + w);
   }
   if (gyr) {
-    print_gyro(args, *gyr);
+    print_gyro(args, *gyr, acc->fit.model.output_units);
     file.gyroscope = gyro_block(*gyr);
     for (const auto& w : gyr->warnings) note(args.quiet, "warning: " + w);
   }
@@ -290,6 +312,11 @@ void add_calibrate(CLI::App& app) {
          "Gyro bias: 'still' (mean of the still start) or 'fit' (refined with the motions)")
       ->capture_default_str()
       ->check(CLI::IsMember({"still", "fit"}));
+  sub->add_option("--gyro-model", args->gyro_model,
+                  "Gyro model: 'seed' (M*(raw - b)) or 'g-sensitive' (also - G*a, G from the "
+                  "still poses' rates against gravity)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"seed", "g-sensitive"}));
   sub->add_flag("--motions", args->show_motions, "Print the residual of every motion");
   sub->add_option("--accel-from", args->accel_from,
                   "Use this accelerometer calibration instead of fitting one (plumb YAML or imu_tk "

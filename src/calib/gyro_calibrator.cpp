@@ -36,23 +36,40 @@ Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::
   return out;
 }
 
-MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end) {
+// What a g-sensitive gyroscope reads because of the specific force: H·a, with H = M⁻¹·G in raw
+// units per m/s² and a the calibrated accelerometer reading of the same sample.
+struct RateCorrection {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> accel_mps2;  // raw accel -> m/s²
+};
+
+MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
+                   const RateCorrection* correction) {
   MotionData m;
   const auto& t = log.t_s;
-  const auto& w = log.gyro_raw;
   const std::size_t n = log.size();
+  // The rates this motion's steps and their cubics touch, with the g-sensitive part removed.
+  const std::size_t lo = begin >= 1 ? begin - 1 : 0, hi = std::min(n, end + 2);
+  std::vector<Eigen::Vector3d> w(log.gyro_raw.begin() + static_cast<std::ptrdiff_t>(lo),
+                                 log.gyro_raw.begin() + static_cast<std::ptrdiff_t>(hi));
+  if (correction)
+    for (std::size_t i = lo; i < hi; ++i)
+      w[i - lo] -= correction->H * correction->accel_mps2(log.accel_raw[i]);
+  const std::vector<double> tt(t.begin() + static_cast<std::ptrdiff_t>(lo),
+                               t.begin() + static_cast<std::ptrdiff_t>(hi));
   for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t j = k - lo;  // k in the local arrays
     const double h = t[k + 1] - t[k];
     const double tm = t[k] + 0.5 * h;
     Eigen::Vector3d mid;
     if (k >= 1 && k + 2 < n)
-      mid = cubic_at(t, w, {k - 1, k, k + 1, k + 2}, tm);
+      mid = cubic_at(tt, w, {j - 1, j, j + 1, j + 2}, tm);
     else
-      mid = 0.5 * (w[k] + w[k + 1]);
+      mid = 0.5 * (w[j] + w[j + 1]);
     m.h.push_back(h);
-    m.w0.push_back(w[k]);
+    m.w0.push_back(w[j]);
     m.wm.push_back(mid);
-    m.w1.push_back(w[k + 1]);
+    m.w1.push_back(w[j + 1]);
   }
   return m;
 }
@@ -210,9 +227,15 @@ bool GyroCalibrationOptions::IsValid(std::string* error) const {
 }
 
 Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
-                                      const models::GyroModel& model) {
+                                      const models::GyroModel& model,
+                                      const AccelToFrame& accel_mps2) {
   PLUMB_ENSURE(end < log.size() && begin <= end, "integrate_rotation: range out of the log");
-  const MotionData m = prepare(log, begin, end);
+  PLUMB_ENSURE(!model.g_sensitive() || (accel_mps2 && log.has_accel()),
+               "integrate_rotation: a g-sensitive model needs the calibrated accelerometer");
+  std::optional<RateCorrection> corr;
+  if (model.g_sensitive())
+    corr = RateCorrection{model.matrix.inverse() * model.g_sensitivity, accel_mps2};
+  const MotionData m = prepare(log, begin, end, corr ? &*corr : nullptr);
   Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
   if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
   double q[4];
@@ -230,7 +253,8 @@ Eigen::Vector3d accel_mean(const io::ImuLog& log, std::size_t a, std::size_t e) 
 }
 
 std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillPose>& poses,
-                                 const AccelToFrame& to_frame) {
+                                 const AccelToFrame& to_frame,
+                                 const RateCorrection* correction = nullptr) {
   std::vector<Motion> motions;
   const auto second = static_cast<std::size_t>(std::max(1.0, log.rate_hz));
   const auto sat = saturated_samples(log.gyro_raw);
@@ -267,10 +291,60 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillP
       m.info.used = false;
       m.info.left_out_because = fmt::format("a {:.3f} s gap in the timestamps", worst_gap);
     }
-    m.data = prepare(log, b, e);
+    m.data = prepare(log, b, e, correction);
     motions.push_back(std::move(m));
   }
   return motions;
+}
+
+// The still poses' mean raw rates against their calibrated specific force, rate_p = b + H·a_p,
+// by least squares (every pose counts once: the pose means scatter by the bias instability
+// more than by white noise, which the sample counts would suggest). Earth's rotation
+// (7.3e-5 rad/s) rides on every pose; it is far below what MEMS g-sensitivity reaches.
+struct PoseRateFit {
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();        // raw units per m/s²
+  Eigen::Matrix3d H_sigma = Eigen::Matrix3d::Zero();  // 1-sigma of H
+  Eigen::Vector3d b_sigma = Eigen::Vector3d::Zero();
+  double ss_constant = 0.0, ss_linear = 0.0;  // raw units², over all axes
+  std::size_t poses = 0;
+  bool determined = false;  // gravity spread over all three axes
+};
+
+PoseRateFit fit_pose_rates(const std::vector<StillPose>& poses,
+                           const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& mps2) {
+  PoseRateFit f;
+  f.poses = poses.size();
+  if (poses.size() < 5) return f;
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(poses.size()), 4);
+  Eigen::MatrixXd Y(static_cast<Eigen::Index>(poses.size()), 3);
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const auto r = static_cast<Eigen::Index>(i);
+    X(r, 0) = 1.0;
+    X.block<1, 3>(r, 1) = mps2(poses[i].accel_mean_raw).transpose();
+    Y.row(r) = poses[i].gyro_mean_raw.transpose();
+  }
+  const Eigen::Matrix4d XtX = X.transpose() * X;
+  // Poses with gravity along one or two axes only leave H's other columns free.
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(
+      XtX.block<3, 3>(1, 1) - XtX.block<3, 1>(1, 0) * XtX.block<1, 3>(0, 1) / XtX(0, 0));
+  f.determined = es.eigenvalues().minCoeff() > 1e-3 * es.eigenvalues().maxCoeff();
+  const Eigen::RowVector3d mean = Y.colwise().mean();
+  f.ss_constant = (Y.rowwise() - mean).squaredNorm();
+  if (!f.determined) return f;
+  const Eigen::Matrix4d inv = XtX.inverse();
+  const Eigen::Matrix<double, 4, 3> C = inv * X.transpose() * Y;  // rows: b, then Hᵀ
+  f.b = C.row(0).transpose();
+  f.H = C.bottomRows<3>().transpose();
+  const Eigen::MatrixXd R = Y - X * C;
+  f.ss_linear = R.squaredNorm();
+  const double dof = static_cast<double>(poses.size()) - 4.0;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double s2 = R.col(axis).squaredNorm() / std::max(1.0, dof);
+    f.b_sigma[axis] = std::sqrt(s2 * inv(0, 0));
+    for (int c = 0; c < 3; ++c) f.H_sigma(axis, c) = std::sqrt(s2 * inv(1 + c, 1 + c));
+  }
+  return f;
 }
 
 }  // namespace
@@ -278,9 +352,22 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillP
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
                                                   const std::vector<StillPose>& poses,
                                                   const AccelToFrame& to_frame,
-                                                  const models::GyroModel& model) {
+                                                  const models::GyroModel& model,
+                                                  double frame_to_mps2) {
+  std::optional<RateCorrection> corr;
+  if (model.g_sensitive()) {
+    if (!log.has_accel())
+      throw InputError(fmt::format(
+          "{}: the gyroscope calibration is g-sensitive and needs the accelerometer columns",
+          log.source));
+    corr.emplace();
+    corr->H = model.matrix.inverse() * model.g_sensitivity;
+    corr->accel_mps2 = [&to_frame, frame_to_mps2](const Eigen::Vector3d& raw) {
+      return Eigen::Vector3d(to_frame(raw) * frame_to_mps2);
+    };
+  }
   std::vector<double> out;
-  for (const auto& m : make_motions(log, poses, to_frame))
+  for (const auto& m : make_motions(log, poses, to_frame, corr ? &*corr : nullptr))
     out.push_back(predict_error_deg(m, model));
   return out;
 }
@@ -310,8 +397,28 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
   bias_sigma = (bias_sigma / static_cast<double>(ss.size() * ss.size())).cwiseSqrt();
 
   const models::AccelModel& am = accel.fit.model;
+  const AccelToFrame to_frame = [&am](const Eigen::Vector3d& raw) { return am.apply(raw); };
+  const double frame_to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
+  const auto mps2 = [&am, frame_to_mps2](const Eigen::Vector3d& raw) {
+    return Eigen::Vector3d(am.apply(raw) * frame_to_mps2);
+  };
+
+  // g-sensitivity: the still poses' mean rates against gravity. Always looked at (a gyro that
+  // reads differently in every orientation is worth a warning); modelled on request.
+  const PoseRateFit pr = fit_pose_rates(accel.poses, mps2);
+  std::optional<RateCorrection> correction;
+  if (options.g_sensitive) {
+    if (!pr.determined)
+      throw DataError(fmt::format(
+          "the g-sensitive gyroscope model needs still poses with gravity along every axis "
+          "({} poses, {}): hold each axis up and down at least once",
+          accel.poses.size(), pr.poses < 5 ? "fewer than 5" : "gravity spans fewer than 3 axes"));
+    bias = pr.b;
+    bias_sigma = pr.b_sigma;
+    correction = RateCorrection{pr.H, mps2};
+  }
   std::vector<Motion> motions =
-      make_motions(log, accel.poses, [&am](const Eigen::Vector3d& raw) { return am.apply(raw); });
+      make_motions(log, accel.poses, to_frame, correction ? &*correction : nullptr);
   auto used_count = [&] {
     return static_cast<std::size_t>(
         std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.info.used; }));
@@ -490,9 +597,45 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
   if (!M.allFinite())
     throw DataError("the gyroscope fit diverged; the motions do not determine it");
   out.model = model_of(M, b);
+  if (correction) {
+    out.model.g_sensitivity = out.model.matrix * pr.H;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        out.g_sensitivity_sigma(r, c) =
+            out.model.matrix.row(r).cwiseAbs2().dot(pr.H_sigma.col(c).cwiseAbs2());
+    out.g_sensitivity_sigma = out.g_sensitivity_sigma.cwiseSqrt();
+  }
+  {  // The evidence on g-sensitivity, in output units (the scale is known now).
+    const double to_out = out.model.matrix.diagonal().cwiseAbs().mean();
+    const double n = static_cast<double>(pr.poses);
+    GyroCalibration::PoseRates p;
+    p.poses = pr.poses;
+    p.spread_constant = std::sqrt(pr.ss_constant / std::max(1.0, 3 * n)) * to_out;
+    if (pr.determined) {
+      p.spread_linear = std::sqrt(pr.ss_linear / std::max(1.0, 3 * n)) * to_out;
+      const double dof = 3 * n - 12;
+      if (dof > 0 && pr.ss_linear > 0)
+        p.f_statistic = ((pr.ss_constant - pr.ss_linear) / 9) / (pr.ss_linear / dof);
+    }
+    out.pose_rates = p;
+    // F(9, 3n−12) beyond 10 is far past chance (its 99.9 % point is below 4 for 30 poses);
+    // flag it when g explains most of the spread, so the effect is worth modelling.
+    if (!options.g_sensitive && pr.determined && p.f_statistic > 10 &&
+        p.spread_linear < 0.5 * p.spread_constant)
+      out.warnings.push_back(fmt::format(
+          "the gyroscope's still-pose means vary with orientation ({:.3g} {} RMS across {} poses, "
+          "{:.3g} {} once a g-sensitivity is taken out): the gyro looks g-sensitive; try "
+          "--gyro-model g-sensitive",
+          p.spread_constant, to_string(options.output_units), p.poses, p.spread_linear,
+          to_string(options.output_units)));
+  }
+  // The "before" figure is of the plain scale-only model on the rates as read.
+  const std::vector<Motion> plain =
+      correction ? make_motions(log, accel.poses, to_frame) : std::vector<Motion>{};
   std::vector<double> before_err, after_err;
-  for (auto& m : motions) {
-    m.info.residual_before_deg = predict_error_deg(m, before);
+  for (std::size_t i = 0; i < motions.size(); ++i) {
+    auto& m = motions[i];
+    m.info.residual_before_deg = predict_error_deg(correction ? plain[i] : m, before);
     m.info.residual_after_deg = predict_error_deg(m, out.model);
     m.info.rotation_deg = rotation_deg(m, out.model);
     if (m.info.used) {

@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 
 #include "plumb/core/error.hpp"
 #include "plumb/export/equations.hpp"
@@ -42,6 +43,8 @@ struct Section {
   std::vector<std::string> equations;
   Eigen::Matrix3d A;
   Eigen::Vector3d c;
+  /// A g-sensitive gyroscope: out += B·acc, acc the calibrated accelerometer reading.
+  std::optional<Eigen::Matrix3d> B;
 };
 
 std::string initializer(const Eigen::Matrix3d& A, CType t) {
@@ -52,19 +55,23 @@ std::string initializer(const Eigen::Matrix3d& A, CType t) {
   return s + "}";
 }
 
-// The expanded row `a0*x + a1*y + a2*z + c` with exact zeros left out (T·S is lower
-// triangular: its upper entries are exactly zero and cost nothing on a microcontroller).
-std::string expanded_row(const Eigen::Matrix3d& A, const Eigen::Vector3d& c, int r, CType t) {
+// The expanded row `a0*x + a1*y + a2*z (+ b0*ax + ...) + c` with exact zeros left out (T·S is
+// lower triangular: its upper entries are exactly zero and cost nothing on a microcontroller).
+std::string expanded_row(const Section& sec, int r, CType t) {
   static const char* const kVar[3] = {"x", "y", "z"};
+  static const char* const kAcc[3] = {"ax", "ay", "az"};
   std::string s;
-  for (int k = 0; k < 3; ++k) {
-    const double a = A(r, k);
-    if (a == 0.0) continue;
+  auto term = [&](double a, const char* var) {
+    if (a == 0.0) return;
     if (s.empty())
-      s = fmt::format("{}*{}", c_literal(a, t), kVar[k]);
+      s = fmt::format("{}*{}", c_literal(a, t), var);
     else
-      s += fmt::format(" {} {}*{}", a < 0 ? '-' : '+', c_literal(std::abs(a), t), kVar[k]);
-  }
+      s += fmt::format(" {} {}*{}", a < 0 ? '-' : '+', c_literal(std::abs(a), t), var);
+  };
+  for (int k = 0; k < 3; ++k) term(sec.A(r, k), kVar[k]);
+  if (sec.B)
+    for (int k = 0; k < 3; ++k) term((*sec.B)(r, k), kAcc[k]);
+  const auto& c = sec.c;
   if (s.empty()) return c_literal(c[r], t);
   if (c[r] != 0.0) s += fmt::format(" {} {}", c[r] < 0 ? '-' : '+', c_literal(std::abs(c[r]), t));
   return s;
@@ -138,7 +145,24 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
                "expanded: out = A*raw + c with A = M, c = -M*b_g"};
     s.A = m.matrix;
     s.c = -m.matrix * m.bias;
-    s.equations = gyro_equations(m);
+    double to_mps2 = 1.0;
+    if (m.g_sensitive()) {
+      if (!file.accelerometer)
+        throw InputError(fmt::format(
+            "{}: the gyroscope is g-sensitive but the calibration has no accelerometer block "
+            "to give the specific force",
+            src));
+      to_mps2 = accel_factor(file.accelerometer->model.output_units,
+                             AccelUnits::kMetersPerSecond2);
+      s.B = Eigen::Matrix3d(-to_mps2 * m.g_sensitivity);
+      s.model[0] = "w = M*(w_raw - b_g) - G*a   (seed eq. 3.2; M = R*T_g*S_g: misalignment to the";
+      s.model.insert(s.model.begin() + 2,
+                     fmt::format("                       accelerometer frame; G g-sensitivity, a "
+                                 "the calibrated accelerometer [{}])",
+                                 to_string(file.accelerometer->model.output_units)));
+      s.model.back() = "expanded: out = A*raw + c + B*acc with A = M, c = -M*b_g, B = -G";
+    }
+    s.equations = gyro_equations(m, -1, to_mps2);
     sections.push_back(s);
   }
   if (file.magnetometer) {
@@ -166,7 +190,12 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     sections.push_back(s);
   }
   PLUMB_ENSURE(!sections.empty(), "a calibration file holds at least one sensor");
-  for (const auto& s : sections) check_finite(s, src);
+  for (const auto& s : sections) {
+    check_finite(s, src);
+    if (s.B && !s.B->allFinite())
+      throw InputError(fmt::format("{}: {}: g-sensitivity is not finite; nothing to export", src,
+                                   s.sensor));
+  }
 
   const std::string P = upper(prefix);
   const char* T = type == CType::kFloat ? "float" : "double";
@@ -210,21 +239,39 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     o += fmt::format("/* offset c = -matrix * bias [{}] */\n", s.output_units);
     o += fmt::format("#define {}_OFFSET {{{}, {}, {}}}\n\n", N, c_literal(s.c[0], type),
                      c_literal(s.c[1], type), c_literal(s.c[2], type));
-    o += fmt::format("/* {} -> {} */\n", s.input, s.output);
-    o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {} out[3]) {{\n", prefix,
-                     s.name, T, T);
+    if (s.B) {
+      o += fmt::format("/* g-sensitivity: out += {}_G_SENSITIVITY * acc, acc as {}_accel_correct "
+                       "gives it */\n",
+                       N, prefix);
+      o += fmt::format("#define {}_G_SENSITIVITY {}\n\n", N, initializer(*s.B, type));
+      o += fmt::format("/* {} and the calibrated accelerometer reading of the same instant -> {} "
+                       "*/\n",
+                       s.input, s.output);
+      o += fmt::format(
+          "static inline void {}_{}_correct(const {} raw[3], const {} acc[3], {} out[3]) {{\n",
+          prefix, s.name, T, T, T);
+    } else {
+      o += fmt::format("/* {} -> {} */\n", s.input, s.output);
+      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {} out[3]) {{\n",
+                       prefix, s.name, T, T);
+    }
     // Copy first so that out may alias raw; only the inputs some row uses (no unused
     // variables under -Wall -Werror, though a valid calibration uses all three).
     std::string decl;
     for (int k = 0; k < 3; ++k)
       if (!s.A.col(k).isZero(0.0))
         decl += fmt::format("{}{} = raw[{}]", decl.empty() ? "" : ", ", "xyz"[k], k);
+    if (s.B)
+      for (int k = 0; k < 3; ++k)
+        if (!s.B->col(k).isZero(0.0))
+          decl += fmt::format("{}a{} = acc[{}]", decl.empty() ? "" : ", ", "xyz"[k], k);
     if (!decl.empty())
       o += fmt::format("  const {} {};\n", T, decl);
     else
       o += "  (void)raw;\n";
+    if (s.B && s.B->isZero(0.0)) o += "  (void)acc;\n";
     for (int r = 0; r < 3; ++r)
-      o += fmt::format("  out[{}] = {};\n", r, expanded_row(s.A, s.c, r, type));
+      o += fmt::format("  out[{}] = {};\n", r, expanded_row(s, r, type));
     o += "}\n\n";
   }
   o += "#ifdef __cplusplus\n}  /* extern \"C\" */\n#endif\n\n";

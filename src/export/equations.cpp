@@ -38,8 +38,24 @@ std::vector<std::string> accel_equations(const models::AccelModel& m, int decima
   return affine_equations(A, -A * m.bias, "ACC_f", "acc_n", decimals);
 }
 
-std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals) {
-  return affine_equations(m.matrix, -m.matrix * m.bias, "GYR_f", "gyr_n", decimals);
+std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals,
+                                        double accel_to_mps2) {
+  auto eqs = affine_equations(m.matrix, -m.matrix * m.bias, "GYR_f", "gyr_n", decimals);
+  if (!m.g_sensitive()) return eqs;
+  // − G·a with a = accel_to_mps2·ACC_f, in the precision of the row's rate terms.
+  const Eigen::Matrix3d B = -accel_to_mps2 * m.g_sensitivity;
+  for (int r = 0; r < 3; ++r) {
+    const double big = B.row(r).cwiseAbs().maxCoeff();
+    const int d = decimals >= 0        ? decimals
+                  : !(big > 0)         ? 4
+                                       : std::max(4, 3 + static_cast<int>(std::ceil(-std::log10(big))));
+    for (int k = 0; k < 3; ++k) {
+      const double b = B(r, k);
+      if (std::round(b * std::pow(10.0, d)) == 0) continue;
+      eqs[r] += fmt::format(" {} {:.{}f}*ACC_f{}", b < 0 ? '-' : '+', std::abs(b), d, "xyz"[k]);
+    }
+  }
+  return eqs;
 }
 
 }  // namespace plumb::exporters

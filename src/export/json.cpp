@@ -108,11 +108,12 @@ std::string accel(const io::AccelBlock& a) {
 std::string gyro(const io::GyroBlock& g) {
   const auto& m = g.model;
   Object o(2);
-  o.add("model", str("matrix"))
+  o.add("model", str(m.g_sensitive() ? "g-sensitive" : "matrix"))
       .add("input_units", str(to_string(m.input_units)))
       .add("output_units", str(to_string(m.output_units)))
       .add("bias", vec(m.bias))
       .add("matrix", mat(m.matrix));
+  if (m.g_sensitive()) o.add("g_sensitivity", mat(m.g_sensitivity));
   const auto d = m.decompose();
   Object dj(4);
   dj.add("misalignment_euler_zyx_deg", vec(d.euler_zyx_rad * kDegPerRad))
@@ -125,6 +126,8 @@ std::string gyro(const io::GyroBlock& g) {
       for (int c = 0; c < 3; ++c) sm(r, c) = (*g.sigma)[3 + 3 * r + c];
     Object s(4);
     s.add("bias", vec(g.sigma->head<3>())).add("matrix", mat(sm));
+    if (g.g_sensitivity_sigma && m.g_sensitive())
+      s.add("g_sensitivity", mat(*g.g_sensitivity_sigma));
     o.add("sigma", s.text());
   }
   if (g.fit) {

@@ -84,7 +84,8 @@ KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::s
   k.M_gyro = R.transpose();
   k.M_gyro(0, 1) = k.M_gyro(0, 2) = k.M_gyro(1, 2) = 0.0;  // +0, not the -0 of a sign flip
   k.C_gyro_i = Q.transpose();
-  k.A = Eigen::Matrix3d::Zero();
+  // raw = M⁻¹·(w_true/g_out + G·a) + b  =>  the measurement's a-term is g_in·M⁻¹·G.
+  k.A = g_in * gyr.matrix.inverse() * gyr.g_sensitivity;
   k.b_gyro = g_in * gyr.bias;
   return k;
 }
@@ -202,7 +203,10 @@ std::string kalibr_yaml(const io::CalibrationFile& file, const KalibrNoiseKeys* 
   matrix_key(o, "M", k.M_gyro,
              "w_meas = M * C_gyro_i * w_true + ...; lower-triangular, [1]; M*C_gyro_i = "
              "M^-1 of plumb");
-  matrix_key(o, "A", k.A, "[(rad/s)/(m/s^2)] g-sensitivity: not modelled by plumb, zero");
+  matrix_key(o, "A", k.A,
+             gyr.g_sensitive()
+                 ? "[(rad/s)/(m/s^2)] g-sensitivity: w_meas = ... + A * a; = M^-1 * G of plumb"
+                 : "[(rad/s)/(m/s^2)] g-sensitivity: not in this calibration, zero");
   matrix_key(o, "C_gyro_i", k.C_gyro_i,
              "rotation from the IMU (accelerometer) frame into the gyro frame: w_gyro = "
              "C_gyro_i * w_i");

@@ -151,9 +151,19 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   const std::string w = "gyroscope";
   check_keys(
       n, w,
-      {"model", "input_units", "output_units", "bias", "matrix", "sigma", "fit", "decomposition"},
+      {"model", "input_units", "output_units", "bias", "matrix", "g_sensitivity", "sigma", "fit",
+       "decomposition"},
       source);
   GyroBlock b;
+  const std::string model = n["model"] ? n["model"].as<std::string>() : "matrix";
+  if (model != "matrix" && model != "g-sensitive")
+    bad(source, fmt::format("{}.model: unknown model '{}' (expected matrix or g-sensitive)", w,
+                            model));
+  if ((model == "g-sensitive") != static_cast<bool>(n["g_sensitivity"]))
+    bad(source, fmt::format("{}: model '{}' {} a g_sensitivity key", w, model,
+                            model == "g-sensitive" ? "needs" : "does not take"));
+  if (n["g_sensitivity"])
+    b.model.g_sensitivity = matrix3(n["g_sensitivity"], w + ".g_sensitivity", source);
   b.model.input_units = units<GyroUnits>(n, "input_units", w, source, parse_gyro_units);
   b.model.output_units = units<GyroUnits>(n, "output_units", w, source, parse_gyro_units);
   b.model.bias = vector3(need(n, "bias", w, source), w + ".bias", source);
@@ -162,7 +172,10 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
     bad(source, fmt::format("{}.matrix: singular", w));
   if (n["sigma"]) {
     const auto& s = n["sigma"];
-    check_keys(s, w + ".sigma", {"bias", "matrix"}, source);
+    check_keys(s, w + ".sigma", {"bias", "matrix", "g_sensitivity"}, source);
+    if (s["g_sensitivity"])
+      b.g_sensitivity_sigma =
+          matrix3(s["g_sensitivity"], w + ".sigma.g_sensitivity", source);
     models::GyroModel::Params p;
     p.head<3>() = vector3(need(s, "bias", w + ".sigma", source), w + ".sigma.bias", source);
     const Eigen::Matrix3d m =
@@ -272,13 +285,21 @@ std::string to_yaml(const CalibrationFile& file) {
     const auto& g = *file.gyroscope;
     const auto& m = g.model;
     out += "gyroscope:\n";
-    out +=
-        "  model: matrix               # calibrated = matrix*(raw - bias), in the accelerometer "
-        "frame\n";
+    if (m.g_sensitive())
+      out +=
+          "  model: g-sensitive          # calibrated = matrix*(raw - bias) - g_sensitivity*a, "
+          "a the calibrated\n"
+          "                              # acceleration in m/s^2; in the accelerometer frame\n";
+    else
+      out +=
+          "  model: matrix               # calibrated = matrix*(raw - bias), in the accelerometer "
+          "frame\n";
     out += fmt::format("  input_units: {}\n", to_string(m.input_units));
     out += fmt::format("  output_units: {}\n", to_string(m.output_units));
     out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
     out += fmt::format("  matrix: {}    # output units per input unit\n", mat(m.matrix));
+    if (m.g_sensitive())
+      out += fmt::format("  g_sensitivity: {}    # output units per m/s^2\n", mat(m.g_sensitivity));
     const auto d = m.decompose();
     out += fmt::format(
         "  decomposition: {{misalignment_euler_zyx_deg: {}, nonorthogonality: {}, scale: {}}}    "
@@ -289,8 +310,11 @@ std::string to_yaml(const CalibrationFile& file) {
       Eigen::Matrix3d sm;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) sm(r, c) = s[3 + 3 * r + c];
-      out += fmt::format("  sigma: {{bias: {}, matrix: {}}}    # 1-sigma\n", vec(s.head<3>()),
-                         mat(sm));
+      out += fmt::format("  sigma: {{bias: {}, matrix: {}{}}}    # 1-sigma\n", vec(s.head<3>()),
+                         mat(sm),
+                         g.g_sensitivity_sigma && m.g_sensitive()
+                             ? ", g_sensitivity: " + mat(*g.g_sensitivity_sigma)
+                             : std::string());
     }
     if (g.fit)
       out += fmt::format(

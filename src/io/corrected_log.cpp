@@ -21,11 +21,14 @@ std::string unit_suffix(GyroUnits u) {
 
 namespace {
 
-// One sensor to correct: its three columns and the affine map out = A·raw + c.
+// One sensor to correct: its three columns and the affine map out = A·raw + c (+ B·other,
+// `other` three more raw columns: the accelerometer's, for a g-sensitive gyroscope).
 struct Correction {
   std::array<int, 3> cols{-1, -1, -1};
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  std::optional<std::array<int, 3>> other_cols;
+  Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
   std::string suffix;   // appended to the column names; empty: names kept
   std::string display;  // the units as written in brackets
 };
@@ -120,6 +123,21 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
     Correction c;
     c.A = m.matrix;
     c.c = -c.A * m.bias;
+    if (m.g_sensitive()) {
+      // w = M·(raw − b) − G·a, a = f·(A_a·acc_raw + c_a) the calibrated accelerometer in m/s².
+      const auto acc_cols = columns_of(l, Role::kAx);
+      if (!cal.accelerometer || !acc_cols)
+        throw InputError(fmt::format(
+            "{}: the gyroscope calibration is g-sensitive: it needs {} to correct the rates",
+            log_path,
+            !cal.accelerometer ? "an accelerometer block in the calibration"
+                               : "the accelerometer columns in the log"));
+      const auto& am = cal.accelerometer->model;
+      const double f = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
+      c.other_cols = *acc_cols;
+      c.B = -f * m.g_sensitivity * am.matrix();
+      c.c -= f * m.g_sensitivity * (-am.matrix() * am.bias);
+    }
     c.suffix = unit_suffix(m.output_units);
     c.display = std::string(to_string(m.output_units));
     return c;
@@ -172,7 +190,13 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
                                 row.value[static_cast<int>(l.roles[c.cols[1]])],
                                 row.value[static_cast<int>(l.roles[c.cols[2]])]);
-      const Eigen::Vector3d v = c.A * raw + c.c;
+      Eigen::Vector3d v = c.A * raw + c.c;
+      if (c.other_cols) {
+        const auto& o = *c.other_cols;
+        v += c.B * Eigen::Vector3d(row.value[static_cast<int>(l.roles[o[0]])],
+                                   row.value[static_cast<int>(l.roles[o[1]])],
+                                   row.value[static_cast<int>(l.roles[o[2]])]);
+      }
       for (int k = 0; k < 3; ++k) {
         Field& f = replaced[c.cols[k]];
         const auto res = std::to_chars(f.text.data(), f.text.data() + f.text.size(), v[k],

@@ -108,6 +108,10 @@ ImuTkTriad accel_to_imu_tk(const AccelBlock& block) {
 }
 
 ImuTkTriad gyro_to_imu_tk(const GyroBlock& block) {
+  if (block.model.g_sensitive())
+    throw InputError(
+        "imu_tk's gyroscope model has no g-sensitivity term; this calibration's gyroscope is "
+        "g-sensitive: export it as yaml, json, c or kalibr instead");
   ImuTkTriad t;
   const Eigen::Vector3d d = block.model.matrix.diagonal();
   t.scale = d.asDiagonal();

@@ -128,7 +128,10 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
       Eigen::Vector3d w =
           unit * w_b + bg + sg * Eigen::Vector3d(nd(rng_gn), nd(rng_gn), nd(rng_gn));
       bg += sgb * Eigen::Vector3d(nd(rng_gb), nd(rng_gb), nd(rng_gb));
-      Eigen::Vector3d w_raw = o.gyro.invert(w);
+      // A g-sensitive gyro reads G·f more, f the specific force in m/s².
+      const Eigen::Vector3d f_mps2 =
+          f_b * accel_factor(o.accel.output_units, AccelUnits::kMetersPerSecond2);
+      Eigen::Vector3d w_raw = o.gyro.invert(w, f_mps2);
       if (o.quantize) w_raw = w_raw.array().round().matrix();
       log.gyro_raw.push_back(w_raw);
     }

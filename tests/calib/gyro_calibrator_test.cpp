@@ -5,6 +5,7 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/io/calibration_file.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 #include "support/test_support.hpp"
 
@@ -195,6 +196,105 @@ TEST(GyroCalibration, RotationsAboutOneAxisAreWarnedAbout) {
     warned_y |= w.find("about the y axis") != std::string::npos;
   }
   EXPECT_TRUE(warned_x && warned_y);
+}
+
+// A g-sensitivity like the one imu_tk's XSens gyro shows (up to 2.7e-4 rad/s per m/s², mostly
+// across axes), read by a gyro with realistic noise.
+Eigen::Matrix3d truth_g_sensitivity() {
+  Eigen::Matrix3d G;
+  G << 1.6e-5, 6.1e-5, 1.36e-4, -2.65e-4, 1.7e-5, 1.74e-4, -1.40e-4, -1.67e-4, 4.9e-5;
+  return G;
+}
+
+sim::ProtocolOptions g_sensitive_protocol() {
+  auto o = protocol(200, 30);
+  o.accel_noise_density = 100e-6;
+  o.gyro_noise_density = 0.005 / kDegPerRad;
+  o.gyro.g_sensitivity = truth_g_sensitivity();
+  return o;
+}
+
+TEST(GyroCalibration, GSensitiveModelRecoversGFromTheStillPoses) {
+  const auto o = g_sensitive_protocol();
+  const auto rec = sim::simulate_protocol(o);
+  GyroCalibrationOptions go;
+  go.g_sensitive = true;
+  const auto f = fit(rec.log, go);
+  // Each pose mean carries 0.005 deg/s/sqrt(Hz) over >= 3 s: 5e-5 rad/s; 30 poses with gravity
+  // over +-9.8 m/s^2 pin H to about 5e-5 / (9.8 * sqrt(30 / 3)) = 1.6e-6 per element.
+  const Eigen::Matrix3d err = f.gyro.model.g_sensitivity - truth_g_sensitivity();
+  EXPECT_LT(err.cwiseAbs().maxCoeff(), 1e-5) << f.gyro.model.g_sensitivity;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_GT(f.gyro.g_sensitivity_sigma(r, c), 0.0);
+      EXPECT_LT(std::abs(err(r, c)), 4 * f.gyro.g_sensitivity_sigma(r, c)) << r << "," << c;
+    }
+  EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-3);
+  EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 1e-4);
+  // The plain model on the same data: a warning naming the cure, and a worse prediction.
+  const auto plain = calibrate_gyro(rec.log, f.accel, {});
+  bool warned = false;
+  for (const auto& w : plain.warnings) warned |= w.find("g-sensitive") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_LT(f.gyro.rms_after_deg, 0.5 * plain.rms_after_deg)
+      << f.gyro.rms_after_deg << " vs " << plain.rms_after_deg;
+  // The calibrated rate of the model takes G·a out: a still reading maps to zero rate.
+  const auto& p = f.accel.poses[5];
+  const Eigen::Vector3d a = f.accel.fit.model.apply(p.accel_mean_raw) * kStandardGravity;
+  EXPECT_LT(f.gyro.model.apply(p.gyro_mean_raw, a).norm(), 2e-4);
+}
+
+TEST(GyroCalibration, NoGSensitivityIsNotInvented) {
+  auto o = g_sensitive_protocol();
+  o.gyro.g_sensitivity.setZero();
+  const auto rec = sim::simulate_protocol(o);
+  GyroCalibrationOptions go;
+  go.g_sensitive = true;
+  const auto f = fit(rec.log, go);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT(std::abs(f.gyro.model.g_sensitivity(r, c)), 4 * f.gyro.g_sensitivity_sigma(r, c));
+  const auto plain = calibrate_gyro(rec.log, f.accel, {});
+  for (const auto& w : plain.warnings) EXPECT_EQ(w.find("g-sensitive"), std::string::npos) << w;
+  ASSERT_TRUE(plain.pose_rates.has_value());
+  EXPECT_LT(plain.pose_rates->f_statistic, 10.0);
+}
+
+TEST(GyroCalibration, GSensitiveModelNeedsGravityAlongEveryAxis) {
+  const auto rec = sim::simulate_protocol(g_sensitive_protocol());
+  auto accel = calibrate_accel(rec.log, {});
+  // Tip every pose's gravity into the x-y plane: the z column of G is then free.
+  for (auto& p : accel.poses) {
+    Eigen::Vector3d a = accel.fit.model.apply(p.accel_mean_raw);
+    a.z() = 0;
+    p.accel_mean_raw = accel.fit.model.invert(a.normalized());
+  }
+  GyroCalibrationOptions go;
+  go.g_sensitive = true;
+  EXPECT_THROW((void)calibrate_gyro(rec.log, accel, go), DataError);
+}
+
+TEST(GyroCalibrationFile, GSensitiveBlockRoundTripsAndIsStrict) {
+  io::CalibrationFile f;
+  io::GyroBlock b;
+  b.model.matrix = truth_matrix();
+  b.model.bias << 0.02, -0.013, 0.007;
+  b.model.g_sensitivity = truth_g_sensitivity();
+  b.g_sensitivity_sigma = truth_g_sensitivity().cwiseAbs() * 0.01;
+  f.gyroscope = b;
+  const std::string text = io::to_yaml(f);
+  EXPECT_NE(text.find("model: g-sensitive"), std::string::npos) << text;
+  const auto back = io::parse_calibration(text, "t.yaml");
+  ASSERT_TRUE(back.gyroscope);
+  EXPECT_LT((back.gyroscope->model.g_sensitivity - truth_g_sensitivity()).cwiseAbs().maxCoeff(),
+            1e-15);
+  // The model key and the matrix go together.
+  std::string no_g = text;
+  no_g.replace(no_g.find("model: g-sensitive"), 18, "model: matrix");
+  EXPECT_THROW((void)io::parse_calibration(no_g, "t.yaml"), InputError);
+  b.model.g_sensitivity.setZero();
+  f.gyroscope = b;
+  EXPECT_EQ(io::to_yaml(f).find("g_sensitivity"), std::string::npos);
 }
 
 TEST(GyroCalibration, TooFewMotionsIsAnError) {

@@ -96,6 +96,21 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   const auto gyro_fb = calib::calibrate_gyro(log, accel, fit_bias);
   std::printf("XSens gyro, bias refined: plumb %.4f deg\n", gyro_fb.rms_after_deg);
   EXPECT_LT(gyro_fb.rms_after_deg, imu_tk_rms);
+  // Why both sit near 0.53 deg: this gyro is g-sensitive. Its still-pose means move with
+  // gravity by 1.2e-3 rad/s RMS (0.07 deg/s), the default run says so, and G fitted on the still
+  // poses alone (it never sees the motions) cuts the motions' residual to a quarter.
+  bool warned = false;
+  for (const auto& w : gyro.warnings) warned |= w.find("g-sensitive") != std::string::npos;
+  EXPECT_TRUE(warned);
+  calib::GyroCalibrationOptions gs;
+  gs.g_sensitive = true;
+  const auto gyro_gs = calib::calibrate_gyro(log, accel, gs);
+  std::printf("XSens gyro, g-sensitive: plumb %.4f deg; G max %.3g rad/s per m/s^2\n",
+              gyro_gs.rms_after_deg, gyro_gs.model.g_sensitivity.cwiseAbs().maxCoeff());
+  EXPECT_LT(gyro_gs.rms_after_deg, 0.3 * imu_tk_rms);
+  // The pose means are explained to within their scatter: F far beyond chance.
+  ASSERT_TRUE(gyro_gs.pose_rates.has_value());
+  EXPECT_GT(gyro_gs.pose_rates->f_statistic, 50.0);
   // Scales within 0.5 % of the XSens factory values, 4778, 4758, 4766 counts per rad/s.
   const Eigen::Vector3d factory(4778, 4758, 4766);
   const auto d = gyro.model.decompose();

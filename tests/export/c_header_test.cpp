@@ -45,7 +45,7 @@ Eigen::Vector3d as_c(const Eigen::Vector3d& v, CType t) {
 /// A C program (valid C99 and C++11) that includes `header`, applies the correction of every
 /// sensor in `rows` and prints `<sensor> <row> <x> <y> <z>` per row, at full precision.
 std::string program(const std::string& header, const std::string& prefix, CType t,
-                    const Rows& rows) {
+                    const Rows& rows, bool g_sensitive = false) {
   const std::string T = t == CType::kFloat ? "float" : "double";
   std::string p = "#include <stdio.h>\n#include \"" + header + "\"\n\n";
   struct S {
@@ -66,7 +66,14 @@ std::string program(const std::string& header, const std::string& prefix, CType 
     if (s.rows->empty()) continue;
     const std::string n = s.name;
     p += "  for (i = 0; i < sizeof " + n + "_rows / sizeof " + n + "_rows[0]; ++i) {\n";
-    p += "    " + prefix + "_" + n + "_correct(" + n + "_rows[i], out);\n";
+    if (n == "gyro" && g_sensitive) {
+      // A g-sensitive gyro takes the calibrated accelerometer reading of the same row.
+      p += "    " + T + " acc[3];\n";
+      p += "    " + prefix + "_accel_correct(accel_rows[i], acc);\n";
+      p += "    " + prefix + "_gyro_correct(gyro_rows[i], acc, out);\n";
+    } else {
+      p += "    " + prefix + "_" + n + "_correct(" + n + "_rows[i], out);\n";
+    }
     p += "    printf(\"" + n + " %u %.17g %.17g %.17g\\n\", i, (double)out[0], (double)out[1], " +
          "(double)out[2]);\n  }\n";
   }
@@ -120,8 +127,16 @@ double compare(const std::string& output, CType t, const Rows& rows, const io::C
     } else if (sensor == "gyro") {
       raw = as_c(rows.gyro.at(i), t);
       const auto& m = cal.gyroscope->model;
-      expected = m.apply(raw);
       f = {m.matrix, -m.matrix * m.bias};
+      if (m.g_sensitive()) {
+        const auto& am = cal.accelerometer->model;
+        const double to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
+        const Eigen::Vector3d a = am.apply(as_c(rows.accel.at(i), t));
+        expected = m.apply(raw, a * to_mps2);
+        f.c += (m.g_sensitivity * to_mps2).cwiseAbs() * a.cwiseAbs();  // in the tolerance
+      } else {
+        expected = m.apply(raw);
+      }
     } else {
       raw = as_c(rows.mag.at(i), t);
       const auto& m = cal.magnetometer->model;
@@ -145,7 +160,8 @@ double compare(const std::string& output, CType t, const Rows& rows, const io::C
 void round_trip(const TempDir& dir, const std::string& header_text, CType t, const Rows& rows,
                 const io::CalibrationFile& cal, double tol, const std::string& label) {
   dir.write("plumb_calibration.h", header_text);
-  const std::string prog = program("plumb_calibration.h", "plumb", t, rows);
+  const std::string prog = program("plumb_calibration.h", "plumb", t, rows,
+                                   cal.gyroscope && cal.gyroscope->model.g_sensitive());
   const std::string c_src = dir.write("prog.c", prog), cxx_src = dir.write("prog.cpp", prog);
   bool any = false;
   if (have_compiler("cc")) {
@@ -236,6 +252,19 @@ TEST(CHeaderExport, AllSensorsCompileAndMatchInFloatAndDouble) {
     round_trip(dir, c_header(cal, CType::kDouble), CType::kDouble, rows, cal, 1e-14,
                "3 sensors, double");
   }
+}
+
+TEST(CHeaderExport, GSensitiveGyroTakesTheCalibratedAccelerationAndMatches) {
+  auto cal = three_sensors();
+  cal.gyroscope->model.g_sensitivity << 1.6e-5, 6.1e-5, 1.36e-4, -2.65e-4, 1.7e-5, 1.74e-4,
+      -1.40e-4, -1.67e-4, 4.9e-5;
+  const Rows rows = some_rows(64);
+  const std::string h = c_header(cal, CType::kDouble);
+  EXPECT_NE(h.find("plumb_gyro_correct(const double raw[3], const double acc[3], double out[3])"),
+            std::string::npos);
+  EXPECT_NE(h.find("PLUMB_GYRO_G_SENSITIVITY"), std::string::npos);
+  TempDir dir;
+  round_trip(dir, h, CType::kDouble, rows, cal, 1e-14, "g-sensitive gyro, double");
 }
 
 TEST(CHeaderExport, HeaderSaysUnitsDirectionAndModel) {

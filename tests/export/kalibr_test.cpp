@@ -60,7 +60,7 @@ void expect_inverse_maps(const io::CalibrationFile& f) {
   EXPECT_GT(k.M_gyro(1, 1), 0.0);
   EXPECT_LT((k.C_gyro_i * k.C_gyro_i.transpose() - Eigen::Matrix3d::Identity()).norm(), 1e-14);
   EXPECT_NEAR(k.C_gyro_i.determinant(), 1.0, 1e-14);
-  EXPECT_TRUE(k.A.isZero(0.0));
+  EXPECT_EQ(k.A.isZero(0.0), !gyr.g_sensitive());
 
   const double a_in = accel_factor(acc.input_units, AccelUnits::kMetersPerSecond2);
   const double a_out = accel_factor(acc.output_units, AccelUnits::kMetersPerSecond2);
@@ -73,10 +73,10 @@ void expect_inverse_maps(const io::CalibrationFile& f) {
     const Eigen::Vector3d w_true(n(rng), n(rng), n(rng));  // rad/s
     // Kalibr's prediction of the measurement, in SI, then in the calibration's input units...
     const Eigen::Vector3d a_meas = k.M_accel * a_true + k.b_accel;
-    const Eigen::Vector3d w_meas = k.M_gyro * k.C_gyro_i * w_true + k.b_gyro;
+    const Eigen::Vector3d w_meas = k.M_gyro * k.C_gyro_i * w_true + k.A * a_true + k.b_gyro;
     // ...calibrated by plumb's models gives back the true values.
     const Eigen::Vector3d a_back = acc.apply(a_meas / a_in) * a_out;
-    const Eigen::Vector3d w_back = gyr.apply(w_meas / g_in) * g_out;
+    const Eigen::Vector3d w_back = gyr.apply(w_meas / g_in, a_true) * g_out;
     ASSERT_TRUE(test::near_vec(a_true, a_back, 1e-12 * (1 + a_true.norm()))) << trial;
     ASSERT_TRUE(test::near_vec(w_true, w_back, 1e-12 * (1 + w_true.norm()))) << trial;
   }
@@ -89,6 +89,14 @@ TEST(KalibrExport, InverseMapsComposeToIdentityWithPlumbsModels) {
                                GyroUnits::kDegPerSecond, GyroUnits::kRadPerSecond));
   expect_inverse_maps(physical(AccelUnits::kMetersPerSecond2, AccelUnits::kG,
                                GyroUnits::kDegPerSecond, GyroUnits::kDegPerSecond));
+}
+
+TEST(KalibrExport, GSensitivityBecomesKalibrsA) {
+  auto f = physical(AccelUnits::kG, AccelUnits::kMetersPerSecond2, GyroUnits::kDegPerSecond,
+                    GyroUnits::kDegPerSecond);
+  f.gyroscope->model.g_sensitivity << 1e-3, 4e-3, -8e-3, -1.5e-2, 1e-3, 1e-2, -8e-3, -9e-3, 3e-3;
+  expect_inverse_maps(f);
+  EXPECT_NE(kalibr_yaml(f, nullptr, "x").find("= M^-1 * G of plumb"), std::string::npos);
 }
 
 TEST(KalibrExport, ReflectedGyroTriadKeepsCGyroIARotation) {

@@ -54,6 +54,38 @@ TEST(ApplyCalibration, CorrectsSensorColumnsAndCopiesTheRest) {
   EXPECT_TRUE(test::near_vec(cal.gyroscope->model.apply({1.5, 2, 3}), back.gyro_raw[1], 1e-8));
 }
 
+TEST(ApplyCalibration, GSensitiveGyroUsesTheCalibratedAccelerationOfTheSameRow) {
+  TempDir d;
+  const auto in = d.write("log.csv",
+                          "t,ax,ay,az,gx,gy,gz\n0.00,0.1,0.2,0.97,1,2,3\n"
+                          "0.01,-0.9,0.21,0.1,1.5,2,3\n0.02,0.1,-0.95,0.2,1,2,3\n");
+  auto cal = seed_calibration();
+  cal.gyroscope->model.g_sensitivity << 1e-4, 3e-4, -2e-4, -2.6e-4, 2e-5, 1.7e-4, 1e-4, -5e-5, 0;
+  const auto out = d.path("out.csv");
+  apply_calibration(cal, in, out);
+  const ImuLog back = read_log(out, {});
+  const ImuLog raw = read_log(in, {});
+  ASSERT_EQ(back.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    // The accelerometer block outputs g; G is per m/s^2.
+    const Eigen::Vector3d a =
+        cal.accelerometer->model.apply(raw.accel_raw[i]) * kStandardGravity;
+    EXPECT_TRUE(test::near_vec(cal.gyroscope->model.apply(raw.gyro_raw[i], a), back.gyro_raw[i],
+                               1e-8))
+        << i;
+  }
+  // Without the accelerometer's columns there is no specific force: refused, nothing written.
+  const auto gyro_only = d.write("g.csv", "t,gx,gy,gz\n0,1,2,3\n0.01,1,2,3\n0.02,1,2,3\n");
+  const auto out2 = d.path("out2.csv");
+  try {
+    apply_calibration(cal, gyro_only, out2);
+    ADD_FAILURE() << "a g-sensitive gyro without accelerometer columns was corrected";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("g-sensitive"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out2));
+}
+
 TEST(ApplyCalibration, RefusesAnAlreadyCorrectedLog) {
   TempDir d;
   const auto in = d.write("c.csv", "t,ax_g,ay_g,az_g\n0,0,0,1\n0.01,0,0,1\n0.02,0,0,1\n");

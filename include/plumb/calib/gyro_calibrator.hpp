@@ -36,6 +36,10 @@ struct GyroCalibrationOptions {
   GyroUnits output_units = GyroUnits::kRadPerSecond;
   /// Refine the bias in the fit; otherwise it is the mean of the still start (imu_tk).
   bool fit_bias = false;
+  /// Also estimate the g-sensitivity G (the rate a gyro reads in proportion to the specific
+  /// force): w = M·(raw − b) − G·a. G and b then come from the still poses (their mean rates
+  /// against their calibrated accelerations), M from the motions with G·a taken out.
+  bool g_sensitive = false;
   /// A motion whose residual exceeds this many times the median (and 2 deg) is left out.
   double outlier_factor = 5.0;
   int max_iterations = 100;
@@ -74,6 +78,17 @@ struct GyroCalibration {
   std::string before_model;     ///< "identity" (physical units) or "scale only"
   models::GyroModel::Params sigma = models::GyroModel::Params::Zero();  ///< 1-sigma
   std::optional<BiasTemperatureLine> bias_vs_temperature;
+  /// The still poses' mean rates against their calibrated accelerations: rate = b + H·a.
+  /// Reported whatever the model, as the evidence for or against g-sensitivity.
+  struct PoseRates {
+    std::size_t poses = 0;
+    double spread_constant = 0.0;  ///< RMS of the pose means about their mean [output units]
+    double spread_linear = 0.0;    ///< RMS about b + H·a [output units]
+    double f_statistic = 0.0;      ///< of the 9 H terms against the residual (F(9, 3n−12))
+  };
+  std::optional<PoseRates> pose_rates;
+  /// 1-sigma of model.g_sensitivity (g-sensitive model only) [output units per m/s²].
+  Eigen::Matrix3d g_sensitivity_sigma = Eigen::Matrix3d::Zero();
   std::vector<std::string> warnings;
   std::vector<std::string> notes;
 };
@@ -83,21 +98,25 @@ struct GyroCalibration {
 GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& accel,
                                const GyroCalibrationOptions& options);
 
+/// Maps a raw accelerometer reading to the frame the gyro model maps into (an accelerometer
+/// calibration's apply()).
+using AccelToFrame = std::function<Eigen::Vector3d(const Eigen::Vector3d& accel_raw)>;
+
 /// Body rotation R_a_b from sample `begin` to sample `end` of the log under `model` (vectors
 /// of the body at `end` expressed in the body at `begin`), integrated as calibrate_gyro does.
+/// A g-sensitive model needs `accel_mps2`: raw accelerometer reading -> calibrated, in m/s².
 Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
-                                      const models::GyroModel& model);
-
-/// Maps a mean raw accelerometer reading to the gravity direction in the frame the gyro model
-/// maps into (an accelerometer calibration's apply()).
-using AccelToFrame = std::function<Eigen::Vector3d(const Eigen::Vector3d& accel_raw)>;
+                                      const models::GyroModel& model,
+                                      const AccelToFrame& accel_mps2 = {});
 
 /// Gravity-prediction error [deg] of `model` for every motion between consecutive `poses`,
 /// gravity taken through `to_frame`. For comparing calibrations on one log, e.g. against
-/// imu_tk's parameters.
+/// imu_tk's parameters. A g-sensitive `model` takes the specific force from `to_frame` too,
+/// times `frame_to_mps2` (to_frame's units to m/s²).
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
                                                   const std::vector<StillPose>& poses,
                                                   const AccelToFrame& to_frame,
-                                                  const models::GyroModel& model);
+                                                  const models::GyroModel& model,
+                                                  double frame_to_mps2 = 1.0);
 
 }  // namespace plumb::calib

@@ -26,7 +26,9 @@ std::vector<std::string> affine_equations(const Eigen::Matrix3d& A, const Eigen:
 
 /// The accelerometer correction: A = T·S, c = −T·S·b.
 std::vector<std::string> accel_equations(const models::AccelModel& m, int decimals = -1);
-/// The gyroscope correction: A = M, c = −M·b.
-std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals = -1);
+/// The gyroscope correction: A = M, c = −M·b; a g-sensitive model adds −G·a terms over the
+/// calibrated accelerometer `ACC_f*`, whose units are `accel_to_mps2` m/s² each.
+std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals = -1,
+                                        double accel_to_mps2 = 1.0);
 
 }  // namespace plumb::exporters

@@ -56,6 +56,7 @@ struct GyroBlock {
   models::GyroModel model;
   std::optional<models::GyroModel::Params> sigma;  ///< 1-sigma, GyroModel::Params order
   std::optional<GyroFitInfo> fit;
+  std::optional<Eigen::Matrix3d> g_sensitivity_sigma;  ///< 1-sigma of model.g_sensitivity
 };
 
 /// How the magnetometer block was fitted (`fit:` in the `magnetometer:` block).

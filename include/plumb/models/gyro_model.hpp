@@ -3,13 +3,17 @@
 /// The gyroscope error model (seed equation 3.2), expressed in the calibrated accelerometer
 /// frame:
 ///
-///     w = M · (w_raw − b_g)
+///     w = M · (w_raw − b_g)  [ − G · a ]
 ///
 /// `w_raw` is the reading in the input units (counts, rad/s or deg/s), `b_g` the bias in the
 /// same units, and M (3×3, output units per input unit) the product T_g·S_g of the seed:
 /// the scale factors, the non-orthogonality of the gyro triad and its misalignment to the
 /// accelerometer frame together (9 numbers). decompose() splits M back into a rotation (the
 /// misalignment), a unit lower-triangular non-orthogonality and the diagonal scales.
+///
+/// The optional g-sensitivity G (`--gyro-model g-sensitive`; zero otherwise) takes out the
+/// part of the reading that follows the specific force: `a` is the calibrated accelerometer
+/// reading in m/s² (of the same instant) and G is in output units per m/s².
 ///
 /// Parameter vector order: [b_x, b_y, b_z, M_xx, M_xy, M_xz, M_yx, ..., M_zz] (row-major).
 
@@ -27,14 +31,28 @@ struct GyroModel {
 
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();        ///< b_g [input units]
   Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();  ///< M [output/input units]
+  /// G [output units per m/s²]; zero unless the gyroscope was calibrated as g-sensitive.
+  Eigen::Matrix3d g_sensitivity = Eigen::Matrix3d::Zero();
   GyroUnits input_units = GyroUnits::kRadPerSecond;
   GyroUnits output_units = GyroUnits::kRadPerSecond;
 
+  [[nodiscard]] bool g_sensitive() const { return !g_sensitivity.isZero(0.0); }
+
+  /// The calibrated rate of a gyroscope without g-sensitivity.
   [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw) const {
     return matrix * (raw - bias);
   }
+  /// The calibrated rate, `accel_mps2` the calibrated accelerometer reading [m/s²].
+  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw,
+                                      const Eigen::Vector3d& accel_mps2) const {
+    return matrix * (raw - bias) - g_sensitivity * accel_mps2;
+  }
   [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated) const {
     return matrix.inverse() * calibrated + bias;
+  }
+  [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated,
+                                       const Eigen::Vector3d& accel_mps2) const {
+    return matrix.inverse() * (calibrated + g_sensitivity * accel_mps2) + bias;
   }
 
   [[nodiscard]] Params params() const {
