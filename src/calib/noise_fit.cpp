@@ -77,7 +77,9 @@ Eigen::VectorXd nnls_small(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
   return best;
 }
 
-NoiseFitSummary fit_noise(const signal::AllanCurve& curve, const NoiseFitOptions& options) {
+namespace {
+
+NoiseFitSummary fit_noise_once(const signal::AllanCurve& curve, const NoiseFitOptions& options) {
   NoiseFitSummary s;
   s.rate_hz = curve.rate_hz;
   std::vector<const signal::AllanPoint*> pts;
@@ -208,6 +210,42 @@ NoiseFitSummary fit_noise(const signal::AllanCurve& curve, const NoiseFitOptions
         fmt::format("the model fits the curve loosely (chi2/dof = {:.3g}): "
                     "unmodelled noise (temperature, vibration?)",
                     s.chi2_per_dof));
+  return s;
+}
+
+}  // namespace
+
+NoiseFitSummary fit_noise(const signal::AllanCurve& curve, const NoiseFitOptions& options) {
+  // The points of an overlapping Allan curve are far from independent: neighbours on a grid
+  // of 10 per decade share most of their clusters, and about one point per octave carries new
+  // information. The weighted χ² treats them as independent and so is over-confident by the
+  // number of points per octave; a term must stand out by `significance` standard deviations
+  // with its covariance inflated by that factor. Otherwise it is dropped (the least
+  // significant first) and the rest refitted: over a short record a spurious bias-instability
+  // or drift term otherwise soaks up a third of the random walk at the few long-τ points.
+  NoiseFitOptions o = options;
+  NoiseFitSummary s = fit_noise_once(curve, o);
+  if (s.points < 3 || options.significance <= 0) return s;
+  const double tau_min = curve.points.front().tau_s;
+  const double octaves = std::log2(std::max(2.0, s.tau_max_s / tau_min));
+  const double inflation = std::sqrt(std::max(1.0, static_cast<double>(s.points) / octaves));
+  for (;;) {
+    const auto c = s.fit.as_array(), sd = s.sigma.as_array();
+    int worst = -1;
+    double worst_z = options.significance;
+    for (int j = 0; j < kNumNoiseTerms; ++j) {
+      if (j == static_cast<int>(NoiseTerm::kWhite) || !s.active[j]) continue;
+      // z of the coefficient c_j = x_j² (x the reported root): σ(c) = 2x·σ(x).
+      const double z = sd[j] > 0 ? c[j] / (2.0 * sd[j] * inflation) : 0.0;
+      if (z < worst_z) {
+        worst_z = z;
+        worst = j;
+      }
+    }
+    if (worst < 0) break;
+    o.fit_term[worst] = false;
+    s = fit_noise_once(curve, o);
+  }
   return s;
 }
 

@@ -104,19 +104,21 @@ TEST(NoiseFit, TooFewPointsIsADataError) {
 //    and the fit pools many such points: 5 % is more than 5 sigma;
 //  - the random walk K is pinned by τ from ~100 s to the longest, 720 s, where K = 72 .. 10
 //    (8 % .. 24 % per point); the points are strongly correlated, leaving 2–3 independent
-//    ones, so about 12 %: 25 % is 2 sigma. Measured over seeds 11–16 (N_g = 1.5e-4, K_g = 4e-6,
-//    N_a = 2e-3, K_a = 2e-4): accel K within −22 .. +8 %, gyro K within −35 .. +8 % with a
-//    mean of −13 % (the reweighted fit leans low when the crossover τ_c = √3·N/K ≈ 65 s is
-//    within a decade of τ_max), so this fixed seed (within 8 %) is typical, not a bound.
-TEST(NoiseFit, TwoHourSimulationRecoversDensityAndRandomWalk) {
+//    ones, so about 12 %: 25 % is 2 sigma. Over seeds 11–18 (next test) every K lies within
+//    −32 .. +18 % and their mean within a few per cent, so this fixed seed is typical.
+sim::StillOptions two_hours(std::uint64_t seed) {
   sim::StillOptions o;
-  o.seed = 4;
+  o.seed = seed;
   o.rate_hz = 200;
   o.duration_s = 2 * 3600;
   o.accel_noise_density << 1.5e-3, 2.0e-3, 1.2e-3;  // m/s^2/sqrt(Hz)
   o.accel_bias_walk << 1e-4, 2e-4, 1.5e-4;          // m/s^3/sqrt(Hz)
   o.gyro_noise_density << 1.5e-4, 1.0e-4, 2.0e-4;   // rad/s/sqrt(Hz)
   o.gyro_bias_walk << 4e-6, 3e-6, 6e-6;             // rad/s^2/sqrt(Hz)
+  return o;
+}
+
+std::vector<AxisNoise> analyze(const sim::StillOptions& o) {
   sim::StillSimulator sim(o);
   signal::AllanAccumulator acc(6);
   sim::StillSample s;
@@ -128,10 +130,39 @@ TEST(NoiseFit, TwoHourSimulationRecoversDensityAndRandomWalk) {
     }
     acc.add(v);
   }
-  ASSERT_EQ(acc.size(), 1'440'000u);
-  const auto axes = analyze_channels(
-      acc, o.rate_hz, {"accel x", "accel y", "accel z", "gyro x", "gyro y", "gyro z"},
-      {false, false, false, true, true, true});
+  EXPECT_EQ(acc.size(), static_cast<std::size_t>(o.duration_s * o.rate_hz));
+  return analyze_channels(acc, o.rate_hz,
+                          {"accel x", "accel y", "accel z", "gyro x", "gyro y", "gyro z"},
+                          {false, false, false, true, true, true});
+}
+
+// The random walk is not biased by terms the curve does not have: over eight records the mean
+// error of the 48 K's is within 6 % (each K scatters by ~12 %, so the mean by ~2 %). Before the
+// significance test on the extra terms, a spurious bias-instability or drift term took up to
+// half of K at the few long-τ points and the mean sat near −10 %.
+TEST(NoiseFit, RandomWalkIsUnbiasedOverSeeds) {
+  double sum = 0, worst = 0;
+  int n = 0;
+  for (std::uint64_t seed = 11; seed <= 18; ++seed) {
+    const auto o = two_hours(seed);
+    const auto axes = analyze(o);
+    for (int i = 0; i < 6; ++i) {
+      const double k_true = i < 3 ? o.accel_bias_walk[i] : o.gyro_bias_walk[i - 3];
+      const double e = axes[i].fit.random_walk_reported / k_true - 1;
+      sum += e;
+      worst = std::max(worst, std::abs(e));
+      ++n;
+    }
+  }
+  std::printf("random walk over 8 seeds x 6 axes: mean error %+.1f %%, worst %.1f %%\n",
+              100 * sum / n, 100 * worst);
+  EXPECT_LT(std::abs(sum / n), 0.06);
+  EXPECT_LT(worst, 0.40);
+}
+
+TEST(NoiseFit, TwoHourSimulationRecoversDensityAndRandomWalk) {
+  const auto o = two_hours(4);
+  const auto axes = analyze(o);
   ASSERT_EQ(axes.size(), 6u);
   for (int i = 0; i < 6; ++i) {
     const double n_true = i < 3 ? o.accel_noise_density[i] : o.gyro_noise_density[i - 3];

@@ -79,6 +79,10 @@ struct NoiseFitOptions {
   /// parameter): over a short record K, R and B trade against each other at the few long-τ
   /// points, and the criterion keeps the terms the curve actually shows [1].
   double penalty_per_term = 2.0;
+  /// A term other than the white noise is kept only if its coefficient (Q², B², K², R²) is
+  /// this many standard deviations from zero, the covariance inflated for the correlation of
+  /// neighbouring points (see fit_noise); 0 keeps every term the criterion above keeps [1].
+  double significance = 3.0;
 };
 
 struct NoiseFitSummary {
