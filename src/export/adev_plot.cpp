@@ -7,6 +7,9 @@
 #include <limits>
 #include <map>
 
+#include "export/adev_panel.hpp"
+#include "export/svg_plot.hpp"
+
 namespace plumb::exporters {
 
 std::string adev_csv(const calib::NoiseAnalysis& a) {
@@ -45,28 +48,9 @@ std::string adev_csv(const calib::NoiseAnalysis& a) {
   return out;
 }
 
-namespace {
-
-const char* kColors[] = {"#d62728", "#2ca02c", "#1f77b4"};
-
-std::string escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<')
-      o += "&lt;";
-    else if (c == '>')
-      o += "&gt;";
-    else if (c == '&')
-      o += "&amp;";
-    else
-      o += c;
-  }
-  return o;
-}
-
-// One log-log panel at (x0, y0) of size w × h for the axes of one sensor.
-void panel(std::string& out, const std::vector<const calib::AxisNoise*>& axes,
-           const std::string& title, double x0, double y0, double w, double h) {
+void draw_adev_panel(std::string& out, const std::vector<const calib::AxisNoise*>& axes,
+                     const std::string& title, double x0, double y0, double w, double h,
+                     bool read_offs) {
   double tmin = std::numeric_limits<double>::infinity(), tmax = 0;
   double smin = std::numeric_limits<double>::infinity(), smax = 0;
   for (const auto* a : axes)
@@ -79,77 +63,53 @@ void panel(std::string& out, const std::vector<const calib::AxisNoise*>& axes,
   if (!(tmax > 0) || !(smax > 0)) return;
   const double lx0 = std::floor(std::log10(tmin)), lx1 = std::ceil(std::log10(tmax));
   const double ly0 = std::floor(std::log10(smin)), ly1 = std::ceil(std::log10(smax));
-  const double dx = std::max(lx1 - lx0, 1.0), dy = std::max(ly1 - ly0, 1.0);
-  auto X = [&](double t) { return x0 + w * (std::log10(t) - lx0) / dx; };
-  auto Y = [&](double s) { return y0 + h - h * (std::log10(s) - ly0) / dy; };
-  out += fmt::format(
-      "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
-      "stroke=\"#333\"/>\n",
-      x0, y0, w, h);
-  out += fmt::format(
-      "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"15\" text-anchor=\"middle\">{}</text>\n",
-      x0 + w / 2, y0 - 10, escape(title));
-  for (int e = static_cast<int>(lx0); e <= static_cast<int>(lx0 + dx); ++e) {
-    const double x = X(std::pow(10.0, e));
-    out += fmt::format(
-        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#ccc\"/>\n"
-        "<text x=\"{0:.1f}\" y=\"{3:.1f}\" font-size=\"12\" text-anchor=\"middle\">1e{4}</text>\n",
-        x, y0, y0 + h, y0 + h + 16, e);
-    for (int k = 2; k < 10 && e < static_cast<int>(lx0 + dx); ++k) {
-      const double xm = X(k * std::pow(10.0, e));
-      out += fmt::format(
-          "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#eee\"/>\n",
-          xm, y0, y0 + h);
-    }
-  }
-  for (int e = static_cast<int>(ly0); e <= static_cast<int>(ly0 + dy); ++e) {
-    const double y = Y(std::pow(10.0, e));
-    out += fmt::format(
-        "<line x1=\"{1:.1f}\" y1=\"{0:.1f}\" x2=\"{2:.1f}\" y2=\"{0:.1f}\" stroke=\"#ccc\"/>\n"
-        "<text x=\"{3:.1f}\" y=\"{4:.1f}\" font-size=\"12\" text-anchor=\"end\">1e{5}</text>\n",
-        y, x0, x0 + w, x0 - 6, y + 4, e);
-  }
-  out += fmt::format(
-      "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"13\" text-anchor=\"middle\">tau [s]</text>\n",
-      x0 + w / 2, y0 + h + 34);
+  svg::Panel panel(out, x0, y0, w, h);
+  panel.x_range(std::pow(10.0, lx0), std::pow(10.0, std::max(lx1, lx0 + 1)), true);
+  panel.y_range(std::pow(10.0, ly0), std::pow(10.0, std::max(ly1, ly0 + 1)), true);
   const std::string unit = axes.empty() ? "" : axes.front()->unit;
-  out += fmt::format(
-      "<text x=\"{0:.1f}\" y=\"{1:.1f}\" font-size=\"13\" text-anchor=\"middle\" "
-      "transform=\"rotate(-90 {0:.1f} {1:.1f})\">Allan deviation [{2}]</text>\n",
-      x0 - 52, y0 + h / 2, escape(unit));
+  panel.frame(title, "tau [s]", "Allan deviation [" + unit + "]");
+  std::vector<svg::LegendEntry> legend;
   for (std::size_t i = 0; i < axes.size(); ++i) {
     const auto* a = axes[i];
-    const char* col = kColors[i % 3];
+    const std::string col(svg::axis_color(i));
+    std::vector<double> tau, adev;
     for (const auto& p : a->curve.points) {
-      const double x = X(p.tau_s);
-      out += fmt::format(
-          "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"{3}\" "
-          "stroke-opacity=\"0.5\"/>\n<circle cx=\"{0:.1f}\" cy=\"{4:.1f}\" r=\"2.5\" "
-          "fill=\"{3}\"/>\n",
-          x, Y(std::max(p.adev_lo, std::pow(10.0, ly0))), Y(p.adev_hi), col, Y(p.adev));
+      panel.error_bar(p.tau_s, std::max(p.adev_lo, std::pow(10.0, ly0)), p.adev_hi, col);
+      tau.push_back(p.tau_s);
+      adev.push_back(p.adev);
     }
-    std::string pts;
+    panel.points(tau, adev, col, 2.5);
+    std::vector<double> ft, fs;
     const int n = 120;
     for (int k = 0; k <= n; ++k) {
-      const double t =
-          std::pow(10.0, std::log10(tmin) + (std::log10(tmax) - std::log10(tmin)) * k / n);
-      const double s = a->fit.fit.adev(t);
-      if (!(s > 0)) continue;
-      const double y = std::clamp(Y(s), y0, y0 + h);
-      pts += fmt::format("{:.1f},{:.1f} ", X(t), y);
+      ft.push_back(
+          std::pow(10.0, std::log10(tmin) + (std::log10(tmax) - std::log10(tmin)) * k / n));
+      fs.push_back(a->fit.fit.adev(ft.back()));
     }
-    out += fmt::format(
-        "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"/>\n", pts, col);
-    out += fmt::format(
-        "<circle cx=\"{0:.1f}\" cy=\"{1:.1f}\" r=\"3\" fill=\"{2}\"/><text x=\"{3:.1f}\" "
-        "y=\"{4:.1f}\" font-size=\"12\">{5}: N={6:.3g}, B={7:.3g}, K={8:.3g}{9}</text>\n",
-        x0 + 14, y0 + 16 + 16 * i, col, x0 + 22, y0 + 20 + 16 * i, escape(a->name),
-        a->fit.fit.white, a->fit.fit.bias_instability, a->fit.random_walk_reported,
-        a->fit.random_walk_is_bound ? " (bound)" : "");
+    panel.line(ft, fs, col, 1.5, a->name + ": fitted model");
+    legend.push_back({fmt::format("{}: N={:.3g}, B={:.3g}, K={:.3g}{}", a->name, a->fit.fit.white,
+                                  a->fit.fit.bias_instability, a->fit.random_walk_reported,
+                                  a->fit.random_walk_is_bound ? " (bound)" : ""),
+                      col});
+    if (!read_offs) continue;
+    const auto& r = a->fit.read_off;
+    auto mark = [&](double tau_s, const char* name, double value) {
+      if (!(tau_s > 0)) return;
+      const double s = calib::adev_at(a->curve, tau_s);
+      if (!(s > 0)) return;
+      out += fmt::format(
+          "<circle class=\"data read-off\" cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"6\" fill=\"none\" "
+          "stroke=\"{}\" stroke-width=\"1.5\"><title>{} read-off {}: {:.4g} {} at tau = {:.4g} "
+          "s</title></circle>\n<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"10\" fill=\"{}\">{}</text>\n",
+          panel.X(tau_s), panel.Y(s), col, a->name, name, value, a->unit, tau_s,
+          panel.X(tau_s) + 7, panel.Y(s) - 7, col, name);
+    };
+    mark(r.white_tau_s, "N", r.white);
+    mark(r.min_tau_s, "B", r.bias_instability);
+    mark(r.rate_random_walk_tau_s, "K", r.rate_random_walk);
   }
+  panel.legend(legend);
 }
-
-}  // namespace
 
 std::string adev_svg(const calib::NoiseAnalysis& a, const std::string& title) {
   std::vector<const calib::AxisNoise*> acc, gyr;
@@ -157,23 +117,19 @@ std::string adev_svg(const calib::NoiseAnalysis& a, const std::string& title) {
   const int panels = (acc.empty() ? 0 : 1) + (gyr.empty() ? 0 : 1);
   const double W = 820, ph = 380, top = 60, gap = 90;
   const double H = top + panels * ph + (panels - 1) * gap + 60;
-  std::string out = fmt::format(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" "
-      "width=\"{0:.0f}\" height=\"{1:.0f}\" viewBox=\"0 0 {0:.0f} {1:.0f}\" "
-      "font-family=\"sans-serif\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-      "<text x=\"{2:.0f}\" y=\"24\" font-size=\"16\" text-anchor=\"middle\">{3}</text>\n",
-      W, H, W / 2, escape(title));
+  svg::Document doc("allan", W, H, true);
+  doc.heading(title, 24);
   double y = top;
   if (!acc.empty()) {
-    panel(out, acc, "accelerometer (points: data with interval; lines: fitted model)", 90, y,
-          W - 120, ph);
+    draw_adev_panel(doc.out(), acc,
+                    "accelerometer (points: data with interval; lines: fitted model)", 90, y,
+                    W - 120, ph, false);
     y += ph + gap;
   }
   if (!gyr.empty())
-    panel(out, gyr, "gyroscope (points: data with interval; lines: fitted model)", 90, y, W - 120,
-          ph);
-  out += "</svg>\n";
-  return out;
+    draw_adev_panel(doc.out(), gyr, "gyroscope (points: data with interval; lines: fitted model)",
+                    90, y, W - 120, ph, false);
+  return doc.close();
 }
 
 }  // namespace plumb::exporters
