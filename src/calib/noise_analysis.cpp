@@ -221,6 +221,7 @@ NoiseAnalysis analyze_still_log(const std::string& path, const NoiseAnalysisOpti
       acc.break_segment();
       late_breaks.erase(late_breaks.begin());
     }
+    if (o.on_sample) o.on_sample(acc.size(), values.data(), values.size());
     acc.add(values.data());
   };
   auto decide = [&] {

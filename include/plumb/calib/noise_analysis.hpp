@@ -45,6 +45,10 @@ struct NoiseAnalysisOptions {
   NoiseFitOptions fit;
   /// Called about every 65536 rows with (bytes read, file size), and once at the end.
   std::function<void(std::uint64_t, std::uint64_t)> progress;
+  /// Called for every sample fed to the deviations with its index (from 0) and its values in
+  /// SI units, one per channel in the order of NoiseAnalysis::axes (e.g. for a report's plot
+  /// of the recording over time).
+  std::function<void(std::size_t index, const double* values, std::size_t channels)> on_sample;
 };
 
 /// A gap found in the timestamps.
