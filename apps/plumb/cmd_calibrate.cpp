@@ -14,6 +14,8 @@
 #include "plumb/core/error.hpp"
 #include "plumb/export/equations.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/report/calibration_report.hpp"
+#include "report_output.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -35,6 +37,7 @@ struct CalibrateArgs {
   std::string accel_from;
   bool quiet = false;
   MagArgs mag;
+  ReportOutput report;
 };
 
 std::string fmt_vec(const Eigen::Vector3d& v, int prec = 4) {
@@ -178,6 +181,7 @@ io::GyroBlock gyro_block(const calib::GyroCalibration& g) {
 }
 
 void run(const CalibrateArgs& args) {
+  auto report_file = args.report.open(args.log.inputs());
   const io::ImuLog log = args.log.read();
   for (const auto& d : log.decisions) note(args.quiet, "read: " + d);
   for (const auto& w : log.warnings) note(args.quiet, "warning: " + w);
@@ -249,6 +253,14 @@ void run(const CalibrateArgs& args) {
     io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());
     note(args.quiet, fmt::format("wrote {}", args.output));
   }
+  if (report_file) {
+    report::ReportOptions ro;
+    ro.command = command_line();
+    args.report.write(std::move(report_file),
+                      report::calibration_report(log, acc ? &*acc : nullptr, gyr ? &*gyr : nullptr,
+                                                 mag ? &*mag : nullptr, ro),
+                      args.quiet);
+  }
   if (!args.compare.empty() && file.accelerometer)
     print_comparison(file, load_calibration_spec(args.compare, &file), log, "this calibration",
                      args.compare);
@@ -299,6 +311,7 @@ void add_calibrate(CLI::App& app) {
                   "Compare with another calibration on this log: plumb YAML, or imu_tk "
                   "ACC.calib[,GYRO.calib] (output units m/s^2 and rad/s)");
   args->mag.add_to(*sub);
+  args->report.add_to(*sub);
   sub->callback([args] { run(*args); });
 }
 

@@ -16,7 +16,9 @@
 #include "plumb/export/adev_plot.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/kalibr_yaml.hpp"
+#include "plumb/report/calibration_report.hpp"
 #include "plumb/sim/still_simulator.hpp"
+#include "report_output.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -31,6 +33,7 @@ struct NoiseArgs {
   int points_per_decade = 10;
   double max_tau_fraction = 0.1;
   bool progress = false, quiet = false;
+  ReportOutput report;
 };
 
 // The subset of LogArgs that a streamed single log takes.
@@ -141,13 +144,17 @@ void run_noise(const NoiseArgs& a) {
       if (done >= total) std::fprintf(stderr, "\n");
       std::fflush(stderr);
     };
+  std::vector<std::string> inputs = a.log.inputs();
+  if (!a.calibration.empty()) inputs.push_back(a.calibration);
+  auto report_file = a.report.open(inputs);
+  report::StreamedTraces traces;
+  if (report_file)
+    o.on_sample = [&traces](std::size_t i, const double* v, std::size_t n) { traces.add(i, v, n); };
   const calib::NoiseAnalysis r = calib::analyze_still_log(a.log.log, o);
   for (const auto& d : r.decisions) note(a.quiet, d);
   for (const auto& w : r.warnings) note(a.quiet, "warning: " + w);
   for (const auto& ax : r.axes)
     for (const auto& n : ax.fit.notes) note(a.quiet, fmt::format("{}: {}", ax.name, n));
-  std::vector<std::string> inputs = a.log.inputs();
-  if (!a.calibration.empty()) inputs.push_back(a.calibration);
   if (!a.quiet) print_summary(r);
   if (!a.output.empty()) {
     io::KalibrImuNoise k = r.kalibr();
@@ -172,6 +179,11 @@ void run_noise(const NoiseArgs& a) {
                                            r.rate_hz, r.duration_s)),
         inputs);
     note(a.quiet, fmt::format("wrote {} (plot)", a.plot));
+  }
+  if (report_file) {
+    report::ReportOptions ro;
+    ro.command = command_line();
+    a.report.write(std::move(report_file), report::noise_report(r, ro, &traces), a.quiet);
   }
 }
 
@@ -243,6 +255,7 @@ void add_noise(CLI::App& app) {
       ->check(CLI::Range(0.001, 0.5));
   sub->add_flag("--progress", a->progress, "Show progress even when stderr is not a terminal");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing but errors");
+  a->report.add_to(*sub);
   sub->callback([a] { run_noise(*a); });
 }
 

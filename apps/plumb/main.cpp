@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "plumb/core/error.hpp"
+#include "report_output.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"plumb: calibrate accelerometers, gyroscopes and magnetometers without a turntable"};
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   plumb::cli::add_record(app);
   plumb::cli::add_noise(app);
   plumb::cli::add_simulate_still(app);
+  plumb::cli::remember_command_line(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
