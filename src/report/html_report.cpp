@@ -50,7 +50,8 @@ std::vector<int> histogram(const std::vector<double>& v, double lo, double hi, i
 }
 
 // Pose numbers above the bands: once per pose, at the middle of its span, on a second row
-// when the first has no room (poses held briefly lie close together).
+// when the first has no room (poses held briefly lie close together), left out when neither
+// has (hours of poses).
 void pose_labels(std::string& out, const svg::Panel& panel, const std::vector<StillSpan>& still) {
   std::vector<std::pair<double, double>> spans;  // per pose number: first begin, last end
   for (const auto& st : still) {
@@ -67,7 +68,8 @@ void pose_labels(std::string& out, const svg::Panel& panel, const std::vector<St
     const double x = panel.X(0.5 * (spans[i].first + spans[i].second));
     const std::string text = std::to_string(i + 1);
     const double half = 3.2 * static_cast<double>(text.size()) + 2;
-    const int row = x - half > last[0] ? 0 : x - half > last[1] ? 1 : 0;
+    const int row = x - half > last[0] ? 0 : x - half > last[1] ? 1 : -1;
+    if (row < 0) continue;  // no room: the band's tooltip still names the pose
     last[row] = x + half;
     out += fmt::format(
         "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"9\" text-anchor=\"middle\" "
@@ -204,9 +206,11 @@ std::string coverage_plot(const CoverageSection& s) {
       else
         near->second += ", " + std::to_string(i + 1);
     }
-    for (const auto& [q, text] : labels)
-      p.text(q.x() + (q.x() > 0.6 ? -0.035 : 0.035), q.y() + 0.03, text, 9,
-             q.x() > 0.6 ? "end" : "start", "#333");
+    // With many poses the numbers would cover the sphere; the tooltips keep them.
+    if (s.up.size() <= 80)
+      for (const auto& [q, text] : labels)
+          p.text(q.x() + (q.x() > 0.6 ? -0.035 : 0.035), q.y() + 0.03, text, 9,
+               q.x() > 0.6 ? "end" : "start", "#333");
     p.points(px, py, kAfter, 4, tips);
   }
   return doc.close();
@@ -259,31 +263,33 @@ std::string motion_plot(const MotionSection& s) {
 }
 
 std::string mag_plots(const MagSection& s) {
-  svg::Document doc("magnetometer", kWidth, 660);
+  // Before on the first row, after on the second: drawn over each other the after samples
+  // would hide the before ones wherever the soft iron is mild.
+  svg::Document doc("magnetometer", kWidth, 960);
   double m = 1.15;
   for (const auto* set : {&s.before, &s.after})
     for (const auto& v : *set) m = std::max(m, v.cwiseAbs().maxCoeff() * 1.03);
   const char* names[] = {"x", "y", "z"};
-  for (int k = 0; k < 3; ++k) {
-    const int a = k, b = (k + 1) % 3;
-    svg::Panel p(doc.out(), 60 + k * 310, 30, 260, 260);
-    p.x_range(-m, m).y_range(-m, m);
-    p.frame(fmt::format("{}–{} projection", names[a], names[b]), names[a], names[b], 4, 4);
-    auto& o = doc.out();
-    o += fmt::format(
-        "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{:.1f}\" fill=\"none\" stroke=\"#555\" "
-        "stroke-dasharray=\"4 3\"/>\n",
-        p.X(0), p.Y(0), p.X(1) - p.X(0));
-    for (int which = 0; which < 2; ++which) {
-      const auto& set = which == 0 ? s.before : s.after;
+  for (int which = 0; which < 2; ++which) {
+    const auto& set = which == 0 ? s.before : s.after;
+    for (int k = 0; k < 3; ++k) {
+      const int a = k, b = (k + 1) % 3;
+      svg::Panel p(doc.out(), 70 + k * 320, 30 + which * 330, 250, 250);
+      p.x_range(-m, m).y_range(-m, m);
+      p.frame(fmt::format("{}: {}–{}", which == 0 ? "before" : "after", names[a], names[b]),
+              names[a], names[b], 4, 4);
+      doc.out() += fmt::format(
+          "<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"{:.1f}\" fill=\"none\" stroke=\"#555\" "
+          "stroke-dasharray=\"4 3\"/>\n",
+          p.X(0), p.Y(0), p.X(1) - p.X(0));
       std::vector<double> x, y;
       x.reserve(set.size());
       y.reserve(set.size());
       for (const auto& v : set) x.push_back(v[a]), y.push_back(v[b]);
-      p.dots(x, y, which == 0 ? kBefore : kAfter, 2.2, which == 0 ? 0.6 : 0.8);
+      p.dots(x, y, which == 0 ? kBefore : kAfter, 2.2, 0.7);
     }
   }
-  svg::Panel n(doc.out(), 80, 360, kWidth - 100, 220);
+  svg::Panel n(doc.out(), 80, 690, kWidth - 100, 200);
   std::vector<double> all = s.norm_before.value, t = s.norm_before.t_s;
   all.insert(all.end(), s.norm_after.value.begin(), s.norm_after.value.end());
   all.push_back(1.0);
@@ -401,8 +407,8 @@ std::string render_html(const ReportData& d) {
   if (d.mag) {
     o += "<h2>Magnetometer</h2>\n";
     figure(o, "fig-mag", mag_plots(*d.mag),
-           fmt::format("Samples scaled to the unit sphere (dashed): grey before ({}), blue after "
-                       "the calibration; {} of {} samples drawn (each axis' extremes and the worst "
+           fmt::format("Samples scaled to the unit sphere (dashed): top row before ({}), bottom "
+                       "row after the calibration; {} of {} samples drawn (each axis' extremes and the worst "
                        "residuals always).",
                        escape(d.mag->before_model), d.mag->after.size(), d.mag->samples));
   }
