@@ -6,6 +6,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
+#include "support/protocol_options.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb::calib {
@@ -13,31 +14,11 @@ namespace {
 
 using models::GyroModel;
 
-Eigen::Matrix3d truth_matrix() {
-  Eigen::Matrix3d M;
-  M << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
-  return M;
+sim::ProtocolOptions protocol(double rate, int poses) {
+  return test::physical_protocol(rate, poses);
 }
 
-sim::ProtocolOptions protocol(double rate, int poses) {
-  sim::ProtocolOptions o;
-  o.seed = 21;
-  o.rate_hz = rate;
-  o.poses = poses;
-  o.still_start_s = 20;
-  o.hold_s = 3;
-  o.move_s = 2;
-  o.accel.input_units = AccelUnits::kG;
-  o.accel.output_units = AccelUnits::kG;
-  o.accel.scale << 1.0064, 0.9969, 0.9937;
-  o.accel.bias << 0.0009, -0.0052, 0.0136;
-  o.accel.nonorthogonality << -0.0156, 0.0531, 0.0034;
-  o.gyro.input_units = GyroUnits::kRadPerSecond;
-  o.gyro.output_units = GyroUnits::kRadPerSecond;
-  o.gyro.matrix = truth_matrix();
-  o.gyro.bias << 0.02, -0.013, 0.007;
-  return o;
-}
+Eigen::Matrix3d truth_matrix() { return protocol(100, 24).gyro.matrix; }
 
 struct Fitted {
   AccelCalibration accel;

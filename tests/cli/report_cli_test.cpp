@@ -13,12 +13,6 @@ namespace {
 using test::run_cli;
 using test::TempDir;
 
-std::size_t count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + what.size())) ++n;
-  return n;
-}
-
 TEST(ReportCli, CalibrateWritesTheReportWithTheCommandAndPoses) {
   TempDir dir;
   const std::string rec = dir.path("rec.csv"), html = dir.path("report.html");
@@ -35,7 +29,7 @@ TEST(ReportCli, CalibrateWritesTheReportWithTheCommandAndPoses) {
   ASSERT_NE(p, std::string::npos);
   const int poses = std::stoi(r.out.substr(p + 13));
   const auto plot = page.substr(page.find("data-plot=\"pose-residuals\""));
-  EXPECT_EQ(count(plot.substr(0, plot.find("</svg>")), "<circle class=\"data\""),
+  EXPECT_EQ(test::count_of(plot.substr(0, plot.find("</svg>")), "<circle class=\"data\""),
             2u * static_cast<unsigned>(poses));
   EXPECT_NE(page.find("data-plot=\"motions\""), std::string::npos);
 }
@@ -47,7 +41,7 @@ TEST(ReportCli, UnwritableReportFailsInOneLineBeforeAnyWork) {
   const std::string bad = dir.path("missing-dir/report.html");
   const auto r = run_cli("calibrate -q " + rec + " -o " + yaml + " --report " + bad);
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(count(r.err, "\n"), 1u) << r.err;
+  EXPECT_EQ(test::count_of(r.err, "\n"), 1u) << r.err;
   EXPECT_NE(r.err.find("plumb: " + bad + ": cannot write"), std::string::npos) << r.err;
   EXPECT_TRUE(r.out.empty()) << "nothing computed: " << r.out;
   EXPECT_FALSE(std::filesystem::exists(yaml));
@@ -80,11 +74,11 @@ TEST(ReportCli, NoiseWritesAllanCurvesAndFigures) {
   const std::string page = test::slurp(html);
   EXPECT_NE(page.find("data-plot=\"allan\""), std::string::npos);
   EXPECT_NE(page.find("data-plot=\"log\""), std::string::npos);
-  EXPECT_EQ(count(page, "N white noise density"), 6u) << "a table per axis";
-  EXPECT_GE(count(page, "class=\"data read-off\""), 12u);
+  EXPECT_EQ(test::count_of(page, "N white noise density"), 6u) << "a table per axis";
+  EXPECT_GE(test::count_of(page, "class=\"data read-off\""), 12u);
   const auto bad = run_cli("noise -q " + rec + " --report " + dir.path("nope/x.html"));
   EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_EQ(count(bad.err, "\n"), 1u) << bad.err;
+  EXPECT_EQ(test::count_of(bad.err, "\n"), 1u) << bad.err;
 }
 
 }  // namespace

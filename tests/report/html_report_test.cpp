@@ -23,12 +23,6 @@ std::string plot(const std::string& html, const std::string& name) {
   return html.substr(b, html.find("</svg>", b) - b);
 }
 
-std::size_t count(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + what.size())) ++n;
-  return n;
-}
-
 TEST(HtmlReport, CalibrationReportDrawsEverySectionFromTheResults) {
   const auto sim = test::simulated_report();
   const std::string html = render_html(sim.data);
@@ -38,26 +32,26 @@ TEST(HtmlReport, CalibrationReportDrawsEverySectionFromTheResults) {
   // The log: 3 traces per sensor, one band per still interval on each of the two plots.
   const std::string log = plot(html, "log");
   ASSERT_FALSE(log.empty());
-  EXPECT_EQ(count(log, "<polyline class=\"data\""), 6u);
-  EXPECT_EQ(count(log, "<rect class=\"data\""), 2 * sim.still_parts);
+  EXPECT_EQ(test::count_of(log, "<polyline class=\"data\""), 6u);
+  EXPECT_EQ(test::count_of(log, "<rect class=\"data\""), 2 * sim.still_parts);
   EXPECT_NE(log.find(">1</text>"), std::string::npos) << "pose numbers";
   // Per pose before and after, with a tooltip naming the numbers.
   const std::string pr = plot(html, "pose-residuals");
-  EXPECT_EQ(count(pr, "<circle class=\"data\""), 2 * poses);
+  EXPECT_EQ(test::count_of(pr, "<circle class=\"data\""), 2 * poses);
   EXPECT_NE(pr.find(fmt::format("pose 1: before {:.6g}", sim.accel.fit.residual_before[0])),
             std::string::npos);
-  EXPECT_GE(count(pr, "<rect class=\"data\""), 1u) << "histogram";
+  EXPECT_GE(test::count_of(pr, "<rect class=\"data\""), 1u) << "histogram";
   // Every pose on the sphere; the simulator spreads them, so few directions are missing.
   const std::string cov = plot(html, "coverage");
-  EXPECT_EQ(count(cov, "<circle class=\"data\""), poses);
-  EXPECT_EQ(count(cov, "<rect class=\"data\""), sim.data.coverage->missing.size());
+  EXPECT_EQ(test::count_of(cov, "<circle class=\"data\""), poses);
+  EXPECT_EQ(test::count_of(cov, "<rect class=\"data\""), sim.data.coverage->missing.size());
   EXPECT_LT(sim.data.coverage->missing.size(), sim.data.coverage->grid_directions / 4);
   // Two markers per motion.
-  EXPECT_EQ(count(plot(html, "motions"), "<circle class=\"data\""), 2 * sim.gyro.motions.size());
+  EXPECT_EQ(test::count_of(plot(html, "motions"), "<circle class=\"data\""), 2 * sim.gyro.motions.size());
   // Magnetometer: before and after in three projections, the norm over time.
   const std::string mag = plot(html, "magnetometer");
-  EXPECT_EQ(count(mag, "<path class=\"data\""), 6u);
-  EXPECT_EQ(count(mag, "<polyline class=\"data\""), 2u);
+  EXPECT_EQ(test::count_of(mag, "<path class=\"data\""), 6u);
+  EXPECT_EQ(test::count_of(mag, "<polyline class=\"data\""), 2u);
   // The after samples lie on the unit sphere, the before ones do not.
   for (const auto& v : sim.data.mag->after) ASSERT_NEAR(v.norm(), 1.0, 0.05);
   double spread = 0;

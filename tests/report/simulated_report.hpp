@@ -11,6 +11,7 @@
 #include "plumb/report/calibration_report.hpp"
 #include "plumb/sim/mag_simulator.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
+#include "support/protocol_options.hpp"
 
 namespace plumb::test {
 
@@ -24,22 +25,7 @@ struct SimulatedReport {
 };
 
 inline SimulatedReport simulated_report(int poses = 20) {
-  sim::ProtocolOptions o;
-  o.seed = 5;
-  o.rate_hz = 100;
-  o.poses = poses;
-  o.still_start_s = 20;
-  o.hold_s = 3;
-  o.move_s = 2;
-  o.accel.input_units = AccelUnits::kG;
-  o.accel.output_units = AccelUnits::kG;
-  o.accel.scale << 1.0064, 0.9969, 0.9937;
-  o.accel.bias << 0.0009, -0.0052, 0.0136;
-  o.accel.nonorthogonality << -0.0156, 0.0531, 0.0034;
-  o.gyro.input_units = GyroUnits::kRadPerSecond;
-  o.gyro.output_units = GyroUnits::kRadPerSecond;
-  o.gyro.matrix << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
-  o.gyro.bias << 0.02, -0.013, 0.007;
+  sim::ProtocolOptions o = physical_protocol(100, poses, 5);
   o.accel_noise_density = 150e-6;
   o.gyro_noise_density = 1e-4;
   SimulatedReport r;

@@ -44,6 +44,13 @@ CliResult run_cli(const std::string& args);
 /// Reads a whole file.
 std::string slurp(const std::string& path);
 
+/// How often `what` occurs in `s` (not overlapping).
+inline std::size_t count_of(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + what.size())) ++n;
+  return n;
+}
+
 inline ::testing::AssertionResult near_vec(const Eigen::VectorXd& expected,
                                            const Eigen::VectorXd& actual, double tol) {
   const double err = (expected - actual).cwiseAbs().maxCoeff();

@@ -1,0 +1,31 @@
+#pragma once
+// The protocol recording most tests simulate: physical units (g, rad/s), percent-level
+// accelerometer errors and a full gyroscope matrix, no noise unless a test adds it.
+
+#include <cstdint>
+
+#include "plumb/sim/protocol_simulator.hpp"
+
+namespace plumb::test {
+
+inline sim::ProtocolOptions physical_protocol(double rate_hz, int poses, std::uint64_t seed = 21) {
+  sim::ProtocolOptions o;
+  o.seed = seed;
+  o.rate_hz = rate_hz;
+  o.poses = poses;
+  o.still_start_s = 20;
+  o.hold_s = 3;
+  o.move_s = 2;
+  o.accel.input_units = AccelUnits::kG;
+  o.accel.output_units = AccelUnits::kG;
+  o.accel.scale << 1.0064, 0.9969, 0.9937;
+  o.accel.bias << 0.0009, -0.0052, 0.0136;
+  o.accel.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  o.gyro.input_units = GyroUnits::kRadPerSecond;
+  o.gyro.output_units = GyroUnits::kRadPerSecond;
+  o.gyro.matrix << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
+  o.gyro.bias << 0.02, -0.013, 0.007;
+  return o;
+}
+
+}  // namespace plumb::test
