@@ -64,11 +64,15 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
   r.parameters.push_back(std::move(t));
 }
 
-void add_gyro_table(ReportData& r, const calib::GyroCalibration& g) {
+void add_gyro_table(ReportData& r, const calib::GyroCalibration& g, double accel_to_mps2) {
   const auto& m = g.model;
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   const bool sig = g.sigma.any();
-  ParameterTable t{"Gyroscope (accelerometer frame): w = M·(w_raw − b_g)", {}, {}};
+  ParameterTable t{m.g_sensitive()
+                       ? "Gyroscope (accelerometer frame): w = M·(w_raw − b_g) − G·a, a in m/s²"
+                       : "Gyroscope (accelerometer frame): w = M·(w_raw − b_g)",
+                   {},
+                   {}};
   for (int k = 0; k < 3; ++k)
     t.rows.push_back(
         row(fmt::format("b_g{}", kAxisNames[k]), m.bias[k], g.sigma[k], in_u, sig));
@@ -76,6 +80,12 @@ void add_gyro_table(ReportData& r, const calib::GyroCalibration& g) {
     for (int j = 0; j < 3; ++j)
       t.rows.push_back(row(fmt::format("M_{}{}", kAxisNames[i], kAxisNames[j]), m.matrix(i, j),
                            g.sigma[3 + 3 * i + j], per(out_u, in_u), sig));
+  if (m.g_sensitive())
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        t.rows.push_back(row(fmt::format("G_{}{}", kAxisNames[i], kAxisNames[j]),
+                             m.g_sensitivity(i, j), g.g_sensitivity_sigma(i, j),
+                             per(out_u, "m/s^2"), true));
   const auto d = m.decompose();
   for (int k = 0; k < 3; ++k)
     t.rows.push_back(
@@ -88,7 +98,7 @@ void add_gyro_table(ReportData& r, const calib::GyroCalibration& g) {
   t.rows.push_back(row("RMS gravity-prediction error before (" + g.before_model + ")",
                        g.rms_before_deg, 0, "deg", false));
   t.rows.push_back(row("RMS gravity-prediction error after", g.rms_after_deg, 0, "deg", false));
-  t.lines = exporters::gyro_equations(m);
+  t.lines = exporters::gyro_equations(m, -1, accel_to_mps2);
   r.parameters.push_back(std::move(t));
 }
 
@@ -294,7 +304,10 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
       m.used.push_back(mo.used);
     }
     r.motions = std::move(m);
-    add_gyro_table(r, *gyro);
+    add_gyro_table(r, *gyro,
+                   accel ? accel_factor(accel->fit.model.output_units,
+                                        AccelUnits::kMetersPerSecond2)
+                         : 1.0);
   }
 
   if (mag && log.has_mag()) {
