@@ -6,29 +6,44 @@
 
 namespace plumb::exporters {
 
+namespace {
+
+// One row's terms Σ a_k·in_k (+ Σ b_k·extra_k) + c, zeros at the row's precision left out.
+std::string equation_row(const Eigen::RowVector3d& a, const std::string& in_prefix,
+                         const Eigen::RowVector3d* b, const std::string& extra_prefix, double c,
+                         int d) {
+  std::string eq;
+  bool first = true;
+  auto term = [&](double v, const std::string& var) {
+    if (std::round(v * std::pow(10.0, d)) == 0) return;
+    eq += first ? fmt::format(" {:.{}f}*{}", v, d, var)
+                : fmt::format(" {} {:.{}f}*{}", v < 0 ? '-' : '+', std::abs(v), d, var);
+    first = false;
+  };
+  for (int k = 0; k < 3; ++k) term(a[k], in_prefix + "xyz"[k]);
+  if (b)
+    for (int k = 0; k < 3; ++k) term((*b)[k], extra_prefix + "xyz"[k]);
+  eq += first ? fmt::format(" {:.{}f}", c, d)
+              : fmt::format(" {} {:.{}f}", c < 0 ? '-' : '+', std::abs(c), d);
+  return eq;
+}
+
+// Decimals for a row whose largest coefficient is `big`: 4 significant (4 for values near 1).
+int row_decimals(double big, int decimals) {
+  if (decimals >= 0) return decimals;
+  return (big >= 0.1 || !(big > 0)) ? 4 : 3 + static_cast<int>(std::ceil(-std::log10(big)));
+}
+
+}  // namespace
+
 std::vector<std::string> affine_equations(const Eigen::Matrix3d& A, const Eigen::Vector3d& c,
                                           const std::string& out_prefix,
                                           const std::string& in_prefix, int decimals) {
   std::vector<std::string> out;
   for (int r = 0; r < 3; ++r) {
-    int d = decimals;
-    if (d < 0) {
-      const double big = A.row(r).cwiseAbs().maxCoeff();
-      d = (big >= 0.1 || !(big > 0)) ? 4 : 3 + static_cast<int>(std::ceil(-std::log10(big)));
-    }
-    std::string eq = fmt::format("{}{} =", out_prefix, "xyz"[r]);
-    bool first = true;
-    for (int k = 0; k < 3; ++k) {
-      const double a = A(r, k);
-      if (std::round(a * std::pow(10.0, d)) == 0) continue;
-      eq += first ? fmt::format(" {:.{}f}*{}{}", a, d, in_prefix, "xyz"[k])
-                  : fmt::format(" {} {:.{}f}*{}{}", a < 0 ? '-' : '+', std::abs(a), d, in_prefix,
-                                "xyz"[k]);
-      first = false;
-    }
-    eq += first ? fmt::format(" {:.{}f}", c[r], d)
-                : fmt::format(" {} {:.{}f}", c[r] < 0 ? '-' : '+', std::abs(c[r]), d);
-    out.push_back(eq);
+    const int d = row_decimals(A.row(r).cwiseAbs().maxCoeff(), decimals);
+    out.push_back(fmt::format("{}{} =", out_prefix, "xyz"[r]) +
+                  equation_row(A.row(r), in_prefix, nullptr, "", c[r], d));
   }
   return out;
 }
@@ -40,22 +55,20 @@ std::vector<std::string> accel_equations(const models::AccelModel& m, int decima
 
 std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals,
                                         double accel_to_mps2) {
-  auto eqs = affine_equations(m.matrix, -m.matrix * m.bias, "GYR_f", "gyr_n", decimals);
-  if (!m.g_sensitive()) return eqs;
-  // − G·a with a = accel_to_mps2·ACC_f, in the precision of the row's rate terms.
+  if (!m.g_sensitive())
+    return affine_equations(m.matrix, -m.matrix * m.bias, "GYR_f", "gyr_n", decimals);
+  // − G·a with a = accel_to_mps2·ACC_f, the offset last as in the seed's form.
   const Eigen::Matrix3d B = -accel_to_mps2 * m.g_sensitivity;
+  const Eigen::Vector3d c = -m.matrix * m.bias;
+  std::vector<std::string> out;
   for (int r = 0; r < 3; ++r) {
-    const double big = B.row(r).cwiseAbs().maxCoeff();
-    const int d = decimals >= 0        ? decimals
-                  : !(big > 0)         ? 4
-                                       : std::max(4, 3 + static_cast<int>(std::ceil(-std::log10(big))));
-    for (int k = 0; k < 3; ++k) {
-      const double b = B(r, k);
-      if (std::round(b * std::pow(10.0, d)) == 0) continue;
-      eqs[r] += fmt::format(" {} {:.{}f}*ACC_f{}", b < 0 ? '-' : '+', std::abs(b), d, "xyz"[k]);
-    }
+    const int d = row_decimals(m.matrix.row(r).cwiseAbs().maxCoeff(), decimals);
+    const int db = std::max(d, row_decimals(B.row(r).cwiseAbs().maxCoeff(), decimals));
+    const Eigen::RowVector3d br = B.row(r);
+    out.push_back(fmt::format("GYR_f{} =", "xyz"[r]) +
+                  equation_row(m.matrix.row(r), "gyr_n", &br, "ACC_f", c[r], db));
   }
-  return eqs;
+  return out;
 }
 
 }  // namespace plumb::exporters

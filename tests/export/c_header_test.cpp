@@ -3,6 +3,7 @@
 // coefficients.
 
 #include "plumb/export/c_header.hpp"
+#include "plumb/export/equations.hpp"
 
 #include <gtest/gtest.h>
 
@@ -265,6 +266,18 @@ TEST(CHeaderExport, GSensitiveGyroTakesTheCalibratedAccelerationAndMatches) {
   EXPECT_NE(h.find("PLUMB_GYRO_G_SENSITIVITY"), std::string::npos);
   TempDir dir;
   round_trip(dir, h, CType::kDouble, rows, cal, 1e-14, "g-sensitive gyro, double");
+}
+
+TEST(GyroEquations, GSensitiveTermsComeBeforeTheOffsetInTheAccelerometersUnits) {
+  models::GyroModel m;
+  m.matrix = Eigen::Matrix3d::Identity();
+  m.bias << 0.5, 0, 0;
+  m.g_sensitivity << 0, 0.002, 0, 0, 0, 0, 0, 0, 0;  // rad/s per m/s^2
+  // The accelerometer outputs g: the coefficient on ACC_fy is G·9.80665.
+  const auto eq = exporters::gyro_equations(m, 4, kStandardGravity);
+  ASSERT_EQ(eq.size(), 3u);
+  EXPECT_EQ(eq[0], "GYR_fx = 1.0000*gyr_nx - 0.0196*ACC_fy - 0.5000");
+  EXPECT_EQ(eq[1], "GYR_fy = 1.0000*gyr_ny + 0.0000");
 }
 
 TEST(CHeaderExport, HeaderSaysUnitsDirectionAndModel) {
