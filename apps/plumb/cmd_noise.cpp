@@ -36,32 +36,16 @@ struct NoiseArgs {
   ReportOutput report;
 };
 
-// The subset of LogArgs that a streamed single log takes.
+// One log with every column, or one file per sensor (accelerometer and/or gyroscope), streamed.
 io::ReadOptions read_options(const LogArgs& a) {
-  if (!a.accel.empty() || !a.gyro.empty() || !a.mag.empty())
-    throw CLI::ValidationError("--accel/--gyro",
-                               "plumb noise reads one log with every column (LOG), streamed; "
-                               "per-sensor files are not supported");
-  if (a.log.empty()) throw CLI::ValidationError("LOG", "no log given");
-  io::ReadOptions o;
-  if (!a.columns.empty()) {
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = a.columns.find(',', start);
-      const std::string name =
-          a.columns.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      const auto r = io::parse_role(name);
-      if (!r)
-        throw CLI::ValidationError("--columns", fmt::format("unknown column role '{}'", name));
-      o.columns.push_back(*r);
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  }
-  if (a.rate_hz > 0) o.rate_hz = a.rate_hz;
-  if (!a.time_units.empty()) o.time_units = parse_time_units(a.time_units);
-  o.skip_bad_rows = a.skip_bad_rows;
-  return o;
+  const bool split = !a.accel.empty() || !a.gyro.empty();
+  if (split && !a.log.empty())
+    throw CLI::ValidationError("LOG", "give one log with every column, or --accel/--gyro files");
+  if (!a.mag.empty())
+    throw CLI::ValidationError("--mag", "plumb noise characterises the accelerometer and the "
+                                        "gyroscope; leave out the magnetometer file");
+  if (!split && a.log.empty()) throw CLI::ValidationError("LOG", "no log given");
+  return a.read_options();
 }
 
 std::string sci(double v) { return fmt::format("{:.4g}", v); }
@@ -150,7 +134,9 @@ void run_noise(const NoiseArgs& a) {
   report::StreamedTraces traces;
   if (report_file)
     o.on_sample = [&traces](std::size_t i, const double* v, std::size_t n) { traces.add(i, v, n); };
-  const calib::NoiseAnalysis r = calib::analyze_still_log(a.log.log, o);
+  const calib::NoiseAnalysis r =
+      a.log.log.empty() ? calib::analyze_still_logs({a.log.accel, a.log.gyro, ""}, o)
+                        : calib::analyze_still_log(a.log.log, o);
   for (const auto& d : r.decisions) note(a.quiet, d);
   for (const auto& w : r.warnings) note(a.quiet, "warning: " + w);
   for (const auto& ax : r.axes)
@@ -228,7 +214,7 @@ void add_noise(CLI::App& app) {
   auto a = std::make_shared<NoiseArgs>();
   auto* sub = app.add_subcommand(
       "noise", "Allan deviation and noise terms of a still recording; Kalibr's imu.yaml");
-  a->log.add_to(*sub, true);
+  a->log.add_to(*sub);
   sub->add_option("-o,--output", a->output, "Kalibr imu.yaml to write");
   sub->add_option("--csv", a->csv, "Allan deviation per axis to write (CSV)");
   sub->add_option("--plot", a->plot, "Allan deviation plot to write (SVG)");

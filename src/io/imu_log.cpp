@@ -39,25 +39,33 @@ std::optional<Units> unit_hint(const Layout& layout, Role a, Role b, Role c, Par
   return std::nullopt;
 }
 
+Only only_of(SensorFile f) {
+  return f == SensorFile::kGyro ? Only::kGyro : f == SensorFile::kMag ? Only::kMag : Only::kAccel;
+}
+
+// A per-sensor file without a header is `t x y z` or `x y z`: peek at it with a plain reader
+// and map its columns to that sensor.
+ReadOptions map_sensor_columns(const std::string& path, ReadOptions options, Only only) {
+  if (only == Only::kAny || !options.columns.empty()) return options;
+  LogReader peek(path, options);
+  const Layout& l = peek.layout();
+  if (!l.has_header && (l.roles.size() == 3 || l.roles.size() == 4)) {
+    options.columns = sensor_columns(only, l.roles.size() == 4);
+  } else if (l.has_header && only != Only::kAccel) {
+    // Header names like "x,y,z" or "ax,ay,az" in a gyro/mag file: take xyz as that sensor.
+    std::vector<Role> roles = l.roles;
+    int k = 0;
+    for (std::size_t i = 0; i < roles.size(); ++i)
+      if (roles[i] >= Role::kAx && roles[i] <= Role::kMz && k < 3)
+        roles[i] = sensor_columns(only, false)[k++];
+    if (k == 3) options.columns = roles;
+  }
+  return options;
+}
+
 Series read_series(const std::string& path, ReadOptions options, Only only) {
   const std::vector<Role> explicit_columns = options.columns;
-  // A per-sensor file without a header is `t x y z` or `x y z`: peek at it with a plain
-  // reader and map its columns to that sensor.
-  if (only != Only::kAny && options.columns.empty()) {
-    LogReader peek(path, options);
-    const Layout& l = peek.layout();
-    if (!l.has_header && (l.roles.size() == 3 || l.roles.size() == 4))
-      options.columns = sensor_columns(only, l.roles.size() == 4);
-    else if (l.has_header && only != Only::kAccel) {
-      // Header names like "x,y,z" or "ax,ay,az" in a gyro/mag file: take xyz as that sensor.
-      std::vector<Role> roles = l.roles;
-      int k = 0;
-      for (std::size_t i = 0; i < roles.size(); ++i)
-        if (roles[i] >= Role::kAx && roles[i] <= Role::kMz && k < 3)
-          roles[i] = sensor_columns(only, false)[k++];
-      if (k == 3) options.columns = roles;
-    }
-  }
+  options = map_sensor_columns(path, options, only);
   const bool mapped_here =
       only != Only::kAny && !options.columns.empty() && explicit_columns.empty();
   LogReader reader(path, options);
@@ -200,6 +208,11 @@ void adopt(ImuLog& log, Series& s, const std::string& path) {
 }
 
 }  // namespace
+
+ReadOptions sensor_file_options(const std::string& path, const ReadOptions& options,
+                                SensorFile sensor) {
+  return map_sensor_columns(path, options, only_of(sensor));
+}
 
 ImuLog read_log(const std::string& path, const ReadOptions& options) {
   Series s = read_series(path, options, Only::kAny);

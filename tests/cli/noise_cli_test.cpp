@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "support/test_support.hpp"
 
@@ -47,6 +48,47 @@ TEST_F(NoiseCli, SimulateStillThenNoiseWritesKalibrCsvAndPlot) {
   EXPECT_NE(plot.find("<polyline"), std::string::npos);
   EXPECT_EQ(plot.find("href"), std::string::npos) << "self-contained";
   EXPECT_EQ(plot.find("<script"), std::string::npos);
+}
+
+// One file per sensor, imu_tk's headerless `t x y z`, streamed in step, gives exactly the
+// figures of the same samples in one log; files that disagree are refused with the line.
+TEST_F(NoiseCli, PerSensorFilesGiveTheSameFiguresAsOneLog) {
+  const std::string rec = dir.path("still.csv");
+  ASSERT_EQ(run_cli("simulate-still -q -o " + rec + " --hours 0.1 --rate 100 --seed 5").exit_code,
+            0);
+  std::istringstream in(test::slurp(rec));
+  std::string line, acc, gyr, acc_bad;
+  std::getline(in, line);  // header
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 7u);
+    acc += f[0] + " " + f[1] + " " + f[2] + " " + f[3] + "\n";
+    gyr += f[0] + " " + f[4] + " " + f[5] + " " + f[6] + "\n";
+    // A copy whose 100th timestamp is off by a millisecond.
+    acc_bad += (n == 99 ? std::to_string(std::stod(f[0]) + 1e-3) : f[0]) + " " + f[1] + " " +
+               f[2] + " " + f[3] + "\n";
+    ++n;
+  }
+  const auto a = dir.write("acc.txt", acc), g = dir.write("gyr.txt", gyr);
+  const auto one = run_cli("noise " + rec + " -o " + dir.path("one.yaml"));
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto two = run_cli("noise --accel " + a + " --gyro " + g +
+                           " --acc-units m/s^2 --gyro-units rad/s -o " + dir.path("two.yaml"));
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  const YAML::Node y1 = YAML::LoadFile(dir.path("one.yaml")),
+                   y2 = YAML::LoadFile(dir.path("two.yaml"));
+  for (const char* key : {"accelerometer_noise_density", "accelerometer_random_walk",
+                          "gyroscope_noise_density", "gyroscope_random_walk", "update_rate"})
+    EXPECT_NEAR(y2[key].as<double>(), y1[key].as<double>(), 1e-6 * y1[key].as<double>()) << key;
+  const auto bad = dir.write("acc_bad.txt", acc_bad);
+  const auto r = run_cli("noise --accel " + bad + " --gyro " + g +
+                         " --acc-units m/s^2 --gyro-units rad/s -o " + dir.path("bad.yaml"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("gyr.txt:100: timestamp"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir.path("bad.yaml")));
 }
 
 TEST_F(NoiseCli, GapIsRefusedWithTheLineOrSplitOnRequest) {

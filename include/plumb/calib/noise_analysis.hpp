@@ -25,6 +25,7 @@
 
 #include "plumb/calib/noise_fit.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/io/imu_log.hpp"
 #include "plumb/io/kalibr_yaml.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/signal/allan.hpp"
@@ -87,6 +88,11 @@ struct NoiseAnalysis {
 /// Reads `path` and characterises its noise. Throws InputError (malformed log, gap, unknown
 /// units) or DataError (too short).
 NoiseAnalysis analyze_still_log(const std::string& path, const NoiseAnalysisOptions& options);
+
+/// The same from one file per sensor (`paths.accel` and/or `paths.gyro`, e.g. imu_tk's
+/// `t x y z` files), streamed in step: they must hold the same samples with the same
+/// timestamps, row by row.
+NoiseAnalysis analyze_still_logs(const io::SplitPaths& paths, const NoiseAnalysisOptions& options);
 
 /// Curves and fits from an accumulator of `names.size()` SI channels (the in-memory path that
 /// analyze_still_log ends with; tests and simulations use it directly).

@@ -44,6 +44,14 @@ struct ImuLog {
 /// Reads a whole log with every sensor's columns. Throws InputError on malformed input.
 ImuLog read_log(const std::string& path, const ReadOptions& options = {});
 
+/// Which sensor a per-sensor file holds.
+enum class SensorFile { kAccel, kGyro, kMag };
+/// Read options that map a per-sensor file's columns (`t x y z`, `x y z`, or a header such as
+/// `t,x,y,z`) to that sensor's roles, for streaming it with LogReader; `options` as given when
+/// it already names the columns.
+ReadOptions sensor_file_options(const std::string& path, const ReadOptions& options,
+                                SensorFile sensor);
+
 /// Files of a recording kept one per sensor; any may be empty (not given).
 struct SplitPaths {
   std::string accel, gyro, mag;
