@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <sstream>
 
 #include "plumb/calib/accel_calibrator.hpp"
@@ -33,6 +32,7 @@ bool AccelPlanOptions::IsValid(std::string* error) const {
   };
   if (poses < 1) return bad("poses must be positive");
   if (!(hold_s > 0)) return bad("hold must be positive");
+  if (!detector.IsValid(error)) return false;
   if (!(still_start_s >= 0)) return bad("still start must not be negative");
   if (!(rate_hz > 0)) return bad("rate must be positive");
   if (!(accel_noise_density > 0)) return bad("accelerometer noise density must be positive");
@@ -134,12 +134,21 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
   // Weights as fit_accel sets them: σ_i = (per-sample σ along gravity)/√n_i, the sample count
   // capped at twice the median. At the identity model the direction w is unit, so the
   // per-sample σ along it is density·√rate on every pose.
-  std::vector<double> counts(n, o.hold_s * o.rate_hz);
-  if (o.still_start_s > 0) counts[0] = o.still_start_s * o.rate_hz;
+  // Samples kept: the detector drops its window and the trims from every still interval.
+  const double loss_s = o.detector.window_s + 2.0 * o.detector.trim_s;
+  plan.kept_s = o.hold_s - loss_s;
+  if (plan.kept_s < o.detector.min_pose_s)
+    throw DataError(fmt::format(
+        "a hold of {:g} s leaves {:.3g} s after the static detector's window and trims ({:g} s); "
+        "it keeps poses of {:g} s or more: hold each pose {:g} s or longer (3 s or more is better)",
+        o.hold_s, plan.kept_s, loss_s, o.detector.min_pose_s, o.detector.min_pose_s + loss_s));
+  const double start_s = o.still_start_s > 0 ? o.still_start_s : o.hold_s;
+  std::vector<double> counts(n, plan.kept_s * o.rate_hz);
+  counts[0] = std::max(0.0, start_s - loss_s) * o.rate_hz;
   const double cap = 2.0 * median_of(counts);
   const double sigma_sample = o.accel_noise_density * std::sqrt(o.rate_hz);
-  plan.sigma_pose = sigma_sample / std::sqrt(o.hold_s * o.rate_hz);
-  plan.recording_s = std::accumulate(counts.begin(), counts.end(), 0.0) / o.rate_hz;
+  plan.sigma_pose = sigma_sample / std::sqrt(plan.kept_s * o.rate_hz);
+  plan.recording_s = start_s + static_cast<double>(n - 1) * o.hold_s;
 
   // Information at the nominal model: identity parameters, pose means g·u.
   Params p = models::AccelModel().params();
@@ -150,7 +159,7 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
   for (std::size_t i = 0; i < n; ++i) {
     Row9 row;
     accel_norm_residual(p, g * plan.directions[i], g, &row);
-    const double sigma_i = sigma_sample / std::sqrt(std::min(counts[i], cap));
+    const double sigma_i = sigma_sample / std::sqrt(std::max(1.0, std::min(counts[i], cap)));
     Jw.row(static_cast<Eigen::Index>(i)) = row / sigma_i;
     Jq.row(static_cast<Eigen::Index>(i)) = row.cwiseProduct(D.transpose()) / g;
   }
@@ -192,9 +201,9 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
         fmt::format("{} poses leave {} degrees of freedom to judge the fit by; plan 15 or more",
                     n, n - 9));
   plan.advice.push_back(fmt::format(
-      "every sigma scales as 1/sqrt(hold) and with the noise density: holding each pose {:g} s "
-      "instead of {:g} s halves them",
-      4 * o.hold_s, o.hold_s));
+      "every sigma scales with the noise density and as 1/sqrt(kept hold): holding each pose "
+      "{:g} s instead of {:g} s halves them",
+      4 * plan.kept_s + loss_s, o.hold_s));
   return plan;
 }
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "plumb/models/accel_model.hpp"
+#include "plumb/signal/static_detector.hpp"
 
 namespace plumb::calib {
 
@@ -21,8 +22,11 @@ namespace plumb::calib {
 /// m/s^2), which is then the unit of the predicted bias sigmas.
 struct AccelPlanOptions {
   int poses = 24;                   ///< still poses, the still start included
-  double hold_s = 3.0;              ///< still time of each pose that the detector keeps [s]
+  double hold_s = 3.0;              ///< time each pose is held still [s]
   double still_start_s = 0.0;       ///< still start (the first pose) [s]; 0: like the others
+  /// The detector that will find the poses: each loses its variance window and the trim at
+  /// both ends (window_s + 2·trim_s, 1.2 s by default) and must keep min_pose_s.
+  signal::StaticDetectorOptions detector;
   double rate_hz = 100.0;           ///< sample rate [Hz]
   double accel_noise_density = 0.0; ///< white noise [unit/√Hz]; > 0
   double gravity = 1.0;             ///< |g| in the same unit (1 for g, 9.80665 for m/s^2)
@@ -41,6 +45,7 @@ struct AccelPlanOptions {
 /// The expected precision of the protocol.
 struct AccelPlan {
   std::vector<Eigen::Vector3d> directions;  ///< unit gravity direction of each pose used
+  double kept_s = 0.0;      ///< still time the detector keeps of each (non-start) pose [s]
   double sigma_pose = 0.0;  ///< noise of one (non-start) pose mean's |a| [unit]
   /// Expected 1-sigma of each parameter (AccelModel::Params order: bias [unit], scale
   /// [relative, 1 = 100 %], nonorthogonality [rad]).
@@ -55,7 +60,7 @@ struct AccelPlan {
   std::vector<std::string> weak_parameters;       ///< amplification above the warn level
   std::vector<std::string> missing_orientations;  ///< e.g. "z near -g"
   std::size_t distinct_orientations = 0;
-  double recording_s = 0.0;  ///< total still time [s] (moves between poses not counted)
+  double recording_s = 0.0;  ///< total still time held [s] (moves between poses not counted)
   std::vector<std::string> advice;  ///< what to change, if anything
 };
 
@@ -72,9 +77,10 @@ std::vector<Eigen::Vector3d> default_plan_directions();
 std::vector<Eigen::Vector3d> parse_plan_directions(const std::string& text,
                                                    const std::string& source);
 
-/// Expected 1-sigma of the 9 accelerometer parameters for `options`. Throws DataError when
-/// the protocol cannot determine them (fewer than 9 poses or distinct orientations, or a
-/// parameter amplified beyond max_amplification), naming the orientations to add.
+/// Expected 1-sigma of the 9 accelerometer parameters for `options`: σ scales as
+/// density/√(hold − window − 2·trim). Throws DataError when the protocol cannot determine
+/// them (fewer than 9 poses or distinct orientations, holds the detector would drop, or a
+/// parameter amplified beyond max_amplification), naming what to add.
 AccelPlan plan_accel(const AccelPlanOptions& options);
 
 }  // namespace plumb::calib
