@@ -1,0 +1,112 @@
+// plumb plan: the expected 1-sigma of each accelerometer parameter for a protocol, before
+// recording it, so users know how many poses and how long a hold they need.
+
+#include <fmt/format.h>
+
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "commands.hpp"
+#include "plumb/calib/plan.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/units.hpp"
+
+namespace plumb::cli {
+namespace {
+
+struct PlanArgs {
+  int poses = 24;
+  double hold_s = 3, still_start_s = 0, rate_hz = 100;
+  double acc_noise = 150e-6;
+  std::string units = "g";
+  std::string directions;
+};
+
+void run(const PlanArgs& a) {
+  calib::AccelPlanOptions o;
+  o.poses = a.poses;
+  o.hold_s = a.hold_s;
+  o.still_start_s = a.still_start_s;
+  o.rate_hz = a.rate_hz;
+  o.accel_noise_density = a.acc_noise;
+  o.gravity = a.units == "g" ? 1.0 : kStandardGravity;
+  if (!a.directions.empty()) {
+    std::ifstream in(a.directions, std::ios::binary);
+    if (!in) throw InputError(fmt::format("{}: cannot open", a.directions));
+    std::ostringstream text;
+    text << in.rdbuf();
+    o.directions = calib::parse_plan_directions(text.str(), a.directions);
+  }
+  std::string why;
+  if (!o.IsValid(&why)) throw CLI::ValidationError("plan", why);
+  const calib::AccelPlan plan = calib::plan_accel(o);
+
+  const std::string& u = a.units;
+  fmt::print("plumb {} plan: accelerometer\n", PLUMB_VERSION);
+  fmt::print("protocol: {} poses ({} distinct orientations, {}), hold {:g} s ({:.3g} s kept){}, "
+             "{:g} Hz\n",
+             a.poses, plan.distinct_orientations,
+             a.directions.empty() ? "cube faces, corners, edges" : a.directions, a.hold_s,
+             plan.kept_s,
+             a.still_start_s > 0 ? fmt::format(", still start {:g} s", a.still_start_s) : "",
+             a.rate_hz);
+  fmt::print("noise:    {:.4g} {}/sqrt(Hz) -> {:.4g} {} per pose mean; {:.0f} s of still data\n",
+             a.acc_noise, u, plan.sigma_pose, u, plan.recording_s);
+  fmt::print(
+      "condition number {:.3g}; worst noise amplification {:.3g}x (calibrate warns above {:g}x, "
+      "refuses above {:g}x)\n\n",
+      plan.condition_number, plan.worst_amplification, o.warn_amplification, o.max_amplification);
+  fmt::print("{:<8}{:>14}  {}\n", "param", "1-sigma", "units");
+  const auto& names = calib::accel_param_names();
+  for (int k = 0; k < 9; ++k) {
+    if (k < 3)
+      fmt::print("{:<8}{:>14.4g}  {}\n", names[k], plan.sigma[k], u);
+    else if (k < 6)
+      fmt::print("{:<8}{:>14.4g}  ppm\n", names[k], plan.sigma[k] * 1e6);
+    else
+      fmt::print("{:<8}{:>14.4g}  mrad\n", names[k], plan.sigma[k] * 1e3);
+  }
+  fmt::print("\n");
+  for (const auto& line : plan.advice) fmt::print("advice: {}\n", line);
+}
+
+}  // namespace
+
+void add_plan(CLI::App& app) {
+  auto a = std::make_shared<PlanArgs>();
+  auto* sub = app.add_subcommand(
+      "plan",
+      "Expected 1-sigma of each accelerometer parameter for a protocol, before recording it "
+      "(from the fit's own information matrix at the nominal model)");
+  sub->add_option("--poses", a->poses, "Still poses, the still start included")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  sub->add_option("--hold", a->hold_s, "Time each pose is held still [s]; the static detector keeps 1.2 s less (its 1 s "
+                  "window and 0.1 s trims)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--still-start", a->still_start_s,
+                  "Still start, the first pose [s]; 0: as long as the others (the fit counts "
+                  "at most twice the median pose)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--rate", a->rate_hz, "Sample rate [Hz]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--accel-noise", a->acc_noise,
+                  "Accelerometer white noise density [units/sqrt(Hz)] (plumb noise measures it; "
+                  "per-sample sigma = density * sqrt(rate))")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--units", a->units, "Units of the noise density and the bias sigmas")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"g", "m/s^2"}));
+  sub->add_option("--directions", a->directions,
+                  "File of gravity directions in the sensor frame, 'x y z' a line, cycled to "
+                  "--poses; default: the 6 faces, 8 corners and 12 edges of a cube")
+      ->check(CLI::ExistingFile);
+  sub->callback([a] { run(*a); });
+}
+
+}  // namespace plumb::cli
