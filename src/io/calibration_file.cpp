@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -31,10 +32,82 @@ std::string mat(const Eigen::Matrix3d& m) {
   throw InputError(fmt::format("{}: {}", source, what));
 }
 
+// A calibration file is a few nested mappings; yaml-cpp's recursive-descent parser would run
+// out of stack on a hostile file nested thousands deep, so such files are refused before
+// it sees them. Counted: flow brackets outside quotes and comments, block sequence entries
+// opened on one line ("- - - x"), and indentation.
+constexpr std::size_t kMaxBytes = 1 << 20;
+constexpr int kMaxDepth = 64;
+
+void check_shape(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxBytes)
+    bad(source, fmt::format("larger than {} bytes: not a plumb calibration file", kMaxBytes));
+  int depth = 0, line = 1;
+  std::size_t i = 0;
+  const std::size_t n = text.size();
+  auto too_deep = [&] {
+    bad(source, fmt::format("line {}: nested deeper than {} levels: not a plumb calibration file",
+                            line, kMaxDepth));
+  };
+  // A quote opens a quoted scalar only where a scalar starts (not the one in "don't").
+  auto starts_scalar = [&](std::size_t at) {
+    while (at > 0 && (text[at - 1] == ' ' || text[at - 1] == '\t')) --at;
+    if (at == 0 || text[at - 1] == '\n') return true;
+    const char p = text[at - 1];
+    return p == ':' || p == '[' || p == '{' || p == ',' || p == '-' || p == '?';
+  };
+  while (i < n) {
+    // At a line start: indentation and "- " entries.
+    std::size_t col = 0;
+    while (i < n && (text[i] == ' ' || text[i] == '\t')) ++i, ++col;
+    int entries = 0;
+    while (i + 1 < n && (text[i] == '-' || text[i] == '?') && (text[i + 1] == ' ')) {
+      ++entries;
+      i += 2;
+      while (i < n && text[i] == ' ') ++i;
+    }
+    if (col > 4 * kMaxDepth || entries > kMaxDepth) too_deep();
+    for (; i < n && text[i] != '\n'; ++i) {
+      const char c = text[i];
+      if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t')) {
+        while (i < n && text[i] != '\n') ++i;
+        break;
+      }
+      if ((c == '"' || c == '\'') && starts_scalar(i)) {
+        for (++i; i < n && text[i] != c; ++i) {
+          if (text[i] == '\\' && c == '"') ++i;
+          if (i < n && text[i] == '\n') ++line;
+        }
+        if (i >= n) break;
+      } else if (c == '[' || c == '{') {
+        if (++depth > kMaxDepth) too_deep();
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+      }
+    }
+    ++i;
+    ++line;
+  }
+}
+
+void expect_map(const YAML::Node& node, const std::string& where, const std::string& source) {
+  if (!node.IsMap())
+    bad(source,
+        fmt::format("{}: expected a mapping of keys (line {})", where, node.Mark().line + 1));
+}
+
+// A scalar's text; a list or mapping where text belongs is an error naming the key.
+std::string text_of(const YAML::Node& n, const std::string& where, const std::string& source) {
+  if (!n.IsScalar())
+    bad(source, fmt::format("{}: expected a single value (line {})", where, n.Mark().line + 1));
+  return n.Scalar();
+}
+
 void check_keys(const YAML::Node& node, const std::string& where,
                 const std::set<std::string>& allowed, const std::string& source) {
+  expect_map(node, where, source);
   for (const auto& kv : node) {
-    const auto key = kv.first.as<std::string>();
+    const auto key = text_of(kv.first, where + " key", source);
     if (!allowed.contains(key))
       bad(source,
           fmt::format("{}: unknown key '{}' (known: {})", where, key, fmt::join(allowed, ", ")));
@@ -49,11 +122,25 @@ YAML::Node need(const YAML::Node& node, const std::string& key, const std::strin
 }
 
 double number(const YAML::Node& n, const std::string& where, const std::string& source) {
+  double v = 0;
   try {
-    return n.as<double>();
+    v = n.as<double>();
   } catch (const YAML::Exception&) {
     bad(source, fmt::format("{}: expected a number (line {})", where, n.Mark().line + 1));
   }
+  // yaml-cpp reads .nan and .inf; no parameter or figure of a calibration is either.
+  if (!std::isfinite(v))
+    bad(source, fmt::format("{}: expected a finite number (line {})", where, n.Mark().line + 1));
+  return v;
+}
+
+// A count (poses, samples): a whole number from 0 to 1e15, so the conversion is exact.
+std::size_t count(const YAML::Node& n, const std::string& where, const std::string& source) {
+  const double v = number(n, where, source);
+  if (!(v >= 0 && v <= 1e15 && v == std::floor(v)))
+    bad(source, fmt::format("{}: expected a whole number of 0 or more (line {})", where,
+                            n.Mark().line + 1));
+  return static_cast<std::size_t>(v);
 }
 
 Eigen::Vector3d vector3(const YAML::Node& n, const std::string& where, const std::string& source) {
@@ -75,7 +162,7 @@ Eigen::Matrix3d matrix3(const YAML::Node& n, const std::string& where, const std
 template <typename Units, typename Parse>
 Units units(const YAML::Node& node, const std::string& key, const std::string& where,
             const std::string& source, Parse parse) {
-  const auto text = need(node, key, where, source).as<std::string>();
+  const auto text = text_of(need(node, key, where, source), where + "." + key, source);
   auto u = parse(text);
   if (!u) bad(source, fmt::format("{}.{}: unknown units '{}'", where, key, text));
   return *u;
@@ -87,9 +174,9 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
              {"model", "input_units", "output_units", "bias", "scale", "nonorthogonality", "matrix",
               "sigma", "fit"},
              source);
-  if (n["model"] && n["model"].as<std::string>() != "seed9")
+  if (n["model"] && text_of(n["model"], w + ".model", source) != "seed9")
     bad(source, fmt::format("{}.model: '{}' is not known to this version (known: seed9)", w,
-                            n["model"].as<std::string>()));
+                            n["model"].Scalar()));
   AccelBlock b;
   b.model.input_units = units<AccelUnits>(n, "input_units", w, source, parse_accel_units);
   b.model.output_units = units<AccelUnits>(n, "output_units", w, source, parse_accel_units);
@@ -131,12 +218,12 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
                 "threshold_factor"},
                source);
     AccelFitInfo fi;
-    fi.poses =
-        static_cast<std::size_t>(number(need(f, "poses", fw, source), fw + ".poses", source));
+    fi.poses = count(need(f, "poses", fw, source), fw + ".poses", source);
     fi.rmse_before = number(need(f, "rmse_before", fw, source), fw + ".rmse_before", source);
     fi.rmse_after = number(need(f, "rmse_after", fw, source), fw + ".rmse_after", source);
     fi.units = units<AccelUnits>(f, "units", fw, source, parse_accel_units);
-    if (f["before_model"]) fi.before_model = f["before_model"].as<std::string>();
+    if (f["before_model"])
+      fi.before_model = text_of(f["before_model"], fw + ".before_model", source);
     if (f["gravity"]) fi.gravity = number(f["gravity"], fw + ".gravity", source);
     if (f["threshold_factor"])
       fi.threshold_factor = number(f["threshold_factor"], fw + ".threshold_factor", source);
@@ -176,8 +263,7 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
     const std::string fw = w + ".fit";
     check_keys(f, fw, {"motions", "residual_before_deg", "residual_after_deg"}, source);
     GyroFitInfo fi;
-    fi.motions =
-        static_cast<std::size_t>(number(need(f, "motions", fw, source), fw + ".motions", source));
+    fi.motions = count(need(f, "motions", fw, source), fw + ".motions", source);
     fi.residual_before_deg =
         number(need(f, "residual_before_deg", fw, source), fw + ".residual_before_deg", source);
     fi.residual_after_deg =
@@ -218,10 +304,8 @@ MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
     const std::string fw = w + ".fit";
     check_keys(f, fw, {"samples", "rejected", "rmse_before", "rmse_after", "coverage"}, source);
     MagFitInfo fi;
-    fi.samples =
-        static_cast<std::size_t>(number(need(f, "samples", fw, source), fw + ".samples", source));
-    fi.rejected =
-        static_cast<std::size_t>(number(need(f, "rejected", fw, source), fw + ".rejected", source));
+    fi.samples = count(need(f, "samples", fw, source), fw + ".samples", source);
+    fi.rejected = count(need(f, "rejected", fw, source), fw + ".rejected", source);
     fi.rmse_before = number(need(f, "rmse_before", fw, source), fw + ".rmse_before", source);
     fi.rmse_after = number(need(f, "rmse_after", fw, source), fw + ".rmse_after", source);
     fi.coverage = number(need(f, "coverage", fw, source), fw + ".coverage", source);
@@ -324,6 +408,7 @@ std::string to_yaml(const CalibrationFile& file) {
 }
 
 CalibrationFile parse_calibration(const std::string& text, const std::string& source) {
+  check_shape(text, source);
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -331,18 +416,20 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& so
     bad(source, fmt::format("line {}: not valid YAML: {}", e.mark.line + 1, e.msg));
   }
   if (!root.IsMap()) bad(source, "not a plumb calibration file (expected a YAML mapping)");
-  const YAML::Node fmtn = root["format"];
-  if (!fmtn) bad(source, fmt::format("missing key 'format' (expected '{}')", kCalibrationFormat));
-  const auto version = fmtn.as<std::string>();
-  if (version != kCalibrationFormat)
-    bad(source,
-        fmt::format("format '{}' is not supported (expected '{}')", version, kCalibrationFormat));
-  check_keys(root, "top level",
-             {"format", "generator", "accelerometer", "gyroscope", "magnetometer", "noise"},
-             source);
   CalibrationFile f;
-  if (root["generator"]) f.generator = root["generator"].as<std::string>();
+  // Every value is checked for its kind before it is converted; the catch is the last guard,
+  // so no YAML exception ever leaves the reader as anything but a one-line InputError.
   try {
+    const YAML::Node fmtn = root["format"];
+    if (!fmtn) bad(source, fmt::format("missing key 'format' (expected '{}')", kCalibrationFormat));
+    const auto version = text_of(fmtn, "format", source);
+    if (version != kCalibrationFormat)
+      bad(source,
+          fmt::format("format '{}' is not supported (expected '{}')", version, kCalibrationFormat));
+    check_keys(root, "top level",
+               {"format", "generator", "accelerometer", "gyroscope", "magnetometer", "noise"},
+               source);
+    if (root["generator"]) f.generator = text_of(root["generator"], "generator", source);
     if (root["accelerometer"]) f.accelerometer = parse_accel(root["accelerometer"], source);
     if (root["gyroscope"]) f.gyroscope = parse_gyro(root["gyroscope"], source);
     if (root["magnetometer"]) f.magnetometer = parse_mag(root["magnetometer"], source);
