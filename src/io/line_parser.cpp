@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -179,6 +180,11 @@ void LineParser::parse(std::uint64_t number, std::string_view text, std::vector<
       bad(number, fields_[i].empty() ? fmt::format("column '{}': empty field", L.names[i])
                                      : fmt::format("column '{}': not a number: \"{}\"", L.names[i],
                                                    fields_[i].substr(0, 40)));
+      return;
+    }
+    if (r != Role::kTime && std::abs(v[static_cast<int>(r)]) > kMaxReading) {
+      bad(number, fmt::format("column '{}': beyond float range: \"{}\"", L.names[i],
+                              fields_[i].substr(0, 40)));
       return;
     }
   }

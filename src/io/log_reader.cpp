@@ -173,7 +173,10 @@ LogReader::LogReader(std::string path, ReadOptions options)
     file_size_ = size > 0 ? static_cast<std::uint64_t>(size) : 0;
     std::fseek(file_, 0, SEEK_SET);
   }
-  buffer_.resize(kChunkBytes);
+  // A small file gets a buffer its size (the live parser opens one per layout attempt); a
+  // large one, or one of unknown size, reads in 1 MiB chunks.
+  buffer_.resize(file_size_ > 0 ? std::clamp<std::size_t>(file_size_ + 1, 4096, kChunkBytes)
+                                : kChunkBytes);
   detect_layout();
 }
 
@@ -502,6 +505,17 @@ bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
   row.line = number;
   if (row.fields.size() != layout_.roles.size()) {
     error = fmt::format("expected {} fields, found {}", layout_.roles.size(), row.fields.size());
+    // A row cut by another delimiter than the log's: say so, it is the usual cause.
+    for (const char d : {',', ';', '\t'}) {
+      if (d == layout_.delimiter || (d == '\t' && layout_.delimiter == ' ') ||
+          text.find(d) == std::string_view::npos)
+        continue;
+      error += fmt::format(" (this row is separated by '{}', the log by {})",
+                           d == '\t' ? "\\t" : std::string(1, d),
+                           layout_.delimiter == ' ' ? std::string("blanks")
+                                                    : fmt::format("'{}'", layout_.delimiter));
+      break;
+    }
     return false;
   }
   row.value.fill(std::numeric_limits<double>::quiet_NaN());
@@ -522,6 +536,11 @@ bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
       error = f.empty()
                   ? fmt::format("column '{}': {}", layout_.names[i], why)
                   : fmt::format("column '{}': {}: \"{}\"", layout_.names[i], why, f.substr(0, 40));
+      return false;
+    }
+    if (r != Role::kTime && std::abs(v) > kMaxReading) {
+      error = fmt::format("column '{}': beyond float range: \"{}\"", layout_.names[i],
+                          row.fields[i].substr(0, 40));
       return false;
     }
     row.value[static_cast<int>(r)] = v;

@@ -154,6 +154,10 @@ bool is_comment_line(std::string_view trimmed_line);
 /// True when a line holds control bytes (NUL, or below 0x20 other than tab): binary noise.
 bool looks_binary(std::string_view line);
 
+/// Largest magnitude of a sensor reading accepted [any units]: the float range, which every
+/// IMU's output and every firmware that applies a calibration lives in. Time is exempt.
+inline constexpr double kMaxReading = 3.4028234663852886e38;
+
 /// Parse a whole field as a finite double; false if it is not exactly one number.
 bool parse_double(std::string_view field, double& value);
 
