@@ -392,7 +392,34 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
     factors = options.sweep_factors;
   PLUMB_ENSURE(!factors.empty(), "no threshold factors to try");
 
+  // Poses flattened against the accelerometer's range read a wrong |a|: left out, counted.
+  const AccelExtremes extremes = accel_extremes(log);
+  auto drop_saturated = [&](std::vector<StillPose>& poses) {
+    std::string note;
+    std::size_t dropped = 0;
+    for (auto it = poses.begin(); it != poses.end();) {
+      const unsigned axes = saturated_axes(log, *it, extremes);
+      if (axes == 0) {
+        ++it;
+        continue;
+      }
+      if (dropped++ == 0) {
+        const int k = (axes & 1u) ? 0 : (axes & 2u) ? 1 : 2;
+        const Eigen::Vector3d mean = it->accel_mean_raw;
+        note = fmt::format("pose at {:.1f}-{:.1f} s reads {} pinned at {:g}", it->t_begin_s,
+                           it->t_end_s, "xyz"[k], mean[k]);
+      }
+      it = poses.erase(it);
+    }
+    return dropped == 0 ? std::string()
+                        : fmt::format(
+                              "{} saturated poses left out (first: {}): the sensor's "
+                              "range was hit; record with a wider range",
+                              dropped, note);
+  };
+
   std::optional<std::size_t> best;
+  std::vector<std::string> trial_saturation(factors.size());
   std::vector<std::vector<StillPose>> trial_poses(factors.size());
   std::vector<AccelFitSummary> trial_fits(factors.size());
   std::string last_failure;
@@ -401,6 +428,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
     t.factor = factors[k];
     trial_poses[k] = summarize_poses(log, detector.intervals(out.still_start, factors[k]),
                                      options.merge_angle_deg);
+    trial_saturation[k] = drop_saturated(trial_poses[k]);
     t.poses = trial_poses[k].size();
     try {
       trial_fits[k] = fit_accel(trial_poses[k], fit);
@@ -412,7 +440,8 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
       if (!best || t.sigma_hat < out.sweep[*best].sigma_hat) best = k;
     } catch (const DataError& e) {
       t.failure = e.what();
-      last_failure = e.what();
+      if (!trial_saturation[k].empty()) t.failure += "; " + trial_saturation[k];
+      last_failure = t.failure;
     }
     out.sweep.push_back(t);
   }
@@ -421,6 +450,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   out.threshold_auto = !options.threshold_factor;
   out.poses = std::move(trial_poses[*best]);
   out.fit = std::move(trial_fits[*best]);
+  if (!trial_saturation[*best].empty()) out.fit.warnings.push_back(trial_saturation[*best]);
   return out;
 }
 

@@ -87,4 +87,34 @@ std::vector<StillPose> summarize_poses(const io::ImuLog& log,
   return out;
 }
 
+AccelExtremes accel_extremes(const io::ImuLog& log) {
+  AccelExtremes e;
+  if (log.accel_raw.empty()) return e;
+  e.lo = e.hi = log.accel_raw.front();
+  for (const auto& a : log.accel_raw) {
+    e.lo = e.lo.cwiseMin(a);
+    e.hi = e.hi.cwiseMax(a);
+  }
+  return e;
+}
+
+unsigned saturated_axes(const io::ImuLog& log, const StillPose& pose, const AccelExtremes& ext) {
+  if (pose.sample_count == 0 || pose.parts.empty()) return 0;
+  std::array<std::size_t, 3> pinned{};
+  std::array<bool, 3> varies{};
+  const Eigen::Vector3d& first = log.accel_raw[pose.parts.front().begin];
+  for (const auto& part : pose.parts)
+    for (std::size_t i = part.begin; i < part.end; ++i)
+      for (int k = 0; k < 3; ++k) {
+        const double v = log.accel_raw[i][k];
+        pinned[k] += v == ext.lo[k] || v == ext.hi[k];
+        varies[k] = varies[k] || v != first[k];
+      }
+  unsigned axes = 0;
+  for (int k = 0; k < 3; ++k)
+    if (2 * pinned[k] >= pose.sample_count && (varies[(k + 1) % 3] || varies[(k + 2) % 3]))
+      axes |= 1u << k;
+  return axes;
+}
+
 }  // namespace plumb::calib

@@ -17,6 +17,7 @@ bool StaticDetectorOptions::IsValid(std::string* error) const {
   if (!(window_s > 0)) return bad("window_s must be positive");
   if (!(min_pose_s > 0)) return bad("min_pose_s must be positive");
   if (!(trim_s >= 0)) return bad("trim_s must not be negative");
+  if (!(max_gap_s > 0)) return bad("max_gap_s must be positive");
   if (!(min_still_start_s >= min_pose_s)) return bad("min_still_start_s must be >= min_pose_s");
   return true;
 }
@@ -61,6 +62,14 @@ StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions opti
   std::string why;
   PLUMB_ENSURE(options_.IsValid(&why), why);
   PLUMB_ENSURE(log.has_accel() || log.has_gyro(), "static detection needs accel or gyro");
+  for (std::size_t i = 1; i < log.t_s.size(); ++i) {
+    const double step = log.t_s[i] - log.t_s[i - 1];
+    if (step > options_.max_gap_s)
+      throw DataError(fmt::format(
+          "{}: the timestamps jump by {:.1f} s after t = {:.2f} s (sample {}); still poses need "
+          "one continuous recording: cut the log at the gap",
+          log.source, step, log.t_s[i - 1] - log.t_s.front(), i));
+  }
   window_ = std::max<std::size_t>(
       3, static_cast<std::size_t>(std::lround(options_.window_s * log.rate_hz)));
   if (log.has_accel()) acc_var_ = windowed_variance_norm(log.accel_raw, window_);

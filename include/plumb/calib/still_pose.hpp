@@ -3,6 +3,7 @@
 /// A still pose: one static interval of a log reduced to the statistics the calibrators use.
 
 #include <Eigen/Core>
+#include <array>
 #include <vector>
 
 #include "plumb/io/imu_log.hpp"
@@ -30,5 +31,18 @@ struct StillPose {
 std::vector<StillPose> summarize_poses(const io::ImuLog& log,
                                        const std::vector<signal::SampleRange>& ranges,
                                        double merge_angle_deg = 0.0);
+
+/// The range the accelerometer reached in a log, to tell poses pinned at it (saturated).
+struct AccelExtremes {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();  ///< smallest reading per axis [input units]
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();  ///< largest reading per axis [input units]
+};
+AccelExtremes accel_extremes(const io::ImuLog& log);
+
+/// Axes on which `pose` is saturated, bit k for axis k: half or more of its samples read
+/// exactly the log's extreme on that axis while another axis shows noise in the pose (noise
+/// does not vanish from one axis in one orientation; a reading flattened against the range
+/// does).
+unsigned saturated_axes(const io::ImuLog& log, const StillPose& pose, const AccelExtremes& ext);
 
 }  // namespace plumb::calib

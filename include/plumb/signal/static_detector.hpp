@@ -24,6 +24,9 @@ struct StaticDetectorOptions {
   double trim_s = 0.1;
   /// Use the gyroscope's variance too, when the log has one.
   bool use_gyro = true;
+  /// Longest step between timestamps accepted [s]; a longer gap is refused (DataError): the
+  /// sensor may have moved unseen, and the sample-count windows would straddle it.
+  double max_gap_s = 10.0;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
@@ -46,6 +49,7 @@ struct StillStart {
 /// Windowed variance norms at every sample, computed once and thresholded many times.
 class StaticDetector {
  public:
+  /// Throws DataError when the timestamps have a gap longer than options.max_gap_s.
   StaticDetector(const io::ImuLog& log, StaticDetectorOptions options);
 
   /// Finds the still start; throws DataError when the log has none (`no still start: ...`).
