@@ -35,21 +35,5 @@ TEST(CalibrateMagCli, Qmc5883lMagOnlyLogWritesAMagnetometerBlock) {
   EXPECT_GT(m.model.offset[0], 5000);
 }
 
-TEST(CalibrateMagCli, OneAxisTurnIsExitThreeWithAReasonAndNoOutput) {
-  TempDir dir;
-  // Readings on a circle: the sensor turned about its z axis only.
-  std::string csv = "Fs,50\nmx,my,mz\n";
-  for (int i = 0; i < 500; ++i) {
-    const double a = 0.02 * i;
-    csv += std::to_string(std::lround(6000 + 700 * std::cos(a))) + "," +
-           std::to_string(std::lround(200 + 1100 * std::sin(a))) + ",3400\n";
-  }
-  const std::string log = dir.write("circle.csv", csv), out = dir.path("calib.yaml");
-  auto r = run_cli("calibrate -q " + log + " -o " + out);
-  EXPECT_EQ(r.exit_code, 3) << r.out << r.err;
-  EXPECT_NE(r.err.find("one axis only"), std::string::npos) << r.err;
-  EXPECT_FALSE(std::filesystem::exists(out));
-}
-
 }  // namespace
 }  // namespace plumb

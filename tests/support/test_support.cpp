@@ -42,11 +42,13 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-CliResult run_cli(const std::string& args) {
+CliResult run_cli(const std::string& args, double timeout_s) {
   TempDir tmp;
   const std::string out = tmp.path("stdout"), err = tmp.path("stderr");
+  const std::string limit =
+      timeout_s > 0 ? "timeout -k 5 " + std::to_string(timeout_s) + " " : std::string();
   const std::string cmd =
-      std::string(PLUMB_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
+      limit + std::string(PLUMB_CLI) + " " + args + " >" + out + " 2>" + err + " </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

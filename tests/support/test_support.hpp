@@ -38,8 +38,9 @@ struct CliResult {
   int exit_code = -1;
   std::string out, err;
 };
-/// Runs `plumb <args>` (a shell-quoted argument string).
-CliResult run_cli(const std::string& args);
+/// Runs `plumb <args>` (a shell-quoted argument string); with `timeout_s` > 0 it is killed
+/// after that long and the exit code is 124 (timeout(1)'s).
+CliResult run_cli(const std::string& args, double timeout_s = 0);
 
 /// Reads a whole file.
 std::string slurp(const std::string& path);
