@@ -34,6 +34,7 @@ struct CalibrateArgs {
   std::string compare;
   std::string accel_from;
   bool quiet = false;
+  bool json = false;  // the summary as JSON on stdout (export/run_summary.hpp), no text
   MagArgs mag;
 };
 
@@ -177,8 +178,13 @@ io::GyroBlock gyro_block(const calib::GyroCalibration& g) {
   return b;
 }
 
-void run(const CalibrateArgs& args) {
+void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
   const io::ImuLog log = args.log.read();
+  summary.log = log.source;
+  summary.samples = log.size();
+  summary.rate_hz = log.rate_hz;
+  summary.duration_s = log.duration_s();
+  summary.warnings = log.warnings;
   for (const auto& d : log.decisions) note(args.quiet, "read: " + d);
   for (const auto& w : log.warnings) note(args.quiet, "warning: " + w);
   if (!log.has_accel() && !log.has_mag())
@@ -217,36 +223,46 @@ void run(const CalibrateArgs& args) {
       fit_mag_from_args(log, args.mag, acc ? &*acc : nullptr);
   for (const auto& n : mag ? mag->notes : std::vector<std::string>{}) note(args.quiet, n);
 
-  fmt::print("plumb {} calibrate\n", PLUMB_VERSION);
-  fmt::print("log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
-             log.rate_hz, log.duration_s());
+  const bool text = !args.json;
+  if (text) {
+    fmt::print("plumb {} calibrate\n", PLUMB_VERSION);
+    fmt::print("log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
+               log.rate_hz, log.duration_s());
+  }
   io::CalibrationFile file;
   file.generator = std::string("plumb ") + PLUMB_VERSION;
   if (acc && !args.accel_from.empty()) {
-    fmt::print("accelerometer: given by {} (not fitted); {} poses; RMSE of |a| - g {:.6f} {}\n",
-               args.accel_from, acc->poses.size(), acc->fit.rmse_after,
-               to_string(acc->fit.model.output_units));
+    if (text)
+      fmt::print("accelerometer: given by {} (not fitted); {} poses; RMSE of |a| - g {:.6f} {}\n",
+                 args.accel_from, acc->poses.size(), acc->fit.rmse_after,
+                 to_string(acc->fit.model.output_units));
     io::AccelBlock given;
     given.model = acc->fit.model;
     file.accelerometer = given;
   } else if (acc) {
-    print_accel(args, log, *acc);
+    if (text) print_accel(args, log, *acc);
     file.accelerometer = accel_block(*acc);
     for (const auto& w : acc->fit.warnings) note(args.quiet, "warning: " + w);
   }
   if (gyr) {
-    print_gyro(args, *gyr);
+    if (text) print_gyro(args, *gyr);
     file.gyroscope = gyro_block(*gyr);
     for (const auto& w : gyr->warnings) note(args.quiet, "warning: " + w);
   }
   if (mag) {
-    print_mag(*mag);
+    if (text) print_mag(*mag);
     file.magnetometer = mag_block(*mag);
     for (const auto& w : mag->warnings) note(args.quiet, "warning: " + w);
   }
 
+  for (const auto* w : {acc ? &acc->fit.warnings : nullptr, gyr ? &gyr->warnings : nullptr,
+                        mag ? &mag->warnings : nullptr})
+    if (w != nullptr) summary.warnings.insert(summary.warnings.end(), w->begin(), w->end());
+  summary.calibration = file;
+
   if (!args.output.empty()) {
     io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());
+    summary.written.push_back(args.output);
     note(args.quiet, fmt::format("wrote {}", args.output));
   }
   if (!args.compare.empty() && file.accelerometer)
@@ -295,11 +311,19 @@ void add_calibrate(CLI::App& app) {
                   "Use this accelerometer calibration instead of fitting one (plumb YAML or imu_tk "
                   ".calib), e.g. to calibrate the gyroscope when the poses cannot pin the "
                   "accelerometer");
+  auto* json = sub->add_flag("--json", args->json,
+                             "Print the summary as JSON on stdout instead of text, also on "
+                             "failure (for scripts; see the README)");
   sub->add_option("--compare", args->compare,
                   "Compare with another calibration on this log: plumb YAML, or imu_tk "
-                  "ACC.calib[,GYRO.calib] (output units m/s^2 and rad/s)");
+                  "ACC.calib[,GYRO.calib] (output units m/s^2 and rad/s)")
+      ->excludes(json);
   args->mag.add_to(*sub);
-  sub->callback([args] { run(*args); });
+  sub->callback([args] {
+    exporters::RunSummary summary;
+    summary.command = "calibrate";
+    run_with_summary(args->json, summary, [&] { run(*args, summary); });
+  });
 }
 
 }  // namespace plumb::cli

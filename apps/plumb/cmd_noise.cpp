@@ -31,6 +31,7 @@ struct NoiseArgs {
   int points_per_decade = 10;
   double max_tau_fraction = 0.1;
   bool progress = false, quiet = false;
+  bool json = false;  // the summary as JSON on stdout (export/run_summary.hpp), no text
 };
 
 // The subset of LogArgs that a streamed single log takes.
@@ -103,7 +104,7 @@ void print_summary(const calib::NoiseAnalysis& r) {
   }
 }
 
-void run_noise(const NoiseArgs& a) {
+void run_noise(const NoiseArgs& a, exporters::RunSummary& summary) {
   calib::NoiseAnalysisOptions o;
   o.read = read_options(a.log);
   if (!a.log.acc_units.empty()) {
@@ -142,13 +143,19 @@ void run_noise(const NoiseArgs& a) {
       std::fflush(stderr);
     };
   const calib::NoiseAnalysis r = calib::analyze_still_log(a.log.log, o);
+  summary.log = r.source;
+  summary.samples = r.samples;
+  summary.rate_hz = r.rate_hz;
+  summary.duration_s = r.duration_s;
+  summary.warnings = r.warnings;
+  summary.noise = r;
   for (const auto& d : r.decisions) note(a.quiet, d);
   for (const auto& w : r.warnings) note(a.quiet, "warning: " + w);
   for (const auto& ax : r.axes)
     for (const auto& n : ax.fit.notes) note(a.quiet, fmt::format("{}: {}", ax.name, n));
   std::vector<std::string> inputs = a.log.inputs();
   if (!a.calibration.empty()) inputs.push_back(a.calibration);
-  if (!a.quiet) print_summary(r);
+  if (!a.quiet && !a.json) print_summary(r);
   if (!a.output.empty()) {
     io::KalibrImuNoise k = r.kalibr();
     k.rostopic = a.rostopic;
@@ -159,10 +166,12 @@ void run_noise(const NoiseArgs& a) {
                     "3Q^2/tau^2 + N^2/tau + (2ln2/pi)B^2 + K^2 tau/3 + R^2 tau^2/2",
                     r.samples, r.rate_hz, r.duration_s));
     io::write_kalibr_yaml(a.output, k, inputs);
+    summary.written.push_back(a.output);
     note(a.quiet, fmt::format("wrote {} (Kalibr imu.yaml)", a.output));
   }
   if (!a.csv.empty()) {
     io::write_file_atomic(a.csv, exporters::adev_csv(r), inputs);
+    summary.written.push_back(a.csv);
     note(a.quiet, fmt::format("wrote {} (Allan deviation per axis)", a.csv));
   }
   if (!a.plot.empty()) {
@@ -171,6 +180,7 @@ void run_noise(const NoiseArgs& a) {
         exporters::adev_svg(r, fmt::format("Allan deviation: {} ({:.6g} Hz, {:.0f} s)", r.source,
                                            r.rate_hz, r.duration_s)),
         inputs);
+    summary.written.push_back(a.plot);
     note(a.quiet, fmt::format("wrote {} (plot)", a.plot));
   }
 }
@@ -243,7 +253,14 @@ void add_noise(CLI::App& app) {
       ->check(CLI::Range(0.001, 0.5));
   sub->add_flag("--progress", a->progress, "Show progress even when stderr is not a terminal");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing but errors");
-  sub->callback([a] { run_noise(*a); });
+  sub->add_flag("--json", a->json,
+                "Print the summary as JSON on stdout instead of text, also on failure (for "
+                "scripts; see the README)");
+  sub->callback([a] {
+    exporters::RunSummary summary;
+    summary.command = "noise";
+    run_with_summary(a->json, summary, [&] { run_noise(*a, summary); });
+  });
 }
 
 void add_simulate_still(CLI::App& app) {

@@ -2,10 +2,12 @@
 // Command-line pieces shared by the subcommands: the log-reading flags, and printing.
 
 #include <CLI/CLI.hpp>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "plumb/export/run_summary.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 
@@ -38,6 +40,11 @@ io::CalibrationFile load_calibration_spec(const std::string& spec, const io::Cal
 /// Prints the parameters of `a` and `b` side by side and their residuals on `log`.
 void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b,
                       const io::ImuLog& log, const std::string& name_a, const std::string& name_b);
+
+/// Runs a subcommand's body; with `json` prints `summary` as JSON on stdout afterwards, also
+/// when the body throws: the error goes into the summary and is rethrown, so main still
+/// prints its one line and exits with its code.
+void run_with_summary(bool json, exporters::RunSummary& summary, const std::function<void()>& body);
 
 /// Prints to stderr unless quiet.
 void note(bool quiet, const std::string& line);

@@ -1,0 +1,84 @@
+#include "plumb/export/run_summary.hpp"
+
+#include <fmt/format.h>
+
+#include "export/json_writer.hpp"
+#include "plumb/export/json.hpp"
+
+namespace plumb::exporters {
+namespace {
+
+using json::num;
+using json::Object;
+using json::str;
+
+std::string axis(const calib::AxisNoise& a, double rate_hz) {
+  const auto& f = a.fit;
+  Object o(6);
+  o.add("name", str(a.name))
+      .add("unit", str(a.unit))
+      .add("adev_1s", num(a.adev_1s))
+      .add("white", num(f.fit.white))
+      .add("white_sigma", num(f.sigma.white))
+      .add("white_discrete", num(f.fit.white_discrete(rate_hz)))
+      .add("bias_instability", num(f.fit.bias_instability))
+      .add("bias_instability_sigma", num(f.sigma.bias_instability))
+      .add("random_walk", num(f.random_walk_reported))
+      .add("random_walk_sigma", num(f.sigma.rate_random_walk))
+      .add("random_walk_is_bound", f.random_walk_is_bound ? "true" : "false")
+      .add("chi2_per_dof", num(f.chi2_per_dof));
+  return o.text();
+}
+
+}  // namespace
+
+std::string_view status_name(ExitCode code) {
+  switch (code) {
+    case ExitCode::kOk:
+      return "ok";
+    case ExitCode::kUsage:
+      return "usage";
+    case ExitCode::kBadInput:
+      return "bad_input";
+    case ExitCode::kUnsupported:
+      return "unsupported";
+    case ExitCode::kInternal:
+      break;
+  }
+  return "internal";
+}
+
+std::string to_json(const RunSummary& s) {
+  Object root(0);
+  root.add("plumb", str(PLUMB_VERSION))
+      .add("command", str(s.command))
+      .add("exit_code", std::to_string(static_cast<int>(s.exit_code)))
+      .add("status", str(status_name(s.exit_code)))
+      .add("error", s.exit_code == ExitCode::kOk ? "null" : str(s.error));
+  if (!s.log.empty()) {
+    Object log(2);
+    log.add("source", str(s.log))
+        .add("samples", std::to_string(s.samples))
+        .add("rate_hz", num(s.rate_hz))
+        .add("duration_s", num(s.duration_s));
+    root.add("log", log.text());
+  }
+  root.add("warnings", json::strings(s.warnings)).add("written", json::strings(s.written));
+  if (s.calibration) {
+    std::string cal = to_json(*s.calibration);
+    if (!cal.empty() && cal.back() == '\n') cal.pop_back();
+    root.add("calibration", json::indented(cal, 2));
+  }
+  if (s.noise) {
+    std::string axes = "[";
+    for (std::size_t i = 0; i < s.noise->axes.size(); ++i)
+      axes += fmt::format("{}\n      {}", i ? "," : "", axis(s.noise->axes[i], s.noise->rate_hz));
+    axes += s.noise->axes.empty() ? "]" : "\n    ]";
+    Object noise(2);
+    noise.add("segments", std::to_string(s.noise->segments)).add("axes", axes);
+    root.add("noise", noise.text());
+  }
+  return root.text() + "\n";
+}
+
+}  // namespace plumb::exporters

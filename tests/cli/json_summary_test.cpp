@@ -1,0 +1,111 @@
+// `--json` on calibrate and noise: one JSON object on stdout whatever the outcome, its
+// exit_code agreeing with the process's, the figures of a success, the error of a failure.
+// Read back with yaml-cpp (JSON is YAML).
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+
+#include "support/test_support.hpp"
+
+namespace plumb {
+namespace {
+
+using test::run_cli;
+using test::TempDir;
+
+YAML::Node parse(const std::string& json) {
+  try {
+    return YAML::Load(json);
+  } catch (const YAML::Exception& e) {
+    ADD_FAILURE() << "not JSON: " << e.what() << "\n" << json;
+    return {};
+  }
+}
+
+TEST(JsonSummary, CalibrateSuccessHoldsTheFiguresAndWhatWasWritten) {
+  TempDir dir;
+  const std::string rec = dir.path("rec.csv"), out = dir.path("calib.yaml");
+  ASSERT_EQ(run_cli("simulate -q -o " + rec + " --seed 5").exit_code, 0);
+  const auto r = run_cli("calibrate -q --json " + rec + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << "-q: nothing on stderr: " << r.err;
+  const YAML::Node j = parse(r.out);
+  EXPECT_EQ(j["command"].as<std::string>(), "calibrate");
+  EXPECT_EQ(j["exit_code"].as<int>(), 0);
+  EXPECT_EQ(j["status"].as<std::string>(), "ok");
+  EXPECT_TRUE(j["error"].IsNull());
+  EXPECT_EQ(j["log"]["source"].as<std::string>(), rec);
+  EXPECT_GT(j["log"]["samples"].as<int>(), 1000);
+  ASSERT_TRUE(j["written"].IsSequence());
+  ASSERT_EQ(j["written"].size(), 1u);
+  EXPECT_EQ(j["written"][0].as<std::string>(), out);
+  EXPECT_TRUE(std::filesystem::exists(out));
+  EXPECT_TRUE(j["warnings"].IsSequence());
+  const YAML::Node acc = j["calibration"]["accelerometer"];
+  ASSERT_TRUE(acc.IsMap()) << r.out;
+  EXPECT_EQ(acc["fit"]["poses"].as<int>(), 24);
+  EXPECT_LT(acc["fit"]["rmse_after"].as<double>(), acc["fit"]["rmse_before"].as<double>());
+  EXPECT_EQ(acc["sigma"]["scale"].size(), 3u);
+  EXPECT_GT(acc["sigma"]["scale"][0].as<double>(), 0.0);
+  EXPECT_EQ(acc["scale"].size(), 3u);
+  EXPECT_TRUE(j["calibration"]["gyroscope"]["fit"]["residual_after_deg"].IsScalar());
+}
+
+TEST(JsonSummary, CalibrateFailureHoldsTheErrorAndNoCalibration) {
+  TempDir dir;
+  const std::string rec = dir.path("rec.csv"), out = dir.path("calib.yaml");
+  ASSERT_EQ(run_cli("simulate -q -o " + rec + " --poses 7").exit_code, 0);
+  const auto r = run_cli("calibrate -q --json " + rec + " -o " + out);
+  EXPECT_EQ(r.exit_code, 3);
+  const YAML::Node j = parse(r.out);
+  EXPECT_EQ(j["exit_code"].as<int>(), 3);
+  EXPECT_EQ(j["status"].as<std::string>(), "unsupported");
+  EXPECT_EQ("plumb: " + j["error"].as<std::string>() + "\n", r.err);
+  EXPECT_FALSE(j["calibration"]) << r.out;
+  EXPECT_EQ(j["written"].size(), 0u);
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(JsonSummary, CalibrateBadInputIsStatusBadInput) {
+  TempDir dir;
+  const auto log = dir.write("log.csv", "t,ax,ay,az\n0,0,0,1\n0.01,0,0,1\n0.02,0,0,1.2.3\n");
+  const auto r = run_cli("calibrate --json " + log);
+  EXPECT_EQ(r.exit_code, 2);
+  const YAML::Node j = parse(r.out);
+  EXPECT_EQ(j["status"].as<std::string>(), "bad_input");
+  EXPECT_NE(j["error"].as<std::string>().find(":4: column 'az': not a number"), std::string::npos);
+  EXPECT_FALSE(j["log"]) << "no log was read";
+}
+
+TEST(JsonSummary, CompareWithJsonIsAUsageError) {
+  const auto r = run_cli("calibrate x.csv --json --compare y.yaml");
+  EXPECT_EQ(r.exit_code, 1);
+}
+
+TEST(JsonSummary, NoiseHoldsEveryAxisAndTheKalibrFile) {
+  TempDir dir;
+  const std::string rec = dir.path("still.csv"), out = dir.path("imu.yaml");
+  ASSERT_EQ(run_cli("simulate-still -q -o " + rec + " --hours 0.1 --rate 100 --seed 3").exit_code,
+            0);
+  const auto r = run_cli("noise -q --json " + rec + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const YAML::Node j = parse(r.out);
+  EXPECT_EQ(j["command"].as<std::string>(), "noise");
+  EXPECT_EQ(j["status"].as<std::string>(), "ok");
+  EXPECT_EQ(j["written"][0].as<std::string>(), out);
+  const YAML::Node axes = j["noise"]["axes"];
+  ASSERT_TRUE(axes.IsSequence()) << r.out;
+  ASSERT_EQ(axes.size(), 6u);
+  EXPECT_EQ(axes[0]["name"].as<std::string>(), "accel x");
+  EXPECT_EQ(axes[5]["unit"].as<std::string>(), "rad/s");
+  for (const auto& a : axes) {
+    EXPECT_GT(a["white"].as<double>(), 0.0);
+    EXPECT_GT(a["white_sigma"].as<double>(), 0.0);
+    EXPECT_TRUE(a["random_walk_is_bound"].IsScalar());
+  }
+}
+
+}  // namespace
+}  // namespace plumb
