@@ -255,9 +255,12 @@ void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
     for (const auto& w : mag->warnings) note(args.quiet, "warning: " + w);
   }
 
-  for (const auto* w : {acc ? &acc->fit.warnings : nullptr, gyr ? &gyr->warnings : nullptr,
-                        mag ? &mag->warnings : nullptr})
-    if (w != nullptr) summary.warnings.insert(summary.warnings.end(), w->begin(), w->end());
+  auto add_warnings = [&summary](const std::vector<std::string>& w) {
+    summary.warnings.insert(summary.warnings.end(), w.begin(), w.end());
+  };
+  if (acc) add_warnings(acc->fit.warnings);
+  if (gyr) add_warnings(gyr->warnings);
+  if (mag) add_warnings(mag->warnings);
   summary.calibration = file;
 
   if (!args.output.empty()) {
