@@ -445,7 +445,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
     }
     out.sweep.push_back(t);
   }
-  if (!best) throw DataError(last_failure);
+  if (!best) throw about(log.source, DataError(last_failure));
   out.threshold_factor = factors[*best];
   out.threshold_auto = !options.threshold_factor;
   out.poses = std::move(trial_poses[*best]);

@@ -598,7 +598,12 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
           "magnetometer units: counts (not stated in the log; override with --mag-units)");
     }
   }
-  MagCalibration s = fit_mag(log.mag_raw, o);
+  MagCalibration s;
+  try {
+    s = fit_mag(log.mag_raw, o);
+  } catch (const DataError& e) {
+    throw about(log.source, e);
+  }
   s.notes = std::move(notes);
   if (!reference || !log.has_accel()) return s;
 

@@ -41,6 +41,10 @@ class DataError : public Error {
   [[nodiscard]] ExitCode exit_code() const override { return ExitCode::kUnsupported; }
 };
 
+/// `e` with its message starting with `source: ` (the file it is about), unless it already
+/// does, so a refusal from deep in a fit still names the log.
+[[nodiscard]] DataError about(const std::string& source, const DataError& e);
+
 [[noreturn]] void ensure_failed(const char* expr, const char* file, int line,
                                 const std::string& msg);
 
