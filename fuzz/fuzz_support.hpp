@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
@@ -37,8 +38,13 @@ class ScratchFile {
 
   /// Replaces the file's content with `bytes`; returns its path.
   const std::string& write(std::string_view bytes) {
-    const int fd = ::open(path_.c_str(), O_WRONLY | O_TRUNC);
-    if (fd < 0) std::abort();
+    const int fd = ::open(path_.c_str(), O_WRONLY | O_TRUNC | O_CREAT, 0600);
+    if (fd < 0) {
+      // Not the reader's input at fault: say so before giving up (a descriptor leak in a
+      // reader showed up here first, as EMFILE).
+      std::perror(path_.c_str());
+      std::abort();
+    }
     std::size_t done = 0;
     while (done < bytes.size()) {
       const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);

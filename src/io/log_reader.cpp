@@ -177,7 +177,16 @@ LogReader::LogReader(std::string path, ReadOptions options)
   // large one, or one of unknown size, reads in 1 MiB chunks.
   buffer_.resize(file_size_ > 0 ? std::clamp<std::size_t>(file_size_ + 1, 4096, kChunkBytes)
                                 : kChunkBytes);
-  detect_layout();
+  try {
+    detect_layout();
+  } catch (...) {
+    // A throwing constructor runs no destructor: without this every refused file kept its
+    // descriptor open (found by fuzzing: the process ran out of descriptors; `plumb record`
+    // opens a reader per layout attempt).
+    std::fclose(file_);
+    file_ = nullptr;
+    throw;
+  }
 }
 
 LogReader::~LogReader() {

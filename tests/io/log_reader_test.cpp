@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "plumb/core/error.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "support/test_support.hpp"
@@ -242,6 +244,18 @@ TEST(LogReader, StreamsRowsPastTheSampledLines) {
     ++n;
   }
   EXPECT_EQ(n, 5000);
+}
+
+TEST(LogReader, ARefusedFileLeavesNoDescriptorOpen) {
+  TempDir dir;
+  const std::string empty = dir.write("empty.csv", "");
+  auto open_fds = [] {
+    return std::distance(std::filesystem::directory_iterator("/proc/self/fd"),
+                         std::filesystem::directory_iterator());
+  };
+  const auto before = open_fds();
+  for (int i = 0; i < 100; ++i) EXPECT_THROW(LogReader(empty, {}), InputError);
+  EXPECT_EQ(open_fds(), before);
 }
 
 }  // namespace
