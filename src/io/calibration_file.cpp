@@ -203,11 +203,16 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   if (n["sigma"]) {
     const auto& s = n["sigma"];
     check_keys(s, w + ".sigma", {"bias", "scale", "nonorthogonality"}, source);
+    // Read before the comma initializer: one that a throw leaves half-filled asserts
+    // (found by fuzzing with Eigen's assertions on).
+    const Eigen::Vector3d sb =
+        vector3(need(s, "bias", w + ".sigma", source), w + ".sigma.bias", source);
+    const Eigen::Vector3d ss =
+        vector3(need(s, "scale", w + ".sigma", source), w + ".sigma.scale", source);
+    const Eigen::Vector3d sn = vector3(need(s, "nonorthogonality", w + ".sigma", source),
+                                       w + ".sigma.nonorthogonality", source);
     models::AccelModel::Params p;
-    p << vector3(need(s, "bias", w + ".sigma", source), w + ".sigma.bias", source),
-        vector3(need(s, "scale", w + ".sigma", source), w + ".sigma.scale", source),
-        vector3(need(s, "nonorthogonality", w + ".sigma", source), w + ".sigma.nonorthogonality",
-                source);
+    p << sb, ss, sn;
     b.sigma = p;
   }
   if (n["fit"]) {

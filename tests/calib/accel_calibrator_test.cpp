@@ -55,7 +55,8 @@ TEST(AccelNormResidual, AnalyticJacobianMatchesCentralDifferences) {
     p << 100 * nd(rng), 100 * nd(rng), 100 * nd(rng), 1e-4 * (1 + 0.1 * nd(rng)),
         1e-4 * (1 + 0.1 * nd(rng)), 1e-4 * (1 + 0.1 * nd(rng)), 0.05 * nd(rng), 0.05 * nd(rng),
         0.05 * nd(rng);
-    const Eigen::Vector3d a(1e4 * nd(rng), 1e4 * nd(rng), 1e4 * nd(rng));
+    Eigen::Vector3d a;  // drawn in order: constructor arguments are not (g++ and clang differ)
+    for (int k = 0; k < 3; ++k) a[k] = 1e4 * nd(rng);
     Eigen::Matrix<double, 1, 9> J;
     accel_norm_residual(p, a, 1.0, &J);
     for (int k = 0; k < 9; ++k) {
@@ -66,7 +67,8 @@ TEST(AccelNormResidual, AnalyticJacobianMatchesCentralDifferences) {
       const double num =
           (accel_norm_residual(pp, a, 1.0, nullptr) - accel_norm_residual(pm, a, 1.0, nullptr)) /
           (2 * h);
-      ASSERT_NEAR(J[k], num, 1e-6 * std::max(1.0, std::abs(num)))
+      // 1e-5: the central difference's own rounding reaches 1e-6 on some draws.
+      ASSERT_NEAR(J[k], num, 1e-5 * std::max(1.0, std::abs(num)))
           << "trial " << trial << " parameter " << k;
     }
   }

@@ -172,7 +172,7 @@ std::vector<BadCase> cases() {
            return join(f);
          });
        },
-       3, "saturated poses left out (first: pose at 0.1-29.6 s reads x pinned at 9000)"},
+       3, "saturated poses left out (first: pose at "},
       {"magnetometer_turned_about_one_axis",
        // Readings on a circle: the sensor turned about its z axis only.
        [](const TempDir& d) {

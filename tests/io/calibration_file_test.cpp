@@ -56,6 +56,15 @@ TEST(CalibrationFile, NonFiniteNumbersAndBadCountsAreRefused) {
   }
 }
 
+TEST(CalibrationFile, AMalformedSigmaIsAnInputError) {
+  // Found by fuzzing: the error thrown halfway through Eigen's comma initializer aborted.
+  const std::string acc =
+      "accelerometer:\n  input_units: counts\n  output_units: g\n  bias: [1, 2, 3]\n"
+      "  scale: [1, 1, 1]\n  sigma: {bias: [1, 1, 1], scale: [1, 1, 1], nonorthogonality: x}\n";
+  EXPECT_EQ(refusal(kHead + acc),
+            "c.yaml: accelerometer.sigma.nonorthogonality: expected a list of 3 numbers (line 7)");
+}
+
 TEST(CalibrationFile, NestingThatWouldExhaustTheStackIsRefusedFirst) {
   EXPECT_EQ(refusal(kHead + "x: " + std::string(100000, '[')),
             "c.yaml: line 2: nested deeper than 64 levels: not a plumb calibration file");
