@@ -39,9 +39,11 @@ target_include_directories(plumb_fuzz_readers
   PRIVATE ${PROJECT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR})
 target_link_libraries(plumb_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
 target_compile_definitions(plumb_fuzz_readers PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
+# Assertions on whatever the build type (-UNDEBUG): Eigen's checks find what a release
+# build would let pass silently.
 target_compile_options(plumb_fuzz_readers PUBLIC
   -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-  -fno-omit-frame-pointer -g -O1)
+  -fno-omit-frame-pointer -g -O1 -UNDEBUG)
 target_link_options(plumb_fuzz_readers PUBLIC -fsanitize=address,undefined)
 
 set(PLUMB_FUZZ_DIR ${CMAKE_CURRENT_BINARY_DIR})
