@@ -98,21 +98,18 @@ void LineParser::add_line(std::string_view line, std::vector<LiveSample>& out) {
   held_.push_back({number, std::string(t)});
   if (!t.empty() && !is_comment_line(t)) ++held_content_;
   if (held_content_ >= next_attempt_ && try_decide(false)) {
-    std::vector<Held> held = std::move(held_);
-    held_.clear();
-    for (const auto& h : held) {
-      if (h.text.empty() || is_comment_line(h.text)) continue;
-      if (h.number < layout_->first_data_line)
-        ++header_lines_;
-      else
-        parse(h.number, h.text, out);
-    }
+    replay_held(out);
   }
 }
 
 void LineParser::finish(std::vector<LiveSample>& out) {
   if (layout_ || !layout_error_.empty() || held_content_ == 0) return;
   if (!try_decide(true)) return;
+  replay_held(out);
+}
+
+void LineParser::replay_held(std::vector<LiveSample>& out) {
+  // The lines held while the layout was undecided: headers counted, data parsed.
   std::vector<Held> held = std::move(held_);
   held_.clear();
   for (const auto& h : held) {

@@ -100,6 +100,7 @@ class LineParser {
     std::string text;
   };
   bool try_decide(bool final);
+  void replay_held(std::vector<LiveSample>& out);
   void parse(std::uint64_t number, std::string_view text, std::vector<LiveSample>& out);
   void bad(std::uint64_t number, const std::string& why);
 
