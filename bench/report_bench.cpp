@@ -96,7 +96,8 @@ void ReportNoise1h(benchmark::State& state) {
       for (double& c : v) c = 0.01 * static_cast<double>(i % 97);
       traces.add(i, v, 6);
     }
-    const std::string html = plumb::report::render_html(plumb::report::noise_report(a, {}, &traces));
+    const std::string html =
+        plumb::report::render_html(plumb::report::noise_report(a, {}, &traces));
     bytes = html.size();
     benchmark::DoNotOptimize(html.data());
   }

@@ -171,9 +171,10 @@ void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g, Acce
   }
   if (g.pose_rates && g.pose_rates->poses > 0) {
     const auto& p = *g.pose_rates;
-    fmt::print("still-pose rates: RMS spread {:.3g} {} over {} poses, {:.3g} {} about b + G*a "
-               "(F = {:.1f})\n",
-               p.spread_constant, out_u, p.poses, p.spread_linear, out_u, p.f_statistic);
+    fmt::print(
+        "still-pose rates: RMS spread {:.3g} {} over {} poses, {:.3g} {} about b + G*a "
+        "(F = {:.1f})\n",
+        p.spread_constant, out_u, p.poses, p.spread_linear, out_u, p.f_statistic);
   }
   if (gs) {
     print_matrix("G", m.g_sensitivity, decimals_for(m.g_sensitivity.cwiseAbs().maxCoeff()));
@@ -185,11 +186,11 @@ void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g, Acce
     fmt::print("bias vs temperature: {} {}/degC about {:.2f} degC (span {:.2f} degC, {} points)\n",
                fmt_vec(l.slope, 5), in_u, l.ref_temp_c, l.span_c, l.points);
   }
-  fmt::print("compensation (gyr_n raw in {}, GYR_f calibrated in {}{}):\n", in_u, out_u,
-             gs ? fmt::format(", ACC_f the calibrated accelerometer in {}", to_string(acc_units))
-                : "");
-  for (const auto& e : exporters::gyro_equations(
-           m, -1, accel_factor(acc_units, AccelUnits::kMetersPerSecond2)))
+  fmt::print(
+      "compensation (gyr_n raw in {}, GYR_f calibrated in {}{}):\n", in_u, out_u,
+      gs ? fmt::format(", ACC_f the calibrated accelerometer in {}", to_string(acc_units)) : "");
+  for (const auto& e :
+       exporters::gyro_equations(m, -1, accel_factor(acc_units, AccelUnits::kMetersPerSecond2)))
     fmt::print("  {}\n", e);
 }
 

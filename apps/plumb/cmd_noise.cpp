@@ -43,8 +43,9 @@ io::ReadOptions read_options(const LogArgs& a) {
   if (split && !a.log.empty())
     throw CLI::ValidationError("LOG", "give one log with every column, or --accel/--gyro files");
   if (!a.mag.empty())
-    throw CLI::ValidationError("--mag", "plumb noise characterises the accelerometer and the "
-                                        "gyroscope; leave out the magnetometer file");
+    throw CLI::ValidationError("--mag",
+                               "plumb noise characterises the accelerometer and the "
+                               "gyroscope; leave out the magnetometer file");
   if (!split && a.log.empty()) throw CLI::ValidationError("LOG", "no log given");
   return a.read_options();
 }
@@ -135,9 +136,9 @@ void run_noise(const NoiseArgs& a, exporters::RunSummary& summary) {
   report::StreamedTraces traces;
   if (report_file)
     o.on_sample = [&traces](std::size_t i, const double* v, std::size_t n) { traces.add(i, v, n); };
-  const calib::NoiseAnalysis r =
-      a.log.log.empty() ? calib::analyze_still_logs({a.log.accel, a.log.gyro, ""}, o)
-                        : calib::analyze_still_log(a.log.log, o);
+  const calib::NoiseAnalysis r = a.log.log.empty()
+                                     ? calib::analyze_still_logs({a.log.accel, a.log.gyro, ""}, o)
+                                     : calib::analyze_still_log(a.log.log, o);
   summary.log = r.source;
   summary.samples = r.samples;
   summary.rate_hz = r.rate_hz;

@@ -44,13 +44,12 @@ void run(const PlanArgs& a) {
 
   const std::string& u = a.units;
   fmt::print("plumb {} plan: accelerometer\n", PLUMB_VERSION);
-  fmt::print("protocol: {} poses ({} distinct orientations, {}), hold {:g} s ({:.3g} s kept){}, "
-             "{:g} Hz\n",
-             a.poses, plan.distinct_orientations,
-             a.directions.empty() ? "cube faces, corners, edges" : a.directions, a.hold_s,
-             plan.kept_s,
-             a.still_start_s > 0 ? fmt::format(", still start {:g} s", a.still_start_s) : "",
-             a.rate_hz);
+  fmt::print(
+      "protocol: {} poses ({} distinct orientations, {}), hold {:g} s ({:.3g} s kept){}, "
+      "{:g} Hz\n",
+      a.poses, plan.distinct_orientations,
+      a.directions.empty() ? "cube faces, corners, edges" : a.directions, a.hold_s, plan.kept_s,
+      a.still_start_s > 0 ? fmt::format(", still start {:g} s", a.still_start_s) : "", a.rate_hz);
   fmt::print("noise:    {:.4g} {}/sqrt(Hz) -> {:.4g} {} per pose mean; {:.0f} s of still data\n",
              a.acc_noise, u, plan.sigma_pose, u, plan.recording_s);
   fmt::print(
@@ -82,7 +81,8 @@ void add_plan(CLI::App& app) {
   sub->add_option("--poses", a->poses, "Still poses, the still start included")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  sub->add_option("--hold", a->hold_s, "Time each pose is held still [s]; the static detector keeps 1.2 s less (its 1 s "
+  sub->add_option("--hold", a->hold_s,
+                  "Time each pose is held still [s]; the static detector keeps 1.2 s less (its 1 s "
                   "window and 0.1 s trims)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

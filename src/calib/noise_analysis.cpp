@@ -173,9 +173,10 @@ class StillRows {
 
   StillRows(const io::SplitPaths& p, const io::ReadOptions& o) {
     if (!p.mag.empty())
-      throw InputError(fmt::format("{}: plumb noise characterises the accelerometer and the "
-                                   "gyroscope; leave out the magnetometer file",
-                                   p.mag));
+      throw InputError(
+          fmt::format("{}: plumb noise characterises the accelerometer and the "
+                      "gyroscope; leave out the magnetometer file",
+                      p.mag));
     if (p.accel.empty() && p.gyro.empty()) throw InputError("no log given");
     if (!p.accel.empty())
       a_ = std::make_unique<io::LogReader>(
@@ -203,8 +204,7 @@ class StillRows {
       layout_.unit_hints[static_cast<int>(r)] = gl.unit_hints[static_cast<int>(r)];
     }
     for (const auto& d : gl.decisions) layout_.decisions.push_back(g_->path() + ": " + d);
-    if (gl.has(io::Role::kTime) && gl.time_units)
-      g_seconds_ = seconds_per(*gl.time_units);
+    if (gl.has(io::Role::kTime) && gl.time_units) g_seconds_ = seconds_per(*gl.time_units);
     if (layout_.has(io::Role::kTime) && layout_.time_units)
       a_seconds_ = seconds_per(*layout_.time_units);
   }

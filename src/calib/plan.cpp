@@ -50,13 +50,13 @@ const std::vector<std::string>& accel_param_names() {
 }
 
 std::vector<Eigen::Vector3d> default_plan_directions() {
-  std::vector<Eigen::Vector3d> d = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
-                                    {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  std::vector<Eigen::Vector3d> d = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                    {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
   // Corners: opposite pairs interleaved, so the first few already mix every pair of axes.
-  for (const Eigen::Vector3d& c : {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(-1, -1, -1),
-                                  Eigen::Vector3d(1, -1, -1), Eigen::Vector3d(-1, 1, 1),
-                                  Eigen::Vector3d(-1, 1, -1), Eigen::Vector3d(1, -1, 1),
-                                  Eigen::Vector3d(-1, -1, 1), Eigen::Vector3d(1, 1, -1)})
+  for (const Eigen::Vector3d& c :
+       {Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(-1, -1, -1), Eigen::Vector3d(1, -1, -1),
+        Eigen::Vector3d(-1, 1, 1), Eigen::Vector3d(-1, 1, -1), Eigen::Vector3d(1, -1, 1),
+        Eigen::Vector3d(-1, -1, 1), Eigen::Vector3d(1, 1, -1)})
     d.push_back(c.normalized());
   for (const Eigen::Vector3d& e :
        {Eigen::Vector3d(1, 1, 0), Eigen::Vector3d(-1, -1, 0), Eigen::Vector3d(1, 0, 1),
@@ -82,8 +82,8 @@ std::vector<Eigen::Vector3d> parse_plan_directions(const std::string& text,
     fields.clear();
     fields.str(line);
     if (!(fields >> d[0] >> d[1] >> d[2]) || (fields >> rest) || !d.allFinite() || !(d.norm() > 0))
-      throw InputError(fmt::format("{}:{}: expected a non-zero direction 'x y z', got '{}'",
-                                   source, number, line));
+      throw InputError(fmt::format("{}:{}: expected a non-zero direction 'x y z', got '{}'", source,
+                                   number, line));
     out.push_back(d);
   }
   if (out.empty()) throw InputError(fmt::format("{}: no directions", source));
@@ -107,7 +107,8 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
       double best = -1;
       for (const auto& u : plan.directions) best = std::max(best, sgn * u[k]);
       if (best < std::cos(55.0 / kDegPerRad))
-        plan.missing_orientations.push_back(fmt::format("{} near {}g", "xyz"[k], sgn > 0 ? "+" : "-"));
+        plan.missing_orientations.push_back(
+            fmt::format("{} near {}g", "xyz"[k], sgn > 0 ? "+" : "-"));
     }
   const std::string add_missing =
       plan.missing_orientations.empty()
@@ -197,9 +198,8 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
     plan.advice.push_back(fmt::format("no pose with {}; add some for a firmer fit",
                                       fmt::join(plan.missing_orientations, ", ")));
   if (n < 12)
-    plan.advice.push_back(
-        fmt::format("{} poses leave {} degrees of freedom to judge the fit by; plan 15 or more",
-                    n, n - 9));
+    plan.advice.push_back(fmt::format(
+        "{} poses leave {} degrees of freedom to judge the fit by; plan 15 or more", n, n - 9));
   plan.advice.push_back(fmt::format(
       "every sigma scales with the noise density and as 1/sqrt(kept hold): holding each pose "
       "{:g} s instead of {:g} s halves them",

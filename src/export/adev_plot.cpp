@@ -100,9 +100,10 @@ void draw_adev_panel(std::string& out, const std::vector<const calib::AxisNoise*
       out += fmt::format(
           "<circle class=\"data read-off\" cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"6\" fill=\"none\" "
           "stroke=\"{}\" stroke-width=\"1.5\"><title>{} read-off {}: {:.4g} {} at tau = {:.4g} "
-          "s</title></circle>\n<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"10\" fill=\"{}\">{}</text>\n",
-          panel.X(tau_s), panel.Y(s), col, a->name, name, value, a->unit, tau_s,
-          panel.X(tau_s) + 7, panel.Y(s) - 7, col, name);
+          "s</title></circle>\n<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"10\" "
+          "fill=\"{}\">{}</text>\n",
+          panel.X(tau_s), panel.Y(s), col, a->name, name, value, a->unit, tau_s, panel.X(tau_s) + 7,
+          panel.Y(s) - 7, col, name);
     };
     mark(r.white_tau_s, "N", r.white);
     mark(r.min_tau_s, "B", r.bias_instability);

@@ -152,8 +152,7 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
             "{}: the gyroscope is g-sensitive but the calibration has no accelerometer block "
             "to give the specific force",
             src));
-      to_mps2 = accel_factor(file.accelerometer->model.output_units,
-                             AccelUnits::kMetersPerSecond2);
+      to_mps2 = accel_factor(file.accelerometer->model.output_units, AccelUnits::kMetersPerSecond2);
       s.B = Eigen::Matrix3d(-to_mps2 * m.g_sensitivity);
       s.model[0] = "w = M*(w_raw - b_g) - G*a   (seed eq. 3.2; M = R*T_g*S_g: misalignment to the";
       s.model.insert(s.model.begin() + 2,
@@ -193,8 +192,8 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
   for (const auto& s : sections) {
     check_finite(s, src);
     if (s.B && !s.B->allFinite())
-      throw InputError(fmt::format("{}: {}: g-sensitivity is not finite; nothing to export", src,
-                                   s.sensor));
+      throw InputError(
+          fmt::format("{}: {}: g-sensitivity is not finite; nothing to export", src, s.sensor));
   }
 
   const std::string P = upper(prefix);
@@ -240,20 +239,22 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     o += fmt::format("#define {}_OFFSET {{{}, {}, {}}}\n\n", N, c_literal(s.c[0], type),
                      c_literal(s.c[1], type), c_literal(s.c[2], type));
     if (s.B) {
-      o += fmt::format("/* g-sensitivity: out += {}_G_SENSITIVITY * acc, acc as {}_accel_correct "
-                       "gives it */\n",
-                       N, prefix);
+      o += fmt::format(
+          "/* g-sensitivity: out += {}_G_SENSITIVITY * acc, acc as {}_accel_correct "
+          "gives it */\n",
+          N, prefix);
       o += fmt::format("#define {}_G_SENSITIVITY {}\n\n", N, initializer(*s.B, type));
-      o += fmt::format("/* {} and the calibrated accelerometer reading of the same instant -> {} "
-                       "*/\n",
-                       s.input, s.output);
+      o += fmt::format(
+          "/* {} and the calibrated accelerometer reading of the same instant -> {} "
+          "*/\n",
+          s.input, s.output);
       o += fmt::format(
           "static inline void {}_{}_correct(const {} raw[3], const {} acc[3], {} out[3]) {{\n",
           prefix, s.name, T, T, T);
     } else {
       o += fmt::format("/* {} -> {} */\n", s.input, s.output);
-      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {} out[3]) {{\n",
-                       prefix, s.name, T, T);
+      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {} out[3]) {{\n", prefix,
+                       s.name, T, T);
     }
     // Copy first so that out may alias raw; only the inputs some row uses (no unused
     // variables under -Wall -Werror, though a valid calibration uses all three).
@@ -270,8 +271,7 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     else
       o += "  (void)raw;\n";
     if (s.B && s.B->isZero(0.0)) o += "  (void)acc;\n";
-    for (int r = 0; r < 3; ++r)
-      o += fmt::format("  out[{}] = {};\n", r, expanded_row(s, r, type));
+    for (int r = 0; r < 3; ++r) o += fmt::format("  out[{}] = {};\n", r, expanded_row(s, r, type));
     o += "}\n\n";
   }
   o += "#ifdef __cplusplus\n}  /* extern \"C\" */\n#endif\n\n";

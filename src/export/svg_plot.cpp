@@ -13,11 +13,20 @@ std::string escape(std::string_view s) {
   o.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
+      case '<':
+        o += "&lt;";
+        break;
+      case '>':
+        o += "&gt;";
+        break;
+      case '&':
+        o += "&amp;";
+        break;
+      case '"':
+        o += "&quot;";
+        break;
+      default:
+        o += c;
     }
   }
   return o;
@@ -155,8 +164,8 @@ void Panel::frame(std::string_view title, std::string_view x_label, std::string_
   for (double v : y_.ticks(y_ticks)) {
     grid_y(y_(v), "#ddd");
     out_ += fmt::format(
-        "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"11\" text-anchor=\"end\">{}</text>\n",
-        x0_ - 5, y_(v) + 4, tick_text(y_, v));
+        "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"11\" text-anchor=\"end\">{}</text>\n", x0_ - 5,
+        y_(v) + 4, tick_text(y_, v));
   }
   out_ += fmt::format(
       "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
@@ -178,9 +187,8 @@ void Panel::frame(std::string_view title, std::string_view x_label, std::string_
         x0_ - 52, y0_ + h_ / 2, escape(y_label));
 }
 
-void Panel::line(const std::vector<double>& x, const std::vector<double>& y,
-                 std::string_view color, double stroke_width, std::string_view tooltip,
-                 bool dashed) {
+void Panel::line(const std::vector<double>& x, const std::vector<double>& y, std::string_view color,
+                 double stroke_width, std::string_view tooltip, bool dashed) {
   const std::size_t n = std::min(x.size(), y.size());
   std::string pts;
   pts.reserve(n * 14);
@@ -219,8 +227,8 @@ void Panel::points(const std::vector<double>& x, const std::vector<double>& y,
   }
 }
 
-void Panel::dots(const std::vector<double>& x, const std::vector<double>& y,
-                 std::string_view color, double size, double opacity) {
+void Panel::dots(const std::vector<double>& x, const std::vector<double>& y, std::string_view color,
+                 double size, double opacity) {
   const std::size_t n = std::min(x.size(), y.size());
   std::string d;
   d.reserve(n * 14);
@@ -234,8 +242,8 @@ void Panel::dots(const std::vector<double>& x, const std::vector<double>& y,
       d, color, size, opacity);
 }
 
-void Panel::band(double x0, double x1, std::string_view fill, double opacity,
-                 std::string_view text, std::string_view tooltip) {
+void Panel::band(double x0, double x1, std::string_view fill, double opacity, std::string_view text,
+                 std::string_view tooltip) {
   const double a = cx(x0), b = cx(x1);
   out_ += fmt::format(
       "<rect class=\"data\" x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.2f}\" height=\"{:.1f}\" "
@@ -284,8 +292,8 @@ void Panel::text(double x, double y, std::string_view s, int size, std::string_v
 }
 
 void Panel::legend(const std::vector<LegendEntry>& entries, Place place) {
-  double x = place == Place::kInsideLeft    ? x0_ + 10
-             : place == Place::kInsideRight ? x0_ + w_ - 190
+  double x = place == Place::kInsideLeft     ? x0_ + 10
+             : place == Place::kInsideRight  ? x0_ + w_ - 190
              : place == Place::kOutsideRight ? x0_ + w_ + 10
                                              : x0_;
   double y = place == Place::kBelow ? y0_ + h_ + 50 : y0_ + 14;

@@ -241,16 +241,15 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
 
 GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   const std::string w = "gyroscope";
-  check_keys(
-      n, w,
-      {"model", "input_units", "output_units", "bias", "matrix", "g_sensitivity", "sigma", "fit",
-       "decomposition"},
-      source);
+  check_keys(n, w,
+             {"model", "input_units", "output_units", "bias", "matrix", "g_sensitivity", "sigma",
+              "fit", "decomposition"},
+             source);
   GyroBlock b;
   const std::string model = n["model"] ? n["model"].as<std::string>() : "matrix";
   if (model != "matrix" && model != "g-sensitive")
-    bad(source, fmt::format("{}.model: unknown model '{}' (expected matrix or g-sensitive)", w,
-                            model));
+    bad(source,
+        fmt::format("{}.model: unknown model '{}' (expected matrix or g-sensitive)", w, model));
   if ((model == "g-sensitive") != static_cast<bool>(n["g_sensitivity"]))
     bad(source, fmt::format("{}: model '{}' {} a g_sensitivity key", w, model,
                             model == "g-sensitive" ? "needs" : "does not take"));
@@ -266,8 +265,7 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
     const auto& s = n["sigma"];
     check_keys(s, w + ".sigma", {"bias", "matrix", "g_sensitivity"}, source);
     if (s["g_sensitivity"])
-      b.g_sensitivity_sigma =
-          matrix3(s["g_sensitivity"], w + ".sigma.g_sensitivity", source);
+      b.g_sensitivity_sigma = matrix3(s["g_sensitivity"], w + ".sigma.g_sensitivity", source);
     models::GyroModel::Params p;
     p.head<3>() = vector3(need(s, "bias", w + ".sigma", source), w + ".sigma.bias", source);
     const Eigen::Matrix3d m =

@@ -53,12 +53,12 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
   for (int k = 0; k < 3; ++k)
     t.rows.push_back(row(tn[k], m.nonorthogonality[k], fit.sigma[6 + k], "1", sig));
   t.rows.push_back(row("|g|", fit.gravity, 0, out_u, false));
-  t.rows.push_back(row("RMSE of |a| − g before (" + fit.before_model + ")", fit.rmse_before, 0,
-                       out_u, false));
+  t.rows.push_back(
+      row("RMSE of |a| − g before (" + fit.before_model + ")", fit.rmse_before, 0, out_u, false));
   t.rows.push_back(row("RMSE of |a| − g after", fit.rmse_after, 0, out_u, false));
   t.rows.push_back(row("poses", static_cast<double>(cal.poses.size()), 0, "", false));
-  t.rows.push_back(row("still threshold (× still start variance)", cal.threshold_factor, 0, "",
-                       false));
+  t.rows.push_back(
+      row("still threshold (× still start variance)", cal.threshold_factor, 0, "", false));
   t.rows.push_back(row("chi²/dof", fit.chi2_per_dof, 0, "", false));
   t.lines = exporters::accel_equations(m);
   r.parameters.push_back(std::move(t));
@@ -74,8 +74,7 @@ void add_gyro_table(ReportData& r, const calib::GyroCalibration& g, double accel
                    {},
                    {}};
   for (int k = 0; k < 3; ++k)
-    t.rows.push_back(
-        row(fmt::format("b_g{}", kAxisNames[k]), m.bias[k], g.sigma[k], in_u, sig));
+    t.rows.push_back(row(fmt::format("b_g{}", kAxisNames[k]), m.bias[k], g.sigma[k], in_u, sig));
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       t.rows.push_back(row(fmt::format("M_{}{}", kAxisNames[i], kAxisNames[j]), m.matrix(i, j),
@@ -116,18 +115,19 @@ void add_mag_table(ReportData& r, const calib::MagCalibration& c) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       t.rows.push_back(row(fmt::format("A_{}{}", kAxisNames[i], kAxisNames[j]), m.matrix(i, j),
-                           c.matrix_sigma(i, j), per("", in_u).substr(1), !m.aligned_to_accelerometer));
+                           c.matrix_sigma(i, j), per("", in_u).substr(1),
+                           !m.aligned_to_accelerometer));
   t.rows.push_back(row("field norm", m.field_norm, 0, "", false));
-  t.rows.push_back(row("RMSE of |m| − r before (" + c.before_model + ")", c.rmse_before_percent,
-                       0, "%", false));
+  t.rows.push_back(
+      row("RMSE of |m| − r before (" + c.before_model + ")", c.rmse_before_percent, 0, "%", false));
   t.rows.push_back(row("RMSE of |m| − r after", c.rmse_after_percent, 0, "%", false));
-  t.rows.push_back(row("spikes beyond the robust threshold", static_cast<double>(c.rejected), 0,
-                       "", false));
+  t.rows.push_back(
+      row("spikes beyond the robust threshold", static_cast<double>(c.rejected), 0, "", false));
   t.rows.push_back(row("coverage of directions", 100.0 * c.coverage, 0, "%", false));
   if (c.alignment) {
     t.rows.push_back(row("dip", c.alignment->dip_deg, 0, "deg", false));
-    t.rows.push_back(row("dip spread before alignment", c.alignment->dip_spread_before_deg, 0,
-                         "deg", false));
+    t.rows.push_back(
+        row("dip spread before alignment", c.alignment->dip_spread_before_deg, 0, "deg", false));
     t.rows.push_back(row("dip spread after", c.alignment->dip_spread_deg, 0, "deg", false));
   }
   r.parameters.push_back(std::move(t));
@@ -139,13 +139,13 @@ std::vector<std::size_t> thin_indices(std::size_t n, std::size_t max_points,
                                       const std::vector<const std::vector<Eigen::Vector3d>*>& sets,
                                       const std::vector<double>& badness) {
   std::vector<std::size_t> idx;
-  const std::size_t step = std::max<std::size_t>(1, (n + max_points - 1) / std::max<std::size_t>(1, max_points));
+  const std::size_t step =
+      std::max<std::size_t>(1, (n + max_points - 1) / std::max<std::size_t>(1, max_points));
   for (std::size_t i = 0; i < n; i += step) idx.push_back(i);
   for (const auto* s : sets)
     for (int k = 0; k < 3; ++k) {
-      auto [lo, hi] = std::minmax_element(s->begin(), s->end(), [k](const auto& a, const auto& b) {
-        return a[k] < b[k];
-      });
+      auto [lo, hi] = std::minmax_element(
+          s->begin(), s->end(), [k](const auto& a, const auto& b) { return a[k] < b[k]; });
       if (lo != s->end()) idx.push_back(static_cast<std::size_t>(lo - s->begin()));
       if (hi != s->end()) idx.push_back(static_cast<std::size_t>(hi - s->begin()));
     }
@@ -217,8 +217,8 @@ std::vector<Eigen::Vector3d> uncovered_directions(const std::vector<Eigen::Vecto
 }
 
 ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibration* accel,
-                              const calib::GyroCalibration* gyro,
-                              const calib::MagCalibration* mag, const ReportOptions& o) {
+                              const calib::GyroCalibration* gyro, const calib::MagCalibration* mag,
+                              const ReportOptions& o) {
   ReportData r;
   r.title = "plumb calibrate: " + log.source;
   r.command = o.command;
@@ -233,23 +233,23 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     s.samples = log.size();
     s.t_begin_s = log.t_s.empty() ? 0 : log.t_s.front();
     s.t_end_s = log.t_s.empty() ? 0 : log.t_s.back();
-    const std::string acc_u =
-        accel ? std::string(to_string(accel->fit.model.input_units))
-              : log.accel_units ? std::string(to_string(*log.accel_units)) : "raw";
-    const std::string gyr_u =
-        gyro ? std::string(to_string(gyro->model.input_units))
-             : log.gyro_units ? std::string(to_string(*log.gyro_units)) : "raw";
+    const std::string acc_u = accel ? std::string(to_string(accel->fit.model.input_units))
+                              : log.accel_units ? std::string(to_string(*log.accel_units))
+                                                : "raw";
+    const std::string gyr_u = gyro             ? std::string(to_string(gyro->model.input_units))
+                              : log.gyro_units ? std::string(to_string(*log.gyro_units))
+                                               : "raw";
     if (log.has_accel())
       s.plots.push_back(
           vector_plot("Accelerometer, raw", acc_u, log.t_s, log.accel_raw, o.max_points));
     if (log.has_gyro())
-      s.plots.push_back(
-          vector_plot("Gyroscope, raw", gyr_u, log.t_s, log.gyro_raw, o.max_points));
+      s.plots.push_back(vector_plot("Gyroscope, raw", gyr_u, log.t_s, log.gyro_raw, o.max_points));
     if (accel)
       for (std::size_t i = 0; i < accel->poses.size(); ++i)
         for (const auto& part : accel->poses[i].parts)
           if (part.end > part.begin && part.end <= log.t_s.size())
-            s.still.push_back({log.t_s[part.begin], log.t_s[part.end - 1], static_cast<int>(i + 1)});
+            s.still.push_back(
+                {log.t_s[part.begin], log.t_s[part.end - 1], static_cast<int>(i + 1)});
     r.log = std::move(s);
   }
 
@@ -304,17 +304,17 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
       m.used.push_back(mo.used);
     }
     r.motions = std::move(m);
-    add_gyro_table(r, *gyro,
-                   accel ? accel_factor(accel->fit.model.output_units,
-                                        AccelUnits::kMetersPerSecond2)
-                         : 1.0);
+    add_gyro_table(
+        r, *gyro,
+        accel ? accel_factor(accel->fit.model.output_units, AccelUnits::kMetersPerSecond2) : 1.0);
   }
 
   if (mag && log.has_mag()) {
-    r.summary.push_back(fmt::format("magnetometer: {} samples; RMSE of |m| − r {:.3g} % ({}) → "
-                                    "{:.3g} %; coverage {:.0f} %",
-                                    mag->samples, mag->rmse_before_percent, mag->before_model,
-                                    mag->rmse_after_percent, 100.0 * mag->coverage));
+    r.summary.push_back(
+        fmt::format("magnetometer: {} samples; RMSE of |m| − r {:.3g} % ({}) → "
+                    "{:.3g} %; coverage {:.0f} %",
+                    mag->samples, mag->rmse_before_percent, mag->before_model,
+                    mag->rmse_after_percent, 100.0 * mag->coverage));
     append(r.warnings, mag->warnings, "magnetometer: ");
     append(r.notes, mag->notes, "magnetometer: ");
     r.mag = mag_section(log, *mag, o);
@@ -379,8 +379,8 @@ ReportData noise_report(const calib::NoiseAnalysis& a, const ReportOptions& o,
       t.rows.push_back(
           row(fmt::format("read-off K (τ = {:.4g} s)", f.read_off.rate_random_walk_tau_s),
               f.read_off.rate_random_walk, 0, "u/s/√Hz", false));
-    t.rows.push_back(row("σ_d = N·√rate (per sample)", f.fit.white_discrete(a.rate_hz), 0, "u",
-                         false));
+    t.rows.push_back(
+        row("σ_d = N·√rate (per sample)", f.fit.white_discrete(a.rate_hz), 0, "u", false));
     t.rows.push_back(row("chi²/dof", f.chi2_per_dof, 0, "", false));
     r.parameters.push_back(std::move(t));
   }

@@ -165,8 +165,8 @@ std::string coverage_plot(const CoverageSection& s) {
     const double sign = hemi == 0 ? 1.0 : -1.0;
     svg::Panel p(doc.out(), 80 + hemi * 460, 40, 340, 340);
     p.x_range(-1.12, 1.12).y_range(-1.12, 1.12);
-    p.frame(hemi == 0 ? "upper hemisphere: +z up (z > 0)" : "lower hemisphere: −z up (z < 0)",
-            "", "", 0, 0);
+    p.frame(hemi == 0 ? "upper hemisphere: +z up (z > 0)" : "lower hemisphere: −z up (z < 0)", "",
+            "", 0, 0);
     auto& o = doc.out();
     for (double elev : {0.0, 30.0, 60.0}) {
       const double r = std::sqrt(1.0 - std::sin(elev / 57.29577951308232));
@@ -209,7 +209,7 @@ std::string coverage_plot(const CoverageSection& s) {
     // With many poses the numbers would cover the sphere; the tooltips keep them.
     if (s.up.size() <= 80)
       for (const auto& [q, text] : labels)
-          p.text(q.x() + (q.x() > 0.6 ? -0.035 : 0.035), q.y() + 0.03, text, 9,
+        p.text(q.x() + (q.x() > 0.6 ? -0.035 : 0.035), q.y() + 0.03, text, 9,
                q.x() > 0.6 ? "end" : "start", "#333");
     p.points(px, py, kAfter, 4, tips);
   }
@@ -227,8 +227,9 @@ std::string motion_plot(const MotionSection& s) {
   if (!(hi > 0)) lo = 1e-3, hi = 1;
   svg::Panel p(doc.out(), 80, 30, kWidth - 100, 220);
   const double n = static_cast<double>(idx.size());
-  p.x_range(0.3, n + 0.7).y_range(std::pow(10, std::floor(std::log10(lo))),
-                                  std::pow(10, std::ceil(std::log10(hi * 1.01))), true);
+  p.x_range(0.3, n + 0.7)
+      .y_range(std::pow(10, std::floor(std::log10(lo))),
+               std::pow(10, std::ceil(std::log10(hi * 1.01))), true);
   p.frame("gravity-prediction error per motion", "motion", "error [deg]", std::min(12, int(n)));
   std::vector<std::string> tips;
   std::vector<double> ux, ub, ua, lx, lb, la;
@@ -300,8 +301,7 @@ std::string mag_plots(const MagSection& s) {
   n.guide_y(1.0);
   n.line(s.norm_before.t_s, s.norm_before.value, kBefore, 1.0, "|m| " + s.norm_before.name);
   n.line(s.norm_after.t_s, s.norm_after.value, kAfter, 1.0, "|m| after");
-  n.legend({{s.norm_before.name, kBefore}, {s.norm_after.name, kAfter}},
-           svg::Panel::Place::kBelow);
+  n.legend({{s.norm_before.name, kBefore}, {s.norm_after.name, kAfter}}, svg::Panel::Place::kBelow);
   return doc.close();
 }
 
@@ -314,9 +314,8 @@ std::string allan_plot(const AllanSection& s) {
   double y = top;
   for (const auto* group : {&acc, &gyr}) {
     if (group->empty()) continue;
-    exporters::draw_adev_panel(doc.out(), *group,
-                               group == &acc ? "accelerometer" : "gyroscope", 90, y, kWidth - 120,
-                               ph, true);
+    exporters::draw_adev_panel(doc.out(), *group, group == &acc ? "accelerometer" : "gyroscope", 90,
+                               y, kWidth - 120, ph, true);
     y += ph + gap;
   }
   return doc.close();
@@ -324,14 +323,15 @@ std::string allan_plot(const AllanSection& s) {
 
 void figure(std::string& out, const std::string& id, const std::string& svg_text,
             const std::string& caption) {
-  out += fmt::format("<figure id=\"{}\">\n{}<figcaption>{}</figcaption>\n</figure>\n", id,
-                     svg_text, caption);
+  out += fmt::format("<figure id=\"{}\">\n{}<figcaption>{}</figcaption>\n</figure>\n", id, svg_text,
+                     caption);
 }
 
 void table(std::string& out, const ParameterTable& t) {
-  out += fmt::format("<h3>{}</h3>\n<table>\n<tr><th>parameter</th><th>value</th><th>1σ</th>"
-                     "<th>unit</th></tr>\n",
-                     escape(t.title));
+  out += fmt::format(
+      "<h3>{}</h3>\n<table>\n<tr><th>parameter</th><th>value</th><th>1σ</th>"
+      "<th>unit</th></tr>\n",
+      escape(t.title));
   for (const auto& r : t.rows)
     out += fmt::format(
         "<tr><td>{}</td><td class=\"num\">{}</td><td class=\"num\">{}</td><td>{}</td></tr>\n",
@@ -406,11 +406,13 @@ std::string render_html(const ReportData& d) {
   }
   if (d.mag) {
     o += "<h2>Magnetometer</h2>\n";
-    figure(o, "fig-mag", mag_plots(*d.mag),
-           fmt::format("Samples scaled to the unit sphere (dashed): top row before ({}), bottom "
-                       "row after the calibration; {} of {} samples drawn (each axis' extremes and the worst "
-                       "residuals always).",
-                       escape(d.mag->before_model), d.mag->after.size(), d.mag->samples));
+    figure(
+        o, "fig-mag", mag_plots(*d.mag),
+        fmt::format(
+            "Samples scaled to the unit sphere (dashed): top row before ({}), bottom "
+            "row after the calibration; {} of {} samples drawn (each axis' extremes and the worst "
+            "residuals always).",
+            escape(d.mag->before_model), d.mag->after.size(), d.mag->samples));
   }
   if (d.allan) {
     o += "<h2>Allan deviation</h2>\n";

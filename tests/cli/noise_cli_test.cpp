@@ -68,8 +68,8 @@ TEST_F(NoiseCli, PerSensorFilesGiveTheSameFiguresAsOneLog) {
     acc += f[0] + " " + f[1] + " " + f[2] + " " + f[3] + "\n";
     gyr += f[0] + " " + f[4] + " " + f[5] + " " + f[6] + "\n";
     // A copy whose 100th timestamp is off by a millisecond.
-    acc_bad += (n == 99 ? std::to_string(std::stod(f[0]) + 1e-3) : f[0]) + " " + f[1] + " " +
-               f[2] + " " + f[3] + "\n";
+    acc_bad += (n == 99 ? std::to_string(std::stod(f[0]) + 1e-3) : f[0]) + " " + f[1] + " " + f[2] +
+               " " + f[3] + "\n";
     ++n;
   }
   const auto a = dir.write("acc.txt", acc), g = dir.write("gyr.txt", gyr);

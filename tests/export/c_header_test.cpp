@@ -3,7 +3,6 @@
 // coefficients.
 
 #include "plumb/export/c_header.hpp"
-#include "plumb/export/equations.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "plumb/core/error.hpp"
+#include "plumb/export/equations.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "support/test_support.hpp"
@@ -45,8 +45,8 @@ Eigen::Vector3d as_c(const Eigen::Vector3d& v, CType t) {
 
 /// A C program (valid C99 and C++11) that includes `header`, applies the correction of every
 /// sensor in `rows` and prints `<sensor> <row> <x> <y> <z>` per row, at full precision.
-std::string program(const std::string& header, const std::string& prefix, CType t,
-                    const Rows& rows, bool g_sensitive = false) {
+std::string program(const std::string& header, const std::string& prefix, CType t, const Rows& rows,
+                    bool g_sensitive = false) {
   const std::string T = t == CType::kFloat ? "float" : "double";
   std::string p = "#include <stdio.h>\n#include \"" + header + "\"\n\n";
   struct S {

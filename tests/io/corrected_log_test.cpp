@@ -68,10 +68,9 @@ TEST(ApplyCalibration, GSensitiveGyroUsesTheCalibratedAccelerationOfTheSameRow) 
   ASSERT_EQ(back.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
     // The accelerometer block outputs g; G is per m/s^2.
-    const Eigen::Vector3d a =
-        cal.accelerometer->model.apply(raw.accel_raw[i]) * kStandardGravity;
-    EXPECT_TRUE(test::near_vec(cal.gyroscope->model.apply(raw.gyro_raw[i], a), back.gyro_raw[i],
-                               1e-8))
+    const Eigen::Vector3d a = cal.accelerometer->model.apply(raw.accel_raw[i]) * kStandardGravity;
+    EXPECT_TRUE(
+        test::near_vec(cal.gyroscope->model.apply(raw.gyro_raw[i], a), back.gyro_raw[i], 1e-8))
         << i;
   }
   // Without the accelerometer's columns there is no specific force: refused, nothing written.

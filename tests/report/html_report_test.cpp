@@ -47,7 +47,8 @@ TEST(HtmlReport, CalibrationReportDrawsEverySectionFromTheResults) {
   EXPECT_EQ(test::count_of(cov, "<rect class=\"data\""), sim.data.coverage->missing.size());
   EXPECT_LT(sim.data.coverage->missing.size(), sim.data.coverage->grid_directions / 4);
   // Two markers per motion.
-  EXPECT_EQ(test::count_of(plot(html, "motions"), "<circle class=\"data\""), 2 * sim.gyro.motions.size());
+  EXPECT_EQ(test::count_of(plot(html, "motions"), "<circle class=\"data\""),
+            2 * sim.gyro.motions.size());
   // Magnetometer: before and after in three projections, the norm over time.
   const std::string mag = plot(html, "magnetometer");
   EXPECT_EQ(test::count_of(mag, "<path class=\"data\""), 6u);
@@ -67,8 +68,8 @@ TEST(HtmlReport, CalibrationReportDrawsEverySectionFromTheResults) {
 
 TEST(HtmlReport, IsSelfContained) {
   const std::string html = render_html(test::simulated_report().data);
-  for (const char* bad : {"http:", "https:", "<script", "<link", "src=", "url(", "@import",
-                          "@font-face", "href"})
+  for (const char* bad :
+       {"http:", "https:", "<script", "<link", "src=", "url(", "@import", "@font-face", "href"})
     EXPECT_EQ(html.find(bad), std::string::npos) << bad;
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_NE(html.find("<meta charset=\"utf-8\">"), std::string::npos);
@@ -115,7 +116,8 @@ TEST(HtmlReport, WriteFailsWholeAndLeavesNoFile) {
   EXPECT_EQ(test::slurp(good), render_html(ReportData{}));
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir.path("")),
                           std::filesystem::directory_iterator{}),
-            1) << "no temporary file left behind";
+            1)
+      << "no temporary file left behind";
 }
 
 }  // namespace

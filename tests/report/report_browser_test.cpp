@@ -49,8 +49,8 @@ std::string chromium(const std::string& exe, const test::TempDir& dir, const std
       "'file://{}' >'{}' 2>'{}' </dev/null",
       exe, profile, flags, file, out, err);
   const int status = std::system(cmd.c_str());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0)
-      << cmd << "\n" << test::slurp(err).substr(0, 2000);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n"
+                                                             << test::slurp(err).substr(0, 2000);
   return test::slurp(out);
 }
 
@@ -117,8 +117,8 @@ std::string base64(const std::string& in) {
   std::string out;
   std::size_t i = 0;
   for (; i + 2 < in.size(); i += 3) {
-    const unsigned v = (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 |
-                       (unsigned char)in[i + 2];
+    const unsigned v =
+        (unsigned char)in[i] << 16 | (unsigned char)in[i + 1] << 8 | (unsigned char)in[i + 2];
     out += {k[v >> 18], k[(v >> 12) & 63], k[(v >> 6) & 63], k[v & 63]};
   }
   if (i + 1 == in.size()) {
@@ -167,14 +167,14 @@ PixelStats screenshot_stats(const std::string& exe, const test::TempDir& dir,
   PixelStats s;
   const auto b = dom.find("<pre id=\"stats\">");
   EXPECT_NE(b, std::string::npos);
-  if (b != std::string::npos) std::stringstream(dom.substr(b + 16)) >> s.width >> s.height >>
-                                  s.colours >> s.non_white;
+  if (b != std::string::npos)
+    std::stringstream(dom.substr(b + 16)) >> s.width >> s.height >> s.colours >> s.non_white;
   return s;
 }
 
-#define PLUMB_REQUIRE_CHROMIUM(var)                                                   \
-  const std::string var = find_chromium();                                            \
-  if (var.empty())                                                                    \
+#define PLUMB_REQUIRE_CHROMIUM(var)                                                     \
+  const std::string var = find_chromium();                                              \
+  if (var.empty())                                                                      \
   GTEST_SKIP() << "skipped: chromium is not installed (apt-get install chromium); the " \
                   "report is not checked in a browser"
 

@@ -21,15 +21,15 @@ namespace plumb::calib {
 /// A protocol to plan for. Units: `accel_noise_density` and `gravity` share one unit (g or
 /// m/s^2), which is then the unit of the predicted bias sigmas.
 struct AccelPlanOptions {
-  int poses = 24;                   ///< still poses, the still start included
-  double hold_s = 3.0;              ///< time each pose is held still [s]
-  double still_start_s = 0.0;       ///< still start (the first pose) [s]; 0: like the others
+  int poses = 24;              ///< still poses, the still start included
+  double hold_s = 3.0;         ///< time each pose is held still [s]
+  double still_start_s = 0.0;  ///< still start (the first pose) [s]; 0: like the others
   /// The detector that will find the poses: each loses its variance window and the trim at
   /// both ends (window_s + 2·trim_s, 1.2 s by default) and must keep min_pose_s.
   signal::StaticDetectorOptions detector;
-  double rate_hz = 100.0;           ///< sample rate [Hz]
-  double accel_noise_density = 0.0; ///< white noise [unit/√Hz]; > 0
-  double gravity = 1.0;             ///< |g| in the same unit (1 for g, 9.80665 for m/s^2)
+  double rate_hz = 100.0;            ///< sample rate [Hz]
+  double accel_noise_density = 0.0;  ///< white noise [unit/√Hz]; > 0
+  double gravity = 1.0;              ///< |g| in the same unit (1 for g, 9.80665 for m/s^2)
   /// Gravity directions in the sensor frame (need not be unit), cycled to `poses`; empty:
   /// default_plan_directions().
   std::vector<Eigen::Vector3d> directions;
@@ -60,7 +60,7 @@ struct AccelPlan {
   std::vector<std::string> weak_parameters;       ///< amplification above the warn level
   std::vector<std::string> missing_orientations;  ///< e.g. "z near -g"
   std::size_t distinct_orientations = 0;
-  double recording_s = 0.0;  ///< total still time held [s] (moves between poses not counted)
+  double recording_s = 0.0;         ///< total still time held [s] (moves between poses not counted)
   std::vector<std::string> advice;  ///< what to change, if anything
 };
 

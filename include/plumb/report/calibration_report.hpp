@@ -34,8 +34,8 @@ struct ReportOptions {
 
 /// The report of a calibration of `log`; any of the calibrations may be null (not run).
 ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibration* accel,
-                              const calib::GyroCalibration* gyro,
-                              const calib::MagCalibration* mag, const ReportOptions& options);
+                              const calib::GyroCalibration* gyro, const calib::MagCalibration* mag,
+                              const ReportOptions& options);
 
 /// The time series of a streamed still recording, collected sample by sample (hand add() to
 /// calib::NoiseAnalysisOptions::on_sample): one envelope per channel, against sample index.

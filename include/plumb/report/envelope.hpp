@@ -19,8 +19,8 @@ namespace plumb::report {
 
 /// One trace to draw: points in increasing time.
 struct Series {
-  std::string name;        ///< legend entry, e.g. "x"
-  std::vector<double> t_s; ///< time of each point [s]
+  std::string name;           ///< legend entry, e.g. "x"
+  std::vector<double> t_s;    ///< time of each point [s]
   std::vector<double> value;  ///< value at each point [the plot's unit]
 };
 

@@ -43,10 +43,10 @@ struct LogSection {
 
 /// |a| − g of every pose before and after the calibration (the seed's Figure 5.38).
 struct PoseResidualSection {
-  std::string unit;            ///< of the residuals, e.g. "m/s^2"
-  std::string before_model;    ///< what "before" means ("identity", "sphere fit")
-  std::vector<double> before;  ///< per pose [unit]
-  std::vector<double> after;   ///< per pose [unit]
+  std::string unit;                        ///< of the residuals, e.g. "m/s^2"
+  std::string before_model;                ///< what "before" means ("identity", "sphere fit")
+  std::vector<double> before;              ///< per pose [unit]
+  std::vector<double> after;               ///< per pose [unit]
   double rmse_before = 0, rmse_after = 0;  ///< [unit]
 };
 
@@ -56,8 +56,8 @@ struct CoverageSection {
   std::vector<Eigen::Vector3d> up;
   /// Grid directions farther than `radius_deg` from every pose (unit vectors).
   std::vector<Eigen::Vector3d> missing;
-  double radius_deg = 40;             ///< the distance that counts as covered [deg]
-  std::size_t grid_directions = 0;    ///< directions of the grid tested
+  double radius_deg = 40;                  ///< the distance that counts as covered [deg]
+  std::size_t grid_directions = 0;         ///< directions of the grid tested
   std::vector<std::string> missing_named;  ///< the fit's missing orientations, e.g. "z near -g"
 };
 
@@ -76,7 +76,7 @@ struct MagSection {
   std::vector<Eigen::Vector3d> after;   ///< calibrated / field norm [1]
   Series norm_before, norm_after;       ///< |m| over time [1]
   std::string before_model = "sphere fit";
-  std::size_t samples = 0;              ///< samples in the log (before thinning)
+  std::size_t samples = 0;  ///< samples in the log (before thinning)
 };
 
 /// Allan deviation of a still recording with the fitted model and the read-off points.
@@ -97,9 +97,9 @@ struct ParameterTable {
 
 /// Everything a report shows.
 struct ReportData {
-  std::string title;           ///< e.g. "plumb calibrate: mylog.csv"
-  std::string command;         ///< the exact command line
-  std::string version;         ///< plumb's version
+  std::string title;                  ///< e.g. "plumb calibrate: mylog.csv"
+  std::string command;                ///< the exact command line
+  std::string version;                ///< plumb's version
   std::vector<std::string> summary;   ///< one line each: log, rate, duration, poses
   std::vector<std::string> warnings;  ///< shown on top, highlighted
   std::vector<std::string> notes;     ///< decisions made on the way
