@@ -36,6 +36,7 @@ struct CalibrateArgs {
   bool show_motions = false;
   std::string compare;
   std::string accel_from;
+  std::string acc_model = "seed9";
   bool quiet = false;
   bool json = false;  // the summary as JSON on stdout (export/run_summary.hpp), no text
   MagArgs mag;
@@ -72,9 +73,48 @@ calib::AccelCalibration fit_accel_from_args(const CalibrateArgs& args, const io:
     opt.output_units = u;
   }
   opt.gravity = args.gravity;
+  if (args.acc_model == "auto")
+    opt.choose_model = true;
+  else
+    opt.fit.model = *models::parse_accel_model_kind(args.acc_model);  // checked by CLI11
   std::string why;
   if (!opt.detector.IsValid(&why)) throw CLI::ValidationError("detector", why);
   return calib::calibrate_accel(log, opt);
+}
+
+// The extended model's terms beside their 1-sigma.
+void print_accel_extra(const models::AccelModel& m, const Eigen::VectorXd& sigma,
+                       const std::string& in_u, const std::string& out_u) {
+  const bool has_sigma = sigma.size() == models::extra_param_count(m.kind) && sigma.any();
+  auto with_sigma = [&](const Eigen::Vector3d& v, int offset) {
+    if (!has_sigma) return fmt_vec(v, 6);
+    std::string out = "(";
+    for (int k = 0; k < 3; ++k)
+      out += fmt::format("{}{:.4g} +- {:.2g}", k ? ", " : "", v[k], sigma[offset + k]);
+    return out + ")";
+  };
+  switch (m.kind) {
+    case models::AccelModelKind::kQuadratic:
+      fmt::print("q = {} per {} (y + q*y^2, y = S*(raw - b) per axis)\n", with_sigma(m.quadratic, 0),
+                 out_u);
+      break;
+    case models::AccelModelKind::kAsymmetric: {
+      fmt::print("alpha = {} (scale S*(1+alpha) for positive readings, S*(1-alpha) negative)\n",
+                 with_sigma(m.asymmetry, 0));
+      const int ps = decimals_for(m.scale.cwiseAbs().maxCoeff());
+      fmt::print("S+ = diag{}, S- = diag{}\n",
+                 fmt_vec(m.scale.cwiseProduct(Eigen::Vector3d::Ones() + m.asymmetry), ps + 1),
+                 fmt_vec(m.scale.cwiseProduct(Eigen::Vector3d::Ones() - m.asymmetry), ps + 1));
+      break;
+    }
+    case models::AccelModelKind::kTemperature:
+      fmt::print("reference temperature {:.1f} degC\n", m.reference_temp_c);
+      fmt::print("bias drift  beta  = {} {}/K\n", with_sigma(m.bias_temp, 0), in_u);
+      fmt::print("scale drift kappa = {} 1/K\n", with_sigma(m.scale_temp, 3));
+      break;
+    case models::AccelModelKind::kSeed9:
+      break;
+  }
 }
 
 void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
@@ -101,8 +141,15 @@ void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
   }
   fmt::print("units:       {} -> {}, |g| = {:.10g} {}\n", in_u, out_u, fit.gravity, out_u);
   fmt::print("poses:       {}\n", cal.poses.size());
+  if (cal.model_choice) fmt::print("{}", cal.model_choice->Table(out_u));
+  fmt::print("model:       {}{}\n", models::to_string(m.kind),
+             cal.model_choice ? " (chosen by leave-one-pose-out cross-validation)" : "");
   fmt::print("RMSE of |a| - g over {} poses: {:.6f} {} ({}) -> {:.6f} {}\n", cal.poses.size(),
              fit.rmse_before, out_u, fit.before_model, fit.rmse_after, out_u);
+  if (std::isfinite(fit.rmse_held_out))
+    fmt::print("held out:    {:.6f} {} (leave-one-pose-out: each pose predicted by the fit "
+               "without it)\n",
+               fit.rmse_held_out, out_u);
   if (args.show_poses) {
     fmt::print("  pose   t [s]          samples  |a|-g before  |a|-g after\n");
     for (std::size_t i = 0; i < cal.poses.size(); ++i)
@@ -122,7 +169,9 @@ void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
                fmt_vec(s.segment<3>(3), decimals_for(s.segment<3>(3).maxCoeff()) + 1),
                fmt_vec(s.segment<3>(6), decimals_for(s.segment<3>(6).maxCoeff()) + 1));
   }
-  fmt::print("compensation (acc_n raw in {}, ACC_f calibrated in {}):\n", in_u, out_u);
+  print_accel_extra(m, fit.extra_sigma, in_u, out_u);
+  fmt::print("compensation (acc_n raw in {}, ACC_f calibrated in {}{}):\n", in_u, out_u,
+             m.needs_temperature() ? ", temp in degC" : "");
   for (const auto& e : exporters::accel_equations(m)) fmt::print("  {}\n", e);
 }
 
@@ -131,9 +180,11 @@ io::AccelBlock accel_block(const calib::AccelCalibration& cal) {
   io::AccelBlock block;
   block.model = fit.model;
   if (fit.sigma.any()) block.sigma = fit.sigma;
+  if (fit.sigma.any() && fit.extra_sigma.size() > 0) block.extra_sigma = fit.extra_sigma;
   block.fit = io::AccelFitInfo{cal.poses.size(),      fit.rmse_before, fit.rmse_after,
                                fit.before_model,      fit.gravity,     cal.threshold_factor,
                                fit.model.output_units};
+  if (std::isfinite(fit.rmse_held_out)) block.fit->rmse_held_out = fit.rmse_held_out;
   return block;
 }
 
@@ -350,6 +401,12 @@ void add_calibrate(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"seed", "g-sensitive"}));
   sub->add_flag("--motions", args->show_motions, "Print the residual of every motion");
+  sub->add_option("--acc-model", args->acc_model,
+                  "Accelerometer model: seed9 (T*S*(raw - b)), quadratic, asymmetric, temperature "
+                  "(needs a temperature column), or auto (chosen by leave-one-pose-out "
+                  "cross-validation)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"seed9", "quadratic", "asymmetric", "temperature", "auto"}));
   sub->add_option("--accel-from", args->accel_from,
                   "Use this accelerometer calibration instead of fitting one (plumb YAML or imu_tk "
                   ".calib), e.g. to calibrate the gyroscope when the poses cannot pin the "

@@ -50,7 +50,40 @@ std::vector<std::string> affine_equations(const Eigen::Matrix3d& A, const Eigen:
 
 std::vector<std::string> accel_equations(const models::AccelModel& m, int decimals) {
   const Eigen::Matrix3d A = m.matrix();
-  return affine_equations(A, -A * m.bias, "ACC_f", "acc_n", decimals);
+  if (m.linear()) return affine_equations(A, -A * m.bias, "ACC_f", "acc_n", decimals);
+  // Per axis the scaled reading acc_s (with the model's extra term), then T.
+  using models::AccelModelKind;
+  auto num = [](double v) { return fmt::format("{:.9g}", v); };
+  auto signed_num = [&](double v) { return fmt::format("{} {}", v < 0 ? '-' : '+', num(std::abs(v))); };
+  std::vector<std::string> out;
+  for (int k = 0; k < 3; ++k) {
+    const char a = "xyz"[k];
+    if (m.kind == AccelModelKind::kTemperature) {
+      const std::string dt = fmt::format("(temp {})", signed_num(-m.reference_temp_c));
+      out.push_back(fmt::format("acc_s{} = {}*(1 {}*{})*(acc_n{} - ({} {}*{}))", a, num(m.scale[k]),
+                                signed_num(m.scale_temp[k]), dt, a, num(m.bias[k]),
+                                signed_num(m.bias_temp[k]), dt));
+      continue;
+    }
+    out.push_back(fmt::format("acc_s{} = {}*(acc_n{} {})", a, num(m.scale[k]), a,
+                              signed_num(-m.bias[k])));
+    if (m.kind == AccelModelKind::kQuadratic)
+      out.push_back(fmt::format("acc_s{0} = acc_s{0} {1}*acc_s{0}*acc_s{0}", a,
+                                signed_num(m.quadratic[k])));
+    if (m.kind == AccelModelKind::kAsymmetric)
+      out.push_back(fmt::format("acc_s{0} = acc_s{0}*(1 {1}*tanh(acc_s{0}/{2}))", a,
+                                signed_num(m.asymmetry[k]), num(m.asymmetry_width())));
+  }
+  const Eigen::Matrix3d T = m.T();
+  auto t_rows = affine_equations(T, Eigen::Vector3d::Zero(), "ACC_f", "acc_s", decimals);
+  for (auto& row : t_rows) {
+    // The offset is zero: drop its " + 0.0000" (affine_equations always writes one).
+    const auto pos = row.rfind(' ');
+    const auto sign = row.rfind(' ', pos - 1);
+    if (sign != std::string::npos && row.find('*') != std::string::npos) row.erase(sign);
+    out.push_back(row);
+  }
+  return out;
 }
 
 std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals,

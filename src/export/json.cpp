@@ -19,18 +19,40 @@ using json::vec;
 std::string accel(const io::AccelBlock& a) {
   const auto& m = a.model;
   Object o(2);
-  o.add("model", str("seed9"))
+  o.add("model", str(std::string(models::to_string(m.kind))))
       .add("input_units", str(to_string(m.input_units)))
       .add("output_units", str(to_string(m.output_units)))
       .add("bias", vec(m.bias))
       .add("scale", vec(m.scale))
       .add("nonorthogonality", vec(m.nonorthogonality))
       .add("matrix", mat(m.matrix()));
+  // The extended model's terms, keyed as in the YAML.
+  std::vector<std::pair<const char*, int>> extra;  // key, offset into extra_params()
+  switch (m.kind) {
+    case models::AccelModelKind::kQuadratic:
+      extra = {{"quadratic", 0}};
+      break;
+    case models::AccelModelKind::kAsymmetric:
+      extra = {{"asymmetry", 0}};
+      o.add("asymmetry_width", num(m.asymmetry_width()));
+      break;
+    case models::AccelModelKind::kTemperature:
+      extra = {{"bias_temperature", 0}, {"scale_temperature", 3}};
+      o.add("reference_temperature", num(m.reference_temp_c));
+      break;
+    case models::AccelModelKind::kSeed9:
+      break;
+  }
+  const Eigen::VectorXd e = m.extra_params();
+  for (const auto& [key, at] : extra) o.add(key, vec(Eigen::Vector3d(e.segment<3>(at))));
   if (a.sigma) {
     Object s(4);
     s.add("bias", vec(a.sigma->segment<3>(0)))
         .add("scale", vec(a.sigma->segment<3>(3)))
         .add("nonorthogonality", vec(a.sigma->segment<3>(6)));
+    if (a.extra_sigma && a.extra_sigma->size() == e.size())
+      for (const auto& [key, at] : extra)
+        s.add(key, vec(Eigen::Vector3d(a.extra_sigma->segment<3>(at))));
     o.add("sigma", s.text());
   }
   if (a.fit) {
@@ -43,6 +65,7 @@ std::string accel(const io::AccelBlock& a) {
         .add("before_model", str(f.before_model.empty() ? "identity" : f.before_model))
         .add("gravity", num(f.gravity))
         .add("threshold_factor", num(f.threshold_factor));
+    if (f.rmse_held_out) s.add("rmse_held_out", num(*f.rmse_held_out));
     o.add("fit", s.text());
   }
   return o.text();

@@ -47,6 +47,12 @@ KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::s
         source, !file.accelerometer ? "accelerometer" : "gyroscope"));
   const auto& acc = file.accelerometer->model;
   const auto& gyr = file.gyroscope->model;
+  if (!acc.linear())
+    throw InputError(fmt::format(
+        "{}: the accelerometer is the {} model, which Kalibr's scale-misalignment model cannot hold (its model is "
+        "T*S*(raw - b)); export json, apply the YAML with plumb apply, or calibrate with "
+        "--acc-model seed9",
+        source, models::to_string(acc.kind)));
   if (acc.input_units == AccelUnits::kCounts)
     throw InputError(refuse_counts(source, "accelerometer"));
   if (gyr.input_units == GyroUnits::kCounts) throw InputError(refuse_counts(source, "gyroscope"));

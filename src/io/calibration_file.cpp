@@ -168,16 +168,79 @@ Units units(const YAML::Node& node, const std::string& key, const std::string& w
   return *u;
 }
 
+// The extended model's keys: which belong to which model.
+struct ExtraKey {
+  const char* key;
+  models::AccelModelKind kind;
+};
+constexpr ExtraKey kAccelExtraKeys[] = {
+    {"quadratic", models::AccelModelKind::kQuadratic},
+    {"asymmetry", models::AccelModelKind::kAsymmetric},
+    {"asymmetry_width", models::AccelModelKind::kAsymmetric},
+    {"reference_temperature", models::AccelModelKind::kTemperature},
+    {"bias_temperature", models::AccelModelKind::kTemperature},
+    {"scale_temperature", models::AccelModelKind::kTemperature}};
+
+// The extra parameter vectors' keys in AccelModel::extra_params() order.
+std::vector<const char*> extra_vector_keys(models::AccelModelKind kind) {
+  switch (kind) {
+    case models::AccelModelKind::kQuadratic:
+      return {"quadratic"};
+    case models::AccelModelKind::kAsymmetric:
+      return {"asymmetry"};
+    case models::AccelModelKind::kTemperature:
+      return {"bias_temperature", "scale_temperature"};
+    case models::AccelModelKind::kSeed9:
+      break;
+  }
+  return {};
+}
+
+Eigen::VectorXd extra_vectors(const YAML::Node& n, models::AccelModelKind kind,
+                              const std::string& w, const std::string& source) {
+  const auto keys = extra_vector_keys(kind);
+  Eigen::VectorXd e(3 * static_cast<Eigen::Index>(keys.size()));
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const Eigen::Vector3d v = vector3(need(n, keys[i], w, source), w + "." + keys[i], source);
+    e.segment<3>(3 * static_cast<Eigen::Index>(i)) = v;
+  }
+  return e;
+}
+
+const char* accel_model_comment(models::AccelModelKind kind) {
+  switch (kind) {
+    case models::AccelModelKind::kSeed9:
+      return "calibrated = T*S*(raw - bias), T unit lower-triangular";
+    case models::AccelModelKind::kQuadratic:
+      return "calibrated = T*(y + q*y^2), y = S*(raw - bias) per axis";
+    case models::AccelModelKind::kAsymmetric:
+      return "calibrated = T*y*(1 + alpha*tanh(y/width)), y = S*(raw - bias) per axis";
+    case models::AccelModelKind::kTemperature:
+      return "calibrated = T*S(temp)*(raw - bias(temp)), both linear in temp - ref";
+  }
+  return "";
+}
+
 AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   const std::string w = "accelerometer";
-  check_keys(n, w,
-             {"model", "input_units", "output_units", "bias", "scale", "nonorthogonality", "matrix",
-              "sigma", "fit"},
-             source);
-  if (n["model"] && text_of(n["model"], w + ".model", source) != "seed9")
-    bad(source, fmt::format("{}.model: '{}' is not known to this version (known: seed9)", w,
-                            n["model"].Scalar()));
+  std::set<std::string> keys = {"model",  "input_units", "output_units", "bias", "scale",
+                                    "nonorthogonality", "matrix", "sigma", "fit"};
+  for (const auto& k : kAccelExtraKeys) keys.emplace(k.key);
+  check_keys(n, w, keys, source);
   AccelBlock b;
+  if (n["model"]) {
+    const auto text = text_of(n["model"], w + ".model", source);
+    const auto kind = models::parse_accel_model_kind(text);
+    if (!kind)
+      bad(source, fmt::format("{}.model: '{}' is not known to this version (known: seed9, "
+                              "quadratic, asymmetric, temperature)",
+                              w, text));
+    b.model.kind = *kind;
+  }
+  for (const auto& k : kAccelExtraKeys)
+    if (n[k.key] && k.kind != b.model.kind)
+      bad(source, fmt::format("{}.{}: belongs to model {}, but the model is {}", w, k.key,
+                              models::to_string(k.kind), models::to_string(b.model.kind)));
   b.model.input_units = units<AccelUnits>(n, "input_units", w, source, parse_accel_units);
   b.model.output_units = units<AccelUnits>(n, "output_units", w, source, parse_accel_units);
   b.model.bias = vector3(need(n, "bias", w, source), w + ".bias", source);
@@ -200,9 +263,25 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   } else {
     bad(source, fmt::format("{}: missing key 'scale' (or 'matrix')", w));
   }
+  if (!b.model.linear()) {
+    b.model.set_extra_params(extra_vectors(n, b.model.kind, w, source));
+    if (b.model.needs_temperature())
+      b.model.reference_temp_c = number(need(n, "reference_temperature", w, source),
+                                        w + ".reference_temperature", source);
+    if (n["asymmetry_width"]) {
+      const double width = number(n["asymmetry_width"], w + ".asymmetry_width", source);
+      if (std::abs(width - b.model.asymmetry_width()) > 1e-9 * b.model.asymmetry_width())
+        bad(source, fmt::format("{}.asymmetry_width: {:g} is not this version's width {:g} {} "
+                                "(0.02 g)",
+                                w, width, b.model.asymmetry_width(),
+                                to_string(b.model.output_units)));
+    }
+  }
   if (n["sigma"]) {
     const auto& s = n["sigma"];
-    check_keys(s, w + ".sigma", {"bias", "scale", "nonorthogonality"}, source);
+    std::set<std::string> sigma_keys = {"bias", "scale", "nonorthogonality"};
+    for (const char* k : extra_vector_keys(b.model.kind)) sigma_keys.emplace(k);
+    check_keys(s, w + ".sigma", sigma_keys, source);
     // Read before the comma initializer: one that a throw leaves half-filled asserts
     // (found by fuzzing with Eigen's assertions on).
     const Eigen::Vector3d sb =
@@ -214,13 +293,14 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
     models::AccelModel::Params p;
     p << sb, ss, sn;
     b.sigma = p;
+    if (!b.model.linear()) b.extra_sigma = extra_vectors(s, b.model.kind, w + ".sigma", source);
   }
   if (n["fit"]) {
     const auto& f = n["fit"];
     const std::string fw = w + ".fit";
     check_keys(f, fw,
                {"poses", "rmse_before", "rmse_after", "units", "before_model", "gravity",
-                "threshold_factor"},
+                "threshold_factor", "rmse_held_out"},
                source);
     AccelFitInfo fi;
     fi.poses = count(need(f, "poses", fw, source), fw + ".poses", source);
@@ -232,6 +312,8 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
     if (f["gravity"]) fi.gravity = number(f["gravity"], fw + ".gravity", source);
     if (f["threshold_factor"])
       fi.threshold_factor = number(f["threshold_factor"], fw + ".threshold_factor", source);
+    if (f["rmse_held_out"])
+      fi.rmse_held_out = number(f["rmse_held_out"], fw + ".rmse_held_out", source);
     b.fit = fi;
   }
   if (!(b.model.scale.minCoeff() > 0))
@@ -340,8 +422,7 @@ std::string to_yaml(const CalibrationFile& file) {
     const auto& a = *file.accelerometer;
     const auto& m = a.model;
     out += "accelerometer:\n";
-    out +=
-        "  model: seed9                # calibrated = T*S*(raw - bias), T unit lower-triangular\n";
+    out += fmt::format("  model: {}    # {}\n", models::to_string(m.kind), accel_model_comment(m.kind));
     out += fmt::format(
         "  input_units: {}           # units of the raw readings the parameters apply to\n",
         to_string(m.input_units));
@@ -352,20 +433,50 @@ std::string to_yaml(const CalibrationFile& file) {
                        vec(m.nonorthogonality));
     out +=
         fmt::format("  matrix: {}    # T*S: calibrated = matrix (raw - bias)\n", mat(m.matrix()));
+    switch (m.kind) {
+      case models::AccelModelKind::kQuadratic:
+        out += fmt::format("  quadratic: {}    # q, 1/output unit: y + q*y^2, y = S*(raw - bias)\n",
+                           vec(m.quadratic));
+        break;
+      case models::AccelModelKind::kAsymmetric:
+        out += fmt::format(
+            "  asymmetry: {}    # alpha: scale S*(1+alpha) above zero, S*(1-alpha) below\n",
+            vec(m.asymmetry));
+        out += fmt::format("  asymmetry_width: {:.10g}    # output units: y*(1 + alpha*tanh(y/width))\n",
+                           m.asymmetry_width());
+        break;
+      case models::AccelModelKind::kTemperature:
+        out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
+        out += fmt::format("  bias_temperature: {}    # input units per K: bias + this*(temp - ref)\n",
+                           vec(m.bias_temp));
+        out += fmt::format("  scale_temperature: {}    # 1/K: S*(1 + this*(temp - ref))\n",
+                           vec(m.scale_temp));
+        break;
+      case models::AccelModelKind::kSeed9:
+        break;
+    }
     if (a.sigma) {
       const auto& s = *a.sigma;
+      std::string extra;
+      if (a.extra_sigma && !m.linear()) {
+        const auto keys = extra_vector_keys(m.kind);
+        for (std::size_t i = 0; i < keys.size() && a.extra_sigma->size() >= 3 * static_cast<Eigen::Index>(i + 1); ++i)
+          extra += fmt::format(", {}: {}", keys[i],
+                               vec(a.extra_sigma->segment<3>(3 * static_cast<Eigen::Index>(i))));
+      }
       out += fmt::format(
-          "  sigma: {{bias: {}, scale: {}, nonorthogonality: {}}}    # 1-sigma, same order and "
+          "  sigma: {{bias: {}, scale: {}, nonorthogonality: {}{}}}    # 1-sigma, same order and "
           "units\n",
-          vec(s.segment<3>(0)), vec(s.segment<3>(3)), vec(s.segment<3>(6)));
+          vec(s.segment<3>(0)), vec(s.segment<3>(3)), vec(s.segment<3>(6)), extra);
     }
     if (a.fit) {
       const auto& f = *a.fit;
       out += fmt::format(
           "  fit: {{poses: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, units: {}, before_model: "
-          "{}, gravity: {:.10g}, threshold_factor: {:g}}}\n",
+          "{}, gravity: {:.10g}, threshold_factor: {:g}{}}}\n",
           f.poses, f.rmse_before, f.rmse_after, to_string(f.units),
-          f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor);
+          f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor,
+          f.rmse_held_out ? fmt::format(", rmse_held_out: {:.6g}", *f.rmse_held_out) : "");
     }
   }
   if (file.gyroscope) {

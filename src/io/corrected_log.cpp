@@ -29,6 +29,11 @@ struct Correction {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   std::optional<std::array<int, 3>> other_cols;
   Eigen::Matrix3d B = Eigen::Matrix3d::Zero();
+  // An extended (not affine) accelerometer model: applied sample by sample instead of A, c.
+  // On a g-sensitive gyroscope's correction it gives the calibrated acceleration B acts on
+  // (B then being −G in m/s² per output unit of that model).
+  const models::AccelModel* accel_model = nullptr;
+  bool needs_temp = false;  // the temperature column feeds accel_model
   std::string suffix;   // appended to the column names; empty: names kept
   std::string display;  // the units as written in brackets
 };
@@ -109,11 +114,23 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
   if (cal.gyroscope && columns_of(l, Role::kGx))
     check_units(l, log_path, Role::kGx, cal.gyroscope->model.input_units, parse_gyro_units,
                 "gyroscope");
+  const bool accel_affine = !cal.accelerometer || cal.accelerometer->model.linear();
+  const int temp_col = l.column_of(Role::kTemp);
+  if (!accel_affine && cal.accelerometer->model.needs_temperature() && columns_of(l, Role::kAx) &&
+      temp_col < 0)
+    throw InputError(fmt::format(
+        "{}: the accelerometer calibration is the temperature model: it needs the log's "
+        "temperature column (none found; name it with --columns, e.g. ...,temp)",
+        log_path));
   add("accelerometer", Role::kAx, cal.accelerometer.has_value(), [&] {
     const auto& m = cal.accelerometer->model;
     Correction c;
     c.A = m.matrix();
     c.c = -c.A * m.bias;
+    if (!m.linear()) {
+      c.accel_model = &m;
+      c.needs_temp = m.needs_temperature();
+    }
     c.suffix = unit_suffix(m.output_units);
     c.display = std::string(to_string(m.output_units));
     return c;
@@ -135,8 +152,14 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       const auto& am = cal.accelerometer->model;
       const double f = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
       c.other_cols = *acc_cols;
-      c.B = -f * m.g_sensitivity * am.matrix();
-      c.c -= f * m.g_sensitivity * (-am.matrix() * am.bias);
+      if (am.linear()) {
+        c.B = -f * m.g_sensitivity * am.matrix();
+        c.c -= f * m.g_sensitivity * (-am.matrix() * am.bias);
+      } else {
+        c.accel_model = &am;
+        c.needs_temp = am.needs_temperature();
+        c.B = -f * m.g_sensitivity;
+      }
     }
     c.suffix = unit_suffix(m.output_units);
     c.display = std::string(to_string(m.output_units));
@@ -190,12 +213,19 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
                                 row.value[static_cast<int>(l.roles[c.cols[1]])],
                                 row.value[static_cast<int>(l.roles[c.cols[2]])]);
-      Eigen::Vector3d v = c.A * raw + c.c;
+      const double temp =
+          c.needs_temp ? row.value[static_cast<int>(Role::kTemp)] : std::nan("");
+      Eigen::Vector3d v;
+      if (c.accel_model && !c.other_cols)
+        v = c.accel_model->apply(raw, temp);
+      else
+        v = c.A * raw + c.c;
       if (c.other_cols) {
         const auto& o = *c.other_cols;
-        v += c.B * Eigen::Vector3d(row.value[static_cast<int>(l.roles[o[0]])],
-                                   row.value[static_cast<int>(l.roles[o[1]])],
-                                   row.value[static_cast<int>(l.roles[o[2]])]);
+        const Eigen::Vector3d acc(row.value[static_cast<int>(l.roles[o[0]])],
+                                  row.value[static_cast<int>(l.roles[o[1]])],
+                                  row.value[static_cast<int>(l.roles[o[2]])]);
+        v += c.B * (c.accel_model ? c.accel_model->apply(acc, temp) : acc);
       }
       for (int k = 0; k < 3; ++k) {
         Field& f = replaced[c.cols[k]];

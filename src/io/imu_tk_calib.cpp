@@ -100,6 +100,11 @@ CalibrationFile from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro, Acc
 }
 
 ImuTkTriad accel_to_imu_tk(const AccelBlock& block) {
+  if (!block.model.linear())
+    throw InputError(fmt::format(
+        "imu_tk's accelerometer model is T*K*(raw - b); this calibration's accelerometer is the "
+        "{} model: export it as yaml or json instead, or calibrate with --acc-model seed9",
+        models::to_string(block.model.kind)));
   ImuTkTriad t;
   t.misalignment = block.model.T();
   t.scale = block.model.S();

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -58,7 +59,11 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
   std::uniform_real_distribution<double> ud(-1.0, 1.0);
 
   // Orientation of each pose: the body direction u points up, with a random yaw.
-  const auto dirs = spread_directions(o.poses, o.seed);
+  auto dirs = spread_directions(o.poses, o.seed);
+  if (o.shuffle_poses && dirs.size() > 2) {
+    std::mt19937_64 rng_order(o.seed * 7 + 7);
+    std::shuffle(dirs.begin() + 1, dirs.end(), rng_order);  // the still start stays first
+  }
   for (const auto& u : dirs) {
     // R_w_b such that R_w_bᵀ·e_z = u, i.e. R_w_b·u = e_z.
     const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(u, Eigen::Vector3d::UnitZ());
@@ -118,7 +123,12 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
     const Eigen::Vector3d f_b = q.conjugate() * g_w;
     Eigen::Vector3d a = f_b + ba + sa * Eigen::Vector3d(nd(rng_an), nd(rng_an), nd(rng_an));
     ba += sab * Eigen::Vector3d(nd(rng_ab), nd(rng_ab), nd(rng_ab));
-    Eigen::Vector3d a_raw = o.accel.invert(a);
+    const bool has_temp = std::isfinite(o.temp_start_c);
+    const double temp_c =
+        has_temp ? o.temp_end_c + (o.temp_start_c - o.temp_end_c) * std::exp(-tk / o.temp_tau_s)
+                 : std::nan("");
+    if (has_temp) log.temp_c.push_back(temp_c);
+    Eigen::Vector3d a_raw = o.accel.invert(a, temp_c);
     if (o.quantize) a_raw = a_raw.array().round().matrix();
     log.t_s.push_back(tk);
     log.accel_raw.push_back(a_raw);

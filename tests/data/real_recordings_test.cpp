@@ -53,6 +53,40 @@ TEST(RealRecordings, XsensAccelFinds38PosesAndBeatsImuTkOnThePoseMeans) {
     EXPECT_NEAR(1.0 / cal.fit.model.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
 }
 
+// Issue #10: the model choice on the XSens poses. The held-out RMSE of the chosen model next
+// to every candidate's and imu_tk's parameters' (fitted by imu_tk on all poses, so theirs is
+// an in-sample figure: a held-out one would be higher).
+TEST(RealRecordings, XsensModelChoiceKeepsSeed9OnHeldOutPoses) {
+  PLUMB_REQUIRE_DATA(acc, "imu_tk/xsens_acc.mat");
+  PLUMB_REQUIRE_DATA(gyr, "imu_tk/xsens_gyro.mat");
+  const io::ImuLog log = io::read_split_logs({acc, gyr, ""});
+  calib::AccelCalibrationOptions o;
+  o.output_units = AccelUnits::kMetersPerSecond2;
+  o.gravity = 9.81744;
+  o.choose_model = true;
+  const auto cal = calib::calibrate_accel(log, o);
+  ASSERT_TRUE(cal.model_choice);
+  std::printf("%s", cal.model_choice->Table("m/s^2").c_str());
+  double ss = 0;
+  for (const auto& p : cal.poses) {
+    const double r = imu_tk_accel(p.accel_mean_raw).norm() - 9.81744;
+    ss += r * r;
+  }
+  std::printf("XSens: imu_tk's parameters on the same 38 poses (in-sample) %.6f m/s^2\n",
+              std::sqrt(ss / 38.0));
+  EXPECT_EQ(cal.fit.model.kind, models::AccelModelKind::kSeed9);
+  // Held out, seed9 predicts each pose to 1.4 mm/s^2, 40 % above its in-sample 1.0.
+  EXPECT_NEAR(cal.fit.rmse_held_out, 0.00139, 0.00005);
+  EXPECT_GT(cal.fit.rmse_held_out, cal.fit.rmse_after);
+  // The extended models fit the 38 poses better and predict them worse.
+  for (std::size_t i = 1; i < cal.model_choice->trials.size(); ++i) {
+    const auto& t = cal.model_choice->trials[i];
+    if (!t.fit) continue;
+    EXPECT_LT(t.fit->rmse_after, cal.fit.rmse_after) << models::to_string(t.kind);
+    EXPECT_GT(t.cv.rmse, cal.fit.rmse_held_out) << models::to_string(t.kind);
+  }
+}
+
 // imu_tk's gyroscope result on the same recording: w = T_g·K_g·(raw − b_g).
 models::GyroModel imu_tk_gyro() {
   models::GyroModel g;
@@ -265,6 +299,30 @@ TEST(RealRecordings, CkExplorerManyPoseLog) {
               cal.fit.rmse_before, cal.fit.rmse_after);
   EXPECT_GT(cal.poses.size(), 60u);
   EXPECT_LT(cal.fit.rmse_after, 0.5 * cal.fit.rmse_before);
+}
+
+TEST(RealRecordings, CkExplorerModelChoiceTable) {
+  // 89 poses: the quadratic model predicts the held-out poses 29 % better than seed9, at 1.96
+  // standard errors: just short of the rule's 2, so seed9 stays.
+  PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_log.csv");
+  io::ReadOptions ro;
+  ro.rate_hz = 50;
+  const io::ImuLog log = io::read_log(path, ro);
+  calib::AccelCalibrationOptions o;
+  o.detector.min_still_start_s = 1.0;
+  o.detector.window_s = 0.5;
+  o.detector.min_pose_s = 0.5;
+  o.choose_model = true;
+  const auto cal = calib::calibrate_accel(log, o);
+  ASSERT_TRUE(cal.model_choice);
+  std::printf("%s", cal.model_choice->Table("g").c_str());
+  const auto& trials = cal.model_choice->trials;
+  ASSERT_GE(trials.size(), 3u);
+  EXPECT_NEAR(trials[0].cv.rmse, 0.00116, 0.00005);
+  ASSERT_TRUE(trials[1].fit);
+  EXPECT_LT(trials[1].cv.rmse, 0.8 * trials[0].cv.rmse);
+  EXPECT_NEAR(trials[1].t_vs_seed9, 1.96, 0.1);
+  EXPECT_EQ(cal.fit.model.kind, models::AccelModelKind::kSeed9);
 }
 
 }  // namespace

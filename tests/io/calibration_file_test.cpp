@@ -3,6 +3,7 @@
 
 #include "plumb/io/calibration_file.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <string>
@@ -85,6 +86,78 @@ TEST(CalibrationFile, NestingThatWouldExhaustTheStackIsRefusedFirst) {
 TEST(CalibrationFile, TooLargeIsRefusedBeforeParsing) {
   EXPECT_EQ(refusal(kHead + kGyro + "# " + std::string(2 << 20, 'x') + "\n"),
             "c.yaml: larger than 1048576 bytes: not a plumb calibration file");
+}
+
+}  // namespace
+}  // namespace plumb
+
+namespace plumb {
+namespace {
+
+// Every accelerometer model, its terms and their sigma, round-trips through the YAML.
+io::CalibrationFile extended(models::AccelModelKind kind) {
+  io::CalibrationFile f;
+  io::AccelBlock a;
+  a.model.kind = kind;
+  a.model.input_units = AccelUnits::kCounts;
+  a.model.output_units = AccelUnits::kMetersPerSecond2;
+  a.model.scale << 0.0024, 0.0025, 0.0023;
+  a.model.bias << 33123.8, 33275.2, 32364.4;
+  a.model.nonorthogonality << -0.0036, -0.0094, -0.0213;
+  a.model.quadratic << 1e-4, -2e-4, 3e-4;
+  a.model.asymmetry << 0.002, -0.001, 0.0005;
+  a.model.reference_temp_c = 31.2;
+  a.model.bias_temp << 0.5, -0.25, 0.125;
+  a.model.scale_temp << 1e-4, -2e-4, 5e-5;
+  Eigen::Matrix<double, 9, 1> sigma;
+  sigma << 0.1, 0.2, 0.3, 1e-7, 2e-7, 3e-7, 1e-4, 2e-4, 3e-4;
+  a.sigma = sigma;
+  const int k = models::extra_param_count(kind);
+  if (k > 0) a.extra_sigma = Eigen::VectorXd::LinSpaced(k, 1e-5, 6e-5);
+  f.accelerometer = a;
+  return f;
+}
+
+TEST(CalibrationFile, EveryAccelerometerModelRoundTrips) {
+  using models::AccelModelKind;
+  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
+                    AccelModelKind::kTemperature}) {
+    const auto f = extended(kind);
+    const std::string text = io::to_yaml(f);
+    const auto back = io::parse_calibration(text, "c.yaml");
+    ASSERT_TRUE(back.accelerometer) << text;
+    const auto& m = back.accelerometer->model;
+    EXPECT_EQ(m.kind, kind) << text;
+    EXPECT_NE(text.find(fmt::format("model: {}", models::to_string(kind))), std::string::npos);
+    const Eigen::Vector3d raw(33000, 34000, 31000);
+    EXPECT_LT((m.apply(raw, 28.0) - f.accelerometer->model.apply(raw, 28.0)).norm(), 1e-9) << text;
+    EXPECT_EQ(m.extra_params().size(), models::extra_param_count(kind));
+    if (kind != AccelModelKind::kSeed9) {
+      ASSERT_TRUE(back.accelerometer->extra_sigma) << text;
+      EXPECT_LT((*back.accelerometer->extra_sigma - *f.accelerometer->extra_sigma).norm(), 1e-15);
+    } else {
+      EXPECT_FALSE(back.accelerometer->extra_sigma);
+    }
+  }
+}
+
+TEST(CalibrationFile, AnExtendedTermOfAnotherModelIsRefused) {
+  const std::string acc =
+      "accelerometer:\n  input_units: g\n  output_units: g\n  bias: [0, 0, 0]\n"
+      "  scale: [1, 1, 1]\n";
+  EXPECT_EQ(refusal(kHead + acc + "  model: quadratic\n"),
+            "c.yaml: accelerometer: missing key 'quadratic'");
+  EXPECT_EQ(refusal(kHead + acc + "  model: seed9\n  quadratic: [0, 0, 0]\n"),
+            "c.yaml: accelerometer.quadratic: belongs to model quadratic, but the model is seed9");
+  EXPECT_NE(refusal(kHead + acc + "  model: cubic\n").find("'cubic' is not known"),
+            std::string::npos);
+  EXPECT_NE(refusal(kHead + acc +
+                    "  model: asymmetric\n  asymmetry: [0, 0, 0]\n  asymmetry_width: 0.5\n")
+                .find("asymmetry_width: 0.5 is not this version's width 0.02"),
+            std::string::npos);
+  EXPECT_EQ(refusal(kHead + acc + "  model: temperature\n  bias_temperature: [0, 0, 0]\n"
+                                  "  scale_temperature: [0, 0, 0]\n"),
+            "c.yaml: accelerometer: missing key 'reference_temperature'");
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "plumb/io/corrected_log.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -129,6 +130,57 @@ TEST(ApplyCalibration, HeaderlessLogGetsRoleNames) {
   const auto out = d.path("x.csv");
   (void)apply_calibration(seed_calibration(), in, out);
   EXPECT_EQ(test::slurp(out).substr(0, 20), "t ax_g ay_g az_g\n0.0");
+}
+
+}  // namespace
+}  // namespace plumb::io
+
+namespace plumb::io {
+namespace {
+
+TEST(ApplyCalibration, ExtendedAccelerometerModelsAreAppliedSampleBySample) {
+  TempDir d;
+  const auto in = d.write("log.csv",
+                          "t,ax,ay,az,temp\n0.00,0.1,0.2,0.97,25.5\n0.01,-0.61,0.21,-0.76,27.0\n");
+  for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric,
+                    models::AccelModelKind::kTemperature}) {
+    CalibrationFile cal = seed_calibration();
+    cal.gyroscope.reset();
+    auto& m = cal.accelerometer->model;
+    m.kind = kind;
+    m.quadratic << 0.003, -0.002, 0.004;
+    m.asymmetry << 0.002, -0.003, 0.0015;
+    m.reference_temp_c = 26.0;
+    m.bias_temp << 1e-3, -2e-3, 5e-4;
+    m.scale_temp << 2e-4, -1e-4, 3e-4;
+    const auto out = d.path(fmt::format("out_{}.csv", models::to_string(kind)));
+    (void)apply_calibration(cal, in, out);
+    ReadOptions ro;
+    const ImuLog back = read_log(out, ro);
+    ASSERT_EQ(back.size(), 2u);
+    EXPECT_TRUE(test::near_vec(m.apply({-0.61, 0.21, -0.76}, 27.0), back.accel_raw[1], 1e-8))
+        << models::to_string(kind);
+    // Not the linear part alone: the extra term shows.
+    const Eigen::Vector3d linear = m.matrix() * (Eigen::Vector3d(-0.61, 0.21, -0.76) - m.bias);
+    EXPECT_GT((linear - back.accel_raw[1]).norm(), 1e-4) << models::to_string(kind);
+  }
+}
+
+TEST(ApplyCalibration, TheTemperatureModelNeedsTheTemperatureColumn) {
+  TempDir d;
+  const auto in = d.write("log.csv", "t,ax,ay,az\n0.00,0.1,0.2,0.97\n0.01,0.1,0.2,0.97\n");
+  CalibrationFile cal = seed_calibration();
+  cal.gyroscope.reset();
+  cal.accelerometer->model.kind = models::AccelModelKind::kTemperature;
+  const auto out = d.path("out.csv");
+  try {
+    (void)apply_calibration(cal, in, out);
+    FAIL() << "applied without a temperature";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the log's temperature column"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 }  // namespace

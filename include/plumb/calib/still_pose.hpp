@@ -20,6 +20,10 @@ struct StillPose {
   Eigen::Matrix3d accel_cov_raw = Eigen::Matrix3d::Zero();   ///< sample covariance [in^2]
   Eigen::Vector3d gyro_mean_raw = Eigen::Vector3d::Zero();   ///< [gyro input units], if any
   double temp_mean_c = 0.0;                                  ///< [degC], NaN without temperature
+  /// ≥ 0 when this is one piece of a longer pose (the still start cut by time for the
+  /// temperature model): the index of that pose. Pieces share that pose's weight and are
+  /// never held out alone.
+  int piece_of = -1;
   [[nodiscard]] std::size_t samples() const { return sample_count; }
   [[nodiscard]] double duration_s() const { return t_end_s - t_begin_s; }
 };

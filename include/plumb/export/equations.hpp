@@ -24,7 +24,9 @@ std::vector<std::string> affine_equations(const Eigen::Matrix3d& A, const Eigen:
                                           const std::string& out_prefix,
                                           const std::string& in_prefix, int decimals = -1);
 
-/// The accelerometer correction: A = T·S, c = −T·S·b.
+/// The accelerometer correction: A = T·S, c = −T·S·b. An extended model (not linear) is
+/// written in steps: each axis's scaled reading `acc_s*` with its extra term (`temp` the
+/// temperature in degC for the temperature model), then `ACC_f* = T·acc_s`.
 std::vector<std::string> accel_equations(const models::AccelModel& m, int decimals = -1);
 /// The gyroscope correction: A = M, c = −M·b; a g-sensitive model adds −G·a terms over the
 /// calibrated accelerometer `ACC_f*`, whose units are `accel_to_mps2` m/s² each.

@@ -16,6 +16,16 @@
 ///       sigma: {bias: [..], scale: [..], nonorthogonality: [..]}
 ///       fit: {poses: 38, rmse_before: .., rmse_after: .., units: m/s^2}
 ///
+/// An extended model (`model: quadratic | asymmetric | temperature`, see accel_model.hpp)
+/// adds its terms, and its sigma the same keys:
+///
+///       quadratic: [q_x, q_y, q_z]             # 1/output unit
+///       asymmetry: [a_x, a_y, a_z]             # scale s(1+a) above zero, s(1-a) below
+///       asymmetry_width: 0.02                  # output units (0.02 g)
+///       reference_temperature: 31.2            # degC
+///       bias_temperature: [..]                 # input units per K
+///       scale_temperature: [..]                # 1/K
+///
 /// Files are written atomically (a temporary file renamed into place), never over an input.
 
 #include <optional>
@@ -38,12 +48,16 @@ struct AccelFitInfo {
   double gravity = 0.0;           ///< |g| fitted to [units]
   double threshold_factor = 0.0;  ///< still threshold used (× still-start variance)
   AccelUnits units = AccelUnits::kG;
+  /// Leave-one-pose-out RMSE of |a| − g [units], when it was computed.
+  std::optional<double> rmse_held_out;
 };
 
 struct AccelBlock {
   models::AccelModel model;
   std::optional<models::AccelModel::Params> sigma;  ///< 1-sigma, AccelModel::Params order
   std::optional<AccelFitInfo> fit;
+  /// 1-sigma of the extended model's extra parameters (AccelModel::extra_params() order).
+  std::optional<Eigen::VectorXd> extra_sigma;
 };
 
 struct GyroFitInfo {

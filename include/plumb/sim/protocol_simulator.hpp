@@ -15,6 +15,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "plumb/io/imu_log.hpp"
@@ -40,6 +41,15 @@ struct ProtocolOptions {
   double timestamp_jitter = 0.0;     ///< uniform jitter of each timestamp, fraction of a period
   bool quantize = false;             ///< round raw readings to integers (counts)
   bool with_gyro = true;
+  /// Warm-up: the sensor's temperature T(t) = temp_end_c + (temp_start_c − temp_end_c)·
+  /// exp(−t/temp_tau_s), written as the log's temperature column and fed to the models (a
+  /// temperature accelerometer model, a gyroscope's bias_temp). NaN: no temperature column.
+  double temp_start_c = std::numeric_limits<double>::quiet_NaN();
+  double temp_end_c = 35.0;   ///< [degC]
+  double temp_tau_s = 60.0;   ///< [s]
+  /// Visit the poses in a random order (drawn from the seed) instead of the spiral's, whose
+  /// gravity direction drifts steadily over the recording, as a person's hardly does.
+  bool shuffle_poses = false;
 };
 
 struct ProtocolRecording {

@@ -1,0 +1,244 @@
+// The extended accelerometer models' fit on pose means: seed9's nine parameters refined
+// together with the extra terms (quadratic, asymmetric, temperature), by Ceres with automatic
+// derivatives through models::AccelModel::apply.
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+
+#include "accel_fit_detail.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
+
+namespace plumb::calib::detail {
+namespace {
+
+using models::AccelModel;
+using models::AccelModelKind;
+
+class NormFunctor {
+ public:
+  NormFunctor(AccelModelKind kind, const NormTerm& term, double width, double gravity)
+      : kind_(kind), term_(term), width_(width), gravity_(gravity) {}
+  template <typename T>
+  bool operator()(T const* const* p, T* residual) const {
+    const T* extra = models::extra_param_count(kind_) > 0 ? p[1] : nullptr;
+    T out[3];
+    AccelModel::apply<T>(kind_, p[0], extra, term_.mean.data(), term_.dtemp, width_, out);
+    using std::sqrt;
+    residual[0] = (sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]) - gravity_) /
+                  term_.sigma;
+    return true;
+  }
+
+ private:
+  AccelModelKind kind_;
+  NormTerm term_;
+  double width_, gravity_;
+};
+
+// Dimensionless scale of each parameter (as fit_accel's amplification): bias in g, scale
+// relative, angles; q·g; α; β over the temperature span in g; κ over the span.
+Eigen::VectorXd dimensionless(const AccelModel& m, double g, double span_k) {
+  const int k = models::extra_param_count(m.kind);
+  Eigen::VectorXd D(9 + k);
+  for (int a = 0; a < 3; ++a) {
+    D[a] = g / m.scale[a];
+    D[3 + a] = m.scale[a];
+    D[6 + a] = 1.0;
+  }
+  for (int a = 0; a < k; ++a) {
+    switch (m.kind) {
+      case AccelModelKind::kQuadratic:
+        D[9 + a] = 1.0 / g;
+        break;
+      case AccelModelKind::kAsymmetric:
+        D[9 + a] = 1.0;
+        break;
+      case AccelModelKind::kTemperature:
+        D[9 + a] = a < 3 ? g / (m.scale[a] * span_k) : 1.0 / span_k;
+        break;
+      case AccelModelKind::kSeed9:
+        break;
+    }
+  }
+  return D;
+}
+
+std::string separation_advice(AccelModelKind kind) {
+  switch (kind) {
+    case AccelModelKind::kQuadratic:
+    case AccelModelKind::kAsymmetric:
+      return "add poses between the axes (the cube's corners and edges), where the axes read "
+             "a fraction of g";
+    case AccelModelKind::kTemperature:
+      return "record poses in many orientations while the temperature changes (start cold, "
+             "let the sensor warm up through the poses)";
+    case AccelModelKind::kSeed9:
+      break;
+  }
+  return "add poses in more varied orientations";
+}
+
+}  // namespace
+
+std::vector<NormTerm> norm_terms(const std::vector<StillPose>& poses, const AccelModel& model,
+                                 const std::vector<double>& pose_sigma) {
+  PLUMB_ENSURE(pose_sigma.size() == poses.size(), "norm_terms: one sigma per pose");
+  std::vector<NormTerm> terms(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    terms[i].mean = poses[i].accel_mean_raw;
+    terms[i].sigma = pose_sigma[i];
+    terms[i].dtemp = model.needs_temperature() ? poses[i].temp_mean_c - model.reference_temp_c : 0;
+  }
+  return terms;
+}
+
+NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start, double gravity,
+                     int max_iterations, bool want_jacobian) {
+  const AccelModelKind kind = start.kind;
+  const int k = models::extra_param_count(kind);
+  AccelModel::Params p = start.params();
+  Eigen::VectorXd e = start.extra_params();
+  ceres::Problem problem;
+  std::vector<double*> blocks = {p.data()};
+  if (k > 0) blocks.push_back(e.data());
+  for (const auto& t : terms) {
+    if (!t.included) continue;
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<NormFunctor, 4>(
+        new NormFunctor(kind, t, start.asymmetry_width(), gravity));
+    cost->AddParameterBlock(9);
+    if (k > 0) cost->AddParameterBlock(k);
+    cost->SetNumResiduals(1);
+    problem.AddResidualBlock(cost, nullptr, blocks);
+  }
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.max_num_iterations = max_iterations;
+  so.function_tolerance = 1e-16;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-14;
+  so.logging_type = ceres::SILENT;
+  so.num_threads = 1;
+  ceres::Solver::Summary cs;
+  ceres::Solve(so, &problem, &cs);
+  NormSolve out;
+  out.model = start;
+  out.model.bias = p.segment<3>(0);
+  out.model.scale = p.segment<3>(3);
+  out.model.nonorthogonality = p.segment<3>(6);
+  out.model.set_extra_params(e);
+  out.converged = cs.termination_type == ceres::CONVERGENCE;
+  out.iterations = static_cast<int>(cs.iterations.size());
+  out.message = cs.message;
+  out.cost = cs.final_cost;
+  if (want_jacobian) {
+    ceres::CRSMatrix crs;
+    double cost = 0;
+    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &crs);
+    out.jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+    for (int r = 0; r < crs.num_rows; ++r)
+      for (int j = crs.rows[r]; j < crs.rows[r + 1]; ++j) out.jacobian(r, crs.cols[j]) = crs.values[j];
+  }
+  return out;
+}
+
+void refine_extended(const std::vector<StillPose>& poses, const AccelFitOptions& options,
+                     AccelFitSummary& s) {
+  const AccelModelKind kind = options.model;
+  const int k = models::extra_param_count(kind);
+  const std::size_t n = poses.size();
+  const double g = s.gravity;
+  const std::string name(models::to_string(kind));
+  AccelModel start = s.model;
+  start.kind = kind;
+  start.set_extra_params(Eigen::VectorXd::Zero(k));
+
+  double span_k = 1.0;
+  if (kind == AccelModelKind::kTemperature) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
+    for (const auto& pose : poses) {
+      if (!std::isfinite(pose.temp_mean_c))
+        throw DataError(
+            "the temperature model needs a temperature column (give it with --columns, e.g. "
+            "t,ax,ay,az,gx,gy,gz,temp)");
+      lo = std::min(lo, pose.temp_mean_c);
+      hi = std::max(hi, pose.temp_mean_c);
+      sum += pose.temp_mean_c;
+    }
+    span_k = hi - lo;
+    if (!(span_k >= options.min_temp_span_k))
+      throw DataError(fmt::format(
+          "the pose temperatures span only {:.2f} K ({:.2f}-{:.2f} degC); the temperature model "
+          "needs {:g} K or more: start recording cold and keep posing while the sensor warms up",
+          span_k, lo, hi, options.min_temp_span_k));
+    start.reference_temp_c = std::round(sum / static_cast<double>(n) * 10.0) / 10.0;
+  }
+  const int params = 9 + k;
+  if (n < static_cast<std::size_t>(params) + 3)
+    throw DataError(fmt::format(
+        "{} poses for the {} model's {} parameters; it needs at least {} (record 20-40 poses)", n,
+        name, params, params + 3));
+
+  const auto terms = norm_terms(poses, start, s.pose_sigma);
+  const NormSolve fit = solve_norm(terms, start, g, options.max_iterations, true);
+  if (!fit.model.params().allFinite() || !fit.model.extra_params().allFinite() ||
+      !(fit.model.scale.minCoeff() > 0))
+    throw DataError(fmt::format("the {} fit diverged; the poses do not determine it", name));
+
+  // Uncertainty and separability of the extra terms.
+  const Eigen::MatrixXd& J = fit.jacobian;  // weighted
+  Eigen::MatrixXd Jq = J;
+  const Eigen::VectorXd D = dimensionless(fit.model, g, span_k);
+  for (Eigen::Index r = 0; r < Jq.rows(); ++r)
+    Jq.row(r) = J.row(r).cwiseProduct(D.transpose()) * (terms[static_cast<std::size_t>(r)].sigma / g);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jq, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const bool singular = !(sv[params - 1] > 1e-12 * sv[0]);
+  Eigen::MatrixXd cov_q = Eigen::MatrixXd::Zero(params, params);
+  if (!singular)
+    cov_q = svd.matrixV() * sv.cwiseInverse().cwiseAbs2().asDiagonal() * svd.matrixV().transpose();
+  std::vector<std::string> weak;
+  double worst = 0;
+  for (int a = 0; a < k; ++a) {
+    const double amp = singular ? std::numeric_limits<double>::infinity()
+                                : std::sqrt(cov_q(9 + a, 9 + a));
+    worst = std::max(worst, amp);
+    if (amp > options.warn_amplification) weak.emplace_back(models::extra_param_name(kind, a));
+  }
+  if (worst > options.max_amplification)
+    throw DataError(fmt::format(
+        "the {} poses cannot separate the {} model's terms from bias and scale (weakly "
+        "determined: {}; noise amplified {:.3g}x); {}",
+        n, name, fmt::join(weak, ", "), worst, separation_advice(kind)));
+  if (!weak.empty())
+    s.warnings.push_back(fmt::format("{} model: weakly determined: {} (noise amplified {:.3g}x)",
+                                     name, fmt::join(weak, ", "), worst));
+
+  const double dof = static_cast<double>(n) - params;
+  s.chi2_per_dof = 2.0 * fit.cost / dof;
+  const bool uniform = std::all_of(s.pose_sigma.begin(), s.pose_sigma.end(),
+                                   [](double x) { return x == 1.0; });
+  if (!uniform && !singular) {
+    const Eigen::MatrixXd info = J.transpose() * J;
+    const Eigen::MatrixXd cov = info.inverse() * std::max(1.0, s.chi2_per_dof);
+    s.covariance = cov.topLeftCorner<9, 9>();
+    s.sigma = s.covariance.diagonal().cwiseSqrt();
+    s.extra_sigma = cov.diagonal().tail(k).cwiseSqrt();
+  } else {
+    s.extra_sigma = Eigen::VectorXd::Zero(k);
+  }
+  s.model = fit.model;
+  s.converged = fit.converged;
+  s.iterations += fit.iterations;
+  s.message = fit.message;
+  score_poses(s, poses);
+  if (!fit.converged)
+    s.warnings.push_back(fmt::format("the {} fit did not converge: {}", name, fit.message));
+}
+
+}  // namespace plumb::calib::detail

@@ -1,0 +1,366 @@
+#include "plumb/calib/accel_fit.hpp"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "accel_fit_detail.hpp"
+#include "plumb/calib/ellipsoid_fit.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/linalg.hpp"
+#include "plumb/core/stats.hpp"
+
+namespace plumb::calib {
+namespace {
+
+using Params = models::AccelModel::Params;
+using Row9 = Eigen::Matrix<double, 1, 9>;
+
+constexpr const char* kParamNames[9] = {"b_x", "b_y",  "b_z",  "s_x", "s_y",
+                                        "s_z", "t_yx", "t_zx", "t_zy"};
+
+// One pose's weighted residual with the analytic Jacobian (checked against central
+// differences in tests/calib/accel_calibrator_test.cpp).
+class PoseNormCost final : public ceres::SizedCostFunction<1, 9> {
+ public:
+  PoseNormCost(Eigen::Vector3d mean, double gravity, double inv_sigma)
+      : mean_(std::move(mean)), gravity_(gravity), inv_sigma_(inv_sigma) {}
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const Eigen::Map<const Params> p(parameters[0]);
+    Row9 J;
+    const double r = accel_norm_residual(p, mean_, gravity_, jacobians ? &J : nullptr);
+    residuals[0] = r * inv_sigma_;
+    if (jacobians && jacobians[0]) {
+      Eigen::Map<Row9> out(jacobians[0]);
+      out = J * inv_sigma_;
+    }
+    return std::isfinite(r);
+  }
+
+ private:
+  Eigen::Vector3d mean_;
+  double gravity_;
+  double inv_sigma_;
+};
+
+// A model whose K = T·S maps the ellipsoid onto the sphere of radius g.
+std::optional<models::AccelModel> model_from_ellipsoid(const Ellipsoid& e, double g, AccelUnits in,
+                                                       AccelUnits out) {
+  const Eigen::Matrix3d K = lower_triangular_root(e.shape) * g;
+  if (!K.allFinite() || !(K.diagonal().minCoeff() > 0)) return std::nullopt;
+  models::AccelModel m;
+  m.bias = e.center;
+  m.scale = K.diagonal();
+  const Eigen::Matrix3d T = K * m.scale.cwiseInverse().asDiagonal();
+  m.nonorthogonality << T(1, 0), T(2, 0), T(2, 1);
+  m.input_units = in;
+  m.output_units = out;
+  return m;
+}
+
+std::string axis_dir(int axis, int sign) {
+  return fmt::format("{} near {}g", "xyz"[axis], sign > 0 ? "+" : "-");
+}
+
+}  // namespace
+
+double AccelFitOptions::gravity_or_default() const {
+  if (gravity > 0) return gravity;
+  return output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
+}
+
+bool AccelFitOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (output_units == AccelUnits::kCounts) return bad("output units must be g or m/s^2");
+  if (gravity < 0) return bad("gravity must be positive");
+  if (min_poses < 9) return bad("min_poses must be at least 9 (9 parameters)");
+  if (!(max_amplification > warn_amplification)) return bad("max_amplification must exceed warn");
+  return true;
+}
+
+double accel_norm_residual(const Params& p, const Eigen::Vector3d& a_raw, double gravity,
+                           Row9* jacobian) {
+  // u = a − b, v = S·u, w = T·v, r = |w| − g.
+  const Eigen::Vector3d u = a_raw - p.segment<3>(0);
+  const Eigen::Vector3d v = p.segment<3>(3).cwiseProduct(u);
+  const Eigen::Vector3d w(v[0], p[6] * v[0] + v[1], p[7] * v[0] + p[8] * v[1] + v[2]);
+  const double n = w.norm();
+  if (jacobian != nullptr) {
+    const Eigen::Vector3d wh = w / n;
+    // dr/dv = ŵᵀ·T
+    const Eigen::RowVector3d drdv(wh[0] + p[6] * wh[1] + p[7] * wh[2], wh[1] + p[8] * wh[2], wh[2]);
+    jacobian->segment<3>(0) = -drdv.cwiseProduct(p.segment<3>(3).transpose());
+    jacobian->segment<3>(3) = drdv.cwiseProduct(u.transpose());
+    (*jacobian)[6] = wh[1] * v[0];
+    (*jacobian)[7] = wh[2] * v[0];
+    (*jacobian)[8] = wh[2] * v[1];
+  }
+  return n - gravity;
+}
+
+std::string AccelFitSummary::BriefReport() const {
+  return fmt::format("{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
+                     residual_after.size(), rmse_before, before_model, rmse_after,
+                     converged ? "converged" : "NOT converged", iterations);
+}
+
+AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOptions& options) {
+  std::string why;
+  PLUMB_ENSURE(options.IsValid(&why), why);
+  const double g = options.gravity_or_default();
+  const std::size_t n = poses.size();
+  AccelFitSummary s;
+  s.gravity = g;
+  if (n < options.min_poses)
+    throw DataError(fmt::format(
+        "only {} static poses found; need at least {}; hold each pose still for 2 s or more and "
+        "spread the poses over all directions",
+        n, options.min_poses));
+
+  std::vector<Eigen::Vector3d> means(n);
+  for (std::size_t i = 0; i < n; ++i) means[i] = poses[i].accel_mean_raw;
+
+  // Closed-form start: a general ellipsoid, else an axis-aligned one, else a sphere.
+  std::optional<models::AccelModel> init;
+  if (auto e = fit_ellipsoid_general(means)) {
+    init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
+    s.initial_method = "ellipsoid";
+  }
+  if (!init) {
+    if (auto e = fit_ellipsoid_axis_aligned(means)) {
+      init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
+      s.initial_method = "axis-aligned ellipsoid";
+    }
+  }
+  if (!init) {
+    if (auto e = fit_sphere(means)) {
+      init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
+      s.initial_method = "sphere";
+    }
+  }
+  if (!init)
+    throw DataError(fmt::format(
+        "the {} pose means do not lie on any ellipsoid; the poses are too few or too alike "
+        "(spread them over all directions)",
+        n));
+  s.initial = *init;
+
+  // Coverage: the gravity direction of each pose under the start model.
+  std::array<double, 6> best{-1, -1, -1, -1, -1, -1};
+  for (const auto& m : means) {
+    const Eigen::Vector3d u = init->apply(m).normalized();
+    for (int k = 0; k < 3; ++k) {
+      best[2 * k] = std::max(best[2 * k], u[k]);
+      best[2 * k + 1] = std::max(best[2 * k + 1], -u[k]);
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+    for (int sgn : {+1, -1})
+      if (best[2 * k + (sgn > 0 ? 0 : 1)] < std::cos(55.0 / kDegPerRad))
+        s.missing_orientations.push_back(axis_dir(k, sgn));
+  // Distinct orientations: an ellipsoid needs 9 different points, not 9 repeats of 6.
+  {
+    std::vector<Eigen::Vector3d> reps;
+    const double cmax = std::cos(options.distinct_angle_deg / kDegPerRad);
+    for (const auto& m : means) {
+      const Eigen::Vector3d u = init->apply(m).normalized();
+      if (std::none_of(reps.begin(), reps.end(), [&](const auto& r) { return r.dot(u) > cmax; }))
+        reps.push_back(u);
+    }
+    s.distinct_orientations = reps.size();
+    if (reps.size() < options.min_poses)
+      throw DataError(fmt::format(
+          "the {} static poses hold only {} distinct orientations ({:g} deg apart); need at "
+          "least {}; add poses in new orientations{}",
+          n, reps.size(), options.distinct_angle_deg, options.min_poses,
+          s.missing_orientations.empty()
+              ? std::string()
+              : fmt::format(", e.g. {}", fmt::join(s.missing_orientations, ", "))));
+  }
+
+  // Noise of each pose's |a|: the sample covariance along the gravity direction over the
+  // sample count. Counts are capped at twice the median so a long still start does not
+  // outweigh every other pose (its mean carries slow bias drift that white noise does not).
+  // Pieces of one pose (the temperature model's still start) share that pose's capped weight.
+  std::vector<std::size_t> counts(n);
+  for (std::size_t i = 0; i < n; ++i) counts[i] = std::max<std::size_t>(1, poses[i].samples());
+  std::vector<std::size_t> whole;  // sample counts of whole poses, pieces summed
+  std::vector<double> group_count(n, 0.0);
+  {
+    std::vector<double> by_parent(n, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (poses[i].piece_of >= 0 && static_cast<std::size_t>(poses[i].piece_of) < n)
+        by_parent[static_cast<std::size_t>(poses[i].piece_of)] += static_cast<double>(counts[i]);
+    std::vector<bool> seen(n, false);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int parent = poses[i].piece_of;
+      if (parent >= 0 && static_cast<std::size_t>(parent) < n) {
+        group_count[i] = by_parent[static_cast<std::size_t>(parent)];
+        if (!seen[static_cast<std::size_t>(parent)])
+          whole.push_back(static_cast<std::size_t>(group_count[i]));
+        seen[static_cast<std::size_t>(parent)] = true;
+      } else {
+        group_count[i] = static_cast<double>(counts[i]);
+        whole.push_back(counts[i]);
+      }
+    }
+  }
+  std::nth_element(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2),
+                   whole.end());
+  const double cap = 2.0 * static_cast<double>(whole[whole.size() / 2]);
+  std::vector<double> sigma(n);
+  const Eigen::Matrix3d K0 = init->matrix();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d wh = init->apply(means[i]).normalized();
+    const Eigen::Vector3d w = K0.transpose() * wh;
+    const double share = std::min(group_count[i], cap) / group_count[i];
+    const double n_eff = static_cast<double>(counts[i]) * share;
+    sigma[i] = std::sqrt(std::max(0.0, w.dot(poses[i].accel_cov_raw * w)) / n_eff);
+  }
+  std::vector<double> sorted_sigma = sigma;
+  std::nth_element(sorted_sigma.begin(), sorted_sigma.begin() + n / 2, sorted_sigma.end());
+  const double median_sigma = sorted_sigma[n / 2];
+  const bool uniform = !(median_sigma > 1e-12 * g);  // noiseless input: weigh poses alike
+  for (auto& x : sigma) x = uniform ? 1.0 : std::max(x, 0.25 * median_sigma);
+
+  // Levenberg–Marquardt.
+  Params p = init->params();
+  ceres::Problem problem;
+  for (std::size_t i = 0; i < n; ++i)
+    problem.AddResidualBlock(new PoseNormCost(means[i], g, 1.0 / sigma[i]), nullptr, p.data());
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.max_num_iterations = options.max_iterations;
+  so.function_tolerance = 1e-16;
+  so.gradient_tolerance = 1e-16;
+  so.parameter_tolerance = 1e-16;
+  so.logging_type = ceres::SILENT;
+  so.num_threads = 1;
+  ceres::Solver::Summary cs;
+  ceres::Solve(so, &problem, &cs);
+  s.iterations = static_cast<int>(cs.iterations.size());
+  s.converged = cs.termination_type == ceres::CONVERGENCE;
+  s.message = cs.message;
+  s.model = models::AccelModel::from_params(p, options.input_units, options.output_units);
+  if (!p.allFinite() || !(s.model.scale.minCoeff() > 0))
+    throw DataError("the accelerometer fit diverged; the poses do not determine the model");
+
+  // Residuals before and after.
+  models::AccelModel before;
+  before.input_units = options.input_units;
+  before.output_units = options.output_units;
+  if (options.input_units == AccelUnits::kCounts) {
+    s.before_model = "sphere fit";
+    if (auto e = fit_sphere(means)) {
+      before.bias = e->center;
+      before.scale.setConstant(g * std::sqrt(e->shape(0, 0)));
+    }
+  } else {
+    s.before_model = "identity";
+    before.scale.setConstant(accel_factor(options.input_units, options.output_units));
+  }
+  s.before = before;
+  s.pose_sigma = sigma;
+  score_poses(s, poses);
+
+  // Uncertainty: weighted Gauss–Newton information at the solution.
+  Eigen::MatrixXd J(n, 9);
+  double chi2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Row9 row;
+    const double r = accel_norm_residual(p, means[i], g, &row);
+    J.row(static_cast<Eigen::Index>(i)) = row / sigma[i];
+    chi2 += (r / sigma[i]) * (r / sigma[i]);
+  }
+  const double dof = static_cast<double>(n) - 9.0;
+  s.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
+  // Dimensionless parameters q (bias in g, relative scale, angle) and residuals in g:
+  // p = D·q, so the amplification of pose noise into q is sqrt(diag((Jqᵀ·Jq)⁻¹)).
+  Eigen::Matrix<double, 9, 1> D;
+  for (int k = 0; k < 3; ++k) {
+    D[k] = g / p[3 + k];
+    D[3 + k] = p[3 + k];
+    D[6 + k] = 1.0;
+  }
+  Eigen::MatrixXd Jq(n, 9);
+  for (std::size_t i = 0; i < n; ++i) {
+    Row9 row;
+    accel_norm_residual(p, means[i], g, &row);
+    Jq.row(static_cast<Eigen::Index>(i)) = row.cwiseProduct(D.transpose()) / g;
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jq, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double smin = sv[8];
+  Eigen::Matrix<double, 9, 9> info_q_inv = Eigen::Matrix<double, 9, 9>::Zero();
+  if (smin > 1e-12 * sv[0]) {
+    const Eigen::MatrixXd V = svd.matrixV();
+    info_q_inv = V * sv.cwiseInverse().cwiseAbs2().asDiagonal() * V.transpose();
+  }
+  s.worst_amplification = smin > 1e-12 * sv[0] ? std::sqrt(info_q_inv.diagonal().maxCoeff())
+                                               : std::numeric_limits<double>::infinity();
+  for (int k = 0; k < 9; ++k) {
+    const double amp = smin > 1e-12 * sv[0] ? std::sqrt(info_q_inv(k, k))
+                                            : std::numeric_limits<double>::infinity();
+    if (amp > options.warn_amplification) s.weak_parameters.push_back(kParamNames[k]);
+  }
+  if (s.weak_parameters.empty() && s.worst_amplification > options.warn_amplification)
+    s.weak_parameters.push_back("all");
+  if (s.worst_amplification > options.max_amplification) {
+    std::string add = s.missing_orientations.empty()
+                          ? std::string("poses in more varied orientations")
+                          : fmt::format("poses with {}", fmt::join(s.missing_orientations, ", "));
+    throw DataError(fmt::format(
+        "the {} poses do not pin the accelerometer model down (weakly determined: {}; noise "
+        "amplified {:.3g}x); add {}",
+        n, fmt::join(s.weak_parameters, ", "), s.worst_amplification, add));
+  }
+  if (!uniform && smin > 1e-12 * sv[0]) {
+    const Eigen::MatrixXd Jw = J;
+    const Eigen::Matrix<double, 9, 9> info = Jw.transpose() * Jw;
+    s.covariance = info.inverse() * std::max(1.0, s.chi2_per_dof);
+    s.sigma = s.covariance.diagonal().cwiseSqrt();
+  }
+  if (dof <= 0)
+    s.warnings.push_back(fmt::format(
+        "{} poses for 9 parameters: the fit passes through every pose and has no residual to "
+        "judge it by; record 15 or more poses",
+        n));
+  else if (n < 12)
+    s.warnings.push_back(fmt::format(
+        "only {} poses: the uncertainties rest on {} degrees of freedom; 20-40 poses are better", n,
+        n - 9));
+  if (!s.missing_orientations.empty())
+    s.warnings.push_back(fmt::format("no pose with {}; add some for a firmer fit",
+                                     fmt::join(s.missing_orientations, ", ")));
+  if (s.worst_amplification > options.warn_amplification)
+    s.warnings.push_back(fmt::format("weakly determined: {} (noise amplified {:.3g}x)",
+                                     fmt::join(s.weak_parameters, ", "), s.worst_amplification));
+  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", cs.message));
+  if (options.model != models::AccelModelKind::kSeed9) detail::refine_extended(poses, options, s);
+  return s;
+}
+
+void score_poses(AccelFitSummary& fit, const std::vector<StillPose>& poses) {
+  const double g = fit.gravity;
+  fit.residual_before.resize(poses.size());
+  fit.residual_after.resize(poses.size());
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    fit.residual_before[i] = fit.before.apply(poses[i].accel_mean_raw).norm() - g;
+    fit.residual_after[i] =
+        fit.model.apply(poses[i].accel_mean_raw, poses[i].temp_mean_c).norm() - g;
+  }
+  fit.rmse_before = rms(fit.residual_before);
+  fit.rmse_after = rms(fit.residual_after);
+}
+
+}  // namespace plumb::calib

@@ -1,0 +1,118 @@
+#include "plumb/calib/accel_model_choice.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "accel_fit_detail.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
+
+namespace plumb::calib {
+
+AccelCrossValidation cross_validate_accel(const std::vector<StillPose>& poses,
+                                          const AccelFitOptions& options,
+                                          const AccelFitSummary& full) {
+  PLUMB_ENSURE(full.pose_sigma.size() == poses.size(),
+               "cross_validate_accel: the fit is not of these poses");
+  auto terms = detail::norm_terms(poses, full.model, full.pose_sigma);
+  AccelCrossValidation cv;
+  for (std::size_t j = 0; j < poses.size(); ++j) {
+    if (poses[j].piece_of >= 0) continue;
+    terms[j].included = false;
+    const auto fit = detail::solve_norm(terms, full.model, full.gravity, options.max_iterations,
+                                        false);
+    terms[j].included = true;
+    cv.held_out.push_back(j);
+    cv.residual.push_back(
+        fit.model.apply(poses[j].accel_mean_raw, poses[j].temp_mean_c).norm() - full.gravity);
+  }
+  cv.rmse = rms(cv.residual);
+  return cv;
+}
+
+AccelModelChoice choose_accel_model(const std::vector<StillPose>& poses,
+                                    const AccelFitOptions& base,
+                                    const AccelModelChoiceOptions& options) {
+  AccelModelChoice choice;
+  std::vector<models::AccelModelKind> kinds = {models::AccelModelKind::kSeed9};
+  for (auto k : options.candidates)
+    if (k != models::AccelModelKind::kSeed9) kinds.push_back(k);
+  for (auto kind : kinds) {
+    AccelModelTrial t;
+    t.kind = kind;
+    t.parameters = 9 + models::extra_param_count(kind);
+    AccelFitOptions o = base;
+    o.model = kind;
+    try {
+      t.fit = fit_accel(poses, o);
+      t.cv = cross_validate_accel(poses, o, *t.fit);
+    } catch (const DataError& e) {
+      if (kind == models::AccelModelKind::kSeed9) throw;
+      t.failure = e.what();
+      t.fit.reset();
+    }
+    choice.trials.push_back(std::move(t));
+  }
+  const auto& seed = choice.trials.front().cv;
+  const std::size_t m = seed.residual.size();
+  std::optional<std::size_t> best;
+  for (std::size_t i = 1; i < choice.trials.size(); ++i) {
+    auto& t = choice.trials[i];
+    if (!t.fit || t.cv.residual.size() != m || m < 3) continue;
+    double mean = 0, sq = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      const double d = seed.residual[j] * seed.residual[j] - t.cv.residual[j] * t.cv.residual[j];
+      mean += d;
+      sq += d * d;
+    }
+    mean /= static_cast<double>(m);
+    const double var = std::max(0.0, sq / static_cast<double>(m) - mean * mean) *
+                       static_cast<double>(m) / static_cast<double>(m - 1);
+    const double se = std::sqrt(var / static_cast<double>(m));
+    t.t_vs_seed9 = se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0);
+    const bool passes =
+        t.t_vs_seed9 > options.min_t && t.cv.rmse < (1.0 - options.min_gain) * seed.rmse;
+    if (passes && (!best || t.cv.rmse < choice.trials[*best].cv.rmse)) best = i;
+  }
+  if (best) {
+    const auto& t = choice.trials[*best];
+    choice.chosen = *best;
+    choice.reason = fmt::format(
+        "{} predicts the held-out poses better than seed9: RMSE {:.4g} vs {:.4g}, a gain of {:.1f} "
+        "standard errors",
+        models::to_string(t.kind), t.cv.rmse, seed.rmse, t.t_vs_seed9);
+  } else {
+    choice.chosen = 0;
+    choice.reason = fmt::format(
+        "seed9: no extended model predicts the held-out poses better by {:g} standard errors and "
+        "{:g} %",
+        options.min_t, 100.0 * options.min_gain);
+  }
+  return choice;
+}
+
+std::string AccelModelChoice::Table(std::string_view units) const {
+  std::string out = fmt::format(
+      "accelerometer model choice: leave-one-pose-out, each of {} poses predicted by the model "
+      "fitted without it [{}]\n",
+      trials.empty() ? 0 : trials.front().cv.residual.size(), units);
+  out += fmt::format("  {:<12} {:>6}  {:>11}  {:>11}  {:>7}\n", "model", "params", "RMSE fit",
+                     "RMSE held", "gain/se");
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const auto& t = trials[i];
+    const std::string mark = i == chosen ? "  <- chosen" : "";
+    if (!t.fit) {
+      out += fmt::format("  {:<12} {:>6}  not fitted: {}\n", models::to_string(t.kind),
+                         t.parameters, t.failure);
+      continue;
+    }
+    out += fmt::format("  {:<12} {:>6}  {:>11.6g}  {:>11.6g}  {:>7}{}\n",
+                       models::to_string(t.kind), t.parameters, t.fit->rmse_after, t.cv.rmse,
+                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_seed9), mark);
+  }
+  out += "  " + reason + "\n";
+  return out;
+}
+
+}  // namespace plumb::calib

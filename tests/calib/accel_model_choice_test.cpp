@@ -1,0 +1,227 @@
+// The extended accelerometer models (quadratic, asymmetric, temperature), their uncertainty
+// and the choice among them by leave-one-pose-out cross-validation (issue #10).
+
+#include "plumb/calib/accel_model_choice.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/sim/protocol_simulator.hpp"
+
+namespace plumb::calib {
+namespace {
+
+using models::AccelModel;
+using models::AccelModelKind;
+
+// The seed's accelerometer in counts (16384 per g), with the given extended effect.
+AccelModel truth(AccelModelKind kind) {
+  AccelModel m;
+  m.kind = kind;
+  m.input_units = AccelUnits::kCounts;
+  m.output_units = AccelUnits::kG;
+  m.scale = Eigen::Vector3d(1.0064, 0.9969, 0.9937) / 16384.0;
+  m.bias << 15, -85, 223;
+  m.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  switch (kind) {
+    case AccelModelKind::kQuadratic:
+      m.quadratic << 0.003, -0.002, 0.004;  // per g: 0.2-0.4 % of the reading at 1 g
+      break;
+    case AccelModelKind::kAsymmetric:
+      m.asymmetry << 0.002, -0.003, 0.0015;
+      break;
+    case AccelModelKind::kTemperature:
+      m.reference_temp_c = 30.0;
+      m.bias_temp << 8.0, -6.0, 10.0;  // counts/K: about 0.5 mg/K
+      m.scale_temp << 2e-4, -1.5e-4, 1e-4;
+      break;
+    case AccelModelKind::kSeed9:
+      break;
+  }
+  return m;
+}
+
+// 30 poses of 4 s after a 30 s still start at 100 Hz, 150 ug/sqrt(Hz); a warm-up from 22 to
+// 34 degC (tau 60 s) when `warm_up`.
+sim::ProtocolOptions protocol(const AccelModel& accel, std::uint64_t seed, bool warm_up) {
+  sim::ProtocolOptions o;
+  o.seed = seed;
+  o.poses = 30;
+  o.rate_hz = 100;
+  o.still_start_s = 30;
+  o.hold_s = 4;
+  o.move_s = 2;
+  o.accel = accel;
+  o.accel_noise_density = 150e-6;
+  o.with_gyro = false;
+  o.shuffle_poses = true;
+  if (warm_up) {
+    o.temp_start_c = 22.0;
+    o.temp_end_c = 34.0;
+    o.temp_tau_s = 60.0;
+  }
+  return o;
+}
+
+AccelCalibrationOptions options(AccelModelKind kind) {
+  AccelCalibrationOptions o;
+  o.input_units = AccelUnits::kCounts;
+  o.output_units = AccelUnits::kG;
+  o.fit.model = kind;
+  return o;
+}
+
+TEST(AccelModelKinds, InvertUndoesApplyForEveryModel) {
+  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
+                    AccelModelKind::kTemperature}) {
+    const AccelModel m = truth(kind);
+    for (const Eigen::Vector3d f : {Eigen::Vector3d(0.3, -0.8, 0.52), Eigen::Vector3d(-1, 0, 0),
+                                    Eigen::Vector3d(0.001, -0.0004, 0.99999)}) {
+      const Eigen::Vector3d raw = m.invert(f, 27.5);
+      EXPECT_LT((m.apply(raw, 27.5) - f).norm(), 1e-12) << models::to_string(kind);
+    }
+  }
+}
+
+TEST(AccelModelKinds, AsymmetricScaleDiffersAboveAndBelowZero) {
+  const AccelModel m = truth(AccelModelKind::kAsymmetric);
+  AccelModel plain = m;
+  plain.kind = AccelModelKind::kSeed9;
+  // Along x only (T leaves the x axis alone): +1 g reads s(1+a), -1 g reads s(1-a).
+  const Eigen::Vector3d up = plain.invert(Eigen::Vector3d(1, 0, 0));
+  const Eigen::Vector3d down = plain.invert(Eigen::Vector3d(-1, 0, 0));
+  EXPECT_NEAR(m.apply(up)[0], 1.0 + 0.002, 1e-9);
+  EXPECT_NEAR(m.apply(down)[0], -(1.0 - 0.002), 1e-9);
+  // Smooth through zero: the slope at zero is the plain scale's.
+  const Eigen::Vector3d zero = plain.invert(Eigen::Vector3d::Zero());
+  const Eigen::Vector3d dx(1.0, 0, 0);
+  EXPECT_NEAR((m.apply(zero + dx)[0] - m.apply(zero - dx)[0]) / 2.0, m.scale[0], 1e-9);
+}
+
+// Each effect: its model recovers the extra terms within 4 sigma, the nine within 4 sigma,
+// and auto chooses it.
+class ExtendedEffect : public ::testing::TestWithParam<AccelModelKind> {};
+
+TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
+  const AccelModelKind kind = GetParam();
+  const bool warm = kind == AccelModelKind::kTemperature;
+  const AccelModel t = truth(kind);
+  // Seed 1. (Over 80 seeds of the quadratic model 95.7 % of the errors fall within 2 sigma
+  // and 4 of 948 beyond 3; seed 5 has b_y and q_y, which the poses tie together, at 4.3 and
+  // 4.6 sigma.)
+  const auto rec = sim::simulate_protocol(protocol(t, 1, warm));
+  const auto cal = calibrate_accel(rec.log, options(kind));
+  ASSERT_EQ(cal.fit.model.kind, kind);
+  const Eigen::VectorXd e = cal.fit.model.extra_params() - t.extra_params();
+  ASSERT_EQ(cal.fit.extra_sigma.size(), e.size());
+  for (Eigen::Index k = 0; k < e.size(); ++k) {
+    EXPECT_GT(cal.fit.extra_sigma[k], 0) << k;
+    EXPECT_LT(std::abs(e[k]), 4 * cal.fit.extra_sigma[k])
+        << models::extra_param_name(kind, static_cast<int>(k)) << " error " << e[k] << " sigma "
+        << cal.fit.extra_sigma[k];
+  }
+  // The temperature model refers its bias to its own reference temperature.
+  AccelModel t_ref = t;
+  if (warm) {
+    const double shift = cal.fit.model.reference_temp_c - t.reference_temp_c;
+    t_ref.bias += t.bias_temp * shift;
+    t_ref.scale = t.scale.cwiseProduct(Eigen::Vector3d::Ones() + t.scale_temp * shift);
+  }
+  const AccelModel::Params err = cal.fit.model.params() - t_ref.params();
+  for (int k = 0; k < 9; ++k)
+    EXPECT_LT(std::abs(err[k]), 4 * cal.fit.sigma[k] + (warm && k >= 3 && k < 6 ? 1e-12 : 0))
+        << "parameter " << k;
+  // Held-out poses are predicted near the noise: the model is the truth's.
+  EXPECT_LT(cal.fit.rmse_held_out, 3e-4);
+
+  auto automatic = options(AccelModelKind::kSeed9);
+  automatic.choose_model = true;
+  const auto chosen = calibrate_accel(rec.log, automatic);
+  ASSERT_TRUE(chosen.model_choice);
+  EXPECT_EQ(chosen.fit.model.kind, kind) << chosen.model_choice->Table("g");
+  // seed9 cannot describe the effect: its held-out RMSE is far worse.
+  EXPECT_GT(chosen.model_choice->trials.front().cv.rmse, 2 * chosen.fit.rmse_held_out)
+      << chosen.model_choice->Table("g");
+}
+
+INSTANTIATE_TEST_SUITE_P(AccelExtendedModels, ExtendedEffect,
+                         ::testing::Values(AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
+                                           AccelModelKind::kTemperature),
+                         [](const auto& info) { return std::string(models::to_string(info.param)); });
+
+TEST(AccelExtendedModels, AutoKeepsSeed9WithoutAnExtendedEffect) {
+  // Ten recordings of the plain seed9 sensor, warming up (so temperature is a candidate too).
+  int kept = 0;
+  std::string tables;
+  for (std::uint64_t seed = 31; seed < 41; ++seed) {
+    const auto rec = sim::simulate_protocol(protocol(truth(AccelModelKind::kSeed9), seed, true));
+    auto o = options(AccelModelKind::kSeed9);
+    o.choose_model = true;
+    const auto cal = calibrate_accel(rec.log, o);
+    ASSERT_TRUE(cal.model_choice);
+    ASSERT_EQ(cal.model_choice->trials.size(), 4u);
+    for (const auto& t : cal.model_choice->trials) EXPECT_TRUE(t.fit) << t.failure;
+    if (cal.fit.model.kind == AccelModelKind::kSeed9)
+      ++kept;
+    else
+      tables += cal.model_choice->Table("g");
+  }
+  // The rule's false-choice rate is a few percent per recording: all ten, or nine, keep seed9.
+  EXPECT_GE(kept, 9) << tables;
+}
+
+TEST(AccelExtendedModels, TemperatureModelSaysWhatItNeeds) {
+  const AccelModel t = truth(AccelModelKind::kSeed9);
+  {
+    const auto rec = sim::simulate_protocol(protocol(t, 3, false));
+    try {
+      (void)calibrate_accel(rec.log, options(AccelModelKind::kTemperature));
+      FAIL() << "no temperature column accepted";
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("temperature column"), std::string::npos) << e.what();
+    }
+  }
+  auto o = protocol(t, 3, true);
+  o.temp_start_c = o.temp_end_c = 25.0;  // a sensor already warm: the temperature is constant
+  const auto rec = sim::simulate_protocol(o);
+  try {
+    (void)calibrate_accel(rec.log, options(AccelModelKind::kTemperature));
+    FAIL() << "a constant temperature accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("span only 0.00 K"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("warms up"), std::string::npos) << e.what();
+  }
+}
+
+TEST(AccelUncertainty, TwoSigmaCoverageOverFiftySimulations) {
+  // The reported 1-sigma of every parameter, over 50 seeded recordings of each model: the
+  // fraction of errors within 2 sigma must be that of a normal error, 0.954 (0.90-0.99).
+  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic}) {
+    int within = 0, total = 0;
+    const AccelModel t = truth(kind);
+    for (std::uint64_t seed = 100; seed < 150; ++seed) {
+      auto o = protocol(t, seed, false);
+      o.poses = 24;
+      const auto rec = sim::simulate_protocol(o);
+      auto opt = options(kind);
+      opt.threshold_factor = 8.0;  // the sweep's choice depends on the noise: keep it fixed
+      const auto cal = calibrate_accel(rec.log, opt);
+      const AccelModel::Params err = cal.fit.model.params() - t.params();
+      for (int k = 0; k < 9; ++k, ++total) within += std::abs(err[k]) < 2 * cal.fit.sigma[k];
+      const Eigen::VectorXd ee = cal.fit.model.extra_params() - t.extra_params();
+      for (Eigen::Index k = 0; k < ee.size(); ++k, ++total)
+        within += std::abs(ee[k]) < 2 * cal.fit.extra_sigma[k];
+    }
+    const double fraction = static_cast<double>(within) / total;
+    EXPECT_GE(fraction, 0.90) << models::to_string(kind) << ": " << within << " of " << total;
+    EXPECT_LE(fraction, 0.99) << models::to_string(kind) << ": " << within << " of " << total;
+    std::printf("[ coverage ] %s: %d of %d errors within 2 sigma (%.3f)\n",
+                std::string(models::to_string(kind)).c_str(), within, total, fraction);
+  }
+}
+
+}  // namespace
+}  // namespace plumb::calib
