@@ -141,6 +141,18 @@ void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
   }
   fmt::print("units:       {} -> {}, |g| = {:.10g} {}\n", in_u, out_u, fit.gravity, out_u);
   fmt::print("poses:       {}\n", cal.poses.size());
+  // The pose set's diagnostics come before any number that rests on it.
+  fmt::print("pose set:    {} distinct orientations; worst noise amplification {:.3g}x (a "
+             "parameter's error per unit of one pose's noise; 1/sqrt(N) = {:.2f} is ideal)\n",
+             fit.distinct_orientations, fit.worst_amplification,
+             1.0 / std::sqrt(static_cast<double>(std::max<std::size_t>(1, cal.poses.size()))));
+  if (!fit.weak_parameters.empty() || !fit.missing_orientations.empty()) {
+    fmt::print("  WEAK POSE SET: the numbers below are less certain than they look\n");
+    if (!fit.weak_parameters.empty())
+      fmt::print("  weakly determined: {}\n", fmt::join(fit.weak_parameters, ", "));
+    if (!fit.missing_orientations.empty())
+      fmt::print("  add poses with {}\n", fmt::join(fit.missing_orientations, ", "));
+  }
   if (cal.model_choice) fmt::print("{}", cal.model_choice->Table(out_u));
   fmt::print("model:       {}{}\n", models::to_string(m.kind),
              cal.model_choice ? " (chosen by leave-one-pose-out cross-validation)" : "");
@@ -234,8 +246,12 @@ void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g, Acce
   }
   if (g.bias_vs_temperature) {
     const auto& l = *g.bias_vs_temperature;
-    fmt::print("bias vs temperature: {} {}/degC about {:.2f} degC (span {:.2f} degC, {} points)\n",
-               fmt_vec(l.slope, 5), in_u, l.ref_temp_c, l.span_c, l.points);
+    fmt::print("bias vs temperature: {} {}/K (1-sigma {}) about {:.1f} degC (span {:.2f} K, {} "
+               "points){}\n",
+               fmt_vec(l.slope, 5), in_u, fmt_vec(l.slope_sigma, 5), l.ref_temp_c, l.span_c,
+               l.points,
+               m.temperature_compensated() ? ": modelled, every rate corrected at its temperature"
+                                           : "; --gyro-bias temperature models it");
   }
   fmt::print(
       "compensation (gyr_n raw in {}, GYR_f calibrated in {}{}):\n", in_u, out_u,
@@ -250,6 +266,7 @@ io::GyroBlock gyro_block(const calib::GyroCalibration& g) {
   b.model = g.model;
   if (g.sigma.any()) b.sigma = g.sigma;
   if (g.model.g_sensitive()) b.g_sensitivity_sigma = g.g_sensitivity_sigma;
+  if (g.model.temperature_compensated()) b.bias_temp_sigma = g.bias_temp_sigma;
   b.fit = io::GyroFitInfo{g.motions_used, g.rms_before_deg, g.rms_after_deg};
   return b;
 }
@@ -293,6 +310,7 @@ void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
       throw CLI::ValidationError("--gyro-output-units", "expected rad/s or deg/s");
     go.output_units = *u;
     go.fit_bias = args.gyro_bias == "fit";
+    go.bias_temperature = args.gyro_bias == "temperature";
     go.g_sensitive = args.gyro_model == "g-sensitive";
     gyr = calib::calibrate_gyro(log, *acc, go);
     for (const auto& n : gyr->notes) note(args.quiet, n);
@@ -392,9 +410,11 @@ void add_calibrate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option(
          "--gyro-bias", args->gyro_bias,
-         "Gyro bias: 'still' (mean of the still start) or 'fit' (refined with the motions)")
+         "Gyro bias: 'still' (mean of the still start), 'fit' (refined with the motions) or "
+         "'temperature' (linear in temperature, from the still start and poses; needs a "
+         "temperature column)")
       ->capture_default_str()
-      ->check(CLI::IsMember({"still", "fit"}));
+      ->check(CLI::IsMember({"still", "fit", "temperature"}));
   sub->add_option("--gyro-model", args->gyro_model,
                   "Gyro model: 'seed' (M*(raw - b)) or 'g-sensitive' (also - G*a, G from the "
                   "still poses' rates against gravity)")

@@ -38,9 +38,25 @@ Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::
 
 // What a g-sensitive gyroscope reads because of the specific force: H·a, with H = M⁻¹·G in raw
 // units per m/s² and a the calibrated accelerometer reading of the same sample.
+// A bias linear in temperature adds beta·(T − ref) [raw units], taken out the same way.
 struct RateCorrection {
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> accel_mps2;  // raw accel -> m/s²
+  Eigen::Vector3d beta = Eigen::Vector3d::Zero();  // raw units per K
+  double ref_temp_c = 0.0;
+
+  // The correction for the model's g-sensitivity and temperature drift; unset when it has
+  // neither.
+  static std::optional<RateCorrection> of(const models::GyroModel& model,
+                                          std::function<Eigen::Vector3d(const Eigen::Vector3d&)> a) {
+    if (!model.g_sensitive() && !model.temperature_compensated()) return std::nullopt;
+    RateCorrection c;
+    if (model.g_sensitive()) c.H = model.matrix.inverse() * model.g_sensitivity;
+    c.accel_mps2 = std::move(a);
+    c.beta = model.bias_temp;
+    c.ref_temp_c = model.reference_temp_c;
+    return c;
+  }
 };
 
 MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
@@ -52,9 +68,14 @@ MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
   const std::size_t lo = begin >= 1 ? begin - 1 : 0, hi = std::min(n, end + 2);
   std::vector<Eigen::Vector3d> w(log.gyro_raw.begin() + static_cast<std::ptrdiff_t>(lo),
                                  log.gyro_raw.begin() + static_cast<std::ptrdiff_t>(hi));
-  if (correction)
+  if (correction && !correction->H.isZero(0.0))
     for (std::size_t i = lo; i < hi; ++i)
       w[i - lo] -= correction->H * correction->accel_mps2(log.accel_raw[i]);
+  if (correction && !correction->beta.isZero(0.0)) {
+    PLUMB_ENSURE(log.has_temp(), "a temperature-compensated gyro bias needs the temperature");
+    for (std::size_t i = lo; i < hi; ++i)
+      w[i - lo] -= correction->beta * (log.temp_c[i] - correction->ref_temp_c);
+  }
   const std::vector<double> tt(t.begin() + static_cast<std::ptrdiff_t>(lo),
                                t.begin() + static_cast<std::ptrdiff_t>(hi));
   for (std::size_t k = begin; k < end; ++k) {
@@ -232,9 +253,11 @@ Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, 
   PLUMB_ENSURE(end < log.size() && begin <= end, "integrate_rotation: range out of the log");
   PLUMB_ENSURE(!model.g_sensitive() || (accel_mps2 && log.has_accel()),
                "integrate_rotation: a g-sensitive model needs the calibrated accelerometer");
-  std::optional<RateCorrection> corr;
-  if (model.g_sensitive())
-    corr = RateCorrection{model.matrix.inverse() * model.g_sensitivity, accel_mps2};
+  if (model.temperature_compensated() && !log.has_temp())
+    throw InputError(fmt::format(
+        "{}: the gyroscope's bias follows the temperature: the log needs its temperature column",
+        log.source));
+  const auto corr = RateCorrection::of(model, accel_mps2);
   const MotionData m = prepare(log, begin, end, corr ? &*corr : nullptr);
   Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
   if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
@@ -347,6 +370,66 @@ PoseRateFit fit_pose_rates(const std::vector<StillPose>& poses,
   return f;
 }
 
+// Bias against temperature, from the still intervals: the still start in 5 s pieces and
+// every later pose, each a point (mean temperature, mean rate − H·a, the g-sensitive part out
+// when H is known), fitted by a line per axis. Unset without a temperature column, with fewer
+// than 3 points or a span under 0.5 K.
+std::optional<BiasTemperatureLine> bias_temperature_line(
+    const io::ImuLog& log, const signal::SampleRange& ss, const std::vector<StillPose>& poses,
+    const RateCorrection* correction) {
+  if (!log.has_temp()) return std::nullopt;
+  std::vector<std::pair<double, Eigen::Vector3d>> pts;
+  auto add_range = [&](std::size_t a, std::size_t e) {
+    if (e <= a) return;
+    double tc = 0;
+    Eigen::Vector3d w = Eigen::Vector3d::Zero();
+    for (std::size_t i = a; i < e; ++i) {
+      tc += log.temp_c[i];
+      w += log.gyro_raw[i];
+      if (correction && !correction->H.isZero(0.0))
+        w -= correction->H * correction->accel_mps2(log.accel_raw[i]);
+    }
+    pts.emplace_back(tc / static_cast<double>(e - a), w / static_cast<double>(e - a));
+  };
+  const auto piece = static_cast<std::size_t>(std::max(1.0, 5.0 * log.rate_hz));
+  for (std::size_t a = ss.begin; a + piece <= ss.end; a += piece) add_range(a, a + piece);
+  for (std::size_t i = 1; i < poses.size(); ++i)
+    for (const auto& r : poses[i].parts) add_range(r.begin, r.end);
+  double lo = 1e300, hi = -1e300, mean_t = 0;
+  for (const auto& p : pts) {
+    lo = std::min(lo, p.first);
+    hi = std::max(hi, p.first);
+    mean_t += p.first;
+  }
+  if (pts.size() < 3 || hi - lo < 0.5) return std::nullopt;
+  mean_t /= static_cast<double>(pts.size());
+  BiasTemperatureLine line;
+  line.ref_temp_c = std::round(mean_t * 10.0) / 10.0;
+  line.span_c = hi - lo;
+  line.points = pts.size();
+  double sxx = 0, sx = 0;
+  Eigen::Vector3d sxy = Eigen::Vector3d::Zero(), sy = Eigen::Vector3d::Zero();
+  for (const auto& [tc, w] : pts) {
+    sx += tc - line.ref_temp_c;
+    sxx += (tc - line.ref_temp_c) * (tc - line.ref_temp_c);
+    sxy += (tc - line.ref_temp_c) * w;
+    sy += w;
+  }
+  const double n = static_cast<double>(pts.size());
+  const double det = n * sxx - sx * sx;
+  line.slope = (n * sxy - sx * sy) / det;
+  line.bias_at_ref = (sxx * sy - sx * sxy) / det;
+  // 1-sigma from the scatter about the line (the points scatter by bias instability more than
+  // by white noise, so the residual, not the sample counts, sets it).
+  Eigen::Vector3d ss_res = Eigen::Vector3d::Zero();
+  for (const auto& [tc, w] : pts)
+    ss_res += (w - line.bias_at_ref - line.slope * (tc - line.ref_temp_c)).cwiseAbs2();
+  const Eigen::Vector3d s2 = ss_res / std::max(1.0, n - 2.0);
+  line.slope_sigma = (s2 * n / det).cwiseSqrt();
+  line.bias_sigma = (s2 * sxx / det).cwiseSqrt();
+  return line;
+}
+
 }  // namespace
 
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
@@ -354,18 +437,18 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
                                                   const AccelToFrame& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2) {
-  std::optional<RateCorrection> corr;
-  if (model.g_sensitive()) {
-    if (!log.has_accel())
-      throw InputError(fmt::format(
-          "{}: the gyroscope calibration is g-sensitive and needs the accelerometer columns",
-          log.source));
-    corr.emplace();
-    corr->H = model.matrix.inverse() * model.g_sensitivity;
-    corr->accel_mps2 = [&to_frame, frame_to_mps2](const Eigen::Vector3d& raw) {
-      return Eigen::Vector3d(to_frame(raw) * frame_to_mps2);
-    };
-  }
+  if (model.g_sensitive() && !log.has_accel())
+    throw InputError(fmt::format(
+        "{}: the gyroscope calibration is g-sensitive and needs the accelerometer columns",
+        log.source));
+  if (model.temperature_compensated() && !log.has_temp())
+    throw InputError(fmt::format(
+        "{}: the gyroscope's bias follows the temperature: the log needs its temperature column",
+        log.source));
+  const auto corr =
+      RateCorrection::of(model, [&to_frame, frame_to_mps2](const Eigen::Vector3d& raw) {
+        return Eigen::Vector3d(to_frame(raw) * frame_to_mps2);
+      });
   std::vector<double> out;
   for (const auto& m : make_motions(log, poses, to_frame, corr ? &*corr : nullptr))
     out.push_back(predict_error_deg(m, model));
@@ -416,6 +499,25 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
     bias = pr.b;
     bias_sigma = pr.b_sigma;
     correction = RateCorrection{pr.H, mps2};
+  }
+  const auto line = bias_temperature_line(log, ss, accel.poses, correction ? &*correction : nullptr);
+  if (options.bias_temperature) {
+    if (!log.has_temp())
+      throw about(log.source,
+                  DataError("--gyro-bias temperature needs a temperature column (name it with "
+                            "--columns, e.g. ...,temp)"));
+    if (!line || line->span_c < options.min_temp_span_k)
+      throw about(log.source,
+                  DataError(fmt::format(
+                      "the still intervals span only {:.2f} K; --gyro-bias temperature needs "
+                      "{:g} K or more: start recording cold and let the sensor warm up",
+                      line ? line->span_c : 0.0, options.min_temp_span_k)));
+    if (!correction) correction = RateCorrection{Eigen::Matrix3d::Zero(), mps2};
+    correction->beta = line->slope;
+    correction->ref_temp_c = line->ref_temp_c;
+    // The bias at the reference: the line's, the g-sensitive part already out of its points.
+    bias = line->bias_at_ref;
+    bias_sigma = line->bias_sigma;
   }
   std::vector<Motion> motions =
       make_motions(log, accel.poses, to_frame, correction ? &*correction : nullptr);
@@ -597,7 +699,13 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
   if (!M.allFinite())
     throw DataError("the gyroscope fit diverged; the motions do not determine it");
   out.model = model_of(M, b);
-  if (correction) {
+  if (options.bias_temperature) {
+    out.model.bias_temp = line->slope;
+    out.model.reference_temp_c = line->ref_temp_c;
+    out.bias_temp_sigma = line->slope_sigma;
+    if (!options.fit_bias) out.sigma.head<3>() = line->bias_sigma;
+  }
+  if (correction && options.g_sensitive) {
     out.model.g_sensitivity = out.model.matrix * pr.H;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
@@ -654,47 +762,7 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
         "only {} motions for 9 parameters; 20 or more rotations about varied axes are better",
         out.motions_used));
 
-  // Bias against temperature, from the still intervals (the still start in 5 s pieces).
-  if (log.has_temp()) {
-    std::vector<std::pair<double, Eigen::Vector3d>> pts;
-    auto add_range = [&](std::size_t a, std::size_t e) {
-      if (e <= a) return;
-      double tc = 0;
-      Eigen::Vector3d w = Eigen::Vector3d::Zero();
-      for (std::size_t i = a; i < e; ++i) {
-        tc += log.temp_c[i];
-        w += log.gyro_raw[i];
-      }
-      pts.emplace_back(tc / static_cast<double>(e - a), w / static_cast<double>(e - a));
-    };
-    const auto piece = static_cast<std::size_t>(std::max(1.0, 5.0 * log.rate_hz));
-    for (std::size_t a = ss.begin; a + piece <= ss.end; a += piece) add_range(a, a + piece);
-    for (std::size_t i = 1; i < accel.poses.size(); ++i)
-      for (const auto& r : accel.poses[i].parts) add_range(r.begin, r.end);
-    double lo = 1e300, hi = -1e300, mean_t = 0;
-    for (const auto& p : pts) {
-      lo = std::min(lo, p.first);
-      hi = std::max(hi, p.first);
-      mean_t += p.first;
-    }
-    if (pts.size() >= 3 && hi - lo >= 0.5) {
-      mean_t /= static_cast<double>(pts.size());
-      BiasTemperatureLine line;
-      line.ref_temp_c = mean_t;
-      line.span_c = hi - lo;
-      line.points = pts.size();
-      double sxx = 0;
-      Eigen::Vector3d sxy = Eigen::Vector3d::Zero(), sy = Eigen::Vector3d::Zero();
-      for (const auto& [tc, w] : pts) {
-        sxx += (tc - mean_t) * (tc - mean_t);
-        sxy += (tc - mean_t) * w;
-        sy += w;
-      }
-      line.slope = sxy / sxx;
-      line.bias_at_ref = sy / static_cast<double>(pts.size());
-      out.bias_vs_temperature = line;
-    }
-  }
+  if (line) out.bias_vs_temperature = *line;
   return out;
 }
 

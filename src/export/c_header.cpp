@@ -136,6 +136,11 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
   }
   if (file.gyroscope) {
     const auto& m = file.gyroscope->model;
+    if (m.temperature_compensated())
+      throw InputError(fmt::format(
+          "{}: the gyroscope's bias follows the temperature, which the C header does not model "
+          "yet: export json, apply the YAML with plumb apply, or calibrate with --gyro-bias still",
+          src));
     Section s;
     s.sensor = "gyroscope";
     s.name = "gyro";

@@ -88,6 +88,19 @@ std::vector<std::string> accel_equations(const models::AccelModel& m, int decima
 
 std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals,
                                         double accel_to_mps2) {
+  auto rows = gyro_equations_at_reference(m, decimals, accel_to_mps2);
+  if (!m.temperature_compensated()) return rows;
+  // The bias drift: − M·β·(temp − T₀) per row.
+  const Eigen::Vector3d c = -m.matrix * m.bias_temp;
+  for (int r = 0; r < 3; ++r)
+    rows[static_cast<std::size_t>(r)] +=
+        fmt::format(" {} {:.6g}*(temp {} {:.6g})", c[r] < 0 ? '-' : '+', std::abs(c[r]),
+                    m.reference_temp_c < 0 ? '+' : '-', std::abs(m.reference_temp_c));
+  return rows;
+}
+
+std::vector<std::string> gyro_equations_at_reference(const models::GyroModel& m, int decimals,
+                                                     double accel_to_mps2) {
   if (!m.g_sensitive())
     return affine_equations(m.matrix, -m.matrix * m.bias, "GYR_f", "gyr_n", decimals);
   // − G·a with a = accel_to_mps2·ACC_f, the offset last as in the seed's form.

@@ -80,6 +80,8 @@ std::string gyro(const io::GyroBlock& g) {
       .add("bias", vec(m.bias))
       .add("matrix", mat(m.matrix));
   if (m.g_sensitive()) o.add("g_sensitivity", mat(m.g_sensitivity));
+  if (m.temperature_compensated())
+    o.add("reference_temperature", num(m.reference_temp_c)).add("bias_temperature", vec(m.bias_temp));
   const auto d = m.decompose();
   Object dj(4);
   dj.add("misalignment_euler_zyx_deg", vec(d.euler_zyx_rad * kDegPerRad))
@@ -94,6 +96,8 @@ std::string gyro(const io::GyroBlock& g) {
     s.add("bias", vec(g.sigma->head<3>())).add("matrix", mat(sm));
     if (g.g_sensitivity_sigma && m.g_sensitive())
       s.add("g_sensitivity", mat(*g.g_sensitivity_sigma));
+    if (g.bias_temp_sigma && m.temperature_compensated())
+      s.add("bias_temperature", vec(*g.bias_temp_sigma));
     o.add("sigma", s.text());
   }
   if (g.fit) {

@@ -47,6 +47,11 @@ KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::s
         source, !file.accelerometer ? "accelerometer" : "gyroscope"));
   const auto& acc = file.accelerometer->model;
   const auto& gyr = file.gyroscope->model;
+  if (gyr.temperature_compensated())
+    throw InputError(fmt::format(
+        "{}: Kalibr's IMU model has no temperature term; this calibration's gyroscope bias "
+        "follows the temperature: export json, or apply the YAML with plumb apply",
+        source));
   if (!acc.linear())
     throw InputError(fmt::format(
         "{}: the accelerometer is the {} model, which Kalibr's scale-misalignment model cannot hold (its model is "

@@ -325,7 +325,7 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   const std::string w = "gyroscope";
   check_keys(n, w,
              {"model", "input_units", "output_units", "bias", "matrix", "g_sensitivity", "sigma",
-              "fit", "decomposition"},
+              "fit", "decomposition", "bias_temperature", "reference_temperature"},
              source);
   GyroBlock b;
   const std::string model = n["model"] ? n["model"].as<std::string>() : "matrix";
@@ -343,9 +343,18 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   b.model.matrix = matrix3(need(n, "matrix", w, source), w + ".matrix", source);
   if (std::abs(b.model.matrix.determinant()) < 1e-300)
     bad(source, fmt::format("{}.matrix: singular", w));
+  if (static_cast<bool>(n["bias_temperature"]) != static_cast<bool>(n["reference_temperature"]))
+    bad(source, fmt::format("{}: bias_temperature and reference_temperature go together", w));
+  if (n["bias_temperature"]) {
+    b.model.bias_temp = vector3(n["bias_temperature"], w + ".bias_temperature", source);
+    b.model.reference_temp_c =
+        number(n["reference_temperature"], w + ".reference_temperature", source);
+  }
   if (n["sigma"]) {
     const auto& s = n["sigma"];
-    check_keys(s, w + ".sigma", {"bias", "matrix", "g_sensitivity"}, source);
+    check_keys(s, w + ".sigma", {"bias", "matrix", "g_sensitivity", "bias_temperature"}, source);
+    if (s["bias_temperature"])
+      b.bias_temp_sigma = vector3(s["bias_temperature"], w + ".sigma.bias_temperature", source);
     if (s["g_sensitivity"])
       b.g_sensitivity_sigma = matrix3(s["g_sensitivity"], w + ".sigma.g_sensitivity", source);
     models::GyroModel::Params p;
@@ -498,6 +507,12 @@ std::string to_yaml(const CalibrationFile& file) {
     out += fmt::format("  matrix: {}    # output units per input unit\n", mat(m.matrix));
     if (m.g_sensitive())
       out += fmt::format("  g_sensitivity: {}    # output units per m/s^2\n", mat(m.g_sensitivity));
+    if (m.temperature_compensated()) {
+      out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
+      out += fmt::format(
+          "  bias_temperature: {}    # input units per K: the bias at T is bias + this*(T - ref)\n",
+          vec(m.bias_temp));
+    }
     const auto d = m.decompose();
     out += fmt::format(
         "  decomposition: {{misalignment_euler_zyx_deg: {}, nonorthogonality: {}, scale: {}}}    "
@@ -510,9 +525,12 @@ std::string to_yaml(const CalibrationFile& file) {
         for (int c = 0; c < 3; ++c) sm(r, c) = s[3 + 3 * r + c];
       out += fmt::format("  sigma: {{bias: {}, matrix: {}{}}}    # 1-sigma\n", vec(s.head<3>()),
                          mat(sm),
-                         g.g_sensitivity_sigma && m.g_sensitive()
-                             ? ", g_sensitivity: " + mat(*g.g_sensitivity_sigma)
-                             : std::string());
+                         (g.g_sensitivity_sigma && m.g_sensitive()
+                              ? ", g_sensitivity: " + mat(*g.g_sensitivity_sigma)
+                              : std::string()) +
+                             (g.bias_temp_sigma && m.temperature_compensated()
+                                  ? ", bias_temperature: " + vec(*g.bias_temp_sigma)
+                                  : std::string()));
     }
     if (g.fit)
       out += fmt::format(

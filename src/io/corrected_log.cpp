@@ -34,6 +34,9 @@ struct Correction {
   // (B then being −G in m/s² per output unit of that model).
   const models::AccelModel* accel_model = nullptr;
   bool needs_temp = false;  // the temperature column feeds accel_model
+  // A bias linear in temperature: out += c_per_k·(T − ref_temp_c).
+  Eigen::Vector3d c_per_k = Eigen::Vector3d::Zero();
+  double ref_temp_c = 0.0;
   std::string suffix;   // appended to the column names; empty: names kept
   std::string display;  // the units as written in brackets
 };
@@ -140,6 +143,16 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
     Correction c;
     c.A = m.matrix;
     c.c = -c.A * m.bias;
+    if (m.temperature_compensated()) {
+      if (temp_col < 0)
+        throw InputError(fmt::format(
+            "{}: the gyroscope's bias follows the temperature: the log needs its temperature "
+            "column (none found; name it with --columns, e.g. ...,temp)",
+            log_path));
+      c.c_per_k = -m.matrix * m.bias_temp;
+      c.ref_temp_c = m.reference_temp_c;
+      c.needs_temp = true;
+    }
     if (m.g_sensitive()) {
       // w = M·(raw − b) − G·a, a = f·(A_a·acc_raw + c_a) the calibrated accelerometer in m/s².
       const auto acc_cols = columns_of(l, Role::kAx);
@@ -157,7 +170,7 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
         c.c -= f * m.g_sensitivity * (-am.matrix() * am.bias);
       } else {
         c.accel_model = &am;
-        c.needs_temp = am.needs_temperature();
+        c.needs_temp = c.needs_temp || am.needs_temperature();
         c.B = -f * m.g_sensitivity;
       }
     }
@@ -219,7 +232,7 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       if (c.accel_model && !c.other_cols)
         v = c.accel_model->apply(raw, temp);
       else
-        v = c.A * raw + c.c;
+        v = c.A * raw + c.c + c.c_per_k * (c.needs_temp ? temp - c.ref_temp_c : 0.0);
       if (c.other_cols) {
         const auto& o = *c.other_cols;
         const Eigen::Vector3d acc(row.value[static_cast<int>(l.roles[o[0]])],

@@ -113,6 +113,10 @@ ImuTkTriad accel_to_imu_tk(const AccelBlock& block) {
 }
 
 ImuTkTriad gyro_to_imu_tk(const GyroBlock& block) {
+  if (block.model.temperature_compensated())
+    throw InputError(
+        "imu_tk's gyroscope model has no temperature term; this calibration's gyroscope bias "
+        "follows the temperature: export it as yaml or json instead");
   if (block.model.g_sensitive())
     throw InputError(
         "imu_tk's gyroscope model has no g-sensitivity term; this calibration's gyroscope is "

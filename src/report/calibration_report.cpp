@@ -43,7 +43,10 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
   const auto& m = fit.model;
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   const bool sig = fit.sigma.any();
-  ParameterTable t{"Accelerometer: a = T·S·(a_raw − b)", {}, {}};
+  ParameterTable t{m.linear() ? std::string("Accelerometer: a = T·S·(a_raw − b)")
+                              : fmt::format("Accelerometer: the {} model", models::to_string(m.kind)),
+                   {},
+                   {}};
   for (int k = 0; k < 3; ++k)
     t.rows.push_back(row(fmt::format("b_{}", kAxisNames[k]), m.bias[k], fit.sigma[k], in_u, sig));
   for (int k = 0; k < 3; ++k)
@@ -52,10 +55,25 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
   const char* tn[] = {"t_yx", "t_zx", "t_zy"};
   for (int k = 0; k < 3; ++k)
     t.rows.push_back(row(tn[k], m.nonorthogonality[k], fit.sigma[6 + k], "1", sig));
+  // The extended model's terms.
+  const Eigen::VectorXd extra = m.extra_params();
+  const bool extra_sig = fit.extra_sigma.size() == extra.size() && fit.extra_sigma.any();
+  for (Eigen::Index k = 0; k < extra.size(); ++k) {
+    const std::string unit = m.kind == models::AccelModelKind::kQuadratic ? "1/" + out_u
+                             : m.kind == models::AccelModelKind::kTemperature
+                                 ? (k < 3 ? in_u + "/K" : "1/K")
+                                 : "1";
+    t.rows.push_back(row(models::extra_param_name(m.kind, static_cast<int>(k)), extra[k],
+                         extra_sig ? fit.extra_sigma[k] : 0.0, unit, extra_sig));
+  }
+  if (m.needs_temperature())
+    t.rows.push_back(row("reference temperature", m.reference_temp_c, 0, "degC", false));
   t.rows.push_back(row("|g|", fit.gravity, 0, out_u, false));
   t.rows.push_back(
       row("RMSE of |a| − g before (" + fit.before_model + ")", fit.rmse_before, 0, out_u, false));
   t.rows.push_back(row("RMSE of |a| − g after", fit.rmse_after, 0, out_u, false));
+  if (std::isfinite(fit.rmse_held_out))
+    t.rows.push_back(row("RMSE held out (leave-one-pose-out)", fit.rmse_held_out, 0, out_u, false));
   t.rows.push_back(row("poses", static_cast<double>(cal.poses.size()), 0, "", false));
   t.rows.push_back(
       row("still threshold (× still start variance)", cal.threshold_factor, 0, "", false));
@@ -263,6 +281,14 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
         fit.rmse_after, out_u));
     append(r.warnings, fit.warnings, "accelerometer: ");
     append(r.notes, accel->notes, "accelerometer: ");
+    if (accel->model_choice)
+      for (const auto& t : accel->model_choice->trials)
+        r.notes.push_back(
+            t.fit ? fmt::format("accelerometer model {}: RMSE {:.6g} fitted, {:.6g} held out{}",
+                                models::to_string(t.kind), t.fit->rmse_after, t.cv.rmse,
+                                t.kind == accel->fit.model.kind ? " (chosen)" : "")
+                  : fmt::format("accelerometer model {}: not fitted: {}",
+                                models::to_string(t.kind), t.failure));
     if (!fit.residual_after.empty()) {
       PoseResidualSection p;
       p.unit = out_u;

@@ -141,7 +141,7 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
       // A g-sensitive gyro reads G·f more, f the specific force in m/s².
       const Eigen::Vector3d f_mps2 =
           f_b * accel_factor(o.accel.output_units, AccelUnits::kMetersPerSecond2);
-      Eigen::Vector3d w_raw = o.gyro.invert(w, f_mps2);
+      Eigen::Vector3d w_raw = o.gyro.invert(w, f_mps2, temp_c);
       if (o.quantize) w_raw = w_raw.array().round().matrix();
       log.gyro_raw.push_back(w_raw);
     }

@@ -288,3 +288,83 @@ TEST(GyroCalibration, TooFewMotionsIsAnError) {
 
 }  // namespace
 }  // namespace plumb::calib
+
+namespace plumb::calib {
+namespace {
+
+// --gyro-bias temperature: a gyro whose bias drifts 0.03 deg/s per K through a 12 K warm-up.
+TEST(GyroBiasTemperature, TheDriftIsRecoveredAndTheMotionsPredictBetter) {
+  sim::ProtocolOptions o;
+  o.seed = 9;
+  o.poses = 30;
+  o.rate_hz = 200;
+  o.still_start_s = 30;
+  o.hold_s = 4;
+  o.move_s = 2;
+  o.shuffle_poses = true;
+  o.accel.input_units = o.accel.output_units = AccelUnits::kG;
+  o.gyro.input_units = o.gyro.output_units = GyroUnits::kRadPerSecond;
+  o.gyro.matrix << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
+  o.gyro.bias << 0.02, -0.013, 0.007;
+  o.gyro.reference_temp_c = 30.0;
+  o.gyro.bias_temp << 5e-4, -3e-4, 4e-4;  // rad/s per K
+  o.accel_noise_density = 100e-6;
+  o.gyro_noise_density = 0.005 / kDegPerRad;
+  o.temp_start_c = 22.0;
+  o.temp_end_c = 34.0;
+  o.temp_tau_s = 60.0;
+  const auto rec = sim::simulate_protocol(o);
+  AccelCalibrationOptions ao;
+  const auto acc = calibrate_accel(rec.log, ao);
+  GyroCalibrationOptions plain;
+  const auto still = calibrate_gyro(rec.log, acc, plain);
+  GyroCalibrationOptions with_temp;
+  with_temp.bias_temperature = true;
+  const auto temp = calibrate_gyro(rec.log, acc, with_temp);
+  ASSERT_TRUE(temp.model.temperature_compensated());
+  const Eigen::Vector3d err = temp.model.bias_temp - o.gyro.bias_temp;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_GT(temp.bias_temp_sigma[k], 0);
+    EXPECT_LT(std::abs(err[k]), 4 * temp.bias_temp_sigma[k] + 1e-6) << k << ": " << err[k];
+  }
+  // The bias at the reference temperature is the truth's there.
+  const Eigen::Vector3d b_ref =
+      o.gyro.bias + o.gyro.bias_temp * (temp.model.reference_temp_c - o.gyro.reference_temp_c);
+  EXPECT_LT((temp.model.bias - b_ref).cwiseAbs().maxCoeff(), 2e-4);
+  EXPECT_LT((temp.model.matrix - o.gyro.matrix).cwiseAbs().maxCoeff(), 3e-3);
+  std::printf("[ gyro temperature ] beta error (%.2g, %.2g, %.2g) rad/s/K, sigma (%.2g, %.2g, %.2g); "
+              "RMS %.4f deg with, %.4f deg without\n",
+              err[0], err[1], err[2], temp.bias_temp_sigma[0], temp.bias_temp_sigma[1],
+              temp.bias_temp_sigma[2], temp.rms_after_deg, still.rms_after_deg);
+  // The still-start bias is wrong by the drift; the motions say so.
+  EXPECT_LT(temp.rms_after_deg, 0.5 * still.rms_after_deg)
+      << "temperature " << temp.rms_after_deg << " still " << still.rms_after_deg;
+  // The same predictions through the public function (the model alone, as compare uses it).
+  const auto errors = gravity_prediction_errors_deg(
+      rec.log, acc.poses, [&](const Eigen::Vector3d& r) { return acc.fit.model.apply(r); },
+      temp.model, accel_factor(AccelUnits::kG, AccelUnits::kMetersPerSecond2));
+  double ss = 0;
+  for (double e : errors) ss += e * e;
+  EXPECT_LT(std::sqrt(ss / static_cast<double>(errors.size())), 2 * temp.rms_after_deg + 0.05);
+}
+
+TEST(GyroBiasTemperature, NeedsATemperatureThatChanges) {
+  sim::ProtocolOptions o;
+  o.poses = 20;
+  o.accel.input_units = o.accel.output_units = AccelUnits::kG;
+  o.gyro.input_units = o.gyro.output_units = GyroUnits::kRadPerSecond;
+  o.temp_start_c = o.temp_end_c = 25.0;
+  const auto rec = sim::simulate_protocol(o);
+  const auto acc = calibrate_accel(rec.log, AccelCalibrationOptions{});
+  GyroCalibrationOptions g;
+  g.bias_temperature = true;
+  try {
+    (void)calibrate_gyro(rec.log, acc, g);
+    FAIL() << "a constant temperature accepted";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs 1 K or more"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace plumb::calib

@@ -40,6 +40,11 @@ struct GyroCalibrationOptions {
   /// force): w = M·(raw − b) − G·a. G and b then come from the still poses (their mean rates
   /// against their calibrated accelerations), M from the motions with G·a taken out.
   bool g_sensitive = false;
+  /// Model the bias as linear in temperature (bias_vs_temperature's line, from the still
+  /// start in pieces and the still poses): every sample's rate is corrected by the line at its
+  /// temperature. Needs a temperature column spanning at least min_temp_span_k.
+  bool bias_temperature = false;
+  double min_temp_span_k = 1.0;
   /// A motion whose residual exceeds this many times the median (and 2 deg) is left out.
   double outlier_factor = 5.0;
   int max_iterations = 100;
@@ -61,6 +66,8 @@ struct MotionResidual {
 struct BiasTemperatureLine {
   Eigen::Vector3d slope = Eigen::Vector3d::Zero();        ///< [gyro input units / degC]
   Eigen::Vector3d bias_at_ref = Eigen::Vector3d::Zero();  ///< [gyro input units]
+  Eigen::Vector3d slope_sigma = Eigen::Vector3d::Zero();  ///< 1-sigma of slope
+  Eigen::Vector3d bias_sigma = Eigen::Vector3d::Zero();   ///< 1-sigma of bias_at_ref
   double ref_temp_c = 0.0, span_c = 0.0;
   std::size_t points = 0;
 };
@@ -77,7 +84,10 @@ struct GyroCalibration {
   double rms_after_deg = 0.0;   ///< and of `model`
   std::string before_model;     ///< "identity" (physical units) or "scale only"
   models::GyroModel::Params sigma = models::GyroModel::Params::Zero();  ///< 1-sigma
+  /// Always computed with a temperature column (the line the bias follows); the model uses it
+  /// with options.bias_temperature, then model.bias_temp = slope with 1-sigma below.
   std::optional<BiasTemperatureLine> bias_vs_temperature;
+  Eigen::Vector3d bias_temp_sigma = Eigen::Vector3d::Zero();
   /// The still poses' mean rates against their calibrated accelerations: rate = b + H·a.
   /// Reported whatever the model, as the evidence for or against g-sensitivity.
   struct PoseRates {

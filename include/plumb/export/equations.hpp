@@ -30,7 +30,12 @@ std::vector<std::string> affine_equations(const Eigen::Matrix3d& A, const Eigen:
 std::vector<std::string> accel_equations(const models::AccelModel& m, int decimals = -1);
 /// The gyroscope correction: A = M, c = −M·b; a g-sensitive model adds −G·a terms over the
 /// calibrated accelerometer `ACC_f*`, whose units are `accel_to_mps2` m/s² each.
+/// A bias that follows the temperature adds `+ c*(temp - T0)` to each row (temp in degC).
 std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals = -1,
                                         double accel_to_mps2 = 1.0);
+/// The same without the temperature term (the bias at the reference temperature).
+std::vector<std::string> gyro_equations_at_reference(const models::GyroModel& m,
+                                                     int decimals = -1,
+                                                     double accel_to_mps2 = 1.0);
 
 }  // namespace plumb::exporters

@@ -71,6 +71,7 @@ struct GyroBlock {
   std::optional<models::GyroModel::Params> sigma;  ///< 1-sigma, GyroModel::Params order
   std::optional<GyroFitInfo> fit;
   std::optional<Eigen::Matrix3d> g_sensitivity_sigma;  ///< 1-sigma of model.g_sensitivity
+  std::optional<Eigen::Vector3d> bias_temp_sigma;      ///< 1-sigma of model.bias_temp
 };
 
 /// How the magnetometer block was fitted (`fit:` in the `magnetometer:` block).

@@ -35,8 +35,28 @@ struct GyroModel {
   Eigen::Matrix3d g_sensitivity = Eigen::Matrix3d::Zero();
   GyroUnits input_units = GyroUnits::kRadPerSecond;
   GyroUnits output_units = GyroUnits::kRadPerSecond;
+  /// Bias drift with temperature (`--gyro-bias temperature`; zero otherwise): the bias at
+  /// temperature T is bias + bias_temp·(T − reference_temp_c) [input units/K].
+  Eigen::Vector3d bias_temp = Eigen::Vector3d::Zero();
+  double reference_temp_c = 0.0;  ///< [degC]
 
   [[nodiscard]] bool g_sensitive() const { return !g_sensitivity.isZero(0.0); }
+  [[nodiscard]] bool temperature_compensated() const { return !bias_temp.isZero(0.0); }
+  /// The bias at `temp_c` [degC]; NaN (no temperature): the bias at the reference.
+  [[nodiscard]] Eigen::Vector3d bias_at(double temp_c) const {
+    return temperature_compensated() && temp_c == temp_c
+               ? Eigen::Vector3d(bias + bias_temp * (temp_c - reference_temp_c))
+               : bias;
+  }
+  /// The calibrated rate at temperature `temp_c` [degC]; `accel_mps2` as below.
+  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw, const Eigen::Vector3d& accel_mps2,
+                                      double temp_c) const {
+    return matrix * (raw - bias_at(temp_c)) - g_sensitivity * accel_mps2;
+  }
+  [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated,
+                                       const Eigen::Vector3d& accel_mps2, double temp_c) const {
+    return matrix.inverse() * (calibrated + g_sensitivity * accel_mps2) + bias_at(temp_c);
+  }
 
   /// The calibrated rate of a gyroscope without g-sensitivity.
   [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw) const {
