@@ -92,6 +92,13 @@ std::string mag(const io::MagBlock& b) {
       .add("field_norm", num(m.field_norm))
       .add("aligned_to_accelerometer", m.aligned_to_accelerometer ? "true" : "false");
   if (b.dip_deg) o.add("dip_deg", num(*b.dip_deg));
+  if (b.sigma) {
+    Object s(4);
+    s.add("offset", vec(b.sigma->offset)).add("matrix", mat(b.sigma->matrix));
+    if (b.sigma->rotation_deg) s.add("rotation_deg", vec(*b.sigma->rotation_deg));
+    if (b.sigma->dip_deg) s.add("dip_deg", num(*b.sigma->dip_deg));
+    o.add("sigma", s.text());
+  }
   if (b.fit) {
     const auto& f = *b.fit;
     Object s(4);

@@ -293,7 +293,7 @@ MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
   const std::string w = "magnetometer";
   check_keys(n, w,
              {"input_units", "offset", "matrix", "field_norm", "aligned_to_accelerometer",
-              "dip_deg", "fit"},
+              "dip_deg", "sigma", "fit"},
              source);
   MagBlock b;
   b.model.input_units = units<MagUnits>(n, "input_units", w, source, parse_mag_units);
@@ -315,6 +315,27 @@ MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
     bad(source,
         fmt::format("{}.matrix: must be symmetric when aligned_to_accelerometer is false", w));
   if (n["dip_deg"]) b.dip_deg = number(n["dip_deg"], w + ".dip_deg", source);
+  if (n["sigma"]) {
+    const auto& s = n["sigma"];
+    const std::string sw = w + ".sigma";
+    check_keys(s, sw, {"offset", "matrix", "rotation_deg", "dip_deg"}, source);
+    MagSigma sg;
+    sg.offset = vector3(need(s, "offset", sw, source), sw + ".offset", source);
+    sg.matrix = matrix3(need(s, "matrix", sw, source), sw + ".matrix", source);
+    if (s["rotation_deg"] || s["dip_deg"]) {
+      if (!b.model.aligned_to_accelerometer)
+        bad(source, fmt::format("{}: '{}' belongs to an aligned magnetometer only", sw,
+                                s["rotation_deg"] ? "rotation_deg" : "dip_deg"));
+    }
+    if (s["rotation_deg"])
+      sg.rotation_deg = vector3(s["rotation_deg"], sw + ".rotation_deg", source);
+    if (s["dip_deg"]) sg.dip_deg = number(s["dip_deg"], sw + ".dip_deg", source);
+    const bool negative = sg.offset.minCoeff() < 0 || sg.matrix.minCoeff() < 0 ||
+                          (sg.rotation_deg && sg.rotation_deg->minCoeff() < 0) ||
+                          (sg.dip_deg && *sg.dip_deg < 0);
+    if (negative) bad(source, fmt::format("{}: a 1-sigma must not be negative", sw));
+    b.sigma = sg;
+  }
   if (n["fit"]) {
     const auto& f = n["fit"];
     const std::string fw = w + ".fit";
@@ -425,6 +446,16 @@ std::string to_yaml(const CalibrationFile& file) {
                        m.aligned_to_accelerometer ? "true" : "false");
     if (g.dip_deg)
       out += fmt::format("  dip_deg: {:.6g}    # inclination below the horizon\n", *g.dip_deg);
+    if (g.sigma) {
+      const auto& s = *g.sigma;
+      std::string extra;
+      if (s.rotation_deg) extra += ", rotation_deg: " + vec(*s.rotation_deg);
+      if (s.dip_deg) extra += fmt::format(", dip_deg: {:.10g}", *s.dip_deg);
+      out += fmt::format(
+          "  sigma: {{offset: {}, matrix: {}{}}}    # 1-sigma, same order and units{}\n",
+          vec(s.offset), mat(s.matrix), extra,
+          s.rotation_deg ? "; rotation about the accelerometer's x, y, z" : "");
+    }
     if (g.fit)
       out += fmt::format(
           "  fit: {{samples: {}, rejected: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, coverage: "

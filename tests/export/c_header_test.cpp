@@ -225,7 +225,7 @@ io::CalibrationFile three_sensors() {
   m.offset << 120, -340, 55;
   m.matrix << 2.1e-3, 4e-5, -1e-5, 3e-5, 1.9e-3, 2e-5, -2e-5, 1e-5, 2.0e-3;
   m.aligned_to_accelerometer = true;
-  f.magnetometer = io::MagBlock{m, std::nullopt, std::nullopt};
+  f.magnetometer = io::MagBlock{m, std::nullopt, std::nullopt, std::nullopt};
   return f;
 }
 

@@ -115,7 +115,10 @@ io::CalibrationFile example() {
   m.offset << 1, 2, 3;
   m.field_norm = 48.2;
   m.input_units = MagUnits::kMicroTesla;
-  f.magnetometer = io::MagBlock{m, 64.1, std::nullopt};
+  io::MagSigma ms;
+  ms.offset << 0.25, 0.5, 0.125;
+  ms.matrix << 1e-3, 2e-4, 3e-4, 2e-4, 1.5e-3, 1e-4, 3e-4, 1e-4, 2e-3;
+  f.magnetometer = io::MagBlock{m, 64.1, std::nullopt, ms};
   return f;
 }
 
@@ -138,11 +141,13 @@ TEST(JsonExport, SameKeysAsTheYamlAtFullPrecision) {
     EXPECT_EQ(num(j, "accelerometer.sigma.scale" + k), (*f.accelerometer->sigma)[3 + i]);
     EXPECT_EQ(num(j, "gyroscope.bias" + k), f.gyroscope->model.bias[i]);
     EXPECT_EQ(num(j, "magnetometer.offset" + k), f.magnetometer->model.offset[i]);
+    EXPECT_EQ(num(j, "magnetometer.sigma.offset" + k), f.magnetometer->sigma->offset[i]);
     for (int c = 0; c < 3; ++c) {
       const std::string kc = k + "[" + std::to_string(c) + "]";
       EXPECT_EQ(num(j, "accelerometer.matrix" + kc), a.matrix()(i, c));
       EXPECT_EQ(num(j, "gyroscope.matrix" + kc), f.gyroscope->model.matrix(i, c));
       EXPECT_EQ(num(j, "magnetometer.matrix" + kc), f.magnetometer->model.matrix(i, c));
+      EXPECT_EQ(num(j, "magnetometer.sigma.matrix" + kc), f.magnetometer->sigma->matrix(i, c));
     }
   }
   EXPECT_EQ(num(j, "accelerometer.fit.poses"), 38);
@@ -156,6 +161,7 @@ TEST(JsonExport, SameKeysAsTheYamlAtFullPrecision) {
   EXPECT_EQ(num(j, "magnetometer.dip_deg"), 64.1);
   EXPECT_EQ(j.at("magnetometer.input_units"), "uT");
   EXPECT_FALSE(j.count("gyroscope.sigma.bias[0]"));
+  EXPECT_FALSE(j.count("magnetometer.sigma.rotation_deg[0]"));  // not aligned
   // Every key of the YAML file, at the same place in the structure.
   std::istringstream yaml(io::to_yaml(f));
   std::string line, section;

@@ -77,11 +77,24 @@ struct MagFitInfo {
 ///       field_norm: 1                # |calibrated field| = |matrix (raw - offset)|
 ///       aligned_to_accelerometer: true
 ///       dip_deg: 64.1                # when aligned
+///       sigma: {offset: [..], matrix: [[..],[..],[..]], rotation_deg: [..], dip_deg: ..}
 ///       fit: {samples: .., rejected: .., rmse_before: .., rmse_after: .., coverage: ..}
+///
+/// `sigma` holds 1-sigma values in the parameters' order and units; `rotation_deg` (the
+/// alignment's, about the accelerometer frame's x, y, z) and `dip_deg` only when aligned.
+struct MagSigma {
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  ///< of h [input units]
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Zero();  ///< of matrix, entry by entry
+  /// Of the rotation R_a_m = Exp(δθ)·R̂ about the accelerometer frame's axes [deg].
+  std::optional<Eigen::Vector3d> rotation_deg;
+  std::optional<double> dip_deg;  ///< of dip_deg [deg]
+};
+
 struct MagBlock {
   models::MagModel model;
   std::optional<double> dip_deg;  ///< inclination found by the alignment [deg]
   std::optional<MagFitInfo> fit;
+  std::optional<MagSigma> sigma;  ///< 1-sigma of the parameters
 };
 
 struct CalibrationFile {
