@@ -19,12 +19,18 @@ int decimals(double magnitude) {
   return std::max(0, 4 - static_cast<int>(std::floor(std::log10(magnitude))));
 }
 
-void print_mat(const char* name, const Eigen::Matrix3d& m) {
+// The matrix, and beside it its entries' 1-sigma (two significant digits) when there are any.
+void print_mat(const char* name, const Eigen::Matrix3d& m, const Eigen::Matrix3d& sigma) {
   const int p = decimals(m.cwiseAbs().maxCoeff());
-  for (int r = 0; r < 3; ++r)
-    fmt::print("{:<6}{} {:>{w}.{p}f} {:>{w}.{p}f} {:>{w}.{p}f} {}\n", r == 0 ? name : "",
-               r == 0 ? "[" : " ", m(r, 0), m(r, 1), m(r, 2), r == 2 ? "]" : "",
-               fmt::arg("w", p + 6), fmt::arg("p", p));
+  for (int r = 0; r < 3; ++r) {
+    std::string line = fmt::format(
+        "{:<6}{} {:>{w}.{p}f} {:>{w}.{p}f} {:>{w}.{p}f} {}", r == 0 ? name : "", r == 0 ? "[" : " ",
+        m(r, 0), m(r, 1), m(r, 2), r == 2 ? "]" : " ", fmt::arg("w", p + 6), fmt::arg("p", p));
+    if (sigma.any())
+      line += fmt::format("  {} {:>8.2g} {:>8.2g} {:>8.2g} {}", r == 0 ? "1-sigma [" : "         ",
+                          sigma(r, 0), sigma(r, 1), sigma(r, 2), r == 2 ? "]" : "");
+    fmt::print("{}\n", line);
+  }
 }
 
 }  // namespace
@@ -92,15 +98,20 @@ void print_mag(const calib::MagCalibration& cal) {
   const int hp = decimals(std::max(1.0, m.offset.cwiseAbs().maxCoeff()));
   fmt::print("h = {} {}  (1-sigma {})\n", vec3(m.offset, std::min(hp, 6)), in_u,
              vec3(cal.offset_sigma, std::min(hp + 1, 7)));
-  print_mat(m.aligned_to_accelerometer ? "R*A" : "A", m.matrix);
+  print_mat(m.aligned_to_accelerometer ? "R*A" : "A", m.matrix, cal.model_matrix_sigma);
   if (cal.alignment) {
     const auto& a = *cal.alignment;
     fmt::print(
-        "alignment:   {} samples ({}): dip {:.2f} deg, spread {:.2f} deg ({:.2f} deg "
-        "unaligned)\n",
-        a.samples, a.selection, a.dip_deg, a.dip_spread_deg, a.dip_spread_before_deg);
+        "alignment:   {} samples ({}): dip {:.2f} deg (1-sigma {:.2g}), spread {:.2f} deg ({:.2f} "
+        "deg unaligned)\n",
+        a.samples, a.selection, a.dip_deg, a.dip_sigma_deg, a.dip_spread_deg,
+        a.dip_spread_before_deg);
     const Eigen::AngleAxisd aa(a.R_a_m);
-    fmt::print("R_a_m:       {:.2f} deg about {}\n", aa.angle() * kDegPerRad, vec3(aa.axis(), 3));
+    fmt::print(
+        "R_a_m:       {:.2f} deg about {}  (1-sigma about x, y, z: {} deg)\n",
+        aa.angle() * kDegPerRad, vec3(aa.axis(), 3),
+        fmt::format("({:.2g}, {:.2g}, {:.2g})", a.rotation_sigma_rad[0] * kDegPerRad,
+                    a.rotation_sigma_rad[1] * kDegPerRad, a.rotation_sigma_rad[2] * kDegPerRad));
   }
   fmt::print("compensation (mag_n raw in {}, MAG_f calibrated):\n", in_u);
   for (int r = 0; r < 3; ++r) {
@@ -116,6 +127,16 @@ io::MagBlock mag_block(const calib::MagCalibration& cal) {
   if (cal.alignment) b.dip_deg = cal.alignment->dip_deg;
   b.fit = io::MagFitInfo{cal.samples, cal.rejected, cal.rmse_before_percent, cal.rmse_after_percent,
                          cal.coverage};
+  if (cal.offset_sigma.any()) {
+    io::MagSigma sg;
+    sg.offset = cal.offset_sigma;
+    sg.matrix = cal.model_matrix_sigma;
+    if (cal.alignment) {
+      sg.rotation_deg = cal.alignment->rotation_sigma_rad * kDegPerRad;
+      sg.dip_deg = cal.alignment->dip_sigma_deg;
+    }
+    b.sigma = sg;
+  }
   return b;
 }
 

@@ -139,6 +139,22 @@ double amplification(const Eigen::MatrixXd& J, Eigen::MatrixXd* info_inv,
   return std::sqrt(n * inv.diagonal().maxCoeff());
 }
 
+// The rotation's and the dip's 1-sigma from the alignment's covariance.
+void set_alignment_sigmas(MagAlignment& a) {
+  a.rotation_sigma_rad = a.covariance.diagonal().head<3>().cwiseMax(0.0).cwiseSqrt();
+  // dip = asin(s): dσ = σ_s / cos(dip).
+  a.dip_sigma_deg = std::sqrt(std::max(0.0, a.covariance(3, 3))) /
+                    std::max(1e-12, std::cos(a.dip_deg / kDegPerRad)) * kDegPerRad;
+}
+
+// The symmetric basis matrix of the upper-triangle entry k (a_xx, a_xy, a_xz, a_yy, a_yz,
+// a_zz): an off-diagonal entry sits in both of its places.
+Eigen::Matrix3d sym_basis(int k) {
+  std::array<double, 6> a{};
+  a[static_cast<std::size_t>(k)] = 1.0;
+  return sym_from_upper(a);
+}
+
 std::string axis_name(int axis, int sign) {
   return fmt::format("{}{}", sign > 0 ? "+" : "-", "xyz"[axis]);
 }
@@ -363,14 +379,24 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
         n, fmt::join(weak, ", "), s.worst_amplification));
   }
   if (inliers.size() > 9) {
+    // The noise is not known: the inliers' residual variance scales the covariance.
     double ssr = 0;
     for (double x : inliers) ssr += x * x;
     const double var = ssr / static_cast<double>(inliers.size() - 9);
-    const Eigen::VectorXd sd = (info_inv.diagonal() * var).cwiseSqrt();
-    s.offset_sigma = sd.head<3>() * s0;
+    // Noise makes least squares shrink A (see the header): undo its 1 − 2σ².
+    s.unaligned.matrix *= 1.0 + 2.0 * var;
+    s.model = s.unaligned;
+    // From the normalised parameters back to input units: h = c0 + s0·h', A = A'·r/s0.
+    Eigen::Matrix<double, 9, 1> D;
+    D << s0, s0, s0, Eigen::Matrix<double, 6, 1>::Constant(r / s0);
+    D.tail<6>() *= 1.0 + 2.0 * var;
+    s.covariance = D.asDiagonal() * (var * info_inv) * D.asDiagonal();
+    const Eigen::Matrix<double, 9, 1> sd = s.covariance.diagonal().cwiseSqrt();
+    s.offset_sigma = sd.head<3>();
     std::array<double, 6> sa{};
-    for (int k = 0; k < 6; ++k) sa[static_cast<std::size_t>(k)] = sd[3 + k] * r / s0;
+    for (int k = 0; k < 6; ++k) sa[static_cast<std::size_t>(k)] = sd[3 + k];
     s.matrix_sigma = sym_from_upper(sa);
+    s.model_matrix_sigma = s.matrix_sigma;
   }
 
   // Coverage of the calibrated field's directions.
@@ -559,29 +585,71 @@ MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
   out.dip_spread_deg = spread(out.R_a_m);
   out.dip_spread_before_deg = spread(Eigen::Matrix3d::Identity());
 
-  // Excitation: the rotation is pinned only when the gravity directions vary enough. The
-  // Jacobian of the residuals in (rotation increment θ, s) is taken by central differences,
-  // R(θ) = Exp(θ)·R_a_m (only the refusal uses it, so no analytic form to keep checked).
+  // Excitation and uncertainty: the rotation is pinned only when the gravity directions vary
+  // enough. Jacobian in (rotation increment δθ, s), R(δθ) = Exp(δθ)·R_a_m.
   Eigen::MatrixXd J(static_cast<Eigen::Index>(n), 4);
-  constexpr double kStep = 1e-6;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Matrix3d Rp =
-        Eigen::AngleAxisd(kStep, Eigen::Vector3d::Unit(k)).toRotationMatrix() * out.R_a_m;
-    const Eigen::Matrix3d Rm =
-        Eigen::AngleAxisd(-kStep, Eigen::Vector3d::Unit(k)).toRotationMatrix() * out.R_a_m;
-    for (std::size_t i = 0; i < n; ++i)
-      J(static_cast<Eigen::Index>(i), k) =
-          (down_a[i].dot(Rp * field_m[i]) - down_a[i].dot(Rm * field_m[i])) / (2 * kStep);
+  std::vector<double> res(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d v = out.R_a_m * field_m[i];
+    J.row(static_cast<Eigen::Index>(i)) << v.cross(down_a[i]).transpose(), -1.0;
+    res[i] = down_a[i].dot(v) - best_s;
   }
-  J.col(3).setConstant(-1.0);
-  const double amp = amplification(J, nullptr);
+  Eigen::MatrixXd info_inv;
+  const double amp = amplification(J, &info_inv);
   if (amp > options.max_amplification)
     throw DataError(fmt::format(
         "the {} sample pairs do not pin the magnetometer-to-accelerometer rotation down (noise "
         "amplified {:.3g}x); the gravity direction must vary: tilt the sensor through all "
         "directions",
         n, amp));
+  const double delta =
+      std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
+  double ssr = 0;
+  std::size_t inliers = 0;
+  for (double x : res)
+    if (std::abs(x) <= delta) {
+      ssr += x * x;
+      ++inliers;
+    }
+  if (inliers > 4) out.covariance = ssr / static_cast<double>(inliers - 4) * info_inv;
+  set_alignment_sigmas(out);
   return out;
+}
+
+DipResidualJacobian dip_residual_jacobian(const Eigen::Vector3d& down_a,
+                                          const Eigen::Matrix3d& R_a_m,
+                                          const models::MagModel& unaligned,
+                                          const Eigen::Vector3d& mag_raw) {
+  const Eigen::Matrix3d& A = unaligned.matrix;
+  const Eigen::Vector3d d = mag_raw - unaligned.offset;
+  const Eigen::Vector3d u = A * d;
+  const double un = u.norm();
+  PLUMB_ENSURE(un > 0, "dip_residual_jacobian: a reading at the offset has no direction");
+  const Eigen::Vector3d f = u / un;
+  DipResidualJacobian j;
+  j.rotation_dip << (R_a_m * f).cross(down_a).transpose(), -1.0;
+  // d f̂ = (I − f̂ f̂ᵀ)/|u| · du, du = −A·dh + dA·d.
+  const Eigen::RowVector3d w =
+      down_a.transpose() * R_a_m * (Eigen::Matrix3d::Identity() - f * f.transpose()) / un;
+  j.mag.head<3>() = -w * A;
+  for (int k = 0; k < 6; ++k) j.mag[3 + k] = w * sym_basis(k) * d;
+  return j;
+}
+
+Eigen::Matrix<double, 9, 9> aligned_matrix_jacobian(const Eigen::Matrix3d& R_a_m,
+                                                    const Eigen::Matrix3d& A) {
+  const Eigen::Matrix3d B = R_a_m * A;
+  Eigen::Matrix<double, 9, 9> G;
+  for (int k = 0; k < 6; ++k) {
+    const Eigen::Matrix3d dB = R_a_m * sym_basis(k);
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c) G(3 * i + c, k) = dB(i, c);
+  }
+  // (δθ × B)(i, c) = e_iᵀ·(δθ × b_c) = δθ · (b_c × e_i).
+  for (int i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c)
+      G.block<1, 3>(3 * i + c, 6) = B.col(c).cross(Eigen::Vector3d::Unit(i)).transpose();
+  return G;
 }
 
 MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
@@ -615,6 +683,7 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
       for (std::size_t i = r.begin; i < std::min(r.end, log.size()); ++i) still[i] = 1;
   }
   std::vector<Eigen::Vector3d> down, field;
+  std::vector<std::size_t> paired;  // the magnetometer sample of each pair
   const double g = reference->gravity;
   for (std::size_t j = 0; j < log.mag_raw.size(); ++j) {
     const double t = log.mag_t_s[j];
@@ -634,8 +703,37 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
     if (still.empty() && std::abs(f.norm() - g) > o.align_gravity_tolerance * g) continue;
     down.push_back(-f.normalized());
     field.push_back(s.unaligned.apply(log.mag_raw[j]).normalized());
+    paired.push_back(j);
   }
   MagAlignment al = align_mag_to_accel(down, field, o);
+  if (s.covariance.any()) {
+    // The soft iron's error moves the field directions the rotation was fitted to:
+    // δ(θ, s) = K·δp, K = −(J_θᵀJ_θ)⁻¹·J_θᵀ·J_p (see the header).
+    const auto np = static_cast<Eigen::Index>(paired.size());
+    Eigen::MatrixXd Jt(np, 4), Jp(np, 9);
+    for (Eigen::Index i = 0; i < np; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const auto jr = dip_residual_jacobian(down[k], al.R_a_m, s.unaligned, log.mag_raw[paired[k]]);
+      Jt.row(i) = jr.rotation_dip;
+      Jp.row(i) = jr.mag;
+    }
+    const Eigen::Matrix4d info = Jt.transpose() * Jt;
+    const Eigen::Matrix<double, 4, 9> K = -info.ldlt().solve(Jt.transpose() * Jp);
+    al.covariance += K * s.covariance * K.transpose();
+    set_alignment_sigmas(al);
+    // Joint covariance of (h, a, δθ) and the aligned matrix' 1-sigma from it.
+    Eigen::Matrix<double, 12, 12> C;
+    C.topLeftCorner<9, 9>() = s.covariance;
+    C.bottomLeftCorner<3, 9>() = K.topRows<3>() * s.covariance;
+    C.topRightCorner<9, 3>() = C.bottomLeftCorner<3, 9>().transpose();
+    C.bottomRightCorner<3, 3>() = al.covariance.topLeftCorner<3, 3>();
+    Eigen::Matrix<double, 9, 12> G = Eigen::Matrix<double, 9, 12>::Zero();
+    G.rightCols<9>() = aligned_matrix_jacobian(al.R_a_m, s.unaligned.matrix);
+    const Eigen::Matrix<double, 9, 1> var = (G * C * G.transpose()).diagonal();
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c)
+        s.model_matrix_sigma(i, c) = std::sqrt(std::max(0.0, var[3 * i + c]));
+  }
   al.selection = still.empty()
                      ? fmt::format("|a| within {:g} % of g", 100 * o.align_gravity_tolerance)
                      : std::string("still intervals");

@@ -254,6 +254,122 @@ TEST(MagCalibrator, AlignmentWithoutTiltIsRefused) {
   EXPECT_THROW((void)calib::align_mag_to_accel(down, field, {}), DataError);
 }
 
+// The analytic derivatives the uncertainty propagation uses, against central differences.
+TEST(MagUncertainty, JacobiansMatchCentralDifferences) {
+  models::MagModel mag;
+  mag.offset = Eigen::Vector3d(6200, 250, 3450);
+  mag.matrix = qmc_like_soft_iron();
+  const Eigen::Matrix3d R = board_rotation();
+  const Eigen::Vector3d down = Eigen::Vector3d(0.3, -0.5, -0.8).normalized();
+  const Eigen::Vector3d raw = mag.invert(Eigen::Vector3d(0.2, 0.9, -0.4).normalized());
+  const double s = 0.7;
+  auto residual = [&](const Eigen::Matrix<double, 13, 1>& x) {
+    // x = (h, a (6), δθ, s)
+    models::MagModel m = mag;
+    m.offset = x.head<3>();
+    m.matrix << x[3], x[4], x[5], x[4], x[6], x[7], x[5], x[7], x[8];
+    const Eigen::Vector3d th = x.segment<3>(9);
+    const Eigen::Matrix3d Rt =
+        th.norm() > 0 ? Eigen::AngleAxisd(th.norm(), th.normalized()).toRotationMatrix()
+                      : Eigen::Matrix3d::Identity();
+    return down.dot(Rt * R * m.apply(raw).normalized()) - x[12];
+  };
+  Eigen::Matrix<double, 13, 1> x0;
+  x0 << mag.offset, mag.matrix(0, 0), mag.matrix(0, 1), mag.matrix(0, 2), mag.matrix(1, 1),
+      mag.matrix(1, 2), mag.matrix(2, 2), 0, 0, 0, s;
+  const auto j = calib::dip_residual_jacobian(down, R, mag, raw);
+  Eigen::Matrix<double, 1, 13> analytic;
+  analytic << j.mag, j.rotation_dip;
+  for (int k = 0; k < 13; ++k) {
+    // Steps of about 1e-6 of each parameter's scale.
+    const double h = k < 3 ? 1e-3 : k < 9 ? 1e-9 : 1e-6;
+    Eigen::Matrix<double, 13, 1> xp = x0, xm = x0;
+    xp[k] += h;
+    xm[k] -= h;
+    const double fd = (residual(xp) - residual(xm)) / (2 * h);
+    ASSERT_NEAR(analytic[k], fd, 1e-7 * std::max(1.0, std::abs(fd))) << "parameter " << k;
+  }
+
+  // B = Exp(δθ)·R·A.
+  auto aligned = [&](const Eigen::Matrix<double, 9, 1>& y) {
+    Eigen::Matrix3d A;
+    A << y[0], y[1], y[2], y[1], y[3], y[4], y[2], y[4], y[5];
+    const Eigen::Vector3d th = y.tail<3>();
+    const Eigen::Matrix3d Rt =
+        th.norm() > 0 ? Eigen::AngleAxisd(th.norm(), th.normalized()).toRotationMatrix()
+                      : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d B = Rt * R * A;
+    Eigen::Matrix<double, 9, 1> v;
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 3; ++c) v[3 * i + c] = B(i, c);
+    return v;
+  };
+  const Eigen::Matrix<double, 9, 1> y0 = x0.segment<9>(3);
+  const Eigen::Matrix<double, 9, 9> G = calib::aligned_matrix_jacobian(R, mag.matrix);
+  for (int k = 0; k < 9; ++k) {
+    const double h = k < 6 ? 1e-9 : 1e-6;
+    Eigen::Matrix<double, 9, 1> yp = y0, ym = y0;
+    yp[k] += h;
+    ym[k] -= h;
+    const Eigen::Matrix<double, 9, 1> fd = (aligned(yp) - aligned(ym)) / (2 * h);
+    ASSERT_LT((G.col(k) - fd).norm(), 1e-7 * std::max(1e-3, fd.norm())) << "parameter " << k;
+  }
+}
+
+// Calibrated uncertainty: over 30 seeded tumbles (1 % noise, 3000 samples each), the
+// fraction of errors within their reported 2-sigma. For Gaussian errors and a right
+// covariance it is 0.954; with 30·9 values (correlated within a tumble) its spread is about
+// 0.013-0.02, so 0.90-0.99 holds by more than 2.5 of those, and a covariance 30 % too small
+// (0.87) or too large (0.995) fails. The rotation has 90 values (spread about 0.022).
+// Without the correction of A's noise bias (1 − 2σ², see the header) A's diagonal sat a
+// third of a sigma low and A's fraction fell to 0.917, R·A's to 0.904; over 200 tumbles the
+// RMS of error/sigma is now 0.96-1.10 for every parameter and their means within ±0.25.
+TEST(MagUncertainty, TwoSigmaCoverageOverSeededTumbles) {
+  const auto ref = ideal_accel();
+  int inside_h = 0, inside_a = 0, inside_b = 0, inside_r = 0;
+  int count_h = 0, count_a = 0, count_b = 0, count_r = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    MagTumbleOptions o = noiseless();
+    o.duration_s = 60;
+    o.noise = 0.01;
+    o.accel_noise = 0.003;
+    o.seed = seed;
+    const auto rec = sim::simulate_mag_tumble(o);
+    const auto cal = calib::calibrate_mag(rec.log, {}, &ref);
+    ASSERT_TRUE(cal.alignment.has_value());
+    const Eigen::Matrix3d& At = rec.truth_mag.matrix;
+    for (int k = 0; k < 3; ++k, ++count_h) {
+      ASSERT_GT(cal.offset_sigma[k], 0.0);
+      inside_h +=
+          std::abs(cal.unaligned.offset[k] - rec.truth.offset[k]) <= 2 * cal.offset_sigma[k];
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = r; c < 3; ++c, ++count_a)
+        inside_a += std::abs(cal.unaligned.matrix(r, c) - At(r, c)) <= 2 * cal.matrix_sigma(r, c);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c, ++count_b)
+        inside_b += std::abs(cal.model.matrix(r, c) - rec.truth.matrix(r, c)) <=
+                    2 * cal.model_matrix_sigma(r, c);
+    // R_true = Exp(δθ)·R̂.
+    const Eigen::AngleAxisd d(board_rotation() * cal.alignment->R_a_m.transpose());
+    const Eigen::Vector3d dth = d.angle() * d.axis();
+    for (int k = 0; k < 3; ++k, ++count_r)
+      inside_r += std::abs(dth[k]) <= 2 * cal.alignment->rotation_sigma_rad[k];
+  }
+  const auto frac = [](int in, int n) { return static_cast<double>(in) / n; };
+  const double fh = frac(inside_h, count_h), fa = frac(inside_a, count_a);
+  const double fha = frac(inside_h + inside_a, count_h + count_a);
+  const double fb = frac(inside_b, count_b), fr = frac(inside_r, count_r);
+  std::printf("2-sigma coverage: offset %.3f, A %.3f, both %.3f; R*A %.3f; rotation %.3f\n", fh, fa,
+              fha, fb, fr);
+  EXPECT_GE(fha, 0.90);
+  EXPECT_LE(fha, 0.99);
+  EXPECT_GE(fb, 0.90);
+  EXPECT_LE(fb, 0.99);
+  EXPECT_GE(fr, 0.87);
+  EXPECT_LE(fr, 0.99);
+}
+
 TEST(MagCalibrationFile, BlockRoundTripsAndIsStrict) {
   io::CalibrationFile f;
   io::MagBlock b;
@@ -277,13 +393,28 @@ TEST(MagCalibrationFile, BlockRoundTripsAndIsStrict) {
   EXPECT_EQ(back.magnetometer->fit->rejected, 12u);
   EXPECT_DOUBLE_EQ(back.magnetometer->fit->rmse_after, 2.8);
 
-  // Aligned, with a dip.
+  EXPECT_FALSE(back.magnetometer->sigma.has_value());
+
+  // Aligned, with a dip and 1-sigma values.
   f.magnetometer->model.matrix = board_rotation() * b.model.matrix;
   f.magnetometer->model.aligned_to_accelerometer = true;
   f.magnetometer->dip_deg = 64.25;
+  io::MagSigma sg;
+  sg.offset = Eigen::Vector3d(0.52, 0.61, 0.375);
+  sg.matrix << 1e-6, 2e-7, 3e-7, 2.5e-7, 1.5e-6, 4e-7, 3.5e-7, 4.5e-7, 9e-7;
+  sg.rotation_deg = Eigen::Vector3d(0.021, 0.034, 0.0125);
+  sg.dip_deg = 0.0078;
+  f.magnetometer->sigma = sg;
   const auto back2 = io::parse_calibration(io::to_yaml(f), "t.yaml");
   EXPECT_TRUE(back2.magnetometer->model.aligned_to_accelerometer);
   EXPECT_DOUBLE_EQ(*back2.magnetometer->dip_deg, 64.25);
+  ASSERT_TRUE(back2.magnetometer->sigma.has_value());
+  const auto& s2 = *back2.magnetometer->sigma;
+  EXPECT_EQ(s2.offset, sg.offset);
+  EXPECT_EQ(s2.matrix, sg.matrix);
+  ASSERT_TRUE(s2.rotation_deg.has_value());
+  EXPECT_EQ(*s2.rotation_deg, *sg.rotation_deg);
+  EXPECT_EQ(*s2.dip_deg, *sg.dip_deg);
 
   auto expect_error = [](const std::string& yaml, const std::string& what) {
     try {
@@ -309,6 +440,33 @@ TEST(MagCalibrationFile, BlockRoundTripsAndIsStrict) {
                    "  matrix: [[1, 0.5, 0], [0, 1, 0], [0, 0, 1]]\n  field_norm: 1\n"
                    "  aligned_to_accelerometer: false\n",
                "must be symmetric");
+  // The sigma block: kind-checked, finite, known keys, no rotation for an unaligned block.
+  const std::string sig = "  sigma: {offset: [1, 2, 3], matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]";
+  EXPECT_NO_THROW((void)io::parse_calibration(head + ok + sig + "}\n", "t.yaml"));
+  expect_error(head + ok + sig + ", colour: red}\n", "magnetometer.sigma: unknown key 'colour'");
+  expect_error(head + ok + "  sigma: {matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n",
+               "magnetometer.sigma: missing key 'offset'");
+  expect_error(
+      head + ok + "  sigma: {offset: [1, .nan, 3], matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n",
+      "magnetometer.sigma.offset: expected a finite number");
+  expect_error(head + ok + "  sigma: {offset: [1, 2, 3], matrix: [1, 2, 3]}\n",
+               "magnetometer.sigma.matrix: expected a list of 3 numbers");
+  expect_error(head + ok + "  sigma: {offset: x, matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n",
+               "magnetometer.sigma.offset: expected a list of 3 numbers");
+  expect_error(head + ok + "  sigma: [1, 2]\n", "magnetometer.sigma: expected a mapping of keys");
+  expect_error(head + ok + sig + ", rotation_deg: [1, 1, 1]}\n",
+               "magnetometer.sigma: 'rotation_deg' belongs to an aligned magnetometer only");
+  expect_error(
+      head + ok + "  sigma: {offset: [1, -2, 3], matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}\n",
+      "magnetometer.sigma: a 1-sigma must not be negative");
+  std::string aligned = ok;
+  aligned.replace(aligned.find("false"), 5, "true");
+  EXPECT_NO_THROW((void)io::parse_calibration(
+      head + aligned + sig + ", rotation_deg: [1, 1, 1], dip_deg: 0.1}\n", "t.yaml"));
+  expect_error(head + aligned + sig + ", rotation_deg: [1, 1]}\n",
+               "magnetometer.sigma.rotation_deg: expected a list of 3 numbers");
+  expect_error(head + aligned + sig + ", dip_deg: .inf}\n",
+               "magnetometer.sigma.dip_deg: expected a finite number");
 }
 
 }  // namespace

@@ -33,6 +33,36 @@ TEST(CalibrateMagCli, Qmc5883lMagOnlyLogWritesAMagnetometerBlock) {
   EXPECT_EQ(m.fit->samples, 22745u);
   EXPECT_LT(m.fit->rmse_after, m.fit->rmse_before);
   EXPECT_GT(m.model.offset[0], 5000);
+  // 1-sigma beside the parameters and in the block, unaligned: no rotation.
+  EXPECT_NE(r.out.find("(1-sigma ("), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1-sigma ["), std::string::npos) << r.out;
+  ASSERT_TRUE(m.sigma.has_value());
+  EXPECT_GT(m.sigma->offset.minCoeff(), 0);
+  EXPECT_GT(m.sigma->matrix.minCoeff(), 0);
+  // 22745 samples: the offset to far better than 1 % of the ~1000-count radius.
+  EXPECT_LT(m.sigma->offset.maxCoeff(), 10.0);
+  EXPECT_FALSE(m.sigma->rotation_deg.has_value());
+}
+
+// Accelerometer and magnetometer in one log: the block is aligned and its sigma carries the
+// rotation's, in the YAML and in --json.
+TEST(CalibrateMagCli, AlignedBlockCarriesTheRotationSigma) {
+  PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_mag_log.csv");
+  TempDir dir;
+  const std::string out = dir.path("calib.yaml");
+  auto r = run_cli("calibrate " + path + " --rate 50 --json -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto cal = io::read_calibration(out);
+  ASSERT_TRUE(cal.magnetometer.has_value());
+  const auto& m = *cal.magnetometer;
+  ASSERT_TRUE(m.model.aligned_to_accelerometer);
+  ASSERT_TRUE(m.sigma.has_value());
+  ASSERT_TRUE(m.sigma->rotation_deg.has_value());
+  ASSERT_TRUE(m.sigma->dip_deg.has_value());
+  EXPECT_GT(m.sigma->rotation_deg->minCoeff(), 0);
+  EXPECT_LT(m.sigma->rotation_deg->maxCoeff(), 1.0);  // thousands of pairs: well below a degree
+  EXPECT_GT(m.sigma->matrix.minCoeff(), 0);
+  EXPECT_NE(r.out.find("\"rotation_deg\""), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -15,6 +15,12 @@
 /// `robust_threshold_sigmas` times the residuals' robust standard deviation (1.4826 × their
 /// median absolute value); samples beyond it are counted as spikes ("rejected").
 ///
+/// Bias. Noise makes the geometric fit's A too small: with white noise of σ (fractions of the
+/// field) per axis, |A·(m_i − h)| of the true A averages 1 + σ² and its square 1 + 3σ², so
+/// least squares scales A by (1 + σ²)/(1 + 3σ²) ≈ 1 − 2σ². Against A's 1-sigma, which falls
+/// as 1/√N, that bias grows as σ·√N (a third of a sigma for 3000 samples at 1 %, several for
+/// 20000 at 3 %), so A is multiplied by 1 + 2σ̂², σ̂² the inliers' residual variance.
+///
 /// Alignment (dot-product method, e.g. Kok & Schön 2016, Li & Li 2012). With a calibrated
 /// accelerometer sampled in the same log, the angle between gravity and the field (the dip)
 /// is the same in every orientation. With ĝ_i the unit down direction (minus the calibrated
@@ -26,6 +32,17 @@
 /// matrix then becomes R_a_m·A. The dip is positive when the field points below the horizon
 /// (northern hemisphere); its spread is the standard deviation of asin(ĝ_iᵀ·R_a_m·m̂_i).
 /// Accelerometer samples are interpolated linearly to the magnetometer's timestamps.
+///
+/// Uncertainty. Both fits' covariances are the Gauss–Newton σ̂²·(JᵀJ)⁻¹ at the solution, σ̂²
+/// the residuals' variance over the inliers (Σr²/(n − p)): the noise is not known, so the
+/// residual scales it. The alignment rotation is perturbed on the left, R_a_m = Exp(δθ)·R̂,
+/// δθ about the accelerometer frame's axes. Its error has two parts: the pairs' own noise
+/// (the dip residuals), and the soft-iron fit's error carried through the field directions
+/// f̂ = A·(m − h)/|A·(m − h)| the alignment is fitted to, δθ = K·δp with
+/// K = −(J_θᵀJ_θ)⁻¹J_θᵀJ_p. For isotropic white noise the two are independent to first order
+/// (the ellipsoid fit sees the radial component of the noise, the alignment the tangential
+/// one), so cov(θ) = cov_pairs(θ) + K·cov(p)·Kᵀ and cov(θ, p) = K·cov(p); the aligned
+/// matrix R_a_m·A takes its 1-sigma from both.
 
 #include <Eigen/Core>
 #include <optional>
@@ -105,6 +122,13 @@ struct MagAlignment {
   std::size_t samples = 0;             ///< sample pairs used
   std::string selection;               ///< "still intervals" or "|a| within 2 % of g"
   bool converged = false;
+  /// Covariance of (δθ [rad], s [1]) from the pairs' residuals alone (align_mag_to_accel);
+  /// calibrate_mag adds the soft-iron fit's part to the rotation block.
+  Eigen::Matrix4d covariance = Eigen::Matrix4d::Zero();
+  /// 1-sigma of the rotation about the accelerometer frame's x, y, z (R_a_m = Exp(δθ)·R̂)
+  /// [rad]: from the pairs alone, or, after calibrate_mag, with the soft iron's error too.
+  Eigen::Vector3d rotation_sigma_rad = Eigen::Vector3d::Zero();
+  double dip_sigma_deg = 0.0;  ///< 1-sigma of dip_deg [deg]
 };
 
 /// What the magnetometer fit found and how far to trust it.
@@ -133,6 +157,12 @@ struct MagCalibration {
   double worst_amplification = 0.0;  ///< see MagCalibrationOptions::max_amplification
   Eigen::Vector3d offset_sigma = Eigen::Vector3d::Zero();  ///< 1-sigma of h [input units]
   Eigen::Matrix3d matrix_sigma = Eigen::Matrix3d::Zero();  ///< 1-sigma of A (unaligned)
+  /// Covariance of (h [input units], the upper triangle of A: a_xx, a_xy, a_xz, a_yy, a_yz,
+  /// a_zz [field units per input unit]); zero when too few inliers to scale it.
+  Eigen::Matrix<double, 9, 9> covariance = Eigen::Matrix<double, 9, 9>::Zero();
+  /// 1-sigma of model.matrix: matrix_sigma unaligned, that of R_a_m·A when aligned (the
+  /// rotation's and A's errors with their correlation) [field units per input unit].
+  Eigen::Matrix3d model_matrix_sigma = Eigen::Matrix3d::Zero();
   std::optional<MagAlignment> alignment;
   std::vector<std::string> warnings;
   std::vector<std::string> notes;  ///< decisions (units, samples chosen for the alignment)
@@ -159,6 +189,26 @@ MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
 /// accelerometer in the log, the alignment on the samples `reference` selects.
 MagCalibration calibrate_mag(const io::ImuLog& log, const MagCalibrationOptions& options,
                              const MagAlignmentReference* reference = nullptr);
+
+/// Derivatives of one alignment residual r = ĝᵀ·Exp(δθ)·R_a_m·f̂ − s at δθ = 0, with
+/// f̂ = A·(m_raw − h)/|A·(m_raw − h)| (A = unaligned.matrix, symmetric, h = unaligned.offset).
+struct DipResidualJacobian {
+  Eigen::Matrix<double, 1, 4> rotation_dip;  ///< d r / d(δθ [rad], s): ((R·f̂) × ĝ)ᵀ, −1
+  /// d r / d(h [input units], a_xx, a_xy, a_xz, a_yy, a_yz, a_zz), a off-diagonal entry
+  /// moving both of its places in A.
+  Eigen::Matrix<double, 1, 9> mag;
+};
+
+/// The alignment residual's derivatives for one pair (see DipResidualJacobian).
+DipResidualJacobian dip_residual_jacobian(const Eigen::Vector3d& down_a,
+                                          const Eigen::Matrix3d& R_a_m,
+                                          const models::MagModel& unaligned,
+                                          const Eigen::Vector3d& mag_raw);
+
+/// d B / d(a_xx, a_xy, a_xz, a_yy, a_yz, a_zz, δθ) of the aligned matrix B = Exp(δθ)·R_a_m·A
+/// at δθ = 0, A symmetric: row 3·i + j is B(i, j) (9 × 9: 6 soft-iron entries, 3 angles).
+Eigen::Matrix<double, 9, 9> aligned_matrix_jacobian(const Eigen::Matrix3d& R_a_m,
+                                                    const Eigen::Matrix3d& A);
 
 /// Unit vectors of the icosahedron subdivided `subdivisions` times (12, 42, 162, ...).
 std::vector<Eigen::Vector3d> icosphere(int subdivisions);
