@@ -104,19 +104,22 @@ void add_gyro_table(ReportData& r, const calib::GyroCalibration& g, double accel
 void add_mag_table(ReportData& r, const calib::MagCalibration& c) {
   const auto& m = c.model;
   const std::string in_u(to_string(m.input_units));
+  const bool sig = c.offset_sigma.any();
   ParameterTable t{std::string("Magnetometer") +
                        (m.aligned_to_accelerometer ? " (accelerometer frame)" : "") +
                        ": m = A·(m_raw − h)",
                    {},
                    {}};
   for (int k = 0; k < 3; ++k)
-    t.rows.push_back(row(fmt::format("h_{}", kAxisNames[k]), m.offset[k], c.offset_sigma[k], in_u));
-  // The matrix' uncertainties are those of the unaligned fit (the rotation adds its own).
+    t.rows.push_back(
+        row(fmt::format("h_{}", kAxisNames[k]), m.offset[k], c.offset_sigma[k], in_u, sig));
+  // Aligned, the matrix is R_a_m·A and its 1-sigma carries the rotation's error too.
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      t.rows.push_back(row(fmt::format("A_{}{}", kAxisNames[i], kAxisNames[j]), m.matrix(i, j),
-                           c.matrix_sigma(i, j), per("", in_u).substr(1),
-                           !m.aligned_to_accelerometer));
+      t.rows.push_back(row(fmt::format("{}_{}{}", m.aligned_to_accelerometer ? "RA" : "A",
+                                       kAxisNames[i], kAxisNames[j]),
+                           m.matrix(i, j), c.model_matrix_sigma(i, j), per("", in_u).substr(1),
+                           sig));
   t.rows.push_back(row("field norm", m.field_norm, 0, "", false));
   t.rows.push_back(
       row("RMSE of |m| − r before (" + c.before_model + ")", c.rmse_before_percent, 0, "%", false));
@@ -125,7 +128,14 @@ void add_mag_table(ReportData& r, const calib::MagCalibration& c) {
       row("spikes beyond the robust threshold", static_cast<double>(c.rejected), 0, "", false));
   t.rows.push_back(row("coverage of directions", 100.0 * c.coverage, 0, "%", false));
   if (c.alignment) {
-    t.rows.push_back(row("dip", c.alignment->dip_deg, 0, "deg", false));
+    t.rows.push_back(row("dip", c.alignment->dip_deg, c.alignment->dip_sigma_deg, "deg", sig));
+    const char* rn[] = {"alignment about x", "alignment about y", "alignment about z"};
+    // The rotation itself is a matrix, not three angles: its row shows only the 1-sigma.
+    if (sig)
+      for (int k = 0; k < 3; ++k)
+        t.rows.push_back({rn[k], "",
+                          fmt::format("{:.2g}", c.alignment->rotation_sigma_rad[k] * kDegPerRad),
+                          "deg"});
     t.rows.push_back(
         row("dip spread before alignment", c.alignment->dip_spread_before_deg, 0, "deg", false));
     t.rows.push_back(row("dip spread after", c.alignment->dip_spread_deg, 0, "deg", false));

@@ -62,6 +62,16 @@ TEST(HtmlReport, CalibrationReportDrawsEverySectionFromTheResults) {
   // Parameters with their 1-sigma, the command and the version.
   EXPECT_NE(html.find(fmt::format("{:.6g}", sim.accel.fit.model.bias.x())), std::string::npos);
   EXPECT_NE(html.find(fmt::format("± {:.2g}", sim.accel.fit.sigma[0])), std::string::npos);
+  // The magnetometer's table has its sigma column too: offset and every matrix entry.
+  ASSERT_GT(sim.mag.offset_sigma.minCoeff(), 0);
+  EXPECT_NE(
+      html.find(fmt::format("<td>h_x</td><td class=\"num\">{:.6g}</td><td class=\"num\">± {:.2g}",
+                            sim.mag.model.offset.x(), sim.mag.offset_sigma.x())),
+      std::string::npos);
+  EXPECT_NE(
+      html.find(fmt::format("<td>A_yz</td><td class=\"num\">{:.6g}</td><td class=\"num\">± {:.2g}",
+                            sim.mag.model.matrix(1, 2), sim.mag.model_matrix_sigma(1, 2))),
+      std::string::npos);
   EXPECT_NE(html.find("plumb calibrate simulated.csv --report r.html"), std::string::npos);
   EXPECT_NE(html.find(std::string("plumb ") + PLUMB_VERSION), std::string::npos);
 }
