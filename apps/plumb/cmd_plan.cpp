@@ -1,5 +1,6 @@
-// plumb plan: the expected 1-sigma of each accelerometer parameter for a protocol, before
-// recording it, so users know how many poses and how long a hold they need.
+// plumb plan: the expected 1-sigma of each accelerometer (and, with --gyro-noise, gyroscope)
+// parameter for a protocol, before recording it, so users know how many poses and how long a
+// hold they need.
 
 #include <fmt/format.h>
 
@@ -21,7 +22,50 @@ struct PlanArgs {
   double acc_noise = 150e-6;
   std::string units = "g";
   std::string directions;
+  double gyro_noise = 0;  // 0: no gyroscope part
+  std::string gyro_units = "rad/s";
+  double move_s = 2;
+  std::string gyro_bias = "still";
 };
+
+void print_gyro(const PlanArgs& a, const calib::AccelPlanOptions& protocol) {
+  calib::GyroPlanOptions o;
+  o.protocol = protocol;
+  const double to_rad = a.gyro_units == "deg/s" ? 1.0 / kDegPerRad : 1.0;
+  o.gyro_noise_density = a.gyro_noise * to_rad;
+  o.move_s = a.move_s;
+  o.fit_bias = a.gyro_bias == "fit";
+  std::string why;
+  if (!o.IsValid(&why)) throw CLI::ValidationError("plan", why);
+  const calib::GyroPlan plan = calib::plan_gyro(o);
+  const std::string& u = a.gyro_units;
+  fmt::print("\ngyroscope\n");
+  fmt::print("motions:  {} ({}), move {:g} s ({:.3g} s integrated); bias: {}\n", plan.motions,
+             a.directions.empty() ? "shortest rotations between the cube's orientations"
+                                  : "shortest rotations between the directions",
+             a.move_s, plan.integrated_s,
+             o.fit_bias ? "fitted with the motions (--gyro-bias fit)" : "the still start's mean");
+  fmt::print(
+      "noise:    {:.4g} {}/sqrt(Hz) -> {:.4g} mrad of angle random walk per motion; {:.4g} mrad "
+      "per pose-end gravity direction\n",
+      a.gyro_noise, u, 1e3 * plan.sigma_angle_rad, 1e3 * plan.sigma_direction_rad);
+  fmt::print("turned:   {:.0f} deg about x, {:.0f} deg about y, {:.0f} deg about z\n\n",
+             plan.turned_rad[0] * kDegPerRad, plan.turned_rad[1] * kDegPerRad,
+             plan.turned_rad[2] * kDegPerRad);
+  fmt::print("{:<8}{:>14}  {}\n", "param", "1-sigma", "units");
+  const auto& names = calib::gyro_param_names();
+  for (int k = 0; k < 12; ++k) {
+    const auto& name = names[static_cast<std::size_t>(k)];
+    if (k < 3)
+      fmt::print("{:<8}{:>14.4g}  {}\n", name, plan.sigma[k] / to_rad, u);
+    else if (k == 3 || k == 7 || k == 11)  // the diagonal: scales
+      fmt::print("{:<8}{:>14.4g}  ppm\n", name, plan.sigma[k] * 1e6);
+    else  // off the diagonal: misalignment and non-orthogonality, small angles
+      fmt::print("{:<8}{:>14.4g}  mrad\n", name, plan.sigma[k] * 1e3);
+  }
+  fmt::print("\n");
+  for (const auto& line : plan.advice) fmt::print("advice: {}\n", line);
+}
 
 void run(const PlanArgs& a) {
   calib::AccelPlanOptions o;
@@ -68,6 +112,7 @@ void run(const PlanArgs& a) {
   }
   fmt::print("\n");
   for (const auto& line : plan.advice) fmt::print("advice: {}\n", line);
+  if (a.gyro_noise > 0) print_gyro(a, o);
 }
 
 }  // namespace
@@ -76,8 +121,8 @@ void add_plan(CLI::App& app) {
   auto a = std::make_shared<PlanArgs>();
   auto* sub = app.add_subcommand(
       "plan",
-      "Expected 1-sigma of each accelerometer parameter for a protocol, before recording it "
-      "(from the fit's own information matrix at the nominal model)");
+      "Expected 1-sigma of each accelerometer (and with --gyro-noise, gyroscope) parameter for a "
+      "protocol, before recording it (from the fits' own information at the nominal model)");
   sub->add_option("--poses", a->poses, "Still poses, the still start included")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
@@ -106,6 +151,24 @@ void add_plan(CLI::App& app) {
                   "File of gravity directions in the sensor frame, 'x y z' a line, cycled to "
                   "--poses; default: the 6 faces, 8 corners and 12 edges of a cube")
       ->check(CLI::ExistingFile);
+  sub->add_option("--gyro-noise", a->gyro_noise,
+                  "Gyroscope white noise density [--gyro-units/sqrt(Hz)] (the angle random walk; "
+                  "plumb noise measures it): adds the gyroscope's expected 1-sigma")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--gyro-units", a->gyro_units,
+                  "Units of the gyro noise density and the gyro bias sigmas")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"rad/s", "deg/s"}));
+  sub->add_option("--move", a->move_s,
+                  "Time each rotation between poses takes [s]; the gyro is integrated 1.2 s "
+                  "longer (the detector's losses at both pose ends)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--gyro-bias", a->gyro_bias,
+                  "Gyro bias as calibrate will take it: 'still' (mean of the still start) or "
+                  "'fit' (refined with the motions)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"still", "fit"}));
   sub->callback([a] { run(*a); });
 }
 
