@@ -11,6 +11,7 @@
 #include <random>
 
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/io/imu_log.hpp"
 
@@ -81,3 +82,33 @@ BENCHMARK(XsensLoadAndCalibrateAccel)->Unit(benchmark::kMillisecond);
 BENCHMARK(XsensLoadAndCalibrateAccelGyro)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+// The model choice on pose means alone (no log): every candidate fitted, then refitted once
+// per pose left out. Its cost grows as poses² (N refits of N terms).
+void ChooseAccelModel(benchmark::State& state) {
+  using plumb::models::AccelModelKind;
+  const int n = static_cast<int>(state.range(0));
+  plumb::models::AccelModel truth;
+  truth.scale << 1.0064, 0.9969, 0.9937;
+  truth.bias << 0.0009, -0.0052, 0.0136;
+  truth.nonorthogonality << -0.0156, 0.0531, 0.0034;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> nd;
+  std::vector<plumb::calib::StillPose> poses(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d u = Eigen::Vector3d(nd(rng), nd(rng), nd(rng)).normalized();
+    auto& p = poses[static_cast<std::size_t>(i)];
+    p.accel_mean_raw = truth.invert(u) + 1e-4 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    p.accel_cov_raw = Eigen::Matrix3d::Identity() * 1e-6;
+    p.sample_count = 300;
+    p.temp_mean_c = 25.0 + 10.0 * i / n;
+  }
+  plumb::calib::AccelFitOptions o;
+  o.input_units = o.output_units = plumb::AccelUnits::kG;
+  for (auto _ : state) {
+    const auto choice = plumb::calib::choose_accel_model(poses, o);
+    benchmark::DoNotOptimize(choice.chosen);
+  }
+  state.SetComplexityN(n);
+}
+BENCHMARK(ChooseAccelModel)->Arg(24)->Arg(40)->Arg(100)->Arg(300)->Unit(benchmark::kMillisecond);

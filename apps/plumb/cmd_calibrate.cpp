@@ -358,6 +358,21 @@ void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
   if (gyr) add_warnings(gyr->warnings);
   if (mag) add_warnings(mag->warnings);
   summary.calibration = file;
+  if (acc && acc->model_choice)
+    for (std::size_t i = 0; i < acc->model_choice->trials.size(); ++i) {
+      const auto& t = acc->model_choice->trials[i];
+      exporters::RunSummary::ModelTrial row;
+      row.model = std::string(models::to_string(t.kind));
+      row.parameters = t.parameters;
+      if (t.fit) {
+        row.rmse_fit = t.fit->rmse_after;
+        row.rmse_held_out = t.cv.rmse;
+        if (i > 0) row.t_vs_seed9 = t.t_vs_seed9;
+      }
+      row.failure = t.failure;
+      row.chosen = i == acc->model_choice->chosen;
+      summary.accel_model_choice.push_back(row);
+    }
 
   if (!args.output.empty()) {
     io::write_file_atomic(args.output, io::to_yaml(file), args.log.inputs());

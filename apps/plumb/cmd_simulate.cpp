@@ -23,6 +23,9 @@ struct SimulateArgs {
   double gyro_noise = 0.005;  // deg/s/sqrt(Hz)
   double acc_walk = 1e-5, gyro_walk = 1e-4;
   double jitter = 0;
+  std::string acc_effect = "none";  // an extended accelerometer effect (issue #10)
+  double gyro_temp = 0;             // gyro bias drift [deg/s per K]
+  bool shuffle = false;
   bool quiet = false;
 };
 
@@ -60,6 +63,28 @@ void run(const SimulateArgs& a) {
     gyr.matrix = Mg;
     gyr.bias << 1.2, -0.4, 0.6;
   }
+  // Typical sizes of the extended effects: 0.3 % of the reading at 1 g, a 0.2 % scale step
+  // across zero, 0.5 mg and 200 ppm per K through a 12 K warm-up.
+  if (a.acc_effect != "none") {
+    acc.kind = *models::parse_accel_model_kind(a.acc_effect);  // checked by CLI11
+    acc.quadratic << 0.003, -0.002, 0.004;
+    acc.asymmetry << 0.002, -0.003, 0.0015;
+    acc.reference_temp_c = 30.0;
+    // 0.5 mg/K, in input units (the scale is g per input unit).
+    acc.bias_temp = Eigen::Vector3d(0.5e-3, -0.4e-3, 0.6e-3).cwiseQuotient(acc.scale);
+    acc.scale_temp << 2e-4, -1.5e-4, 1e-4;
+  }
+  if (a.gyro_temp != 0) {
+    gyr.reference_temp_c = 30.0;
+    gyr.bias_temp = Eigen::Vector3d(1.0, -0.6, 0.8) * a.gyro_temp / gyr.matrix.diagonal().mean() /
+                    (gyr.output_units == GyroUnits::kDegPerSecond ? 1.0 : kDegPerRad);
+  }
+  if (acc.needs_temperature() || a.gyro_temp != 0) {
+    o.temp_start_c = 22.0;
+    o.temp_end_c = 34.0;
+    o.temp_tau_s = 60.0;
+  }
+  o.shuffle_poses = a.shuffle;
   o.accel_noise_density = a.acc_noise;
   o.accel_bias_walk = a.acc_walk;
   o.gyro_noise_density = a.gyro_noise;
@@ -108,6 +133,18 @@ void add_simulate(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--jitter", a->jitter, "Timestamp jitter, fraction of a period")
       ->capture_default_str();
+  sub->add_option("--acc-effect", a->acc_effect,
+                  "An extended accelerometer effect of typical size: none, quadratic (0.3 % at "
+                  "1 g), asymmetric (0.2 %), temperature (0.5 mg/K, 200 ppm/K; a 22-34 degC "
+                  "warm-up and a temperature column)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "quadratic", "asymmetric", "temperature"}));
+  sub->add_option("--gyro-temp", a->gyro_temp,
+                  "Gyro bias drift with temperature [deg/s per K] (adds the warm-up)")
+      ->capture_default_str();
+  sub->add_flag("--shuffle", a->shuffle,
+                "Visit the poses in a random order (default: a spiral, whose direction drifts "
+                "steadily)");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing");
   sub->callback([a] { run(*a); });
 }

@@ -98,7 +98,7 @@ std::vector<NormTerm> norm_terms(const std::vector<StillPose>& poses, const Acce
 }
 
 NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start, double gravity,
-                     int max_iterations, bool want_jacobian) {
+                     int max_iterations, bool want_jacobian, bool refit) {
   const AccelModelKind kind = start.kind;
   const int k = models::extra_param_count(kind);
   AccelModel::Params p = start.params();
@@ -119,9 +119,9 @@ NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start
   so.linear_solver_type = ceres::DENSE_QR;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   so.max_num_iterations = max_iterations;
-  so.function_tolerance = 1e-16;
+  so.function_tolerance = refit ? 1e-12 : 1e-16;
   so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-14;
+  so.parameter_tolerance = refit ? 1e-10 : 1e-14;
   so.logging_type = ceres::SILENT;
   so.num_threads = 1;
   ceres::Solver::Summary cs;

@@ -34,8 +34,10 @@ struct NormSolve {
 
 /// Minimises Σ ((|model(mean)| − g)/σ)² over the included terms, from `start` (its kind,
 /// units and reference temperature are kept). With `want_jacobian` fills NormSolve::jacobian.
+/// `refit`: a start already near the solution (a pose left out of a converged fit), where
+/// a relative cost change of 1e-12 is converged.
 NormSolve solve_norm(const std::vector<NormTerm>& terms, const models::AccelModel& start,
-                     double gravity, int max_iterations, bool want_jacobian);
+                     double gravity, int max_iterations, bool want_jacobian, bool refit = false);
 
 /// Refits `s` (a seed9 fit of `poses`) with the extra terms of options.model: model,
 /// residuals, covariance, sigma and extra_sigma, warnings. Throws DataError when the poses

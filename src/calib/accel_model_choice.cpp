@@ -21,7 +21,7 @@ AccelCrossValidation cross_validate_accel(const std::vector<StillPose>& poses,
     if (poses[j].piece_of >= 0) continue;
     terms[j].included = false;
     const auto fit = detail::solve_norm(terms, full.model, full.gravity, options.max_iterations,
-                                        false);
+                                        false, true);
     terms[j].included = true;
     cv.held_out.push_back(j);
     cv.residual.push_back(

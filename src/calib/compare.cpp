@@ -21,9 +21,15 @@ SensorScore score(const io::CalibrationFile& c, const std::vector<StillPose>& po
   SensorScore s;
   const auto& a = *c.accelerometer;
   const double to_report = accel_factor(a.model.output_units, report_units);
+  if (a.model.needs_temperature() && !log.has_temp())
+    throw InputError(fmt::format(
+        "{}: the accelerometer calibration is the temperature model; the log has no temperature "
+        "column to evaluate it at",
+        log.source));
   double ss = 0;
   for (const auto& p : poses) {
-    const double r = a.model.apply(p.accel_mean_raw).norm() * to_report - g_report;
+    const double r =
+        a.model.apply(p.accel_mean_raw, p.temp_mean_c).norm() * to_report - g_report;
     ss += r * r;
   }
   s.accel_rmse = std::sqrt(ss / static_cast<double>(poses.size()));

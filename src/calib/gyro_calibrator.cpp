@@ -645,18 +645,23 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
     so.num_threads = 2;
     ceres::Solve(so, &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
-    // Gauss–Newton covariance, scaled by the residual variance.
+    // Gauss–Newton covariance, scaled by the residual variance. Each motion's residual is
+    // the difference of two unit vectors, nearly perpendicular to gravity: two degrees of
+    // freedom of its three. A bias held at the still start's mean carries its own error into
+    // M: (JᵀJ)⁻¹Jᵀ·J_b·Σ_b·J_bᵀ·J(JᵀJ)⁻¹ is added (checked by GyroUncertainty.*).
+    if (!options.fit_bias) problem.SetParameterBlockVariable(b.data());
     ceres::Problem::EvaluateOptions eo;
-    eo.parameter_blocks = {M.data()};
-    if (options.fit_bias) eo.parameter_blocks.push_back(b.data());
+    eo.parameter_blocks = {M.data(), b.data()};
     double cost = 0;
     std::vector<double> residuals;
     ceres::CRSMatrix jac;
     problem.Evaluate(eo, &cost, &residuals, nullptr, &jac);
-    Eigen::MatrixXd J = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
+    Eigen::MatrixXd J_all = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
     for (int r = 0; r < jac.num_rows; ++r)
-      for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) J(r, jac.cols[k]) = jac.values[k];
-    const double dof = static_cast<double>(jac.num_rows - jac.num_cols);
+      for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) J_all(r, jac.cols[k]) = jac.values[k];
+    const Eigen::MatrixXd J = options.fit_bias ? J_all : Eigen::MatrixXd(J_all.leftCols(9));
+    const Eigen::MatrixXd J_b = J_all.rightCols(3);
+    const double dof = 2.0 * static_cast<double>(jac.num_rows / 3) - static_cast<double>(J.cols());
     out.sigma.setZero();
     out.sigma.head<3>() = bias_sigma;
     if (dof > 0) {
@@ -664,7 +669,12 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
       const Eigen::MatrixXd info = J.transpose() * J;
       Eigen::FullPivLU<Eigen::MatrixXd> lu(info);
       if (lu.isInvertible()) {
-        const Eigen::MatrixXd cov = lu.inverse() * s2;
+        const Eigen::MatrixXd info_inv = lu.inverse();
+        Eigen::MatrixXd cov = info_inv * s2;
+        if (!options.fit_bias) {
+          const Eigen::MatrixXd A = info_inv * J.transpose() * J_b;
+          cov += A * bias_sigma.cwiseAbs2().asDiagonal() * A.transpose();
+        }
         for (int k = 0; k < 9; ++k) out.sigma[3 + k] = std::sqrt(std::max(0.0, cov(k, k))) * unit;
         if (options.fit_bias)
           for (int k = 0; k < 3; ++k) out.sigma[k] = std::sqrt(std::max(0.0, cov(9 + k, 9 + k)));

@@ -69,6 +69,23 @@ std::string to_json(const RunSummary& s) {
     if (!cal.empty() && cal.back() == '\n') cal.pop_back();
     root.add("calibration", json::indented(cal, 2));
   }
+  if (!s.accel_model_choice.empty()) {
+    std::string rows = "[";
+    for (std::size_t i = 0; i < s.accel_model_choice.size(); ++i) {
+      const auto& t = s.accel_model_choice[i];
+      auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("null"); };
+      Object row(4);
+      row.add("model", str(t.model))
+          .add("parameters", std::to_string(t.parameters))
+          .add("rmse_fit", opt(t.rmse_fit))
+          .add("rmse_held_out", opt(t.rmse_held_out))
+          .add("t_vs_seed9", opt(t.t_vs_seed9))
+          .add("failure", t.failure.empty() ? "null" : str(t.failure))
+          .add("chosen", t.chosen ? "true" : "false");
+      rows += fmt::format("{}\n    {}", i ? "," : "", row.text());
+    }
+    root.add("accel_model_choice", rows + "\n  ]");
+  }
   if (s.noise) {
     std::string axes = "[";
     for (std::size_t i = 0; i < s.noise->axes.size(); ++i)

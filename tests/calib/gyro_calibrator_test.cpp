@@ -368,3 +368,40 @@ TEST(GyroBiasTemperature, NeedsATemperatureThatChanges) {
 
 }  // namespace
 }  // namespace plumb::calib
+
+namespace plumb::calib {
+namespace {
+
+// Issue #10: the reported 1-sigma of the gyroscope's 9 matrix entries and 3 biases, over 50
+// seeded recordings: the fraction of errors within 2 sigma must be a normal error's (0.90-0.99).
+TEST(GyroUncertainty, TwoSigmaCoverageOverFiftySimulations) {
+  int within_m = 0, total_m = 0, within_b = 0, total_b = 0;
+  double z2 = 0;
+  for (std::uint64_t seed = 200; seed < 250; ++seed) {
+    auto o = test::physical_protocol(100.0, 20, seed);
+    o.shuffle_poses = true;
+    o.accel_noise_density = 100e-6;
+    o.gyro_noise_density = 2e-3;  // rad/s/sqrt(Hz)
+    const auto rec = sim::simulate_protocol(o);
+    const auto acc = calibrate_accel(rec.log, AccelCalibrationOptions{});
+    const auto g = calibrate_gyro(rec.log, acc, GyroCalibrationOptions{});
+    const models::GyroModel::Params err = g.model.params() - o.gyro.params();
+    for (int k = 0; k < 12; ++k) {
+      const double z = err[k] / g.sigma[k];
+      (k < 3 ? within_b : within_m) += std::abs(z) < 2;
+      (k < 3 ? total_b : total_m) += 1;
+      if (k >= 3) z2 += z * z;
+    }
+  }
+  const double fm = static_cast<double>(within_m) / total_m;
+  const double fb = static_cast<double>(within_b) / total_b;
+  std::printf("[ coverage ] gyro M: %d of %d within 2 sigma (%.3f), RMS error/sigma %.2f; bias: %d of %d (%.3f)\n",
+              within_m, total_m, fm, std::sqrt(z2 / total_m), within_b, total_b, fb);
+  EXPECT_GE(fm, 0.90);
+  EXPECT_LE(fm, 0.99);
+  EXPECT_GE(fb, 0.90);
+  EXPECT_LE(fb, 0.99);
+}
+
+}  // namespace
+}  // namespace plumb::calib

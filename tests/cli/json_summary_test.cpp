@@ -109,3 +109,44 @@ TEST(JsonSummary, NoiseHoldsEveryAxisAndTheKalibrFile) {
 
 }  // namespace
 }  // namespace plumb
+
+namespace plumb {
+namespace {
+
+// Issue #10 end to end: a recording with a quadratic accelerometer, `--acc-model auto` picks
+// the quadratic model, says so in the JSON table and the YAML, and `apply` uses it.
+TEST(JsonSummary, AutoModelChoiceIsInTheSummaryAndTheFile) {
+  TempDir dir;
+  const std::string rec = dir.path("rec.csv"), out = dir.path("calib.yaml");
+  ASSERT_EQ(
+      run_cli("simulate -q --acc-effect quadratic --shuffle --poses 30 -o " + rec + " --seed 3")
+          .exit_code,
+      0);
+  const auto r = run_cli("calibrate -q --json --acc-model auto " + rec + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const YAML::Node j = parse(r.out);
+  const YAML::Node table = j["accel_model_choice"];
+  ASSERT_TRUE(table.IsSequence()) << r.out;
+  ASSERT_EQ(table.size(), 4u);
+  EXPECT_EQ(table[0]["model"].as<std::string>(), "seed9");
+  EXPECT_EQ(table[1]["model"].as<std::string>(), "quadratic");
+  EXPECT_TRUE(table[1]["chosen"].as<bool>()) << r.out;
+  EXPECT_LT(table[1]["rmse_held_out"].as<double>(), 0.5 * table[0]["rmse_held_out"].as<double>());
+  EXPECT_TRUE(table[3]["rmse_fit"].IsNull());  // temperature: no temperature column
+  EXPECT_FALSE(table[3]["failure"].IsNull());
+  const YAML::Node acc = j["calibration"]["accelerometer"];
+  EXPECT_EQ(acc["model"].as<std::string>(), "quadratic");
+  EXPECT_EQ(acc["quadratic"].size(), 3u);
+  EXPECT_EQ(acc["sigma"]["quadratic"].size(), 3u);
+  EXPECT_NEAR(acc["quadratic"][2].as<double>(), 0.004, 4 * acc["sigma"]["quadratic"][2].as<double>());
+  EXPECT_TRUE(acc["fit"]["rmse_held_out"].IsScalar());
+  const YAML::Node file = YAML::LoadFile(out);
+  EXPECT_EQ(file["accelerometer"]["model"].as<std::string>(), "quadratic");
+  const std::string corrected = dir.path("corrected.csv");
+  const auto a = run_cli("apply -q " + out + " " + rec + " -o " + corrected);
+  EXPECT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_TRUE(std::filesystem::exists(corrected));
+}
+
+}  // namespace
+}  // namespace plumb

@@ -43,6 +43,17 @@ struct RunSummary {
   std::vector<std::string> written;    ///< files written, in order
   std::optional<io::CalibrationFile> calibration;  ///< `calibrate`: the fitted calibration
   std::optional<calib::NoiseAnalysis> noise;       ///< `noise`: the analysis
+  /// `calibrate --acc-model auto`: the table the accelerometer model was chosen from.
+  struct ModelTrial {
+    std::string model;                    ///< "seed9", "quadratic", ...
+    int parameters = 0;
+    std::optional<double> rmse_fit;       ///< over the poses fitted [accel output units]
+    std::optional<double> rmse_held_out;  ///< leave-one-pose-out
+    std::optional<double> t_vs_seed9;     ///< gain over seed9 in standard errors
+    std::string failure;                  ///< why it was not fitted
+    bool chosen = false;
+  };
+  std::vector<ModelTrial> accel_model_choice;
 };
 
 /// The name of an exit code in the summary's `status`.
