@@ -95,8 +95,8 @@ void print_accel_extra(const models::AccelModel& m, const Eigen::VectorXd& sigma
   };
   switch (m.kind) {
     case models::AccelModelKind::kQuadratic:
-      fmt::print("q = {} per {} (y + q*y^2, y = S*(raw - b) per axis)\n", with_sigma(m.quadratic, 0),
-                 out_u);
+      fmt::print("q = {} per {} (y + q*y^2, y = S*(raw - b) per axis)\n",
+                 with_sigma(m.quadratic, 0), out_u);
       break;
     case models::AccelModelKind::kAsymmetric: {
       fmt::print("alpha = {} (scale S*(1+alpha) for positive readings, S*(1-alpha) negative)\n",
@@ -142,10 +142,11 @@ void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
   fmt::print("units:       {} -> {}, |g| = {:.10g} {}\n", in_u, out_u, fit.gravity, out_u);
   fmt::print("poses:       {}\n", cal.poses.size());
   // The pose set's diagnostics come before any number that rests on it.
-  fmt::print("pose set:    {} distinct orientations; worst noise amplification {:.3g}x (a "
-             "parameter's error per unit of one pose's noise; 1/sqrt(N) = {:.2f} is ideal)\n",
-             fit.distinct_orientations, fit.worst_amplification,
-             1.0 / std::sqrt(static_cast<double>(std::max<std::size_t>(1, cal.poses.size()))));
+  fmt::print(
+      "pose set:    {} distinct orientations; worst noise amplification {:.3g}x (a "
+      "parameter's error per unit of one pose's noise; 1/sqrt(N) = {:.2f} is ideal)\n",
+      fit.distinct_orientations, fit.worst_amplification,
+      1.0 / std::sqrt(static_cast<double>(std::max<std::size_t>(1, cal.poses.size()))));
   if (!fit.weak_parameters.empty() || !fit.missing_orientations.empty()) {
     fmt::print("  WEAK POSE SET: the numbers below are less certain than they look\n");
     if (!fit.weak_parameters.empty())
@@ -159,9 +160,10 @@ void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
   fmt::print("RMSE of |a| - g over {} poses: {:.6f} {} ({}) -> {:.6f} {}\n", cal.poses.size(),
              fit.rmse_before, out_u, fit.before_model, fit.rmse_after, out_u);
   if (std::isfinite(fit.rmse_held_out))
-    fmt::print("held out:    {:.6f} {} (leave-one-pose-out: each pose predicted by the fit "
-               "without it)\n",
-               fit.rmse_held_out, out_u);
+    fmt::print(
+        "held out:    {:.6f} {} (leave-one-pose-out: each pose predicted by the fit "
+        "without it)\n",
+        fit.rmse_held_out, out_u);
   if (args.show_poses) {
     fmt::print("  pose   t [s]          samples  |a|-g before  |a|-g after\n");
     for (std::size_t i = 0; i < cal.poses.size(); ++i)
@@ -246,12 +248,12 @@ void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g, Acce
   }
   if (g.bias_vs_temperature) {
     const auto& l = *g.bias_vs_temperature;
-    fmt::print("bias vs temperature: {} {}/K (1-sigma {}) about {:.1f} degC (span {:.2f} K, {} "
-               "points){}\n",
-               fmt_vec(l.slope, 5), in_u, fmt_vec(l.slope_sigma, 5), l.ref_temp_c, l.span_c,
-               l.points,
-               m.temperature_compensated() ? ": modelled, every rate corrected at its temperature"
-                                           : "; --gyro-bias temperature models it");
+    fmt::print(
+        "bias vs temperature: {} {}/K (1-sigma {}) about {:.1f} degC (span {:.2f} K, {} "
+        "points){}\n",
+        fmt_vec(l.slope, 5), in_u, fmt_vec(l.slope_sigma, 5), l.ref_temp_c, l.span_c, l.points,
+        m.temperature_compensated() ? ": modelled, every rate corrected at its temperature"
+                                    : "; --gyro-bias temperature models it");
   }
   fmt::print(
       "compensation (gyr_n raw in {}, GYR_f calibrated in {}{}):\n", in_u, out_u,

@@ -65,8 +65,8 @@ std::vector<StillPose> cut_still_start(const io::ImuLog& log, const std::vector<
       const double part_s = log.t_s[part.end - 1] - log.t_s[part.begin];
       const auto cuts = static_cast<std::size_t>(std::max(1.0, std::floor(part_s / length)));
       for (std::size_t c = 0; c < cuts; ++c)
-        ranges.push_back({part.begin + part.size() * c / cuts,
-                          part.begin + part.size() * (c + 1) / cuts});
+        ranges.push_back(
+            {part.begin + part.size() * c / cuts, part.begin + part.size() * (c + 1) / cuts});
     }
     for (auto piece : summarize_poses(log, ranges, 0.0)) {
       piece.piece_of = static_cast<int>(i);

@@ -29,8 +29,8 @@ class NormFunctor {
     T out[3];
     AccelModel::apply<T>(kind_, p[0], extra, term_.mean.data(), term_.dtemp, width_, out);
     using std::sqrt;
-    residual[0] = (sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]) - gravity_) /
-                  term_.sigma;
+    residual[0] =
+        (sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2]) - gravity_) / term_.sigma;
     return true;
   }
 
@@ -142,7 +142,8 @@ NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start
     problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &crs);
     out.jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
     for (int r = 0; r < crs.num_rows; ++r)
-      for (int j = crs.rows[r]; j < crs.rows[r + 1]; ++j) out.jacobian(r, crs.cols[j]) = crs.values[j];
+      for (int j = crs.rows[r]; j < crs.rows[r + 1]; ++j)
+        out.jacobian(r, crs.cols[j]) = crs.values[j];
   }
   return out;
 }
@@ -195,7 +196,8 @@ void refine_extended(const std::vector<StillPose>& poses, const AccelFitOptions&
   Eigen::MatrixXd Jq = J;
   const Eigen::VectorXd D = dimensionless(fit.model, g, span_k);
   for (Eigen::Index r = 0; r < Jq.rows(); ++r)
-    Jq.row(r) = J.row(r).cwiseProduct(D.transpose()) * (terms[static_cast<std::size_t>(r)].sigma / g);
+    Jq.row(r) =
+        J.row(r).cwiseProduct(D.transpose()) * (terms[static_cast<std::size_t>(r)].sigma / g);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jq, Eigen::ComputeFullV);
   const Eigen::VectorXd sv = svd.singularValues();
   const bool singular = !(sv[params - 1] > 1e-12 * sv[0]);
@@ -205,24 +207,24 @@ void refine_extended(const std::vector<StillPose>& poses, const AccelFitOptions&
   std::vector<std::string> weak;
   double worst = 0;
   for (int a = 0; a < k; ++a) {
-    const double amp = singular ? std::numeric_limits<double>::infinity()
-                                : std::sqrt(cov_q(9 + a, 9 + a));
+    const double amp =
+        singular ? std::numeric_limits<double>::infinity() : std::sqrt(cov_q(9 + a, 9 + a));
     worst = std::max(worst, amp);
     if (amp > options.warn_amplification) weak.emplace_back(models::extra_param_name(kind, a));
   }
   if (worst > options.max_amplification)
-    throw DataError(fmt::format(
-        "the {} poses cannot separate the {} model's terms from bias and scale (weakly "
-        "determined: {}; noise amplified {:.3g}x); {}",
-        n, name, fmt::join(weak, ", "), worst, separation_advice(kind)));
+    throw DataError(
+        fmt::format("the {} poses cannot separate the {} model's terms from bias and scale (weakly "
+                    "determined: {}; noise amplified {:.3g}x); {}",
+                    n, name, fmt::join(weak, ", "), worst, separation_advice(kind)));
   if (!weak.empty())
     s.warnings.push_back(fmt::format("{} model: weakly determined: {} (noise amplified {:.3g}x)",
                                      name, fmt::join(weak, ", "), worst));
 
   const double dof = static_cast<double>(n) - params;
   s.chi2_per_dof = 2.0 * fit.cost / dof;
-  const bool uniform = std::all_of(s.pose_sigma.begin(), s.pose_sigma.end(),
-                                   [](double x) { return x == 1.0; });
+  const bool uniform =
+      std::all_of(s.pose_sigma.begin(), s.pose_sigma.end(), [](double x) { return x == 1.0; });
   if (!uniform && !singular) {
     const Eigen::MatrixXd info = J.transpose() * J;
     const Eigen::MatrixXd cov = info.inverse() * std::max(1.0, s.chi2_per_dof);

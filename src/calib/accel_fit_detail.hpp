@@ -11,10 +11,10 @@ namespace plumb::calib::detail {
 
 /// One pose's term of the norm fit.
 struct NormTerm {
-  Eigen::Vector3d mean;   ///< pose mean [input units]
-  double dtemp = 0.0;     ///< pose temperature − the model's reference [K] (0 if none)
-  double sigma = 1.0;     ///< noise of the pose's |a| [out units]
-  bool included = true;   ///< false: held out of this solve
+  Eigen::Vector3d mean;  ///< pose mean [input units]
+  double dtemp = 0.0;    ///< pose temperature − the model's reference [K] (0 if none)
+  double sigma = 1.0;    ///< noise of the pose's |a| [out units]
+  bool included = true;  ///< false: held out of this solve
 };
 
 /// The norm terms of `poses` for `model` with the weights `pose_sigma`.

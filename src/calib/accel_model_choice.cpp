@@ -20,12 +20,12 @@ AccelCrossValidation cross_validate_accel(const std::vector<StillPose>& poses,
   for (std::size_t j = 0; j < poses.size(); ++j) {
     if (poses[j].piece_of >= 0) continue;
     terms[j].included = false;
-    const auto fit = detail::solve_norm(terms, full.model, full.gravity, options.max_iterations,
-                                        false, true);
+    const auto fit =
+        detail::solve_norm(terms, full.model, full.gravity, options.max_iterations, false, true);
     terms[j].included = true;
     cv.held_out.push_back(j);
-    cv.residual.push_back(
-        fit.model.apply(poses[j].accel_mean_raw, poses[j].temp_mean_c).norm() - full.gravity);
+    cv.residual.push_back(fit.model.apply(poses[j].accel_mean_raw, poses[j].temp_mean_c).norm() -
+                          full.gravity);
   }
   cv.rmse = rms(cv.residual);
   return cv;
@@ -107,8 +107,8 @@ std::string AccelModelChoice::Table(std::string_view units) const {
                          t.parameters, t.failure);
       continue;
     }
-    out += fmt::format("  {:<12} {:>6}  {:>11.6g}  {:>11.6g}  {:>7}{}\n",
-                       models::to_string(t.kind), t.parameters, t.fit->rmse_after, t.cv.rmse,
+    out += fmt::format("  {:<12} {:>6}  {:>11.6g}  {:>11.6g}  {:>7}{}\n", models::to_string(t.kind),
+                       t.parameters, t.fit->rmse_after, t.cv.rmse,
                        i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_seed9), mark);
   }
   out += "  " + reason + "\n";

@@ -28,8 +28,7 @@ SensorScore score(const io::CalibrationFile& c, const std::vector<StillPose>& po
         log.source));
   double ss = 0;
   for (const auto& p : poses) {
-    const double r =
-        a.model.apply(p.accel_mean_raw, p.temp_mean_c).norm() * to_report - g_report;
+    const double r = a.model.apply(p.accel_mean_raw, p.temp_mean_c).norm() * to_report - g_report;
     ss += r * r;
   }
   s.accel_rmse = std::sqrt(ss / static_cast<double>(poses.size()));

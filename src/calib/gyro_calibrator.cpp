@@ -42,13 +42,13 @@ Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::
 struct RateCorrection {
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   std::function<Eigen::Vector3d(const Eigen::Vector3d&)> accel_mps2;  // raw accel -> m/s²
-  Eigen::Vector3d beta = Eigen::Vector3d::Zero();  // raw units per K
+  Eigen::Vector3d beta = Eigen::Vector3d::Zero();                     // raw units per K
   double ref_temp_c = 0.0;
 
   // The correction for the model's g-sensitivity and temperature drift; unset when it has
   // neither.
-  static std::optional<RateCorrection> of(const models::GyroModel& model,
-                                          std::function<Eigen::Vector3d(const Eigen::Vector3d&)> a) {
+  static std::optional<RateCorrection> of(
+      const models::GyroModel& model, std::function<Eigen::Vector3d(const Eigen::Vector3d&)> a) {
     if (!model.g_sensitive() && !model.temperature_compensated()) return std::nullopt;
     RateCorrection c;
     if (model.g_sensitive()) c.H = model.matrix.inverse() * model.g_sensitivity;
@@ -374,9 +374,10 @@ PoseRateFit fit_pose_rates(const std::vector<StillPose>& poses,
 // every later pose, each a point (mean temperature, mean rate − H·a, the g-sensitive part out
 // when H is known), fitted by a line per axis. Unset without a temperature column, with fewer
 // than 3 points or a span under 0.5 K.
-std::optional<BiasTemperatureLine> bias_temperature_line(
-    const io::ImuLog& log, const signal::SampleRange& ss, const std::vector<StillPose>& poses,
-    const RateCorrection* correction) {
+std::optional<BiasTemperatureLine> bias_temperature_line(const io::ImuLog& log,
+                                                         const signal::SampleRange& ss,
+                                                         const std::vector<StillPose>& poses,
+                                                         const RateCorrection* correction) {
   if (!log.has_temp()) return std::nullopt;
   std::vector<std::pair<double, Eigen::Vector3d>> pts;
   auto add_range = [&](std::size_t a, std::size_t e) {
@@ -500,7 +501,8 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
     bias_sigma = pr.b_sigma;
     correction = RateCorrection{pr.H, mps2};
   }
-  const auto line = bias_temperature_line(log, ss, accel.poses, correction ? &*correction : nullptr);
+  const auto line =
+      bias_temperature_line(log, ss, accel.poses, correction ? &*correction : nullptr);
   if (options.bias_temperature) {
     if (!log.has_temp())
       throw about(log.source,

@@ -110,10 +110,10 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     const auto& m = file.accelerometer->model;
     if (!m.linear())
       throw InputError(fmt::format(
-        "{}: the accelerometer is the {} model, which the C header cannot hold (its model is "
-        "T*S*(raw - b)); export json, apply the YAML with plumb apply, or calibrate with "
-        "--acc-model seed9",
-        src, models::to_string(m.kind)));
+          "{}: the accelerometer is the {} model, which the C header cannot hold (its model is "
+          "T*S*(raw - b)); export json, apply the YAML with plumb apply, or calibrate with "
+          "--acc-model seed9",
+          src, models::to_string(m.kind)));
     Section s;
     s.sensor = "accelerometer";
     s.name = "accel";

@@ -54,7 +54,9 @@ std::vector<std::string> accel_equations(const models::AccelModel& m, int decima
   // Per axis the scaled reading acc_s (with the model's extra term), then T.
   using models::AccelModelKind;
   auto num = [](double v) { return fmt::format("{:.9g}", v); };
-  auto signed_num = [&](double v) { return fmt::format("{} {}", v < 0 ? '-' : '+', num(std::abs(v))); };
+  auto signed_num = [&](double v) {
+    return fmt::format("{} {}", v < 0 ? '-' : '+', num(std::abs(v)));
+  };
   std::vector<std::string> out;
   for (int k = 0; k < 3; ++k) {
     const char a = "xyz"[k];
@@ -65,11 +67,11 @@ std::vector<std::string> accel_equations(const models::AccelModel& m, int decima
                                 signed_num(m.bias_temp[k]), dt));
       continue;
     }
-    out.push_back(fmt::format("acc_s{} = {}*(acc_n{} {})", a, num(m.scale[k]), a,
-                              signed_num(-m.bias[k])));
+    out.push_back(
+        fmt::format("acc_s{} = {}*(acc_n{} {})", a, num(m.scale[k]), a, signed_num(-m.bias[k])));
     if (m.kind == AccelModelKind::kQuadratic)
-      out.push_back(fmt::format("acc_s{0} = acc_s{0} {1}*acc_s{0}*acc_s{0}", a,
-                                signed_num(m.quadratic[k])));
+      out.push_back(
+          fmt::format("acc_s{0} = acc_s{0} {1}*acc_s{0}*acc_s{0}", a, signed_num(m.quadratic[k])));
     if (m.kind == AccelModelKind::kAsymmetric)
       out.push_back(fmt::format("acc_s{0} = acc_s{0}*(1 {1}*tanh(acc_s{0}/{2}))", a,
                                 signed_num(m.asymmetry[k]), num(m.asymmetry_width())));

@@ -81,7 +81,8 @@ std::string gyro(const io::GyroBlock& g) {
       .add("matrix", mat(m.matrix));
   if (m.g_sensitive()) o.add("g_sensitivity", mat(m.g_sensitivity));
   if (m.temperature_compensated())
-    o.add("reference_temperature", num(m.reference_temp_c)).add("bias_temperature", vec(m.bias_temp));
+    o.add("reference_temperature", num(m.reference_temp_c))
+        .add("bias_temperature", vec(m.bias_temp));
   const auto d = m.decompose();
   Object dj(4);
   dj.add("misalignment_euler_zyx_deg", vec(d.euler_zyx_rad * kDegPerRad))

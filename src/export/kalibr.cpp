@@ -54,7 +54,8 @@ KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::s
         source));
   if (!acc.linear())
     throw InputError(fmt::format(
-        "{}: the accelerometer is the {} model, which Kalibr's scale-misalignment model cannot hold (its model is "
+        "{}: the accelerometer is the {} model, which Kalibr's scale-misalignment model cannot "
+        "hold (its model is "
         "T*S*(raw - b)); export json, apply the YAML with plumb apply, or calibrate with "
         "--acc-model seed9",
         source, models::to_string(acc.kind)));

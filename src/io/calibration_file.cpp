@@ -223,8 +223,9 @@ const char* accel_model_comment(models::AccelModelKind kind) {
 
 AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   const std::string w = "accelerometer";
-  std::set<std::string> keys = {"model",  "input_units", "output_units", "bias", "scale",
-                                    "nonorthogonality", "matrix", "sigma", "fit"};
+  std::set<std::string> keys = {"model",  "input_units", "output_units",
+                                "bias",   "scale",       "nonorthogonality",
+                                "matrix", "sigma",       "fit"};
   for (const auto& k : kAccelExtraKeys) keys.emplace(k.key);
   check_keys(n, w, keys, source);
   AccelBlock b;
@@ -266,15 +267,15 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   if (!b.model.linear()) {
     b.model.set_extra_params(extra_vectors(n, b.model.kind, w, source));
     if (b.model.needs_temperature())
-      b.model.reference_temp_c = number(need(n, "reference_temperature", w, source),
-                                        w + ".reference_temperature", source);
+      b.model.reference_temp_c =
+          number(need(n, "reference_temperature", w, source), w + ".reference_temperature", source);
     if (n["asymmetry_width"]) {
       const double width = number(n["asymmetry_width"], w + ".asymmetry_width", source);
       if (std::abs(width - b.model.asymmetry_width()) > 1e-9 * b.model.asymmetry_width())
-        bad(source, fmt::format("{}.asymmetry_width: {:g} is not this version's width {:g} {} "
-                                "(0.02 g)",
-                                w, width, b.model.asymmetry_width(),
-                                to_string(b.model.output_units)));
+        bad(source,
+            fmt::format("{}.asymmetry_width: {:g} is not this version's width {:g} {} "
+                        "(0.02 g)",
+                        w, width, b.model.asymmetry_width(), to_string(b.model.output_units)));
     }
   }
   if (n["sigma"]) {
@@ -452,7 +453,8 @@ std::string to_yaml(const CalibrationFile& file) {
     const auto& a = *file.accelerometer;
     const auto& m = a.model;
     out += "accelerometer:\n";
-    out += fmt::format("  model: {}    # {}\n", models::to_string(m.kind), accel_model_comment(m.kind));
+    out += fmt::format("  model: {}    # {}\n", models::to_string(m.kind),
+                       accel_model_comment(m.kind));
     out += fmt::format(
         "  input_units: {}           # units of the raw readings the parameters apply to\n",
         to_string(m.input_units));
@@ -472,13 +474,15 @@ std::string to_yaml(const CalibrationFile& file) {
         out += fmt::format(
             "  asymmetry: {}    # alpha: scale S*(1+alpha) above zero, S*(1-alpha) below\n",
             vec(m.asymmetry));
-        out += fmt::format("  asymmetry_width: {:.10g}    # output units: y*(1 + alpha*tanh(y/width))\n",
-                           m.asymmetry_width());
+        out += fmt::format(
+            "  asymmetry_width: {:.10g}    # output units: y*(1 + alpha*tanh(y/width))\n",
+            m.asymmetry_width());
         break;
       case models::AccelModelKind::kTemperature:
         out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
-        out += fmt::format("  bias_temperature: {}    # input units per K: bias + this*(temp - ref)\n",
-                           vec(m.bias_temp));
+        out +=
+            fmt::format("  bias_temperature: {}    # input units per K: bias + this*(temp - ref)\n",
+                        vec(m.bias_temp));
         out += fmt::format("  scale_temperature: {}    # 1/K: S*(1 + this*(temp - ref))\n",
                            vec(m.scale_temp));
         break;
@@ -490,7 +494,8 @@ std::string to_yaml(const CalibrationFile& file) {
       std::string extra;
       if (a.extra_sigma && !m.linear()) {
         const auto keys = extra_vector_keys(m.kind);
-        for (std::size_t i = 0; i < keys.size() && a.extra_sigma->size() >= 3 * static_cast<Eigen::Index>(i + 1); ++i)
+        for (std::size_t i = 0;
+             i < keys.size() && a.extra_sigma->size() >= 3 * static_cast<Eigen::Index>(i + 1); ++i)
           extra += fmt::format(", {}: {}", keys[i],
                                vec(a.extra_sigma->segment<3>(3 * static_cast<Eigen::Index>(i))));
       }

@@ -226,8 +226,7 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
                                 row.value[static_cast<int>(l.roles[c.cols[1]])],
                                 row.value[static_cast<int>(l.roles[c.cols[2]])]);
-      const double temp =
-          c.needs_temp ? row.value[static_cast<int>(Role::kTemp)] : std::nan("");
+      const double temp = c.needs_temp ? row.value[static_cast<int>(Role::kTemp)] : std::nan("");
       Eigen::Vector3d v;
       if (c.accel_model && !c.other_cols)
         v = c.accel_model->apply(raw, temp);

@@ -39,7 +39,8 @@ int extra_param_count(AccelModelKind kind) {
 const char* extra_param_name(AccelModelKind kind, int i) {
   static constexpr const char* q[] = {"q_x", "q_y", "q_z"};
   static constexpr const char* a[] = {"alpha_x", "alpha_y", "alpha_z"};
-  static constexpr const char* t[] = {"beta_x", "beta_y", "beta_z", "kappa_x", "kappa_y", "kappa_z"};
+  static constexpr const char* t[] = {"beta_x",  "beta_y",  "beta_z",
+                                      "kappa_x", "kappa_y", "kappa_z"};
   PLUMB_ENSURE(i >= 0 && i < extra_param_count(kind), "extra_param_name: index out of range");
   switch (kind) {
     case AccelModelKind::kQuadratic:

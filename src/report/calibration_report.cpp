@@ -43,8 +43,9 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
   const auto& m = fit.model;
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   const bool sig = fit.sigma.any();
-  ParameterTable t{m.linear() ? std::string("Accelerometer: a = T·S·(a_raw − b)")
-                              : fmt::format("Accelerometer: the {} model", models::to_string(m.kind)),
+  ParameterTable t{m.linear()
+                       ? std::string("Accelerometer: a = T·S·(a_raw − b)")
+                       : fmt::format("Accelerometer: the {} model", models::to_string(m.kind)),
                    {},
                    {}};
   for (int k = 0; k < 3; ++k)
@@ -297,8 +298,8 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
             t.fit ? fmt::format("accelerometer model {}: RMSE {:.6g} fitted, {:.6g} held out{}",
                                 models::to_string(t.kind), t.fit->rmse_after, t.cv.rmse,
                                 t.kind == accel->fit.model.kind ? " (chosen)" : "")
-                  : fmt::format("accelerometer model {}: not fitted: {}",
-                                models::to_string(t.kind), t.failure));
+                  : fmt::format("accelerometer model {}: not fitted: {}", models::to_string(t.kind),
+                                t.failure));
     if (!fit.residual_after.empty()) {
       PoseResidualSection p;
       p.unit = out_u;

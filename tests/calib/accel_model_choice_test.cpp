@@ -150,7 +150,9 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
 INSTANTIATE_TEST_SUITE_P(AccelExtendedModels, ExtendedEffect,
                          ::testing::Values(AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
                                            AccelModelKind::kTemperature),
-                         [](const auto& info) { return std::string(models::to_string(info.param)); });
+                         [](const auto& info) {
+                           return std::string(models::to_string(info.param));
+                         });
 
 TEST(AccelExtendedModels, AutoKeepsSeed9WithoutAnExtendedEffect) {
   // Ten recordings of the plain seed9 sensor, warming up (so temperature is a candidate too).

@@ -332,10 +332,11 @@ TEST(GyroBiasTemperature, TheDriftIsRecoveredAndTheMotionsPredictBetter) {
       o.gyro.bias + o.gyro.bias_temp * (temp.model.reference_temp_c - o.gyro.reference_temp_c);
   EXPECT_LT((temp.model.bias - b_ref).cwiseAbs().maxCoeff(), 2e-4);
   EXPECT_LT((temp.model.matrix - o.gyro.matrix).cwiseAbs().maxCoeff(), 3e-3);
-  std::printf("[ gyro temperature ] beta error (%.2g, %.2g, %.2g) rad/s/K, sigma (%.2g, %.2g, %.2g); "
-              "RMS %.4f deg with, %.4f deg without\n",
-              err[0], err[1], err[2], temp.bias_temp_sigma[0], temp.bias_temp_sigma[1],
-              temp.bias_temp_sigma[2], temp.rms_after_deg, still.rms_after_deg);
+  std::printf(
+      "[ gyro temperature ] beta error (%.2g, %.2g, %.2g) rad/s/K, sigma (%.2g, %.2g, %.2g); "
+      "RMS %.4f deg with, %.4f deg without\n",
+      err[0], err[1], err[2], temp.bias_temp_sigma[0], temp.bias_temp_sigma[1],
+      temp.bias_temp_sigma[2], temp.rms_after_deg, still.rms_after_deg);
   // The still-start bias is wrong by the drift; the motions say so.
   EXPECT_LT(temp.rms_after_deg, 0.5 * still.rms_after_deg)
       << "temperature " << temp.rms_after_deg << " still " << still.rms_after_deg;
@@ -395,8 +396,10 @@ TEST(GyroUncertainty, TwoSigmaCoverageOverFiftySimulations) {
   }
   const double fm = static_cast<double>(within_m) / total_m;
   const double fb = static_cast<double>(within_b) / total_b;
-  std::printf("[ coverage ] gyro M: %d of %d within 2 sigma (%.3f), RMS error/sigma %.2f; bias: %d of %d (%.3f)\n",
-              within_m, total_m, fm, std::sqrt(z2 / total_m), within_b, total_b, fb);
+  std::printf(
+      "[ coverage ] gyro M: %d of %d within 2 sigma (%.3f), RMS error/sigma %.2f; bias: %d of %d "
+      "(%.3f)\n",
+      within_m, total_m, fm, std::sqrt(z2 / total_m), within_b, total_b, fb);
   EXPECT_GE(fm, 0.90);
   EXPECT_LE(fm, 0.99);
   EXPECT_GE(fb, 0.90);

@@ -138,7 +138,8 @@ TEST(JsonSummary, AutoModelChoiceIsInTheSummaryAndTheFile) {
   EXPECT_EQ(acc["model"].as<std::string>(), "quadratic");
   EXPECT_EQ(acc["quadratic"].size(), 3u);
   EXPECT_EQ(acc["sigma"]["quadratic"].size(), 3u);
-  EXPECT_NEAR(acc["quadratic"][2].as<double>(), 0.004, 4 * acc["sigma"]["quadratic"][2].as<double>());
+  EXPECT_NEAR(acc["quadratic"][2].as<double>(), 0.004,
+              4 * acc["sigma"]["quadratic"][2].as<double>());
   EXPECT_TRUE(acc["fit"]["rmse_held_out"].IsScalar());
   const YAML::Node file = YAML::LoadFile(out);
   EXPECT_EQ(file["accelerometer"]["model"].as<std::string>(), "quadratic");

@@ -151,12 +151,13 @@ TEST(CalibrationFile, AnExtendedTermOfAnotherModelIsRefused) {
             "c.yaml: accelerometer.quadratic: belongs to model quadratic, but the model is seed9");
   EXPECT_NE(refusal(kHead + acc + "  model: cubic\n").find("'cubic' is not known"),
             std::string::npos);
-  EXPECT_NE(refusal(kHead + acc +
-                    "  model: asymmetric\n  asymmetry: [0, 0, 0]\n  asymmetry_width: 0.5\n")
-                .find("asymmetry_width: 0.5 is not this version's width 0.02"),
-            std::string::npos);
-  EXPECT_EQ(refusal(kHead + acc + "  model: temperature\n  bias_temperature: [0, 0, 0]\n"
-                                  "  scale_temperature: [0, 0, 0]\n"),
+  EXPECT_NE(
+      refusal(kHead + acc + "  model: asymmetric\n  asymmetry: [0, 0, 0]\n  asymmetry_width: 0.5\n")
+          .find("asymmetry_width: 0.5 is not this version's width 0.02"),
+      std::string::npos);
+  EXPECT_EQ(refusal(kHead + acc +
+                    "  model: temperature\n  bias_temperature: [0, 0, 0]\n"
+                    "  scale_temperature: [0, 0, 0]\n"),
             "c.yaml: accelerometer: missing key 'reference_temperature'");
 }
 

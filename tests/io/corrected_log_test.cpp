@@ -140,8 +140,8 @@ namespace {
 
 TEST(ApplyCalibration, ExtendedAccelerometerModelsAreAppliedSampleBySample) {
   TempDir d;
-  const auto in = d.write("log.csv",
-                          "t,ax,ay,az,temp\n0.00,0.1,0.2,0.97,25.5\n0.01,-0.61,0.21,-0.76,27.0\n");
+  const auto in =
+      d.write("log.csv", "t,ax,ay,az,temp\n0.00,0.1,0.2,0.97,25.5\n0.01,-0.61,0.21,-0.76,27.0\n");
   for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric,
                     models::AccelModelKind::kTemperature}) {
     CalibrationFile cal = seed_calibration();

@@ -65,7 +65,7 @@ struct AccelCalibration {
   /// The leave-one-pose-out residuals of fit.model (fit.rmse_held_out is their RMS).
   AccelCrossValidation cross_validation;
   std::optional<AccelModelChoice> model_choice;  ///< with choose_model: the table
-  std::vector<std::string> notes;  ///< decisions (units detected, threshold chosen)
+  std::vector<std::string> notes;                ///< decisions (units detected, threshold chosen)
 };
 
 /// Units of an accelerometer whose still reading has norm `norm`: about 1 is g, about 9.8

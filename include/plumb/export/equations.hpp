@@ -34,8 +34,7 @@ std::vector<std::string> accel_equations(const models::AccelModel& m, int decima
 std::vector<std::string> gyro_equations(const models::GyroModel& m, int decimals = -1,
                                         double accel_to_mps2 = 1.0);
 /// The same without the temperature term (the bias at the reference temperature).
-std::vector<std::string> gyro_equations_at_reference(const models::GyroModel& m,
-                                                     int decimals = -1,
+std::vector<std::string> gyro_equations_at_reference(const models::GyroModel& m, int decimals = -1,
                                                      double accel_to_mps2 = 1.0);
 
 }  // namespace plumb::exporters

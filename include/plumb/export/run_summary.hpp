@@ -45,7 +45,7 @@ struct RunSummary {
   std::optional<calib::NoiseAnalysis> noise;       ///< `noise`: the analysis
   /// `calibrate --acc-model auto`: the table the accelerometer model was chosen from.
   struct ModelTrial {
-    std::string model;                    ///< "seed9", "quadratic", ...
+    std::string model;  ///< "seed9", "quadratic", ...
     int parameters = 0;
     std::optional<double> rmse_fit;       ///< over the poses fitted [accel output units]
     std::optional<double> rmse_held_out;  ///< leave-one-pose-out

@@ -64,9 +64,9 @@ struct AccelModel {
   Eigen::Vector3d nonorthogonality = Eigen::Vector3d::Zero();  ///< t_yx, t_zx, t_zy [1]
   AccelUnits input_units = AccelUnits::kG;
   AccelUnits output_units = AccelUnits::kG;
-  Eigen::Vector3d quadratic = Eigen::Vector3d::Zero();  ///< q [1/output unit] (quadratic)
-  Eigen::Vector3d asymmetry = Eigen::Vector3d::Zero();  ///< α [1] (asymmetric)
-  double reference_temp_c = 0.0;                        ///< T₀ [degC] (temperature)
+  Eigen::Vector3d quadratic = Eigen::Vector3d::Zero();   ///< q [1/output unit] (quadratic)
+  Eigen::Vector3d asymmetry = Eigen::Vector3d::Zero();   ///< α [1] (asymmetric)
+  double reference_temp_c = 0.0;                         ///< T₀ [degC] (temperature)
   Eigen::Vector3d bias_temp = Eigen::Vector3d::Zero();   ///< β [input units/K] (temperature)
   Eigen::Vector3d scale_temp = Eigen::Vector3d::Zero();  ///< κ [1/K] (temperature)
 

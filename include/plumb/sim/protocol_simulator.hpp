@@ -45,8 +45,8 @@ struct ProtocolOptions {
   /// exp(−t/temp_tau_s), written as the log's temperature column and fed to the models (a
   /// temperature accelerometer model, a gyroscope's bias_temp). NaN: no temperature column.
   double temp_start_c = std::numeric_limits<double>::quiet_NaN();
-  double temp_end_c = 35.0;   ///< [degC]
-  double temp_tau_s = 60.0;   ///< [s]
+  double temp_end_c = 35.0;  ///< [degC]
+  double temp_tau_s = 60.0;  ///< [s]
   /// Visit the poses in a random order (drawn from the seed) instead of the spiral's, whose
   /// gravity direction drifts steadily over the recording, as a person's hardly does.
   bool shuffle_poses = false;
