@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -45,7 +46,43 @@ struct Section {
   Eigen::Vector3d c;
   /// A g-sensitive gyroscope: out += B·acc, acc the calibrated accelerometer reading.
   std::optional<Eigen::Matrix3d> B;
+  /// An extended accelerometer model: written as per-axis steps, not A and c.
+  const models::AccelModel* accel = nullptr;
+  bool takes_temp = false;  ///< the function takes the temperature [degC]
+  /// A gyroscope bias that follows the temperature: out += c_per_k·(temp − ref_temp_c).
+  Eigen::Vector3d c_per_k = Eigen::Vector3d::Zero();
+  double ref_temp_c = 0.0;
 };
+
+// The body of an extended accelerometer model: y_k per axis with its extra term, then T·y.
+std::string extended_accel_body(const models::AccelModel& m, CType t) {
+  using models::AccelModelKind;
+  const char* T = t == CType::kFloat ? "float" : "double";
+  const char* tanh_fn = t == CType::kFloat ? "tanhf" : "tanh";
+  auto L = [t](double v) { return c_literal(v, t); };
+  std::string o;
+  if (m.kind == AccelModelKind::kTemperature)
+    o += fmt::format("  const {} dt = temp - {};\n", T, L(m.reference_temp_c));
+  for (int k = 0; k < 3; ++k) {
+    if (m.kind == AccelModelKind::kTemperature) {
+      o += fmt::format("  const {} y{} = {}*({} + {}*dt)*(raw[{}] - ({} + {}*dt));\n", T, k,
+                       L(m.scale[k]), L(1.0), L(m.scale_temp[k]), k, L(m.bias[k]),
+                       L(m.bias_temp[k]));
+      continue;
+    }
+    o += fmt::format("  const {} s{} = {}*(raw[{}] - {});\n", T, k, L(m.scale[k]), k, L(m.bias[k]));
+    if (m.kind == AccelModelKind::kQuadratic)
+      o += fmt::format("  const {} y{} = s{} + {}*s{}*s{};\n", T, k, k, L(m.quadratic[k]), k, k);
+    else
+      o += fmt::format("  const {} y{} = s{}*({} + {}*{}(s{}/{}));\n", T, k, k, L(1.0),
+                       L(m.asymmetry[k]), tanh_fn, k, L(m.asymmetry_width()));
+  }
+  const Eigen::Vector3d n = m.nonorthogonality;
+  o += "  out[0] = y0;\n";
+  o += fmt::format("  out[1] = {}*y0 + y1;\n", L(n[0]));
+  o += fmt::format("  out[2] = {}*y0 + {}*y1 + y2;\n", L(n[1]), L(n[2]));
+  return o;
+}
 
 std::string initializer(const Eigen::Matrix3d& A, CType t) {
   std::string s = "{";
@@ -108,12 +145,6 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
   std::vector<Section> sections;
   if (file.accelerometer) {
     const auto& m = file.accelerometer->model;
-    if (!m.linear())
-      throw InputError(fmt::format(
-          "{}: the accelerometer is the {} model, which the C header cannot hold (its model is "
-          "T*S*(raw - b)); export json, apply the YAML with plumb apply, or calibrate with "
-          "--acc-model seed9",
-          src, models::to_string(m.kind)));
     Section s;
     s.sensor = "accelerometer";
     s.name = "accel";
@@ -132,16 +163,27 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     s.A = m.matrix();
     s.c = -s.A * m.bias;
     s.equations = accel_equations(m);
+    if (!m.linear()) {
+      s.accel = &m;
+      s.takes_temp = m.needs_temperature();
+      using models::AccelModelKind;
+      s.model = {fmt::format("the {} model: y_k = S_k*(a_raw_k - b_k) per axis, then a = T*y'",
+                             models::to_string(m.kind)),
+                 m.kind == AccelModelKind::kQuadratic ? "y'_k = y_k + q_k*y_k^2"
+                 : m.kind == AccelModelKind::kAsymmetric
+                     ? "y'_k = y_k*(1 + alpha_k*tanh(y_k/width)) (tanh from <math.h>: link -lm)"
+                     : "b and S linear in temp - T0: b + beta*dt, S*(1 + kappa*dt); temp in degC"};
+    }
     sections.push_back(s);
   }
   if (file.gyroscope) {
     const auto& m = file.gyroscope->model;
-    if (m.temperature_compensated())
-      throw InputError(fmt::format(
-          "{}: the gyroscope's bias follows the temperature, which the C header does not model "
-          "yet: export json, apply the YAML with plumb apply, or calibrate with --gyro-bias still",
-          src));
     Section s;
+    if (m.temperature_compensated()) {
+      s.takes_temp = true;
+      s.c_per_k = -m.matrix * m.bias_temp;
+      s.ref_temp_c = m.reference_temp_c;
+    }
     s.sensor = "gyroscope";
     s.name = "gyro";
     s.input_units = std::string(to_string(m.input_units));
@@ -173,6 +215,10 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
       s.model.back() = "expanded: out = A*raw + c + B*acc with A = M, c = -M*b_g, B = -G";
     }
     s.equations = gyro_equations(m, -1, to_mps2);
+    if (s.takes_temp)
+      s.model.push_back(
+          fmt::format("the bias follows the temperature: out += c_t*(temp - {:.6g}), temp in degC",
+                      s.ref_temp_c));
     sections.push_back(s);
   }
   if (file.magnetometer) {
@@ -236,9 +282,30 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
   }
   o += " */\n";
   o += fmt::format("#ifndef {}\n#define {}\n\n", guard, guard);
+  const bool needs_math = std::any_of(sections.begin(), sections.end(), [](const Section& s) {
+    return s.accel && s.accel->kind == models::AccelModelKind::kAsymmetric;
+  });
+  if (needs_math) o += "#include <math.h>\n\n";
   o += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
   for (const auto& s : sections) {
     const std::string N = P + "_" + upper(s.name);
+    const std::string temp_arg = s.takes_temp ? fmt::format("{} temp, ", T) : std::string();
+    if (s.accel) {
+      // An extended model: no matrix and offset to give, the function is the model.
+      o += fmt::format("/* {}: the {} model (see above) */\n", s.sensor,
+                       models::to_string(s.accel->kind));
+      o += fmt::format("#define {}_PRESENT 1\n", N);
+      o += fmt::format("#define {}_MODEL \"{}\"\n", N, models::to_string(s.accel->kind));
+      o += fmt::format("#define {}_INPUT_UNITS \"{}\"\n", N, s.input_units);
+      o += fmt::format("#define {}_OUTPUT_UNITS \"{}\"\n\n", N, s.output_units);
+      o += fmt::format("/* {}{} -> {} */\n", s.input, s.takes_temp ? " and temperature [degC]" : "",
+                       s.output);
+      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {}{} out[3]) {{\n",
+                       prefix, s.name, T, temp_arg, T);
+      o += extended_accel_body(*s.accel, type);
+      o += "}\n\n";
+      continue;
+    }
     o += fmt::format("/* {}: out = {}_MATRIX * raw + {}_OFFSET */\n", s.sensor, N, N);
     o += fmt::format("#define {}_PRESENT 1\n", N);
     o += fmt::format("#define {}_INPUT_UNITS \"{}\"\n", N, s.input_units);
@@ -260,12 +327,13 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
           "*/\n",
           s.input, s.output);
       o += fmt::format(
-          "static inline void {}_{}_correct(const {} raw[3], const {} acc[3], {} out[3]) {{\n",
-          prefix, s.name, T, T, T);
+          "static inline void {}_{}_correct(const {} raw[3], const {} acc[3], {}{} out[3]) {{\n",
+          prefix, s.name, T, T, temp_arg, T);
     } else {
-      o += fmt::format("/* {} -> {} */\n", s.input, s.output);
-      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {} out[3]) {{\n", prefix,
-                       s.name, T, T);
+      o += fmt::format("/* {}{} -> {} */\n", s.input, s.takes_temp ? " and temperature [degC]" : "",
+                       s.output);
+      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {}{} out[3]) {{\n",
+                       prefix, s.name, T, temp_arg, T);
     }
     // Copy first so that out may alias raw; only the inputs some row uses (no unused
     // variables under -Wall -Werror, though a valid calibration uses all three).
@@ -282,7 +350,17 @@ std::string c_header(const io::CalibrationFile& file, CType type, const std::str
     else
       o += "  (void)raw;\n";
     if (s.B && s.B->isZero(0.0)) o += "  (void)acc;\n";
-    for (int r = 0; r < 3; ++r) o += fmt::format("  out[{}] = {};\n", r, expanded_row(s, r, type));
+    if (s.takes_temp) {
+      o += "  /* the bias drifts with the temperature: its term is last in each row */\n";
+      o += fmt::format("  const {} dt = temp - {};\n", T, c_literal(s.ref_temp_c, type));
+    }
+    for (int r = 0; r < 3; ++r) {
+      std::string row = expanded_row(s, r, type);
+      if (s.takes_temp && s.c_per_k[r] != 0.0)
+        row += fmt::format(" {} {}*dt", s.c_per_k[r] < 0 ? '-' : '+',
+                           c_literal(std::abs(s.c_per_k[r]), type));
+      o += fmt::format("  out[{}] = {};\n", r, row);
+    }
     o += "}\n\n";
   }
   o += "#ifdef __cplusplus\n}  /* extern \"C\" */\n#endif\n\n";

@@ -4,6 +4,7 @@
 
 #include "plumb/export/c_header.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -88,7 +89,7 @@ std::optional<std::string> compile_and_run(const TempDir& dir, const std::string
                                            const std::string& std_flag, const std::string& source) {
   const std::string exe = dir.path("prog_" + compiler), log = dir.path("build_" + compiler);
   const std::string cmd = compiler + " " + std_flag + " -Wall -Wextra -Werror -pedantic -I" +
-                          dir.path("") + " " + source + " -o " + exe + " >" + log + " 2>&1";
+                          dir.path("") + " " + source + " -o " + exe + " -lm >" + log + " 2>&1";
   if (std::system(cmd.c_str()) != 0) {
     ADD_FAILURE() << cmd << "\n" << test::slurp(log);
     return std::nullopt;
@@ -380,3 +381,78 @@ TEST(CHeaderExport, PrefixNamesEverythingAndMustBeAnIdentifier) {
 
 }  // namespace
 }  // namespace plumb
+
+namespace plumb::exporters {
+namespace {
+
+// Issue #10: the extended accelerometer models and a gyroscope bias that follows the
+// temperature, compiled as C99 and C++11 with -Werror and compared with the library.
+TEST(CHeaderExport, ExtendedModelsAndTemperatureCompileAndMatch) {
+  if (!have_compiler("cc")) GTEST_SKIP() << "skipped: no C compiler (cc) on the PATH";
+  const Rows rows = some_rows(32);
+  for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric,
+                    models::AccelModelKind::kTemperature}) {
+    io::CalibrationFile cal = three_sensors();
+    cal.magnetometer.reset();
+    auto& m = cal.accelerometer->model;
+    m.kind = kind;
+    m.quadratic << 0.003, -0.002, 0.004;
+    m.asymmetry << 0.002, -0.003, 0.0015;
+    m.reference_temp_c = 30.0;
+    m.bias_temp = 1e-3 * m.bias.cwiseAbs() + Eigen::Vector3d::Constant(0.01);
+    m.scale_temp << 2e-4, -1.5e-4, 1e-4;
+    auto& g = cal.gyroscope->model;
+    g.reference_temp_c = 30.0;
+    g.bias_temp = 1e-3 * g.bias.cwiseAbs() + Eigen::Vector3d::Constant(0.02);
+    const std::string h = c_header(cal, CType::kDouble);
+    EXPECT_NE(h.find(fmt::format("#define PLUMB_ACCEL_MODEL \"{}\"", models::to_string(kind))),
+              std::string::npos);
+    const bool temp_accel = kind == models::AccelModelKind::kTemperature;
+    EXPECT_NE(h.find("plumb_gyro_correct(const double raw[3], double temp, double out[3])"),
+              std::string::npos)
+        << h;
+    const double temp_c = 26.5;
+    std::string p = "#include <stdio.h>\n#include \"plumb_calibration.h\"\n\nint main(void) {\n";
+    p += "  double out[3];\n";
+    for (std::size_t i = 0; i < rows.accel.size(); ++i) {
+      const auto& a = rows.accel[i];
+      const auto& w = rows.gyro[i];
+      p += fmt::format("  {{ const double a[3] = {{{}, {}, {}}}, w[3] = {{{}, {}, {}}};\n",
+                       c_literal(a[0], CType::kDouble), c_literal(a[1], CType::kDouble),
+                       c_literal(a[2], CType::kDouble), c_literal(w[0], CType::kDouble),
+                       c_literal(w[1], CType::kDouble), c_literal(w[2], CType::kDouble));
+      p += fmt::format("    plumb_accel_correct(a, {}out);\n", temp_accel ? "26.5, " : "");
+      p += fmt::format("    printf(\"accel {} %.17g %.17g %.17g\\n\", out[0], out[1], out[2]);\n",
+                       i);
+      p += "    plumb_gyro_correct(w, 26.5, out);\n";
+      p += fmt::format("    printf(\"gyro {} %.17g %.17g %.17g\\n\", out[0], out[1], out[2]); }}\n",
+                       i);
+    }
+    p += "  return 0;\n}\n";
+    TempDir dir;
+    dir.write("plumb_calibration.h", h);
+    const std::string src = dir.write("prog.c", p);
+    const auto out = compile_and_run(dir, "cc", "-std=c99", src);
+    ASSERT_TRUE(out) << h;
+    std::istringstream in(*out);
+    std::string sensor;
+    std::size_t i = 0, lines = 0;
+    Eigen::Vector3d got;
+    double worst = 0;
+    while (in >> sensor >> i >> got[0] >> got[1] >> got[2]) {
+      ++lines;
+      const Eigen::Vector3d expected =
+          sensor == "accel" ? m.apply(rows.accel.at(i), temp_c)
+                            : g.apply(rows.gyro.at(i), Eigen::Vector3d::Zero(), temp_c);
+      const double rel = (got - expected).norm() / std::max(1e-300, expected.norm());
+      worst = std::max(worst, rel);
+      EXPECT_LT(rel, 1e-12) << models::to_string(kind) << " " << sensor << " row " << i;
+    }
+    EXPECT_EQ(lines, 2 * rows.accel.size());
+    std::printf("[ %s ] C99: max relative difference to the library %.3g\n",
+                std::string(models::to_string(kind)).c_str(), worst);
+  }
+}
+
+}  // namespace
+}  // namespace plumb::exporters
