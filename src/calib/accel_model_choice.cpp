@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "accel_fit_detail.hpp"
@@ -44,6 +45,13 @@ AccelModelChoice choose_accel_model(const std::vector<StillPose>& poses,
     t.parameters = 9 + models::extra_param_count(kind);
     AccelFitOptions o = base;
     o.model = kind;
+    if (kind == models::AccelModelKind::kTemperature &&
+        std::any_of(poses.begin(), poses.end(),
+                    [](const StillPose& p) { return !std::isfinite(p.temp_mean_c); })) {
+      t.failure = "no temperature column in the log";
+      choice.trials.push_back(std::move(t));
+      continue;
+    }
     try {
       t.fit = fit_accel(poses, o);
       t.cv = cross_validate_accel(poses, o, *t.fit);
