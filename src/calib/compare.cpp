@@ -35,8 +35,9 @@ SensorScore score(const io::CalibrationFile& c, const std::vector<StillPose>& po
   if (c.gyroscope && log.has_gyro()) {
     const auto& am = a.model;
     const auto e = gravity_prediction_errors_deg(
-        log, poses, [&am](const Eigen::Vector3d& raw) { return am.apply(raw); }, c.gyroscope->model,
-        accel_factor(am.output_units, AccelUnits::kMetersPerSecond2));
+        log, poses,
+        AccelToFrameAt([&am](const Eigen::Vector3d& raw, double t) { return am.apply(raw, t); }),
+        c.gyroscope->model, accel_factor(am.output_units, AccelUnits::kMetersPerSecond2));
     double sg = 0;
     for (double x : e) sg += x * x;
     if (!e.empty()) s.gyro_rms_deg = std::sqrt(sg / static_cast<double>(e.size()));

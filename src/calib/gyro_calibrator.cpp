@@ -268,15 +268,22 @@ Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, 
 
 namespace {
 
-// Mean raw accelerometer reading over [a, e).
-Eigen::Vector3d accel_mean(const io::ImuLog& log, std::size_t a, std::size_t e) {
+// The calibrated mean accelerometer reading over [a, e), at the mean temperature of those
+// samples (NaN without a temperature column).
+Eigen::Vector3d accel_mean(const io::ImuLog& log, std::size_t a, std::size_t e,
+                           const AccelToFrameAt& to_frame) {
   Eigen::Vector3d m = Eigen::Vector3d::Zero();
-  for (std::size_t i = a; i < e; ++i) m += log.accel_raw[i];
-  return m / static_cast<double>(e - a);
+  double temp = 0;
+  for (std::size_t i = a; i < e; ++i) {
+    m += log.accel_raw[i];
+    if (log.has_temp()) temp += log.temp_c[i];
+  }
+  const auto n = static_cast<double>(e - a);
+  return to_frame(m / n, log.has_temp() ? temp / n : std::nan(""));
 }
 
 std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillPose>& poses,
-                                 const AccelToFrame& to_frame,
+                                 const AccelToFrameAt& to_frame,
                                  const RateCorrection* correction = nullptr) {
   std::vector<Motion> motions;
   const auto second = static_cast<std::size_t>(std::max(1.0, log.rate_hz));
@@ -298,8 +305,8 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillP
     const auto& last = poses[i].parts.back();
     const auto& first = poses[i + 1].parts.front();
     m.g_from =
-        to_frame(accel_mean(log, last.end - std::min(second, last.size()), last.end)).normalized();
-    m.g_to = to_frame(accel_mean(log, first.begin, first.begin + std::min(second, first.size())))
+        accel_mean(log, last.end - std::min(second, last.size()), last.end, to_frame).normalized();
+    m.g_to = accel_mean(log, first.begin, first.begin + std::min(second, first.size()), to_frame)
                  .normalized();
     double worst_gap = 0;
     std::size_t nsat = 0;
@@ -438,6 +445,17 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
                                                   const AccelToFrame& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2) {
+  return gravity_prediction_errors_deg(
+      log, poses,
+      AccelToFrameAt([&to_frame](const Eigen::Vector3d& raw, double) { return to_frame(raw); }),
+      model, frame_to_mps2);
+}
+
+std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
+                                                  const std::vector<StillPose>& poses,
+                                                  const AccelToFrameAt& to_frame,
+                                                  const models::GyroModel& model,
+                                                  double frame_to_mps2) {
   if (model.g_sensitive() && !log.has_accel())
     throw InputError(fmt::format(
         "{}: the gyroscope calibration is g-sensitive and needs the accelerometer columns",
@@ -448,7 +466,7 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
         log.source));
   const auto corr =
       RateCorrection::of(model, [&to_frame, frame_to_mps2](const Eigen::Vector3d& raw) {
-        return Eigen::Vector3d(to_frame(raw) * frame_to_mps2);
+        return Eigen::Vector3d(to_frame(raw, std::nan("")) * frame_to_mps2);
       });
   std::vector<double> out;
   for (const auto& m : make_motions(log, poses, to_frame, corr ? &*corr : nullptr))
@@ -481,7 +499,11 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
   bias_sigma = (bias_sigma / static_cast<double>(ss.size() * ss.size())).cwiseSqrt();
 
   const models::AccelModel& am = accel.fit.model;
-  const AccelToFrame to_frame = [&am](const Eigen::Vector3d& raw) { return am.apply(raw); };
+  // Gravity directions at the accelerometer's temperature (a temperature model's bias drift
+  // turns them by milliradians over a warm-up).
+  const AccelToFrameAt to_frame = [&am](const Eigen::Vector3d& raw, double temp_c) {
+    return am.apply(raw, temp_c);
+  };
   const double frame_to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
   const auto mps2 = [&am, frame_to_mps2](const Eigen::Vector3d& raw) {
     return Eigen::Vector3d(am.apply(raw) * frame_to_mps2);

@@ -408,3 +408,42 @@ TEST(GyroUncertainty, TwoSigmaCoverageOverFiftySimulations) {
 
 }  // namespace
 }  // namespace plumb::calib
+
+namespace plumb::calib {
+namespace {
+
+// A temperature accelerometer model moves the gravity directions with the temperature (0.5
+// mg/K over a 12 K warm-up is 0.3 deg): the gyro fit must take them at the poses' own
+// temperatures. Evaluated at the reference temperature instead, the motions' RMS error was
+// 0.11 deg on this recording; at their own, it is the noise's 0.02.
+TEST(GyroCalibration, GravityFollowsATemperatureAccelerometerModel) {
+  auto o = test::physical_protocol(100.0, 30, 3);
+  o.shuffle_poses = true;
+  o.accel.kind = models::AccelModelKind::kTemperature;
+  o.accel.reference_temp_c = 30.0;
+  o.accel.bias_temp << 0.5e-3, -0.4e-3, 0.6e-3;  // g/K
+  o.accel.scale_temp << 2e-4, -1.5e-4, 1e-4;
+  o.temp_start_c = 22.0;
+  o.temp_end_c = 34.0;
+  o.accel_noise_density = 150e-6;
+  o.gyro_noise_density = 0.005 / kDegPerRad;
+  const auto rec = sim::simulate_protocol(o);
+  AccelCalibrationOptions ao;
+  ao.fit.model = models::AccelModelKind::kTemperature;
+  const auto acc = calibrate_accel(rec.log, ao);
+  ASSERT_EQ(acc.fit.model.kind, models::AccelModelKind::kTemperature);
+  const auto g = calibrate_gyro(rec.log, acc, GyroCalibrationOptions{});
+  EXPECT_LT(g.rms_after_deg, 0.05);
+  // The same through the public function with the temperature-aware frame.
+  const auto& am = acc.fit.model;
+  const auto errors = gravity_prediction_errors_deg(
+      rec.log, acc.poses,
+      AccelToFrameAt([&am](const Eigen::Vector3d& raw, double t) { return am.apply(raw, t); }),
+      g.model);
+  double ss = 0;
+  for (double e : errors) ss += e * e;
+  EXPECT_LT(std::sqrt(ss / static_cast<double>(errors.size())), 0.06);
+}
+
+}  // namespace
+}  // namespace plumb::calib

@@ -111,6 +111,9 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
 /// Maps a raw accelerometer reading to the frame the gyro model maps into (an accelerometer
 /// calibration's apply()).
 using AccelToFrame = std::function<Eigen::Vector3d(const Eigen::Vector3d& accel_raw)>;
+/// The same at a temperature [degC] (NaN without one), for a temperature accelerometer model.
+using AccelToFrameAt =
+    std::function<Eigen::Vector3d(const Eigen::Vector3d& accel_raw, double temp_c)>;
 
 /// Body rotation R_a_b from sample `begin` to sample `end` of the log under `model` (vectors
 /// of the body at `end` expressed in the body at `begin`), integrated as calibrate_gyro does.
@@ -126,6 +129,12 @@ Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, 
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
                                                   const std::vector<StillPose>& poses,
                                                   const AccelToFrame& to_frame,
+                                                  const models::GyroModel& model,
+                                                  double frame_to_mps2 = 1.0);
+/// The same with gravity taken at each pose end's mean temperature.
+std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
+                                                  const std::vector<StillPose>& poses,
+                                                  const AccelToFrameAt& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2 = 1.0);
 
