@@ -26,6 +26,7 @@ struct PlanArgs {
   std::string gyro_units = "rad/s";
   double move_s = 2;
   std::string gyro_bias = "still";
+  std::string acc_model = "seed9";
 };
 
 void print_gyro(const PlanArgs& a, const calib::AccelPlanOptions& protocol) {
@@ -75,6 +76,7 @@ void run(const PlanArgs& a) {
   o.rate_hz = a.rate_hz;
   o.accel_noise_density = a.acc_noise;
   o.gravity = a.units == "g" ? 1.0 : kStandardGravity;
+  o.model = *models::parse_accel_model_kind(a.acc_model);  // checked by CLI11
   if (!a.directions.empty()) {
     std::ifstream in(a.directions, std::ios::binary);
     if (!in) throw InputError(fmt::format("{}: cannot open", a.directions));
@@ -110,6 +112,17 @@ void run(const PlanArgs& a) {
     else
       fmt::print("{:<8}{:>14.4g}  mrad\n", names[k], plan.sigma[k] * 1e3);
   }
+  for (Eigen::Index k = 0; k < plan.extra_sigma.size(); ++k) {
+    const char* name = models::extra_param_name(o.model, static_cast<int>(k));
+    if (o.model == models::AccelModelKind::kQuadratic)  // as a fraction of the reading at 1 g
+      fmt::print("{:<8}{:>14.4g}  ppm of the reading at 1 g ({:.3g} per {})\n", name,
+                 plan.extra_sigma[k] * o.gravity * 1e6, plan.extra_sigma[k], u);
+    else
+      fmt::print("{:<8}{:>14.4g}  ppm\n", name, plan.extra_sigma[k] * 1e6);
+  }
+  if (plan.extra_sigma.size() > 0)
+    fmt::print("(the {} model: the nine above are fitted with its terms)\n",
+               models::to_string(o.model));
   fmt::print("\n");
   for (const auto& line : plan.advice) fmt::print("advice: {}\n", line);
   if (a.gyro_noise > 0) print_gyro(a, o);
@@ -151,6 +164,11 @@ void add_plan(CLI::App& app) {
                   "File of gravity directions in the sensor frame, 'x y z' a line, cycled to "
                   "--poses; default: the 6 faces, 8 corners and 12 edges of a cube")
       ->check(CLI::ExistingFile);
+  sub->add_option("--acc-model", a->acc_model,
+                  "Plan for an extended accelerometer model too: seed9, quadratic or asymmetric "
+                  "(its extra terms' 1-sigma)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"seed9", "quadratic", "asymmetric", "temperature"}));
   sub->add_option("--gyro-noise", a->gyro_noise,
                   "Gyroscope white noise density [--gyro-units/sqrt(Hz)] (the angle random walk; "
                   "plumb noise measures it): adds the gyroscope's expected 1-sigma")

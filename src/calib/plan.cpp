@@ -10,6 +10,7 @@
 #include <limits>
 #include <sstream>
 
+#include "accel_fit_detail.hpp"
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
@@ -113,6 +114,57 @@ std::vector<Eigen::Vector3d> parse_plan_directions(const std::string& text,
   return out;
 }
 
+namespace {
+
+// The extended model's information at the nominal model, from the fit's own Jacobian
+// (detail::solve_norm at a noise-free start, which is its solution).
+void plan_extended(const AccelPlanOptions& o, const std::vector<double>& counts, double cap,
+                   double sigma_sample, AccelPlan& plan) {
+  using models::AccelModelKind;
+  if (o.model == AccelModelKind::kTemperature)
+    throw InputError(
+        "plan --acc-model temperature: its precision rests on the warm-up (how far and when the "
+        "temperature moves), which the protocol does not give; plan seed9 and record from cold");
+  const int k = models::extra_param_count(o.model);
+  models::AccelModel m;
+  m.kind = o.model;
+  m.input_units = m.output_units =
+      o.gravity == 1.0 ? AccelUnits::kG : AccelUnits::kMetersPerSecond2;
+  std::vector<detail::NormTerm> terms(plan.directions.size());
+  for (std::size_t i = 0; i < terms.size(); ++i) {
+    terms[i].mean = o.gravity * plan.directions[i];
+    terms[i].sigma = sigma_sample / std::sqrt(std::max(1.0, std::min(counts[i], cap)));
+  }
+  const auto solve = detail::solve_norm(terms, m, o.gravity, 1, true);
+  const Eigen::MatrixXd& J = solve.jacobian;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  if (!(sv[sv.size() - 1] > 1e-12 * sv[0]))
+    throw DataError(fmt::format(
+        "the planned poses cannot separate the {} model's terms from bias and scale: add poses "
+        "between the axes (the cube's corners and edges)",
+        models::to_string(o.model)));
+  const Eigen::MatrixXd cov =
+      svd.matrixV() * sv.cwiseInverse().cwiseAbs2().asDiagonal() * svd.matrixV().transpose();
+  plan.sigma = cov.diagonal().head<9>().cwiseSqrt();
+  plan.covariance = cov.topLeftCorner<9, 9>();
+  plan.extra_sigma = cov.diagonal().tail(k).cwiseSqrt();
+  // Dimensionless, as fit_accel: q·g and α per unit of one pose's noise in g.
+  const double scale = o.model == AccelModelKind::kQuadratic ? o.gravity : 1.0;
+  plan.extra_amplification = plan.extra_sigma.maxCoeff() * scale / (plan.sigma_pose / o.gravity);
+  if (plan.extra_amplification > o.max_amplification)
+    throw DataError(fmt::format(
+        "the planned poses hardly separate the {} model's terms (noise amplified {:.3g}x): add "
+        "poses between the axes (the cube's corners and edges)",
+        models::to_string(o.model), plan.extra_amplification));
+  if (plan.extra_amplification > o.warn_amplification)
+    plan.advice.push_back(fmt::format(
+        "the {} terms are weakly determined (noise amplified {:.3g}x): add poses between the axes",
+        models::to_string(o.model), plan.extra_amplification));
+}
+
+}  // namespace
+
 AccelPlan plan_accel(const AccelPlanOptions& o) {
   std::string why;
   PLUMB_ENSURE(o.IsValid(&why), why);
@@ -212,6 +264,7 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
   const Eigen::Matrix<double, 9, 9> info = Jw.transpose() * Jw;
   plan.covariance = info.inverse();
   plan.sigma = plan.covariance.diagonal().cwiseSqrt();
+  if (o.model != models::AccelModelKind::kSeed9) plan_extended(o, counts, cap, sigma_sample, plan);
 
   if (!plan.weak_parameters.empty())
     plan.advice.push_back(fmt::format("weakly determined: {} (noise amplified {:.3g}x); add {}",

@@ -404,3 +404,67 @@ TEST(PlanGyro, SigmaScalesWithTheDensityAndTheMoveTime) {
 
 }  // namespace
 }  // namespace plumb::calib
+
+namespace plumb::calib {
+namespace {
+
+// plan --acc-model: the extra terms' planned 1-sigma against the sigma the fit reports on
+// simulated recordings of the same poses (the fit's is checked for calibration over 50
+// seeds in AccelUncertainty.*).
+TEST(AccelPlan, ExtendedModelSigmaMatchesTheFitsOwn) {
+  for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric}) {
+    double ratio_sum = 0;
+    int ratios = 0;
+    for (std::uint64_t seed = 61; seed < 66; ++seed) {
+      sim::ProtocolOptions s;
+      s.seed = seed;
+      s.poses = 30;
+      s.rate_hz = 100;
+      s.still_start_s = 4;  // like the others: the plan's default
+      s.hold_s = 4;
+      s.move_s = 2;
+      s.shuffle_poses = true;
+      s.accel.kind = kind;
+      s.accel_noise_density = 150e-6;
+      s.with_gyro = false;
+      const auto rec = sim::simulate_protocol(s);
+      AccelCalibrationOptions ao;
+      ao.fit.model = kind;
+      ao.detector.min_still_start_s = 3;
+      ao.threshold_factor = 8;
+      const auto cal = calibrate_accel(rec.log, ao);
+      ASSERT_EQ(cal.poses.size(), 30u);
+      AccelPlanOptions p;
+      p.poses = 30;
+      p.hold_s = 4;
+      p.rate_hz = 100;
+      p.accel_noise_density = 150e-6;
+      p.model = kind;
+      for (const auto& q : rec.orientations)
+        p.directions.push_back(q.conjugate() * Eigen::Vector3d::UnitZ());
+      const auto plan = plan_accel(p);
+      ASSERT_EQ(plan.extra_sigma.size(), 3);
+      for (int k = 0; k < 3; ++k) {
+        const double r = cal.fit.extra_sigma[k] / plan.extra_sigma[k];
+        EXPECT_GT(r, 0.6) << models::to_string(kind) << " seed " << seed << " " << k;
+        EXPECT_LT(r, 1.6) << models::to_string(kind) << " seed " << seed << " " << k;
+        ratio_sum += r;
+        ++ratios;
+      }
+    }
+    const double mean = ratio_sum / ratios;
+    std::printf("[ plan ] %s: fit's sigma / planned sigma, mean over 15: %.3f\n",
+                std::string(models::to_string(kind)).c_str(), mean);
+    EXPECT_NEAR(mean, 1.0, 0.25) << models::to_string(kind);
+  }
+}
+
+TEST(AccelPlan, TemperatureModelCannotBePlanned) {
+  AccelPlanOptions p;
+  p.accel_noise_density = 150e-6;
+  p.model = models::AccelModelKind::kTemperature;
+  EXPECT_THROW((void)plan_accel(p), InputError);
+}
+
+}  // namespace
+}  // namespace plumb::calib

@@ -50,6 +50,10 @@ struct AccelPlanOptions {
   double warn_amplification = 4.0;
   /// Directions closer than this count as one orientation [deg] (as in fit_accel).
   double distinct_angle_deg = 10.0;
+  /// An extended model to plan for (quadratic or asymmetric; the temperature model's
+  /// precision depends on the warm-up, which a protocol does not say): its extra terms'
+  /// 1-sigma, and the nine's with those terms free.
+  models::AccelModelKind model = models::AccelModelKind::kSeed9;
 
   bool IsValid(std::string* error) const;
 };
@@ -74,6 +78,10 @@ struct AccelPlan {
   std::size_t distinct_orientations = 0;
   double recording_s = 0.0;         ///< total still time held [s] (moves between poses not counted)
   std::vector<std::string> advice;  ///< what to change, if anything
+  /// With an extended model: 1-sigma of its extra terms (AccelModel::extra_params() order;
+  /// q in 1/unit, α in 1), and `sigma` is then the nine's with the extra terms fitted too.
+  Eigen::VectorXd extra_sigma;
+  double extra_amplification = 0.0;  ///< worst dimensionless amplification of an extra term
 };
 
 /// Names of the accelerometer parameters in AccelModel::Params order ("b_x" .. "t_zy").
