@@ -474,8 +474,24 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
   return out;
 }
 
+namespace {
+GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
+                                  const GyroCalibrationOptions& options);
+}  // namespace
+
 GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& accel,
                                const GyroCalibrationOptions& options) {
+  // Every refusal names the log (the accelerometer's do already).
+  try {
+    return calibrate_gyro_on(log, accel, options);
+  } catch (const DataError& e) {
+    throw about(log.source, e);
+  }
+}
+
+namespace {
+GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
+                                  const GyroCalibrationOptions& options) {
   std::string why;
   PLUMB_ENSURE(options.IsValid(&why), why);
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
@@ -799,5 +815,7 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
   if (line) out.bias_vs_temperature = *line;
   return out;
 }
+
+}  // namespace
 
 }  // namespace plumb::calib
