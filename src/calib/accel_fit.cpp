@@ -192,30 +192,23 @@ AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOpt
   // Pieces of one pose (the temperature model's still start) share that pose's capped weight.
   std::vector<std::size_t> counts(n);
   for (std::size_t i = 0; i < n; ++i) counts[i] = std::max<std::size_t>(1, poses[i].samples());
-  std::vector<std::size_t> whole;  // sample counts of whole poses, pieces summed
-  std::vector<double> group_count(n, 0.0);
-  {
-    std::vector<double> by_parent(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-      if (poses[i].piece_of >= 0 && static_cast<std::size_t>(poses[i].piece_of) < n)
-        by_parent[static_cast<std::size_t>(poses[i].piece_of)] += static_cast<double>(counts[i]);
-    std::vector<bool> seen(n, false);
-    for (std::size_t i = 0; i < n; ++i) {
-      const int parent = poses[i].piece_of;
-      if (parent >= 0 && static_cast<std::size_t>(parent) < n) {
-        group_count[i] = by_parent[static_cast<std::size_t>(parent)];
-        if (!seen[static_cast<std::size_t>(parent)])
-          whole.push_back(static_cast<std::size_t>(group_count[i]));
-        seen[static_cast<std::size_t>(parent)] = true;
-      } else {
-        group_count[i] = static_cast<double>(counts[i]);
-        whole.push_back(counts[i]);
-      }
-    }
+  // One group per whole pose: a pose alone, or every piece of one pose together.
+  std::vector<std::size_t> group(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int parent = poses[i].piece_of;
+    group[i] = parent >= 0 ? n + static_cast<std::size_t>(parent) : i;
   }
+  std::vector<double> group_total(2 * n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    group_total[std::min(group[i], 2 * n)] += static_cast<double>(counts[i]);
+  std::vector<double> whole;  // sample counts of whole poses, pieces summed
+  for (double c : group_total)
+    if (c > 0) whole.push_back(c);
+  std::vector<double> group_count(n);
+  for (std::size_t i = 0; i < n; ++i) group_count[i] = group_total[std::min(group[i], 2 * n)];
   std::nth_element(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2),
                    whole.end());
-  const double cap = 2.0 * static_cast<double>(whole[whole.size() / 2]);
+  const double cap = 2.0 * whole[whole.size() / 2];
   std::vector<double> sigma(n);
   const Eigen::Matrix3d K0 = init->matrix();
   for (std::size_t i = 0; i < n; ++i) {

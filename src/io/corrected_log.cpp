@@ -5,6 +5,7 @@
 #include <array>
 #include <cctype>
 #include <charconv>
+#include <limits>
 #include <optional>
 
 #include "plumb/core/error.hpp"
@@ -226,7 +227,8 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
       const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
                                 row.value[static_cast<int>(l.roles[c.cols[1]])],
                                 row.value[static_cast<int>(l.roles[c.cols[2]])]);
-      const double temp = c.needs_temp ? row.value[static_cast<int>(Role::kTemp)] : std::nan("");
+      const double temp = c.needs_temp ? row.value[static_cast<int>(Role::kTemp)]
+                                       : std::numeric_limits<double>::quiet_NaN();
       Eigen::Vector3d v;
       if (c.accel_model && !c.other_cols)
         v = c.accel_model->apply(raw, temp);

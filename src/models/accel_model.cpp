@@ -93,8 +93,20 @@ void AccelModel::set_extra_params(const Eigen::VectorXd& e) {
 
 Eigen::Vector3d AccelModel::apply(const Eigen::Vector3d& raw, double temp_c) const {
   if (linear()) return matrix() * (raw - bias);
+  // Called per sample by `plumb apply`: fixed-size buffers, no allocation.
   const Params p = params();
-  const Eigen::VectorXd e = extra_params();
+  Eigen::Matrix<double, 6, 1> e;
+  switch (kind) {
+    case AccelModelKind::kQuadratic:
+      e.head<3>() = quadratic;
+      break;
+    case AccelModelKind::kAsymmetric:
+      e.head<3>() = asymmetry;
+      break;
+    default:
+      e << bias_temp, scale_temp;
+      break;
+  }
   const double dtemp = std::isfinite(temp_c) ? temp_c - reference_temp_c : 0.0;
   Eigen::Vector3d out;
   apply<double>(kind, p.data(), e.data(), raw.data(), dtemp, asymmetry_width(), out.data());
