@@ -12,6 +12,7 @@
 #include "accel_fit_detail.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "solver_options.hpp"
 
 namespace plumb::calib::detail {
 namespace {
@@ -115,15 +116,9 @@ NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start
     cost->SetNumResiduals(1);
     problem.AddResidualBlock(cost, nullptr, blocks);
   }
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.max_num_iterations = max_iterations;
-  so.function_tolerance = refit ? 1e-12 : 1e-16;
-  so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = refit ? 1e-10 : 1e-14;
-  so.logging_type = ceres::SILENT;
-  so.num_threads = 1;
+  // A held-out refit starts at the whole fit's solution: looser tolerances suffice.
+  const ceres::Solver::Options so =
+      detail::lm_options(max_iterations, {refit ? 1e-12 : 1e-16, 1e-16, refit ? 1e-10 : 1e-14});
   ceres::Solver::Summary cs;
   ceres::Solve(so, &problem, &cs);
   NormSolve out;

@@ -13,6 +13,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/linalg.hpp"
 #include "plumb/core/stats.hpp"
+#include "solver_options.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -229,16 +230,7 @@ AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOpt
   ceres::Problem problem;
   for (std::size_t i = 0; i < n; ++i)
     problem.AddResidualBlock(new PoseNormCost(means[i], g, 1.0 / sigma[i]), nullptr, p.data());
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
-  so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.max_num_iterations = options.max_iterations;
-  so.function_tolerance = 1e-16;
-  so.gradient_tolerance = 1e-16;
-  so.parameter_tolerance = 1e-16;
-  so.logging_type = ceres::SILENT;
-  so.num_threads = 1;
+  const ceres::Solver::Options so = detail::lm_options(options.max_iterations, {});
   ceres::Solver::Summary cs;
   ceres::Solve(so, &problem, &cs);
   s.iterations = static_cast<int>(cs.iterations.size());

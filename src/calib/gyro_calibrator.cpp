@@ -10,6 +10,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "solver_options.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -675,14 +676,9 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
                                nullptr, M.data(), b.data());
     }
     if (!options.fit_bias) problem.SetParameterBlockConstant(b.data());
-    ceres::Solver::Options so;
-    so.linear_solver_type = ceres::DENSE_QR;
-    so.max_num_iterations = options.max_iterations;
-    so.function_tolerance = 1e-14;
-    so.gradient_tolerance = 1e-14;
-    so.parameter_tolerance = 1e-14;
-    so.logging_type = ceres::SILENT;
-    so.num_threads = 2;
+    // Two threads: each residual integrates a whole motion.
+    const ceres::Solver::Options so =
+        detail::lm_options(options.max_iterations, {1e-14, 1e-14, 1e-14}, ceres::DENSE_QR, 2);
     ceres::Solve(so, &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
     // Gauss–Newton covariance, scaled by the residual variance. Each motion's residual is

@@ -16,6 +16,7 @@
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "solver_options.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -87,16 +88,7 @@ ceres::LossFunction* make_loss(Options::Loss loss, double scale) {
 }
 
 ceres::Solver::Options solver_options(int max_iterations) {
-  ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.max_num_iterations = max_iterations;
-  so.function_tolerance = 1e-15;
-  so.gradient_tolerance = 1e-15;
-  so.parameter_tolerance = 1e-14;
-  so.logging_type = ceres::SILENT;
-  so.num_threads = 1;
-  return so;
+  return detail::lm_options(max_iterations, {1e-15, 1e-15, 1e-14}, ceres::DENSE_NORMAL_CHOLESKY);
 }
 
 // Residuals (loss not applied) and the dense Jacobian of a problem at its current parameters.

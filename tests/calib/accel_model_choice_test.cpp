@@ -66,6 +66,18 @@ sim::ProtocolOptions protocol(const AccelModel& accel, std::uint64_t seed, bool 
   return o;
 }
 
+// The truth referred to the fitted model's reference temperature: the temperature model
+// refers its bias and scale to its own (the poses' mean temperature), not to the truth's.
+AccelModel at_reference_of(const AccelModel& truth, const AccelModel& fitted) {
+  AccelModel t = truth;
+  if (truth.kind != AccelModelKind::kTemperature) return t;
+  const double shift = fitted.reference_temp_c - truth.reference_temp_c;
+  t.bias += truth.bias_temp * shift;
+  t.scale = truth.scale.cwiseProduct(Eigen::Vector3d::Ones() + truth.scale_temp * shift);
+  t.reference_temp_c = fitted.reference_temp_c;
+  return t;
+}
+
 AccelCalibrationOptions options(AccelModelKind kind) {
   AccelCalibrationOptions o;
   o.input_units = AccelUnits::kCounts;
@@ -123,14 +135,8 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
         << models::extra_param_name(kind, static_cast<int>(k)) << " error " << e[k] << " sigma "
         << cal.fit.extra_sigma[k];
   }
-  // The temperature model refers its bias to its own reference temperature.
-  AccelModel t_ref = t;
-  if (warm) {
-    const double shift = cal.fit.model.reference_temp_c - t.reference_temp_c;
-    t_ref.bias += t.bias_temp * shift;
-    t_ref.scale = t.scale.cwiseProduct(Eigen::Vector3d::Ones() + t.scale_temp * shift);
-  }
-  const AccelModel::Params err = cal.fit.model.params() - t_ref.params();
+  const AccelModel::Params err =
+      cal.fit.model.params() - at_reference_of(t, cal.fit.model).params();
   for (int k = 0; k < 9; ++k)
     EXPECT_LT(std::abs(err[k]), 4 * cal.fit.sigma[k] + (warm && k >= 3 && k < 6 ? 1e-12 : 0))
         << "parameter " << k;
@@ -201,17 +207,19 @@ TEST(AccelExtendedModels, TemperatureModelSaysWhatItNeeds) {
 TEST(AccelUncertainty, TwoSigmaCoverageOverFiftySimulations) {
   // The reported 1-sigma of every parameter, over 50 seeded recordings of each model: the
   // fraction of errors within 2 sigma must be that of a normal error, 0.954 (0.90-0.99).
-  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic}) {
+  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
+                    AccelModelKind::kTemperature}) {
     int within = 0, total = 0;
     const AccelModel t = truth(kind);
     for (std::uint64_t seed = 100; seed < 150; ++seed) {
-      auto o = protocol(t, seed, false);
+      auto o = protocol(t, seed, kind == AccelModelKind::kTemperature);
       o.poses = 24;
       const auto rec = sim::simulate_protocol(o);
       auto opt = options(kind);
       opt.threshold_factor = 8.0;  // the sweep's choice depends on the noise: keep it fixed
       const auto cal = calibrate_accel(rec.log, opt);
-      const AccelModel::Params err = cal.fit.model.params() - t.params();
+      const AccelModel::Params err =
+          cal.fit.model.params() - at_reference_of(t, cal.fit.model).params();
       for (int k = 0; k < 9; ++k, ++total) within += std::abs(err[k]) < 2 * cal.fit.sigma[k];
       const Eigen::VectorXd ee = cal.fit.model.extra_params() - t.extra_params();
       for (Eigen::Index k = 0; k < ee.size(); ++k, ++total)

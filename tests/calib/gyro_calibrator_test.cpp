@@ -447,3 +447,54 @@ TEST(GyroCalibration, GravityFollowsATemperatureAccelerometerModel) {
 
 }  // namespace
 }  // namespace plumb::calib
+
+namespace plumb::calib {
+namespace {
+
+// Issue #10, the gyroscope's extended terms: the reported 1-sigma of G (--gyro-model
+// g-sensitive) and of the bias's temperature slope beta (--gyro-bias temperature), over 50
+// seeded recordings each: the fraction of errors within 2 sigma must be a normal error's.
+TEST(GyroUncertainty, TwoSigmaCoverageOfGAndOfTheTemperatureSlope) {
+  int within_g = 0, total_g = 0, within_t = 0, total_t = 0;
+  for (std::uint64_t seed = 300; seed < 350; ++seed) {
+    auto o = test::physical_protocol(100.0, 20, seed);
+    o.shuffle_poses = true;
+    o.accel_noise_density = 100e-6;
+    o.gyro_noise_density = 2e-3;  // rad/s/sqrt(Hz)
+    o.gyro.g_sensitivity = truth_g_sensitivity();
+    {
+      const auto rec = sim::simulate_protocol(o);
+      GyroCalibrationOptions go;
+      go.g_sensitive = true;
+      const auto f = fit(rec.log, go);
+      const Eigen::Matrix3d err = f.gyro.model.g_sensitivity - truth_g_sensitivity();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c, ++total_g)
+          within_g += std::abs(err(r, c)) < 2 * f.gyro.g_sensitivity_sigma(r, c);
+    }
+    o.gyro.g_sensitivity.setZero();
+    o.gyro.reference_temp_c = 30.0;
+    o.gyro.bias_temp << 5e-4, -3e-4, 4e-4;  // rad/s per K
+    o.temp_start_c = 22.0;
+    o.temp_end_c = 34.0;
+    o.temp_tau_s = 60.0;
+    const auto rec = sim::simulate_protocol(o);
+    GyroCalibrationOptions go;
+    go.bias_temperature = true;
+    const auto f = fit(rec.log, go);
+    const Eigen::Vector3d err = f.gyro.model.bias_temp - o.gyro.bias_temp;
+    for (int k = 0; k < 3; ++k, ++total_t)
+      within_t += std::abs(err[k]) < 2 * f.gyro.bias_temp_sigma[k];
+  }
+  const double fg = static_cast<double>(within_g) / total_g;
+  const double ft = static_cast<double>(within_t) / total_t;
+  std::printf("[ coverage ] gyro G: %d of %d within 2 sigma (%.3f); beta: %d of %d (%.3f)\n",
+              within_g, total_g, fg, within_t, total_t, ft);
+  EXPECT_GE(fg, 0.90);
+  EXPECT_LE(fg, 0.99);
+  EXPECT_GE(ft, 0.90);
+  EXPECT_LE(ft, 0.99);
+}
+
+}  // namespace
+}  // namespace plumb::calib

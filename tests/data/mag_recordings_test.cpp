@@ -11,6 +11,7 @@
 #include "plumb/calib/mag_calibrator.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "support/recordings.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
@@ -114,14 +115,9 @@ TEST(MagRecordings, Qmc5883lFilteredMatchesTheAuthorsResult) {
 TEST(MagRecordings, CkExplorerAlignedToItsAccelerometer) {
   PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_mag_log.csv");
   PLUMB_REQUIRE_DATA(acc_path, "ck_explorer_acc_mag/acc_log.csv");
-  io::ReadOptions ro;
-  ro.rate_hz = 50;
+  const io::ReadOptions ro = test::ck_explorer_read_options();
   const io::ImuLog acc_log = io::read_log(acc_path, ro);
-  calib::AccelCalibrationOptions ao;
-  ao.detector.min_still_start_s = 1.0;
-  ao.detector.window_s = 0.5;
-  ao.detector.min_pose_s = 0.5;
-  const auto acc = calib::calibrate_accel(acc_log, ao);
+  const auto acc = calib::calibrate_accel(acc_log, test::ck_explorer_accel_options());
 
   const io::ImuLog log = io::read_log(path, ro);
   ASSERT_TRUE(log.has_mag() && log.has_accel());

@@ -12,6 +12,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/imu_tk_calib.hpp"
+#include "support/recordings.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
@@ -256,17 +257,19 @@ TEST(RealRecordings, Mpu6050GyroIntegratesTheNinetyDegreeTestWithinHalfADegree) 
 }
 
 TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {
-  // ~10 hand-held poses of 3 s: too few, and poorly spread, for 9 parameters.
+  // ~9 hand-held poses meant to be held 3 s: the authors' own static intervals
+  // (reference_static_intervals.csv) keep 0.02-4.3 s of each, most under 2 s. Too few still
+  // poses for 9 parameters: refused, saying how many were found and how to record instead.
   PLUMB_REQUIRE_DATA(path, "mpu6050_tedaldi_tomisuarez/example_data_calibration.csv");
   const io::ImuLog log = io::read_log(path);
   try {
     const auto cal = calib::calibrate_accel(log, {});
-    std::printf("MPU-6050: %zu poses, RMSE %.6f -> %.6f g\n", cal.poses.size(), cal.fit.rmse_before,
-                cal.fit.rmse_after);
-    EXPECT_LT(cal.fit.rmse_after, cal.fit.rmse_before);
+    FAIL() << "calibrated from " << cal.poses.size() << " hand-held poses";
   } catch (const DataError& e) {
     std::printf("MPU-6050: refused: %s\n", e.what());
-    EXPECT_NE(std::string(e.what()).find("poses"), std::string::npos);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("static poses found; need at least 9"), std::string::npos) << what;
+    EXPECT_NE(what.find("hold each pose still for 2 s"), std::string::npos) << what;
   }
 }
 
@@ -287,14 +290,8 @@ TEST(RealRecordings, FerrarisSixOrientationsAreTooFewDistinctOnes) {
 TEST(RealRecordings, CkExplorerManyPoseLog) {
   // A logger that kept only still segments (no still start, no motion): --min-still-start 1.
   PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_log.csv");
-  io::ReadOptions ro;
-  ro.rate_hz = 50;
-  const io::ImuLog log = io::read_log(path, ro);
-  calib::AccelCalibrationOptions o;
-  o.detector.min_still_start_s = 1.0;
-  o.detector.window_s = 0.5;
-  o.detector.min_pose_s = 0.5;
-  const auto cal = calib::calibrate_accel(log, o);
+  const io::ImuLog log = io::read_log(path, test::ck_explorer_read_options());
+  const auto cal = calib::calibrate_accel(log, test::ck_explorer_accel_options());
   std::printf("ck_explorer: %zu poses, RMSE %.6f -> %.6f g\n", cal.poses.size(),
               cal.fit.rmse_before, cal.fit.rmse_after);
   EXPECT_GT(cal.poses.size(), 60u);
@@ -305,13 +302,8 @@ TEST(RealRecordings, CkExplorerModelChoiceTable) {
   // 89 poses: the quadratic model predicts the held-out poses 29 % better than seed9, at 1.96
   // standard errors: just short of the rule's 2, so seed9 stays.
   PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_log.csv");
-  io::ReadOptions ro;
-  ro.rate_hz = 50;
-  const io::ImuLog log = io::read_log(path, ro);
-  calib::AccelCalibrationOptions o;
-  o.detector.min_still_start_s = 1.0;
-  o.detector.window_s = 0.5;
-  o.detector.min_pose_s = 0.5;
+  const io::ImuLog log = io::read_log(path, test::ck_explorer_read_options());
+  auto o = test::ck_explorer_accel_options();
   o.choose_model = true;
   const auto cal = calib::calibrate_accel(log, o);
   ASSERT_TRUE(cal.model_choice);
