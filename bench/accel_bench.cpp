@@ -14,6 +14,7 @@
 #include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/sim/random.hpp"
 
 namespace {
 
@@ -96,9 +97,9 @@ void ChooseAccelModel(benchmark::State& state) {
   std::normal_distribution<double> nd;
   std::vector<plumb::calib::StillPose> poses(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d u = Eigen::Vector3d(nd(rng), nd(rng), nd(rng)).normalized();
+    const Eigen::Vector3d u = plumb::sim::draw3(nd, rng).normalized();
     auto& p = poses[static_cast<std::size_t>(i)];
-    p.accel_mean_raw = truth.invert(u) + 1e-4 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    p.accel_mean_raw = truth.invert(u) + 1e-4 * plumb::sim::draw3(nd, rng);
     p.accel_cov_raw = Eigen::Matrix3d::Identity() * 1e-6;
     p.sample_count = 300;
     p.temp_mean_c = 25.0 + 10.0 * i / n;

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/sim/random.hpp"
 
 namespace plumb::sim {
 namespace {
@@ -55,17 +56,16 @@ MagTumbleRecording simulate_mag_tumble(const MagTumbleOptions& o) {
     log.t_s.push_back(t);
     const Eigen::Matrix3d R = orientation(o, t);
     Eigen::Vector3d a = R.transpose() * g_w;
-    if (o.accel_noise > 0)
-      a += o.accel_noise * Eigen::Vector3d(nd(rng_acc), nd(rng_acc), nd(rng_acc));
+    if (o.accel_noise > 0) a += o.accel_noise * sim::draw3(nd, rng_acc);
     log.accel_raw.push_back(a);
 
     const double tm = t + o.mag_time_offset_s;
     log.mag_t_s.push_back(tm);
     Eigen::Vector3d b_a = orientation(o, tm).transpose() * f_w;
-    if (o.noise > 0) b_a += o.noise * Eigen::Vector3d(nd(rng_mag), nd(rng_mag), nd(rng_mag));
+    if (o.noise > 0) b_a += o.noise * sim::draw3(nd, rng_mag);
     bool spike = false;
     if (o.spike_fraction > 0 && ud(rng_spike) < o.spike_fraction) {
-      const Eigen::Vector3d d(nd(rng_spike), nd(rng_spike), nd(rng_spike));
+      const Eigen::Vector3d d = draw3(nd, rng_spike);
       b_a += o.spike_size * d.normalized();
       spike = true;
     }

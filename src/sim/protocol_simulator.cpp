@@ -8,6 +8,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/sim/random.hpp"
 
 namespace plumb::sim {
 namespace {
@@ -37,8 +38,7 @@ double smooth_dot(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
 std::vector<Eigen::Vector3d> spread_directions(int n, std::uint64_t seed) {
   std::mt19937_64 rng(seed ^ 0x5eed5eedULL);
   std::normal_distribution<double> nd;
-  const Eigen::Quaterniond spin =
-      Eigen::Quaterniond(Eigen::Vector4d(nd(rng), nd(rng), nd(rng), nd(rng)).normalized());
+  const Eigen::Quaterniond spin = Eigen::Quaterniond(sim::draw4(nd, rng).normalized());
   std::vector<Eigen::Vector3d> out;
   const double golden = kPi * (3.0 - std::sqrt(5.0));
   for (int i = 0; i < n; ++i) {
@@ -121,8 +121,8 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
       q = rec.orientations[s.pose];
     }
     const Eigen::Vector3d f_b = q.conjugate() * g_w;
-    Eigen::Vector3d a = f_b + ba + sa * Eigen::Vector3d(nd(rng_an), nd(rng_an), nd(rng_an));
-    ba += sab * Eigen::Vector3d(nd(rng_ab), nd(rng_ab), nd(rng_ab));
+    Eigen::Vector3d a = f_b + ba + sa * sim::draw3(nd, rng_an);
+    ba += sab * sim::draw3(nd, rng_ab);
     const bool has_temp = std::isfinite(o.temp_start_c);
     const double temp_c =
         has_temp ? o.temp_end_c + (o.temp_start_c - o.temp_end_c) * std::exp(-tk / o.temp_tau_s)
@@ -135,9 +135,8 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
     if (o.with_gyro) {
       // The gyro's output units: rad/s or deg/s; w_b is in rad/s.
       const double unit = o.gyro.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0;
-      Eigen::Vector3d w =
-          unit * w_b + bg + sg * Eigen::Vector3d(nd(rng_gn), nd(rng_gn), nd(rng_gn));
-      bg += sgb * Eigen::Vector3d(nd(rng_gb), nd(rng_gb), nd(rng_gb));
+      Eigen::Vector3d w = unit * w_b + bg + sg * sim::draw3(nd, rng_gn);
+      bg += sgb * sim::draw3(nd, rng_gb);
       // A g-sensitive gyro reads G·f more, f the specific force in m/s².
       const Eigen::Vector3d f_mps2 =
           f_b * accel_factor(o.accel.output_units, AccelUnits::kMetersPerSecond2);

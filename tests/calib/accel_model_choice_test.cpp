@@ -122,8 +122,8 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
   const bool warm = kind == AccelModelKind::kTemperature;
   const AccelModel t = truth(kind);
   // Seed 1. (Over 80 seeds of the quadratic model 95.7 % of the errors fall within 2 sigma
-  // and 4 of 948 beyond 3; seed 5 has b_y and q_y, which the poses tie together, at 4.3 and
-  // 4.6 sigma.)
+  // and 4 of 948 beyond 3; an unlucky seed can put b_y and q_y, which the poses tie
+  // together, both beyond 4 sigma.)
   const auto rec = sim::simulate_protocol(protocol(t, 1, warm));
   const auto cal = calibrate_accel(rec.log, options(kind));
   ASSERT_EQ(cal.fit.model.kind, kind);

@@ -7,6 +7,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
+#include "plumb/sim/random.hpp"
 #include "support/protocol_options.hpp"
 #include "support/test_support.hpp"
 
@@ -143,7 +144,7 @@ TEST(GyroCalibration, RotationsAboutOneAxisAreWarnedAbout) {
     for (int k = 0; k < s * rate; ++k, t += 1 / rate) {
       log.t_s.push_back(t);
       log.accel_raw.push_back(q.conjugate() * Eigen::Vector3d(0, 0, 1));
-      log.gyro_raw.emplace_back(noise(rng), noise(rng), noise(rng));
+      log.gyro_raw.push_back(sim::draw3(noise, rng));
     }
   };
   // Lay the sensor on its side (x up) so turning about z of the body sweeps gravity round.
@@ -454,25 +455,38 @@ namespace {
 // Issue #10, the gyroscope's extended terms: the reported 1-sigma of G (--gyro-model
 // g-sensitive) and of the bias's temperature slope beta (--gyro-bias temperature), over 50
 // seeded recordings each: the fraction of errors within 2 sigma must be a normal error's.
-TEST(GyroUncertainty, TwoSigmaCoverageOfGAndOfTheTemperatureSlope) {
-  int within_g = 0, total_g = 0, within_t = 0, total_t = 0;
+sim::ProtocolOptions coverage_protocol(std::uint64_t seed) {
+  auto o = test::physical_protocol(100.0, 20, seed);
+  o.shuffle_poses = true;
+  o.accel_noise_density = 100e-6;
+  o.gyro_noise_density = 2e-3;  // rad/s/sqrt(Hz)
+  return o;
+}
+
+TEST(GyroUncertainty, TwoSigmaCoverageOfG) {
+  int within = 0, total = 0;
   for (std::uint64_t seed = 300; seed < 350; ++seed) {
-    auto o = test::physical_protocol(100.0, 20, seed);
-    o.shuffle_poses = true;
-    o.accel_noise_density = 100e-6;
-    o.gyro_noise_density = 2e-3;  // rad/s/sqrt(Hz)
+    auto o = coverage_protocol(seed);
     o.gyro.g_sensitivity = truth_g_sensitivity();
-    {
-      const auto rec = sim::simulate_protocol(o);
-      GyroCalibrationOptions go;
-      go.g_sensitive = true;
-      const auto f = fit(rec.log, go);
-      const Eigen::Matrix3d err = f.gyro.model.g_sensitivity - truth_g_sensitivity();
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c, ++total_g)
-          within_g += std::abs(err(r, c)) < 2 * f.gyro.g_sensitivity_sigma(r, c);
-    }
-    o.gyro.g_sensitivity.setZero();
+    const auto rec = sim::simulate_protocol(o);
+    GyroCalibrationOptions go;
+    go.g_sensitive = true;
+    const auto f = fit(rec.log, go);
+    const Eigen::Matrix3d err = f.gyro.model.g_sensitivity - truth_g_sensitivity();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c, ++total)
+        within += std::abs(err(r, c)) < 2 * f.gyro.g_sensitivity_sigma(r, c);
+  }
+  const double fraction = static_cast<double>(within) / total;
+  std::printf("[ coverage ] gyro G: %d of %d within 2 sigma (%.3f)\n", within, total, fraction);
+  EXPECT_GE(fraction, 0.90);
+  EXPECT_LE(fraction, 0.99);
+}
+
+TEST(GyroUncertainty, TwoSigmaCoverageOfTheTemperatureSlope) {
+  int within = 0, total = 0;
+  for (std::uint64_t seed = 300; seed < 350; ++seed) {
+    auto o = coverage_protocol(seed);
     o.gyro.reference_temp_c = 30.0;
     o.gyro.bias_temp << 5e-4, -3e-4, 4e-4;  // rad/s per K
     o.temp_start_c = 22.0;
@@ -483,17 +497,12 @@ TEST(GyroUncertainty, TwoSigmaCoverageOfGAndOfTheTemperatureSlope) {
     go.bias_temperature = true;
     const auto f = fit(rec.log, go);
     const Eigen::Vector3d err = f.gyro.model.bias_temp - o.gyro.bias_temp;
-    for (int k = 0; k < 3; ++k, ++total_t)
-      within_t += std::abs(err[k]) < 2 * f.gyro.bias_temp_sigma[k];
+    for (int k = 0; k < 3; ++k, ++total) within += std::abs(err[k]) < 2 * f.gyro.bias_temp_sigma[k];
   }
-  const double fg = static_cast<double>(within_g) / total_g;
-  const double ft = static_cast<double>(within_t) / total_t;
-  std::printf("[ coverage ] gyro G: %d of %d within 2 sigma (%.3f); beta: %d of %d (%.3f)\n",
-              within_g, total_g, fg, within_t, total_t, ft);
-  EXPECT_GE(fg, 0.90);
-  EXPECT_LE(fg, 0.99);
-  EXPECT_GE(ft, 0.90);
-  EXPECT_LE(ft, 0.99);
+  const double fraction = static_cast<double>(within) / total;
+  std::printf("[ coverage ] gyro beta: %d of %d within 2 sigma (%.3f)\n", within, total, fraction);
+  EXPECT_GE(fraction, 0.90);
+  EXPECT_LE(fraction, 0.99);
 }
 
 }  // namespace

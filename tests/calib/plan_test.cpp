@@ -326,9 +326,10 @@ TEST(PlanGyro, PredictedSigmaMatchesTheScatterOfSimulatedFits) {
 
 // The bias fitted with the motions (--gyro-bias fit): 12 parameters. Over 120 seeds the M
 // ratios are 0.91-1.02 and the bias's 1.14-1.25 (the bias is pinned by the still parts of
-// each integration, which the detector makes shorter than the planned 0.6 s). These 36 seeds
-// hold one run 3.2 sigma out on M_xy, which puts that entry's ratio at 1.41: the entries
-// are checked pooled (324 values, relative error about 4 %) and the bias per axis.
+// each integration, which the detector makes shorter than the planned 0.6 s). Over 36 seeds a
+// single run 3 sigma out moves one entry's ratio by 0.4 (it did, to 1.41, with another draw
+// order): the entries are checked pooled (324 values, relative error about 4 %) and the bias per
+// axis.
 TEST(PlanGyro, PredictedSigmaMatchesTheScatterOfSimulatedFitsWithTheBiasFitted) {
   const auto ratio = gyro_scatter_over_plan(36, true);
   const double pooled = std::sqrt(ratio.tail<9>().cwiseAbs2().mean());

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/sim/random.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
@@ -69,8 +70,8 @@ void expect_inverse_maps(const io::CalibrationFile& f) {
   std::mt19937_64 rng(42);
   std::normal_distribution<double> n(0.0, 5.0);
   for (int trial = 0; trial < 100; ++trial) {
-    const Eigen::Vector3d a_true(n(rng), n(rng), n(rng));  // m/s^2, IMU frame
-    const Eigen::Vector3d w_true(n(rng), n(rng), n(rng));  // rad/s
+    const Eigen::Vector3d a_true = sim::draw3(n, rng);  // m/s^2, IMU frame
+    const Eigen::Vector3d w_true = sim::draw3(n, rng);  // rad/s
     // Kalibr's prediction of the measurement, in SI, then in the calibration's input units...
     const Eigen::Vector3d a_meas = k.M_accel * a_true + k.b_accel;
     const Eigen::Vector3d w_meas = k.M_gyro * k.C_gyro_i * w_true + k.A * a_true + k.b_gyro;

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "plumb/export/equations.hpp"
+#include "plumb/sim/random.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb::models {
@@ -30,14 +31,13 @@ TEST(AccelModel, InvertUndoesApplyOverSeededTrials) {
   std::normal_distribution<double> nd;
   for (int trial = 0; trial < 500; ++trial) {
     AccelModel m;
-    m.bias = Eigen::Vector3d(nd(rng), nd(rng), nd(rng)) * 100;
-    m.scale = Eigen::Vector3d::Constant(1e-3) +
-              1e-4 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng)).cwiseAbs();
-    m.nonorthogonality = 0.05 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
-    const Eigen::Vector3d raw = Eigen::Vector3d(nd(rng), nd(rng), nd(rng)) * 1e4;
+    m.bias = sim::draw3(nd, rng) * 100;
+    m.scale = Eigen::Vector3d::Constant(1e-3) + 1e-4 * sim::draw3(nd, rng).cwiseAbs();
+    m.nonorthogonality = 0.05 * sim::draw3(nd, rng);
+    const Eigen::Vector3d raw = sim::draw3(nd, rng) * 1e4;
     ASSERT_TRUE(test::near_vec(raw, m.invert(m.apply(raw)), 1e-9 * raw.norm()))
         << "trial " << trial;
-    const Eigen::Vector3d cal(nd(rng), nd(rng), nd(rng));
+    const Eigen::Vector3d cal = sim::draw3(nd, rng);
     ASSERT_TRUE(test::near_vec(cal, m.apply(m.invert(cal)), 1e-12)) << "trial " << trial;
   }
 }

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <random>
 
+#include "plumb/sim/random.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
@@ -30,17 +31,17 @@ TEST(MagModel, InvertUndoesApplyOverManySeededModels) {
   std::normal_distribution<double> nd;
   for (int trial = 0; trial < 200; ++trial) {
     models::MagModel m;
-    m.offset = 1000 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    m.offset = 1000 * sim::draw3(nd, rng);
     Eigen::Matrix3d B = Eigen::Matrix3d::Identity() * 2;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) B(r, c) += 0.3 * nd(rng);
-    const Eigen::Quaterniond q(nd(rng), nd(rng), nd(rng), nd(rng));
+    const Eigen::Quaterniond q(sim::draw4(nd, rng));
     m.matrix = q.normalized().toRotationMatrix() * (B.transpose() * B) * 1e-3;
     m.aligned_to_accelerometer = true;
-    const Eigen::Vector3d x = 1000 * Eigen::Vector3d(nd(rng), nd(rng), nd(rng));
+    const Eigen::Vector3d x = 1000 * sim::draw3(nd, rng);
     const Eigen::Vector3d back = m.invert(m.apply(x));
     ASSERT_TRUE(test::near_vec(x, back, 1e-9 * (1 + x.norm()))) << "trial " << trial;
-    const Eigen::Vector3d f(nd(rng), nd(rng), nd(rng));
+    const Eigen::Vector3d f = sim::draw3(nd, rng);
     ASSERT_TRUE(test::near_vec(f, m.apply(m.invert(f)), 1e-9)) << "trial " << trial;
   }
 }
