@@ -37,6 +37,7 @@ struct CalibrateArgs {
   std::string compare;
   std::string accel_from;
   std::string acc_model = "seed9";
+  bool no_accel = false;  // --no-accel: the magnetometer alone, in its own frame
   bool quiet = false;
   bool json = false;  // the summary as JSON on stdout (export/run_summary.hpp), no text
   MagArgs mag;
@@ -195,10 +196,16 @@ io::AccelBlock accel_block(const calib::AccelCalibration& cal) {
   block.model = fit.model;
   if (fit.sigma.any()) block.sigma = fit.sigma;
   if (fit.sigma.any() && fit.extra_sigma.size() > 0) block.extra_sigma = fit.extra_sigma;
-  block.fit = io::AccelFitInfo{cal.poses.size(),      fit.rmse_before, fit.rmse_after,
-                               fit.before_model,      fit.gravity,     cal.threshold_factor,
-                               fit.model.output_units};
-  if (std::isfinite(fit.rmse_held_out)) block.fit->rmse_held_out = fit.rmse_held_out;
+  io::AccelFitInfo info;
+  info.poses = cal.poses.size();
+  info.rmse_before = fit.rmse_before;
+  info.rmse_after = fit.rmse_after;
+  info.before_model = fit.before_model;
+  info.gravity = fit.gravity;
+  info.threshold_factor = cal.threshold_factor;
+  info.units = fit.model.output_units;
+  if (std::isfinite(fit.rmse_held_out)) info.rmse_held_out = fit.rmse_held_out;
+  block.fit = std::move(info);
   return block;
 }
 
@@ -286,11 +293,16 @@ void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
   if (!log.has_accel() && !log.has_mag())
     throw InputError(
         fmt::format("{}: no accelerometer or magnetometer columns to calibrate", log.source));
+  if (args.no_accel && (!log.has_mag() || args.mag.skip))
+    throw InputError(fmt::format(
+        "{}: --no-accel leaves nothing to calibrate ({})", log.source,
+        log.has_mag() ? "--no-mag skips the magnetometer" : "the log has no magnetometer columns"));
+  const bool fit_accel = log.has_accel() && !args.no_accel;
 
   // Fit everything first, so a sensor the data cannot support stops plumb before any number
   // is printed or written.
   std::optional<calib::AccelCalibration> acc;
-  if (log.has_accel() && !args.accel_from.empty()) {
+  if (fit_accel && !args.accel_from.empty()) {
     const auto given = load_calibration_spec(args.accel_from, nullptr);
     if (!given.accelerometer)
       throw InputError(fmt::format("{}: no accelerometer block", args.accel_from));
@@ -300,11 +312,21 @@ void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
     d.detector.min_still_start_s = args.min_still_start_s;
     acc = calib::accel_with_known_model(log, given.accelerometer->model, d.detector,
                                         args.threshold > 0 ? args.threshold : 6.0);
-  } else if (log.has_accel()) {
-    acc = fit_accel_from_args(args, log);
+  } else if (fit_accel) {
+    try {
+      acc = fit_accel_from_args(args, log);
+    } catch (const DataError& e) {
+      // The magnetometer's fit does not need the accelerometer's: say how to get it alone.
+      if (!log.has_mag() || args.mag.skip) throw;
+      throw DataError(std::string(e.what()) +
+                      "; to calibrate the magnetometer alone (in its own frame), add --no-accel");
+    }
   }
   for (const auto& n : acc ? acc->notes : std::vector<std::string>{}) note(args.quiet, n);
   std::optional<calib::GyroCalibration> gyr;
+  if (log.has_gyro() && args.no_accel)
+    note(args.quiet,
+         "gyroscope: not calibrated (--no-accel: its fit needs the accelerometer's gravity)");
   if (log.has_gyro() && acc) {
     calib::GyroCalibrationOptions go;
     const auto u = parse_gyro_units(args.gyro_output_units);
@@ -448,6 +470,12 @@ void add_calibrate(CLI::App& app) {
                   "Use this accelerometer calibration instead of fitting one (plumb YAML or imu_tk "
                   ".calib), e.g. to calibrate the gyroscope when the poses cannot pin the "
                   "accelerometer");
+  auto* no_accel = sub->add_flag(
+      "--no-accel", args->no_accel,
+      "Do not calibrate the accelerometer (nor the gyroscope, which needs it): the magnetometer "
+      "alone, in its own frame, e.g. from a tumble with no still poses");
+  sub->get_option("--accel-from")->excludes(no_accel);
+  sub->get_option("--acc-model")->excludes(no_accel);
   auto* json = sub->add_flag("--json", args->json,
                              "Print the summary as JSON on stdout instead of text, also on "
                              "failure (for scripts; see the README)");

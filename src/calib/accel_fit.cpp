@@ -122,9 +122,9 @@ AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOpt
   s.gravity = g;
   if (n < options.min_poses)
     throw DataError(fmt::format(
-        "only {} static poses found; need at least {}; hold each pose still for 2 s or more and "
-        "spread the poses over all directions",
-        n, options.min_poses));
+        "only {} static pose{} found; need at least {}; hold each pose still for 2 s or more "
+        "and spread the poses over all directions",
+        n, n == 1 ? "" : "s", options.min_poses));
 
   std::vector<Eigen::Vector3d> means(n);
   for (std::size_t i = 0; i < n; ++i) means[i] = poses[i].accel_mean_raw;

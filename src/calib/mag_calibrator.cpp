@@ -697,7 +697,12 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
     field.push_back(s.unaligned.apply(log.mag_raw[j]).normalized());
     paired.push_back(j);
   }
-  MagAlignment al = align_mag_to_accel(down, field, o);
+  MagAlignment al;
+  try {
+    al = align_mag_to_accel(down, field, o);
+  } catch (const DataError& e) {
+    throw about(log.source, e);
+  }
   if (s.covariance.any()) {
     // The soft iron's error moves the field directions the rotation was fitted to:
     // δ(θ, s) = K·δp, K = −(J_θᵀJ_θ)⁻¹·J_θᵀ·J_p (see the header).

@@ -194,6 +194,7 @@ MagSection mag_section(const io::ImuLog& log, const calib::MagCalibration& cal,
   MagSection s;
   s.samples = log.mag_raw.size();
   s.before_model = cal.before_model;
+  s.after_in_accel_frame = cal.model.aligned_to_accelerometer;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 1.0;
   if (const auto sphere = calib::fit_sphere(log.mag_raw)) {
@@ -383,11 +384,22 @@ ReportData noise_report(const calib::NoiseAnalysis& a, const ReportOptions& o,
     LogSection s;
     s.samples = a.samples;
     s.t_end_s = static_cast<double>(a.samples) / a.rate_hz;
-    TimePlot acc{"Accelerometer", "m/s^2", {}}, gyr{"Gyroscope", "rad/s", {}};
+    // Each axis about its own mean: still, the accelerometer's axes sit up to g apart (and a
+    // gyro's by its biases), and on one scale x's and y's noise would be flat lines beside z.
+    TimePlot acc{"Accelerometer, each axis less its mean", "m/s^2", {}},
+        gyr{"Gyroscope, each axis less its mean", "rad/s", {}};
     for (std::size_t c = 0; c < a.axes.size() && c < traces->channels().size(); ++c) {
-      Series sr = traces->channels()[c].finish(a.axes[c].name.substr(a.axes[c].name.size() - 1));
+      const auto& axis = a.axes[c];
+      Series sr = traces->channels()[c].finish(axis.name.substr(axis.name.size() - 1));
       for (double& t : sr.t_s) t /= a.rate_hz;
-      (a.axes[c].gyro ? gyr : acc).traces.push_back(std::move(sr));
+      if (!sr.value.empty()) {
+        double mean = 0;
+        for (double v : sr.value) mean += v;
+        mean /= static_cast<double>(sr.value.size());
+        for (double& v : sr.value) v -= mean;
+        sr.name = fmt::format("{} − {:.6g}", sr.name, mean);
+      }
+      (axis.gyro ? gyr : acc).traces.push_back(std::move(sr));
     }
     if (!acc.traces.empty()) s.plots.push_back(std::move(acc));
     if (!gyr.traces.empty()) s.plots.push_back(std::move(gyr));

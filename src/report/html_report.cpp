@@ -406,13 +406,15 @@ std::string render_html(const ReportData& d) {
   }
   if (d.mag) {
     o += "<h2>Magnetometer</h2>\n";
-    figure(
-        o, "fig-mag", mag_plots(*d.mag),
-        fmt::format(
-            "Samples scaled to the unit sphere (dashed): top row before ({}), bottom "
-            "row after the calibration; {} of {} samples drawn (each axis' extremes and the worst "
-            "residuals always).",
-            escape(d.mag->before_model), d.mag->after.size(), d.mag->samples));
+    figure(o, "fig-mag", mag_plots(*d.mag),
+           fmt::format(
+               "Samples scaled to the unit sphere (dashed): top row before ({}{}), bottom "
+               "row after the calibration{}; {} of {} samples drawn (each axis' extremes and the "
+               "worst residuals always).",
+               escape(d.mag->before_model),
+               d.mag->after_in_accel_frame ? ", in the magnetometer's own axes" : "",
+               d.mag->after_in_accel_frame ? ", in the accelerometer's axes" : "",
+               d.mag->after.size(), d.mag->samples));
   }
   if (d.allan) {
     o += "<h2>Allan deviation</h2>\n";

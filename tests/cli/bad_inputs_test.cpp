@@ -151,7 +151,7 @@ std::vector<BadCase> cases() {
                                   std::sin(0.7 * t) * std::sin(0.3 * t), std::cos(0.7 * t));
          });
        },
-       3, "only 1 static poses found; need at least 9"},
+       3, "only 1 static pose found; need at least 9"},
       {"every_pose_in_one_plane",
        // A still start, then 24 poses 15 deg apart, turning about x only.
        [](const TempDir& d) {

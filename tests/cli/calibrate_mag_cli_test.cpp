@@ -65,5 +65,41 @@ TEST(CalibrateMagCli, AlignedBlockCarriesTheRotationSigma) {
   EXPECT_NE(r.out.find("\"rotation_deg\""), std::string::npos) << r.out;
 }
 
+// sunsided's full-sphere session: an MPU-6050 tumbled by hand (no still poses) beside an
+// HMC5883L. The accelerometer cannot be calibrated from it; the refusal says how to get the
+// magnetometer alone, and --no-accel gives it, in its own frame.
+TEST(CalibrateMagCli, NoAccelCalibratesTheMagnetometerOfATumbleAlone) {
+  PLUMB_REQUIRE_DATA(acc, "mpu6050_hmc5883l_sunsided/full-sphere_mpu6050.csv");
+  PLUMB_REQUIRE_DATA(mag, "mpu6050_hmc5883l_sunsided/full-sphere_hmc5883l.csv");
+  TempDir dir;
+  const std::string out = dir.path("calib.yaml");
+  const std::string inputs = "--accel " + acc + " --mag " + mag + " -o " + out;
+  auto refused = run_cli("calibrate " + inputs);
+  EXPECT_EQ(refused.exit_code, 3) << refused.err;
+  EXPECT_NE(refused.err.find("add --no-accel"), std::string::npos) << refused.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+
+  auto r = run_cli("calibrate " + inputs + " --no-accel");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto cal = io::read_calibration(out);
+  EXPECT_FALSE(cal.accelerometer.has_value());
+  EXPECT_FALSE(cal.gyroscope.has_value());
+  ASSERT_TRUE(cal.magnetometer.has_value());
+  EXPECT_FALSE(cal.magnetometer->model.aligned_to_accelerometer);
+  ASSERT_TRUE(cal.magnetometer->fit.has_value());
+  EXPECT_LE(cal.magnetometer->fit->rmse_after, 0.5);  // percent of the field, as the library's
+}
+
+// --no-accel with nothing else to calibrate is a usage mistake, refused before any fit.
+TEST(CalibrateMagCli, NoAccelWithoutAMagnetometerIsRefused) {
+  PLUMB_REQUIRE_DATA(acc, "mpu6050_hmc5883l_sunsided/full-sphere_mpu6050.csv");
+  auto r = run_cli("calibrate " + acc + " --no-accel");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("--no-accel leaves nothing to calibrate (the log has no magnetometer"),
+            std::string::npos)
+      << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
 }  // namespace
 }  // namespace plumb

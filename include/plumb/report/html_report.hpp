@@ -77,6 +77,9 @@ struct MagSection {
   Series norm_before, norm_after;       ///< |m| over time [1]
   std::string before_model = "sphere fit";
   std::size_t samples = 0;  ///< samples in the log (before thinning)
+  /// The calibration is aligned: after is in the accelerometer's axes, before in the
+  /// magnetometer's own.
+  bool after_in_accel_frame = false;
 };
 
 /// Allan deviation of a still recording with the fitted model and the read-off points.
