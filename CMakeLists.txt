@@ -10,6 +10,9 @@ endif()
 option(PLUMB_TESTS "Build the tests" ${PLUMB_MASTER_PROJECT})
 option(PLUMB_BENCH "Build the benchmarks" ${PLUMB_MASTER_PROJECT})
 option(PLUMB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Precompiled headers for what nearly every file includes (Eigen above all): parsed once per
+# target instead of once per file, about 1.3 s of each file's compile on two cores.
+option(PLUMB_PCH "Precompile the common third-party headers" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -43,6 +46,10 @@ target_include_directories(plumb
 target_link_libraries(plumb PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp fmt::fmt)
 target_compile_definitions(plumb PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
 target_compile_options(plumb PRIVATE -Wall -Wextra -Wpedantic)
+if(PLUMB_PCH)
+  target_precompile_headers(plumb PRIVATE <Eigen/Dense> <Eigen/Geometry> <fmt/format.h>
+    <algorithm> <cmath> <functional> <optional> <string> <vector>)
+endif()
 
 # The command-line tool: a thin layer over the library.
 file(GLOB PLUMB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/plumb/*.cpp)
@@ -50,6 +57,10 @@ add_executable(plumb_cli ${PLUMB_APP_SOURCES})
 set_target_properties(plumb_cli PROPERTIES OUTPUT_NAME plumb)
 target_link_libraries(plumb_cli PRIVATE plumb::plumb CLI11::CLI11 fmt::fmt)
 target_compile_options(plumb_cli PRIVATE -Wall -Wextra -Wpedantic)
+if(PLUMB_PCH)
+  target_precompile_headers(plumb_cli PRIVATE <CLI/CLI.hpp> <Eigen/Dense> <fmt/format.h>
+    <optional> <string> <vector>)
+endif()
 
 if(PLUMB_TESTS)
   enable_testing()
