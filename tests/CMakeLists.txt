@@ -19,9 +19,4 @@ if(PLUMB_PCH)
   target_precompile_headers(plumb_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <Eigen/Geometry>
     <fmt/format.h> <cmath> <optional> <random> <string> <vector>)
 endif()
-if(PLUMB_SANITIZE)
-  # The tests' own code unoptimized under the sanitizers: it is a third of the build's time
-  # there and little of the run's (the library they call keeps the build type's -O1).
-  target_compile_options(plumb_tests PRIVATE -O0)
-endif()
 gtest_discover_tests(plumb_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
