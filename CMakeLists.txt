@@ -24,7 +24,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 if(PLUMB_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # UndefinedBehaviorSanitizer without its alignment, null and object-size checks: a null or
+  # out-of-bounds access is AddressSanitizer's to catch, and those checks in Eigen's inlined
+  # code were a third of the sanitized build's time. The fuzz targets keep them (fuzz/).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null,object-size
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -26,34 +26,25 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "PLUMB_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
 endif()
 
-if(PLUMB_SANITIZE)
-  # The whole build is sanitized already (and asserting, when its build type leaves NDEBUG out,
-  # as .ci/run's -O1 does): the library takes libFuzzer's coverage instrumentation as well and
-  # the targets fuzz it as it is, instead of compiling the readers a second time.
-  target_compile_options(plumb PRIVATE -fsanitize=fuzzer-no-link)
-  set(plumb_fuzz_lib plumb)
-else()
-  # The readers and what they use (core, io, models) compiled once more with coverage
-  # instrumentation for libFuzzer and with AddressSanitizer and UndefinedBehaviorSanitizer,
-  # so the normal library stays as it is.
-  file(GLOB PLUMB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
-    ${PROJECT_SOURCE_DIR}/src/core/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*.cpp
-    ${PROJECT_SOURCE_DIR}/src/models/*.cpp)
-  add_library(plumb_fuzz_readers STATIC ${PLUMB_FUZZ_LIB_SOURCES})
-  target_compile_features(plumb_fuzz_readers PUBLIC cxx_std_20)
-  target_include_directories(plumb_fuzz_readers
-    PUBLIC ${PROJECT_SOURCE_DIR}/include
-    PRIVATE ${PROJECT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR})
-  target_link_libraries(plumb_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
-  target_compile_definitions(plumb_fuzz_readers PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
-  # Assertions on whatever the build type (-UNDEBUG): Eigen's checks find what a release
-  # build would let pass silently.
-  target_compile_options(plumb_fuzz_readers PUBLIC
-    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer -g -O1 -UNDEBUG)
-  target_link_options(plumb_fuzz_readers PUBLIC -fsanitize=address,undefined)
-  set(plumb_fuzz_lib plumb_fuzz_readers)
-endif()
+# The readers and what they use (core, io, models) compiled once more with coverage
+# instrumentation for libFuzzer and with AddressSanitizer and UndefinedBehaviorSanitizer,
+# so the normal library stays as it is.
+file(GLOB PLUMB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/src/core/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*.cpp
+  ${PROJECT_SOURCE_DIR}/src/models/*.cpp)
+add_library(plumb_fuzz_readers STATIC ${PLUMB_FUZZ_LIB_SOURCES})
+target_compile_features(plumb_fuzz_readers PUBLIC cxx_std_20)
+target_include_directories(plumb_fuzz_readers
+  PUBLIC ${PROJECT_SOURCE_DIR}/include
+  PRIVATE ${PROJECT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR})
+target_link_libraries(plumb_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
+target_compile_definitions(plumb_fuzz_readers PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
+# Assertions on whatever the build type (-UNDEBUG): Eigen's checks find what a release
+# build would let pass silently.
+target_compile_options(plumb_fuzz_readers PUBLIC
+  -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+  -fno-omit-frame-pointer -gline-tables-only -O1 -UNDEBUG)
+target_link_options(plumb_fuzz_readers PUBLIC -fsanitize=address,undefined)
 
 set(PLUMB_FUZZ_DIR ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME fuzz.seeds
@@ -64,8 +55,7 @@ set_tests_properties(fuzz.seeds PROPERTIES FIXTURES_SETUP plumb_fuzz_seeds TIMEO
 math(EXPR plumb_fuzz_timeout "${PLUMB_FUZZ_SECONDS} + 120")
 foreach(name log_reader calibration_file imu_tk_calib line_parser)
   add_executable(fuzz_${name} ${name}_fuzz.cpp)
-  target_link_libraries(fuzz_${name} PRIVATE ${plumb_fuzz_lib} fmt::fmt)
-  target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer-no-link)
+  target_link_libraries(fuzz_${name} PRIVATE plumb_fuzz_readers)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_dependencies(plumb_tests fuzz_${name})
   # New inputs go to corpus/NAME (kept between runs), findings to artifacts/.
