@@ -8,6 +8,7 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/sim/random.hpp"
 
 namespace plumb::sim {
 
@@ -19,7 +20,7 @@ struct StillSimulator::Generators {
         gyro_walk(seed * 11 + 4) {}
   std::mt19937_64 accel_white, accel_walk, gyro_white, gyro_walk;
   std::normal_distribution<double> nd;
-  Eigen::Vector3d draw(std::mt19937_64& g) { return {nd(g), nd(g), nd(g)}; }
+  Eigen::Vector3d draw(std::mt19937_64& g) { return draw3(nd, g); }
 };
 
 StillSimulator::StillSimulator(const StillOptions& options)
