@@ -95,7 +95,7 @@ void ChooseAccelModel(benchmark::State& state) {
   truth.nonorthogonality << -0.0156, 0.0531, 0.0034;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> nd;
-  std::vector<plumb::calib::StillPose> poses(static_cast<std::size_t>(n));
+  std::vector<plumb::detect::StillPose> poses(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d u = plumb::sim::draw3(nd, rng).normalized();
     auto& p = poses[static_cast<std::size_t>(i)];

@@ -75,18 +75,18 @@ void ReportNoise1h(benchmark::State& state) {
   // per-sample envelopes and the page.
   std::mt19937_64 rng(3);
   std::normal_distribution<double> nd;
-  plumb::signal::AllanAccumulator acc(6);
+  plumb::noise::AllanAccumulator acc(6);
   double v[6];
   for (int i = 0; i < 100000; ++i) {
     for (double& c : v) c = nd(rng);
     acc.add(v);
   }
-  plumb::calib::NoiseAnalysis a;
+  plumb::noise::NoiseAnalysis a;
   a.source = "still_1h.csv";
   a.rate_hz = 200;
   a.samples = 720000;
   a.duration_s = 3600;
-  a.axes = plumb::calib::analyze_channels(
+  a.axes = plumb::noise::analyze_channels(
       acc, 200, {"accel x", "accel y", "accel z", "gyro x", "gyro y", "gyro z"},
       {false, false, false, true, true, true});
   std::size_t bytes = 0;

@@ -26,12 +26,13 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "PLUMB_FUZZ needs clang (libFuzzer); configure with CXX=clang++")
 endif()
 
-# The readers and what they use (core, io, models) compiled once more with coverage
+# The readers and what they use (core, io, models, the imu_tk format, the line parser) compiled once more with coverage
 # instrumentation for libFuzzer and with AddressSanitizer and UndefinedBehaviorSanitizer,
 # so the normal library stays as it is.
 file(GLOB PLUMB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/core/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*.cpp
-  ${PROJECT_SOURCE_DIR}/src/models/*.cpp)
+  ${PROJECT_SOURCE_DIR}/src/models/*.cpp ${PROJECT_SOURCE_DIR}/src/formats/imu_tk.cpp
+  ${PROJECT_SOURCE_DIR}/src/capture/line_parser.cpp)
 add_library(plumb_fuzz_readers STATIC ${PLUMB_FUZZ_LIB_SOURCES})
 target_compile_features(plumb_fuzz_readers PUBLIC cxx_std_20)
 target_include_directories(plumb_fuzz_readers

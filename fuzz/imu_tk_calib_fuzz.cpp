@@ -6,13 +6,13 @@
 #include <string>
 
 #include "fuzz_support.hpp"
-#include "plumb/io/imu_tk_calib.hpp"
+#include "plumb/formats/imu_tk.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   plumb::fuzz::refusals_allowed([&] {
-    const plumb::io::ImuTkTriad t = plumb::io::parse_imu_tk_calib(text, "fuzz.calib");
-    (void)plumb::io::parse_imu_tk_calib(plumb::io::to_imu_tk_calib(t), "rt");
+    const plumb::formats::ImuTkTriad t = plumb::formats::parse_imu_tk_calib(text, "fuzz.calib");
+    (void)plumb::formats::parse_imu_tk_calib(plumb::formats::to_imu_tk_calib(t), "rt");
   });
   return 0;
 }

@@ -11,8 +11,8 @@
 #include <string_view>
 #include <vector>
 
+#include "plumb/capture/line_parser.hpp"
 #include "plumb/core/error.hpp"
-#include "plumb/io/line_parser.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size < 2) return 0;
@@ -20,15 +20,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t c = data[1];
   const std::string_view stream(reinterpret_cast<const char*>(data) + 2, size - 2);
 
-  plumb::io::LineParserOptions o;
+  plumb::capture::LineParserOptions o;
   o.layout_lines = 2 + c % 8;
   o.max_layout_lines = o.layout_lines * (1 + (c >> 3) % 4);
   if ((c & 0x80) != 0) o.read.rate_hz = 50.0;
-  plumb::io::LineSplitter splitter((c & 0x40) != 0 ? 32 : 4096);
-  plumb::io::LineParser parser(o);
+  plumb::capture::LineSplitter splitter((c & 0x40) != 0 ? 32 : 4096);
+  plumb::capture::LineParser parser(o);
 
   std::vector<std::string> lines;
-  std::vector<plumb::io::LiveSample> samples;
+  std::vector<plumb::capture::LiveSample> samples;
   double last_t = -INFINITY;
   auto take = [&] {
     for (const auto& l : lines) parser.add_line(l, samples);

@@ -12,7 +12,7 @@
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/core/error.hpp"
-#include "plumb/export/equations.hpp"
+#include "plumb/formats/equations.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/report/calibration_report.hpp"
 #include "report_output.hpp"
@@ -39,7 +39,7 @@ struct CalibrateArgs {
   std::string acc_model = "seed9";
   bool no_accel = false;  // --no-accel: the magnetometer alone, in its own frame
   bool quiet = false;
-  bool json = false;  // the summary as JSON on stdout (export/run_summary.hpp), no text
+  bool json = false;  // the summary as JSON on stdout (run_summary.hpp), no text
   MagArgs mag;
   ReportOutput report;
 };
@@ -187,7 +187,7 @@ void print_accel(const CalibrateArgs& args, const io::ImuLog& log,
   print_accel_extra(m, fit.extra_sigma, in_u, out_u);
   fmt::print("compensation (acc_n raw in {}, ACC_f calibrated in {}{}):\n", in_u, out_u,
              m.needs_temperature() ? ", temp in degC" : "");
-  for (const auto& e : exporters::accel_equations(m)) fmt::print("  {}\n", e);
+  for (const auto& e : formats::accel_equations(m)) fmt::print("  {}\n", e);
 }
 
 io::AccelBlock accel_block(const calib::AccelCalibration& cal) {
@@ -266,7 +266,7 @@ void print_gyro(const CalibrateArgs& args, const calib::GyroCalibration& g, Acce
       "compensation (gyr_n raw in {}, GYR_f calibrated in {}{}):\n", in_u, out_u,
       gs ? fmt::format(", ACC_f the calibrated accelerometer in {}", to_string(acc_units)) : "");
   for (const auto& e :
-       exporters::gyro_equations(m, -1, accel_factor(acc_units, AccelUnits::kMetersPerSecond2)))
+       formats::gyro_equations(m, -1, accel_factor(acc_units, AccelUnits::kMetersPerSecond2)))
     fmt::print("  {}\n", e);
 }
 
@@ -280,7 +280,7 @@ io::GyroBlock gyro_block(const calib::GyroCalibration& g) {
   return b;
 }
 
-void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
+void run(const CalibrateArgs& args, RunSummary& summary) {
   auto report_file = args.report.open(args.log.inputs());
   const io::ImuLog log = args.log.read();
   summary.log = log.source;
@@ -385,7 +385,7 @@ void run(const CalibrateArgs& args, exporters::RunSummary& summary) {
   if (acc && acc->model_choice)
     for (std::size_t i = 0; i < acc->model_choice->trials.size(); ++i) {
       const auto& t = acc->model_choice->trials[i];
-      exporters::RunSummary::ModelTrial row;
+      RunSummary::ModelTrial row;
       row.model = std::string(models::to_string(t.kind));
       row.parameters = t.parameters;
       if (t.fit) {
@@ -486,7 +486,7 @@ void add_calibrate(CLI::App& app) {
   args->mag.add_to(*sub);
   args->report.add_to(*sub);
   sub->callback([args] {
-    exporters::RunSummary summary;
+    RunSummary summary;
     summary.command = "calibrate";
     run_with_summary(args->json, summary, [&] { run(*args, summary); });
   });

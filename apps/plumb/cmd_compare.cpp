@@ -6,9 +6,9 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "plumb/calib/compare.hpp"
+#include "plumb/eval/compare.hpp"
+#include "plumb/formats/imu_tk.hpp"
 #include "plumb/io/calibration_file.hpp"
-#include "plumb/io/imu_tk_calib.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -26,9 +26,9 @@ io::CalibrationFile load_calibration_spec(const std::string& spec, const io::Cal
                                           const std::string& imu_tk_gyro_out) {
   if (spec.find(".calib") == std::string::npos) return io::read_calibration(spec);
   const auto comma = spec.find(',');
-  const auto acc = io::read_imu_tk_calib(spec.substr(0, comma));
-  std::optional<io::ImuTkTriad> gyr;
-  if (comma != std::string::npos) gyr = io::read_imu_tk_calib(spec.substr(comma + 1));
+  const auto acc = formats::read_imu_tk_calib(spec.substr(0, comma));
+  std::optional<formats::ImuTkTriad> gyr;
+  if (comma != std::string::npos) gyr = formats::read_imu_tk_calib(spec.substr(comma + 1));
   const AccelUnits ain =
       other && other->accelerometer ? other->accelerometer->model.input_units : AccelUnits::kCounts;
   const GyroUnits gin =
@@ -37,7 +37,7 @@ io::CalibrationFile load_calibration_spec(const std::string& spec, const io::Cal
   const auto gout = parse_gyro_units(imu_tk_gyro_out);
   if (!aout || !gout)
     throw CLI::ValidationError("--imu-tk-*-units", "expected m/s^2 or g, rad/s or deg/s");
-  return io::from_imu_tk(acc, gyr ? &*gyr : nullptr, ain, *aout, gin, *gout);
+  return formats::from_imu_tk(acc, gyr ? &*gyr : nullptr, ain, *aout, gin, *gout);
 }
 
 namespace {
@@ -50,7 +50,7 @@ std::string v3(const Eigen::Vector3d& v) {
 
 void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b,
                       const io::ImuLog& log, const std::string& name_a, const std::string& name_b) {
-  const auto c = calib::compare_calibrations(a, b, log);
+  const auto c = eval::compare_calibrations(a, b, log);
   fmt::print("compare on {} ({} still poses, {} motions)\n", log.source, c.poses, c.motions);
   fmt::print("  A: {}\n  B: {}\n", name_a, name_b);
   const auto& ma = a.accelerometer->model;

@@ -1,5 +1,5 @@
 // plumb export: a calibration file as a C header, Kalibr's imu.yaml, imu_tk's .calib files or
-// JSON. Parses flags, calls plumb::exporters / plumb::io, prints or writes.
+// JSON. Parses flags, calls plumb::formats / plumb::io, prints or writes.
 
 #include <fmt/format.h>
 
@@ -12,11 +12,11 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/core/error.hpp"
-#include "plumb/export/c_header.hpp"
-#include "plumb/export/json.hpp"
-#include "plumb/export/kalibr.hpp"
+#include "plumb/formats/c_header.hpp"
+#include "plumb/formats/imu_tk.hpp"
+#include "plumb/formats/json.hpp"
+#include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
-#include "plumb/io/imu_tk_calib.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -36,14 +36,14 @@ struct Output {
 std::vector<Output> render(const ExportArgs& a, const io::CalibrationFile& cal) {
   const std::string& src = a.calibration;
   if (a.format == "c") {
-    const auto type = a.type == "double" ? exporters::CType::kDouble : exporters::CType::kFloat;
-    return {{a.output, "", exporters::c_header(cal, type, a.prefix, src)}};
+    const auto type = a.type == "double" ? formats::CType::kDouble : formats::CType::kFloat;
+    return {{a.output, "", formats::c_header(cal, type, a.prefix, src)}};
   }
-  if (a.format == "json") return {{a.output, "", exporters::to_json(cal)}};
+  if (a.format == "json") return {{a.output, "", formats::to_json(cal)}};
   if (a.format == "kalibr") {
-    std::optional<exporters::KalibrNoiseKeys> noise;
-    if (!a.noise.empty()) noise = exporters::read_kalibr_noise(a.noise);
-    return {{a.output, "", exporters::kalibr_yaml(cal, noise ? &*noise : nullptr, src)}};
+    std::optional<formats::KalibrNoiseKeys> noise;
+    if (!a.noise.empty()) noise = formats::read_kalibr_noise(a.noise);
+    return {{a.output, "", formats::kalibr_yaml(cal, noise ? &*noise : nullptr, src)}};
   }
   PLUMB_ENSURE(a.format == "imu_tk", "format checked by the parser");
   if (!cal.accelerometer && !cal.gyroscope)
@@ -58,13 +58,13 @@ std::vector<Output> render(const ExportArgs& a, const io::CalibrationFile& cal) 
                    fmt::format("acc.calib (accelerometer, {} -> {})",
                                to_string(cal.accelerometer->model.input_units),
                                to_string(cal.accelerometer->model.output_units)),
-                   io::to_imu_tk_calib(io::accel_to_imu_tk(*cal.accelerometer))});
+                   formats::to_imu_tk_calib(formats::accel_to_imu_tk(*cal.accelerometer))});
   if (cal.gyroscope)
     out.push_back({base.empty() ? "" : base + "_gyro.calib",
                    fmt::format("gyro.calib (gyroscope, {} -> {}, in the accelerometer frame)",
                                to_string(cal.gyroscope->model.input_units),
                                to_string(cal.gyroscope->model.output_units)),
-                   io::to_imu_tk_calib(io::gyro_to_imu_tk(*cal.gyroscope))});
+                   formats::to_imu_tk_calib(formats::gyro_to_imu_tk(*cal.gyroscope))});
   return out;
 }
 

@@ -6,8 +6,8 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "plumb/calib/still_pose.hpp"
-#include "plumb/signal/static_detector.hpp"
+#include "plumb/detect/static_detector.hpp"
+#include "plumb/detect/still_pose.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -32,17 +32,17 @@ void run(const InspectArgs& args) {
              log.has_gyro() ? "gyroscope " : "", log.has_mag() ? "magnetometer " : "",
              log.has_temp() ? "temperature" : "");
   if (!log.has_accel() && !log.has_gyro()) return;
-  signal::StaticDetectorOptions o;
+  detect::StaticDetectorOptions o;
   o.window_s = args.window_s;
   o.min_pose_s = args.min_pose_s;
   o.min_still_start_s = args.min_still_start_s;
-  signal::StaticDetector det(log, o);
+  detect::StaticDetector det(log, o);
   const auto start = det.still_start();
   fmt::print("still start: {:.2f} - {:.2f} s ({:.1f} s); variance norm accel {:.4g}{}\n",
              log.t_s[start.range.begin], log.t_s[start.range.end - 1],
              log.t_s[start.range.end - 1] - log.t_s[start.range.begin], start.accel_variance,
              log.has_gyro() ? fmt::format(", gyro {:.4g}", start.gyro_variance) : "");
-  const auto poses = calib::summarize_poses(log, det.intervals(start, args.threshold), 2.0);
+  const auto poses = detect::summarize_poses(log, det.intervals(start, args.threshold), 2.0);
   fmt::print("still intervals at {:g} x the still start's variance: {}\n", args.threshold,
              poses.size());
   fmt::print("  {:>4}  {:>9}  {:>9}  {:>7}  {:>34}  {:>30}\n", "#", "start [s]", "end [s]",

@@ -11,11 +11,11 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "plumb/calib/noise_analysis.hpp"
 #include "plumb/core/error.hpp"
-#include "plumb/export/adev_plot.hpp"
+#include "plumb/formats/kalibr_noise.hpp"
 #include "plumb/io/calibration_file.hpp"
-#include "plumb/io/kalibr_yaml.hpp"
+#include "plumb/noise/noise_analysis.hpp"
+#include "plumb/report/adev_plot.hpp"
 #include "plumb/report/calibration_report.hpp"
 #include "plumb/sim/still_simulator.hpp"
 #include "report_output.hpp"
@@ -33,7 +33,7 @@ struct NoiseArgs {
   int points_per_decade = 10;
   double max_tau_fraction = 0.1;
   bool progress = false, quiet = false;
-  bool json = false;  // the summary as JSON on stdout (export/run_summary.hpp), no text
+  bool json = false;  // the summary as JSON on stdout (run_summary.hpp), no text
   ReportOutput report;
 };
 
@@ -52,7 +52,7 @@ io::ReadOptions read_options(const LogArgs& a) {
 
 std::string sci(double v) { return fmt::format("{:.4g}", v); }
 
-void print_summary(const calib::NoiseAnalysis& r) {
+void print_summary(const noise::NoiseAnalysis& r) {
   fmt::print("plumb {} noise\n", PLUMB_VERSION);
   fmt::print("log:      {} ({} samples, {:.6g} Hz, {:.1f} s{})\n", r.source, r.samples, r.rate_hz,
              r.duration_s, r.segments > 1 ? fmt::format(", {} pieces", r.segments) : "");
@@ -92,8 +92,8 @@ void print_summary(const calib::NoiseAnalysis& r) {
   }
 }
 
-void run_noise(const NoiseArgs& a, exporters::RunSummary& summary) {
-  calib::NoiseAnalysisOptions o;
+void run_noise(const NoiseArgs& a, RunSummary& summary) {
+  noise::NoiseAnalysisOptions o;
   o.read = read_options(a.log);
   if (!a.log.acc_units.empty()) {
     o.accel_units = parse_accel_units(a.log.acc_units);
@@ -136,9 +136,9 @@ void run_noise(const NoiseArgs& a, exporters::RunSummary& summary) {
   report::StreamedTraces traces;
   if (report_file)
     o.on_sample = [&traces](std::size_t i, const double* v, std::size_t n) { traces.add(i, v, n); };
-  const calib::NoiseAnalysis r = a.log.log.empty()
-                                     ? calib::analyze_still_logs({a.log.accel, a.log.gyro, ""}, o)
-                                     : calib::analyze_still_log(a.log.log, o);
+  const noise::NoiseAnalysis r = a.log.log.empty()
+                                     ? noise::analyze_still_logs({a.log.accel, a.log.gyro, ""}, o)
+                                     : noise::analyze_still_log(a.log.log, o);
   summary.log = r.source;
   summary.samples = r.samples;
   summary.rate_hz = r.rate_hz;
@@ -151,7 +151,7 @@ void run_noise(const NoiseArgs& a, exporters::RunSummary& summary) {
     for (const auto& n : ax.fit.notes) note(a.quiet, fmt::format("{}: {}", ax.name, n));
   if (!a.quiet && !a.json) print_summary(r);
   if (!a.output.empty()) {
-    io::KalibrImuNoise k = r.kalibr();
+    formats::KalibrImuNoise k = r.kalibr();
     k.rostopic = a.rostopic;
     k.header_comments.push_back(
         fmt::format("written by plumb {} noise from {}", PLUMB_VERSION, r.source));
@@ -159,20 +159,20 @@ void run_noise(const NoiseArgs& a, exporters::RunSummary& summary) {
         fmt::format("{} samples at {:.6g} Hz ({:.1f} s); weighted fit of the Allan variance "
                     "3Q^2/tau^2 + N^2/tau + (2ln2/pi)B^2 + K^2 tau/3 + R^2 tau^2/2",
                     r.samples, r.rate_hz, r.duration_s));
-    io::write_kalibr_yaml(a.output, k, inputs);
+    formats::write_kalibr_yaml(a.output, k, inputs);
     summary.written.push_back(a.output);
     note(a.quiet, fmt::format("wrote {} (Kalibr imu.yaml)", a.output));
   }
   if (!a.csv.empty()) {
-    io::write_file_atomic(a.csv, exporters::adev_csv(r), inputs);
+    io::write_file_atomic(a.csv, report::adev_csv(r), inputs);
     summary.written.push_back(a.csv);
     note(a.quiet, fmt::format("wrote {} (Allan deviation per axis)", a.csv));
   }
   if (!a.plot.empty()) {
     io::write_file_atomic(
         a.plot,
-        exporters::adev_svg(r, fmt::format("Allan deviation: {} ({:.6g} Hz, {:.0f} s)", r.source,
-                                           r.rate_hz, r.duration_s)),
+        report::adev_svg(r, fmt::format("Allan deviation: {} ({:.6g} Hz, {:.0f} s)", r.source,
+                                        r.rate_hz, r.duration_s)),
         inputs);
     summary.written.push_back(a.plot);
     note(a.quiet, fmt::format("wrote {} (plot)", a.plot));
@@ -257,7 +257,7 @@ void add_noise(CLI::App& app) {
                 "Print the summary as JSON on stdout instead of text, also on failure (for "
                 "scripts; see the README)");
   sub->callback([a] {
-    exporters::RunSummary summary;
+    RunSummary summary;
     summary.command = "noise";
     run_with_summary(a->json, summary, [&] { run_noise(*a, summary); });
   });

@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include "commands.hpp"
-#include "plumb/calib/plan.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
+#include "plumb/plan/plan.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -29,8 +29,8 @@ struct PlanArgs {
   std::string acc_model = "seed9";
 };
 
-void print_gyro(const PlanArgs& a, const calib::AccelPlanOptions& protocol) {
-  calib::GyroPlanOptions o;
+void print_gyro(const PlanArgs& a, const plan::AccelPlanOptions& protocol) {
+  plan::GyroPlanOptions o;
   o.protocol = protocol;
   const double to_rad = a.gyro_units == "deg/s" ? 1.0 / kDegPerRad : 1.0;
   o.gyro_noise_density = a.gyro_noise * to_rad;
@@ -38,7 +38,7 @@ void print_gyro(const PlanArgs& a, const calib::AccelPlanOptions& protocol) {
   o.fit_bias = a.gyro_bias == "fit";
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("plan", why);
-  const calib::GyroPlan plan = calib::plan_gyro(o);
+  const plan::GyroPlan plan = plan::plan_gyro(o);
   const std::string& u = a.gyro_units;
   fmt::print("\ngyroscope\n");
   fmt::print("motions:  {} ({}), move {:g} s ({:.3g} s integrated); bias: {}\n", plan.motions,
@@ -54,7 +54,7 @@ void print_gyro(const PlanArgs& a, const calib::AccelPlanOptions& protocol) {
              plan.turned_rad[0] * kDegPerRad, plan.turned_rad[1] * kDegPerRad,
              plan.turned_rad[2] * kDegPerRad);
   fmt::print("{:<8}{:>14}  {}\n", "param", "1-sigma", "units");
-  const auto& names = calib::gyro_param_names();
+  const auto& names = plan::gyro_param_names();
   for (int k = 0; k < 12; ++k) {
     const auto& name = names[static_cast<std::size_t>(k)];
     if (k < 3)
@@ -69,7 +69,7 @@ void print_gyro(const PlanArgs& a, const calib::AccelPlanOptions& protocol) {
 }
 
 void run(const PlanArgs& a) {
-  calib::AccelPlanOptions o;
+  plan::AccelPlanOptions o;
   o.poses = a.poses;
   o.hold_s = a.hold_s;
   o.still_start_s = a.still_start_s;
@@ -82,11 +82,11 @@ void run(const PlanArgs& a) {
     if (!in) throw InputError(fmt::format("{}: cannot open", a.directions));
     std::ostringstream text;
     text << in.rdbuf();
-    o.directions = calib::parse_plan_directions(text.str(), a.directions);
+    o.directions = plan::parse_plan_directions(text.str(), a.directions);
   }
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("plan", why);
-  const calib::AccelPlan plan = calib::plan_accel(o);
+  const plan::AccelPlan plan = plan::plan_accel(o);
 
   const std::string& u = a.units;
   fmt::print("plumb {} plan: accelerometer\n", PLUMB_VERSION);
@@ -103,7 +103,7 @@ void run(const PlanArgs& a) {
       "refuses above {:g}x)\n\n",
       plan.condition_number, plan.worst_amplification, o.warn_amplification, o.max_amplification);
   fmt::print("{:<8}{:>14}  {}\n", "param", "1-sigma", "units");
-  const auto& names = calib::accel_param_names();
+  const auto& names = plan::accel_param_names();
   for (int k = 0; k < 9; ++k) {
     if (k < 3)
       fmt::print("{:<8}{:>14.4g}  {}\n", names[k], plan.sigma[k], u);

@@ -19,12 +19,12 @@
 #include "common.hpp"
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
-#include "plumb/calib/live_session.hpp"
+#include "plumb/capture/line_parser.hpp"
+#include "plumb/capture/live_session.hpp"
+#include "plumb/capture/serial_port.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
-#include "plumb/io/line_parser.hpp"
-#include "plumb/io/serial_port.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -115,7 +115,7 @@ struct Frame {
   }
 };
 
-std::string cell_mark(const calib::LiveSession& s, int cell, int now, int next) {
+std::string cell_mark(const capture::LiveSession& s, int cell, int now, int next) {
   if (cell == now) return "*";
   const int n = s.cell_counts()[static_cast<std::size_t>(cell)];
   if (n > 0) return n > 9 ? "9" : fmt::format("{}", n);
@@ -142,8 +142,8 @@ std::vector<std::string> wrap(const std::string& text, std::size_t width) {
   return out;
 }
 
-Frame render(const RecordArgs& a, const std::string& source, const calib::LiveSession& s,
-             const io::LineParser& p, double wall_s, bool enter_ends) {
+Frame render(const RecordArgs& a, const std::string& source, const capture::LiveSession& s,
+             const capture::LineParser& p, double wall_s, bool enter_ends) {
   Frame f;
   f.add(fmt::format("plumb record  {} -> {}", source, a.output));
   f.add(fmt::format("{:.1f} s recorded ({:.0f} s wall)  {} lines  {} bad  {} samples",
@@ -151,28 +151,28 @@ Frame render(const RecordArgs& a, const std::string& source, const calib::LiveSe
   f.add("");
   std::string state;
   switch (s.state()) {
-    case calib::LiveState::kWaiting:
+    case capture::LiveState::kWaiting:
       state = p.layout() ? "WAITING FOR DATA" : "WAITING FOR DATA (reading the layout)";
       break;
-    case calib::LiveState::kStillStart:
+    case capture::LiveState::kStillStart:
       state = fmt::format("STILL START: keep it still {:.1f} s more", s.still_start_remaining_s());
       break;
-    case calib::LiveState::kStill:
+    case capture::LiveState::kStill:
       state = s.still_for_s() < a.min_hold_s
                   ? fmt::format("HOLD STILL  {:.1f} s (a pose after {:.1f} s)", s.still_for_s(),
                                 a.min_hold_s)
                   : fmt::format("HOLD STILL  {:.1f} s  pose captured: turn to the next",
                                 s.still_for_s());
       break;
-    case calib::LiveState::kMoving:
+    case capture::LiveState::kMoving:
       state = "MOVING";
       break;
   }
   f.add("state:     " + state);
   f.add(fmt::format("poses:     {} of {}", s.poses().size(), a.min_poses));
-  const int need = static_cast<int>(std::ceil(a.min_coverage * calib::kCoverageCells - 1e-9));
+  const int need = static_cast<int>(std::ceil(a.min_coverage * capture::kCoverageCells - 1e-9));
   f.add(fmt::format("coverage:  {} of {} direction cells (need {})", s.cells_covered(),
-                    calib::kCoverageCells, need));
+                    capture::kCoverageCells, need));
   if (s.has_gyro())
     f.add(fmt::format("rotation:  about x {:.0f}  y {:.0f}  z {:.0f} deg (need {:.0f} each)",
                       s.rotation_deg()[0], s.rotation_deg()[1], s.rotation_deg()[2],
@@ -195,7 +195,7 @@ Frame render(const RecordArgs& a, const std::string& source, const calib::LiveSe
   else if (!s.still_start_done())
     f.add("next:      keep the sensor still on the table");
   else if (next >= 0)
-    f.add("next:      turn the sensor so that " + calib::coverage_cell_name(next) + " points up");
+    f.add("next:      turn the sensor so that " + capture::coverage_cell_name(next) + " points up");
   else
     f.add("next:      any new orientation");
   f.add("");
@@ -204,7 +204,7 @@ Frame render(const RecordArgs& a, const std::string& source, const calib::LiveSe
   std::string head = "             ";
   for (const char* az : kAz) head += fmt::format("{:<6}", az);
   f.add(head);
-  const int now = s.samples() > 0 ? calib::coverage_cell_of(s.current_direction()) : -1;
+  const int now = s.samples() > 0 ? capture::coverage_cell_of(s.current_direction()) : -1;
   auto ring = [&](const char* name, int first) {
     std::string row = fmt::format("  {:<11}", name);
     for (int k = 0; k < 8; ++k) row += fmt::format("{:<6}", cell_mark(s, first + k, now, next));
@@ -215,7 +215,7 @@ Frame render(const RecordArgs& a, const std::string& source, const calib::LiveSe
   ring("level", 9);
   ring("-Z, 45 up", 17);
   f.add(fmt::format("  {:<11}{:>24}{}", "-Z", "",
-                    cell_mark(s, calib::kCoverageCells - 1, now, next)));
+                    cell_mark(s, capture::kCoverageCells - 1, now, next)));
   f.add("");
   if (completion.complete) {
     f.add("COMPLETE: stopping to calibrate");
@@ -326,13 +326,13 @@ void run(const RecordArgs& a) {
   if (!a.port.empty() && std::filesystem::exists(a.output) &&
       std::filesystem::equivalent(a.port, a.output))
     throw InputError(fmt::format("{}: refusing to write over the port", a.output));
-  if (!io::is_supported_baud(a.baud))
+  if (!capture::is_supported_baud(a.baud))
     throw CLI::ValidationError("--baud", fmt::format("{} is not a supported baud rate", a.baud));
   const double timeout_s = parse_duration_s(a.timeout);
   const std::string cal_path =
       a.calibration.empty() ? default_calibration_path(a.output) : a.calibration;
 
-  calib::LiveSessionOptions so;
+  capture::LiveSessionOptions so;
   so.min_poses = a.min_poses;
   so.min_coverage = a.min_coverage;
   so.min_rotation_deg = a.min_rotation_deg;
@@ -340,10 +340,11 @@ void run(const RecordArgs& a) {
   so.min_hold_s = a.min_hold_s;
   std::string why;
   if (!so.IsValid(&why)) throw CLI::ValidationError("record", why);
-  io::LineParserOptions po;
+  capture::LineParserOptions po;
   po.read = read_options(a);
 
-  io::FdReader src = a.use_stdin ? io::stdin_reader() : io::open_serial_port(a.port, a.baud);
+  capture::FdReader src =
+      a.use_stdin ? capture::stdin_reader() : capture::open_serial_port(a.port, a.baud);
   const std::string source = a.use_stdin ? std::string("stdin") : a.port;
   const int out = ::open(a.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (out < 0)
@@ -391,11 +392,11 @@ void run(const RecordArgs& a) {
     write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
   }
 
-  io::LineSplitter splitter;
-  io::LineParser parser(po);
-  calib::LiveSession session(so);
+  capture::LineSplitter splitter;
+  capture::LineParser parser(po);
+  capture::LiveSession session(so);
   std::vector<std::string> lines;
-  std::vector<io::LiveSample> samples;
+  std::vector<capture::LiveSample> samples;
   std::string raw_tail;  // bytes after the last newline, saved when their line ends
   std::vector<char> buf(1 << 16);
   const auto t0 = std::chrono::steady_clock::now();
@@ -406,7 +407,7 @@ void run(const RecordArgs& a) {
   std::size_t announced = 0;
   End end = End::kClosed;
 
-  auto consume = [&](std::vector<io::LiveSample>& got) {
+  auto consume = [&](std::vector<capture::LiveSample>& got) {
     for (const auto& s : got) {
       const bool g = s.gyro_raw.allFinite();
       session.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
@@ -425,13 +426,13 @@ void run(const RecordArgs& a) {
       announced = session.poses().size();
       note(a.quiet,
            fmt::format("pose {} at {:.1f} s, coverage {} of {} cells", announced,
-                       session.elapsed_s(), session.cells_covered(), calib::kCoverageCells));
+                       session.elapsed_s(), session.cells_covered(), capture::kCoverageCells));
     }
   };
 
   while (true) {
-    const io::ReadResult r = src.read_some(buf.data(), buf.size(), 100);
-    if (r.status == io::ReadStatus::kData) {
+    const capture::ReadResult r = src.read_some(buf.data(), buf.size(), 100);
+    if (r.status == capture::ReadStatus::kData) {
       const std::string_view chunk(buf.data(), r.bytes);
       // Save through the last newline of the chunk: whole lines, each written as it ends.
       const std::size_t nl = chunk.rfind('\n');
@@ -451,7 +452,7 @@ void run(const RecordArgs& a) {
       end = End::kComplete;
       break;
     }
-    if (r.status == io::ReadStatus::kClosed) {
+    if (r.status == capture::ReadStatus::kClosed) {
       end = End::kClosed;
       break;
     }
@@ -497,7 +498,7 @@ void run(const RecordArgs& a) {
   fmt::print("record: {} lines{}, {} samples over {:.1f} s, saved to {}\n", parser.lines(), bad,
              parser.samples(), session.elapsed_s(), a.output);
   fmt::print("record: {} poses, coverage {} of {} cells{}\n", session.poses().size(),
-             session.cells_covered(), calib::kCoverageCells,
+             session.cells_covered(), capture::kCoverageCells,
              session.has_gyro() ? fmt::format(", rotation about x/y/z {:.0f}/{:.0f}/{:.0f} deg",
                                               session.rotation_deg()[0], session.rotation_deg()[1],
                                               session.rotation_deg()[2])

@@ -80,21 +80,20 @@ io::ImuLog LogArgs::read() const {
 
 std::vector<std::string> LogArgs::inputs() const { return {log, accel, gyro, mag}; }
 
-void run_with_summary(bool json, exporters::RunSummary& summary,
-                      const std::function<void()>& body) {
+void run_with_summary(bool json, RunSummary& summary, const std::function<void()>& body) {
   if (!json) return body();
   auto failed = [&](ExitCode code, const char* what) {
     summary.exit_code = code;
     summary.error = what;
     summary.calibration.reset();  // nothing was fitted that may be used
     summary.noise.reset();
-    fmt::print("{}", exporters::to_json(summary));
+    fmt::print("{}", summary_json(summary));
     std::fflush(stdout);
   };
   try {
     body();
   } catch (const Error& e) {
-    failed(e.exit_code(), e.what());
+    failed(exit_code_of(e), message_of(e).c_str());
     throw;
   } catch (const CLI::Error& e) {
     failed(ExitCode::kUsage, e.what());
@@ -103,7 +102,7 @@ void run_with_summary(bool json, exporters::RunSummary& summary,
     failed(ExitCode::kInternal, e.what());
     throw;
   }
-  fmt::print("{}", exporters::to_json(summary));
+  fmt::print("{}", summary_json(summary));
 }
 
 void note(bool quiet, const std::string& line) {

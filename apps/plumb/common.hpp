@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "plumb/export/run_summary.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "run_summary.hpp"
 
 namespace plumb::cli {
 
@@ -44,7 +44,7 @@ void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b
 /// Runs a subcommand's body; with `json` prints `summary` as JSON on stdout afterwards, also
 /// when the body throws: the error goes into the summary and is rethrown, so main still
 /// prints its one line and exits with its code.
-void run_with_summary(bool json, exporters::RunSummary& summary, const std::function<void()>& body);
+void run_with_summary(bool json, RunSummary& summary, const std::function<void()>& body);
 
 /// Prints to stderr unless quiet.
 void note(bool quiet, const std::string& line);

@@ -1,11 +1,12 @@
 // plumb: calibrate inertial sensors without a turntable. A thin layer over the library:
-// parse flags, call plumb::, print. Exit codes: see plumb::ExitCode and the README.
+// parse flags, call plumb::, print. Exit codes: see errors.hpp and the README.
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
 
 #include "commands.hpp"
+#include "errors.hpp"
 #include "plumb/core/error.hpp"
 #include "report_output.hpp"
 
@@ -34,13 +35,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "plumb: %s\n", e.what());
-    return static_cast<int>(plumb::ExitCode::kUsage);
+    return static_cast<int>(plumb::cli::ExitCode::kUsage);
   } catch (const plumb::Error& e) {
-    std::fprintf(stderr, "plumb: %s\n", e.what());
-    return static_cast<int>(e.exit_code());
+    std::fprintf(stderr, "plumb: %s\n", plumb::cli::message_of(e).c_str());
+    return static_cast<int>(plumb::cli::exit_code_of(e));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "plumb: internal error: %s\n", e.what());
-    return static_cast<int>(plumb::ExitCode::kInternal);
+    return static_cast<int>(plumb::cli::ExitCode::kInternal);
   }
   return 0;
 }

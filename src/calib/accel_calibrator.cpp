@@ -17,15 +17,15 @@ AccelUnits detect_accel_units(double norm) {
 }
 
 AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::AccelModel& model,
-                                        const signal::StaticDetectorOptions& detector_options,
+                                        const detect::StaticDetectorOptions& detector_options,
                                         double threshold_factor, double merge_angle_deg) {
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
   AccelCalibration out;
-  signal::StaticDetector detector(log, detector_options);
+  detect::StaticDetector detector(log, detector_options);
   out.still_start = detector.still_start();
   out.threshold_factor = threshold_factor;
-  out.poses =
-      summarize_poses(log, detector.intervals(out.still_start, threshold_factor), merge_angle_deg);
+  out.poses = detect::summarize_poses(log, detector.intervals(out.still_start, threshold_factor),
+                                      merge_angle_deg);
   out.fit.model = model;
   out.fit.message = "given, not fitted";
   out.fit.gravity = model.output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
@@ -46,9 +46,10 @@ namespace {
 // The pose that holds the still start, cut by time into pieces of about `piece_s` (at most
 // 12), each marked piece_of that pose: its warm-up drift is what the temperature model
 // needs. The other poses are kept whole.
-std::vector<StillPose> cut_still_start(const io::ImuLog& log, const std::vector<StillPose>& poses,
-                                       const signal::StillStart& start, double piece_s) {
-  std::vector<StillPose> out;
+std::vector<detect::StillPose> cut_still_start(const io::ImuLog& log,
+                                               const std::vector<detect::StillPose>& poses,
+                                               const detect::StillStart& start, double piece_s) {
+  std::vector<detect::StillPose> out;
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const auto& pose = poses[i];
     const std::size_t lo = std::max(pose.range.begin, start.range.begin);
@@ -60,7 +61,7 @@ std::vector<StillPose> cut_still_start(const io::ImuLog& log, const std::vector<
       out.push_back(pose);
       continue;
     }
-    std::vector<signal::SampleRange> ranges;
+    std::vector<detect::SampleRange> ranges;
     for (const auto& part : pose.parts) {
       const double part_s = log.t_s[part.end - 1] - log.t_s[part.begin];
       const auto cuts = static_cast<std::size_t>(std::max(1.0, std::floor(part_s / length)));
@@ -68,7 +69,7 @@ std::vector<StillPose> cut_still_start(const io::ImuLog& log, const std::vector<
         ranges.push_back(
             {part.begin + part.size() * c / cuts, part.begin + part.size() * (c + 1) / cuts});
     }
-    for (auto piece : summarize_poses(log, ranges, 0.0)) {
+    for (auto piece : detect::summarize_poses(log, ranges, 0.0)) {
       piece.piece_of = static_cast<int>(i);
       out.push_back(std::move(piece));
     }
@@ -81,7 +82,7 @@ std::vector<StillPose> cut_still_start(const io::ImuLog& log, const std::vector<
 AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
   AccelCalibration out;
-  signal::StaticDetector detector(log, options.detector);
+  detect::StaticDetector detector(log, options.detector);
   out.still_start = detector.still_start();
 
   AccelFitOptions fit = options.fit;
@@ -90,7 +91,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   } else if (log.accel_units) {
     fit.input_units = *log.accel_units;
   } else {
-    const auto start = summarize_poses(log, {out.still_start.range});
+    const auto start = detect::summarize_poses(log, {out.still_start.range});
     const double norm = start.front().accel_mean_raw.norm();
     fit.input_units = detect_accel_units(norm);
     out.notes.push_back(fmt::format(
@@ -110,12 +111,12 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   PLUMB_ENSURE(!factors.empty(), "no threshold factors to try");
 
   // Poses flattened against the accelerometer's range read a wrong |a|: left out, counted.
-  const AccelExtremes extremes = accel_extremes(log);
-  auto drop_saturated = [&](std::vector<StillPose>& poses) {
+  const detect::AccelExtremes extremes = detect::accel_extremes(log);
+  auto drop_saturated = [&](std::vector<detect::StillPose>& poses) {
     std::string note;
     std::size_t dropped = 0;
     for (auto it = poses.begin(); it != poses.end();) {
-      const unsigned axes = saturated_axes(log, *it, extremes);
+      const unsigned axes = detect::saturated_axes(log, *it, extremes);
       if (axes == 0) {
         ++it;
         continue;
@@ -137,14 +138,14 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
 
   std::optional<std::size_t> best;
   std::vector<std::string> trial_saturation(factors.size());
-  std::vector<std::vector<StillPose>> trial_poses(factors.size());
+  std::vector<std::vector<detect::StillPose>> trial_poses(factors.size());
   std::vector<AccelFitSummary> trial_fits(factors.size());
   std::string last_failure;
   for (std::size_t k = 0; k < factors.size(); ++k) {
     ThresholdTrial t;
     t.factor = factors[k];
-    trial_poses[k] = summarize_poses(log, detector.intervals(out.still_start, factors[k]),
-                                     options.merge_angle_deg);
+    trial_poses[k] = detect::summarize_poses(log, detector.intervals(out.still_start, factors[k]),
+                                             options.merge_angle_deg);
     trial_saturation[k] = drop_saturated(trial_poses[k]);
     t.poses = trial_poses[k].size();
     try {
@@ -176,7 +177,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
                                                           options.choice.candidates.end(),
                                                           models::AccelModelKind::kTemperature)
                            : fit.model == models::AccelModelKind::kTemperature;
-  const std::vector<StillPose> fit_poses =
+  const std::vector<detect::StillPose> fit_poses =
       temperature_wanted && log.has_temp()
           ? cut_still_start(log, out.poses, out.still_start, options.temperature_piece_s)
           : out.poses;

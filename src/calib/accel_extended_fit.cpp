@@ -9,10 +9,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "accel_fit_detail.hpp"
+#include "calib/accel_fit_detail.hpp"
+#include "calib/solver_options.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
-#include "solver_options.hpp"
 
 namespace plumb::calib::detail {
 namespace {
@@ -86,8 +86,8 @@ std::string separation_advice(AccelModelKind kind) {
 
 }  // namespace
 
-std::vector<NormTerm> norm_terms(const std::vector<StillPose>& poses, const AccelModel& model,
-                                 const std::vector<double>& pose_sigma) {
+std::vector<NormTerm> norm_terms(const std::vector<detect::StillPose>& poses,
+                                 const AccelModel& model, const std::vector<double>& pose_sigma) {
   PLUMB_ENSURE(pose_sigma.size() == poses.size(), "norm_terms: one sigma per pose");
   std::vector<NormTerm> terms(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
@@ -143,7 +143,7 @@ NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start
   return out;
 }
 
-void refine_extended(const std::vector<StillPose>& poses, const AccelFitOptions& options,
+void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFitOptions& options,
                      AccelFitSummary& s) {
   const AccelModelKind kind = options.model;
   const int k = models::extra_param_count(kind);

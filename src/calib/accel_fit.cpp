@@ -8,12 +8,12 @@
 #include <cmath>
 #include <numeric>
 
-#include "accel_fit_detail.hpp"
+#include "calib/accel_fit_detail.hpp"
+#include "calib/solver_options.hpp"
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/linalg.hpp"
 #include "plumb/core/stats.hpp"
-#include "solver_options.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -113,7 +113,8 @@ std::string AccelFitSummary::BriefReport() const {
                      converged ? "converged" : "NOT converged", iterations);
 }
 
-AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOptions& options) {
+AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
+                          const AccelFitOptions& options) {
   std::string why;
   PLUMB_ENSURE(options.IsValid(&why), why);
   const double g = options.gravity_or_default();
@@ -335,7 +336,7 @@ AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOpt
   return s;
 }
 
-void score_poses(AccelFitSummary& fit, const std::vector<StillPose>& poses) {
+void score_poses(AccelFitSummary& fit, const std::vector<detect::StillPose>& poses) {
   const double g = fit.gravity;
   fit.residual_before.resize(poses.size());
   fit.residual_after.resize(poses.size());

@@ -18,7 +18,7 @@ struct NormTerm {
 };
 
 /// The norm terms of `poses` for `model` with the weights `pose_sigma`.
-std::vector<NormTerm> norm_terms(const std::vector<StillPose>& poses,
+std::vector<NormTerm> norm_terms(const std::vector<detect::StillPose>& poses,
                                  const models::AccelModel& model,
                                  const std::vector<double>& pose_sigma);
 
@@ -43,7 +43,7 @@ NormSolve solve_norm(const std::vector<NormTerm>& terms, const models::AccelMode
 /// residuals, covariance, sigma and extra_sigma, warnings. Throws DataError when the poses
 /// cannot support the extended model (too few, the temperature not spanning
 /// options.min_temp_span_k, or an extra term the poses cannot separate).
-void refine_extended(const std::vector<StillPose>& poses, const AccelFitOptions& options,
+void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFitOptions& options,
                      AccelFitSummary& s);
 
 }  // namespace plumb::calib::detail

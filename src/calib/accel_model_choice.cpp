@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <cmath>
 
-#include "accel_fit_detail.hpp"
+#include "calib/accel_fit_detail.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
 namespace plumb::calib {
 
-AccelCrossValidation cross_validate_accel(const std::vector<StillPose>& poses,
+AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& poses,
                                           const AccelFitOptions& options,
                                           const AccelFitSummary& full) {
   PLUMB_ENSURE(full.pose_sigma.size() == poses.size(),
@@ -32,7 +32,7 @@ AccelCrossValidation cross_validate_accel(const std::vector<StillPose>& poses,
   return cv;
 }
 
-AccelModelChoice choose_accel_model(const std::vector<StillPose>& poses,
+AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
                                     const AccelFitOptions& base,
                                     const AccelModelChoiceOptions& options) {
   AccelModelChoice choice;
@@ -47,7 +47,7 @@ AccelModelChoice choose_accel_model(const std::vector<StillPose>& poses,
     o.model = kind;
     if (kind == models::AccelModelKind::kTemperature &&
         std::any_of(poses.begin(), poses.end(),
-                    [](const StillPose& p) { return !std::isfinite(p.temp_mean_c); })) {
+                    [](const detect::StillPose& p) { return !std::isfinite(p.temp_mean_c); })) {
       t.failure = "no temperature column in the log";
       choice.trials.push_back(std::move(t));
       continue;

@@ -8,9 +8,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "calib/solver_options.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
-#include "solver_options.hpp"
 
 namespace plumb::calib {
 namespace {
@@ -283,7 +283,7 @@ Eigen::Vector3d accel_mean(const io::ImuLog& log, std::size_t a, std::size_t e,
   return to_frame(m / n, log.has_temp() ? temp / n : std::nan(""));
 }
 
-std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<StillPose>& poses,
+std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& poses,
                                  const AccelToFrameAt& to_frame,
                                  const RateCorrection* correction = nullptr) {
   std::vector<Motion> motions;
@@ -342,7 +342,7 @@ struct PoseRateFit {
   bool determined = false;  // gravity spread over all three axes
 };
 
-PoseRateFit fit_pose_rates(const std::vector<StillPose>& poses,
+PoseRateFit fit_pose_rates(const std::vector<detect::StillPose>& poses,
                            const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& mps2) {
   PoseRateFit f;
   f.poses = poses.size();
@@ -382,10 +382,9 @@ PoseRateFit fit_pose_rates(const std::vector<StillPose>& poses,
 // every later pose, each a point (mean temperature, mean rate − H·a, the g-sensitive part out
 // when H is known), fitted by a line per axis. Unset without a temperature column, with fewer
 // than 3 points or a span under 0.5 K.
-std::optional<BiasTemperatureLine> bias_temperature_line(const io::ImuLog& log,
-                                                         const signal::SampleRange& ss,
-                                                         const std::vector<StillPose>& poses,
-                                                         const RateCorrection* correction) {
+std::optional<BiasTemperatureLine> bias_temperature_line(
+    const io::ImuLog& log, const detect::SampleRange& ss,
+    const std::vector<detect::StillPose>& poses, const RateCorrection* correction) {
   if (!log.has_temp()) return std::nullopt;
   std::vector<std::pair<double, Eigen::Vector3d>> pts;
   auto add_range = [&](std::size_t a, std::size_t e) {
@@ -442,7 +441,7 @@ std::optional<BiasTemperatureLine> bias_temperature_line(const io::ImuLog& log,
 }  // namespace
 
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
-                                                  const std::vector<StillPose>& poses,
+                                                  const std::vector<detect::StillPose>& poses,
                                                   const AccelToFrame& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2) {
@@ -453,7 +452,7 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
 }
 
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
-                                                  const std::vector<StillPose>& poses,
+                                                  const std::vector<detect::StillPose>& poses,
                                                   const AccelToFrameAt& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2) {

@@ -13,10 +13,10 @@
 #include <map>
 #include <memory>
 
+#include "calib/solver_options.hpp"
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
-#include "solver_options.hpp"
 
 namespace plumb::calib {
 namespace {

@@ -8,7 +8,7 @@ namespace plumb {
 DataError about(const std::string& source, const DataError& e) {
   const std::string what = e.what();
   if (source.empty() || what.starts_with(source)) return e;
-  return DataError(source + ": " + what);
+  return DataError(source + ": " + what, e.remedy());
 }
 
 void ensure_failed(const char* expr, const char* file, int line, const std::string& msg) {

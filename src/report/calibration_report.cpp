@@ -8,7 +8,7 @@
 
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/units.hpp"
-#include "plumb/export/equations.hpp"
+#include "plumb/formats/equations.hpp"
 
 namespace plumb::report {
 namespace {
@@ -79,7 +79,7 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
   t.rows.push_back(
       row("still threshold (× still start variance)", cal.threshold_factor, 0, "", false));
   t.rows.push_back(row("chi²/dof", fit.chi2_per_dof, 0, "", false));
-  t.lines = exporters::accel_equations(m);
+  t.lines = formats::accel_equations(m);
   r.parameters.push_back(std::move(t));
 }
 
@@ -116,7 +116,7 @@ void add_gyro_table(ReportData& r, const calib::GyroCalibration& g, double accel
   t.rows.push_back(row("RMS gravity-prediction error before (" + g.before_model + ")",
                        g.rms_before_deg, 0, "deg", false));
   t.rows.push_back(row("RMS gravity-prediction error after", g.rms_after_deg, 0, "deg", false));
-  t.lines = exporters::gyro_equations(m, -1, accel_to_mps2);
+  t.lines = formats::gyro_equations(m, -1, accel_to_mps2);
   r.parameters.push_back(std::move(t));
 }
 
@@ -367,7 +367,7 @@ void StreamedTraces::add(std::size_t index, const double* values, std::size_t ch
     channels_[c].add(static_cast<double>(index), values[c]);
 }
 
-ReportData noise_report(const calib::NoiseAnalysis& a, const ReportOptions& o,
+ReportData noise_report(const noise::NoiseAnalysis& a, const ReportOptions& o,
                         const StreamedTraces* traces) {
   ReportData r;
   r.title = "plumb noise: " + a.source;

@@ -6,9 +6,9 @@
 #include <cmath>
 #include <limits>
 
-#include "export/adev_panel.hpp"
-#include "export/svg_plot.hpp"
 #include "plumb/io/atomic_file.hpp"
+#include "report/adev_panel.hpp"
+#include "report/svg_plot.hpp"
 
 namespace plumb::report {
 namespace {
@@ -306,7 +306,7 @@ std::string mag_plots(const MagSection& s) {
 }
 
 std::string allan_plot(const AllanSection& s) {
-  std::vector<const calib::AxisNoise*> acc, gyr;
+  std::vector<const noise::AxisNoise*> acc, gyr;
   for (const auto& ax : s.axes) (ax.gyro ? gyr : acc).push_back(&ax);
   const int panels = (acc.empty() ? 0 : 1) + (gyr.empty() ? 0 : 1);
   const double ph = 380, top = 40, gap = 80;
@@ -314,8 +314,8 @@ std::string allan_plot(const AllanSection& s) {
   double y = top;
   for (const auto* group : {&acc, &gyr}) {
     if (group->empty()) continue;
-    exporters::draw_adev_panel(doc.out(), *group, group == &acc ? "accelerometer" : "gyroscope", 90,
-                               y, kWidth - 120, ph, true);
+    report::draw_adev_panel(doc.out(), *group, group == &acc ? "accelerometer" : "gyroscope", 90, y,
+                            kWidth - 120, ph, true);
     y += ph + gap;
   }
   return doc.close();

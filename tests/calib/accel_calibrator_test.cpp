@@ -158,11 +158,11 @@ TEST(AccelCalibration, TooFewPosesIsAnErrorThatSaysWhatToDo) {
 
 TEST(AccelCalibration, PosesInOnePlaneDoNotPinTheModel) {
   // Every pose has z horizontal: z's bias and scale cannot be told apart.
-  std::vector<StillPose> poses;
+  std::vector<detect::StillPose> poses;
   const AccelModel truth = truth_counts();
   for (int i = 0; i < 16; ++i) {
     const double a = 2 * kPi * i / 16;
-    StillPose p;
+    detect::StillPose p;
     p.accel_mean_raw = truth.invert(Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
     p.accel_cov_raw = Eigen::Matrix3d::Identity() * 4.0;
     p.sample_count = 300;

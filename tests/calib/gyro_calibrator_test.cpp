@@ -164,9 +164,9 @@ TEST(GyroCalibration, RotationsAboutOneAxisAreWarnedAbout) {
   log.gyro_units = GyroUnits::kRadPerSecond;
   // The accelerometer cannot be calibrated from one plane; give it the truth.
   AccelCalibration accel;
-  signal::StaticDetector det(log, {});
+  detect::StaticDetector det(log, {});
   accel.still_start = det.still_start();
-  accel.poses = summarize_poses(log, det.intervals(accel.still_start, 6), 2.0);
+  accel.poses = detect::summarize_poses(log, det.intervals(accel.still_start, 6), 2.0);
   accel.fit.model = models::AccelModel{};
   ASSERT_GE(accel.poses.size(), 10u);
   GyroCalibrationOptions go;

@@ -8,15 +8,15 @@
 #include <cmath>
 #include <cstdio>
 
-#include "plumb/calib/noise_analysis.hpp"
 #include "plumb/core/units.hpp"
-#include "plumb/io/kalibr_yaml.hpp"
+#include "plumb/formats/kalibr_noise.hpp"
+#include "plumb/noise/noise_analysis.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
 namespace {
 
-void print(const calib::NoiseAnalysis& r) {
+void print(const noise::NoiseAnalysis& r) {
   for (const auto& a : r.axes) {
     const double d = a.gyro ? kDegPerRad : 1.0 / kStandardGravity;
     std::printf("%s: adev(1 s) %.4g %s  N %.4g  B %.4g  K %.4g%s [SI]\n", a.name.c_str(),
@@ -25,8 +25,8 @@ void print(const calib::NoiseAnalysis& r) {
   }
 }
 
-void expect_kalibr_loads(const calib::NoiseAnalysis& r) {
-  const YAML::Node y = YAML::Load(io::to_kalibr_yaml(r.kalibr()));
+void expect_kalibr_loads(const noise::NoiseAnalysis& r) {
+  const YAML::Node y = YAML::Load(formats::to_kalibr_yaml(r.kalibr()));
   for (const char* key : {"accelerometer_noise_density", "accelerometer_random_walk",
                           "gyroscope_noise_density", "gyroscope_random_walk", "update_rate"}) {
     ASSERT_TRUE(y[key]) << key;
@@ -42,10 +42,10 @@ void expect_kalibr_loads(const calib::NoiseAnalysis& r) {
 TEST(NoiseRecordings, SunsidedTenMinutesMatchesItsSourceAtOneSecond) {
   PLUMB_REQUIRE_DATA(path,
                      "mpu6050_hmc5883l_sunsided/unmoved-with-x-pointing-forward-10min_mpu6050.csv");
-  calib::NoiseAnalysisOptions o;
+  noise::NoiseAnalysisOptions o;
   o.accel_counts_per_g = 4096;
   o.gyro_counts_per_dps = 131;
-  const auto r = calib::analyze_still_log(path, o);
+  const auto r = noise::analyze_still_log(path, o);
   print(r);
   EXPECT_EQ(r.samples, 65067u);
   EXPECT_NEAR(r.rate_hz, 99.3, 0.2);
@@ -67,10 +67,10 @@ TEST(NoiseRecordings, SunsidedTenMinutesMatchesItsSourceAtOneSecond) {
 // accel 3.0e-4-4.3e-4 g.
 TEST(NoiseRecordings, TedaldiStaticMatchesItsSourceAtOneSecond) {
   PLUMB_REQUIRE_DATA(path, "mpu6050_tedaldi_tomisuarez/example_data_tinit_calc.csv");
-  calib::NoiseAnalysisOptions o;
+  noise::NoiseAnalysisOptions o;
   o.accel_counts_per_g = 16384;
   o.gyro_counts_per_dps = 131;
-  const auto r = calib::analyze_still_log(path, o);
+  const auto r = noise::analyze_still_log(path, o);
   print(r);
   EXPECT_EQ(r.samples, 44930u);
   EXPECT_DOUBLE_EQ(r.rate_hz, 100.0);

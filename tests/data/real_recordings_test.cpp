@@ -7,11 +7,11 @@
 #include <sstream>
 
 #include "plumb/calib/accel_calibrator.hpp"
-#include "plumb/calib/compare.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/eval/compare.hpp"
+#include "plumb/formats/imu_tk.hpp"
 #include "plumb/io/imu_log.hpp"
-#include "plumb/io/imu_tk_calib.hpp"
 #include "support/recordings.hpp"
 #include "support/test_support.hpp"
 
@@ -158,15 +158,16 @@ TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
   PLUMB_REQUIRE_DATA(gyr, "imu_tk/xsens_gyro.mat");
   const io::ImuLog log = io::read_split_logs({acc, gyr, ""});
   // imu_tk's .calib files, written from the values in SOURCE.md.
-  io::ImuTkTriad ta, tg;
+  formats::ImuTkTriad ta, tg;
   ta.misalignment << 1, -0.003359299033, -0.008906394743, 0, 1, -0.02133411939, 0, 0, 1;
   ta.scale = Eigen::Vector3d(0.002412784628, 0.002427122796, 0.002411680276).asDiagonal();
   ta.bias << 33124.18256, 33275.17943, 32364.41565;
-  tg =
-      io::parse_imu_tk_calib(io::to_imu_tk_calib(io::gyro_to_imu_tk({imu_tk_gyro(), {}, {}})), "g");
-  const auto ta2 = io::parse_imu_tk_calib(io::to_imu_tk_calib(ta), "a");
-  const auto theirs = io::from_imu_tk(ta2, &tg, AccelUnits::kCounts, AccelUnits::kMetersPerSecond2,
-                                      GyroUnits::kCounts, GyroUnits::kRadPerSecond);
+  tg = formats::parse_imu_tk_calib(
+      formats::to_imu_tk_calib(formats::gyro_to_imu_tk({imu_tk_gyro(), {}, {}})), "g");
+  const auto ta2 = formats::parse_imu_tk_calib(formats::to_imu_tk_calib(ta), "a");
+  const auto theirs =
+      formats::from_imu_tk(ta2, &tg, AccelUnits::kCounts, AccelUnits::kMetersPerSecond2,
+                           GyroUnits::kCounts, GyroUnits::kRadPerSecond);
   calib::AccelCalibrationOptions o;
   o.output_units = AccelUnits::kMetersPerSecond2;
   o.gravity = 9.81744;
@@ -177,7 +178,7 @@ TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
                      io::AccelFitInfo{38, 0, 0, "", 9.81744, 0, AccelUnits::kMetersPerSecond2}};
   ours.gyroscope =
       io::GyroBlock{calib::calibrate_gyro(log, accel, {}).model, std::nullopt, std::nullopt};
-  const auto c = calib::compare_calibrations(ours, theirs, log);
+  const auto c = eval::compare_calibrations(ours, theirs, log);
   std::printf(
       "compare on XSens: %zu poses: accel RMSE plumb %.6f imu_tk %.6f m/s^2; gyro %.4f vs %.4f "
       "deg\n",
@@ -202,12 +203,13 @@ TEST(RealRecordings, Mpu6050GyroIntegratesTheNinetyDegreeTestWithinHalfADegree) 
   std::istringstream in(ref_text);
   for (double x; in >> x;) v.push_back(x);
   ASSERT_EQ(v.size(), 9u);
-  io::ImuTkTriad t;
+  formats::ImuTkTriad t;
   t.misalignment << 1, -v[0], v[1], 0, 1, -v[2], 0, 0, 1;
   t.scale = Eigen::Vector3d(v[3], v[4], v[5]).asDiagonal();
   t.bias << -v[6], -v[7], -v[8];
-  const auto given = io::from_imu_tk(t, nullptr, AccelUnits::kCounts, AccelUnits::kMetersPerSecond2,
-                                     GyroUnits::kCounts, GyroUnits::kDegPerSecond);
+  const auto given =
+      formats::from_imu_tk(t, nullptr, AccelUnits::kCounts, AccelUnits::kMetersPerSecond2,
+                           GyroUnits::kCounts, GyroUnits::kDegPerSecond);
   const io::ImuLog log = io::read_log(cal_path);
   const auto accel = calib::accel_with_known_model(log, given.accelerometer->model, {}, 100.0);
   calib::GyroCalibrationOptions go;
@@ -219,7 +221,7 @@ TEST(RealRecordings, Mpu6050GyroIntegratesTheNinetyDegreeTestWithinHalfADegree) 
               1 / gyro.model.decompose().scale[2]);
 
   const io::ImuLog rot = io::read_log(rot_path);
-  signal::StaticDetector det(rot, {});
+  detect::StaticDetector det(rot, {});
   const auto start = det.still_start();
   const auto still = det.intervals(start, 20.0);
   ASSERT_GE(still.size(), 2u);

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "plumb/export/equations.hpp"
+#include "plumb/formats/equations.hpp"
 #include "plumb/sim/random.hpp"
 #include "support/test_support.hpp"
 
@@ -60,7 +60,7 @@ TEST(AccelModel, TemplatedApplyMatchesMatrixForm) {
 TEST(AccelModel, SeedCompensationCoefficients) {
   // T·S of the seed's T, S, b must give exactly the coefficients the seed prints:
   // 1.0064, -0.0157, 0.9969, 0.0534, 0.0034, 0.9937.
-  const auto eq = exporters::accel_equations(seed_model());
+  const auto eq = formats::accel_equations(seed_model());
   ASSERT_EQ(eq.size(), 3u);
   EXPECT_EQ(eq[0], "ACC_fx = 1.0064*acc_nx - 0.0009");
   EXPECT_EQ(eq[1], "ACC_fy = -0.0157*acc_nx + 0.9969*acc_ny + 0.0052");

@@ -12,16 +12,16 @@
 
 #include "plumb/calib/accel_fit.hpp"
 #include "plumb/calib/accel_model_choice.hpp"
-#include "plumb/calib/still_pose.hpp"
+#include "plumb/detect/static_detector.hpp"
+#include "plumb/detect/still_pose.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/models/accel_model.hpp"
-#include "plumb/signal/static_detector.hpp"
 
 namespace plumb::calib {
 
 /// Options of the whole accelerometer calibration from a log.
 struct AccelCalibrationOptions {
-  signal::StaticDetectorOptions detector;
+  detect::StaticDetectorOptions detector;
   /// Fixed still threshold (× the still start's variance); unset: chosen from sweep_factors.
   std::optional<double> threshold_factor;
   std::vector<double> sweep_factors = {2, 3, 4, 5, 6, 8, 10, 13, 16, 20, 30, 50};
@@ -56,11 +56,11 @@ struct ThresholdTrial {
 };
 
 struct AccelCalibration {
-  signal::StillStart still_start;
+  detect::StillStart still_start;
   double threshold_factor = 0.0;
   bool threshold_auto = false;
   std::vector<ThresholdTrial> sweep;
-  std::vector<StillPose> poses;
+  std::vector<detect::StillPose> poses;
   AccelFitSummary fit;
   /// The leave-one-pose-out residuals of fit.model (fit.rmse_held_out is their RMS).
   AccelCrossValidation cross_validation;
@@ -76,7 +76,7 @@ AccelUnits detect_accel_units(double norm);
 /// accelerometer model: for calibrating the gyroscope against a known accelerometer (one from
 /// an earlier session, or a vendor's) when this log's poses cannot pin the accelerometer.
 AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::AccelModel& model,
-                                        const signal::StaticDetectorOptions& detector,
+                                        const detect::StaticDetectorOptions& detector,
                                         double threshold_factor, double merge_angle_deg = 2.0);
 
 /// Detects the still start and the poses, chooses the threshold, fits. Throws DataError

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "plumb/calib/still_pose.hpp"
+#include "plumb/detect/still_pose.hpp"
 #include "plumb/models/accel_model.hpp"
 
 namespace plumb::calib {
@@ -89,11 +89,12 @@ struct AccelFitSummary {
 
 /// Fits T, S, b to the poses. Throws DataError when the poses cannot support the fit (too
 /// few, or leaving a parameter unpinned), naming the orientations to add.
-AccelFitSummary fit_accel(const std::vector<StillPose>& poses, const AccelFitOptions& options);
+AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
+                          const AccelFitOptions& options);
 
 /// Recomputes residual_before/after and the RMSEs of `fit` over `poses` (each at its own
 /// temperature): for a fit made on pieces of the poses (the temperature model's still start).
-void score_poses(AccelFitSummary& fit, const std::vector<StillPose>& poses);
+void score_poses(AccelFitSummary& fit, const std::vector<detect::StillPose>& poses);
 
 /// r = |T·S·(a_raw − b)| − g for parameters p (AccelModel::Params order), with its analytic
 /// gradient dr/dp when `jacobian` is not null.

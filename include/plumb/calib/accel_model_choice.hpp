@@ -29,7 +29,7 @@ struct AccelCrossValidation {
 
 /// Refits `full` (the fit of `poses` with `options`) once per whole pose, without it, and
 /// predicts it. Poses that are pieces (StillPose::piece_of) stay in every training set.
-AccelCrossValidation cross_validate_accel(const std::vector<StillPose>& poses,
+AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& poses,
                                           const AccelFitOptions& options,
                                           const AccelFitSummary& full);
 
@@ -62,7 +62,7 @@ struct AccelModelChoice {
 /// Fits every candidate to `poses` (`base.model` is ignored), cross-validates each and
 /// chooses. seed9 must be fittable (its DataError propagates); an extended model that cannot
 /// be fitted (no temperature, terms the poses cannot separate) is listed with its failure.
-AccelModelChoice choose_accel_model(const std::vector<StillPose>& poses,
+AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
                                     const AccelFitOptions& base,
                                     const AccelModelChoiceOptions& options = {});
 

@@ -127,13 +127,13 @@ Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, 
 /// imu_tk's parameters. A g-sensitive `model` takes the specific force from `to_frame` too,
 /// times `frame_to_mps2` (to_frame's units to m/s²).
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
-                                                  const std::vector<StillPose>& poses,
+                                                  const std::vector<detect::StillPose>& poses,
                                                   const AccelToFrame& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2 = 1.0);
 /// The same with gravity taken at each pose end's mean temperature.
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
-                                                  const std::vector<StillPose>& poses,
+                                                  const std::vector<detect::StillPose>& poses,
                                                   const AccelToFrameAt& to_frame,
                                                   const models::GyroModel& model,
                                                   double frame_to_mps2 = 1.0);

@@ -50,10 +50,10 @@
 #include <vector>
 
 #include "plumb/core/units.hpp"
+#include "plumb/detect/static_detector.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/models/accel_model.hpp"
 #include "plumb/models/mag_model.hpp"
-#include "plumb/signal/static_detector.hpp"
 
 namespace plumb::calib {
 
@@ -110,7 +110,7 @@ struct MagAlignmentReference {
   double gravity = 1.0;      ///< |g| in the accelerometer's output units
   /// Still intervals of the log's accelerometer samples (indices into log.t_s); empty: use
   /// every sample with |a| ≈ g (see MagCalibrationOptions::align_gravity_tolerance).
-  std::vector<signal::SampleRange> still;
+  std::vector<detect::SampleRange> still;
 };
 
 /// The rotation between the magnetometer and accelerometer frames and the dip found with it.

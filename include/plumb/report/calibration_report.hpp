@@ -11,8 +11,8 @@
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/calib/mag_calibrator.hpp"
-#include "plumb/calib/noise_analysis.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/noise/noise_analysis.hpp"
 #include "plumb/report/envelope.hpp"
 #include "plumb/report/html_report.hpp"
 
@@ -38,7 +38,7 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
                               const ReportOptions& options);
 
 /// The time series of a streamed still recording, collected sample by sample (hand add() to
-/// calib::NoiseAnalysisOptions::on_sample): one envelope per channel, against sample index.
+/// noise::NoiseAnalysisOptions::on_sample): one envelope per channel, against sample index.
 class StreamedTraces {
  public:
   explicit StreamedTraces(std::size_t max_points = 2000) : max_points_(max_points) {}
@@ -53,7 +53,7 @@ class StreamedTraces {
 
 /// The report of a noise analysis; with `traces` (channels in the order of analysis.axes)
 /// the recording over time as well.
-ReportData noise_report(const calib::NoiseAnalysis& analysis, const ReportOptions& options,
+ReportData noise_report(const noise::NoiseAnalysis& analysis, const ReportOptions& options,
                         const StreamedTraces* traces = nullptr);
 
 /// Unit vectors of `grid` farther than `radius_deg` from every one of `directions`.

@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "plumb/calib/noise_analysis.hpp"
+#include "plumb/noise/noise_analysis.hpp"
 #include "plumb/report/envelope.hpp"
 
 namespace plumb::report {
@@ -84,7 +84,7 @@ struct MagSection {
 
 /// Allan deviation of a still recording with the fitted model and the read-off points.
 struct AllanSection {
-  std::vector<calib::AxisNoise> axes;
+  std::vector<noise::AxisNoise> axes;
 };
 
 /// One row of a parameter table.

@@ -1,0 +1,102 @@
+#include "run_summary.hpp"
+
+#include <fmt/format.h>
+
+#include "plumb/formats/json.hpp"
+#include "plumb/formats/json_writer.hpp"
+
+namespace plumb::cli {
+namespace {
+
+using formats::json::num;
+using formats::json::Object;
+using formats::json::str;
+
+std::string axis(const noise::AxisNoise& a, double rate_hz) {
+  const auto& f = a.fit;
+  Object o(6);
+  o.add("name", str(a.name))
+      .add("unit", str(a.unit))
+      .add("adev_1s", num(a.adev_1s))
+      .add("white", num(f.fit.white))
+      .add("white_sigma", num(f.sigma.white))
+      .add("white_discrete", num(f.fit.white_discrete(rate_hz)))
+      .add("bias_instability", num(f.fit.bias_instability))
+      .add("bias_instability_sigma", num(f.sigma.bias_instability))
+      .add("random_walk", num(f.random_walk_reported))
+      .add("random_walk_sigma", num(f.sigma.rate_random_walk))
+      .add("random_walk_is_bound", f.random_walk_is_bound ? "true" : "false")
+      .add("chi2_per_dof", num(f.chi2_per_dof));
+  return o.text();
+}
+
+}  // namespace
+
+std::string_view status_name(ExitCode code) {
+  switch (code) {
+    case ExitCode::kOk:
+      return "ok";
+    case ExitCode::kUsage:
+      return "usage";
+    case ExitCode::kBadInput:
+      return "bad_input";
+    case ExitCode::kUnsupported:
+      return "unsupported";
+    case ExitCode::kInternal:
+      break;
+  }
+  return "internal";
+}
+
+std::string summary_json(const RunSummary& s) {
+  Object root(0);
+  root.add("plumb", str(PLUMB_VERSION))
+      .add("command", str(s.command))
+      .add("exit_code", std::to_string(static_cast<int>(s.exit_code)))
+      .add("status", str(status_name(s.exit_code)))
+      .add("error", s.exit_code == ExitCode::kOk ? "null" : str(s.error));
+  if (!s.log.empty()) {
+    Object log(2);
+    log.add("source", str(s.log))
+        .add("samples", std::to_string(s.samples))
+        .add("rate_hz", num(s.rate_hz))
+        .add("duration_s", num(s.duration_s));
+    root.add("log", log.text());
+  }
+  root.add("warnings", formats::json::strings(s.warnings))
+      .add("written", formats::json::strings(s.written));
+  if (s.calibration) {
+    std::string cal = formats::to_json(*s.calibration);
+    if (!cal.empty() && cal.back() == '\n') cal.pop_back();
+    root.add("calibration", formats::json::indented(cal, 2));
+  }
+  if (!s.accel_model_choice.empty()) {
+    std::string rows = "[";
+    for (std::size_t i = 0; i < s.accel_model_choice.size(); ++i) {
+      const auto& t = s.accel_model_choice[i];
+      auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("null"); };
+      Object row(4);
+      row.add("model", str(t.model))
+          .add("parameters", std::to_string(t.parameters))
+          .add("rmse_fit", opt(t.rmse_fit))
+          .add("rmse_held_out", opt(t.rmse_held_out))
+          .add("t_vs_seed9", opt(t.t_vs_seed9))
+          .add("failure", t.failure.empty() ? "null" : str(t.failure))
+          .add("chosen", t.chosen ? "true" : "false");
+      rows += fmt::format("{}\n    {}", i ? "," : "", row.text());
+    }
+    root.add("accel_model_choice", rows + "\n  ]");
+  }
+  if (s.noise) {
+    std::string axes = "[";
+    for (std::size_t i = 0; i < s.noise->axes.size(); ++i)
+      axes += fmt::format("{}\n      {}", i ? "," : "", axis(s.noise->axes[i], s.noise->rate_hz));
+    axes += s.noise->axes.empty() ? "]" : "\n    ]";
+    Object noise(2);
+    noise.add("segments", std::to_string(s.noise->segments)).add("axes", axes);
+    root.add("noise", noise.text());
+  }
+  return root.text() + "\n";
+}
+
+}  // namespace plumb::cli

@@ -1,0 +1,267 @@
+#include "plumb/noise/allan.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plumb/core/error.hpp"
+
+namespace plumb::noise {
+
+bool AllanOptions::IsValid(std::string* error) const {
+  auto fail = [error](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (points_per_decade < 1 || points_per_decade > 1000)
+    return fail("points_per_decade must be in 1..1000");
+  if (!(max_tau_fraction > 0 && max_tau_fraction <= 0.5))
+    return fail("max_tau_fraction must be in (0, 0.5]");
+  if (!(confidence > 0 && confidence < 1)) return fail("confidence must be in (0, 1)");
+  return true;
+}
+
+std::vector<std::size_t> log_spaced_cluster_sizes(std::size_t max_m, int points_per_decade) {
+  PLUMB_ENSURE(points_per_decade > 0, "points_per_decade must be positive");
+  std::vector<std::size_t> out;
+  if (max_m < 1) return out;
+  const double decades = std::log10(static_cast<double>(max_m));
+  const int steps = static_cast<int>(std::floor(decades * points_per_decade + 1e-9));
+  for (int i = 0; i <= steps; ++i) {
+    const auto m = static_cast<std::size_t>(
+        std::llround(std::pow(10.0, static_cast<double>(i) / points_per_decade)));
+    if (m >= 1 && m <= max_m && (out.empty() || m > out.back())) out.push_back(m);
+  }
+  // End on max_m itself, so the curve reaches the longest τ asked for.
+  if (out.empty() || out.back() < max_m) out.push_back(max_m);
+  return out;
+}
+
+double overlapping_adev_edf(std::size_t n, std::size_t m) {
+  // NIST SP 1065 (Riley 2008) Table 5, white FM, N = n + 1 phase points:
+  // edf = [3(N−1)/(2m) − 2(N−2)/N] · 4m²/(4m² + 5).
+  const double N = static_cast<double>(n) + 1.0, dm = static_cast<double>(m);
+  const double edf =
+      (3.0 * (N - 1.0) / (2.0 * dm) - 2.0 * (N - 2.0) / N) * 4.0 * dm * dm / (4.0 * dm * dm + 5.0);
+  return std::max(edf, 1.0);
+}
+
+namespace {
+
+// Inverse of the standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9).
+double normal_quantile(double p) {
+  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                             1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                             6.680131188771972e+01, -1.328068155288572e+01};
+  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                             -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                             3.754408661907416e+00};
+  const double lo = 0.02425;
+  if (p < lo) {
+    const double q = std::sqrt(-2 * std::log(p));
+    return (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
+           ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
+  }
+  if (p > 1 - lo) return -normal_quantile(1 - p);
+  const double q = p - 0.5, r = q * q;
+  return (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * q /
+         (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
+}
+
+// Σ_k (S_{k+2m} − 2 S_{k+m} + S_k)² over k in [k0, k1), every channel, for C channels known at
+// compile time so that the inner loop vectorises.
+template <int C>
+void sum_runs(const double* p0, const double* p1, const double* p2, std::size_t n, double* acc) {
+  double a[C] = {};
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < C; ++c) {
+      const double d = p2[i * C + c] - 2.0 * p1[i * C + c] + p0[i * C + c];
+      a[c] += d * d;
+    }
+  for (int c = 0; c < C; ++c) acc[c] += a[c];
+}
+
+void sum_runs_any(int channels, const double* p0, const double* p1, const double* p2, std::size_t n,
+                  double* acc) {
+  switch (channels) {
+    case 1:
+      return sum_runs<1>(p0, p1, p2, n, acc);
+    case 2:
+      return sum_runs<2>(p0, p1, p2, n, acc);
+    case 3:
+      return sum_runs<3>(p0, p1, p2, n, acc);
+    case 6:
+      return sum_runs<6>(p0, p1, p2, n, acc);
+    default:
+      for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < channels; ++c) {
+          const std::size_t j = i * static_cast<std::size_t>(channels) + c;
+          const double d = p2[j] - 2.0 * p1[j] + p0[j];
+          acc[c] += d * d;
+        }
+  }
+}
+
+}  // namespace
+
+double chi2_quantile(double p, double edf) {
+  // Wilson–Hilferty: χ²_p(ν) ≈ ν (1 − 2/(9ν) + z_p √(2/(9ν)))³.
+  const double z = normal_quantile(p);
+  const double h = 2.0 / (9.0 * edf);
+  const double v = 1.0 - h + z * std::sqrt(h);
+  return edf * std::max(v, 1e-6) * std::max(v, 1e-6) * std::max(v, 1e-6);
+}
+
+void adev_interval(double adev, double edf, double confidence, double& lo, double& hi) {
+  const double alpha = 1.0 - confidence;
+  lo = adev * std::sqrt(edf / chi2_quantile(1.0 - alpha / 2.0, edf));
+  hi = adev * std::sqrt(edf / chi2_quantile(alpha / 2.0, edf));
+}
+
+AllanAccumulator::AllanAccumulator(int channels)
+    : channels_(channels),
+      running_(static_cast<std::size_t>(channels), 0.0L),
+      offset_(static_cast<std::size_t>(channels), 0.0),
+      total_(static_cast<std::size_t>(channels), 0.0L) {
+  PLUMB_ENSURE(channels > 0, "AllanAccumulator needs at least one channel");
+  push_sum();  // S_0 = 0
+  segment_begin_.push_back(0);
+}
+
+AllanAccumulator::~AllanAccumulator() = default;
+AllanAccumulator::AllanAccumulator(AllanAccumulator&&) noexcept = default;
+AllanAccumulator& AllanAccumulator::operator=(AllanAccumulator&&) noexcept = default;
+
+void AllanAccumulator::push_sum() {
+  // Writes S_{n_} (the running sums) at slot n_.
+  const std::size_t k = n_;
+  if ((k >> kBlockShift) >= blocks_.size())
+    blocks_.emplace_back(new double[kBlock * static_cast<std::size_t>(channels_)]);
+  double* dst = blocks_[k >> kBlockShift].get() + (k & (kBlock - 1)) * channels_;
+  for (int c = 0; c < channels_; ++c) dst[c] = static_cast<double>(running_[c]);
+}
+
+void AllanAccumulator::add(const double* values) {
+  if (n_ == 0)
+    for (int c = 0; c < channels_; ++c) offset_[c] = values[c];
+  for (int c = 0; c < channels_; ++c) {
+    running_[c] += static_cast<long double>(values[c]) - static_cast<long double>(offset_[c]);
+    total_[c] += values[c];
+  }
+  ++n_;
+  push_sum();
+}
+
+void AllanAccumulator::break_segment() {
+  if (segment_begin_.back() != n_) segment_begin_.push_back(n_);
+}
+
+void AllanAccumulator::break_segment_at(std::size_t k) {
+  PLUMB_ENSURE(k >= segment_begin_.back() && k <= n_,
+               "break_segment_at: the break must lie in the current stretch");
+  if (segment_begin_.back() != k) segment_begin_.push_back(k);
+}
+
+std::size_t AllanAccumulator::segments() const {
+  std::size_t s = 0;
+  for (std::size_t i = 0; i < segment_begin_.size(); ++i) {
+    const std::size_t end = i + 1 < segment_begin_.size() ? segment_begin_[i + 1] : n_;
+    if (end > segment_begin_[i]) ++s;
+  }
+  return s;
+}
+
+std::size_t AllanAccumulator::longest_segment() const {
+  std::size_t best = 0;
+  for (std::size_t i = 0; i < segment_begin_.size(); ++i) {
+    const std::size_t end = i + 1 < segment_begin_.size() ? segment_begin_[i + 1] : n_;
+    best = std::max(best, end - segment_begin_[i]);
+  }
+  return best;
+}
+
+double AllanAccumulator::mean(int c) const {
+  return n_ == 0 ? 0.0 : static_cast<double>(total_[c] / static_cast<long double>(n_));
+}
+
+std::size_t AllanAccumulator::bytes() const {
+  return blocks_.size() * kBlock * static_cast<std::size_t>(channels_) * sizeof(double);
+}
+
+std::vector<AllanCurve> AllanAccumulator::compute(double rate_hz,
+                                                  const AllanOptions& options) const {
+  std::string why;
+  PLUMB_ENSURE(options.IsValid(&why), why);
+  const std::size_t longest = longest_segment();
+  const auto max_m =
+      static_cast<std::size_t>(std::floor(options.max_tau_fraction * static_cast<double>(longest)));
+  if (max_m < 2)
+    throw DataError(
+        fmt::format("{} samples in the longest unbroken stretch: too few for an "
+                    "Allan deviation (need at least {})",
+                    longest, static_cast<std::size_t>(std::ceil(2 / options.max_tau_fraction))));
+  return compute_at(rate_hz, log_spaced_cluster_sizes(max_m, options.points_per_decade),
+                    options.confidence);
+}
+
+std::vector<AllanCurve> AllanAccumulator::compute_at(double rate_hz,
+                                                     const std::vector<std::size_t>& ms,
+                                                     double confidence) const {
+  PLUMB_ENSURE(rate_hz > 0, "the rate must be positive");
+  std::vector<AllanCurve> curves(static_cast<std::size_t>(channels_));
+  for (auto& c : curves) c.rate_hz = rate_hz;
+  std::vector<double> acc(static_cast<std::size_t>(channels_));
+  for (const std::size_t m : ms) {
+    if (m < 1) continue;
+    std::fill(acc.begin(), acc.end(), 0.0);
+    std::uint64_t terms = 0;
+    double clusters = 0, edf = 0;
+    for (std::size_t s = 0; s < segment_begin_.size(); ++s) {
+      const std::size_t b = segment_begin_[s];
+      const std::size_t e = s + 1 < segment_begin_.size() ? segment_begin_[s + 1] : n_;
+      const std::size_t len = e - b;
+      if (len < 2 * m) continue;
+      // Sums S_b..S_e belong to this stretch: k runs over [b, e − 2m].
+      std::size_t k = b;
+      const std::size_t k_end = e - 2 * m + 1;
+      while (k < k_end) {
+        // A run where none of the three indices crosses a block boundary.
+        const std::size_t room0 = kBlock - (k & (kBlock - 1));
+        const std::size_t room1 = kBlock - ((k + m) & (kBlock - 1));
+        const std::size_t room2 = kBlock - ((k + 2 * m) & (kBlock - 1));
+        const std::size_t n = std::min({room0, room1, room2, k_end - k});
+        sum_runs_any(channels_, at(k), at(k + m), at(k + 2 * m), n, acc.data());
+        k += n;
+      }
+      terms += len - 2 * m + 1;
+      clusters += static_cast<double>(len / m);
+      edf += overlapping_adev_edf(len, m);
+    }
+    if (terms == 0) continue;
+    const double dm = static_cast<double>(m);
+    for (int c = 0; c < channels_; ++c) {
+      AllanPoint p;
+      p.m = m;
+      p.tau_s = dm / rate_hz;
+      p.adev = std::sqrt(acc[c] / (2.0 * dm * dm * static_cast<double>(terms)));
+      p.terms = terms;
+      p.clusters = clusters;
+      p.edf = edf;
+      adev_interval(p.adev, p.edf, confidence, p.adev_lo, p.adev_hi);
+      curves[c].points.push_back(p);
+    }
+  }
+  return curves;
+}
+
+AllanCurve allan_deviation(const std::vector<double>& samples, double rate_hz,
+                           const AllanOptions& options) {
+  AllanAccumulator acc(1);
+  for (const double& x : samples) acc.add(&x);
+  return acc.compute(rate_hz, options).front();
+}
+
+}  // namespace plumb::noise
