@@ -12,8 +12,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
   plumb::fuzz::refusals_allowed([&] {
-    const plumb::io::CalibrationFile f = plumb::io::parse_calibration(text, "fuzz.yaml");
-    const plumb::io::CalibrationFile g = plumb::io::parse_calibration(plumb::io::to_yaml(f), "rt");
+    const plumb::models::ImuCalibration f = plumb::io::parse_calibration(text, "fuzz.yaml");
+    const plumb::models::ImuCalibration g =
+        plumb::io::parse_calibration(plumb::io::to_yaml(f), "rt");
     if (f.accelerometer.has_value() != g.accelerometer.has_value() ||
         f.gyroscope.has_value() != g.gyroscope.has_value() ||
         f.magnetometer.has_value() != g.magnetometer.has_value())

@@ -14,19 +14,14 @@ namespace plumb::cli {
 namespace {
 
 struct ApplyArgs {
-  std::string calibration, log, output, columns, time_units;
-  double rate_hz = 0;
-  bool skip_bad_rows = false, quiet = false;
+  std::string calibration, log, output;
+  io::ApplyOptions options;
+  bool quiet = false;
 };
 
 void run(const ApplyArgs& a) {
   const auto cal = io::read_calibration(a.calibration);
-  io::ApplyOptions o;
-  LogArgs la;  // the shared --columns parsing
-  la.columns = a.columns;
-  o.read = la.read_options();
-  if (!a.time_units.empty()) o.read.time_units = parse_time_units(a.time_units);
-  o.read.skip_bad_rows = a.skip_bad_rows;
+  io::ApplyOptions o = a.options;
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (!a.quiet && tty)
     o.progress = [](std::uint64_t done, std::uint64_t total) {
@@ -49,10 +44,9 @@ void add_apply(CLI::App& app) {
   sub->add_option("calibration", a->calibration, "Calibration file (YAML)")->required();
   sub->add_option("log", a->log, "Log to correct (any layout plumb reads)")->required();
   sub->add_option("-o,--output", a->output, "Corrected log to write")->required();
-  sub->add_option("--columns", a->columns, "Column roles in file order, e.g. t,ax,ay,az,gx,gy,gz");
-  sub->add_option("--time-units", a->time_units, "Timestamp units: s, ms, us, ns")
-      ->check(CLI::IsMember({"s", "ms", "us", "ns"}));
-  sub->add_flag("--skip-bad-rows", a->skip_bad_rows, "Skip malformed rows with a counted warning");
+  add_layout_flags(*sub, a->options.read, false);
+  sub->add_flag("--skip-bad-rows", a->options.read.skip_bad_rows,
+                "Skip malformed rows with a counted warning");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing");
   sub->callback([a] { run(*a); });
 }

@@ -21,9 +21,10 @@ struct CompareArgs {
 
 }  // namespace
 
-io::CalibrationFile load_calibration_spec(const std::string& spec, const io::CalibrationFile* other,
-                                          const std::string& imu_tk_accel_out,
-                                          const std::string& imu_tk_gyro_out) {
+models::ImuCalibration load_calibration_spec(const std::string& spec,
+                                             const models::ImuCalibration* other,
+                                             const std::string& imu_tk_accel_out,
+                                             const std::string& imu_tk_gyro_out) {
   if (spec.find(".calib") == std::string::npos) return io::read_calibration(spec);
   const auto comma = spec.find(',');
   const auto acc = formats::read_imu_tk_calib(spec.substr(0, comma));
@@ -48,7 +49,7 @@ std::string v3(const Eigen::Vector3d& v) {
 
 }  // namespace
 
-void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b,
+void print_comparison(const models::ImuCalibration& a, const models::ImuCalibration& b,
                       const io::ImuLog& log, const std::string& name_a, const std::string& name_b) {
   const auto c = eval::compare_calibrations(a, b, log);
   fmt::print("compare on {} ({} still poses, {} motions)\n", log.source, c.poses, c.motions);
@@ -85,11 +86,11 @@ void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b
 namespace {
 
 void run(const CompareArgs& args) {
-  const io::CalibrationFile a =
+  const models::ImuCalibration a =
       load_calibration_spec(args.a, nullptr, args.imu_tk_accel_out, args.imu_tk_gyro_out);
-  const io::CalibrationFile b =
+  const models::ImuCalibration b =
       load_calibration_spec(args.b, &a, args.imu_tk_accel_out, args.imu_tk_gyro_out);
-  print_comparison(a, b, args.log.read(), args.a, args.b);
+  print_comparison(a, b, args.log.read_log(), args.a, args.b);
 }
 
 }  // namespace

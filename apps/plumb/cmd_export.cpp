@@ -33,7 +33,7 @@ struct Output {
   std::string path, title, text;
 };
 
-std::vector<Output> render(const ExportArgs& a, const io::CalibrationFile& cal) {
+std::vector<Output> render(const ExportArgs& a, const models::ImuCalibration& cal) {
   const std::string& src = a.calibration;
   if (a.format == "c") {
     const auto type = a.type == "double" ? formats::CType::kDouble : formats::CType::kFloat;
@@ -73,7 +73,7 @@ void run(const ExportArgs& a) {
     throw CLI::ValidationError("--noise", "applies to --format kalibr only");
   if (a.format != "c" && (a.type != "float" || a.prefix != "plumb"))
     throw CLI::ValidationError("--type/--prefix", "apply to --format c only");
-  const io::CalibrationFile cal = io::read_calibration(a.calibration);
+  const models::ImuCalibration cal = io::read_calibration(a.calibration);
   // Everything is rendered before anything is written: an error leaves no file behind.
   const std::vector<Output> outputs = render(a, cal);
   const std::vector<std::string> inputs = {a.calibration, a.noise};

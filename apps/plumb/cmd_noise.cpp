@@ -25,29 +25,21 @@ namespace {
 
 struct NoiseArgs {
   LogArgs log;
+  noise::NoiseAnalysisOptions options;  // the flags bind to it; its read options are log.read
   std::string output, csv, plot, calibration;
-  std::string rostopic = "/imu0";
-  double acc_lsb_per_g = 0, gyro_lsb_per_dps = 0;
-  bool split_gaps = false;
-  double max_gap_s = 0;
-  int points_per_decade = 10;
-  double max_tau_fraction = 0.1;
+  std::string rostopic = formats::KalibrImuNoise{}.rostopic;
   bool progress = false, quiet = false;
   bool json = false;  // the summary as JSON on stdout (run_summary.hpp), no text
   ReportOutput report;
 };
 
 // One log with every column, or one file per sensor (accelerometer and/or gyroscope), streamed.
-io::ReadOptions read_options(const LogArgs& a) {
-  const bool split = !a.accel.empty() || !a.gyro.empty();
-  if (split && !a.log.empty())
-    throw CLI::ValidationError("LOG", "give one log with every column, or --accel/--gyro files");
-  if (!a.mag.empty())
+void check_sources(const LogArgs& a) {
+  if (!a.split.mag.empty())
     throw CLI::ValidationError("--mag",
                                "plumb noise characterises the accelerometer and the "
                                "gyroscope; leave out the magnetometer file");
-  if (!split && a.log.empty()) throw CLI::ValidationError("LOG", "no log given");
-  return a.read_options();
+  a.check_one_source();
 }
 
 std::string sci(double v) { return fmt::format("{:.4g}", v); }
@@ -93,24 +85,10 @@ void print_summary(const noise::NoiseAnalysis& r) {
 }
 
 void run_noise(const NoiseArgs& a, RunSummary& summary) {
-  noise::NoiseAnalysisOptions o;
-  o.read = read_options(a.log);
-  if (!a.log.acc_units.empty()) {
-    o.accel_units = parse_accel_units(a.log.acc_units);
-    if (!o.accel_units) throw CLI::ValidationError("--acc-units", "expected g, m/s^2 or counts");
-  }
-  if (!a.log.gyro_units.empty()) {
-    o.gyro_units = parse_gyro_units(a.log.gyro_units);
-    if (!o.gyro_units)
-      throw CLI::ValidationError("--gyro-units", "expected rad/s, deg/s or counts");
-  }
+  check_sources(a.log);
+  noise::NoiseAnalysisOptions o = a.options;
+  o.read = a.log.read;
   if (!a.calibration.empty()) o.calibration = io::read_calibration(a.calibration);
-  o.accel_counts_per_g = a.acc_lsb_per_g;
-  o.gyro_counts_per_dps = a.gyro_lsb_per_dps;
-  o.split_gaps = a.split_gaps;
-  o.max_gap_s = a.max_gap_s;
-  o.allan.points_per_decade = a.points_per_decade;
-  o.allan.max_tau_fraction = a.max_tau_fraction;
   const bool show_progress = !a.quiet && (a.progress || isatty(STDERR_FILENO));
   const auto t0 = std::chrono::steady_clock::now();
   int last_pct = -1;
@@ -136,9 +114,9 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
   report::StreamedTraces traces;
   if (report_file)
     o.on_sample = [&traces](std::size_t i, const double* v, std::size_t n) { traces.add(i, v, n); };
-  const noise::NoiseAnalysis r = a.log.log.empty()
-                                     ? noise::analyze_still_logs({a.log.accel, a.log.gyro, ""}, o)
-                                     : noise::analyze_still_log(a.log.log, o);
+  const noise::NoiseAnalysis r =
+      a.log.is_split() ? noise::analyze_still_logs({a.log.split.accel, a.log.split.gyro, ""}, o)
+                       : noise::analyze_still_log(a.log.log, o);
   summary.log = r.source;
   summary.samples = r.samples;
   summary.rate_hz = r.rate_hz;
@@ -231,22 +209,22 @@ void add_noise(CLI::App& app) {
   sub->add_option("--plot", a->plot, "Allan deviation plot to write (SVG)");
   sub->add_option("--calibration", a->calibration,
                   "Calibration file whose models turn raw counts into physical units");
-  sub->add_option("--acc-lsb-per-g", a->acc_lsb_per_g,
+  sub->add_option("--acc-lsb-per-g", a->options.accel_counts_per_g,
                   "Nominal accelerometer scale of raw counts [counts/g], e.g. 16384")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--gyro-lsb-per-dps", a->gyro_lsb_per_dps,
+      ->check(positive());
+  sub->add_option("--gyro-lsb-per-dps", a->options.gyro_counts_per_dps,
                   "Nominal gyroscope scale of raw counts [counts/(deg/s)], e.g. 131")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--rostopic", a->rostopic, "rostopic written to imu.yaml")->capture_default_str();
-  sub->add_flag("--split-gaps", a->split_gaps,
+  sub->add_flag("--split-gaps", a->options.split_gaps,
                 "Cut the log at gaps in the timestamps and pool the pieces (default: refuse)");
-  sub->add_option("--max-gap", a->max_gap_s,
+  sub->add_option("--max-gap", a->options.max_gap_s,
                   "A step longer than this is a gap [s] (default: 25 mean steps, at least 0.25 s)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--per-decade", a->points_per_decade, "Averaging times per decade")
+      ->check(positive());
+  sub->add_option("--per-decade", a->options.allan.points_per_decade, "Averaging times per decade")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
-  sub->add_option("--max-tau", a->max_tau_fraction,
+  sub->add_option("--max-tau", a->options.allan.max_tau_fraction,
                   "Longest averaging time as a fraction of the record")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 0.5));
@@ -268,12 +246,10 @@ void add_simulate_still(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "simulate-still", "Simulate a still recording with known white noise and bias random walk");
   sub->add_option("-o,--output", a->output, "Recording to write (CSV, streamed)")->required();
-  sub->add_option("--hours", a->hours, "Length [h]")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  sub->add_option("--hours", a->hours, "Length [h]")->capture_default_str()->check(positive());
   sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   sub->add_option("--acc-noise", a->acc_noise, "Accel white noise [m/s^2/sqrt(Hz)]")
       ->capture_default_str();

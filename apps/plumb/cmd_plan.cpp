@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/plan/plan.hpp"
@@ -143,20 +144,20 @@ void add_plan(CLI::App& app) {
                   "Time each pose is held still [s]; the static detector keeps 1.2 s less (its 1 s "
                   "window and 0.1 s trims)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--still-start", a->still_start_s,
                   "Still start, the first pose [s]; 0: as long as the others (the fit counts "
                   "at most twice the median pose)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_option("--rate", a->rate_hz, "Sample rate [Hz]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--accel-noise", a->acc_noise,
                   "Accelerometer white noise density [units/sqrt(Hz)] (plumb noise measures it; "
                   "per-sample sigma = density * sqrt(rate))")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--units", a->units, "Units of the noise density and the bias sigmas")
       ->capture_default_str()
       ->check(CLI::IsMember({"g", "m/s^2"}));
@@ -172,7 +173,7 @@ void add_plan(CLI::App& app) {
   sub->add_option("--gyro-noise", a->gyro_noise,
                   "Gyroscope white noise density [--gyro-units/sqrt(Hz)] (the angle random walk; "
                   "plumb noise measures it): adds the gyroscope's expected 1-sigma")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--gyro-units", a->gyro_units,
                   "Units of the gyro noise density and the gyro bias sigmas")
       ->capture_default_str()
@@ -181,7 +182,7 @@ void add_plan(CLI::App& app) {
                   "Time each rotation between poses takes [s]; the gyro is integrated 1.2 s "
                   "longer (the detector's losses at both pose ends)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--gyro-bias", a->gyro_bias,
                   "Gyro bias as calibrate will take it: 'still' (mean of the still start) or "
                   "'fit' (refined with the motions)")

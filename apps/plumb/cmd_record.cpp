@@ -17,8 +17,7 @@
 
 #include "commands.hpp"
 #include "common.hpp"
-#include "plumb/calib/accel_calibrator.hpp"
-#include "plumb/calib/gyro_calibrator.hpp"
+#include "plumb/calib/pipeline.hpp"
 #include "plumb/capture/line_parser.hpp"
 #include "plumb/capture/live_session.hpp"
 #include "plumb/capture/serial_port.hpp"
@@ -41,8 +40,7 @@ struct RecordArgs {
   double min_rotation_deg = 180;
   double still_start_s = 10;
   double min_hold_s = 2;
-  std::string columns, time_units;
-  double rate_hz = 0;
+  io::ReadOptions read;  // --columns, --time-units, --rate
   std::string display = "auto";
   bool quiet = false;
 };
@@ -251,71 +249,35 @@ std::string default_calibration_path(const std::string& output) {
   return (p.parent_path() / (p.stem().string() + ".calib.yaml")).string();
 }
 
-io::ReadOptions read_options(const RecordArgs& a) {
-  io::ReadOptions ro;
-  if (!a.columns.empty()) {
-    std::vector<std::string> parts;
-    std::string cur;
-    for (char c : a.columns + ",") {
-      if (c == ',') {
-        auto r = io::parse_role(cur);
-        if (!r) throw CLI::ValidationError("--columns", "unknown column role '" + cur + "'");
-        ro.columns.push_back(*r);
-        cur.clear();
-      } else {
-        cur.push_back(c);
-      }
-    }
-  }
-  if (!a.time_units.empty()) {
-    auto u = parse_time_units(a.time_units);
-    if (!u) throw CLI::ValidationError("--time-units", "expected s, ms, us or ns");
-    ro.time_units = u;
-  }
-  if (a.rate_hz > 0) ro.rate_hz = a.rate_hz;
-  return ro;
-}
-
+// The recording calibrated as `plumb calibrate` would (one pipeline, one file layout), and
+// its brief summary printed.
 void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
-  io::ReadOptions ro = read_options(a);
+  io::ReadOptions ro = a.read;
   ro.skip_bad_rows = true;  // the stream's bad lines were counted already
   const io::ImuLog log = io::read_log(a.output, ro);
   for (const auto& w : log.warnings) note(a.quiet, "warning: " + w);
   if (!log.has_accel())
     throw InputError(fmt::format("{}: no accelerometer columns to calibrate", a.output));
-  calib::AccelCalibrationOptions ao;
-  ao.detector.min_still_start_s = std::min(5.0, a.still_start_s);
-  const calib::AccelCalibration acc = calib::calibrate_accel(log, ao);
-  for (const auto& n : acc.notes) note(a.quiet, n);
-  std::optional<calib::GyroCalibration> gyr;
-  if (log.has_gyro()) gyr = calib::calibrate_gyro(log, acc, calib::GyroCalibrationOptions{});
-
-  io::CalibrationFile file;
-  file.generator = std::string("plumb ") + PLUMB_VERSION + " record";
-  const auto& fit = acc.fit;
-  io::AccelBlock ab;
-  ab.model = fit.model;
-  if (fit.sigma.any()) ab.sigma = fit.sigma;
-  ab.fit = io::AccelFitInfo{acc.poses.size(),      fit.rmse_before, fit.rmse_after,
-                            fit.before_model,      fit.gravity,     acc.threshold_factor,
-                            fit.model.output_units};
-  file.accelerometer = ab;
+  calib::CalibrationOptions o;
+  o.accel.detector.min_still_start_s =
+      std::min(o.accel.detector.min_still_start_s, a.still_start_s);
+  o.generator = std::string("plumb ") + PLUMB_VERSION + " record";
+  const calib::CalibrationResult r = calib::calibrate(log, o);
+  for (const auto& n : r.notes) note(a.quiet, n);
+  const auto& fit = r.accel->fit;
   const std::string au(to_string(fit.model.output_units));
   fmt::print("accelerometer: {} poses, RMSE of |a| - g {:.6f} {} ({}) -> {:.6f} {}\n",
-             acc.poses.size(), fit.rmse_before, au, fit.before_model, fit.rmse_after, au);
-  for (const auto& w : fit.warnings) note(a.quiet, "warning: " + w);
-  if (gyr) {
-    io::GyroBlock gb;
-    gb.model = gyr->model;
-    if (gyr->sigma.any()) gb.sigma = gyr->sigma;
-    gb.fit = io::GyroFitInfo{gyr->motions_used, gyr->rms_before_deg, gyr->rms_after_deg};
-    file.gyroscope = gb;
+             r.accel->poses.size(), fit.rmse_before, au, fit.before_model, fit.rmse_after, au);
+  if (r.gyro)
     fmt::print(
         "gyroscope:     {} motions, gravity-prediction error {:.4f} deg ({}) -> {:.4f} deg\n",
-        gyr->motions_used, gyr->rms_before_deg, gyr->before_model, gyr->rms_after_deg);
-    for (const auto& w : gyr->warnings) note(a.quiet, "warning: " + w);
-  }
-  io::write_file_atomic(cal_path, io::to_yaml(file), {a.output});
+        r.gyro->motions_used, r.gyro->rms_before_deg, r.gyro->before_model, r.gyro->rms_after_deg);
+  if (r.mag)
+    fmt::print("magnetometer:  {} samples, RMS of |m| - r {:.3f} % ({}) -> {:.3f} %\n",
+               r.mag->samples, r.mag->rmse_before_percent, r.mag->before_model,
+               r.mag->rmse_after_percent);
+  for (const auto& w : r.warnings) note(a.quiet, "warning: " + w);
+  io::write_calibration(r.calibration, cal_path, {a.output});
   fmt::print("wrote {}\n", cal_path);
   std::fflush(stdout);
 }
@@ -341,7 +303,7 @@ void run(const RecordArgs& a) {
   std::string why;
   if (!so.IsValid(&why)) throw CLI::ValidationError("record", why);
   capture::LineParserOptions po;
-  po.read = read_options(a);
+  po.read = a.read;
 
   capture::FdReader src =
       a.use_stdin ? capture::stdin_reader() : capture::open_serial_port(a.port, a.baud);
@@ -546,17 +508,14 @@ void add_record(CLI::App& app) {
   sub->add_option("--min-rotation", a->min_rotation_deg,
                   "Rotation about every body axis the gyroscope needs [deg]")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative());
   sub->add_option("--still-start", a->still_start_s, "Still start to count down [s]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--hold", a->min_hold_s, "A still stretch becomes a pose after this long [s]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--columns", a->columns, "Column roles, e.g. t,ax,ay,az,gx,gy,gz");
-  sub->add_option("--time-units", a->time_units, "Time column units: s, ms, us or ns");
-  sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz] when the stream has no time column")
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
+  add_layout_flags(*sub, a->read, true);
   sub->add_option("--display", a->display,
                   "Live display: auto (when stdout is a terminal), "
                   "always or never")

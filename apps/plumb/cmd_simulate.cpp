@@ -94,10 +94,10 @@ void run(const SimulateArgs& a) {
   note(a.quiet, fmt::format("wrote {} ({} samples, {} poses, {:.1f} s)", a.output, rec.log.size(),
                             a.poses, rec.log.duration_s()));
   if (!a.truth.empty()) {
-    io::CalibrationFile truth;
+    models::ImuCalibration truth;
     truth.generator = fmt::format("plumb {} simulate --seed {}", PLUMB_VERSION, a.seed);
-    truth.accelerometer = io::AccelBlock{acc, std::nullopt, std::nullopt};
-    truth.gyroscope = io::GyroBlock{gyr, std::nullopt, std::nullopt};
+    truth.accelerometer = models::AccelBlock{acc, std::nullopt, std::nullopt};
+    truth.gyroscope = models::GyroBlock{gyr, std::nullopt, std::nullopt};
     io::write_file_atomic(a.truth, io::to_yaml(truth), {a.output});
     note(a.quiet, fmt::format("wrote {} (the true models)", a.truth));
   }
@@ -116,7 +116,7 @@ void add_simulate(CLI::App& app) {
       ->check(CLI::Range(1, 10000));
   sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz]")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive());
   sub->add_option("--still-start", a->still_start_s, "Still start [s]")->capture_default_str();
   sub->add_option("--hold", a->hold_s, "Hold of each pose [s]")->capture_default_str();
   sub->add_option("--move", a->move_s, "Each rotation between poses [s]")->capture_default_str();

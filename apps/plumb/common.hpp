@@ -1,44 +1,97 @@
 #pragma once
-// Command-line pieces shared by the subcommands: the log-reading flags, and printing.
+// Command-line pieces shared by the subcommands: the log-reading flags, option helpers, and
+// printing.
 
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
-#include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/io/log_reader.hpp"
+#include "plumb/models/imu_calibration.hpp"
 #include "run_summary.hpp"
 
 namespace plumb::cli {
 
-/// Flags that say how to read a log, as every subcommand that reads one accepts them.
+/// Validators for numeric options with a message a user reads ("must be positive, not 0")
+/// instead of CLI11's range in full double precision.
+const CLI::Validator& positive();
+const CLI::Validator& non_negative();
+
+/// --columns, --time-units and (with `with_rate`) --rate, bound to `read`.
+void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate);
+
+/// Flags that say how to read a log, as every subcommand that reads one accepts them; they
+/// bind to `read`, whose defaults are the library's.
 struct LogArgs {
-  std::string log;               // positional: one file with every column
-  std::string accel, gyro, mag;  // or one file per sensor
-  std::string columns;
-  double rate_hz = 0;
-  std::string time_units, acc_units, gyro_units, mag_units;
-  bool skip_bad_rows = false;
+  std::string log;       // positional: one file with every column
+  io::SplitPaths split;  // or one file per sensor
+  io::ReadOptions read;
 
   void add_to(CLI::App& app, bool positional_required = false);
-  /// The reader options the flags give (--columns, --rate, --time-units, --skip-bad-rows).
-  [[nodiscard]] io::ReadOptions read_options() const;
+  [[nodiscard]] bool is_split() const {
+    return !split.accel.empty() || !split.gyro.empty() || !split.mag.empty();
+  }
+  /// Throws CLI::ValidationError unless exactly one of LOG and the per-sensor files is given.
+  void check_one_source() const;
   /// Reads the log the flags name; throws InputError or CLI::ValidationError.
-  [[nodiscard]] io::ImuLog read() const;
+  [[nodiscard]] io::ImuLog read_log() const;
   /// The input files, so outputs never overwrite them.
   [[nodiscard]] std::vector<std::string> inputs() const;
 };
 
+/// `--name TEXT` parsed by `parse` into `field` (std::optional or plain); a value `parse`
+/// does not know is a CLI::ValidationError saying `expected`.
+template <typename Field, typename Parse>
+CLI::Option* add_parsed(CLI::App& app, const std::string& name, Field& field, Parse parse,
+                        const std::string& expected, const std::string& description) {
+  return app.add_option_function<std::string>(
+      name,
+      [&field, parse, name, expected](const std::string& s) {
+        const auto v = parse(s);
+        if (!v) throw CLI::ValidationError(name, "expected " + expected);
+        field = *v;
+      },
+      description);
+}
+
+/// `--name CHOICE` from a fixed list of (name, value) into `field`, the current value shown
+/// as the default.
+template <typename Field, typename Value>
+CLI::Option* add_choice(CLI::App& app, const std::string& name, Field& field,
+                        std::vector<std::pair<std::string, Value>> choices,
+                        const std::string& description) {
+  std::vector<std::string> names;
+  std::string current;
+  for (const auto& [k, v] : choices) {
+    names.push_back(k);
+    if constexpr (std::is_same_v<Field, Value>)
+      if (current.empty() && v == field) current = k;
+  }
+  auto* opt = app.add_option_function<std::string>(
+      name,
+      [&field, choices](const std::string& s) {
+        for (const auto& [k, v] : choices)
+          if (k == s) field = v;
+      },
+      description);
+  opt->check(CLI::IsMember(names));
+  if (!current.empty()) opt->default_str(current);
+  return opt;
+}
+
 /// A calibration named on the command line: a plumb YAML file, an imu_tk accelerometer
 /// `.calib`, or `ACC.calib,GYRO.calib`. imu_tk files carry no units: the input units are
 /// `other`'s (counts without one), the output units as given.
-io::CalibrationFile load_calibration_spec(const std::string& spec, const io::CalibrationFile* other,
-                                          const std::string& imu_tk_accel_out = "m/s^2",
-                                          const std::string& imu_tk_gyro_out = "rad/s");
+models::ImuCalibration load_calibration_spec(const std::string& spec,
+                                             const models::ImuCalibration* other,
+                                             const std::string& imu_tk_accel_out = "m/s^2",
+                                             const std::string& imu_tk_gyro_out = "rad/s");
 /// Prints the parameters of `a` and `b` side by side and their residuals on `log`.
-void print_comparison(const io::CalibrationFile& a, const io::CalibrationFile& b,
+void print_comparison(const models::ImuCalibration& a, const models::ImuCalibration& b,
                       const io::ImuLog& log, const std::string& name_a, const std::string& name_b);
 
 /// Runs a subcommand's body; with `json` prints `summary` as JSON on stdout afterwards, also

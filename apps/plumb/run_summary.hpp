@@ -41,8 +41,8 @@ struct RunSummary {
   double duration_s = 0;               ///< span of the log [s]
   std::vector<std::string> warnings;   ///< what the user should know, one line each
   std::vector<std::string> written;    ///< files written, in order
-  std::optional<io::CalibrationFile> calibration;  ///< `calibrate`: the fitted calibration
-  std::optional<noise::NoiseAnalysis> noise;       ///< `noise`: the analysis
+  std::optional<models::ImuCalibration> calibration;  ///< `calibrate`: the fitted calibration
+  std::optional<noise::NoiseAnalysis> noise;          ///< `noise`: the analysis
   /// `calibrate --acc-model auto`: the table the accelerometer model was chosen from.
   struct ModelTrial {
     std::string model;  ///< "seed9", "quadratic", ...

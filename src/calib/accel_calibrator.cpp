@@ -7,8 +7,29 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "plumb/detect/poses.hpp"
 
 namespace plumb::calib {
+
+bool AccelCalibrationOptions::IsValid(std::string* error) const {
+  auto bad = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!detector.IsValid(error)) return false;
+  if (threshold_factor && !(*threshold_factor > 0 && std::isfinite(*threshold_factor)))
+    return bad("the still threshold must be a positive factor");
+  if (sweep_factors.empty()) return bad("the threshold sweep needs at least one factor");
+  for (double f : sweep_factors)
+    if (!(f > 0 && std::isfinite(f))) return bad("the threshold sweep's factors must be positive");
+  if (!(merge_angle_deg >= 0 && merge_angle_deg < 90))
+    return bad("merge_angle_deg must be in [0, 90)");
+  if (output_units == AccelUnits::kCounts) return bad("the output units must be g or m/s^2");
+  if (!(gravity >= 0 && std::isfinite(gravity))) return bad("|g| must be positive (0: default)");
+  if (!(temperature_piece_s > 0)) return bad("temperature_piece_s must be positive");
+  if (!fit.IsValid(error)) return false;
+  return !choose_model || choice.IsValid(error);
+}
 
 AccelUnits detect_accel_units(double norm) {
   if (norm > 0.5 && norm < 2.0) return AccelUnits::kG;
@@ -21,11 +42,14 @@ AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::Acc
                                         double threshold_factor, double merge_angle_deg) {
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
   AccelCalibration out;
-  detect::StaticDetector detector(log, detector_options);
-  out.still_start = detector.still_start();
+  detect::PoseDetectionOptions po;
+  po.detector = detector_options;
+  po.threshold_factor = threshold_factor;
+  po.merge_angle_deg = merge_angle_deg;
+  auto found = detect::detect_poses(log, po);
+  out.still_start = found.still_start;
   out.threshold_factor = threshold_factor;
-  out.poses = detect::summarize_poses(log, detector.intervals(out.still_start, threshold_factor),
-                                      merge_angle_deg);
+  out.poses = std::move(found.poses);
   out.fit.model = model;
   out.fit.message = "given, not fitted";
   out.fit.gravity = model.output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
@@ -80,6 +104,7 @@ std::vector<detect::StillPose> cut_still_start(const io::ImuLog& log,
 }  // namespace
 
 AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
+  require_valid(options, "accelerometer options");
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
   AccelCalibration out;
   detect::StaticDetector detector(log, options.detector);
@@ -94,9 +119,8 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
     const auto start = detect::summarize_poses(log, {out.still_start.range});
     const double norm = start.front().accel_mean_raw.norm();
     fit.input_units = detect_accel_units(norm);
-    out.notes.push_back(fmt::format(
-        "accelerometer units: {} (the still start reads |a| = {:.6g}; override with --acc-units)",
-        to_string(fit.input_units), norm));
+    out.notes.push_back(fmt::format("accelerometer units: {} (the still start reads |a| = {:.6g})",
+                                    to_string(fit.input_units), norm));
   }
   fit.output_units = options.output_units                     ? *options.output_units
                      : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG

@@ -159,9 +159,8 @@ void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFit
     double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0;
     for (const auto& pose : poses) {
       if (!std::isfinite(pose.temp_mean_c))
-        throw DataError(
-            "the temperature model needs a temperature column (give it with --columns, e.g. "
-            "t,ax,ay,az,gx,gy,gz,temp)");
+        throw DataError("the temperature model needs a temperature column",
+                        Remedy::kGiveTemperature);
       lo = std::min(lo, pose.temp_mean_c);
       hi = std::max(hi, pose.temp_mean_c);
       sum += pose.temp_mean_c;

@@ -115,8 +115,7 @@ std::string AccelFitSummary::BriefReport() const {
 
 AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
                           const AccelFitOptions& options) {
-  std::string why;
-  PLUMB_ENSURE(options.IsValid(&why), why);
+  require_valid(options, "accelerometer fit options");
   const double g = options.gravity_or_default();
   const std::size_t n = poses.size();
   AccelFitSummary s;

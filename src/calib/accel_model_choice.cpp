@@ -11,6 +11,17 @@
 
 namespace plumb::calib {
 
+bool AccelModelChoiceOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (candidates.empty()) return bad("the model choice needs at least one candidate");
+  if (!(min_t >= 0)) return bad("min_t must not be negative");
+  if (!(min_gain >= 0 && min_gain < 1)) return bad("min_gain must be in [0, 1)");
+  return true;
+}
+
 AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& poses,
                                           const AccelFitOptions& options,
                                           const AccelFitSummary& full) {

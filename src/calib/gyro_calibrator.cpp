@@ -492,17 +492,14 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
 namespace {
 GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
                                   const GyroCalibrationOptions& options) {
-  std::string why;
-  PLUMB_ENSURE(options.IsValid(&why), why);
+  require_valid(options, "gyroscope options");
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
   GyroCalibration out;
   const GyroUnits in_units = options.input_units ? *options.input_units
                              : log.gyro_units    ? *log.gyro_units
                                                  : GyroUnits::kCounts;
   if (!options.input_units && !log.gyro_units)
-    out.notes.push_back(
-        "gyroscope units: treated as counts (scale found from the data; --gyro-units to say "
-        "rad/s or deg/s)");
+    out.notes.push_back("gyroscope units: treated as counts (scale found from the data)");
 
   // Bias: the mean of the still start.
   const auto& ss = accel.still_start.range;
@@ -544,13 +541,15 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
   if (options.bias_temperature) {
     if (!log.has_temp())
       throw about(log.source,
-                  DataError("--gyro-bias temperature needs a temperature column (name it with "
-                            "--columns, e.g. ...,temp)"));
+                  DataError("a gyroscope bias that follows the temperature needs a temperature "
+                            "column",
+                            Remedy::kGiveTemperature));
     if (!line || line->span_c < options.min_temp_span_k)
       throw about(log.source,
                   DataError(fmt::format(
-                      "the still intervals span only {:.2f} K; --gyro-bias temperature needs "
-                      "{:g} K or more: start recording cold and let the sensor warm up",
+                      "the still intervals span only {:.2f} K; a gyroscope bias that follows the "
+                      "temperature needs {:g} K or more: start recording cold and let the sensor "
+                      "warm up",
                       line ? line->span_c : 0.0, options.min_temp_span_k)));
     if (!correction) correction = RateCorrection{Eigen::Matrix3d::Zero(), mps2};
     correction->beta = line->slope;
@@ -744,6 +743,7 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
   if (!M.allFinite())
     throw DataError("the gyroscope fit diverged; the motions do not determine it");
   out.model = model_of(M, b);
+  out.bias_fitted = options.fit_bias;
   if (options.bias_temperature) {
     out.model.bias_temp = line->slope;
     out.model.reference_temp_c = line->ref_temp_c;
@@ -777,8 +777,8 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
         p.spread_linear < 0.5 * p.spread_constant)
       out.warnings.push_back(fmt::format(
           "the gyroscope's still-pose means vary with orientation ({:.3g} {} RMS across {} poses, "
-          "{:.3g} {} once a g-sensitivity is taken out): the gyro looks g-sensitive; try "
-          "--gyro-model g-sensitive",
+          "{:.3g} {} once a g-sensitivity is taken out): the gyro looks g-sensitive; the "
+          "g-sensitive model takes it out",
           p.spread_constant, to_string(options.output_units), p.poses, p.spread_linear,
           to_string(options.output_units)));
   }

@@ -228,8 +228,7 @@ std::string MagCalibration::BriefReport() const {
 }
 
 MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Options& options) {
-  std::string why;
-  PLUMB_ENSURE(options.IsValid(&why), why);
+  require_valid(options, "magnetometer options");
   const std::size_t n = mag_raw.size();
   const double r = options.field_norm;
   const MagUnits units = options.input_units.value_or(MagUnits::kCounts);
@@ -448,8 +447,7 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
 MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
                                 const std::vector<Eigen::Vector3d>& field_m,
                                 const Options& options) {
-  std::string why;
-  PLUMB_ENSURE(options.IsValid(&why), why);
+  require_valid(options, "magnetometer options");
   PLUMB_ENSURE(down_a.size() == field_m.size(), "alignment: unequal numbers of vectors");
   const std::size_t n = down_a.size();
   if (n < options.min_align_samples)
@@ -654,8 +652,7 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
       o.input_units = log.mag_units;
     } else {
       o.input_units = MagUnits::kCounts;
-      notes.push_back(
-          "magnetometer units: counts (not stated in the log; override with --mag-units)");
+      notes.push_back("magnetometer units: counts (not stated in the log)");
     }
   }
   MagCalibration s;

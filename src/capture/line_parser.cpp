@@ -68,8 +68,7 @@ bool LineParserOptions::IsValid(std::string* error) const {
 }
 
 LineParser::LineParser(LineParserOptions options) : options_(std::move(options)) {
-  std::string why;
-  PLUMB_ENSURE(options_.IsValid(&why), why);
+  require_valid(options_, "line parser options");
   next_attempt_ = options_.layout_lines;
 }
 

@@ -125,8 +125,7 @@ void LiveSession::Accum::merge(const Accum& o) {
 }
 
 LiveSession::LiveSession(LiveSessionOptions options) : options_(std::move(options)) {
-  std::string why;
-  PLUMB_ENSURE(options_.IsValid(&why), why);
+  require_valid(options_, "live session options");
 }
 
 double LiveSession::still_start_remaining_s() const {

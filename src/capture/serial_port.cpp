@@ -119,8 +119,8 @@ FdReader open_serial_port(const std::string& path, int baud) {
   FdReader reader(fd, true, path);
   termios tio{};
   if (::tcgetattr(fd, &tio) != 0)
-    throw InputError(fmt::format("{}: not a serial port ({}); pipe a file through --stdin instead",
-                                 path, std::strerror(errno)));
+    throw InputError(fmt::format("{}: not a serial port ({})", path, std::strerror(errno)),
+                     Remedy::kUseStdin);
   ::cfmakeraw(&tio);
   tio.c_cflag |= CLOCAL | CREAD;
   tio.c_cc[VMIN] = 0;  // reads return what is there; poll() does the waiting

@@ -59,8 +59,7 @@ std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x
 
 StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions options)
     : log_(log), options_(options) {
-  std::string why;
-  PLUMB_ENSURE(options_.IsValid(&why), why);
+  require_valid(options_, "still detection options");
   PLUMB_ENSURE(log.has_accel() || log.has_gyro(), "static detection needs accel or gyro");
   for (std::size_t i = 1; i < log.t_s.size(); ++i) {
     const double step = log.t_s[i] - log.t_s[i - 1];

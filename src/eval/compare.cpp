@@ -10,13 +10,13 @@
 namespace plumb::eval {
 namespace {
 
-double gravity_of(const io::AccelBlock& a) {
+double gravity_of(const models::AccelBlock& a) {
   if (a.fit && a.fit->gravity > 0) return a.fit->gravity;
   return a.model.output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
 }
 
 // |g| is A's for both (what A was fitted to), in A's output units.
-SensorScore score(const io::CalibrationFile& c, const std::vector<detect::StillPose>& poses,
+SensorScore score(const models::ImuCalibration& c, const std::vector<detect::StillPose>& poses,
                   const io::ImuLog& log, AccelUnits report_units, double g_report) {
   SensorScore s;
   const auto& a = *c.accelerometer;
@@ -48,7 +48,7 @@ SensorScore score(const io::CalibrationFile& c, const std::vector<detect::StillP
 
 }  // namespace
 
-Comparison compare_calibrations(const io::CalibrationFile& a, const io::CalibrationFile& b,
+Comparison compare_calibrations(const models::ImuCalibration& a, const models::ImuCalibration& b,
                                 const io::ImuLog& log, const CompareOptions& options) {
   if (!a.accelerometer || !b.accelerometer)
     throw InputError("compare: both calibrations need an accelerometer block");

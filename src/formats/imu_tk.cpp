@@ -73,16 +73,16 @@ std::string to_imu_tk_calib(const ImuTkTriad& t) {
   return out;
 }
 
-io::CalibrationFile from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro,
-                                AccelUnits accel_in, AccelUnits accel_out, GyroUnits gyro_in,
-                                GyroUnits gyro_out) {
+models::ImuCalibration from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro,
+                                   AccelUnits accel_in, AccelUnits accel_out, GyroUnits gyro_in,
+                                   GyroUnits gyro_out) {
   // K = R·L with L lower triangular (plumb's T·S): KᵀK = LᵀL.
   const Eigen::Matrix3d K = accel.matrix();
   const Eigen::Matrix3d L = lower_triangular_root(K.transpose() * K);
   Eigen::Matrix3d R = K * L.inverse();
-  io::CalibrationFile f;
+  models::ImuCalibration f;
   f.generator = "imported from imu_tk .calib";
-  io::AccelBlock a;
+  models::AccelBlock a;
   a.model.bias = accel.bias;
   a.model.scale = L.diagonal();
   a.model.nonorthogonality << L(1, 0) / L(0, 0), L(2, 0) / L(0, 0), L(2, 1) / L(1, 1);
@@ -90,7 +90,7 @@ io::CalibrationFile from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro,
   a.model.output_units = accel_out;
   f.accelerometer = a;
   if (gyro != nullptr) {
-    io::GyroBlock g;
+    models::GyroBlock g;
     g.model.bias = gyro->bias;
     g.model.matrix = R.transpose() * gyro->matrix();
     g.model.input_units = gyro_in;
@@ -100,12 +100,13 @@ io::CalibrationFile from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro,
   return f;
 }
 
-ImuTkTriad accel_to_imu_tk(const io::AccelBlock& block) {
+ImuTkTriad accel_to_imu_tk(const models::AccelBlock& block) {
   if (!block.model.linear())
-    throw InputError(fmt::format(
-        "imu_tk's accelerometer model is T*K*(raw - b); this calibration's accelerometer is the "
-        "{} model: export it as yaml or json instead, or calibrate with --acc-model seed9",
-        models::to_string(block.model.kind)));
+    throw InputError(fmt::format("imu_tk's accelerometer model is T*K*(raw - b); this "
+                                 "calibration's accelerometer is the "
+                                 "{} model: export it as yaml or json instead",
+                                 models::to_string(block.model.kind)),
+                     Remedy::kUseNineParameterModel);
   ImuTkTriad t;
   t.misalignment = block.model.T();
   t.scale = block.model.S();
@@ -113,7 +114,7 @@ ImuTkTriad accel_to_imu_tk(const io::AccelBlock& block) {
   return t;
 }
 
-ImuTkTriad gyro_to_imu_tk(const io::GyroBlock& block) {
+ImuTkTriad gyro_to_imu_tk(const models::GyroBlock& block) {
   if (block.model.temperature_compensated())
     throw InputError(
         "imu_tk's gyroscope model has no temperature term; this calibration's gyroscope bias "

@@ -16,7 +16,7 @@ using json::Object;
 using json::str;
 using json::vec;
 
-std::string accel(const io::AccelBlock& a) {
+std::string accel(const models::AccelBlock& a) {
   const auto& m = a.model;
   Object o(2);
   o.add("model", str(std::string(models::to_string(m.kind))))
@@ -71,7 +71,7 @@ std::string accel(const io::AccelBlock& a) {
   return o.text();
 }
 
-std::string gyro(const io::GyroBlock& g) {
+std::string gyro(const models::GyroBlock& g) {
   const auto& m = g.model;
   Object o(2);
   o.add("model", str(m.g_sensitive() ? "g-sensitive" : "matrix"))
@@ -111,7 +111,7 @@ std::string gyro(const io::GyroBlock& g) {
   return o.text();
 }
 
-std::string mag(const io::MagBlock& b) {
+std::string mag(const models::MagBlock& b) {
   const auto& m = b.model;
   Object o(2);
   o.add("input_units", str(to_string(m.input_units)))
@@ -142,7 +142,7 @@ std::string mag(const io::MagBlock& b) {
 
 }  // namespace
 
-std::string to_json(const io::CalibrationFile& file) {
+std::string to_json(const models::ImuCalibration& file) {
   Object root(0);
   root.add("format", str(io::kCalibrationFormat));
   if (!file.generator.empty()) root.add("generator", str(file.generator));

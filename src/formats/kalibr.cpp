@@ -39,7 +39,7 @@ std::string refuse_counts(const std::string& source, const char* sensor) {
 
 }  // namespace
 
-KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::string& source) {
+KalibrIntrinsics kalibr_intrinsics(const models::ImuCalibration& file, const std::string& source) {
   if (!file.accelerometer || !file.gyroscope)
     throw InputError(fmt::format(
         "{}: Kalibr's scale-misalignment model needs an accelerometer and a gyroscope block; "
@@ -53,12 +53,13 @@ KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::s
         "follows the temperature: export json, or apply the YAML with plumb apply",
         source));
   if (!acc.linear())
-    throw InputError(fmt::format(
-        "{}: the accelerometer is the {} model, which Kalibr's scale-misalignment model cannot "
-        "hold (its model is "
-        "T*S*(raw - b)); export json, apply the YAML with plumb apply, or calibrate with "
-        "--acc-model seed9",
-        source, models::to_string(acc.kind)));
+    throw InputError(
+        fmt::format(
+            "{}: the accelerometer is the {} model, which Kalibr's scale-misalignment model cannot "
+            "hold (its model is "
+            "T*S*(raw - b)); export json, or apply the calibration to the log",
+            source, models::to_string(acc.kind)),
+        Remedy::kUseNineParameterModel);
   if (acc.input_units == AccelUnits::kCounts)
     throw InputError(refuse_counts(source, "accelerometer"));
   if (gyr.input_units == GyroUnits::kCounts) throw InputError(refuse_counts(source, "gyroscope"));
@@ -147,14 +148,14 @@ KalibrNoiseKeys read_kalibr_noise(const std::string& path) {
   return parse_kalibr_noise(ss.str(), path);
 }
 
-std::string kalibr_yaml(const io::CalibrationFile& file, const KalibrNoiseKeys* noise,
+std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseKeys* noise,
                         const std::string& source) {
   const KalibrIntrinsics k = kalibr_intrinsics(file, source);
   const auto& acc = file.accelerometer->model;
   const auto& gyr = file.gyroscope->model;
   std::string o;
   o += fmt::format("# Kalibr IMU file from the plumb calibration {}\n", source);
-  o += fmt::format("# (plumb {} export --format kalibr). Kalibr reads the noise keys, rostopic\n",
+  o += fmt::format("# (plumb {}, Kalibr format). Kalibr reads the noise keys, rostopic\n",
                    PLUMB_VERSION);
   o += "# and update_rate (kalibr_calibrate_imu_camera --imu this.yaml); the intrinsics below\n";
   o += "# are in the keys of Kalibr's 'scale-misalignment' IMU model results.\n";
@@ -186,18 +187,18 @@ std::string kalibr_yaml(const io::CalibrationFile& file, const KalibrNoiseKeys* 
   for (const auto& key : keys) missing = missing || !key.value;
   missing = missing || !n.rostopic;
   if (missing)
-    o += "# Noise keys this file lacks are commented out: run `plumb noise STILL_LOG -o imu.yaml`\n"
-         "# on a still recording and export again with --noise imu.yaml.\n";
+    o += "# Noise keys this file lacks are commented out: measure them on a still recording\n"
+         "# (plumb noise) and export again with its imu.yaml.\n";
   for (const auto& key : keys) {
     if (key.value)
       o += fmt::format("{}: {}    # {}\n", key.name, num(*key.value), key.comment);
     else
-      o += fmt::format("# {}: ?    # {}: unknown, run `plumb noise`\n", key.name, key.comment);
+      o += fmt::format("# {}: ?    # {}: unknown, from a noise analysis\n", key.name, key.comment);
   }
   if (n.rostopic)
     o += fmt::format("rostopic: {}\n", *n.rostopic);
   else
-    o += "# rostopic: /imu0    # the IMU topic: unknown, run `plumb noise` (its --rostopic)\n";
+    o += "# rostopic: /imu0    # the IMU topic: unknown (the noise analysis's imu.yaml names it)\n";
   o += "\n";
 
   o += "# Which way the matrices map: Kalibr predicts the MEASUREMENT from the TRUE value\n";

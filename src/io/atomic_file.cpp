@@ -60,4 +60,11 @@ void AtomicFile::commit() {
   committed_ = true;
 }
 
+void write_file_atomic(const std::string& path, std::string_view content,
+                       const std::vector<std::string>& inputs) {
+  AtomicFile file(path, inputs);
+  file.write(content);
+  file.commit();
+}
+
 }  // namespace plumb::io

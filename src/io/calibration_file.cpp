@@ -221,14 +221,14 @@ const char* accel_model_comment(models::AccelModelKind kind) {
   return "";
 }
 
-AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
+models::AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   const std::string w = "accelerometer";
   std::set<std::string> keys = {"model",  "input_units", "output_units",
                                 "bias",   "scale",       "nonorthogonality",
                                 "matrix", "sigma",       "fit"};
   for (const auto& k : kAccelExtraKeys) keys.emplace(k.key);
   check_keys(n, w, keys, source);
-  AccelBlock b;
+  models::AccelBlock b;
   if (n["model"]) {
     const auto text = text_of(n["model"], w + ".model", source);
     const auto kind = models::parse_accel_model_kind(text);
@@ -303,7 +303,7 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
                {"poses", "rmse_before", "rmse_after", "units", "before_model", "gravity",
                 "threshold_factor", "rmse_held_out"},
                source);
-    AccelFitInfo fi;
+    models::AccelFitInfo fi;
     fi.poses = count(need(f, "poses", fw, source), fw + ".poses", source);
     fi.rmse_before = number(need(f, "rmse_before", fw, source), fw + ".rmse_before", source);
     fi.rmse_after = number(need(f, "rmse_after", fw, source), fw + ".rmse_after", source);
@@ -322,13 +322,13 @@ AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   return b;
 }
 
-GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
+models::GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   const std::string w = "gyroscope";
   check_keys(n, w,
              {"model", "input_units", "output_units", "bias", "matrix", "g_sensitivity", "sigma",
               "fit", "decomposition", "bias_temperature", "reference_temperature"},
              source);
-  GyroBlock b;
+  models::GyroBlock b;
   const std::string model = n["model"] ? n["model"].as<std::string>() : "matrix";
   if (model != "matrix" && model != "g-sensitive")
     bad(source,
@@ -370,7 +370,7 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
     const auto& f = n["fit"];
     const std::string fw = w + ".fit";
     check_keys(f, fw, {"motions", "residual_before_deg", "residual_after_deg"}, source);
-    GyroFitInfo fi;
+    models::GyroFitInfo fi;
     fi.motions = count(need(f, "motions", fw, source), fw + ".motions", source);
     fi.residual_before_deg =
         number(need(f, "residual_before_deg", fw, source), fw + ".residual_before_deg", source);
@@ -381,13 +381,13 @@ GyroBlock parse_gyro(const YAML::Node& n, const std::string& source) {
   return b;
 }
 
-MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
+models::MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
   const std::string w = "magnetometer";
   check_keys(n, w,
              {"input_units", "offset", "matrix", "field_norm", "aligned_to_accelerometer",
               "dip_deg", "sigma", "fit"},
              source);
-  MagBlock b;
+  models::MagBlock b;
   b.model.input_units = units<MagUnits>(n, "input_units", w, source, parse_mag_units);
   b.model.offset = vector3(need(n, "offset", w, source), w + ".offset", source);
   b.model.matrix = matrix3(need(n, "matrix", w, source), w + ".matrix", source);
@@ -411,7 +411,7 @@ MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
     const auto& s = n["sigma"];
     const std::string sw = w + ".sigma";
     check_keys(s, sw, {"offset", "matrix", "rotation_deg", "dip_deg"}, source);
-    MagSigma sg;
+    models::MagSigma sg;
     sg.offset = vector3(need(s, "offset", sw, source), sw + ".offset", source);
     sg.matrix = matrix3(need(s, "matrix", sw, source), sw + ".matrix", source);
     if (s["rotation_deg"] || s["dip_deg"]) {
@@ -432,7 +432,7 @@ MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
     const auto& f = n["fit"];
     const std::string fw = w + ".fit";
     check_keys(f, fw, {"samples", "rejected", "rmse_before", "rmse_after", "coverage"}, source);
-    MagFitInfo fi;
+    models::MagFitInfo fi;
     fi.samples = count(need(f, "samples", fw, source), fw + ".samples", source);
     fi.rejected = count(need(f, "rejected", fw, source), fw + ".rejected", source);
     fi.rmse_before = number(need(f, "rmse_before", fw, source), fw + ".rmse_before", source);
@@ -445,7 +445,7 @@ MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
 
 }  // namespace
 
-std::string to_yaml(const CalibrationFile& file) {
+std::string to_yaml(const models::ImuCalibration& file) {
   std::string out;
   out += fmt::format("format: {}\n", kCalibrationFormat);
   if (!file.generator.empty()) out += fmt::format("generator: {}\n", file.generator);
@@ -599,7 +599,7 @@ std::string to_yaml(const CalibrationFile& file) {
   return out;
 }
 
-CalibrationFile parse_calibration(const std::string& text, const std::string& source) {
+models::ImuCalibration parse_calibration(const std::string& text, const std::string& source) {
   check_shape(text, source);
   YAML::Node root;
   try {
@@ -608,7 +608,7 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& so
     bad(source, fmt::format("line {}: not valid YAML: {}", e.mark.line + 1, e.msg));
   }
   if (!root.IsMap()) bad(source, "not a plumb calibration file (expected a YAML mapping)");
-  CalibrationFile f;
+  models::ImuCalibration f;
   // Every value is checked for its kind before it is converted; the catch is the last guard,
   // so no YAML exception ever leaves the reader as anything but a one-line InputError.
   try {
@@ -633,7 +633,7 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& so
   return f;
 }
 
-CalibrationFile read_calibration(const std::string& path) {
+models::ImuCalibration read_calibration(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
   std::ostringstream ss;
@@ -641,39 +641,9 @@ CalibrationFile read_calibration(const std::string& path) {
   return parse_calibration(ss.str(), path);
 }
 
-void write_file_atomic(const std::string& path, const std::string& content,
+void write_calibration(const models::ImuCalibration& calibration, const std::string& path,
                        const std::vector<std::string>& inputs) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  for (const auto& in : inputs) {
-    if (in.empty()) continue;
-    if (fs::exists(path, ec) && fs::equivalent(path, in, ec))
-      throw InputError(fmt::format("{}: refusing to write over an input file", path));
-  }
-  const fs::path target(path);
-  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  std::string tmpl = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
-  const int fd = mkstemp(tmpl.data());
-  if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(errno)));
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
-    if (w < 0) {
-      const int err = errno;
-      ::close(fd);
-      std::remove(tmpl.c_str());
-      throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  ::fsync(fd);
-  ::fchmod(fd, 0644);
-  ::close(fd);
-  if (std::rename(tmpl.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmpl.c_str());
-    throw InputError(fmt::format("{}: cannot write: {}", path, std::strerror(err)));
-  }
+  write_file_atomic(path, to_yaml(calibration), inputs);
 }
 
 }  // namespace plumb::io

@@ -92,7 +92,7 @@ std::string with_units(const std::string& name, const std::string& suffix,
 
 }  // namespace
 
-ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_path,
+ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::string& log_path,
                              const std::string& out_path, const ApplyOptions& options) {
   ApplyStats stats;
   LogReader reader(log_path, options.read);
@@ -122,10 +122,12 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
   const int temp_col = l.column_of(Role::kTemp);
   if (!accel_affine && cal.accelerometer->model.needs_temperature() && columns_of(l, Role::kAx) &&
       temp_col < 0)
-    throw InputError(fmt::format(
-        "{}: the accelerometer calibration is the temperature model: it needs the log's "
-        "temperature column (none found; name it with --columns, e.g. ...,temp)",
-        log_path));
+    throw InputError(
+        fmt::format(
+            "{}: the accelerometer calibration is the temperature model: it needs the log's "
+            "temperature column (none found)",
+            log_path),
+        Remedy::kGiveTemperature);
   add("accelerometer", Role::kAx, cal.accelerometer.has_value(), [&] {
     const auto& m = cal.accelerometer->model;
     Correction c;
@@ -146,10 +148,12 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
     c.c = -c.A * m.bias;
     if (m.temperature_compensated()) {
       if (temp_col < 0)
-        throw InputError(fmt::format(
-            "{}: the gyroscope's bias follows the temperature: the log needs its temperature "
-            "column (none found; name it with --columns, e.g. ...,temp)",
-            log_path));
+        throw InputError(
+            fmt::format(
+                "{}: the gyroscope's bias follows the temperature: the log needs its temperature "
+                "column (none found)",
+                log_path),
+            Remedy::kGiveTemperature);
       c.c_per_k = -m.matrix * m.bias_temp;
       c.ref_temp_c = m.reference_temp_c;
       c.needs_temp = true;
@@ -187,10 +191,11 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
     return c;
   });
   if (corrections.empty())
-    throw InputError(fmt::format(
-        "{}: none of the calibration's sensors has its three columns in this log (columns: {}); "
-        "pass --columns",
-        log_path, fmt::join(l.names, ",")));
+    throw InputError(
+        fmt::format(
+            "{}: none of the calibration's sensors has its three columns in this log (columns: {})",
+            log_path, fmt::join(l.names, ",")),
+        Remedy::kNameColumns);
 
   AtomicFile out(out_path, {log_path});
   const char delim = l.delimiter;
@@ -271,8 +276,8 @@ ApplyStats apply_calibration(const CalibrationFile& cal, const std::string& log_
   if (options.progress) options.progress(reader.file_size(), reader.file_size());
   stats.bytes = reader.file_size();
   if (reader.skipped_rows() > 0)
-    stats.notes.push_back(fmt::format("skipped {} malformed rows (--skip-bad-rows); first: {}",
-                                      reader.skipped_rows(), reader.first_skip_message()));
+    stats.notes.push_back(fmt::format("skipped {} malformed rows; first: {}", reader.skipped_rows(),
+                                      reader.first_skip_message()));
   return stats;
 }
 

@@ -68,17 +68,16 @@ Series read_series(const std::string& path, ReadOptions options, Only only) {
   options = map_sensor_columns(path, options, only);
   const bool mapped_here =
       only != Only::kAny && !options.columns.empty() && explicit_columns.empty();
-  LogReader reader(path, options);
-  const Layout& layout = reader.layout();
-  Series s;
-  s.layout = layout;
   if (mapped_here) {
     std::string names;
     for (Role r : options.columns)
       names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
-    for (auto& d : s.layout.decisions)
-      if (d == "columns as given by --columns") d = "per-sensor file: columns read as " + names;
+    options.columns_decision = "per-sensor file: columns read as " + names;
   }
+  LogReader reader(path, options);
+  const Layout& layout = reader.layout();
+  Series s;
+  s.layout = layout;
   const bool has_t = layout.has(Role::kTime);
   const bool has_a = layout.has(Role::kAx) && layout.has(Role::kAy) && layout.has(Role::kAz);
   const bool has_g = layout.has(Role::kGx) && layout.has(Role::kGy) && layout.has(Role::kGz);
@@ -93,22 +92,19 @@ Series read_series(const std::string& path, ReadOptions options, Only only) {
                    "magnetometer"}}) {
     if (any && !present)
       throw InputError(
-          fmt::format("{}:{}: only some {} axes found among the columns; name all "
-                      "three (e.g. --columns)",
-                      path, layout.first_data_line, name));
+          fmt::format("{}:{}: only some {} axes found among the columns; name all three", path,
+                      layout.first_data_line, name),
+          Remedy::kNameColumns);
   }
   if (!has_a && !has_g && !has_m)
     throw InputError(
-        fmt::format("{}: no accelerometer, gyroscope or magnetometer columns "
-                    "recognised in '{}'; pass --columns (e.g. t,ax,ay,az,gx,gy,gz)",
-                    path, fmt::join(layout.names, ",")));
+        fmt::format("{}: no accelerometer, gyroscope or magnetometer columns recognised in '{}'",
+                    path, fmt::join(layout.names, ",")),
+        Remedy::kNameColumns);
   const double tscale = has_t ? seconds_per(layout.time_units.value_or(TimeUnits::kSeconds)) : 1.0;
   std::optional<double> rate = options.rate_hz ? options.rate_hz : layout.preamble_rate_hz;
   if (!has_t && !rate)
-    throw InputError(
-        fmt::format("{}: no time column and no rate; pass --rate HZ (or "
-                    "--columns with a 't' column)",
-                    path));
+    throw InputError(fmt::format("{}: no time column and no rate", path), Remedy::kNameTimeColumn);
 
   const std::size_t expect = reader.estimated_rows();
   s.t_s.reserve(expect);
@@ -156,8 +152,7 @@ Series read_series(const std::string& path, ReadOptions options, Only only) {
   s.synthesised = !has_t;
   if (reader.skipped_rows() + dropped_t > 0)
     s.layout.decisions.push_back(fmt::format(
-        "warning: skipped {} malformed rows (--skip-bad-rows); first: {}",
-        reader.skipped_rows() + dropped_t,
+        "warning: skipped {} malformed rows; first: {}", reader.skipped_rows() + dropped_t,
         reader.skipped_rows() > 0 ? reader.first_skip_message() : "timestamp not increasing"));
   if (!has_t)
     s.layout.decisions.push_back(
@@ -207,6 +202,13 @@ void adopt(ImuLog& log, Series& s, const std::string& path) {
     log.mag_units = unit_hint<MagUnits>(s.layout, Role::kMx, Role::kMy, Role::kMz, parse_mag_units);
 }
 
+// Units the caller states win over the column names' hints.
+void apply_unit_overrides(ImuLog& log, const ReadOptions& options) {
+  if (options.accel_units) log.accel_units = options.accel_units;
+  if (options.gyro_units) log.gyro_units = options.gyro_units;
+  if (options.mag_units) log.mag_units = options.mag_units;
+}
+
 }  // namespace
 
 ReadOptions sensor_file_options(const std::string& path, const ReadOptions& options,
@@ -230,6 +232,7 @@ ImuLog read_log(const std::string& path, const ReadOptions& options) {
   }
   log.rate_hz = mean_rate(log.t_s);
   if (!log.timestamps_synthesised) check_gaps(log.t_s, path, log);
+  apply_unit_overrides(log, options);
   return log;
 }
 
@@ -284,6 +287,7 @@ ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
   log.source = fmt::format("{}", fmt::join(sources, " + "));
   log.rate_hz = mean_rate(log.t_s.empty() ? log.mag_t_s : log.t_s);
   if (!log.timestamps_synthesised) check_gaps(log.t_s, log.source, log);
+  apply_unit_overrides(log, options);
   return log;
 }
 

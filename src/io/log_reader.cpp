@@ -99,6 +99,36 @@ std::optional<Role> parse_role(std::string_view s) {
   return std::nullopt;
 }
 
+bool ReadOptions::IsValid(std::string* error) const {
+  auto fail = [error](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  if (rate_hz && !(*rate_hz > 0 && *rate_hz <= 1e6))
+    return fail(fmt::format("the rate must be in (0, 1e6] Hz, not {:g}", *rate_hz));
+  if (max_line_bytes < 64) return fail("the longest line accepted must be at least 64 bytes");
+  return true;
+}
+
+std::vector<Role> parse_columns(std::string_view list) {
+  std::vector<Role> roles;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = list.find(',', start);
+    const std::string_view name = list.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const auto r = parse_role(name);
+    if (!r)
+      throw InputError(fmt::format(
+          "unknown column role '{}' (roles: t, ax, ay, az, gx, gy, gz, mx, my, mz, temp, -)",
+          name));
+    roles.push_back(*r);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return roles;
+}
+
 HeaderGuess guess_role(std::string_view header_name) {
   // A unit in brackets ("ax [m/s^2]", "t(ms)") is taken apart first.
   std::string_view name = header_name;
@@ -165,6 +195,7 @@ bool parse_double(std::string_view field, double& value) {
 
 LogReader::LogReader(std::string path, ReadOptions options)
     : path_(std::move(path)), options_(std::move(options)) {
+  require_valid(options_, path_);
   file_ = std::fopen(path_.c_str(), "rb");
   if (file_ == nullptr)
     throw InputError(fmt::format("{}: cannot open: {}", path_, std::strerror(errno)));
@@ -193,9 +224,9 @@ LogReader::~LogReader() {
   if (file_ != nullptr) std::fclose(file_);
 }
 
-void LogReader::fail(std::uint64_t line, const std::string& what) const {
-  if (line == 0) throw InputError(fmt::format("{}: {}", path_, what));
-  throw InputError(fmt::format("{}:{}: {}", path_, line, what));
+void LogReader::fail(std::uint64_t line, const std::string& what, Remedy remedy) const {
+  if (line == 0) throw InputError(fmt::format("{}: {}", path_, what), remedy);
+  throw InputError(fmt::format("{}:{}: {}", path_, line, what), remedy);
 }
 
 bool LogReader::read_line(std::string_view& out, std::uint64_t& number) {
@@ -399,10 +430,12 @@ void LogReader::detect_layout() {
   if (!options_.columns.empty()) {
     if (options_.columns.size() != ncol)
       fail(layout_.first_data_line,
-           fmt::format("--columns names {} columns but the data rows have {}",
-                       options_.columns.size(), ncol));
+           fmt::format("the column roles given name {} columns but the data rows have {}",
+                       options_.columns.size(), ncol),
+           Remedy::kNameColumns);
     layout_.roles = options_.columns;
-    layout_.decisions.push_back("columns as given by --columns");
+    layout_.columns_given = true;
+    layout_.decisions.push_back(options_.columns_decision);
   } else if (layout_.has_header) {
     for (std::size_t i = 0; i < ncol; ++i) {
       if (layout_.text_columns[i]) continue;
@@ -450,9 +483,9 @@ void LogReader::detect_layout() {
         break;
       default:
         fail(layout_.first_data_line,
-             fmt::format("no header and {} numeric columns: cannot tell which is which; pass "
-                         "--columns (e.g. --columns t,ax,ay,az,gx,gy,gz)",
-                         numeric.size()));
+             fmt::format("no header and {} numeric columns: cannot tell which is which",
+                         numeric.size()),
+             Remedy::kNameColumns);
     }
     for (std::size_t k = 0; k < numeric.size(); ++k) layout_.roles[numeric[k]] = order[k];
     std::string names;
@@ -489,9 +522,9 @@ void LogReader::detect_layout() {
         const auto u = units_from_step(median);
         if (!u)
           fail(layout_.first_data_line,
-               fmt::format("column '{}': cannot tell the time units from a median step of {:g}; "
-                           "pass --time-units s|ms|us|ns",
-                           layout_.names[tcol], median));
+               fmt::format("column '{}': cannot tell the time units from a median step of {:g}",
+                           layout_.names[tcol], median),
+               Remedy::kGiveTimeUnits);
         layout_.time_units = u;
         layout_.decisions.push_back(
             fmt::format("time units {} from the median step {:g}", to_string(*u), median));

@@ -193,8 +193,7 @@ std::size_t AllanAccumulator::bytes() const {
 
 std::vector<AllanCurve> AllanAccumulator::compute(double rate_hz,
                                                   const AllanOptions& options) const {
-  std::string why;
-  PLUMB_ENSURE(options.IsValid(&why), why);
+  require_valid(options, "Allan options");
   const std::size_t longest = longest_segment();
   const auto max_m =
       static_cast<std::size_t>(std::floor(options.max_tau_fraction * static_cast<double>(longest)));

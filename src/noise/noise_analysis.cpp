@@ -60,7 +60,7 @@ ToSi decide_accel(const NoiseAnalysisOptions& o, const io::Layout& layout,
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : probe) mean += v;
   mean /= static_cast<double>(std::max<std::size_t>(probe.size(), 1));
-  std::optional<AccelUnits> u = o.accel_units;
+  std::optional<AccelUnits> u = o.read.accel_units;
   std::string how = "given";
   if (!u) {
     u = unit_hint<AccelUnits>(layout, io::Role::kAx, parse_accel_units);
@@ -71,13 +71,12 @@ ToSi decide_accel(const NoiseAnalysisOptions& o, const io::Layout& layout,
     u = norm > 0.5 && norm < 2.0    ? AccelUnits::kG
         : norm > 5.0 && norm < 20.0 ? AccelUnits::kMetersPerSecond2
                                     : AccelUnits::kCounts;
-    how = fmt::format("from the still |a| = {:.6g}; override with --acc-units", norm);
+    how = fmt::format("from the still |a| = {:.6g}", norm);
   }
   if (*u == AccelUnits::kCounts)
-    throw InputError(fmt::format(
-        "{}: the accelerometer reads raw counts (|a| = {:.6g}); pass --calibration calib.yaml or "
-        "a nominal scale such as --acc-lsb-per-g 16384",
-        path, mean.norm()));
+    throw InputError(
+        fmt::format("{}: the accelerometer reads raw counts (|a| = {:.6g})", path, mean.norm()),
+        Remedy::kGiveAccelScale);
   t.factor = accel_si(*u);
   decisions.push_back(fmt::format("accelerometer units: {} ({})", to_string(*u), how));
   return t;
@@ -100,7 +99,7 @@ ToSi decide_gyro(const NoiseAnalysisOptions& o, const io::Layout& layout,
     decisions.push_back(fmt::format("gyroscope: counts / {:g} per deg/s", o.gyro_counts_per_dps));
     return t;
   }
-  std::optional<GyroUnits> u = o.gyro_units;
+  std::optional<GyroUnits> u = o.read.gyro_units;
   std::string how = "given";
   if (!u) {
     u = unit_hint<GyroUnits>(layout, io::Role::kGx, parse_gyro_units);
@@ -112,14 +111,12 @@ ToSi decide_gyro(const NoiseAnalysisOptions& o, const io::Layout& layout,
       });
   if (!u && integers) u = GyroUnits::kCounts;
   if (!u)
-    throw InputError(fmt::format(
-        "{}: cannot tell the gyroscope units from the data; pass --gyro-units rad/s or deg/s",
-        path));
+    throw InputError(fmt::format("{}: cannot tell the gyroscope units from the data", path),
+                     Remedy::kGiveGyroUnits);
   if (*u == GyroUnits::kCounts)
-    throw InputError(fmt::format(
-        "{}: the gyroscope reads raw counts{}; pass --calibration calib.yaml or a nominal scale "
-        "such as --gyro-lsb-per-dps 131",
-        path, integers && !o.gyro_units ? " (integer readings)" : ""));
+    throw InputError(fmt::format("{}: the gyroscope reads raw counts{}", path,
+                                 integers && !o.read.gyro_units ? " (integer readings)" : ""),
+                     Remedy::kGiveGyroScale);
   t.factor = gyro_si(*u);
   decisions.push_back(fmt::format("gyroscope units: {} ({})", to_string(*u), how));
   return t;
@@ -260,8 +257,6 @@ class StillRows {
 };
 
 NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
-  std::string why;
-  if (!o.allan.IsValid(&why)) throw InputError("Allan options: " + why);
   const std::string& path = reader.path();
   const io::Layout& L = reader.layout();
   NoiseAnalysis r;
@@ -271,16 +266,16 @@ NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
   const bool has_a = L.has(Role::kAx) && L.has(Role::kAy) && L.has(Role::kAz);
   const bool has_g = L.has(Role::kGx) && L.has(Role::kGy) && L.has(Role::kGz);
   if (!has_a && !has_g)
-    throw InputError(fmt::format(
-        "{}: no accelerometer or gyroscope columns (all three axes) recognised in '{}'; pass "
-        "--columns (e.g. t,ax,ay,az,gx,gy,gz)",
-        path, fmt::join(L.names, ",")));
+    throw InputError(
+        fmt::format("{}: no accelerometer or gyroscope columns (all three axes) recognised in '{}'",
+                    path, fmt::join(L.names, ",")),
+        Remedy::kNameColumns);
   const bool has_t = L.has(Role::kTime);
   const double tscale = has_t ? seconds_per(L.time_units.value_or(TimeUnits::kSeconds)) : 1.0;
   std::optional<double> rate = o.read.rate_hz;
   if (!rate && !has_t) rate = L.preamble_rate_hz;
   if (!has_t && !rate)
-    throw InputError(fmt::format("{}: no time column and no rate; pass --rate HZ", path));
+    throw InputError(fmt::format("{}: no time column and no rate", path), Remedy::kGiveRate);
   if (rate && has_t)
     r.decisions.push_back(
         fmt::format("rate {:g} Hz as given (timestamps only checked for gaps)", *rate));
@@ -358,11 +353,13 @@ NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
     const double behind = (t_now - c.t_before) - expected;
     if (!(behind > 0.5 * c.step)) return;
     if (!o.split_gaps)
-      throw InputError(fmt::format(
-          "{}:{}: gap of {:.4g} s in the timestamps after t = {:.3f} s (mean step {:.3g} s; "
-          "the clock stays {:.3g} s behind: samples are missing); the Allan deviation needs "
-          "evenly sampled data: pass --split-gaps to cut the log at gaps and pool the pieces",
-          path, c.line, c.step, c.t_before, c.mean_step, behind));
+      throw InputError(
+          fmt::format(
+              "{}:{}: gap of {:.4g} s in the timestamps after t = {:.3f} s (mean step {:.3g} s; "
+              "the clock stays {:.3g} s behind: samples are missing); the Allan deviation needs "
+              "evenly sampled data",
+              path, c.line, c.step, c.t_before, c.mean_step, behind),
+          Remedy::kSplitAtGaps);
     r.gaps.push_back({c.line, c.t_before, c.step});
     span_sum += c.t_before - seg_t0;
     steps_sum += c.idx - 1 - seg_begin;
@@ -431,7 +428,7 @@ NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
   if (rows == 0) throw InputError(fmt::format("{}: no data rows", path));
   if (reader.skipped_rows() + dropped > 0)
     r.warnings.push_back(fmt::format(
-        "skipped {} malformed rows (--skip-bad-rows); first: {}", reader.skipped_rows() + dropped,
+        "skipped {} malformed rows; first: {}", reader.skipped_rows() + dropped,
         reader.skipped_rows() > 0 ? reader.first_skip_message() : "timestamp not increasing"));
   if (has_t) {
     span_sum += prev_t - seg_t0;
@@ -461,12 +458,26 @@ NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
 
 }  // namespace
 
+bool NoiseAnalysisOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!read.IsValid(error) || !allan.IsValid(error) || !fit.IsValid(error)) return false;
+  if (!(accel_counts_per_g >= 0) || !(gyro_counts_per_dps >= 0))
+    return bad("a nominal scale of counts must be positive (0: none)");
+  if (!(max_gap_s >= 0)) return bad("max_gap_s must not be negative (0: automatic)");
+  return true;
+}
+
 NoiseAnalysis analyze_still_log(const std::string& path, const NoiseAnalysisOptions& options) {
+  require_valid(options, "noise analysis options");
   StillRows rows(path, options.read);
   return analyze_rows(rows, options);
 }
 
 NoiseAnalysis analyze_still_logs(const io::SplitPaths& paths, const NoiseAnalysisOptions& options) {
+  require_valid(options, "noise analysis options");
   StillRows rows(paths, options.read);
   return analyze_rows(rows, options);
 }

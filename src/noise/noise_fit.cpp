@@ -11,6 +11,18 @@
 #include "plumb/core/units.hpp"
 
 namespace plumb::noise {
+
+bool NoiseFitOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(min_edf > 0)) return bad("min_edf must be positive");
+  if (iterations < 1) return bad("the noise fit needs at least one iteration");
+  if (!(penalty_per_term >= 0)) return bad("penalty_per_term must not be negative");
+  if (!(significance > 0)) return bad("significance must be positive");
+  return true;
+}
 namespace {
 
 // σ² = Σ_j c_j f_j(τ), c = (Q², N², B², K², R²).

@@ -123,7 +123,8 @@ void plan_extended(const AccelPlanOptions& o, const std::vector<double>& counts,
   using models::AccelModelKind;
   if (o.model == AccelModelKind::kTemperature)
     throw InputError(
-        "plan --acc-model temperature: its precision rests on the warm-up (how far and when the "
+        "the temperature model cannot be planned: its precision rests on the warm-up (how far and "
+        "when the "
         "temperature moves), which the protocol does not give; plan seed9 and record from cold");
   const int k = models::extra_param_count(o.model);
   models::AccelModel m;
@@ -166,8 +167,7 @@ void plan_extended(const AccelPlanOptions& o, const std::vector<double>& counts,
 }  // namespace
 
 AccelPlan plan_accel(const AccelPlanOptions& o) {
-  std::string why;
-  PLUMB_ENSURE(o.IsValid(&why), why);
+  require_valid(o, "plan options");
   const auto& names = accel_param_names();
   const double g = o.gravity;
   const auto n = static_cast<std::size_t>(o.poses);
@@ -355,8 +355,7 @@ Eigen::Matrix<double, 3, 12> gyro_motion_jacobian(const Eigen::Vector3d& g_from,
 }
 
 GyroPlan plan_gyro(const GyroPlanOptions& o) {
-  std::string why;
-  PLUMB_ENSURE(o.IsValid(&why), why);
+  require_valid(o, "plan options");
   const AccelPlanOptions& pr = o.protocol;
   const auto n = static_cast<std::size_t>(pr.poses);
   if (n < 5)

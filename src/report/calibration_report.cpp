@@ -361,6 +361,13 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
   return r;
 }
 
+ReportData calibration_report(const io::ImuLog& log, const calib::CalibrationResult& result,
+                              const ReportOptions& options) {
+  return calibration_report(log, result.accel ? &*result.accel : nullptr,
+                            result.gyro ? &*result.gyro : nullptr,
+                            result.mag ? &*result.mag : nullptr, options);
+}
+
 void StreamedTraces::add(std::size_t index, const double* values, std::size_t channels) {
   if (channels_.empty()) channels_.assign(channels, EnvelopeDecimator(max_points_));
   for (std::size_t c = 0; c < channels && c < channels_.size(); ++c)

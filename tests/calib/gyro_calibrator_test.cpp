@@ -257,8 +257,8 @@ TEST(GyroCalibration, GSensitiveModelNeedsGravityAlongEveryAxis) {
 }
 
 TEST(GyroCalibrationFile, GSensitiveBlockRoundTripsAndIsStrict) {
-  io::CalibrationFile f;
-  io::GyroBlock b;
+  models::ImuCalibration f;
+  models::GyroBlock b;
   b.model.matrix = truth_matrix();
   b.model.bias << 0.02, -0.013, 0.007;
   b.model.g_sensitivity = truth_g_sensitivity();

@@ -371,13 +371,13 @@ TEST(MagUncertainty, TwoSigmaCoverageOverSeededTumbles) {
 }
 
 TEST(MagCalibrationFile, BlockRoundTripsAndIsStrict) {
-  io::CalibrationFile f;
-  io::MagBlock b;
+  models::ImuCalibration f;
+  models::MagBlock b;
   b.model.offset = Eigen::Vector3d(6195.5, 252.25, 3476.125);
   b.model.matrix << 1.1e-3, 2e-5, -3e-5, 2e-5, 9e-4, 1e-5, -3e-5, 1e-5, 6.3e-4;
   b.model.field_norm = 48.5;
   b.model.input_units = MagUnits::kCounts;
-  b.fit = io::MagFitInfo{22743, 12, 16.1, 2.8, 0.976};
+  b.fit = models::MagFitInfo{22743, 12, 16.1, 2.8, 0.976};
   f.magnetometer = b;
   const std::string text = io::to_yaml(f);
   const auto back = io::parse_calibration(text, "t.yaml");
@@ -399,7 +399,7 @@ TEST(MagCalibrationFile, BlockRoundTripsAndIsStrict) {
   f.magnetometer->model.matrix = board_rotation() * b.model.matrix;
   f.magnetometer->model.aligned_to_accelerometer = true;
   f.magnetometer->dip_deg = 64.25;
-  io::MagSigma sg;
+  models::MagSigma sg;
   sg.offset = Eigen::Vector3d(0.52, 0.61, 0.375);
   sg.matrix << 1e-6, 2e-7, 3e-7, 2.5e-7, 1.5e-6, 4e-7, 3.5e-7, 4.5e-7, 9e-7;
   sg.rotation_deg = Eigen::Vector3d(0.021, 0.034, 0.0125);

@@ -172,12 +172,12 @@ TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
   o.output_units = AccelUnits::kMetersPerSecond2;
   o.gravity = 9.81744;
   const auto accel = calib::calibrate_accel(log, o);
-  io::CalibrationFile ours;
-  ours.accelerometer =
-      io::AccelBlock{accel.fit.model, std::nullopt,
-                     io::AccelFitInfo{38, 0, 0, "", 9.81744, 0, AccelUnits::kMetersPerSecond2}};
+  models::ImuCalibration ours;
+  ours.accelerometer = models::AccelBlock{
+      accel.fit.model, std::nullopt,
+      models::AccelFitInfo{38, 0, 0, "", 9.81744, 0, AccelUnits::kMetersPerSecond2}};
   ours.gyroscope =
-      io::GyroBlock{calib::calibrate_gyro(log, accel, {}).model, std::nullopt, std::nullopt};
+      models::GyroBlock{calib::calibrate_gyro(log, accel, {}).model, std::nullopt, std::nullopt};
   const auto c = eval::compare_calibrations(ours, theirs, log);
   std::printf(
       "compare on XSens: %zu poses: accel RMSE plumb %.6f imu_tk %.6f m/s^2; gyro %.4f vs %.4f "

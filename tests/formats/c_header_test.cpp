@@ -110,8 +110,8 @@ struct Affine {
 /// Compares the program's output with the library's apply(), relative to the size of the
 /// terms summed (a float sum of terms of size s is good to about 1e-7·s, whatever the
 /// result's size). Returns the largest relative difference.
-double compare(const std::string& output, CType t, const Rows& rows, const io::CalibrationFile& cal,
-               double tol) {
+double compare(const std::string& output, CType t, const Rows& rows,
+               const models::ImuCalibration& cal, double tol) {
   double worst = 0;
   std::istringstream in(output);
   std::string sensor;
@@ -160,7 +160,7 @@ double compare(const std::string& output, CType t, const Rows& rows, const io::C
 /// Writes the header and the test program into `dir`, builds and runs it as C and as C++,
 /// and compares with the library. Skips (saying so) when there is no compiler.
 void round_trip(const TempDir& dir, const std::string& header_text, CType t, const Rows& rows,
-                const io::CalibrationFile& cal, double tol, const std::string& label) {
+                const models::ImuCalibration& cal, double tol, const std::string& label) {
   dir.write("plumb_calibration.h", header_text);
   const std::string prog = program("plumb_calibration.h", "plumb", t, rows,
                                    cal.gyroscope && cal.gyroscope->model.g_sensitive());
@@ -205,28 +205,28 @@ TEST(CHeaderExport, RoundTripCalibrateExportCompileMatchesApplyToFloatPrecision)
 
 /// Every sensor, physical units, a rotated gyroscope and a magnetometer aligned to the
 /// accelerometer: float to float precision, double to double precision.
-io::CalibrationFile three_sensors() {
-  io::CalibrationFile f;
+models::ImuCalibration three_sensors() {
+  models::ImuCalibration f;
   models::AccelModel a;
   a.input_units = AccelUnits::kG;
   a.output_units = AccelUnits::kMetersPerSecond2;
   a.bias << 0.012, -0.034, 0.021;
   a.scale = Eigen::Vector3d(1.0064, 0.9969, 0.9937) * kStandardGravity;
   a.nonorthogonality << -0.0156, 0.0531, 0.0034;
-  f.accelerometer = io::AccelBlock{a, std::nullopt, std::nullopt};
+  f.accelerometer = models::AccelBlock{a, std::nullopt, std::nullopt};
   models::GyroModel g;
   g.input_units = GyroUnits::kDegPerSecond;
   g.output_units = GyroUnits::kRadPerSecond;
   g.bias << 1.2, -0.4, 0.6;
   g.matrix << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
   g.matrix /= kDegPerRad;
-  f.gyroscope = io::GyroBlock{g, std::nullopt, std::nullopt};
+  f.gyroscope = models::GyroBlock{g, std::nullopt, std::nullopt};
   models::MagModel m;
   m.input_units = MagUnits::kCounts;
   m.offset << 120, -340, 55;
   m.matrix << 2.1e-3, 4e-5, -1e-5, 3e-5, 1.9e-3, 2e-5, -2e-5, 1e-5, 2.0e-3;
   m.aligned_to_accelerometer = true;
-  f.magnetometer = io::MagBlock{m, std::nullopt, std::nullopt, std::nullopt};
+  f.magnetometer = models::MagBlock{m, std::nullopt, std::nullopt, std::nullopt};
   return f;
 }
 
@@ -392,7 +392,7 @@ TEST(CHeaderExport, ExtendedModelsAndTemperatureCompileAndMatch) {
   const Rows rows = some_rows(32);
   for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric,
                     models::AccelModelKind::kTemperature}) {
-    io::CalibrationFile cal = three_sensors();
+    models::ImuCalibration cal = three_sensors();
     cal.magnetometer.reset();
     auto& m = cal.accelerometer->model;
     m.kind = kind;

@@ -88,8 +88,8 @@ double num(const std::map<std::string, std::string>& j, const std::string& key) 
   return std::strtod(it->second.c_str(), nullptr);
 }
 
-io::CalibrationFile example() {
-  io::CalibrationFile f;
+models::ImuCalibration example() {
+  models::ImuCalibration f;
   f.generator = "plumb 0.1.0 \"test\"";
   models::AccelModel a;
   a.input_units = AccelUnits::kCounts;
@@ -97,11 +97,11 @@ io::CalibrationFile example() {
   a.bias << 15.123456789012345, -85.5, 223.0 / 3.0;
   a.scale << 1.0064 / 16384, 0.9969 / 16384, 0.9937 / 16384;
   a.nonorthogonality << -0.0156, 0.0531, 1.0 / 3.0 * 0.01;
-  io::AccelBlock ab{a, std::nullopt, std::nullopt};
+  models::AccelBlock ab{a, std::nullopt, std::nullopt};
   models::AccelModel::Params sig;
   sig << 1, 2, 3, 1e-7, 2e-7, 3e-7, 1e-4, 2e-4, 3e-4;
   ab.sigma = sig;
-  ab.fit = io::AccelFitInfo{
+  ab.fit = models::AccelFitInfo{
       38, 0.037249, 0.001006, "sphere fit", 9.81744, 10, AccelUnits::kMetersPerSecond2};
   f.accelerometer = ab;
   models::GyroModel g;
@@ -110,15 +110,15 @@ io::CalibrationFile example() {
   g.bias << 32777.2134, 32459.8745, 32511.8397;
   g.matrix << 0.0002094, 0.0000019, 0.0000021, 0.0000011, 0.0002098, -0.0000067, 0.0000033,
       -0.0000050, 0.0002097;
-  f.gyroscope = io::GyroBlock{g, std::nullopt, io::GyroFitInfo{37, 3.3096, 0.53}};
+  f.gyroscope = models::GyroBlock{g, std::nullopt, models::GyroFitInfo{37, 3.3096, 0.53}};
   models::MagModel m;
   m.offset << 1, 2, 3;
   m.field_norm = 48.2;
   m.input_units = MagUnits::kMicroTesla;
-  io::MagSigma ms;
+  models::MagSigma ms;
   ms.offset << 0.25, 0.5, 0.125;
   ms.matrix << 1e-3, 2e-4, 3e-4, 2e-4, 1.5e-3, 1e-4, 3e-4, 1e-4, 2e-3;
-  f.magnetometer = io::MagBlock{m, 64.1, std::nullopt, ms};
+  f.magnetometer = models::MagBlock{m, 64.1, std::nullopt, ms};
   return f;
 }
 
@@ -180,10 +180,10 @@ TEST(JsonExport, SameKeysAsTheYamlAtFullPrecision) {
 }
 
 TEST(JsonExport, SensorsAbsentAreLeftOutAndNonFiniteIsNull) {
-  io::CalibrationFile f;
+  models::ImuCalibration f;
   models::AccelModel a;
   a.bias[1] = std::numeric_limits<double>::quiet_NaN();
-  f.accelerometer = io::AccelBlock{a, std::nullopt, std::nullopt};
+  f.accelerometer = models::AccelBlock{a, std::nullopt, std::nullopt};
   const auto j = Flattener(formats::to_json(f)).run();
   EXPECT_FALSE(j.count("gyroscope.model"));
   EXPECT_FALSE(j.count("magnetometer.input_units"));

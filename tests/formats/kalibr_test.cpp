@@ -19,9 +19,9 @@ namespace {
 using formats::kalibr_intrinsics;
 using formats::kalibr_yaml;
 
-io::CalibrationFile physical(AccelUnits acc_in, AccelUnits acc_out, GyroUnits gyr_in,
-                             GyroUnits gyr_out, bool reflected = false) {
-  io::CalibrationFile f;
+models::ImuCalibration physical(AccelUnits acc_in, AccelUnits acc_out, GyroUnits gyr_in,
+                                GyroUnits gyr_out, bool reflected = false) {
+  models::ImuCalibration f;
   models::AccelModel a;
   a.input_units = acc_in;
   a.output_units = acc_out;
@@ -29,7 +29,7 @@ io::CalibrationFile physical(AccelUnits acc_in, AccelUnits acc_out, GyroUnits gy
   a.scale << 1.0064, 0.9969, 0.9937;
   a.scale *= accel_factor(acc_in, acc_out);
   a.nonorthogonality << -0.0156, 0.0531, 0.0034;
-  f.accelerometer = io::AccelBlock{a, std::nullopt, std::nullopt};
+  f.accelerometer = models::AccelBlock{a, std::nullopt, std::nullopt};
   models::GyroModel g;
   g.input_units = gyr_in;
   g.output_units = gyr_out;
@@ -42,11 +42,11 @@ io::CalibrationFile physical(AccelUnits acc_in, AccelUnits acc_out, GyroUnits gy
                                 .toRotationMatrix();
   g.matrix = R * K * gyro_factor(gyr_in, gyr_out);
   if (reflected) g.matrix.col(1) *= -1.0;  // the y axis wired backwards
-  f.gyroscope = io::GyroBlock{g, std::nullopt, std::nullopt};
+  f.gyroscope = models::GyroBlock{g, std::nullopt, std::nullopt};
   return f;
 }
 
-void expect_inverse_maps(const io::CalibrationFile& f) {
+void expect_inverse_maps(const models::ImuCalibration& f) {
   const auto k = kalibr_intrinsics(f, "calib.yaml");
   const auto& acc = f.accelerometer->model;
   const auto& gyr = f.gyroscope->model;

@@ -95,9 +95,9 @@ namespace plumb {
 namespace {
 
 // Every accelerometer model, its terms and their sigma, round-trips through the YAML.
-io::CalibrationFile extended(models::AccelModelKind kind) {
-  io::CalibrationFile f;
-  io::AccelBlock a;
+models::ImuCalibration extended(models::AccelModelKind kind) {
+  models::ImuCalibration f;
+  models::AccelBlock a;
   a.model.kind = kind;
   a.model.input_units = AccelUnits::kCounts;
   a.model.output_units = AccelUnits::kMetersPerSecond2;

@@ -14,14 +14,14 @@ namespace {
 
 using test::TempDir;
 
-CalibrationFile seed_calibration() {
-  CalibrationFile f;
-  AccelBlock a;
+models::ImuCalibration seed_calibration() {
+  models::ImuCalibration f;
+  models::AccelBlock a;
   a.model.nonorthogonality << -0.0156, 0.0531, 0.0034;
   a.model.scale << 1.0064, 0.9969, 0.9937;
   a.model.bias << 0.0009, -0.0052, 0.0136;
   f.accelerometer = a;
-  GyroBlock g;
+  models::GyroBlock g;
   g.model.matrix << 1.01, 0.002, 0, -0.003, 0.99, 0.001, 0, 0.004, 1.02;
   g.model.bias << 0.1, -0.2, 0.3;
   g.model.input_units = GyroUnits::kDegPerSecond;
@@ -144,7 +144,7 @@ TEST(ApplyCalibration, ExtendedAccelerometerModelsAreAppliedSampleBySample) {
       d.write("log.csv", "t,ax,ay,az,temp\n0.00,0.1,0.2,0.97,25.5\n0.01,-0.61,0.21,-0.76,27.0\n");
   for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric,
                     models::AccelModelKind::kTemperature}) {
-    CalibrationFile cal = seed_calibration();
+    models::ImuCalibration cal = seed_calibration();
     cal.gyroscope.reset();
     auto& m = cal.accelerometer->model;
     m.kind = kind;
@@ -169,7 +169,7 @@ TEST(ApplyCalibration, ExtendedAccelerometerModelsAreAppliedSampleBySample) {
 TEST(ApplyCalibration, TheTemperatureModelNeedsTheTemperatureColumn) {
   TempDir d;
   const auto in = d.write("log.csv", "t,ax,ay,az\n0.00,0.1,0.2,0.97\n0.01,0.1,0.2,0.97\n");
-  CalibrationFile cal = seed_calibration();
+  models::ImuCalibration cal = seed_calibration();
   cal.gyroscope.reset();
   cal.accelerometer->model.kind = models::AccelModelKind::kTemperature;
   const auto out = d.path("out.csv");

@@ -22,6 +22,15 @@ std::string error_of(const std::string& path, ReadOptions o = {}) {
   return "no error";
 }
 
+Remedy remedy_of(const std::string& path, ReadOptions o = {}) {
+  try {
+    (void)read_log(path, o);
+  } catch (const InputError& e) {
+    return e.remedy();
+  }
+  return Remedy::kNone;
+}
+
 TEST(GuessRole, CommonHeaderNames) {
   EXPECT_EQ(guess_role("t").role, Role::kTime);
   EXPECT_EQ(guess_role("timestamp").role, Role::kTime);
@@ -188,13 +197,22 @@ TEST(ReadLogErrors, SkipBadRowsCountsThem) {
 TEST(ReadLogErrors, HeaderlessOddColumnCountAsksForColumns) {
   TempDir d;
   const auto p = d.write("o.csv", "1,2,3,4,5\n1,2,3,4,5\n1,2,3,4,5\n");
-  EXPECT_NE(error_of(p).find("pass --columns"), std::string::npos);
+  // The library says what the data lacks; the tool names the flag (`pass --columns`).
+  EXPECT_NE(error_of(p).find("cannot tell which is which"), std::string::npos) << error_of(p);
+  EXPECT_EQ(remedy_of(p), Remedy::kNameColumns);
+  const auto r = test::run_cli("inspect " + p);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("pass --columns"), std::string::npos) << r.err;
 }
 
 TEST(ReadLogErrors, NoTimeAndNoRate) {
   TempDir d;
   const auto p = d.write("r.csv", "ax,ay,az\n0,0,1\n0,0,1\n0,0,1\n");
-  EXPECT_NE(error_of(p).find("no time column and no rate; pass --rate HZ"), std::string::npos);
+  EXPECT_NE(error_of(p).find("no time column and no rate"), std::string::npos);
+  EXPECT_EQ(error_of(p).find("--"), std::string::npos) << "a library message names no flag";
+  EXPECT_EQ(remedy_of(p), Remedy::kNameTimeColumn);
+  const auto r = test::run_cli("inspect " + p);
+  EXPECT_NE(r.err.find("no time column and no rate; pass --rate HZ"), std::string::npos) << r.err;
 }
 
 TEST(ReadLogErrors, BinaryData) {

@@ -41,6 +41,9 @@ struct AccelCalibrationOptions {
   /// The temperature model's still start is cut into pieces of about this length [s] (at
   /// most 12), so that its warm-up drift shows.
   double temperature_piece_s = 5.0;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// One threshold tried by the sweep.

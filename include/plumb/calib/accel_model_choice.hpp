@@ -49,6 +49,9 @@ struct AccelModelChoiceOptions {
       models::AccelModelKind::kAsymmetric, models::AccelModelKind::kTemperature};
   double min_t = 2.0;      ///< standard errors the held-out gain must exceed
   double min_gain = 0.05;  ///< fraction the LOPO RMSE must fall by
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 struct AccelModelChoice {

@@ -78,6 +78,7 @@ struct GyroCalibration {
   int iterations = 0;
   models::GyroModel model;
   models::GyroModel initial;  ///< the scale-and-signs start
+  bool bias_fitted = false;   ///< the bias was refined with the motions (options.fit_bias)
   std::vector<MotionResidual> motions;
   std::size_t motions_used = 0;
   double rms_before_deg = 0.0;  ///< RMS gravity-prediction error of `initial` over used motions

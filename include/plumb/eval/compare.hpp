@@ -34,7 +34,7 @@ struct Comparison {
 
 /// Scores both calibrations on `log`. Throws InputError when they cannot both apply to it
 /// (different input units, no accelerometer), DataError when the log has no still poses.
-Comparison compare_calibrations(const io::CalibrationFile& a, const io::CalibrationFile& b,
+Comparison compare_calibrations(const models::ImuCalibration& a, const models::ImuCalibration& b,
                                 const io::ImuLog& log, const CompareOptions& options = {});
 
 }  // namespace plumb::eval

@@ -31,7 +31,7 @@ enum class CType {
 /// "plumb") starts every function name (`plumb_accel_correct`), macro (`PLUMB_ACCEL_A00`) and
 /// the include guard; `source` names the calibration in the header's comment. Throws
 /// InputError for a prefix that is not a C identifier or a parameter that is not finite.
-std::string c_header(const io::CalibrationFile& file, CType type,
+std::string c_header(const models::ImuCalibration& file, CType type,
                      const std::string& prefix = "plumb", const std::string& source = "");
 
 /// The C literal of `v` in `type`: `1.0064f`, `-1e-05f`, `1.0f` (float, `%.9g`), or

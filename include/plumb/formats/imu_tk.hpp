@@ -33,12 +33,12 @@ std::string to_imu_tk_calib(const ImuTkTriad& triad);
 
 /// An imu_tk accelerometer (and optionally gyroscope) calibration in plumb's frame and form.
 /// imu_tk files carry no units: the caller says them.
-io::CalibrationFile from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro,
-                                AccelUnits accel_in, AccelUnits accel_out, GyroUnits gyro_in,
-                                GyroUnits gyro_out);
+models::ImuCalibration from_imu_tk(const ImuTkTriad& accel, const ImuTkTriad* gyro,
+                                   AccelUnits accel_in, AccelUnits accel_out, GyroUnits gyro_in,
+                                   GyroUnits gyro_out);
 /// plumb's accelerometer and gyroscope blocks as imu_tk triads (the misalignment with a unit
 /// diagonal, the scales on the diagonal), exact: mis·scale equals plumb's matrix.
-ImuTkTriad accel_to_imu_tk(const io::AccelBlock& block);
-ImuTkTriad gyro_to_imu_tk(const io::GyroBlock& block);
+ImuTkTriad accel_to_imu_tk(const models::AccelBlock& block);
+ImuTkTriad gyro_to_imu_tk(const models::GyroBlock& block);
 
 }  // namespace plumb::formats

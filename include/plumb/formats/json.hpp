@@ -13,6 +13,6 @@
 namespace plumb::formats {
 
 /// The JSON text (an object, two-space indented, ending in a newline).
-std::string to_json(const io::CalibrationFile& file);
+std::string to_json(const models::ImuCalibration& file);
 
 }  // namespace plumb::formats

@@ -48,7 +48,7 @@ struct KalibrIntrinsics {
 /// The intrinsics of a calibration with both an accelerometer and a gyroscope block in
 /// physical input units. Throws InputError (one line saying what to do) otherwise; `source`
 /// names the calibration in the message.
-KalibrIntrinsics kalibr_intrinsics(const io::CalibrationFile& file, const std::string& source);
+KalibrIntrinsics kalibr_intrinsics(const models::ImuCalibration& file, const std::string& source);
 
 /// The keys of a Kalibr noise file (`plumb noise -o imu.yaml`, or any Kalibr imu.yaml; keys at
 /// the top level or under `imu0:`). A key the file does not hold stays unset.
@@ -67,7 +67,7 @@ KalibrNoiseKeys read_kalibr_noise(const std::string& path);
 
 /// The imu.yaml text. Without `noise` (or for keys it lacks) the noise keys are written as
 /// comments telling the user to run `plumb noise`. `source` names the calibration.
-std::string kalibr_yaml(const io::CalibrationFile& file, const KalibrNoiseKeys* noise,
+std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseKeys* noise,
                         const std::string& source);
 
 }  // namespace plumb::formats

@@ -30,6 +30,11 @@ class AtomicFile {
   bool committed_ = false;
 };
 
+/// Writes `content` to `path` through an AtomicFile: a reader never sees half a file. Refuses
+/// (InputError) when `path` is one of `inputs`.
+void write_file_atomic(const std::string& path, std::string_view content,
+                       const std::vector<std::string>& inputs = {});
+
 /// True when `a` and `b` name the same existing file.
 bool same_file(const std::string& a, const std::string& b);
 

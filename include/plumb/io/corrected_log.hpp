@@ -23,6 +23,9 @@ struct ApplyOptions {
   ReadOptions read;
   /// Called now and then with the bytes read and the file's size.
   std::function<void(std::uint64_t done, std::uint64_t total)> progress;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const { return read.IsValid(error); }
 };
 
 struct ApplyStats {
@@ -35,7 +38,7 @@ struct ApplyStats {
 /// InputError when the output would overwrite the log, when a column's units (from its
 /// name) differ from the calibration's input units, or when the calibration has no sensor
 /// the log holds.
-ApplyStats apply_calibration(const CalibrationFile& calibration, const std::string& log_path,
+ApplyStats apply_calibration(const models::ImuCalibration& calibration, const std::string& log_path,
                              const std::string& out_path, const ApplyOptions& options = {});
 
 /// The suffix written after a calibrated column's name for these units ("g", "mps2",

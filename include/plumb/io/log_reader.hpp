@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
 
 namespace plumb::io {
@@ -42,8 +43,11 @@ inline constexpr int kNumRoles = static_cast<int>(Role::kNone);
 
 /// The short name of a role as used by `--columns` ("t", "ax", ..., "temp", "-").
 std::string_view role_name(Role r);
-/// Parse a `--columns` entry; "-", "_" and "skip" mean Role::kNone.
+/// Parse a column role ("t", "ax", ..., "temp"); "-", "_" and "skip" mean Role::kNone.
 std::optional<Role> parse_role(std::string_view s);
+/// Parse a comma-separated list of roles in file order ("t,ax,ay,az,-,gx,gy,gz"); throws
+/// InputError naming the first entry that is not a role.
+std::vector<Role> parse_columns(std::string_view list);
 /// Guess the role from a header name, with the unit the name carries if any
 /// ("time_ms" -> kTime and "ms"; "ax_g" -> kAx and "g").
 struct HeaderGuess {
@@ -54,16 +58,27 @@ HeaderGuess guess_role(std::string_view header_name);
 
 /// How to read a log; every field has a default that auto-detects.
 struct ReadOptions {
-  /// Explicit column roles in file order (`--columns`); empty: from the header or column count.
+  /// Explicit column roles in file order; empty: from the header or column count.
   std::vector<Role> columns;
+  /// How Layout::decisions describes explicit `columns` (a per-sensor file's reader says
+  /// which roles it gave them).
+  std::string columns_decision = "columns as given";
   /// Time units of the time column; unset: from the header name, else from the sample spacing.
   std::optional<TimeUnits> time_units;
-  /// Sampling rate [Hz] to synthesise timestamps when the log has none (`--rate`).
+  /// Sampling rate [Hz] to synthesise timestamps when the log has none.
   std::optional<double> rate_hz;
-  /// Turn malformed rows into a counted warning instead of an error (`--skip-bad-rows`).
+  /// Turn malformed rows into a counted warning instead of an error.
   bool skip_bad_rows = false;
   /// Longest line accepted [bytes]; a longer one is an error (guards against binary input).
   std::size_t max_line_bytes = 1 << 20;
+  /// Units of the raw readings, overriding the column names' hints; unset: from the names,
+  /// else left for the calibrators to detect (ImuLog::accel_units and the like).
+  std::optional<AccelUnits> accel_units;
+  std::optional<GyroUnits> gyro_units;
+  std::optional<MagUnits> mag_units;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// The layout decided from the first lines of a file.
@@ -79,6 +94,7 @@ struct Layout {
   std::array<std::string, kNumRoles> unit_hints;  ///< unit suffix of each role's header name
   std::vector<std::string> decisions;             ///< human-readable record of what was decided
   std::uint64_t first_data_line = 0;              ///< 1-based line number of the first data row
+  bool columns_given = false;                     ///< the roles came from ReadOptions::columns
 
   /// Column index of a role, or -1.
   [[nodiscard]] int column_of(Role r) const;
@@ -126,7 +142,8 @@ class LogReader {
   bool read_line(std::string_view& out, std::uint64_t& number);
   void detect_layout();
   bool parse_row(std::string_view text, std::uint64_t number, Row& row, std::string& error) const;
-  [[noreturn]] void fail(std::uint64_t line, const std::string& what) const;
+  [[noreturn]] void fail(std::uint64_t line, const std::string& what,
+                         Remedy remedy = Remedy::kNone) const;
 
   std::string path_;
   ReadOptions options_;

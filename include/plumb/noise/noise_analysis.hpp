@@ -33,13 +33,13 @@
 namespace plumb::noise {
 
 struct NoiseAnalysisOptions {
-  io::ReadOptions read;  ///< how to read the log; read.rate_hz overrides the timestamps' rate
-  std::optional<AccelUnits> accel_units;  ///< units of the accel columns; unset: hint or detect
-  std::optional<GyroUnits> gyro_units;    ///< units of the gyro columns; unset: hint or detect
-  double accel_counts_per_g = 0;          ///< nominal scale of raw accel counts [counts/g]; 0: none
+  /// How to read the log; read.rate_hz overrides the timestamps' rate, read.accel_units and
+  /// read.gyro_units the columns' units (unset: from the names, else detected).
+  io::ReadOptions read;
+  double accel_counts_per_g = 0;   ///< nominal scale of raw accel counts [counts/g]; 0: none
   double gyro_counts_per_dps = 0;  ///< nominal scale of raw gyro counts [counts/(deg/s)]; 0: none
-  std::optional<io::CalibrationFile> calibration;  ///< models that map raw readings to physical
-  bool split_gaps = false;                         ///< cut the log at gaps instead of refusing it
+  std::optional<models::ImuCalibration> calibration;  ///< models that map raw readings to physical
+  bool split_gaps = false;  ///< cut the log at gaps instead of refusing it
   /// A step longer than this is a gap [s]; 0: max(25 mean sample periods, 0.25 s).
   double max_gap_s = 0;
   noise::AllanOptions allan;
@@ -50,6 +50,9 @@ struct NoiseAnalysisOptions {
   /// SI units, one per channel in the order of NoiseAnalysis::axes (e.g. for a report's plot
   /// of the recording over time).
   std::function<void(std::size_t index, const double* values, std::size_t channels)> on_sample;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// A gap found in the timestamps.

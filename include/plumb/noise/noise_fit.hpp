@@ -83,6 +83,9 @@ struct NoiseFitOptions {
   /// this many standard deviations from zero, the covariance inflated for the correlation of
   /// neighbouring points (see fit_noise); 0 keeps every term the criterion above keeps [1].
   double significance = 3.0;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 struct NoiseFitSummary {

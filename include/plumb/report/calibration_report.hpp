@@ -11,6 +11,7 @@
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/calib/mag_calibrator.hpp"
+#include "plumb/calib/pipeline.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/noise/noise_analysis.hpp"
 #include "plumb/report/envelope.hpp"
@@ -33,6 +34,10 @@ struct ReportOptions {
 };
 
 /// The report of a calibration of `log`; any of the calibrations may be null (not run).
+/// The report of a whole calibration (calib::calibrate's result).
+ReportData calibration_report(const io::ImuLog& log, const calib::CalibrationResult& result,
+                              const ReportOptions& options);
+
 ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibration* accel,
                               const calib::GyroCalibration* gyro, const calib::MagCalibration* mag,
                               const ReportOptions& options);

@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// The calibration's summary as text, as `plumb calibrate` prints it: for each sensor the
+/// data it used (still start, threshold, poses, motions, samples), the residual before and
+/// after, the parameters with their 1-sigma, and the compensation equations.
+
+#include <string>
+
+#include "plumb/calib/pipeline.hpp"
+#include "plumb/io/imu_log.hpp"
+
+namespace plumb::report {
+
+struct SummaryOptions {
+  bool quiet = false;         ///< leave out the threshold sweep's table
+  bool show_poses = false;    ///< every pose's residual before and after
+  bool show_motions = false;  ///< every motion's residual before and after
+  /// Where a given accelerometer model came from (a file name), for its one line.
+  std::string accel_given_by = "the options";
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
+};
+
+/// The summary of `result` (calibrated from `log`), from the `log:` line on, each line ending
+/// in a newline.
+std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationResult& result,
+                                const SummaryOptions& options = {});
+
+}  // namespace plumb::report

@@ -1,0 +1,158 @@
+#include "plumb/calib/pipeline.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "plumb/core/error.hpp"
+#include "plumb/core/units.hpp"
+
+namespace plumb::calib {
+
+bool CalibrationOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!accel.IsValid(error) || !gyro.IsValid(error) || !mag.IsValid(error)) return false;
+  if (!(given_model_threshold_factor > 0)) return bad("the given model's threshold must be > 0");
+  if (accel_model_given && !calibrate_accel)
+    return bad("a given accelerometer model needs the accelerometer calibrated");
+  return true;
+}
+
+models::AccelBlock accel_block(const AccelCalibration& cal) {
+  const auto& fit = cal.fit;
+  models::AccelBlock block;
+  block.model = fit.model;
+  if (fit.sigma.any()) block.sigma = fit.sigma;
+  if (fit.sigma.any() && fit.extra_sigma.size() > 0) block.extra_sigma = fit.extra_sigma;
+  models::AccelFitInfo info;
+  info.poses = cal.poses.size();
+  info.rmse_before = fit.rmse_before;
+  info.rmse_after = fit.rmse_after;
+  info.before_model = fit.before_model;
+  info.gravity = fit.gravity;
+  info.threshold_factor = cal.threshold_factor;
+  info.units = fit.model.output_units;
+  if (std::isfinite(fit.rmse_held_out)) info.rmse_held_out = fit.rmse_held_out;
+  block.fit = std::move(info);
+  return block;
+}
+
+models::GyroBlock gyro_block(const GyroCalibration& g) {
+  models::GyroBlock b;
+  b.model = g.model;
+  if (g.sigma.any()) b.sigma = g.sigma;
+  if (g.model.g_sensitive()) b.g_sensitivity_sigma = g.g_sensitivity_sigma;
+  if (g.model.temperature_compensated()) b.bias_temp_sigma = g.bias_temp_sigma;
+  b.fit = models::GyroFitInfo{g.motions_used, g.rms_before_deg, g.rms_after_deg};
+  return b;
+}
+
+models::MagBlock mag_block(const MagCalibration& cal) {
+  models::MagBlock b;
+  b.model = cal.model;
+  if (cal.alignment) b.dip_deg = cal.alignment->dip_deg;
+  b.fit = models::MagFitInfo{cal.samples, cal.rejected, cal.rmse_before_percent,
+                             cal.rmse_after_percent, cal.coverage};
+  if (cal.offset_sigma.any()) {
+    models::MagSigma sg;
+    sg.offset = cal.offset_sigma;
+    sg.matrix = cal.model_matrix_sigma;
+    if (cal.alignment) {
+      sg.rotation_deg = cal.alignment->rotation_sigma_rad * kDegPerRad;
+      sg.dip_deg = cal.alignment->dip_sigma_deg;
+    }
+    b.sigma = sg;
+  }
+  return b;
+}
+
+namespace {
+
+void append(std::vector<std::string>& to, const std::vector<std::string>& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
+
+// The accelerometer stage: a given model over this log's poses, or the fit. A refusal keeps
+// its message; with a magnetometer to calibrate it also says the magnetometer can go alone.
+std::optional<AccelCalibration> accel_stage(const io::ImuLog& log, const CalibrationOptions& o,
+                                            bool& given) {
+  given = false;
+  if (!log.has_accel() || !o.calibrate_accel) return std::nullopt;
+  if (o.accel_model_given) {
+    given = true;
+    return accel_with_known_model(log, *o.accel_model_given, o.accel.detector,
+                                  o.accel.threshold_factor.value_or(o.given_model_threshold_factor),
+                                  o.accel.merge_angle_deg);
+  }
+  try {
+    return calibrate_accel(log, o.accel);
+  } catch (const DataError& e) {
+    if (!log.has_mag() || !o.calibrate_mag || e.remedy() != Remedy::kNone) throw;
+    throw DataError(e.what(), Remedy::kMagnetometerAlone);
+  }
+}
+
+std::optional<MagCalibration> mag_stage(const io::ImuLog& log, const CalibrationOptions& o,
+                                        const AccelCalibration* accel) {
+  if (!log.has_mag() || !o.calibrate_mag) return std::nullopt;
+  if (!accel || !o.align_mag || !log.has_accel()) return calibrate_mag(log, o.mag);
+  MagAlignmentReference ref;
+  ref.accel = accel->fit.model;
+  ref.gravity = accel->fit.gravity;
+  for (const auto& p : accel->poses)
+    ref.still.insert(ref.still.end(), p.parts.begin(), p.parts.end());
+  return calibrate_mag(log, o.mag, &ref);
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& options) {
+  require_valid(options, "calibration options");
+  if (!log.has_accel() && !log.has_mag())
+    throw InputError(
+        fmt::format("{}: no accelerometer or magnetometer columns to calibrate", log.source));
+  if (!options.calibrate_accel && (!log.has_mag() || !options.calibrate_mag))
+    throw InputError(fmt::format("{}: without the accelerometer nothing is left to calibrate ({})",
+                                 log.source,
+                                 log.has_mag() ? "the magnetometer is left out too"
+                                               : "the log has no magnetometer columns"));
+
+  // Every sensor is fitted before anything is returned: one the data cannot support stops the
+  // whole calibration, so no partial result is ever written.
+  CalibrationResult r;
+  r.accel = accel_stage(log, options, r.accel_given);
+  if (r.accel) append(r.notes, r.accel->notes);
+  if (log.has_gyro() && options.calibrate_gyro && !options.calibrate_accel)
+    r.notes.push_back(
+        "gyroscope: not calibrated (its fit needs the accelerometer's gravity directions)");
+  if (log.has_gyro() && options.calibrate_gyro && r.accel) {
+    r.gyro = calibrate_gyro(log, *r.accel, options.gyro);
+    append(r.notes, r.gyro->notes);
+  }
+  r.mag = mag_stage(log, options, r.accel ? &*r.accel : nullptr);
+  if (r.mag) append(r.notes, r.mag->notes);
+
+  r.calibration.generator = options.generator;
+  if (r.accel && r.accel_given) {
+    models::AccelBlock given;
+    given.model = r.accel->fit.model;
+    r.calibration.accelerometer = given;
+  } else if (r.accel) {
+    r.calibration.accelerometer = accel_block(*r.accel);
+    append(r.warnings, r.accel->fit.warnings);
+  }
+  if (r.gyro) {
+    r.calibration.gyroscope = gyro_block(*r.gyro);
+    append(r.warnings, r.gyro->warnings);
+  }
+  if (r.mag) {
+    r.calibration.magnetometer = mag_block(*r.mag);
+    append(r.warnings, r.mag->warnings);
+  }
+  return r;
+}
+
+}  // namespace plumb::calib
