@@ -20,3 +20,12 @@ if(PLUMB_PCH)
     <fmt/format.h> <cmath> <optional> <random> <string> <vector>)
 endif()
 gtest_discover_tests(plumb_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The installed package: a consumer project built against `cmake --install`'s prefix with
+# find_package(plumb) (tests/install/consumer_test.sh).
+if(PLUMB_MASTER_PROJECT)
+  add_test(NAME install.ConsumerProjectCalibratesLikeTheCli
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR}
+            ${PROJECT_SOURCE_DIR} $<TARGET_FILE:plumb_cli>)
+  set_tests_properties(install.ConsumerProjectCalibratesLikeTheCli PROPERTIES TIMEOUT 300)
+endif()

@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/eval/compare.hpp"
-#include "plumb/formats/imu_tk.hpp"
+#include "plumb/formats/load_calibration.hpp"
 #include "plumb/io/calibration_file.hpp"
 
 namespace plumb::cli {
@@ -25,20 +25,16 @@ models::ImuCalibration load_calibration_spec(const std::string& spec,
                                              const models::ImuCalibration* other,
                                              const std::string& imu_tk_accel_out,
                                              const std::string& imu_tk_gyro_out) {
-  if (spec.find(".calib") == std::string::npos) return io::read_calibration(spec);
-  const auto comma = spec.find(',');
-  const auto acc = formats::read_imu_tk_calib(spec.substr(0, comma));
-  std::optional<formats::ImuTkTriad> gyr;
-  if (comma != std::string::npos) gyr = formats::read_imu_tk_calib(spec.substr(comma + 1));
-  const AccelUnits ain =
-      other && other->accelerometer ? other->accelerometer->model.input_units : AccelUnits::kCounts;
-  const GyroUnits gin =
-      other && other->gyroscope ? other->gyroscope->model.input_units : GyroUnits::kCounts;
+  formats::LoadOptions o;
+  if (other && other->accelerometer) o.imu_tk_accel_input = other->accelerometer->model.input_units;
+  if (other && other->gyroscope) o.imu_tk_gyro_input = other->gyroscope->model.input_units;
   const auto aout = parse_accel_units(imu_tk_accel_out);
   const auto gout = parse_gyro_units(imu_tk_gyro_out);
-  if (!aout || !gout)
+  if (!aout || !gout || *aout == AccelUnits::kCounts || *gout == GyroUnits::kCounts)
     throw CLI::ValidationError("--imu-tk-*-units", "expected m/s^2 or g, rad/s or deg/s");
-  return formats::from_imu_tk(acc, gyr ? &*gyr : nullptr, ain, *aout, gin, *gout);
+  o.imu_tk_accel_output = *aout;
+  o.imu_tk_gyro_output = *gout;
+  return formats::load_calibration(spec, o);
 }
 
 namespace {

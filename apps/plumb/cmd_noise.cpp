@@ -12,7 +12,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/core/error.hpp"
-#include "plumb/formats/kalibr_noise.hpp"
+#include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/noise/noise_analysis.hpp"
 #include "plumb/report/adev_plot.hpp"

@@ -4,14 +4,13 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
+#include "plumb/io/text_file.hpp"
 #include "plumb/plan/plan.hpp"
 
 namespace plumb::cli {
@@ -79,11 +78,9 @@ void run(const PlanArgs& a) {
   o.gravity = a.units == "g" ? 1.0 : kStandardGravity;
   o.model = *models::parse_accel_model_kind(a.acc_model);  // checked by CLI11
   if (!a.directions.empty()) {
-    std::ifstream in(a.directions, std::ios::binary);
-    if (!in) throw InputError(fmt::format("{}: cannot open", a.directions));
-    std::ostringstream text;
-    text << in.rdbuf();
-    o.directions = plan::parse_plan_directions(text.str(), a.directions);
+    o.directions = plan::parse_plan_directions(
+        io::read_text_file(a.directions, io::kMaxSmallFileBytes, "a list of directions"),
+        a.directions);
   }
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("plan", why);

@@ -442,10 +442,29 @@ void run(const RecordArgs& a) {
       next_draw = wall() + 0.1;
     }
   }
-  // What arrived after the last newline is data too.
+  // The saved session ends in a whole line: a line half received when plumb stopped reading
+  // is read to its end (it is arriving: a second at most), so a recalibration of the file
+  // sees what record saw. A line cut off by the end of the stream is data as it is.
+  std::string dropped_tail;
+  if (end != End::kClosed && !raw_tail.empty()) {
+    const auto until = wall() + 1.0;
+    while (wall() < until) {
+      const capture::ReadResult r = src.read_some(buf.data(), buf.size(), 100);
+      if (r.status == capture::ReadStatus::kClosed) break;
+      if (r.status != capture::ReadStatus::kData) continue;
+      const std::string_view chunk(buf.data(), r.bytes);
+      const std::size_t nl = chunk.find('\n');
+      const std::string_view rest =
+          chunk.substr(0, nl == std::string_view::npos ? chunk.size() : nl + 1);
+      raw_tail.append(rest);
+      splitter.feed(rest, lines);
+      for (const auto& l : lines) parser.add_line(l, samples);
+      lines.clear();
+      if (nl != std::string_view::npos) break;
+    }
+    if (raw_tail.back() != '\n') dropped_tail.swap(raw_tail);
+  }
   if (!raw_tail.empty()) write_all(out, raw_tail.data(), raw_tail.size(), a.output);
-  // A line cut off by the end of the stream is data; one cut off because plumb stopped
-  // reading is the start of a line still arriving (it is saved, not counted as bad).
   if (auto last = splitter.finish(); last && end == End::kClosed) parser.add_line(*last, samples);
   parser.finish(samples);
   consume(samples);
@@ -465,6 +484,11 @@ void run(const RecordArgs& a) {
                                               session.rotation_deg()[0], session.rotation_deg()[1],
                                               session.rotation_deg()[2])
                                 : std::string());
+  if (!dropped_tail.empty())
+    fmt::print(
+        "record: the last {} bytes, a line still arriving when recording stopped, are not "
+        "saved\n",
+        dropped_tail.size());
   if (completion.complete) {
     fmt::print("record: protocol complete\n");
   } else {

@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "calib/accel_fit_detail.hpp"
-#include "calib/solver_options.hpp"
+#include "calib/ceres_support.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
@@ -132,13 +132,7 @@ NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start
   out.message = cs.message;
   out.cost = cs.final_cost;
   if (want_jacobian) {
-    ceres::CRSMatrix crs;
-    double cost = 0;
-    problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, &crs);
-    out.jacobian = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
-    for (int r = 0; r < crs.num_rows; ++r)
-      for (int j = crs.rows[r]; j < crs.rows[r + 1]; ++j)
-        out.jacobian(r, crs.cols[j]) = crs.values[j];
+    out.jacobian = detail::dense_jacobian(problem, ceres::Problem::EvaluateOptions());
   }
   return out;
 }

@@ -9,7 +9,7 @@
 #include <numeric>
 
 #include "calib/accel_fit_detail.hpp"
-#include "calib/solver_options.hpp"
+#include "calib/ceres_support.hpp"
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/linalg.hpp"
@@ -207,9 +207,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
     if (c > 0) whole.push_back(c);
   std::vector<double> group_count(n);
   for (std::size_t i = 0; i < n; ++i) group_count[i] = group_total[std::min(group[i], 2 * n)];
-  std::nth_element(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(whole.size() / 2),
-                   whole.end());
-  const double cap = 2.0 * whole[whole.size() / 2];
+  const double cap = 2.0 * median(whole);
   std::vector<double> sigma(n);
   const Eigen::Matrix3d K0 = init->matrix();
   for (std::size_t i = 0; i < n; ++i) {
@@ -219,9 +217,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
     const double n_eff = static_cast<double>(counts[i]) * share;
     sigma[i] = std::sqrt(std::max(0.0, w.dot(poses[i].accel_cov_raw * w)) / n_eff);
   }
-  std::vector<double> sorted_sigma = sigma;
-  std::nth_element(sorted_sigma.begin(), sorted_sigma.begin() + n / 2, sorted_sigma.end());
-  const double median_sigma = sorted_sigma[n / 2];
+  const double median_sigma = median(sigma);
   const bool uniform = !(median_sigma > 1e-12 * g);  // noiseless input: weigh poses alike
   for (auto& x : sigma) x = uniform ? 1.0 : std::max(x, 0.25 * median_sigma);
 

@@ -8,8 +8,9 @@
 #include <cmath>
 #include <numeric>
 
-#include "calib/solver_options.hpp"
+#include "calib/ceres_support.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
 
 namespace plumb::calib {
@@ -290,11 +291,7 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<detect
   const auto second = static_cast<std::size_t>(std::max(1.0, log.rate_hz));
   const auto sat = saturated_samples(log.gyro_raw);
   // Median step, to spot gaps inside a motion.
-  std::vector<double> steps;
-  for (std::size_t i = 1; i < log.size(); i += std::max<std::size_t>(1, log.size() / 5000))
-    steps.push_back(log.t_s[i] - log.t_s[i - 1]);
-  std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-  const double median_step = steps.empty() ? 0.0 : steps[steps.size() / 2];
+  const double median_step = median_step_s(log.t_s, 5000);
   for (std::size_t i = 0; i + 1 < poses.size(); ++i) {
     Motion m;
     const std::size_t b = poses[i].range.end - 1, e = poses[i + 1].range.begin;
@@ -318,7 +315,7 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<detect
     if (nsat > 0) {
       m.info.used = false;
       m.info.left_out_because = fmt::format("{} saturated gyro samples", nsat);
-    } else if (worst_gap > 5 * median_step && worst_gap > 0.02) {
+    } else if (kMotionGap.is_gap(worst_gap, median_step)) {
       m.info.used = false;
       m.info.left_out_because = fmt::format("a {:.3f} s gap in the timestamps", worst_gap);
     }
@@ -688,14 +685,10 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     eo.parameter_blocks = {M.data(), b.data()};
     double cost = 0;
     std::vector<double> residuals;
-    ceres::CRSMatrix jac;
-    problem.Evaluate(eo, &cost, &residuals, nullptr, &jac);
-    Eigen::MatrixXd J_all = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
-    for (int r = 0; r < jac.num_rows; ++r)
-      for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) J_all(r, jac.cols[k]) = jac.values[k];
+    const Eigen::MatrixXd J_all = detail::dense_jacobian(problem, eo, &cost, &residuals);
     const Eigen::MatrixXd J = options.fit_bias ? J_all : Eigen::MatrixXd(J_all.leftCols(9));
     const Eigen::MatrixXd J_b = J_all.rightCols(3);
-    const double dof = 2.0 * static_cast<double>(jac.num_rows / 3) - static_cast<double>(J.cols());
+    const double dof = 2.0 * static_cast<double>(J_all.rows() / 3) - static_cast<double>(J.cols());
     out.sigma.setZero();
     out.sigma.head<3>() = bias_sigma;
     if (dof > 0) {
@@ -720,9 +713,7 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     std::vector<double> errs;
     for (const auto& m : motions)
       if (m.info.used) errs.push_back(predict_error_deg(m, model_of(M, b)));
-    std::vector<double> sorted = errs;
-    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-    const double limit = std::max(2.0, options.outlier_factor * sorted[sorted.size() / 2]);
+    const double limit = std::max(2.0, options.outlier_factor * median(errs));
     std::size_t k = 0, dropped = 0;
     for (auto& m : motions) {
       if (!m.info.used) continue;

@@ -13,7 +13,7 @@
 #include <map>
 #include <memory>
 
-#include "calib/solver_options.hpp"
+#include "calib/ceres_support.hpp"
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
@@ -70,9 +70,7 @@ double robust_sigma(const std::vector<double>& r) {
   if (r.empty()) return 0.0;
   std::vector<double> a(r.size());
   std::transform(r.begin(), r.end(), a.begin(), [](double x) { return std::abs(x); });
-  const auto mid = a.begin() + static_cast<std::ptrdiff_t>(a.size() / 2);
-  std::nth_element(a.begin(), mid, a.end());
-  return 1.4826 * *mid;
+  return kMadToSigma * median(std::move(a));
 }
 
 ceres::LossFunction* make_loss(Options::Loss loss, double scale) {
@@ -96,14 +94,11 @@ void evaluate(ceres::Problem& problem, std::vector<double>& residuals, Eigen::Ma
   ceres::Problem::EvaluateOptions eo;
   eo.apply_loss_function = false;
   eo.num_threads = 1;
-  ceres::CRSMatrix crs;
-  problem.Evaluate(eo, nullptr, &residuals, nullptr, J ? &crs : nullptr);
-  if (!J) return;
-  J->setZero(crs.num_rows, crs.num_cols);
-  for (int r = 0; r < crs.num_rows; ++r)
-    for (int k = crs.rows[static_cast<std::size_t>(r)];
-         k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k)
-      (*J)(r, crs.cols[static_cast<std::size_t>(k)]) = crs.values[static_cast<std::size_t>(k)];
+  if (!J) {
+    problem.Evaluate(eo, nullptr, &residuals, nullptr, nullptr);
+    return;
+  }
+  *J = detail::dense_jacobian(problem, eo, nullptr, &residuals);
 }
 
 // Worst sqrt(n·[(JᵀJ)⁻¹]_kk) over the parameters (infinite when JᵀJ is singular), with

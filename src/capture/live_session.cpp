@@ -8,6 +8,7 @@
 
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::capture {
 namespace {
@@ -340,10 +341,6 @@ void LiveSession::add(double t_s, const Eigen::Vector3d& accel_raw,
     hold_.add(s, index);
     if (t_s - ss_begin_t_ < options_.still_start_s) return;
     // Done: the still start's noise sets the thresholds, and it is the first pose.
-    auto median = [](std::vector<double> v) {
-      std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-      return v[v.size() / 2];
-    };
     noise_acc_ = std::max(median(ss_acc_var_), floor);
     noise_gyr_ = has_gyro_ ? median(ss_gyr_var_) : 0.0;
     still_start_done_ = true;

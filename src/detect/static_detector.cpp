@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/gaps.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::detect {
 
@@ -63,7 +65,7 @@ StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions opti
   PLUMB_ENSURE(log.has_accel() || log.has_gyro(), "static detection needs accel or gyro");
   for (std::size_t i = 1; i < log.t_s.size(); ++i) {
     const double step = log.t_s[i] - log.t_s[i - 1];
-    if (step > options_.max_gap_s)
+    if (GapRule{0.0, options_.max_gap_s}.is_gap(step, 0.0))
       throw DataError(fmt::format(
           "{}: the timestamps jump by {:.1f} s after t = {:.2f} s (sample {}); still poses need "
           "one continuous recording: cut the log at the gap",
@@ -97,17 +99,10 @@ std::vector<SampleRange> StaticDetector::runs(const std::vector<bool>& mask,
 
 namespace {
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
 double median_over(const std::vector<double>& v, SampleRange r) {
-  return percentile(std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(r.begin),
-                                        v.begin() + static_cast<std::ptrdiff_t>(r.end)),
-                    0.5);
+  if (r.size() == 0) return 0.0;
+  return median(std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(r.begin),
+                                    v.begin() + static_cast<std::ptrdiff_t>(r.end)));
 }
 
 }  // namespace

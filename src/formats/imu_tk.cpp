@@ -10,6 +10,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/linalg.hpp"
 #include "plumb/io/log_reader.hpp"
+#include "plumb/io/text_file.hpp"
 
 namespace plumb::formats {
 
@@ -53,11 +54,8 @@ ImuTkTriad parse_imu_tk_calib(const std::string& text, const std::string& source
 }
 
 ImuTkTriad read_imu_tk_calib(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_imu_tk_calib(ss.str(), path);
+  return parse_imu_tk_calib(
+      io::read_text_file(path, io::kMaxSmallFileBytes, "an imu_tk .calib file"), path);
 }
 
 std::string to_imu_tk_calib(const ImuTkTriad& t) {

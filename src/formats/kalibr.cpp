@@ -12,6 +12,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
+#include "plumb/io/text_file.hpp"
 
 namespace plumb::formats {
 namespace {
@@ -141,11 +142,8 @@ KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& s
 }
 
 KalibrNoiseKeys read_kalibr_noise(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_kalibr_noise(ss.str(), path);
+  return parse_kalibr_noise(io::read_text_file(path, io::kMaxSmallFileBytes, "a Kalibr noise file"),
+                            path);
 }
 
 std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseKeys* noise,

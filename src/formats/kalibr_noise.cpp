@@ -1,10 +1,9 @@
-#include "plumb/formats/kalibr_noise.hpp"
-
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
+#include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 
 namespace plumb::formats {

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "plumb/core/error.hpp"
+#include "plumb/io/text_file.hpp"
 
 namespace plumb::io {
 namespace {
@@ -36,7 +37,7 @@ std::string mat(const Eigen::Matrix3d& m) {
 // out of stack on a hostile file nested thousands deep, so such files are refused before
 // it sees them. Counted: flow brackets outside quotes and comments, block sequence entries
 // opened on one line ("- - - x"), and indentation.
-constexpr std::size_t kMaxBytes = 1 << 20;
+constexpr std::size_t kMaxBytes = kMaxSmallFileBytes;
 constexpr int kMaxDepth = 64;
 
 void check_shape(const std::string& text, const std::string& source) {
@@ -634,11 +635,7 @@ models::ImuCalibration parse_calibration(const std::string& text, const std::str
 }
 
 models::ImuCalibration read_calibration(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open: {}", path, std::strerror(errno)));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_calibration(ss.str(), path);
+  return parse_calibration(read_text_file(path, kMaxBytes, "a plumb calibration file"), path);
 }
 
 void write_calibration(const models::ImuCalibration& calibration, const std::string& path,

@@ -6,6 +6,8 @@
 #include <cmath>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/gaps.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::io {
 namespace {
@@ -169,13 +171,11 @@ void check_gaps(const std::vector<double>& t, const std::string& what, ImuLog& l
   if (t.size() < 3) return;
   std::vector<double> steps(t.size() - 1);
   for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
-  std::vector<double> sorted = steps;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-  const double median = sorted[sorted.size() / 2];
+  const double median_step = median(steps);
   std::size_t gaps = 0;
   double worst = 0, at = 0;
   for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (steps[i] > 20 * median && steps[i] > 0.05) {
+    if (kReadWarningGap.is_gap(steps[i], median_step)) {
       ++gaps;
       if (steps[i] > worst) {
         worst = steps[i];
@@ -187,7 +187,7 @@ void check_gaps(const std::vector<double>& t, const std::string& what, ImuLog& l
     log.warnings.push_back(
         fmt::format("{}: {} gaps in the timestamps, the longest {:.3g} s at "
                     "t = {:.3f} s (median step {:.3g} s)",
-                    what, gaps, worst, at, median));
+                    what, gaps, worst, at, median_step));
 }
 
 void adopt(ImuLog& log, Series& s, const std::string& path) {

@@ -11,6 +11,7 @@
 #include <map>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
 
 namespace plumb::io {
 namespace {
@@ -517,17 +518,16 @@ void LogReader::detect_layout() {
       if (steps.empty()) {
         layout_.time_units = TimeUnits::kSeconds;
       } else {
-        std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
-        const double median = steps[steps.size() / 2];
-        const auto u = units_from_step(median);
+        const double median_step = median(steps);
+        const auto u = units_from_step(median_step);
         if (!u)
           fail(layout_.first_data_line,
                fmt::format("column '{}': cannot tell the time units from a median step of {:g}",
-                           layout_.names[tcol], median),
+                           layout_.names[tcol], median_step),
                Remedy::kGiveTimeUnits);
         layout_.time_units = u;
         layout_.decisions.push_back(
-            fmt::format("time units {} from the median step {:g}", to_string(*u), median));
+            fmt::format("time units {} from the median step {:g}", to_string(*u), median_step));
       }
     }
   }

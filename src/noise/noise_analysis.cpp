@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/gaps.hpp"
 #include "plumb/io/imu_log.hpp"
 
 namespace plumb::noise {
@@ -393,9 +394,8 @@ NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
           mean_step = (prev_t - seg_t0) / static_cast<double>(seg_rows - 1);
         else if (steps_sum > 0)
           mean_step = span_sum / static_cast<double>(steps_sum);
-        const double limit = o.max_gap_s > 0
-                                 ? o.max_gap_s
-                                 : (mean_step > 0 ? std::max(25.0 * mean_step, 0.25) : 1.0);
+        const double limit =
+            o.max_gap_s > 0 ? o.max_gap_s : (mean_step > 0 ? kAllanGap.limit_s(mean_step) : 1.0);
         if (step > limit) {
           const double ms = mean_step > 0 ? mean_step : step / 25.0;
           candidates.push_back({idx, row.line, prev_t, t, step, ms, limit,

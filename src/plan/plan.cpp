@@ -13,6 +13,8 @@
 #include "calib/accel_fit_detail.hpp"
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/rotation.hpp"
+#include "plumb/core/stats.hpp"
 #include "plumb/core/units.hpp"
 
 namespace plumb::plan {
@@ -20,32 +22,6 @@ namespace {
 
 using Params = models::AccelModel::Params;
 using Row9 = Eigen::Matrix<double, 1, 9>;
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return m;
-}
-
-Eigen::Matrix3d exp_so3(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  if (a < 1e-15) return Eigen::Matrix3d::Identity() + skew(phi);
-  return Eigen::AngleAxisd(a, phi / a).toRotationMatrix();
-}
-
-// Right Jacobian of SO(3): Exp(φ + δ) ≈ Exp(φ)·Exp(J_r(φ)·δ), J_r(φ) = ∫₀¹ Exp(−uφ) du.
-Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  const Eigen::Matrix3d K = skew(phi);
-  if (a < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * K + K * K / 6.0;
-  return Eigen::Matrix3d::Identity() - (1 - std::cos(a)) / (a * a) * K +
-         (a - std::sin(a)) / (a * a * a) * K * K;
-}
-
-double median_of(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 }  // namespace
 
@@ -221,7 +197,7 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
   const double start_s = o.still_start_s > 0 ? o.still_start_s : o.hold_s;
   std::vector<double> counts(n, plan.kept_s * o.rate_hz);
   counts[0] = std::max(0.0, start_s - loss_s) * o.rate_hz;
-  const double cap = 2.0 * median_of(counts);
+  const double cap = 2.0 * median(counts);
   const double sigma_sample = o.accel_noise_density * std::sqrt(o.rate_hz);
   plan.sigma_pose = sigma_sample / std::sqrt(plan.kept_s * o.rate_hz);
   plan.recording_s = start_s + static_cast<double>(n - 1) * o.hold_s;
@@ -327,7 +303,7 @@ Eigen::Matrix<double, 3, 12> gyro_motion_jacobian(const Eigen::Vector3d& g_from,
                                                   MoveProfile profile) {
   const Eigen::Matrix3d R = exp_so3(rotation);
   const Eigen::Vector3d p = R.transpose() * g_from;  // the predicted gravity direction
-  const Eigen::Matrix3d Jr = right_jacobian(rotation);
+  const Eigen::Matrix3d Jr = right_jacobian_so3(rotation);
   const Eigen::Matrix3d P = skew(p);
   // A rate error δω(t) turns the end pose by δθ = ∫ R(t, end)ᵀ·δω dt (on the right), and
   // r = ĝ_to − Exp(δθ)ᵀ·p changes by −[p]×·δθ. M: δω = δM·rotation/move during the move,
@@ -473,7 +449,7 @@ GyroPlan plan_gyro(const GyroPlanOptions& o) {
 
   // Weak entries and advice.
   std::vector<double> ms(plan.sigma.data() + 3, plan.sigma.data() + 12);
-  const double med = median_of(ms);
+  const double med = median(ms);
   for (int k = 0; k < 9; ++k)
     if (plan.sigma[3 + k] > o.warn_factor * med)
       plan.weak_parameters.push_back(names[static_cast<std::size_t>(3 + k)]);

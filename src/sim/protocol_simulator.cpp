@@ -7,27 +7,12 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/rotation.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/sim/random.hpp"
 
 namespace plumb::sim {
 namespace {
-
-Eigen::Quaterniond exp_so3(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  if (a < 1e-15) return Eigen::Quaterniond::Identity();
-  return Eigen::Quaterniond(Eigen::AngleAxisd(a, phi / a));
-}
-
-Eigen::Vector3d log_so3(const Eigen::Quaterniond& q) {
-  Eigen::AngleAxisd aa(q.normalized());
-  double angle = aa.angle();
-  Eigen::Vector3d axis = aa.axis();
-  if (angle > kPi) {
-    angle -= 2 * kPi;
-  }
-  return axis * angle;
-}
 
 // Minimum-jerk profile and its derivative, tau in [0, 1].
 double smooth(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
@@ -115,7 +100,7 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
     Eigen::Vector3d w_b = Eigen::Vector3d::Zero();
     if (s.moving) {
       const double tau = std::clamp((tk - s.t0) / (s.t1 - s.t0), 0.0, 1.0);
-      q = rec.orientations[s.pose - 1] * exp_so3(smooth(tau) * s.phi);
+      q = rec.orientations[s.pose - 1] * exp_so3_quaternion(smooth(tau) * s.phi);
       w_b = smooth_dot(tau) / (s.t1 - s.t0) * s.phi;
     } else {
       q = rec.orientations[s.pose];

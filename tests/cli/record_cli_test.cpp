@@ -202,6 +202,33 @@ TEST_F(RecordCli, StdinToTheEndWithBadLinesCounted) {
   EXPECT_EQ(test::slurp(saved), noisy);
 }
 
+// record and calibrate share one pipeline and one mapping to the file: the calibration record
+// writes of what it saved equals calibrate's of the same file, block for block.
+TEST_F(RecordCli, WritesTheBlocksCalibrateWritesOfTheSavedFile) {
+  const std::string saved = dir.path("session.csv"), out = dir.path("out");
+  const int status = std::system((std::string(PLUMB_CLI) + " record --stdin -q -o " + saved +
+                                  " < " + rec + " > " + out + " 2>&1")
+                                     .c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << test::slurp(out);
+  const std::string by_record = dir.path("session.calib.yaml");
+  const std::string by_calibrate = dir.path("calibrate.yaml");
+  const auto c = run_cli("calibrate -q " + saved + " -o " + by_calibrate);
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  // The files differ in their generator line only.
+  auto blocks = [](const std::string& path) {
+    std::istringstream in(test::slurp(path));
+    std::string line, kept;
+    while (std::getline(in, line))
+      if (line.rfind("generator:", 0) != 0) kept += line + "\n";
+    return kept;
+  };
+  const std::string a = blocks(by_record), b = blocks(by_calibrate);
+  EXPECT_NE(a.find("accelerometer:"), std::string::npos) << a;
+  EXPECT_NE(a.find("rmse_held_out:"), std::string::npos) << a;
+  EXPECT_NE(a.find("gyroscope:"), std::string::npos) << a;
+  EXPECT_EQ(a, b);
+}
+
 std::string tmux(const std::string& socket, const std::string& args) {
   const std::string cmd = "tmux -L " + socket + " -f /dev/null " + args + " 2>&1";
   std::string out;

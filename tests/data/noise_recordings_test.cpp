@@ -9,7 +9,7 @@
 #include <cstdio>
 
 #include "plumb/core/units.hpp"
-#include "plumb/formats/kalibr_noise.hpp"
+#include "plumb/formats/kalibr.hpp"
 #include "plumb/noise/noise_analysis.hpp"
 #include "support/test_support.hpp"
 

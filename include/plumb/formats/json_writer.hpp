@@ -1,75 +1,31 @@
 #pragma once
-// JSON writing shared by the formats and the tool: numbers at full precision,
-// strings escaped, objects member by member at an indent.
-
-#include <fmt/format.h>
+/// @file
+/// JSON writing shared by the formats and the tool: numbers at full precision (the shortest
+/// text that reads back to the same double), strings escaped, objects member by member at an
+/// indent.
 
 #include <Eigen/Core>
-#include <cmath>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace plumb::formats::json {
 
-// The shortest text that reads back to the same double (full precision, no noise digits).
-inline std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  return fmt::format("{}", v);
-}
-
-inline std::string str(std::string_view s) {
-  std::string o = "\"";
-  for (const char ch : s) {
-    switch (ch) {
-      case '"':
-        o += "\\\"";
-        break;
-      case '\\':
-        o += "\\\\";
-        break;
-      case '\n':
-        o += "\\n";
-        break;
-      case '\r':
-        o += "\\r";
-        break;
-      case '\t':
-        o += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20)
-          o += fmt::format("\\u{:04x}", static_cast<unsigned>(ch));
-        else
-          o += ch;
-    }
-  }
-  return o + "\"";
-}
-
-inline std::string vec(const Eigen::Vector3d& v) {
-  return fmt::format("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]));
-}
-inline std::string mat(const Eigen::Matrix3d& m) {
-  return fmt::format("[{}, {}, {}]", vec(m.row(0).transpose()), vec(m.row(1).transpose()),
-                     vec(m.row(2).transpose()));
-}
+/// The shortest text that reads back to the same double; `null` when not finite.
+std::string num(double v);
+/// `s` as a JSON string, quoted and escaped.
+std::string str(std::string_view s);
+/// `[x, y, z]`.
+std::string vec(const Eigen::Vector3d& v);
+/// `[[row 0], [row 1], [row 2]]`.
+std::string mat(const Eigen::Matrix3d& m);
 
 /// An object written member by member, at a given indent.
 class Object {
  public:
   explicit Object(int indent) : indent_(indent) {}
-  Object& add(const std::string& key, const std::string& json_value) {
-    members_.push_back(fmt::format("{:{}}{}: {}", "", indent_ + 2, str(key), json_value));
-    return *this;
-  }
-  [[nodiscard]] std::string text() const {
-    if (members_.empty()) return "{}";
-    std::string o = "{\n";
-    for (std::size_t i = 0; i < members_.size(); ++i)
-      o += members_[i] + (i + 1 < members_.size() ? ",\n" : "\n");
-    return o + fmt::format("{:{}}}}", "", indent_);
-  }
+  Object& add(const std::string& key, const std::string& json_value);
+  [[nodiscard]] std::string text() const;
 
  private:
   int indent_;
@@ -77,20 +33,9 @@ class Object {
 };
 
 /// A JSON text nested at `indent` more spaces (every line after the first moved right).
-inline std::string indented(const std::string& text, int indent) {
-  std::string o;
-  for (const char ch : text) {
-    o += ch;
-    if (ch == '\n') o.append(static_cast<std::size_t>(indent), ' ');
-  }
-  return o;
-}
+std::string indented(const std::string& text, int indent);
 
 /// An array of strings on one line.
-inline std::string strings(const std::vector<std::string>& items) {
-  std::string o = "[";
-  for (std::size_t i = 0; i < items.size(); ++i) o += (i ? ", " : "") + str(items[i]);
-  return o + "]";
-}
+std::string strings(const std::vector<std::string>& items);
 
 }  // namespace plumb::formats::json

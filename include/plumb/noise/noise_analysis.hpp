@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "plumb/formats/kalibr_noise.hpp"
+#include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
