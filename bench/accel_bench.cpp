@@ -99,7 +99,7 @@ void ChooseAccelModel(benchmark::State& state) {
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector3d u = plumb::sim::draw3(nd, rng).normalized();
     auto& p = poses[static_cast<std::size_t>(i)];
-    p.accel_mean_raw = truth.invert(u) + 1e-4 * plumb::sim::draw3(nd, rng);
+    p.accel_mean_raw = truth.invert(u, plumb::kNoTemperature) + 1e-4 * plumb::sim::draw3(nd, rng);
     p.accel_cov_raw = Eigen::Matrix3d::Identity() * 1e-6;
     p.sample_count = 300;
     p.temp_mean_c = 25.0 + 10.0 * i / n;

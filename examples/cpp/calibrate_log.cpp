@@ -22,7 +22,9 @@ int main(int argc, char** argv) {
     // The calibration as a value: correct the first accelerometer sample with it.
     const plumb::ImuCalibration calibration = plumb::load_calibration(argv[2]);
     if (calibration.accelerometer && log.has_accel()) {
-      const Eigen::Vector3d a = calibration.accelerometer->model.apply(log.accel_raw.front());
+      const double temp_c = log.has_temp() ? log.temp_c.front() : plumb::kNoTemperature;
+      const Eigen::Vector3d a =
+          calibration.accelerometer->model.apply(log.accel_raw.front(), temp_c);
       std::printf("first sample calibrated: (%.5f, %.5f, %.5f) %s, |a| = %.5f\n", a.x(), a.y(),
                   a.z(), plumb::to_string(calibration.accelerometer->model.output_units).data(),
                   a.norm());

@@ -157,7 +157,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   // Coverage: the gravity direction of each pose under the start model.
   std::array<double, 6> best{-1, -1, -1, -1, -1, -1};
   for (const auto& m : means) {
-    const Eigen::Vector3d u = init->apply(m).normalized();
+    const Eigen::Vector3d u = init->apply(m, kNoTemperature).normalized();
     for (int k = 0; k < 3; ++k) {
       best[2 * k] = std::max(best[2 * k], u[k]);
       best[2 * k + 1] = std::max(best[2 * k + 1], -u[k]);
@@ -172,7 +172,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
     std::vector<Eigen::Vector3d> reps;
     const double cmax = std::cos(options.distinct_angle_deg / kDegPerRad);
     for (const auto& m : means) {
-      const Eigen::Vector3d u = init->apply(m).normalized();
+      const Eigen::Vector3d u = init->apply(m, kNoTemperature).normalized();
       if (std::none_of(reps.begin(), reps.end(), [&](const auto& r) { return r.dot(u) > cmax; }))
         reps.push_back(u);
     }
@@ -211,7 +211,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   std::vector<double> sigma(n);
   const Eigen::Matrix3d K0 = init->matrix();
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d wh = init->apply(means[i]).normalized();
+    const Eigen::Vector3d wh = init->apply(means[i], kNoTemperature).normalized();
     const Eigen::Vector3d w = K0.transpose() * wh;
     const double share = std::min(group_count[i], cap) / group_count[i];
     const double n_eff = static_cast<double>(counts[i]) * share;
@@ -336,7 +336,8 @@ void score_poses(AccelFitSummary& fit, const std::vector<detect::StillPose>& pos
   fit.residual_before.resize(poses.size());
   fit.residual_after.resize(poses.size());
   for (std::size_t i = 0; i < poses.size(); ++i) {
-    fit.residual_before[i] = fit.before.apply(poses[i].accel_mean_raw).norm() - g;
+    fit.residual_before[i] =
+        fit.before.apply(poses[i].accel_mean_raw, poses[i].temp_mean_c).norm() - g;
     fit.residual_after[i] =
         fit.model.apply(poses[i].accel_mean_raw, poses[i].temp_mean_c).norm() - g;
   }

@@ -41,16 +41,23 @@ Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::
 // What a g-sensitive gyroscope reads because of the specific force: H·a, with H = M⁻¹·G in raw
 // units per m/s² and a the calibrated accelerometer reading of the same sample.
 // A bias linear in temperature adds beta·(T − ref) [raw units], taken out the same way.
+// The log's temperature at sample `i` [degC], kNoTemperature without a temperature column.
+double temp_at(const io::ImuLog& log, std::size_t i) {
+  return log.has_temp() ? log.temp_c[i] : kNoTemperature;
+}
+
 struct RateCorrection {
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  std::function<Eigen::Vector3d(const Eigen::Vector3d&)> accel_mps2;  // raw accel -> m/s²
-  Eigen::Vector3d beta = Eigen::Vector3d::Zero();                     // raw units per K
+  // raw accel at its temperature [degC] -> m/s²
+  std::function<Eigen::Vector3d(const Eigen::Vector3d&, double)> accel_mps2;
+  Eigen::Vector3d beta = Eigen::Vector3d::Zero();  // raw units per K
   double ref_temp_c = 0.0;
 
   // The correction for the model's g-sensitivity and temperature drift; unset when it has
   // neither.
   static std::optional<RateCorrection> of(
-      const models::GyroModel& model, std::function<Eigen::Vector3d(const Eigen::Vector3d&)> a) {
+      const models::GyroModel& model,
+      std::function<Eigen::Vector3d(const Eigen::Vector3d&, double)> a) {
     if (!model.g_sensitive() && !model.temperature_compensated()) return std::nullopt;
     RateCorrection c;
     if (model.g_sensitive()) c.H = model.matrix.inverse() * model.g_sensitivity;
@@ -72,7 +79,7 @@ MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
                                  log.gyro_raw.begin() + static_cast<std::ptrdiff_t>(hi));
   if (correction && !correction->H.isZero(0.0))
     for (std::size_t i = lo; i < hi; ++i)
-      w[i - lo] -= correction->H * correction->accel_mps2(log.accel_raw[i]);
+      w[i - lo] -= correction->H * correction->accel_mps2(log.accel_raw[i], temp_at(log, i));
   if (correction && !correction->beta.isZero(0.0)) {
     PLUMB_ENSURE(log.has_temp(), "a temperature-compensated gyro bias needs the temperature");
     for (std::size_t i = lo; i < hi; ++i)
@@ -251,7 +258,7 @@ bool GyroCalibrationOptions::IsValid(std::string* error) const {
 
 Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
                                       const models::GyroModel& model,
-                                      const AccelToFrame& accel_mps2) {
+                                      const AccelToFrameAt& accel_mps2) {
   PLUMB_ENSURE(end < log.size() && begin <= end, "integrate_rotation: range out of the log");
   PLUMB_ENSURE(!model.g_sensitive() || (accel_mps2 && log.has_accel()),
                "integrate_rotation: a g-sensitive model needs the calibrated accelerometer");
@@ -339,8 +346,9 @@ struct PoseRateFit {
   bool determined = false;  // gravity spread over all three axes
 };
 
-PoseRateFit fit_pose_rates(const std::vector<detect::StillPose>& poses,
-                           const std::function<Eigen::Vector3d(const Eigen::Vector3d&)>& mps2) {
+PoseRateFit fit_pose_rates(
+    const std::vector<detect::StillPose>& poses,
+    const std::function<Eigen::Vector3d(const Eigen::Vector3d&, double)>& mps2) {
   PoseRateFit f;
   f.poses = poses.size();
   if (poses.size() < 5) return f;
@@ -349,7 +357,7 @@ PoseRateFit fit_pose_rates(const std::vector<detect::StillPose>& poses,
   for (std::size_t i = 0; i < poses.size(); ++i) {
     const auto r = static_cast<Eigen::Index>(i);
     X(r, 0) = 1.0;
-    X.block<1, 3>(r, 1) = mps2(poses[i].accel_mean_raw).transpose();
+    X.block<1, 3>(r, 1) = mps2(poses[i].accel_mean_raw, poses[i].temp_mean_c).transpose();
     Y.row(r) = poses[i].gyro_mean_raw.transpose();
   }
   const Eigen::Matrix4d XtX = X.transpose() * X;
@@ -392,7 +400,7 @@ std::optional<BiasTemperatureLine> bias_temperature_line(
       tc += log.temp_c[i];
       w += log.gyro_raw[i];
       if (correction && !correction->H.isZero(0.0))
-        w -= correction->H * correction->accel_mps2(log.accel_raw[i]);
+        w -= correction->H * correction->accel_mps2(log.accel_raw[i], log.temp_c[i]);
     }
     pts.emplace_back(tc / static_cast<double>(e - a), w / static_cast<double>(e - a));
   };
@@ -461,9 +469,9 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
     throw InputError(fmt::format(
         "{}: the gyroscope's bias follows the temperature: the log needs its temperature column",
         log.source));
-  const auto corr =
-      RateCorrection::of(model, [&to_frame, frame_to_mps2](const Eigen::Vector3d& raw) {
-        return Eigen::Vector3d(to_frame(raw, std::nan("")) * frame_to_mps2);
+  const auto corr = RateCorrection::of(
+      model, [&to_frame, frame_to_mps2](const Eigen::Vector3d& raw, double temp_c) {
+        return Eigen::Vector3d(to_frame(raw, temp_c) * frame_to_mps2);
       });
   std::vector<double> out;
   for (const auto& m : make_motions(log, poses, to_frame, corr ? &*corr : nullptr))
@@ -515,8 +523,8 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     return am.apply(raw, temp_c);
   };
   const double frame_to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
-  const auto mps2 = [&am, frame_to_mps2](const Eigen::Vector3d& raw) {
-    return Eigen::Vector3d(am.apply(raw) * frame_to_mps2);
+  const auto mps2 = [&am, frame_to_mps2](const Eigen::Vector3d& raw, double temp_c) {
+    return Eigen::Vector3d(am.apply(raw, temp_c) * frame_to_mps2);
   };
 
   // g-sensitivity: the still poses' mean rates against gravity. Always looked at (a gyro that

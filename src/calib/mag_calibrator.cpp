@@ -683,7 +683,9 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
     if (!still.empty() && !(still[i0] && still[i1])) continue;
     const double w = i1 == i0 ? 0.0 : (t - log.t_s[i0]) / (log.t_s[i1] - log.t_s[i0]);
     const Eigen::Vector3d a_raw = (1 - w) * log.accel_raw[i0] + w * log.accel_raw[i1];
-    const Eigen::Vector3d f = reference->accel.apply(a_raw);
+    const double temp_c =
+        log.has_temp() ? (1 - w) * log.temp_c[i0] + w * log.temp_c[i1] : kNoTemperature;
+    const Eigen::Vector3d f = reference->accel.apply(a_raw, temp_c);
     if (still.empty() && std::abs(f.norm() - g) > o.align_gravity_tolerance * g) continue;
     down.push_back(-f.normalized());
     field.push_back(s.unaligned.apply(log.mag_raw[j]).normalized());

@@ -173,7 +173,7 @@ int LiveSession::suggested_cell() const {
 Eigen::Vector3d LiveSession::direction_of(const Eigen::Vector3d& accel_raw) const {
   Eigen::Vector3d v = accel_raw;
   if (fit_) {
-    v = fit_->model.apply(accel_raw);
+    v = fit_->model.apply(accel_raw, kNoTemperature);  // the live fit is the 9-parameter model
   } else if (center_) {
     v = accel_raw - *center_;
   }

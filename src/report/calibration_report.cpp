@@ -315,7 +315,7 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     CoverageSection c;
     c.radius_deg = o.coverage_radius_deg;
     for (const auto& pose : accel->poses)
-      c.up.push_back(fit.model.apply(pose.accel_mean_raw).normalized());
+      c.up.push_back(fit.model.apply(pose.accel_mean_raw, pose.temp_mean_c).normalized());
     const auto grid = calib::icosphere(o.coverage_subdivisions);
     c.grid_directions = grid.size();
     c.missing = uncovered_directions(c.up, grid, o.coverage_radius_deg);

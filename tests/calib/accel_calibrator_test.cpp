@@ -104,8 +104,8 @@ TEST(AccelCalibration, NoisyErrorsWithinFourSigmaOfTheNoiseBound) {
     const double sigma = density * std::sqrt(o.rate_hz);
     Eigen::MatrixXd J(cal.poses.size(), 9);
     for (std::size_t i = 0; i < cal.poses.size(); ++i) {
-      const Eigen::Vector3d ideal =
-          truth.invert(truth.apply(cal.poses[i].accel_mean_raw).normalized());
+      const Eigen::Vector3d ideal = truth.invert(
+          truth.apply(cal.poses[i].accel_mean_raw, kNoTemperature).normalized(), kNoTemperature);
       Eigen::Matrix<double, 1, 9> row;
       accel_norm_residual(truth.params(), ideal, 1.0, &row);
       J.row(static_cast<Eigen::Index>(i)) = row * std::sqrt(double(cal.poses[i].samples())) / sigma;
@@ -163,7 +163,7 @@ TEST(AccelCalibration, PosesInOnePlaneDoNotPinTheModel) {
   for (int i = 0; i < 16; ++i) {
     const double a = 2 * kPi * i / 16;
     detect::StillPose p;
-    p.accel_mean_raw = truth.invert(Eigen::Vector3d(std::cos(a), std::sin(a), 0.0));
+    p.accel_mean_raw = truth.invert(Eigen::Vector3d(std::cos(a), std::sin(a), 0.0), kNoTemperature);
     p.accel_cov_raw = Eigen::Matrix3d::Identity() * 4.0;
     p.sample_count = 300;
     poses.push_back(p);

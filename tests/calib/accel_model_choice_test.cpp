@@ -103,14 +103,15 @@ TEST(AccelModelKinds, AsymmetricScaleDiffersAboveAndBelowZero) {
   AccelModel plain = m;
   plain.kind = AccelModelKind::kSeed9;
   // Along x only (T leaves the x axis alone): +1 g reads s(1+a), -1 g reads s(1-a).
-  const Eigen::Vector3d up = plain.invert(Eigen::Vector3d(1, 0, 0));
-  const Eigen::Vector3d down = plain.invert(Eigen::Vector3d(-1, 0, 0));
-  EXPECT_NEAR(m.apply(up)[0], 1.0 + 0.002, 1e-9);
-  EXPECT_NEAR(m.apply(down)[0], -(1.0 - 0.002), 1e-9);
+  const Eigen::Vector3d up = plain.invert(Eigen::Vector3d(1, 0, 0), kNoTemperature);
+  const Eigen::Vector3d down = plain.invert(Eigen::Vector3d(-1, 0, 0), kNoTemperature);
+  EXPECT_NEAR(m.apply(up, kNoTemperature)[0], 1.0 + 0.002, 1e-9);
+  EXPECT_NEAR(m.apply(down, kNoTemperature)[0], -(1.0 - 0.002), 1e-9);
   // Smooth through zero: the slope at zero is the plain scale's.
-  const Eigen::Vector3d zero = plain.invert(Eigen::Vector3d::Zero());
+  const Eigen::Vector3d zero = plain.invert(Eigen::Vector3d::Zero(), kNoTemperature);
   const Eigen::Vector3d dx(1.0, 0, 0);
-  EXPECT_NEAR((m.apply(zero + dx)[0] - m.apply(zero - dx)[0]) / 2.0, m.scale[0], 1e-9);
+  EXPECT_NEAR((m.apply(zero + dx, kNoTemperature)[0] - m.apply(zero - dx, kNoTemperature)[0]) / 2.0,
+              m.scale[0], 1e-9);
 }
 
 // Each effect: its model recovers the extra terms within 4 sigma, the nine within 4 sigma,

@@ -222,8 +222,9 @@ TEST(GyroCalibration, GSensitiveModelRecoversGFromTheStillPoses) {
       << f.gyro.rms_after_deg << " vs " << plain.rms_after_deg;
   // The calibrated rate of the model takes G·a out: a still reading maps to zero rate.
   const auto& p = f.accel.poses[5];
-  const Eigen::Vector3d a = f.accel.fit.model.apply(p.accel_mean_raw) * kStandardGravity;
-  EXPECT_LT(f.gyro.model.apply(p.gyro_mean_raw, a).norm(), 2e-4);
+  const Eigen::Vector3d a =
+      f.accel.fit.model.apply(p.accel_mean_raw, kNoTemperature) * kStandardGravity;
+  EXPECT_LT(f.gyro.model.apply(p.gyro_mean_raw, a, kNoTemperature).norm(), 2e-4);
 }
 
 TEST(GyroCalibration, NoGSensitivityIsNotInvented) {
@@ -247,9 +248,9 @@ TEST(GyroCalibration, GSensitiveModelNeedsGravityAlongEveryAxis) {
   auto accel = calibrate_accel(rec.log, {});
   // Tip every pose's gravity into the x-y plane: the z column of G is then free.
   for (auto& p : accel.poses) {
-    Eigen::Vector3d a = accel.fit.model.apply(p.accel_mean_raw);
+    Eigen::Vector3d a = accel.fit.model.apply(p.accel_mean_raw, kNoTemperature);
     a.z() = 0;
-    p.accel_mean_raw = accel.fit.model.invert(a.normalized());
+    p.accel_mean_raw = accel.fit.model.invert(a.normalized(), kNoTemperature);
   }
   GyroCalibrationOptions go;
   go.g_sensitive = true;
@@ -343,8 +344,9 @@ TEST(GyroBiasTemperature, TheDriftIsRecoveredAndTheMotionsPredictBetter) {
       << "temperature " << temp.rms_after_deg << " still " << still.rms_after_deg;
   // The same predictions through the public function (the model alone, as compare uses it).
   const auto errors = gravity_prediction_errors_deg(
-      rec.log, acc.poses, [&](const Eigen::Vector3d& r) { return acc.fit.model.apply(r); },
-      temp.model, accel_factor(AccelUnits::kG, AccelUnits::kMetersPerSecond2));
+      rec.log, acc.poses,
+      [&](const Eigen::Vector3d& r) { return acc.fit.model.apply(r, kNoTemperature); }, temp.model,
+      accel_factor(AccelUnits::kG, AccelUnits::kMetersPerSecond2));
   double ss = 0;
   for (double e : errors) ss += e * e;
   EXPECT_LT(std::sqrt(ss / static_cast<double>(errors.size())), 2 * temp.rms_after_deg + 0.05);

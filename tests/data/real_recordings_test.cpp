@@ -230,7 +230,8 @@ TEST(RealRecordings, Mpu6050GyroIntegratesTheNinetyDegreeTestWithinHalfADegree) 
   auto mean = [&](std::size_t a, std::size_t e) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     for (std::size_t i = a; i < e; ++i) m += rot.accel_raw[i];
-    return given.accelerometer->model.apply(m / static_cast<double>(e - a)).normalized();
+    return given.accelerometer->model.apply(m / static_cast<double>(e - a), kNoTemperature)
+        .normalized();
   };
   const Eigen::Vector3d g0 = mean(before.end - 100, before.end);
   const Eigen::Vector3d g1 = mean(after.begin, after.begin + 100);

@@ -124,7 +124,7 @@ double compare(const std::string& output, CType t, const Rows& rows,
     if (sensor == "accel") {
       raw = as_c(rows.accel.at(i), t);
       const auto& m = cal.accelerometer->model;
-      expected = m.apply(raw);
+      expected = m.apply(raw, kNoTemperature);
       f = {m.matrix(), -m.matrix() * m.bias};
     } else if (sensor == "gyro") {
       raw = as_c(rows.gyro.at(i), t);
@@ -133,11 +133,11 @@ double compare(const std::string& output, CType t, const Rows& rows,
       if (m.g_sensitive()) {
         const auto& am = cal.accelerometer->model;
         const double to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
-        const Eigen::Vector3d a = am.apply(as_c(rows.accel.at(i), t));
-        expected = m.apply(raw, a * to_mps2);
+        const Eigen::Vector3d a = am.apply(as_c(rows.accel.at(i), t), kNoTemperature);
+        expected = m.apply(raw, a * to_mps2, kNoTemperature);
         f.c += (m.g_sensitivity * to_mps2).cwiseAbs() * a.cwiseAbs();  // in the tolerance
       } else {
-        expected = m.apply(raw);
+        expected = m.apply(raw, Eigen::Vector3d::Zero(), kNoTemperature);
       }
     } else {
       raw = as_c(rows.mag.at(i), t);

@@ -52,10 +52,11 @@ TEST(ImuTkCalib, IntoPlumbsFrameKeepsNormsAndRelativeRotations) {
   ASSERT_TRUE(f.accelerometer && f.gyroscope);
   const Eigen::Vector3d raw(36000, 31000, 33000), w_raw(33000, 31000, 34000);
   const Eigen::Vector3d a_tk = acc.matrix() * (raw - acc.bias);
-  const Eigen::Vector3d a_pl = f.accelerometer->model.apply(raw);
+  const Eigen::Vector3d a_pl = f.accelerometer->model.apply(raw, kNoTemperature);
   EXPECT_NEAR(a_tk.norm(), a_pl.norm(), 1e-12 * a_tk.norm());
   const Eigen::Vector3d w_tk = gyr.matrix() * (w_raw - gyr.bias);
-  const Eigen::Vector3d w_pl = f.gyroscope->model.apply(w_raw);
+  const Eigen::Vector3d w_pl =
+      f.gyroscope->model.apply(w_raw, Eigen::Vector3d::Zero(), kNoTemperature);
   // Same rotation R maps both sensors: angles between a and w are kept.
   EXPECT_NEAR(a_tk.dot(w_tk), a_pl.dot(w_pl), 1e-12 * a_tk.norm() * w_tk.norm());
   EXPECT_NEAR(w_tk.norm(), w_pl.norm(), 1e-15);

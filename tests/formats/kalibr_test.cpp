@@ -76,8 +76,8 @@ void expect_inverse_maps(const models::ImuCalibration& f) {
     const Eigen::Vector3d a_meas = k.M_accel * a_true + k.b_accel;
     const Eigen::Vector3d w_meas = k.M_gyro * k.C_gyro_i * w_true + k.A * a_true + k.b_gyro;
     // ...calibrated by plumb's models gives back the true values.
-    const Eigen::Vector3d a_back = acc.apply(a_meas / a_in) * a_out;
-    const Eigen::Vector3d w_back = gyr.apply(w_meas / g_in, a_true) * g_out;
+    const Eigen::Vector3d a_back = acc.apply(a_meas / a_in, kNoTemperature) * a_out;
+    const Eigen::Vector3d w_back = gyr.apply(w_meas / g_in, a_true, kNoTemperature) * g_out;
     ASSERT_TRUE(test::near_vec(a_true, a_back, 1e-12 * (1 + a_true.norm()))) << trial;
     ASSERT_TRUE(test::near_vec(w_true, w_back, 1e-12 * (1 + w_true.norm()))) << trial;
   }

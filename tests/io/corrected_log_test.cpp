@@ -50,9 +50,11 @@ TEST(ApplyCalibration, CorrectsSensorColumnsAndCopiesTheRest) {
   ASSERT_EQ(back.size(), 3u);
   EXPECT_EQ(back.accel_units, AccelUnits::kG);
   EXPECT_EQ(back.gyro_units, GyroUnits::kRadPerSecond);
-  EXPECT_TRUE(
-      test::near_vec(cal.accelerometer->model.apply({0.11, 0.21, 0.96}), back.accel_raw[1], 1e-8));
-  EXPECT_TRUE(test::near_vec(cal.gyroscope->model.apply({1.5, 2, 3}), back.gyro_raw[1], 1e-8));
+  EXPECT_TRUE(test::near_vec(cal.accelerometer->model.apply({0.11, 0.21, 0.96}, kNoTemperature),
+                             back.accel_raw[1], 1e-8));
+  EXPECT_TRUE(test::near_vec(
+      cal.gyroscope->model.apply({1.5, 2, 3}, Eigen::Vector3d::Zero(), kNoTemperature),
+      back.gyro_raw[1], 1e-8));
 }
 
 TEST(ApplyCalibration, GSensitiveGyroUsesTheCalibratedAccelerationOfTheSameRow) {
@@ -69,9 +71,10 @@ TEST(ApplyCalibration, GSensitiveGyroUsesTheCalibratedAccelerationOfTheSameRow) 
   ASSERT_EQ(back.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
     // The accelerometer block outputs g; G is per m/s^2.
-    const Eigen::Vector3d a = cal.accelerometer->model.apply(raw.accel_raw[i]) * kStandardGravity;
-    EXPECT_TRUE(
-        test::near_vec(cal.gyroscope->model.apply(raw.gyro_raw[i], a), back.gyro_raw[i], 1e-8))
+    const Eigen::Vector3d a =
+        cal.accelerometer->model.apply(raw.accel_raw[i], kNoTemperature) * kStandardGravity;
+    EXPECT_TRUE(test::near_vec(cal.gyroscope->model.apply(raw.gyro_raw[i], a, kNoTemperature),
+                               back.gyro_raw[i], 1e-8))
         << i;
   }
   // Without the accelerometer's columns there is no specific force: refused, nothing written.

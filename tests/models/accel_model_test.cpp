@@ -23,7 +23,7 @@ AccelModel seed_model() {
 TEST(AccelModel, IdentityByDefault) {
   const AccelModel m;
   const Eigen::Vector3d v(0.3, -0.2, 0.9);
-  EXPECT_TRUE(test::near_vec(v, m.apply(v), 0.0));
+  EXPECT_TRUE(test::near_vec(v, m.apply(v, kNoTemperature), 0.0));
 }
 
 TEST(AccelModel, InvertUndoesApplyOverSeededTrials) {
@@ -35,10 +35,12 @@ TEST(AccelModel, InvertUndoesApplyOverSeededTrials) {
     m.scale = Eigen::Vector3d::Constant(1e-3) + 1e-4 * sim::draw3(nd, rng).cwiseAbs();
     m.nonorthogonality = 0.05 * sim::draw3(nd, rng);
     const Eigen::Vector3d raw = sim::draw3(nd, rng) * 1e4;
-    ASSERT_TRUE(test::near_vec(raw, m.invert(m.apply(raw)), 1e-9 * raw.norm()))
+    ASSERT_TRUE(test::near_vec(raw, m.invert(m.apply(raw, kNoTemperature), kNoTemperature),
+                               1e-9 * raw.norm()))
         << "trial " << trial;
     const Eigen::Vector3d cal = sim::draw3(nd, rng);
-    ASSERT_TRUE(test::near_vec(cal, m.apply(m.invert(cal)), 1e-12)) << "trial " << trial;
+    ASSERT_TRUE(test::near_vec(cal, m.apply(m.invert(cal, kNoTemperature), kNoTemperature), 1e-12))
+        << "trial " << trial;
   }
 }
 
@@ -54,7 +56,7 @@ TEST(AccelModel, TemplatedApplyMatchesMatrixForm) {
   const Eigen::Vector3d raw(0.1, -0.7, 0.65);
   Eigen::Vector3d out;
   AccelModel::apply(p.data(), raw.data(), out.data());
-  EXPECT_TRUE(test::near_vec(m.apply(raw), out, 1e-15));
+  EXPECT_TRUE(test::near_vec(m.apply(raw, kNoTemperature), out, 1e-15));
 }
 
 TEST(AccelModel, SeedCompensationCoefficients) {

@@ -118,10 +118,11 @@ using AccelToFrameAt =
 
 /// Body rotation R_a_b from sample `begin` to sample `end` of the log under `model` (vectors
 /// of the body at `end` expressed in the body at `begin`), integrated as calibrate_gyro does.
-/// A g-sensitive model needs `accel_mps2`: raw accelerometer reading -> calibrated, in m/s².
+/// A g-sensitive model needs `accel_mps2`: raw accelerometer reading at its temperature ->
+/// calibrated, in m/s².
 Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
                                       const models::GyroModel& model,
-                                      const AccelToFrame& accel_mps2 = {});
+                                      const AccelToFrameAt& accel_mps2 = {});
 
 /// Gravity-prediction error [deg] of `model` for every motion between consecutive `poses`,
 /// gravity taken through `to_frame`. For comparing calibrations on one log, e.g. against

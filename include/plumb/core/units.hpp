@@ -6,6 +6,7 @@
 /// the sensor's input units (possibly ADC counts); the same name without `_raw` is on the
 /// calibrated side of a model, in the output units.
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,6 +17,9 @@ namespace plumb {
 inline constexpr double kStandardGravity = 9.80665;
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kDegPerRad = 180.0 / kPi;
+/// "No temperature measured": what a model's temperature argument is given when the log has
+/// no temperature column. A temperature model is then evaluated at its reference temperature.
+inline constexpr double kNoTemperature = std::numeric_limits<double>::quiet_NaN();
 
 enum class TimeUnits { kSeconds, kMilliseconds, kMicroseconds, kNanoseconds };
 enum class AccelUnits { kG, kMetersPerSecond2, kCounts };

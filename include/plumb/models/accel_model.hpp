@@ -88,14 +88,13 @@ struct AccelModel {
   /// T·S: calibrated = matrix() · (raw − bias).
   [[nodiscard]] Eigen::Matrix3d matrix() const { return T() * S(); }
 
-  /// Calibrated specific force from a raw reading. A temperature model needs the sensor's
-  /// temperature [degC]; without one (NaN) it is evaluated at its reference temperature.
-  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw,
-                                      double temp_c = std::nan("")) const;
+  /// Calibrated specific force from a raw reading at the sensor's temperature `temp_c` [degC]
+  /// (kNoTemperature without one: a temperature model is then evaluated at its reference).
+  /// Every model takes the temperature, so no caller can leave a term out unseen.
+  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw, double temp_c) const;
   /// The raw reading that calibrates to `calibrated` (the model run backwards; the per-axis
   /// terms of the extended models by Newton's method).
-  [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated,
-                                       double temp_c = std::nan("")) const;
+  [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated, double temp_c) const;
 
   [[nodiscard]] Params params() const {
     Params p;

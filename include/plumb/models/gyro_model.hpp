@@ -48,31 +48,17 @@ struct GyroModel {
                ? Eigen::Vector3d(bias + bias_temp * (temp_c - reference_temp_c))
                : bias;
   }
-  /// The calibrated rate at temperature `temp_c` [degC]; `accel_mps2` as below.
+  /// The calibrated rate w = M·(raw − b(T)) − G·a, every term of the model: `accel_mps2` the
+  /// calibrated specific force of the same instant [m/s²] (what G multiplies), `temp_c` the
+  /// sensor's temperature [degC] (kNoTemperature without one: the bias at the reference).
   [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw, const Eigen::Vector3d& accel_mps2,
                                       double temp_c) const {
     return matrix * (raw - bias_at(temp_c)) - g_sensitivity * accel_mps2;
   }
+  /// The raw reading that calibrates to `calibrated` under the same inputs.
   [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated,
                                        const Eigen::Vector3d& accel_mps2, double temp_c) const {
     return matrix.inverse() * (calibrated + g_sensitivity * accel_mps2) + bias_at(temp_c);
-  }
-
-  /// The calibrated rate of a gyroscope without g-sensitivity.
-  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw) const {
-    return matrix * (raw - bias);
-  }
-  /// The calibrated rate, `accel_mps2` the calibrated accelerometer reading [m/s²].
-  [[nodiscard]] Eigen::Vector3d apply(const Eigen::Vector3d& raw,
-                                      const Eigen::Vector3d& accel_mps2) const {
-    return matrix * (raw - bias) - g_sensitivity * accel_mps2;
-  }
-  [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated) const {
-    return matrix.inverse() * calibrated + bias;
-  }
-  [[nodiscard]] Eigen::Vector3d invert(const Eigen::Vector3d& calibrated,
-                                       const Eigen::Vector3d& accel_mps2) const {
-    return matrix.inverse() * (calibrated + g_sensitivity * accel_mps2) + bias;
   }
 
   [[nodiscard]] Params params() const {
