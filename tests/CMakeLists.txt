@@ -29,3 +29,13 @@ if(PLUMB_MASTER_PROJECT)
             ${PROJECT_SOURCE_DIR} $<TARGET_FILE:plumb_cli>)
   set_tests_properties(install.ConsumerProjectCalibratesLikeTheCli PROPERTIES TIMEOUT 300)
 endif()
+
+# Lint: functions a reader can hold in their head, and a CLI without algorithms.
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME lint.FunctionLength
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_length.py 120
+            ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps)
+endif()
+add_test(NAME lint.AppsCallNoCalibrator
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/apps_call_no_calibrator.sh ${PROJECT_SOURCE_DIR})

@@ -60,11 +60,9 @@ Comparison compare_calibrations(const models::ImuCalibration& a, const models::I
   if (a.gyroscope && b.gyroscope &&
       a.gyroscope->model.input_units != b.gyroscope->model.input_units)
     throw InputError("compare: the gyroscope input units differ: they cannot apply to one log");
+  require_valid(options, "compare options");
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
-  detect::StaticDetector det(log, options.detector);
-  const auto start = det.still_start();
-  const auto poses =
-      summarize_poses(log, det.intervals(start, options.threshold_factor), options.merge_angle_deg);
+  const auto poses = detect::detect_poses(log, options.detection).poses;
   if (poses.size() < 2) throw DataError(fmt::format("{}: fewer than 2 still poses", log.source));
   Comparison out;
   out.poses = poses.size();

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "plumb/calib/ellipsoid_fit.hpp"
+#include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/formats/equations.hpp"
 
@@ -246,9 +247,24 @@ std::vector<Eigen::Vector3d> uncovered_directions(const std::vector<Eigen::Vecto
   return out;
 }
 
+bool ReportOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (max_points < 16) return bad("a trace needs at least 16 points");
+  if (max_scatter_points < 16) return bad("a scatter plot needs at least 16 points");
+  if (!(coverage_radius_deg > 0 && coverage_radius_deg < 180))
+    return bad("the coverage radius must be in (0, 180) deg");
+  if (coverage_subdivisions < 0 || coverage_subdivisions > 4)
+    return bad("coverage_subdivisions must be 0 to 4");
+  return true;
+}
+
 ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibration* accel,
                               const calib::GyroCalibration* gyro, const calib::MagCalibration* mag,
                               const ReportOptions& o) {
+  require_valid(o, "report options");
   ReportData r;
   r.title = "plumb calibrate: " + log.source;
   r.command = o.command;
@@ -376,6 +392,7 @@ void StreamedTraces::add(std::size_t index, const double* values, std::size_t ch
 
 ReportData noise_report(const noise::NoiseAnalysis& a, const ReportOptions& o,
                         const StreamedTraces* traces) {
+  require_valid(o, "report options");
   ReportData r;
   r.title = "plumb noise: " + a.source;
   r.command = o.command;

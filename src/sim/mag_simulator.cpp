@@ -25,7 +25,22 @@ Eigen::Matrix3d orientation(const MagTumbleOptions& o, double t) {
 
 }  // namespace
 
+bool MagTumbleOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(rate_hz > 0 && rate_hz <= 1e5)) return bad("the rate must be in (0, 100000] Hz");
+  if (!(duration_s > 0) || !(rate_hz * duration_s <= 5e7))
+    return bad("the length must be positive and at most 5e7 samples");
+  if (!(field_norm > 0)) return bad("the field norm must be positive");
+  if (!(noise >= 0) || !(accel_noise >= 0) || !(spike_size >= 0)) return bad("noise must be >= 0");
+  if (!(spike_fraction >= 0 && spike_fraction <= 1)) return bad("spike_fraction must be in [0, 1]");
+  return true;
+}
+
 MagTumbleRecording simulate_mag_tumble(const MagTumbleOptions& o) {
+  require_valid(o, "magnetometer simulation options");
   PLUMB_ENSURE(o.rate_hz > 0 && o.duration_s > 0, "rate and duration must be positive");
   PLUMB_ENSURE(o.field_norm > 0, "field_norm must be positive");
   MagTumbleRecording rec;

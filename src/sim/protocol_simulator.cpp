@@ -35,8 +35,31 @@ std::vector<Eigen::Vector3d> spread_directions(int n, std::uint64_t seed) {
   return out;
 }
 
+bool ProtocolOptions::IsValid(std::string* error) const {
+  auto bad = [&](const std::string& what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(rate_hz > 0 && rate_hz <= 1e5)) return bad("the rate must be in (0, 100000] Hz");
+  if (poses < 1 || poses > 100000) return bad("poses must be 1 to 100000");
+  if (!(still_start_s >= 0) || !(hold_s > 0) || !(move_s > 0))
+    return bad("the still start must be >= 0 s, holds and moves > 0 s");
+  // The recording is held in memory: a few hundred bytes a sample.
+  const double samples = rate_hz * (still_start_s + poses * (hold_s + move_s));
+  if (!(samples <= 5e7))
+    return bad(
+        fmt::format("{:.3g} samples are more than the 5e7 a simulation holds in memory", samples));
+  if (!(gravity > 0)) return bad("|g| must be positive");
+  for (double v : {accel_noise_density, accel_bias_walk, gyro_noise_density, gyro_bias_walk})
+    if (!(v >= 0 && std::isfinite(v))) return bad("noise figures must be >= 0");
+  if (!(timestamp_jitter >= 0 && timestamp_jitter < 0.5))
+    return bad("the timestamp jitter must be in [0, 0.5) of a period");
+  if (!(temp_tau_s > 0)) return bad("the warm-up time constant must be positive");
+  return true;
+}
+
 ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
-  PLUMB_ENSURE(o.rate_hz > 0 && o.poses >= 1, "simulate_protocol: rate and poses must be positive");
+  require_valid(o, "simulation options");
   ProtocolRecording rec;
   std::mt19937_64 rng_yaw(o.seed * 7 + 1), rng_an(o.seed * 7 + 2), rng_ab(o.seed * 7 + 3),
       rng_gn(o.seed * 7 + 4), rng_gb(o.seed * 7 + 5), rng_jit(o.seed * 7 + 6);

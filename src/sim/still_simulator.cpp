@@ -23,8 +23,24 @@ struct StillSimulator::Generators {
   Eigen::Vector3d draw(std::mt19937_64& g) { return draw3(nd, g); }
 };
 
+bool StillOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(rate_hz > 0 && rate_hz <= 1e6)) return bad("the rate must be in (0, 1e6] Hz");
+  if (!(duration_s > 0 && duration_s <= 3.2e7)) return bad("the length must be in (0, 1 year]");
+  for (const Eigen::Vector3d* v :
+       {&accel_noise_density, &accel_bias_walk, &gyro_noise_density, &gyro_bias_walk})
+    if (!(v->minCoeff() >= 0 && v->allFinite())) return bad("noise figures must be >= 0");
+  if (!(accel_counts_per_unit >= 0) || !(gyro_counts_per_unit >= 0))
+    return bad("counts per unit must be >= 0 (0: physical units)");
+  return true;
+}
+
 StillSimulator::StillSimulator(const StillOptions& options)
     : o_(options), gyro_bias_(options.gyro_bias), gen_(std::make_unique<Generators>(options.seed)) {
+  require_valid(options, "still simulation options");
   PLUMB_ENSURE(o_.rate_hz > 0 && o_.duration_s > 0,
                "StillSimulator: rate and duration must be positive");
   total_ = static_cast<std::uint64_t>(std::floor(o_.duration_s * o_.rate_hz + 1e-9));

@@ -8,7 +8,7 @@
 #include <optional>
 #include <vector>
 
-#include "plumb/detect/static_detector.hpp"
+#include "plumb/detect/poses.hpp"
 #include "plumb/detect/still_pose.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
@@ -16,9 +16,11 @@
 namespace plumb::eval {
 
 struct CompareOptions {
-  detect::StaticDetectorOptions detector;
-  double threshold_factor = 6.0;  ///< still threshold (× the still start's variance)
-  double merge_angle_deg = 2.0;
+  /// How the log's poses are found (both calibrations are scored on the same poses).
+  detect::PoseDetectionOptions detection;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const { return detection.IsValid(error); }
 };
 
 struct SensorScore {

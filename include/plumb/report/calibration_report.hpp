@@ -31,6 +31,9 @@ struct ReportOptions {
   double coverage_radius_deg = 40.0;
   /// Subdivisions of the icosahedron the coverage is tested on (2: 162 directions) [1].
   int coverage_subdivisions = 2;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// The report of a calibration of `log`; any of the calibrations may be null (not run).

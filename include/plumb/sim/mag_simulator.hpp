@@ -51,6 +51,9 @@ struct MagTumbleOptions {
   double accel_noise = 0.0;     ///< accelerometer white noise per sample and axis [g]
   bool quantize = false;        ///< round raw magnetometer readings to integers (counts)
   Motion motion = Motion::kTumble;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 struct MagTumbleRecording {

@@ -50,6 +50,9 @@ struct ProtocolOptions {
   /// Visit the poses in a random order (drawn from the seed) instead of the spiral's, whose
   /// gravity direction drifts steadily over the recording, as a person's hardly does.
   bool shuffle_poses = false;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 struct ProtocolRecording {

@@ -34,6 +34,9 @@ struct StillOptions {
   /// When > 0, readings are written as integer counts: round(value · counts_per_unit) [1/u].
   double accel_counts_per_unit = 0;
   double gyro_counts_per_unit = 0;
+
+  /// True if the options are consistent; otherwise says why in `error`.
+  bool IsValid(std::string* error) const;
 };
 
 /// One simulated sample.
