@@ -136,115 +136,119 @@ std::string c_literal(double v, CType type) {
   return s;
 }
 
-std::string c_header(const models::ImuCalibration& file, CType type, const std::string& prefix,
-                     const std::string& source) {
-  if (!is_c_identifier(prefix))
-    throw InputError(
-        fmt::format("prefix '{}' is not a C identifier (letters, digits, '_')", prefix));
-  const std::string src = source.empty() ? "a plumb calibration" : source;
+namespace {
+
+// The sections, one per sensor the calibration holds, in the order accelerometer, gyroscope,
+// magnetometer: the comment and the functions follow this order.
+Section accel_section(const models::AccelModel& m) {
+  Section s;
+  s.sensor = "accelerometer";
+  s.name = "accel";
+  s.input_units = std::string(to_string(m.input_units));
+  s.output_units = std::string(to_string(m.output_units));
+  s.input = fmt::format("raw accelerometer reading [{}]", s.input_units);
+  s.output = fmt::format("calibrated specific force [{}] (at rest +|g| on an axis pointing up)",
+                         s.output_units);
+  s.model = {
+      "a = T*S*(a_raw - b)   (seed eq. 3.1, 3.3; T unit lower-triangular, S diagonal)",
+      fmt::format("b = ({:.6g}, {:.6g}, {:.6g}) [{}], S = diag({:.6g}, {:.6g}, {:.6g})", m.bias[0],
+                  m.bias[1], m.bias[2], s.input_units, m.scale[0], m.scale[1], m.scale[2]),
+      fmt::format("T below the diagonal: t_yx {:.6g}, t_zx {:.6g}, t_zy {:.6g}",
+                  m.nonorthogonality[0], m.nonorthogonality[1], m.nonorthogonality[2]),
+      "expanded: out = A*raw + c with A = T*S, c = -T*S*b"};
+  s.A = m.matrix();
+  s.c = -s.A * m.bias;
+  s.equations = accel_equations(m);
+  if (!m.linear()) {
+    s.accel = &m;
+    s.takes_temp = m.needs_temperature();
+    using models::AccelModelKind;
+    s.model = {fmt::format("the {} model: y_k = S_k*(a_raw_k - b_k) per axis, then a = T*y'",
+                           models::to_string(m.kind)),
+               m.kind == AccelModelKind::kQuadratic ? "y'_k = y_k + q_k*y_k^2"
+               : m.kind == AccelModelKind::kAsymmetric
+                   ? "y'_k = y_k*(1 + alpha_k*tanh(y_k/width)) (tanh from <math.h>: link -lm)"
+                   : "b and S linear in temp - T0: b + beta*dt, S*(1 + kappa*dt); temp in degC"};
+  }
+  return s;
+}
+
+Section gyro_section(const models::ImuCalibration& file, const std::string& src) {
+  const auto& m = file.gyroscope->model;
+  Section s;
+  if (m.temperature_compensated()) {
+    s.takes_temp = true;
+    s.c_per_k = -m.matrix * m.bias_temp;
+    s.ref_temp_c = m.reference_temp_c;
+  }
+  s.sensor = "gyroscope";
+  s.name = "gyro";
+  s.input_units = std::string(to_string(m.input_units));
+  s.output_units = std::string(to_string(m.output_units));
+  s.input = fmt::format("raw angular rate [{}]", s.input_units);
+  s.output =
+      fmt::format("calibrated angular rate [{}], in the accelerometer frame", s.output_units);
+  s.model = {"w = M*(w_raw - b_g)   (seed eq. 3.2; M = R*T_g*S_g: misalignment to the",
+             "                       accelerometer frame, non-orthogonality, scales)",
+             fmt::format("b_g = ({:.6g}, {:.6g}, {:.6g}) [{}]", m.bias[0], m.bias[1], m.bias[2],
+                         s.input_units),
+             "expanded: out = A*raw + c with A = M, c = -M*b_g"};
+  s.A = m.matrix;
+  s.c = -m.matrix * m.bias;
+  double to_mps2 = 1.0;
+  if (m.g_sensitive()) {
+    if (!file.accelerometer)
+      throw InputError(fmt::format(
+          "{}: the gyroscope is g-sensitive but the calibration has no accelerometer block "
+          "to give the specific force",
+          src));
+    to_mps2 = accel_factor(file.accelerometer->model.output_units, AccelUnits::kMetersPerSecond2);
+    s.B = Eigen::Matrix3d(-to_mps2 * m.g_sensitivity);
+    s.model[0] = "w = M*(w_raw - b_g) - G*a   (seed eq. 3.2; M = R*T_g*S_g: misalignment to the";
+    s.model.insert(s.model.begin() + 2,
+                   fmt::format("                       accelerometer frame; G g-sensitivity, a "
+                               "the calibrated accelerometer [{}])",
+                               to_string(file.accelerometer->model.output_units)));
+    s.model.back() = "expanded: out = A*raw + c + B*acc with A = M, c = -M*b_g, B = -G";
+  }
+  s.equations = gyro_equations(m, -1, to_mps2);
+  if (s.takes_temp)
+    s.model.push_back(
+        fmt::format("the bias follows the temperature: out += c_t*(temp - {:.6g}), temp in degC",
+                    s.ref_temp_c));
+  return s;
+}
+
+Section mag_section(const models::MagModel& m) {
+  Section s;
+  s.sensor = "magnetometer";
+  s.name = "mag";
+  s.input_units = std::string(to_string(m.input_units));
+  s.output_units = fmt::format("field units, |m| = {:.10g}", m.field_norm);
+  s.input = fmt::format("raw magnetometer reading [{}]", s.input_units);
+  s.output =
+      fmt::format("calibrated magnetic field, |m| = {:.10g} ({}), in the {}", m.field_norm,
+                  m.field_norm == 1.0 ? "a unit sphere" : "field units",
+                  m.aligned_to_accelerometer ? "accelerometer frame" : "magnetometer's own frame");
+  s.model = {m.aligned_to_accelerometer
+                 ? "m = R_a_m*A*(m_raw - h)   (h hard iron, A soft iron, R_a_m into the "
+                   "accelerometer frame)"
+                 : "m = A*(m_raw - h)   (h hard iron, A soft iron, symmetric)",
+             fmt::format("h = ({:.6g}, {:.6g}, {:.6g}) [{}]", m.offset[0], m.offset[1], m.offset[2],
+                         s.input_units),
+             "expanded: out = A*raw + c with A = matrix, c = -matrix*h"};
+  s.A = m.matrix;
+  s.c = -m.matrix * m.offset;
+  s.equations = affine_equations(s.A, s.c, "MAG_f", "mag_n");
+  return s;
+}
+
+// All sections, checked finite before any text is written: an export either is whole or fails.
+std::vector<Section> sections_of(const models::ImuCalibration& file, const std::string& src) {
   std::vector<Section> sections;
-  if (file.accelerometer) {
-    const auto& m = file.accelerometer->model;
-    Section s;
-    s.sensor = "accelerometer";
-    s.name = "accel";
-    s.input_units = std::string(to_string(m.input_units));
-    s.output_units = std::string(to_string(m.output_units));
-    s.input = fmt::format("raw accelerometer reading [{}]", s.input_units);
-    s.output = fmt::format("calibrated specific force [{}] (at rest +|g| on an axis pointing up)",
-                           s.output_units);
-    s.model = {"a = T*S*(a_raw - b)   (seed eq. 3.1, 3.3; T unit lower-triangular, S diagonal)",
-               fmt::format("b = ({:.6g}, {:.6g}, {:.6g}) [{}], S = diag({:.6g}, {:.6g}, {:.6g})",
-                           m.bias[0], m.bias[1], m.bias[2], s.input_units, m.scale[0], m.scale[1],
-                           m.scale[2]),
-               fmt::format("T below the diagonal: t_yx {:.6g}, t_zx {:.6g}, t_zy {:.6g}",
-                           m.nonorthogonality[0], m.nonorthogonality[1], m.nonorthogonality[2]),
-               "expanded: out = A*raw + c with A = T*S, c = -T*S*b"};
-    s.A = m.matrix();
-    s.c = -s.A * m.bias;
-    s.equations = accel_equations(m);
-    if (!m.linear()) {
-      s.accel = &m;
-      s.takes_temp = m.needs_temperature();
-      using models::AccelModelKind;
-      s.model = {fmt::format("the {} model: y_k = S_k*(a_raw_k - b_k) per axis, then a = T*y'",
-                             models::to_string(m.kind)),
-                 m.kind == AccelModelKind::kQuadratic ? "y'_k = y_k + q_k*y_k^2"
-                 : m.kind == AccelModelKind::kAsymmetric
-                     ? "y'_k = y_k*(1 + alpha_k*tanh(y_k/width)) (tanh from <math.h>: link -lm)"
-                     : "b and S linear in temp - T0: b + beta*dt, S*(1 + kappa*dt); temp in degC"};
-    }
-    sections.push_back(s);
-  }
-  if (file.gyroscope) {
-    const auto& m = file.gyroscope->model;
-    Section s;
-    if (m.temperature_compensated()) {
-      s.takes_temp = true;
-      s.c_per_k = -m.matrix * m.bias_temp;
-      s.ref_temp_c = m.reference_temp_c;
-    }
-    s.sensor = "gyroscope";
-    s.name = "gyro";
-    s.input_units = std::string(to_string(m.input_units));
-    s.output_units = std::string(to_string(m.output_units));
-    s.input = fmt::format("raw angular rate [{}]", s.input_units);
-    s.output =
-        fmt::format("calibrated angular rate [{}], in the accelerometer frame", s.output_units);
-    s.model = {"w = M*(w_raw - b_g)   (seed eq. 3.2; M = R*T_g*S_g: misalignment to the",
-               "                       accelerometer frame, non-orthogonality, scales)",
-               fmt::format("b_g = ({:.6g}, {:.6g}, {:.6g}) [{}]", m.bias[0], m.bias[1], m.bias[2],
-                           s.input_units),
-               "expanded: out = A*raw + c with A = M, c = -M*b_g"};
-    s.A = m.matrix;
-    s.c = -m.matrix * m.bias;
-    double to_mps2 = 1.0;
-    if (m.g_sensitive()) {
-      if (!file.accelerometer)
-        throw InputError(fmt::format(
-            "{}: the gyroscope is g-sensitive but the calibration has no accelerometer block "
-            "to give the specific force",
-            src));
-      to_mps2 = accel_factor(file.accelerometer->model.output_units, AccelUnits::kMetersPerSecond2);
-      s.B = Eigen::Matrix3d(-to_mps2 * m.g_sensitivity);
-      s.model[0] = "w = M*(w_raw - b_g) - G*a   (seed eq. 3.2; M = R*T_g*S_g: misalignment to the";
-      s.model.insert(s.model.begin() + 2,
-                     fmt::format("                       accelerometer frame; G g-sensitivity, a "
-                                 "the calibrated accelerometer [{}])",
-                                 to_string(file.accelerometer->model.output_units)));
-      s.model.back() = "expanded: out = A*raw + c + B*acc with A = M, c = -M*b_g, B = -G";
-    }
-    s.equations = gyro_equations(m, -1, to_mps2);
-    if (s.takes_temp)
-      s.model.push_back(
-          fmt::format("the bias follows the temperature: out += c_t*(temp - {:.6g}), temp in degC",
-                      s.ref_temp_c));
-    sections.push_back(s);
-  }
-  if (file.magnetometer) {
-    const auto& m = file.magnetometer->model;
-    Section s;
-    s.sensor = "magnetometer";
-    s.name = "mag";
-    s.input_units = std::string(to_string(m.input_units));
-    s.output_units = fmt::format("field units, |m| = {:.10g}", m.field_norm);
-    s.input = fmt::format("raw magnetometer reading [{}]", s.input_units);
-    s.output = fmt::format(
-        "calibrated magnetic field, |m| = {:.10g} ({}), in the {}", m.field_norm,
-        m.field_norm == 1.0 ? "a unit sphere" : "field units",
-        m.aligned_to_accelerometer ? "accelerometer frame" : "magnetometer's own frame");
-    s.model = {m.aligned_to_accelerometer
-                   ? "m = R_a_m*A*(m_raw - h)   (h hard iron, A soft iron, R_a_m into the "
-                     "accelerometer frame)"
-                   : "m = A*(m_raw - h)   (h hard iron, A soft iron, symmetric)",
-               fmt::format("h = ({:.6g}, {:.6g}, {:.6g}) [{}]", m.offset[0], m.offset[1],
-                           m.offset[2], s.input_units),
-               "expanded: out = A*raw + c with A = matrix, c = -matrix*h"};
-    s.A = m.matrix;
-    s.c = -m.matrix * m.offset;
-    s.equations = affine_equations(s.A, s.c, "MAG_f", "mag_n");
-    sections.push_back(s);
-  }
+  if (file.accelerometer) sections.push_back(accel_section(file.accelerometer->model));
+  if (file.gyroscope) sections.push_back(gyro_section(file, src));
+  if (file.magnetometer) sections.push_back(mag_section(file.magnetometer->model));
   PLUMB_ENSURE(!sections.empty(), "a calibration file holds at least one sensor");
   for (const auto& s : sections) {
     check_finite(s, src);
@@ -252,10 +256,12 @@ std::string c_header(const models::ImuCalibration& file, CType type, const std::
       throw InputError(
           fmt::format("{}: {}: g-sensitivity is not finite; nothing to export", src, s.sensor));
   }
+  return sections;
+}
 
-  const std::string P = upper(prefix);
-  const char* T = type == CType::kFloat ? "float" : "double";
-  const std::string guard = P + "_CALIBRATION_H";
+// The opening comment: where the header came from, how to call it, and each sensor's model.
+std::string header_comment(const models::ImuCalibration& file, const std::vector<Section>& sections,
+                           const std::string& prefix, const char* T, const std::string& src) {
   std::string o;
   o += fmt::format("/* {}_calibration.h: IMU correction for firmware.\n", prefix);
   o += fmt::format(" * Generated by plumb {} (C header, {} arithmetic) from\n", PLUMB_VERSION, T);
@@ -280,88 +286,131 @@ std::string c_header(const models::ImuCalibration& file, CType type, const std::
     for (const auto& e : s.equations) o += fmt::format(" *     {}\n", e);
   }
   o += " */\n";
+  return o;
+}
+
+// An extended accelerometer model: no matrix and offset to give, the function is the model.
+std::string extended_function(const Section& s, const std::string& prefix, const std::string& N,
+                              CType type) {
+  const char* T = type == CType::kFloat ? "float" : "double";
+  const std::string temp_arg = s.takes_temp ? fmt::format("{} temp, ", T) : std::string();
+  std::string o;
+  o += fmt::format("/* {}: the {} model (see above) */\n", s.sensor,
+                   models::to_string(s.accel->kind));
+  o += fmt::format("#define {}_PRESENT 1\n", N);
+  o += fmt::format("#define {}_MODEL \"{}\"\n", N, models::to_string(s.accel->kind));
+  o += fmt::format("#define {}_INPUT_UNITS \"{}\"\n", N, s.input_units);
+  o += fmt::format("#define {}_OUTPUT_UNITS \"{}\"\n\n", N, s.output_units);
+  o += fmt::format("/* {}{} -> {} */\n", s.input, s.takes_temp ? " and temperature [degC]" : "",
+                   s.output);
+  o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {}{} out[3]) {{\n", prefix,
+                   s.name, T, temp_arg, T);
+  o += extended_accel_body(*s.accel, type);
+  o += "}\n\n";
+  return o;
+}
+
+// An affine section's macros (matrix, offset, g-sensitivity) and the opening of its function.
+std::string affine_macros_and_signature(const Section& s, const std::string& prefix,
+                                        const std::string& N, CType type) {
+  const char* T = type == CType::kFloat ? "float" : "double";
+  const std::string temp_arg = s.takes_temp ? fmt::format("{} temp, ", T) : std::string();
+  std::string o;
+  o += fmt::format("/* {}: out = {}_MATRIX * raw + {}_OFFSET */\n", s.sensor, N, N);
+  o += fmt::format("#define {}_PRESENT 1\n", N);
+  o += fmt::format("#define {}_INPUT_UNITS \"{}\"\n", N, s.input_units);
+  o += fmt::format("#define {}_OUTPUT_UNITS \"{}\"\n", N, s.output_units);
+  o += fmt::format("/* {} {}_matrix[3][3] = {}_MATRIX; (row-major, output per input unit) */\n", T,
+                   prefix + "_" + s.name, N);
+  o += fmt::format("#define {}_MATRIX {}\n", N, initializer(s.A, type));
+  o += fmt::format("/* offset c = -matrix * bias [{}] */\n", s.output_units);
+  o += fmt::format("#define {}_OFFSET {{{}, {}, {}}}\n\n", N, c_literal(s.c[0], type),
+                   c_literal(s.c[1], type), c_literal(s.c[2], type));
+  if (s.B) {
+    o += fmt::format(
+        "/* g-sensitivity: out += {}_G_SENSITIVITY * acc, acc as {}_accel_correct "
+        "gives it */\n",
+        N, prefix);
+    o += fmt::format("#define {}_G_SENSITIVITY {}\n\n", N, initializer(*s.B, type));
+    o += fmt::format(
+        "/* {} and the calibrated accelerometer reading of the same instant -> {} "
+        "*/\n",
+        s.input, s.output);
+    o += fmt::format(
+        "static inline void {}_{}_correct(const {} raw[3], const {} acc[3], {}{} out[3]) {{\n",
+        prefix, s.name, T, T, temp_arg, T);
+  } else {
+    o += fmt::format("/* {}{} -> {} */\n", s.input, s.takes_temp ? " and temperature [degC]" : "",
+                     s.output);
+    o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {}{} out[3]) {{\n", prefix,
+                     s.name, T, temp_arg, T);
+  }
+  return o;
+}
+
+// An affine section's function body: the inputs it reads, then one expanded row per output.
+std::string affine_body(const Section& s, CType type) {
+  const char* T = type == CType::kFloat ? "float" : "double";
+  std::string o;
+  // Copy first so that out may alias raw; only the inputs some row uses (no unused
+  // variables under -Wall -Werror, though a valid calibration uses all three).
+  std::string decl;
+  for (int k = 0; k < 3; ++k)
+    if (!s.A.col(k).isZero(0.0))
+      decl += fmt::format("{}{} = raw[{}]", decl.empty() ? "" : ", ", "xyz"[k], k);
+  if (s.B)
+    for (int k = 0; k < 3; ++k)
+      if (!s.B->col(k).isZero(0.0))
+        decl += fmt::format("{}a{} = acc[{}]", decl.empty() ? "" : ", ", "xyz"[k], k);
+  if (!decl.empty())
+    o += fmt::format("  const {} {};\n", T, decl);
+  else
+    o += "  (void)raw;\n";
+  if (s.B && s.B->isZero(0.0)) o += "  (void)acc;\n";
+  if (s.takes_temp) {
+    o += "  /* the bias drifts with the temperature: its term is last in each row */\n";
+    o += fmt::format("  const {} dt = temp - {};\n", T, c_literal(s.ref_temp_c, type));
+  }
+  for (int r = 0; r < 3; ++r) {
+    std::string row = expanded_row(s, r, type);
+    if (s.takes_temp && s.c_per_k[r] != 0.0)
+      row += fmt::format(" {} {}*dt", s.c_per_k[r] < 0 ? '-' : '+',
+                         c_literal(std::abs(s.c_per_k[r]), type));
+    o += fmt::format("  out[{}] = {};\n", r, row);
+  }
+  o += "}\n\n";
+  return o;
+}
+
+// One sensor's macros and its inline correction function.
+std::string section_code(const Section& s, const std::string& prefix, const std::string& P,
+                         CType type) {
+  const std::string N = P + "_" + upper(s.name);
+  if (s.accel) return extended_function(s, prefix, N, type);
+  return affine_macros_and_signature(s, prefix, N, type) + affine_body(s, type);
+}
+
+}  // namespace
+
+std::string c_header(const models::ImuCalibration& file, CType type, const std::string& prefix,
+                     const std::string& source) {
+  if (!is_c_identifier(prefix))
+    throw InputError(
+        fmt::format("prefix '{}' is not a C identifier (letters, digits, '_')", prefix));
+  const std::string src = source.empty() ? "a plumb calibration" : source;
+  const std::vector<Section> sections = sections_of(file, src);
+
+  const std::string P = upper(prefix);
+  const char* T = type == CType::kFloat ? "float" : "double";
+  const std::string guard = P + "_CALIBRATION_H";
+  std::string o = header_comment(file, sections, prefix, T, src);
   o += fmt::format("#ifndef {}\n#define {}\n\n", guard, guard);
   const bool needs_math = std::any_of(sections.begin(), sections.end(), [](const Section& s) {
     return s.accel && s.accel->kind == models::AccelModelKind::kAsymmetric;
   });
   if (needs_math) o += "#include <math.h>\n\n";
   o += "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n";
-  for (const auto& s : sections) {
-    const std::string N = P + "_" + upper(s.name);
-    const std::string temp_arg = s.takes_temp ? fmt::format("{} temp, ", T) : std::string();
-    if (s.accel) {
-      // An extended model: no matrix and offset to give, the function is the model.
-      o += fmt::format("/* {}: the {} model (see above) */\n", s.sensor,
-                       models::to_string(s.accel->kind));
-      o += fmt::format("#define {}_PRESENT 1\n", N);
-      o += fmt::format("#define {}_MODEL \"{}\"\n", N, models::to_string(s.accel->kind));
-      o += fmt::format("#define {}_INPUT_UNITS \"{}\"\n", N, s.input_units);
-      o += fmt::format("#define {}_OUTPUT_UNITS \"{}\"\n\n", N, s.output_units);
-      o += fmt::format("/* {}{} -> {} */\n", s.input, s.takes_temp ? " and temperature [degC]" : "",
-                       s.output);
-      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {}{} out[3]) {{\n",
-                       prefix, s.name, T, temp_arg, T);
-      o += extended_accel_body(*s.accel, type);
-      o += "}\n\n";
-      continue;
-    }
-    o += fmt::format("/* {}: out = {}_MATRIX * raw + {}_OFFSET */\n", s.sensor, N, N);
-    o += fmt::format("#define {}_PRESENT 1\n", N);
-    o += fmt::format("#define {}_INPUT_UNITS \"{}\"\n", N, s.input_units);
-    o += fmt::format("#define {}_OUTPUT_UNITS \"{}\"\n", N, s.output_units);
-    o += fmt::format("/* {} {}_matrix[3][3] = {}_MATRIX; (row-major, output per input unit) */\n",
-                     T, prefix + "_" + s.name, N);
-    o += fmt::format("#define {}_MATRIX {}\n", N, initializer(s.A, type));
-    o += fmt::format("/* offset c = -matrix * bias [{}] */\n", s.output_units);
-    o += fmt::format("#define {}_OFFSET {{{}, {}, {}}}\n\n", N, c_literal(s.c[0], type),
-                     c_literal(s.c[1], type), c_literal(s.c[2], type));
-    if (s.B) {
-      o += fmt::format(
-          "/* g-sensitivity: out += {}_G_SENSITIVITY * acc, acc as {}_accel_correct "
-          "gives it */\n",
-          N, prefix);
-      o += fmt::format("#define {}_G_SENSITIVITY {}\n\n", N, initializer(*s.B, type));
-      o += fmt::format(
-          "/* {} and the calibrated accelerometer reading of the same instant -> {} "
-          "*/\n",
-          s.input, s.output);
-      o += fmt::format(
-          "static inline void {}_{}_correct(const {} raw[3], const {} acc[3], {}{} out[3]) {{\n",
-          prefix, s.name, T, T, temp_arg, T);
-    } else {
-      o += fmt::format("/* {}{} -> {} */\n", s.input, s.takes_temp ? " and temperature [degC]" : "",
-                       s.output);
-      o += fmt::format("static inline void {}_{}_correct(const {} raw[3], {}{} out[3]) {{\n",
-                       prefix, s.name, T, temp_arg, T);
-    }
-    // Copy first so that out may alias raw; only the inputs some row uses (no unused
-    // variables under -Wall -Werror, though a valid calibration uses all three).
-    std::string decl;
-    for (int k = 0; k < 3; ++k)
-      if (!s.A.col(k).isZero(0.0))
-        decl += fmt::format("{}{} = raw[{}]", decl.empty() ? "" : ", ", "xyz"[k], k);
-    if (s.B)
-      for (int k = 0; k < 3; ++k)
-        if (!s.B->col(k).isZero(0.0))
-          decl += fmt::format("{}a{} = acc[{}]", decl.empty() ? "" : ", ", "xyz"[k], k);
-    if (!decl.empty())
-      o += fmt::format("  const {} {};\n", T, decl);
-    else
-      o += "  (void)raw;\n";
-    if (s.B && s.B->isZero(0.0)) o += "  (void)acc;\n";
-    if (s.takes_temp) {
-      o += "  /* the bias drifts with the temperature: its term is last in each row */\n";
-      o += fmt::format("  const {} dt = temp - {};\n", T, c_literal(s.ref_temp_c, type));
-    }
-    for (int r = 0; r < 3; ++r) {
-      std::string row = expanded_row(s, r, type);
-      if (s.takes_temp && s.c_per_k[r] != 0.0)
-        row += fmt::format(" {} {}*dt", s.c_per_k[r] < 0 ? '-' : '+',
-                           c_literal(std::abs(s.c_per_k[r]), type));
-      o += fmt::format("  out[{}] = {};\n", r, row);
-    }
-    o += "}\n\n";
-  }
+  for (const auto& s : sections) o += section_code(s, prefix, P, type);
   o += "#ifdef __cplusplus\n}  /* extern \"C\" */\n#endif\n\n";
   o += fmt::format("#endif /* {} */\n", guard);
   return o;
