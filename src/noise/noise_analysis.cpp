@@ -257,88 +257,137 @@ class StillRows {
   double a_seconds_ = 1.0, g_seconds_ = 1.0;
 };
 
-NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
+// What the analysis reads, decided before the first row: the sensors, the clock, the channels.
+struct Columns {
+  bool has_a = false, has_g = false, has_t = false;
+  double tscale = 1.0;         // timestamp units to seconds
+  std::optional<double> rate;  // given or from the preamble; else the timestamps' at the end
+  std::vector<std::string> names;
+  std::vector<bool> is_gyro;
+};
+
+Columns columns_of(const StillRows& reader, const NoiseAnalysisOptions& o,
+                   std::vector<std::string>& decisions) {
   const std::string& path = reader.path();
   const io::Layout& L = reader.layout();
-  NoiseAnalysis r;
-  r.source = reader.source();
-  for (const auto& d : L.decisions) r.decisions.push_back(d);
   using io::Role;
-  const bool has_a = L.has(Role::kAx) && L.has(Role::kAy) && L.has(Role::kAz);
-  const bool has_g = L.has(Role::kGx) && L.has(Role::kGy) && L.has(Role::kGz);
-  if (!has_a && !has_g)
+  Columns c;
+  c.has_a = L.has(Role::kAx) && L.has(Role::kAy) && L.has(Role::kAz);
+  c.has_g = L.has(Role::kGx) && L.has(Role::kGy) && L.has(Role::kGz);
+  if (!c.has_a && !c.has_g)
     throw InputError(
         fmt::format("{}: no accelerometer or gyroscope columns (all three axes) recognised in '{}'",
                     path, fmt::join(L.names, ",")),
         Remedy::kNameColumns);
-  const bool has_t = L.has(Role::kTime);
-  const double tscale = has_t ? seconds_per(L.time_units.value_or(TimeUnits::kSeconds)) : 1.0;
-  std::optional<double> rate = o.read.rate_hz;
-  if (!rate && !has_t) rate = L.preamble_rate_hz;
-  if (!has_t && !rate)
+  c.has_t = L.has(Role::kTime);
+  c.tscale = c.has_t ? seconds_per(L.time_units.value_or(TimeUnits::kSeconds)) : 1.0;
+  c.rate = o.read.rate_hz;
+  if (!c.rate && !c.has_t) c.rate = L.preamble_rate_hz;
+  if (!c.has_t && !c.rate)
     throw InputError(fmt::format("{}: no time column and no rate", path), Remedy::kGiveRate);
-  if (rate && has_t)
-    r.decisions.push_back(
-        fmt::format("rate {:g} Hz as given (timestamps only checked for gaps)", *rate));
-  else if (rate)
-    r.decisions.push_back(fmt::format("no time column: rate {:g} Hz{}", *rate,
-                                      o.read.rate_hz ? "" : " from the preamble"));
+  if (c.rate && c.has_t)
+    decisions.push_back(
+        fmt::format("rate {:g} Hz as given (timestamps only checked for gaps)", *c.rate));
+  else if (c.rate)
+    decisions.push_back(fmt::format("no time column: rate {:g} Hz{}", *c.rate,
+                                    o.read.rate_hz ? "" : " from the preamble"));
 
-  std::vector<std::string> names;
-  std::vector<bool> is_gyro;
-  if (has_a)
+  if (c.has_a)
     for (const char* n : {"accel x", "accel y", "accel z"}) {
-      names.emplace_back(n);
-      is_gyro.push_back(false);
+      c.names.emplace_back(n);
+      c.is_gyro.push_back(false);
     }
-  if (has_g)
+  if (c.has_g)
     for (const char* n : {"gyro x", "gyro y", "gyro z"}) {
-      names.emplace_back(n);
-      is_gyro.push_back(true);
+      c.names.emplace_back(n);
+      c.is_gyro.push_back(true);
     }
-  noise::AllanAccumulator acc(static_cast<int>(names.size()));
+  return c;
+}
 
-  std::vector<Eigen::Vector3d> probe_a, probe_g;
-  std::optional<ToSi> to_a, to_g;
-  std::vector<double> values(names.size());
-  std::vector<std::size_t> late_breaks;  // confirmed breaks not yet reached by the accumulator
-  auto feed = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& g) {
-    std::size_t c = 0;
-    if (has_a) {
-      const Eigen::Vector3d s = to_a->apply(a);
-      for (int k = 0; k < 3; ++k) values[c++] = s[k];
-    }
-    if (has_g) {
-      const Eigen::Vector3d s = to_g->apply(g);
-      for (int k = 0; k < 3; ++k) values[c++] = s[k];
-    }
-    if (!late_breaks.empty() && late_breaks.front() == acc.size()) {
-      acc.break_segment();
-      late_breaks.erase(late_breaks.begin());
-    }
-    if (o.on_sample) o.on_sample(acc.size(), values.data(), values.size());
-    acc.add(values.data());
-  };
-  auto decide = [&] {
-    if (has_a) to_a = decide_accel(o, L, probe_a, path, r.decisions);
-    if (has_g) to_g = decide_gyro(o, L, probe_g, path, r.decisions);
-    for (std::size_t i = 0; i < std::max(probe_a.size(), probe_g.size()); ++i)
-      feed(has_a ? probe_a[i] : Eigen::Vector3d::Zero(),
-           has_g ? probe_g[i] : Eigen::Vector3d::Zero());
-    probe_a.clear();
-    probe_g.clear();
-  };
+Eigen::Vector3d v3(const io::Row& row, io::Role first) {
+  const int k = static_cast<int>(first);
+  return Eigen::Vector3d(row.value[k], row.value[k + 1], row.value[k + 2]);
+}
 
-  io::Row row;
-  auto v3 = [&row](Role first) {
-    const int k = static_cast<int>(first);
-    return Eigen::Vector3d(row.value[k], row.value[k + 1], row.value[k + 2]);
-  };
-  double prev_t = -std::numeric_limits<double>::infinity(), seg_t0 = 0;
-  std::uint64_t prev_line = 0, rows = 0, dropped = 0;
-  std::size_t seg_begin = 0;    // sample index where the current stretch starts
-  double span_sum = 0;          // Σ over finished stretches of their time span [s]
-  std::uint64_t steps_sum = 0;  // Σ over finished stretches of (rows − 1)
+// One streamed pass over the rows: each row's timestamp checked for gaps, its readings held in
+// a probe until the units are decided, then fed in SI units to the Allan accumulator.
+class StillPass {
+ public:
+  StillPass(StillRows& reader, const NoiseAnalysisOptions& o, const Columns& cols, NoiseAnalysis& r)
+      : reader_(reader),
+        o_(o),
+        cols_(cols),
+        r_(r),
+        path_(reader.path()),
+        acc_(static_cast<int>(cols.names.size())),
+        values_(cols.names.size()) {}
+
+  // The read loop.
+  void read_rows() {
+    io::Row row;
+    while (reader_.next(row)) {
+      const std::size_t idx = rows_;
+      if (cols_.has_t && !take_time(row, idx)) continue;
+      prev_line_ = row.line;
+      ++rows_;
+      using io::Role;
+      const Eigen::Vector3d a = cols_.has_a ? v3(row, Role::kAx) : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d g = cols_.has_g ? v3(row, Role::kGx) : Eigen::Vector3d::Zero();
+      if (!to_a_ && !to_g_) {
+        if (cols_.has_a) probe_a_.push_back(a);
+        if (cols_.has_g) probe_g_.push_back(g);
+        if (std::max(probe_a_.size(), probe_g_.size()) >= kUnitProbeRows) decide();
+      } else {
+        feed(a, g);
+      }
+      if (o_.progress && (rows_ & 0xffff) == 0)
+        o_.progress(reader_.bytes_read(), reader_.file_size());
+    }
+  }
+
+  // After the last row: the candidate gaps still pending judged at the end, a short log's
+  // units decided from what it has, the last stretch's span added.
+  void finish_rows() {
+    for (const auto& c : candidates_) judge(c, prev_t_, rows_ - 1);
+    if (!to_a_ && !to_g_) decide();
+    if (o_.progress) o_.progress(reader_.file_size(), reader_.file_size());
+    if (rows_ == 0) throw InputError(fmt::format("{}: no data rows", path_));
+    if (reader_.skipped_rows() + dropped_ > 0)
+      r_.warnings.push_back(fmt::format(
+          "skipped {} malformed rows; first: {}", reader_.skipped_rows() + dropped_,
+          reader_.skipped_rows() > 0 ? reader_.first_skip_message() : "timestamp not increasing"));
+    if (cols_.has_t) {
+      span_sum_ += prev_t_ - seg_t0_;
+      steps_sum_ += rows_ - 1 - seg_begin_;
+    }
+  }
+
+  // The rate, the counts, the gaps' warning and the curves into the result.
+  void summarise() {
+    std::optional<double> rate = cols_.rate;
+    if (!rate) {
+      if (!(span_sum_ > 0)) throw DataError(fmt::format("{}: the timestamps span no time", path_));
+      rate = static_cast<double>(steps_sum_) / span_sum_;
+      r_.decisions.push_back(fmt::format("rate {:.6g} Hz: the mean of the timestamps", *rate));
+    }
+    r_.samples = rows_;
+    r_.rate_hz = *rate;
+    r_.duration_s = cols_.has_t ? span_sum_ : static_cast<double>(rows_) / *rate;
+    r_.segments = acc_.segments();
+    if (!r_.gaps.empty()) {
+      const auto worst = std::max_element(r_.gaps.begin(), r_.gaps.end(),
+                                          [](auto& x, auto& y) { return x.length_s < y.length_s; });
+      r_.warnings.push_back(fmt::format(
+          "{} gaps in the timestamps, the longest {:.4g} s at {}:{}; the log was cut there into "
+          "{} pieces, pooled",
+          r_.gaps.size(), worst->length_s, path_, worst->line, r_.segments));
+    }
+    r_.memory_bytes = acc_.bytes();
+    r_.axes = analyze_channels(acc_, *rate, cols_.names, cols_.is_gyro, o_.allan, o_.fit);
+  }
+
+ private:
   // A long step is only a candidate gap: host arrival times (USB, serial) pause and then
   // deliver the buffered samples in a burst, and the clock catches up. A gap is a step whose
   // delay persists: checked 2·step/mean_step + 50 rows later.
@@ -348,111 +397,129 @@ NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
     double t_before, t_after, step, mean_step, limit;
     std::size_t decide_at;  // sample index at which to judge
   };
-  std::vector<Candidate> candidates;
-  auto judge = [&](const Candidate& c, double t_now, std::size_t idx_now) {
+
+  void feed(const Eigen::Vector3d& a, const Eigen::Vector3d& g) {
+    std::size_t c = 0;
+    if (cols_.has_a) {
+      const Eigen::Vector3d s = to_a_->apply(a);
+      for (int k = 0; k < 3; ++k) values_[c++] = s[k];
+    }
+    if (cols_.has_g) {
+      const Eigen::Vector3d s = to_g_->apply(g);
+      for (int k = 0; k < 3; ++k) values_[c++] = s[k];
+    }
+    if (!late_breaks_.empty() && late_breaks_.front() == acc_.size()) {
+      acc_.break_segment();
+      late_breaks_.erase(late_breaks_.begin());
+    }
+    if (o_.on_sample) o_.on_sample(acc_.size(), values_.data(), values_.size());
+    acc_.add(values_.data());
+  }
+
+  // The units from the probe, then the probe fed.
+  void decide() {
+    const io::Layout& L = reader_.layout();
+    if (cols_.has_a) to_a_ = decide_accel(o_, L, probe_a_, path_, r_.decisions);
+    if (cols_.has_g) to_g_ = decide_gyro(o_, L, probe_g_, path_, r_.decisions);
+    for (std::size_t i = 0; i < std::max(probe_a_.size(), probe_g_.size()); ++i)
+      feed(cols_.has_a ? probe_a_[i] : Eigen::Vector3d::Zero(),
+           cols_.has_g ? probe_g_[i] : Eigen::Vector3d::Zero());
+    probe_a_.clear();
+    probe_g_.clear();
+  }
+
+  void judge(const Candidate& c, double t_now, std::size_t idx_now) {
     const double expected = static_cast<double>(idx_now - c.idx + 1) * c.mean_step;
     const double behind = (t_now - c.t_before) - expected;
     if (!(behind > 0.5 * c.step)) return;
-    if (!o.split_gaps)
+    if (!o_.split_gaps)
       throw InputError(
           fmt::format(
               "{}:{}: gap of {:.4g} s in the timestamps after t = {:.3f} s (mean step {:.3g} s; "
               "the clock stays {:.3g} s behind: samples are missing); the Allan deviation needs "
               "evenly sampled data",
-              path, c.line, c.step, c.t_before, c.mean_step, behind),
+              path_, c.line, c.step, c.t_before, c.mean_step, behind),
           Remedy::kSplitAtGaps);
-    r.gaps.push_back({c.line, c.t_before, c.step});
-    span_sum += c.t_before - seg_t0;
-    steps_sum += c.idx - 1 - seg_begin;
-    seg_begin = c.idx;
-    seg_t0 = c.t_after;
-    if (c.idx <= acc.size())
-      acc.break_segment_at(c.idx);
+    r_.gaps.push_back({c.line, c.t_before, c.step});
+    span_sum_ += c.t_before - seg_t0_;
+    steps_sum_ += c.idx - 1 - seg_begin_;
+    seg_begin_ = c.idx;
+    seg_t0_ = c.t_after;
+    if (c.idx <= acc_.size())
+      acc_.break_segment_at(c.idx);
     else
-      late_breaks.push_back(c.idx);
-  };
-  while (reader.next(row)) {
-    const std::size_t idx = rows;
-    if (has_t) {
-      const double t = row.value[static_cast<int>(Role::kTime)] * tscale;
-      if (!(t > prev_t)) {
-        if (!o.read.skip_bad_rows)
-          throw InputError(fmt::format(
-              "{}:{}: timestamp {:.9g} s is {} the previous row's ({}:{}); timestamps must "
-              "increase",
-              path, row.line, t, t == prev_t ? "the same as" : "before", path, prev_line));
-        ++dropped;
-        continue;
-      }
-      const std::size_t seg_rows = idx - seg_begin;
-      if (seg_rows == 0) seg_t0 = t;
-      if (seg_rows > 0) {
-        const double step = t - prev_t;
-        // Mean step so far: this stretch's once it has a few rows, else the earlier ones'.
-        double mean_step = 0;
-        if (seg_rows >= 20)
-          mean_step = (prev_t - seg_t0) / static_cast<double>(seg_rows - 1);
-        else if (steps_sum > 0)
-          mean_step = span_sum / static_cast<double>(steps_sum);
-        const double limit =
-            o.max_gap_s > 0 ? o.max_gap_s : (mean_step > 0 ? kAllanGap.limit_s(mean_step) : 1.0);
-        if (step > limit) {
-          const double ms = mean_step > 0 ? mean_step : step / 25.0;
-          candidates.push_back({idx, row.line, prev_t, t, step, ms, limit,
-                                idx + static_cast<std::size_t>(2.0 * step / ms) + 50});
-        }
-      }
-      while (!candidates.empty() && candidates.front().decide_at <= idx) {
-        const Candidate c = candidates.front();
-        candidates.erase(candidates.begin());
-        judge(c, t, idx);
-      }
-      prev_t = t;
+      late_breaks_.push_back(c.idx);
+  }
+
+  // The row's timestamp: false when the row is dropped (not increasing, with skip_bad_rows).
+  // A long step becomes a candidate gap; the candidates due by this row are judged.
+  bool take_time(const io::Row& row, std::size_t idx) {
+    const double t = row.value[static_cast<int>(io::Role::kTime)] * cols_.tscale;
+    if (!(t > prev_t_)) {
+      if (!o_.read.skip_bad_rows)
+        throw InputError(fmt::format(
+            "{}:{}: timestamp {:.9g} s is {} the previous row's ({}:{}); timestamps must "
+            "increase",
+            path_, row.line, t, t == prev_t_ ? "the same as" : "before", path_, prev_line_));
+      ++dropped_;
+      return false;
     }
-    prev_line = row.line;
-    ++rows;
-    const Eigen::Vector3d a = has_a ? v3(Role::kAx) : Eigen::Vector3d::Zero();
-    const Eigen::Vector3d g = has_g ? v3(Role::kGx) : Eigen::Vector3d::Zero();
-    if (!to_a && !to_g) {
-      if (has_a) probe_a.push_back(a);
-      if (has_g) probe_g.push_back(g);
-      if (std::max(probe_a.size(), probe_g.size()) >= kUnitProbeRows) decide();
-    } else {
-      feed(a, g);
+    const std::size_t seg_rows = idx - seg_begin_;
+    if (seg_rows == 0) seg_t0_ = t;
+    if (seg_rows > 0) {
+      const double step = t - prev_t_;
+      // Mean step so far: this stretch's once it has a few rows, else the earlier ones'.
+      double mean_step = 0;
+      if (seg_rows >= 20)
+        mean_step = (prev_t_ - seg_t0_) / static_cast<double>(seg_rows - 1);
+      else if (steps_sum_ > 0)
+        mean_step = span_sum_ / static_cast<double>(steps_sum_);
+      const double limit =
+          o_.max_gap_s > 0 ? o_.max_gap_s : (mean_step > 0 ? kAllanGap.limit_s(mean_step) : 1.0);
+      if (step > limit) {
+        const double ms = mean_step > 0 ? mean_step : step / 25.0;
+        candidates_.push_back({idx, row.line, prev_t_, t, step, ms, limit,
+                               idx + static_cast<std::size_t>(2.0 * step / ms) + 50});
+      }
     }
-    if (o.progress && (rows & 0xffff) == 0) o.progress(reader.bytes_read(), reader.file_size());
+    while (!candidates_.empty() && candidates_.front().decide_at <= idx) {
+      const Candidate c = candidates_.front();
+      candidates_.erase(candidates_.begin());
+      judge(c, t, idx);
+    }
+    prev_t_ = t;
+    return true;
   }
-  for (const auto& c : candidates) judge(c, prev_t, rows - 1);
-  if (!to_a && !to_g) decide();
-  if (o.progress) o.progress(reader.file_size(), reader.file_size());
-  if (rows == 0) throw InputError(fmt::format("{}: no data rows", path));
-  if (reader.skipped_rows() + dropped > 0)
-    r.warnings.push_back(fmt::format(
-        "skipped {} malformed rows; first: {}", reader.skipped_rows() + dropped,
-        reader.skipped_rows() > 0 ? reader.first_skip_message() : "timestamp not increasing"));
-  if (has_t) {
-    span_sum += prev_t - seg_t0;
-    steps_sum += rows - 1 - seg_begin;
-  }
-  if (!rate) {
-    if (!(span_sum > 0)) throw DataError(fmt::format("{}: the timestamps span no time", path));
-    rate = static_cast<double>(steps_sum) / span_sum;
-    r.decisions.push_back(fmt::format("rate {:.6g} Hz: the mean of the timestamps", *rate));
-  }
-  r.samples = rows;
-  r.rate_hz = *rate;
-  r.duration_s = has_t ? span_sum : static_cast<double>(rows) / *rate;
-  r.segments = acc.segments();
-  if (!r.gaps.empty()) {
-    const auto worst = std::max_element(r.gaps.begin(), r.gaps.end(),
-                                        [](auto& x, auto& y) { return x.length_s < y.length_s; });
-    r.warnings.push_back(fmt::format(
-        "{} gaps in the timestamps, the longest {:.4g} s at {}:{}; the log was cut there into {} "
-        "pieces, pooled",
-        r.gaps.size(), worst->length_s, path, worst->line, r.segments));
-  }
-  r.memory_bytes = acc.bytes();
-  r.axes = analyze_channels(acc, *rate, names, is_gyro, o.allan, o.fit);
+
+  StillRows& reader_;
+  const NoiseAnalysisOptions& o_;
+  const Columns& cols_;
+  NoiseAnalysis& r_;
+  const std::string& path_;
+  noise::AllanAccumulator acc_;
+
+  std::vector<Eigen::Vector3d> probe_a_, probe_g_;
+  std::optional<ToSi> to_a_, to_g_;
+  std::vector<double> values_;
+  std::vector<std::size_t> late_breaks_;  // confirmed breaks not yet reached by the accumulator
+
+  double prev_t_ = -std::numeric_limits<double>::infinity(), seg_t0_ = 0;
+  std::uint64_t prev_line_ = 0, rows_ = 0, dropped_ = 0;
+  std::size_t seg_begin_ = 0;    // sample index where the current stretch starts
+  double span_sum_ = 0;          // Σ over finished stretches of their time span [s]
+  std::uint64_t steps_sum_ = 0;  // Σ over finished stretches of (rows − 1)
+  std::vector<Candidate> candidates_;
+};
+
+NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
+  NoiseAnalysis r;
+  r.source = reader.source();
+  for (const auto& d : reader.layout().decisions) r.decisions.push_back(d);
+  const Columns cols = columns_of(reader, o, r.decisions);
+  StillPass pass(reader, o, cols, r);
+  pass.read_rows();
+  pass.finish_rows();
+  pass.summarise();
   return r;
 }
 
