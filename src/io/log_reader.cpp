@@ -345,11 +345,74 @@ std::optional<TimeUnits> units_from_step(double step) {
   return std::nullopt;
 }
 
+// Roles of a headerless log's numeric columns, from how many there are; none for a count that
+// does not tell.
+std::optional<std::vector<Role>> roles_for_count(std::size_t numeric_columns) {
+  switch (numeric_columns) {
+    case 3:
+      return std::vector<Role>{Role::kAx, Role::kAy, Role::kAz};
+    case 4:
+      return std::vector<Role>{Role::kTime, Role::kAx, Role::kAy, Role::kAz};
+    case 6:
+      return std::vector<Role>{Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy, Role::kGz};
+    case 7:
+      return std::vector<Role>{Role::kTime, Role::kAx, Role::kAy, Role::kAz,
+                               Role::kGx,   Role::kGy, Role::kGz};
+    case 9:
+      return std::vector<Role>{Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy,
+                               Role::kGz, Role::kMx, Role::kMy, Role::kMz};
+    case 10:
+      return std::vector<Role>{Role::kTime, Role::kAx, Role::kAy, Role::kAz, Role::kGx,
+                               Role::kGy,   Role::kGz, Role::kMx, Role::kMy, Role::kMz};
+    default:
+      return std::nullopt;
+  }
+}
+
+// Roles from the header names: the first column that looks like a role takes it.
+void roles_from_header(Layout& layout) {
+  const std::size_t ncol = layout.roles.size();
+  for (std::size_t i = 0; i < ncol; ++i) {
+    if (layout.text_columns[i]) continue;
+    const HeaderGuess g = guess_role(layout.names[i]);
+    if (g.role == Role::kNone) continue;
+    if (layout.has(g.role)) {
+      layout.decisions.push_back(fmt::format("column '{}' also looks like '{}'; using the first",
+                                             layout.names[i], role_name(g.role)));
+      continue;
+    }
+    layout.roles[i] = g.role;
+    layout.unit_hints[static_cast<int>(g.role)] = g.unit;
+  }
+  std::string mapped;
+  for (std::size_t i = 0; i < ncol; ++i)
+    if (layout.roles[i] != Role::kNone)
+      mapped += fmt::format("{}{}={}", mapped.empty() ? "" : " ", layout.names[i],
+                            role_name(layout.roles[i]));
+  layout.decisions.push_back("columns from the header: " + (mapped.empty() ? "none" : mapped));
+}
+
 }  // namespace
 
 void LogReader::detect_layout() {
+  std::vector<Line> sample = sample_lines();
+  const std::size_t d = find_data(sample);
+  assign_roles();
+  decide_time_units(sample, d);
+
+  std::size_t sampled_bytes = 0;
+  for (std::size_t i = d; i < sample.size(); ++i) sampled_bytes += sample[i].text.size() + 1;
+  const double per_row =
+      static_cast<double>(sampled_bytes) / static_cast<double>(sample.size() - d);
+  estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
+  pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
+                  std::make_move_iterator(sample.end()));
+}
+
+// The first kSampleLines text lines (blanks, comments and binary noise left out), which the
+// layout is decided from; comments before them go to the preamble.
+std::vector<LogReader::Line> LogReader::sample_lines() {
   std::vector<Line> sample;
-  std::vector<std::string> skipped_lines;  // comments and blanks before data, for the preamble
   std::string_view text;
   std::uint64_t number = 0;
   while (sample.size() < kSampleLines && read_line(text, number)) {
@@ -370,7 +433,13 @@ void LogReader::detect_layout() {
     sample.push_back({number, std::string(t)});
   }
   if (sample.empty()) fail(0, "empty file: no data rows");
+  return sample;
+}
 
+// Where the data starts in the sample, and what comes before it: the delimiter, the header
+// (names), the preamble (and a rate it gives), the text columns. Returns the index of the first
+// data line in `sample`.
+std::size_t LogReader::find_data(const std::vector<Line>& sample) {
   // Delimiter from the last sampled line, which is data in any log longer than its preamble.
   const std::string& probe = sample.back().text;
   layout_.delimiter = probe.find(',') != std::string::npos   ? ','
@@ -425,8 +494,12 @@ void LogReader::detect_layout() {
   } else {
     for (std::size_t i = 0; i < ncol; ++i) layout_.names.push_back(fmt::format("col{}", i + 1));
   }
+  return d;
+}
 
-  // Roles.
+// Roles: as given, from the header, or from the count of numeric columns.
+void LogReader::assign_roles() {
+  const std::size_t ncol = layout_.text_columns.size();
   layout_.roles.assign(ncol, Role::kNone);
   if (!options_.columns.empty()) {
     if (options_.columns.size() != ncol)
@@ -438,107 +511,64 @@ void LogReader::detect_layout() {
     layout_.columns_given = true;
     layout_.decisions.push_back(options_.columns_decision);
   } else if (layout_.has_header) {
-    for (std::size_t i = 0; i < ncol; ++i) {
-      if (layout_.text_columns[i]) continue;
-      const HeaderGuess g = guess_role(layout_.names[i]);
-      if (g.role == Role::kNone) continue;
-      if (layout_.has(g.role)) {
-        layout_.decisions.push_back(fmt::format("column '{}' also looks like '{}'; using the first",
-                                                layout_.names[i], role_name(g.role)));
-        continue;
-      }
-      layout_.roles[i] = g.role;
-      layout_.unit_hints[static_cast<int>(g.role)] = g.unit;
-    }
-    std::string mapped;
-    for (std::size_t i = 0; i < ncol; ++i)
-      if (layout_.roles[i] != Role::kNone)
-        mapped += fmt::format("{}{}={}", mapped.empty() ? "" : " ", layout_.names[i],
-                              role_name(layout_.roles[i]));
-    layout_.decisions.push_back("columns from the header: " + (mapped.empty() ? "none" : mapped));
+    roles_from_header(layout_);
   } else {
     std::vector<std::size_t> numeric;
     for (std::size_t i = 0; i < ncol; ++i)
       if (!layout_.text_columns[i]) numeric.push_back(i);
-    std::vector<Role> order;
-    switch (numeric.size()) {
-      case 3:
-        order = {Role::kAx, Role::kAy, Role::kAz};
-        break;
-      case 4:
-        order = {Role::kTime, Role::kAx, Role::kAy, Role::kAz};
-        break;
-      case 6:
-        order = {Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy, Role::kGz};
-        break;
-      case 7:
-        order = {Role::kTime, Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy, Role::kGz};
-        break;
-      case 9:
-        order = {Role::kAx, Role::kAy, Role::kAz, Role::kGx, Role::kGy,
-                 Role::kGz, Role::kMx, Role::kMy, Role::kMz};
-        break;
-      case 10:
-        order = {Role::kTime, Role::kAx, Role::kAy, Role::kAz, Role::kGx,
-                 Role::kGy,   Role::kGz, Role::kMx, Role::kMy, Role::kMz};
-        break;
-      default:
-        fail(layout_.first_data_line,
-             fmt::format("no header and {} numeric columns: cannot tell which is which",
-                         numeric.size()),
-             Remedy::kNameColumns);
-    }
-    for (std::size_t k = 0; k < numeric.size(); ++k) layout_.roles[numeric[k]] = order[k];
+    const std::optional<std::vector<Role>> order = roles_for_count(numeric.size());
+    if (!order)
+      fail(layout_.first_data_line,
+           fmt::format("no header and {} numeric columns: cannot tell which is which",
+                       numeric.size()),
+           Remedy::kNameColumns);
+    for (std::size_t k = 0; k < numeric.size(); ++k) layout_.roles[numeric[k]] = (*order)[k];
     std::string names;
-    for (Role r : order) names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
+    for (Role r : *order) names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
     layout_.decisions.push_back(
         fmt::format("no header; {} numeric columns read as {}", numeric.size(), names));
   }
+}
 
-  // Time units.
+// Time units: as given, from the time column's name, or from the median step of the sampled
+// data lines (from `first_data` on).
+void LogReader::decide_time_units(const std::vector<Line>& sample, std::size_t first_data) {
   const int tcol = layout_.column_of(Role::kTime);
-  if (tcol >= 0) {
-    const std::string& hint = layout_.unit_hints[static_cast<int>(Role::kTime)];
-    if (options_.time_units) {
-      layout_.time_units = options_.time_units;
-    } else if (auto u = parse_time_units(hint); u && !hint.empty()) {
-      layout_.time_units = u;
-      layout_.decisions.push_back(fmt::format("time units {} from the column name '{}'",
-                                              to_string(*u), layout_.names[tcol]));
+  if (tcol < 0) return;
+  const std::size_t ncol = layout_.text_columns.size();
+  const std::string& hint = layout_.unit_hints[static_cast<int>(Role::kTime)];
+  if (options_.time_units) {
+    layout_.time_units = options_.time_units;
+  } else if (auto u = parse_time_units(hint); u && !hint.empty()) {
+    layout_.time_units = u;
+    layout_.decisions.push_back(
+        fmt::format("time units {} from the column name '{}'", to_string(*u), layout_.names[tcol]));
+  } else {
+    std::vector<std::string_view> scratch;
+    std::vector<double> steps;
+    double prev = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = first_data; i < sample.size(); ++i) {
+      split_fields(sample[i].text, layout_.delimiter, scratch);
+      double v;
+      if (scratch.size() != ncol || !parse_double(scratch[tcol], v)) continue;
+      if (v > prev) steps.push_back(v - prev);
+      prev = v;
+    }
+    if (steps.empty()) {
+      layout_.time_units = TimeUnits::kSeconds;
     } else {
-      std::vector<double> steps;
-      double prev = std::numeric_limits<double>::quiet_NaN();
-      for (std::size_t i = d; i < sample.size(); ++i) {
-        split_fields(sample[i].text, layout_.delimiter, scratch);
-        double v;
-        if (scratch.size() != ncol || !parse_double(scratch[tcol], v)) continue;
-        if (v > prev) steps.push_back(v - prev);
-        prev = v;
-      }
-      if (steps.empty()) {
-        layout_.time_units = TimeUnits::kSeconds;
-      } else {
-        const double median_step = median(steps);
-        const auto u = units_from_step(median_step);
-        if (!u)
-          fail(layout_.first_data_line,
-               fmt::format("column '{}': cannot tell the time units from a median step of {:g}",
-                           layout_.names[tcol], median_step),
-               Remedy::kGiveTimeUnits);
-        layout_.time_units = u;
-        layout_.decisions.push_back(
-            fmt::format("time units {} from the median step {:g}", to_string(*u), median_step));
-      }
+      const double median_step = median(steps);
+      const auto u = units_from_step(median_step);
+      if (!u)
+        fail(layout_.first_data_line,
+             fmt::format("column '{}': cannot tell the time units from a median step of {:g}",
+                         layout_.names[tcol], median_step),
+             Remedy::kGiveTimeUnits);
+      layout_.time_units = u;
+      layout_.decisions.push_back(
+          fmt::format("time units {} from the median step {:g}", to_string(*u), median_step));
     }
   }
-
-  std::size_t sampled_bytes = 0;
-  for (std::size_t i = d; i < sample.size(); ++i) sampled_bytes += sample[i].text.size() + 1;
-  const double per_row =
-      static_cast<double>(sampled_bytes) / static_cast<double>(sample.size() - d);
-  estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
-  pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
-                  std::make_move_iterator(sample.end()));
 }
 
 bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,

@@ -141,6 +141,11 @@ class LogReader {
   };
   bool read_line(std::string_view& out, std::uint64_t& number);
   void detect_layout();
+  // The phases of detect_layout, in order.
+  std::vector<Line> sample_lines();
+  std::size_t find_data(const std::vector<Line>& sample);
+  void assign_roles();
+  void decide_time_units(const std::vector<Line>& sample, std::size_t first_data);
   bool parse_row(std::string_view text, std::uint64_t number, Row& row, std::string& error) const;
   [[noreturn]] void fail(std::uint64_t line, const std::string& what,
                          Remedy remedy = Remedy::kNone) const;
