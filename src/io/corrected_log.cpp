@@ -90,28 +90,10 @@ std::string with_units(const std::string& name, const std::string& suffix,
   return name + "_" + suffix;
 }
 
-}  // namespace
-
-ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::string& log_path,
-                             const std::string& out_path, const ApplyOptions& options) {
-  ApplyStats stats;
-  LogReader reader(log_path, options.read);
-  const Layout& l = reader.layout();
-  std::vector<Correction> corrections;
-  auto add = [&](const char* sensor, Role first, bool in_cal, auto make) {
-    const auto cols = columns_of(l, first);
-    if (cols && in_cal) {
-      Correction c = make();
-      c.cols = *cols;
-      corrections.push_back(c);
-      stats.notes.push_back(fmt::format("{}: corrected", sensor));
-    } else if (cols) {
-      stats.notes.push_back(
-          fmt::format("{}: copied unchanged (the calibration has no {} block)", sensor, sensor));
-    } else if (in_cal) {
-      stats.notes.push_back(fmt::format("{}: not in the log", sensor));
-    }
-  };
+// The log's columns checked against the calibration before anything is corrected: units the
+// names give that the calibration does not take, a temperature model without a temperature.
+void check_log_fits(const models::ImuCalibration& cal, const Layout& l,
+                    const std::string& log_path) {
   if (cal.accelerometer && columns_of(l, Role::kAx))
     check_units(l, log_path, Role::kAx, cal.accelerometer->model.input_units, parse_accel_units,
                 "accelerometer");
@@ -128,79 +110,109 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
             "temperature column (none found)",
             log_path),
         Remedy::kGiveTemperature);
-  add("accelerometer", Role::kAx, cal.accelerometer.has_value(), [&] {
-    const auto& m = cal.accelerometer->model;
-    Correction c;
-    c.A = m.matrix();
-    c.c = -c.A * m.bias;
-    if (!m.linear()) {
-      c.accel_model = &m;
-      c.needs_temp = m.needs_temperature();
+}
+
+Correction accel_correction(const models::AccelModel& m) {
+  Correction c;
+  c.A = m.matrix();
+  c.c = -c.A * m.bias;
+  if (!m.linear()) {
+    c.accel_model = &m;
+    c.needs_temp = m.needs_temperature();
+  }
+  c.suffix = unit_suffix(m.output_units);
+  c.display = std::string(to_string(m.output_units));
+  return c;
+}
+
+Correction gyro_correction(const models::ImuCalibration& cal, const Layout& l,
+                           const std::string& log_path) {
+  const auto& m = cal.gyroscope->model;
+  Correction c;
+  c.A = m.matrix;
+  c.c = -c.A * m.bias;
+  if (m.temperature_compensated()) {
+    if (l.column_of(Role::kTemp) < 0)
+      throw InputError(
+          fmt::format(
+              "{}: the gyroscope's bias follows the temperature: the log needs its temperature "
+              "column (none found)",
+              log_path),
+          Remedy::kGiveTemperature);
+    c.c_per_k = -m.matrix * m.bias_temp;
+    c.ref_temp_c = m.reference_temp_c;
+    c.needs_temp = true;
+  }
+  if (m.g_sensitive()) {
+    // w = M·(raw − b) − G·a, a = f·(A_a·acc_raw + c_a) the calibrated accelerometer in m/s².
+    const auto acc_cols = columns_of(l, Role::kAx);
+    if (!cal.accelerometer || !acc_cols)
+      throw InputError(fmt::format(
+          "{}: the gyroscope calibration is g-sensitive: it needs {} to correct the rates",
+          log_path,
+          !cal.accelerometer ? "an accelerometer block in the calibration"
+                             : "the accelerometer columns in the log"));
+    const auto& am = cal.accelerometer->model;
+    const double f = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
+    c.other_cols = *acc_cols;
+    if (am.linear()) {
+      c.B = -f * m.g_sensitivity * am.matrix();
+      c.c -= f * m.g_sensitivity * (-am.matrix() * am.bias);
+    } else {
+      c.accel_model = &am;
+      c.needs_temp = c.needs_temp || am.needs_temperature();
+      c.B = -f * m.g_sensitivity;
     }
-    c.suffix = unit_suffix(m.output_units);
-    c.display = std::string(to_string(m.output_units));
-    return c;
-  });
-  add("gyroscope", Role::kGx, cal.gyroscope.has_value(), [&] {
-    const auto& m = cal.gyroscope->model;
-    Correction c;
-    c.A = m.matrix;
-    c.c = -c.A * m.bias;
-    if (m.temperature_compensated()) {
-      if (temp_col < 0)
-        throw InputError(
-            fmt::format(
-                "{}: the gyroscope's bias follows the temperature: the log needs its temperature "
-                "column (none found)",
-                log_path),
-            Remedy::kGiveTemperature);
-      c.c_per_k = -m.matrix * m.bias_temp;
-      c.ref_temp_c = m.reference_temp_c;
-      c.needs_temp = true;
+  }
+  c.suffix = unit_suffix(m.output_units);
+  c.display = std::string(to_string(m.output_units));
+  return c;
+}
+
+Correction mag_correction(const models::MagModel& m) {
+  Correction c;
+  c.A = m.matrix;
+  c.c = -c.A * m.offset;
+  return c;
+}
+
+// One correction per sensor that both the calibration and the log have, in the order
+// accelerometer, gyroscope, magnetometer; a note for each sensor either of them has.
+std::vector<Correction> corrections_for(const models::ImuCalibration& cal, const Layout& l,
+                                        const std::string& log_path, ApplyStats& stats) {
+  std::vector<Correction> corrections;
+  auto add = [&](const char* sensor, Role first, bool in_cal, auto make) {
+    const auto cols = columns_of(l, first);
+    if (cols && in_cal) {
+      Correction c = make();
+      c.cols = *cols;
+      corrections.push_back(c);
+      stats.notes.push_back(fmt::format("{}: corrected", sensor));
+    } else if (cols) {
+      stats.notes.push_back(
+          fmt::format("{}: copied unchanged (the calibration has no {} block)", sensor, sensor));
+    } else if (in_cal) {
+      stats.notes.push_back(fmt::format("{}: not in the log", sensor));
     }
-    if (m.g_sensitive()) {
-      // w = M·(raw − b) − G·a, a = f·(A_a·acc_raw + c_a) the calibrated accelerometer in m/s².
-      const auto acc_cols = columns_of(l, Role::kAx);
-      if (!cal.accelerometer || !acc_cols)
-        throw InputError(fmt::format(
-            "{}: the gyroscope calibration is g-sensitive: it needs {} to correct the rates",
-            log_path,
-            !cal.accelerometer ? "an accelerometer block in the calibration"
-                               : "the accelerometer columns in the log"));
-      const auto& am = cal.accelerometer->model;
-      const double f = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
-      c.other_cols = *acc_cols;
-      if (am.linear()) {
-        c.B = -f * m.g_sensitivity * am.matrix();
-        c.c -= f * m.g_sensitivity * (-am.matrix() * am.bias);
-      } else {
-        c.accel_model = &am;
-        c.needs_temp = c.needs_temp || am.needs_temperature();
-        c.B = -f * m.g_sensitivity;
-      }
-    }
-    c.suffix = unit_suffix(m.output_units);
-    c.display = std::string(to_string(m.output_units));
-    return c;
-  });
-  add("magnetometer", Role::kMx, cal.magnetometer.has_value(), [&] {
-    const auto& m = cal.magnetometer->model;
-    Correction c;
-    c.A = m.matrix;
-    c.c = -c.A * m.offset;
-    return c;
-  });
+  };
+  add("accelerometer", Role::kAx, cal.accelerometer.has_value(),
+      [&] { return accel_correction(cal.accelerometer->model); });
+  add("gyroscope", Role::kGx, cal.gyroscope.has_value(),
+      [&] { return gyro_correction(cal, l, log_path); });
+  add("magnetometer", Role::kMx, cal.magnetometer.has_value(),
+      [&] { return mag_correction(cal.magnetometer->model); });
   if (corrections.empty())
     throw InputError(
         fmt::format(
             "{}: none of the calibration's sensors has its three columns in this log (columns: {})",
             log_path, fmt::join(l.names, ",")),
         Remedy::kNameColumns);
+  return corrections;
+}
 
-  AtomicFile out(out_path, {log_path});
+// The preamble as it is, then the header with the corrected columns' units renamed.
+void append_header(std::string& buf, const Layout& l, const std::vector<Correction>& corrections) {
   const char delim = l.delimiter;
-  std::string buf;
-  buf.reserve(1 << 21);
   for (const auto& p : l.preamble) buf += p + '\n';
   std::vector<std::string> names = l.names;
   if (!l.has_header)
@@ -214,53 +226,96 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
     buf += names[i];
   }
   buf += '\n';
+}
 
-  Row row;
-  // Shortest form at 9 significant digits (float precision and then some); std::to_chars is
-  // several times faster than a format string on this hot path.
-  struct Field {
-    std::array<char, 32> text;
-    std::size_t size = 0;
-  };
-  std::vector<Field> replaced(l.roles.size());
-  std::vector<bool> is_replaced(l.roles.size(), false);
-  for (const auto& c : corrections)
-    for (int col : c.cols) is_replaced[col] = true;
-  std::uint64_t next_progress = 0;
-  while (reader.next(row)) {
-    for (const auto& c : corrections) {
-      const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
-                                row.value[static_cast<int>(l.roles[c.cols[1]])],
-                                row.value[static_cast<int>(l.roles[c.cols[2]])]);
-      const double temp = c.needs_temp ? row.value[static_cast<int>(Role::kTemp)]
-                                       : std::numeric_limits<double>::quiet_NaN();
-      Eigen::Vector3d v;
-      if (c.accel_model && !c.other_cols)
-        v = c.accel_model->apply(raw, temp);
-      else
-        v = c.A * raw + c.c + c.c_per_k * (c.needs_temp ? temp - c.ref_temp_c : 0.0);
-      if (c.other_cols) {
-        const auto& o = *c.other_cols;
-        const Eigen::Vector3d acc(row.value[static_cast<int>(l.roles[o[0]])],
-                                  row.value[static_cast<int>(l.roles[o[1]])],
-                                  row.value[static_cast<int>(l.roles[o[2]])]);
-        v += c.B * (c.accel_model ? c.accel_model->apply(acc, temp) : acc);
-      }
+// One sensor's corrected reading in one row.
+Eigen::Vector3d corrected(const Correction& c, const Layout& l, const Row& row) {
+  const Eigen::Vector3d raw(row.value[static_cast<int>(l.roles[c.cols[0]])],
+                            row.value[static_cast<int>(l.roles[c.cols[1]])],
+                            row.value[static_cast<int>(l.roles[c.cols[2]])]);
+  const double temp = c.needs_temp ? row.value[static_cast<int>(Role::kTemp)]
+                                   : std::numeric_limits<double>::quiet_NaN();
+  Eigen::Vector3d v;
+  if (c.accel_model && !c.other_cols)
+    v = c.accel_model->apply(raw, temp);
+  else
+    v = c.A * raw + c.c + c.c_per_k * (c.needs_temp ? temp - c.ref_temp_c : 0.0);
+  if (c.other_cols) {
+    const auto& o = *c.other_cols;
+    const Eigen::Vector3d acc(row.value[static_cast<int>(l.roles[o[0]])],
+                              row.value[static_cast<int>(l.roles[o[1]])],
+                              row.value[static_cast<int>(l.roles[o[2]])]);
+    v += c.B * (c.accel_model ? c.accel_model->apply(acc, temp) : acc);
+  }
+  return v;
+}
+
+// Writes rows with the corrected columns replaced and every other field copied as it is.
+class RowWriter {
+ public:
+  RowWriter(const Layout& l, const std::vector<Correction>& corrections)
+      : l_(l),
+        corrections_(corrections),
+        replaced_(l.roles.size()),
+        is_replaced_(l.roles.size(), false) {
+    for (const auto& c : corrections)
+      for (int col : c.cols) is_replaced_[col] = true;
+  }
+
+  void append(const Row& row, std::string& buf) {
+    for (const auto& c : corrections_) {
+      const Eigen::Vector3d v = corrected(c, l_, row);
       for (int k = 0; k < 3; ++k) {
-        Field& f = replaced[c.cols[k]];
+        Field& f = replaced_[c.cols[k]];
         const auto res = std::to_chars(f.text.data(), f.text.data() + f.text.size(), v[k],
                                        std::chars_format::general, 9);
         f.size = static_cast<std::size_t>(res.ptr - f.text.data());
       }
     }
     for (std::size_t i = 0; i < row.fields.size(); ++i) {
-      if (i) buf += delim;
-      if (is_replaced[i])
-        buf.append(replaced[i].text.data(), replaced[i].size);
+      if (i) buf += l_.delimiter;
+      if (is_replaced_[i])
+        buf.append(replaced_[i].text.data(), replaced_[i].size);
       else
         buf.append(row.fields[i].data(), row.fields[i].size());
     }
     buf += '\n';
+  }
+
+ private:
+  // Shortest form at 9 significant digits (float precision and then some); std::to_chars is
+  // several times faster than a format string on this hot path.
+  struct Field {
+    std::array<char, 32> text;
+    std::size_t size = 0;
+  };
+  const Layout& l_;
+  const std::vector<Correction>& corrections_;
+  std::vector<Field> replaced_;
+  std::vector<bool> is_replaced_;
+};
+
+}  // namespace
+
+ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::string& log_path,
+                             const std::string& out_path, const ApplyOptions& options) {
+  ApplyStats stats;
+  LogReader reader(log_path, options.read);
+  const Layout& l = reader.layout();
+  check_log_fits(cal, l, log_path);
+  const std::vector<Correction> corrections = corrections_for(cal, l, log_path, stats);
+
+  AtomicFile out(out_path, {log_path});
+  std::string buf;
+  buf.reserve(1 << 21);
+  append_header(buf, l, corrections);
+
+  // Streamed: the text goes out in pieces of about 1 MiB.
+  Row row;
+  RowWriter writer(l, corrections);
+  std::uint64_t next_progress = 0;
+  while (reader.next(row)) {
+    writer.append(row, buf);
     ++stats.rows;
     if (buf.size() > (1u << 20)) {
       out.write(buf);
