@@ -444,159 +444,174 @@ models::MagBlock parse_mag(const YAML::Node& n, const std::string& source) {
   return b;
 }
 
+// The lines of the accelerometer's extended model beyond T, S and the bias.
+std::string accel_model_terms_yaml(const models::AccelModel& m) {
+  std::string out;
+  switch (m.kind) {
+    case models::AccelModelKind::kQuadratic:
+      out += fmt::format("  quadratic: {}    # q, 1/output unit: y + q*y^2, y = S*(raw - bias)\n",
+                         vec(m.quadratic));
+      break;
+    case models::AccelModelKind::kAsymmetric:
+      out += fmt::format(
+          "  asymmetry: {}    # alpha: scale S*(1+alpha) above zero, S*(1-alpha) below\n",
+          vec(m.asymmetry));
+      out +=
+          fmt::format("  asymmetry_width: {:.10g}    # output units: y*(1 + alpha*tanh(y/width))\n",
+                      m.asymmetry_width());
+      break;
+    case models::AccelModelKind::kTemperature:
+      out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
+      out +=
+          fmt::format("  bias_temperature: {}    # input units per K: bias + this*(temp - ref)\n",
+                      vec(m.bias_temp));
+      out += fmt::format("  scale_temperature: {}    # 1/K: S*(1 + this*(temp - ref))\n",
+                         vec(m.scale_temp));
+      break;
+    case models::AccelModelKind::kSeed9:
+      break;
+  }
+  return out;
+}
+
+std::string accel_yaml(const models::AccelBlock& a) {
+  const auto& m = a.model;
+  std::string out;
+  out += "accelerometer:\n";
+  out +=
+      fmt::format("  model: {}    # {}\n", models::to_string(m.kind), accel_model_comment(m.kind));
+  out += fmt::format(
+      "  input_units: {}           # units of the raw readings the parameters apply to\n",
+      to_string(m.input_units));
+  out += fmt::format("  output_units: {}\n", to_string(m.output_units));
+  out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
+  out += fmt::format("  scale: {}    # S, output units per input unit\n", vec(m.scale));
+  out += fmt::format("  nonorthogonality: {}    # t_yx, t_zx, t_zy: T below the diagonal\n",
+                     vec(m.nonorthogonality));
+  out += fmt::format("  matrix: {}    # T*S: calibrated = matrix (raw - bias)\n", mat(m.matrix()));
+  out += accel_model_terms_yaml(m);
+  if (a.sigma) {
+    const auto& s = *a.sigma;
+    std::string extra;
+    if (a.extra_sigma && !m.linear()) {
+      const auto keys = extra_vector_keys(m.kind);
+      for (std::size_t i = 0;
+           i < keys.size() && a.extra_sigma->size() >= 3 * static_cast<Eigen::Index>(i + 1); ++i)
+        extra += fmt::format(", {}: {}", keys[i],
+                             vec(a.extra_sigma->segment<3>(3 * static_cast<Eigen::Index>(i))));
+    }
+    out += fmt::format(
+        "  sigma: {{bias: {}, scale: {}, nonorthogonality: {}{}}}    # 1-sigma, same order and "
+        "units\n",
+        vec(s.segment<3>(0)), vec(s.segment<3>(3)), vec(s.segment<3>(6)), extra);
+  }
+  if (a.fit) {
+    const auto& f = *a.fit;
+    out += fmt::format(
+        "  fit: {{poses: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, units: {}, before_model: "
+        "{}, gravity: {:.10g}, threshold_factor: {:g}{}}}\n",
+        f.poses, f.rmse_before, f.rmse_after, to_string(f.units),
+        f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor,
+        f.rmse_held_out ? fmt::format(", rmse_held_out: {:.6g}", *f.rmse_held_out) : "");
+  }
+  return out;
+}
+
+std::string gyro_yaml(const models::GyroBlock& g) {
+  const auto& m = g.model;
+  std::string out;
+  out += "gyroscope:\n";
+  if (m.g_sensitive())
+    out +=
+        "  model: g-sensitive          # calibrated = matrix*(raw - bias) - g_sensitivity*a, "
+        "a the calibrated\n"
+        "                              # acceleration in m/s^2; in the accelerometer frame\n";
+  else
+    out +=
+        "  model: matrix               # calibrated = matrix*(raw - bias), in the accelerometer "
+        "frame\n";
+  out += fmt::format("  input_units: {}\n", to_string(m.input_units));
+  out += fmt::format("  output_units: {}\n", to_string(m.output_units));
+  out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
+  out += fmt::format("  matrix: {}    # output units per input unit\n", mat(m.matrix));
+  if (m.g_sensitive())
+    out += fmt::format("  g_sensitivity: {}    # output units per m/s^2\n", mat(m.g_sensitivity));
+  if (m.temperature_compensated()) {
+    out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
+    out += fmt::format(
+        "  bias_temperature: {}    # input units per K: the bias at T is bias + this*(T - ref)\n",
+        vec(m.bias_temp));
+  }
+  const auto d = m.decompose();
+  out += fmt::format(
+      "  decomposition: {{misalignment_euler_zyx_deg: {}, nonorthogonality: {}, scale: {}}}    "
+      "# matrix = R(euler)*T*S\n",
+      vec(d.euler_zyx_rad * kDegPerRad), vec(d.nonorthogonality), vec(d.scale));
+  if (g.sigma) {
+    const auto& s = *g.sigma;
+    Eigen::Matrix3d sm;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) sm(r, c) = s[3 + 3 * r + c];
+    out +=
+        fmt::format("  sigma: {{bias: {}, matrix: {}{}}}    # 1-sigma\n", vec(s.head<3>()), mat(sm),
+                    (g.g_sensitivity_sigma && m.g_sensitive()
+                         ? ", g_sensitivity: " + mat(*g.g_sensitivity_sigma)
+                         : std::string()) +
+                        (g.bias_temp_sigma && m.temperature_compensated()
+                             ? ", bias_temperature: " + vec(*g.bias_temp_sigma)
+                             : std::string()));
+  }
+  if (g.fit)
+    out += fmt::format(
+        "  fit: {{motions: {}, residual_before_deg: {:.6g}, residual_after_deg: {:.6g}}}\n",
+        g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
+  return out;
+}
+
+std::string mag_yaml(const models::MagBlock& g) {
+  const auto& m = g.model;
+  std::string out;
+  out += "magnetometer:                  # calibrated = matrix*(raw - offset)\n";
+  out += fmt::format(
+      "  input_units: {}           # units of the raw readings the parameters apply to\n",
+      to_string(m.input_units));
+  out += fmt::format("  offset: {}    # h (hard iron), input units\n", vec(m.offset));
+  out += fmt::format("  matrix: {}    # {}\n", mat(m.matrix),
+                     m.aligned_to_accelerometer
+                         ? "R_a_m*A: soft iron, then into the accelerometer frame"
+                         : "A (soft iron), symmetric");
+  out += fmt::format("  field_norm: {:.10g}    # |calibrated field|\n", m.field_norm);
+  out += fmt::format("  aligned_to_accelerometer: {}\n",
+                     m.aligned_to_accelerometer ? "true" : "false");
+  if (g.dip_deg)
+    out += fmt::format("  dip_deg: {:.6g}    # inclination below the horizon\n", *g.dip_deg);
+  if (g.sigma) {
+    const auto& s = *g.sigma;
+    std::string extra;
+    if (s.rotation_deg) extra += ", rotation_deg: " + vec(*s.rotation_deg);
+    if (s.dip_deg) extra += fmt::format(", dip_deg: {:.10g}", *s.dip_deg);
+    out +=
+        fmt::format("  sigma: {{offset: {}, matrix: {}{}}}    # 1-sigma, same order and units{}\n",
+                    vec(s.offset), mat(s.matrix), extra,
+                    s.rotation_deg ? "; rotation about the accelerometer's x, y, z" : "");
+  }
+  if (g.fit)
+    out += fmt::format(
+        "  fit: {{samples: {}, rejected: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, coverage: "
+        "{:.4g}}}    # rmse in percent of the field\n",
+        g.fit->samples, g.fit->rejected, g.fit->rmse_before, g.fit->rmse_after, g.fit->coverage);
+  return out;
+}
+
 }  // namespace
 
 std::string to_yaml(const models::ImuCalibration& file) {
   std::string out;
   out += fmt::format("format: {}\n", kCalibrationFormat);
   if (!file.generator.empty()) out += fmt::format("generator: {}\n", file.generator);
-  if (file.accelerometer) {
-    const auto& a = *file.accelerometer;
-    const auto& m = a.model;
-    out += "accelerometer:\n";
-    out += fmt::format("  model: {}    # {}\n", models::to_string(m.kind),
-                       accel_model_comment(m.kind));
-    out += fmt::format(
-        "  input_units: {}           # units of the raw readings the parameters apply to\n",
-        to_string(m.input_units));
-    out += fmt::format("  output_units: {}\n", to_string(m.output_units));
-    out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
-    out += fmt::format("  scale: {}    # S, output units per input unit\n", vec(m.scale));
-    out += fmt::format("  nonorthogonality: {}    # t_yx, t_zx, t_zy: T below the diagonal\n",
-                       vec(m.nonorthogonality));
-    out +=
-        fmt::format("  matrix: {}    # T*S: calibrated = matrix (raw - bias)\n", mat(m.matrix()));
-    switch (m.kind) {
-      case models::AccelModelKind::kQuadratic:
-        out += fmt::format("  quadratic: {}    # q, 1/output unit: y + q*y^2, y = S*(raw - bias)\n",
-                           vec(m.quadratic));
-        break;
-      case models::AccelModelKind::kAsymmetric:
-        out += fmt::format(
-            "  asymmetry: {}    # alpha: scale S*(1+alpha) above zero, S*(1-alpha) below\n",
-            vec(m.asymmetry));
-        out += fmt::format(
-            "  asymmetry_width: {:.10g}    # output units: y*(1 + alpha*tanh(y/width))\n",
-            m.asymmetry_width());
-        break;
-      case models::AccelModelKind::kTemperature:
-        out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
-        out +=
-            fmt::format("  bias_temperature: {}    # input units per K: bias + this*(temp - ref)\n",
-                        vec(m.bias_temp));
-        out += fmt::format("  scale_temperature: {}    # 1/K: S*(1 + this*(temp - ref))\n",
-                           vec(m.scale_temp));
-        break;
-      case models::AccelModelKind::kSeed9:
-        break;
-    }
-    if (a.sigma) {
-      const auto& s = *a.sigma;
-      std::string extra;
-      if (a.extra_sigma && !m.linear()) {
-        const auto keys = extra_vector_keys(m.kind);
-        for (std::size_t i = 0;
-             i < keys.size() && a.extra_sigma->size() >= 3 * static_cast<Eigen::Index>(i + 1); ++i)
-          extra += fmt::format(", {}: {}", keys[i],
-                               vec(a.extra_sigma->segment<3>(3 * static_cast<Eigen::Index>(i))));
-      }
-      out += fmt::format(
-          "  sigma: {{bias: {}, scale: {}, nonorthogonality: {}{}}}    # 1-sigma, same order and "
-          "units\n",
-          vec(s.segment<3>(0)), vec(s.segment<3>(3)), vec(s.segment<3>(6)), extra);
-    }
-    if (a.fit) {
-      const auto& f = *a.fit;
-      out += fmt::format(
-          "  fit: {{poses: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, units: {}, before_model: "
-          "{}, gravity: {:.10g}, threshold_factor: {:g}{}}}\n",
-          f.poses, f.rmse_before, f.rmse_after, to_string(f.units),
-          f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor,
-          f.rmse_held_out ? fmt::format(", rmse_held_out: {:.6g}", *f.rmse_held_out) : "");
-    }
-  }
-  if (file.gyroscope) {
-    const auto& g = *file.gyroscope;
-    const auto& m = g.model;
-    out += "gyroscope:\n";
-    if (m.g_sensitive())
-      out +=
-          "  model: g-sensitive          # calibrated = matrix*(raw - bias) - g_sensitivity*a, "
-          "a the calibrated\n"
-          "                              # acceleration in m/s^2; in the accelerometer frame\n";
-    else
-      out +=
-          "  model: matrix               # calibrated = matrix*(raw - bias), in the accelerometer "
-          "frame\n";
-    out += fmt::format("  input_units: {}\n", to_string(m.input_units));
-    out += fmt::format("  output_units: {}\n", to_string(m.output_units));
-    out += fmt::format("  bias: {}    # input units\n", vec(m.bias));
-    out += fmt::format("  matrix: {}    # output units per input unit\n", mat(m.matrix));
-    if (m.g_sensitive())
-      out += fmt::format("  g_sensitivity: {}    # output units per m/s^2\n", mat(m.g_sensitivity));
-    if (m.temperature_compensated()) {
-      out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
-      out += fmt::format(
-          "  bias_temperature: {}    # input units per K: the bias at T is bias + this*(T - ref)\n",
-          vec(m.bias_temp));
-    }
-    const auto d = m.decompose();
-    out += fmt::format(
-        "  decomposition: {{misalignment_euler_zyx_deg: {}, nonorthogonality: {}, scale: {}}}    "
-        "# matrix = R(euler)*T*S\n",
-        vec(d.euler_zyx_rad * kDegPerRad), vec(d.nonorthogonality), vec(d.scale));
-    if (g.sigma) {
-      const auto& s = *g.sigma;
-      Eigen::Matrix3d sm;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) sm(r, c) = s[3 + 3 * r + c];
-      out += fmt::format("  sigma: {{bias: {}, matrix: {}{}}}    # 1-sigma\n", vec(s.head<3>()),
-                         mat(sm),
-                         (g.g_sensitivity_sigma && m.g_sensitive()
-                              ? ", g_sensitivity: " + mat(*g.g_sensitivity_sigma)
-                              : std::string()) +
-                             (g.bias_temp_sigma && m.temperature_compensated()
-                                  ? ", bias_temperature: " + vec(*g.bias_temp_sigma)
-                                  : std::string()));
-    }
-    if (g.fit)
-      out += fmt::format(
-          "  fit: {{motions: {}, residual_before_deg: {:.6g}, residual_after_deg: {:.6g}}}\n",
-          g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
-  }
-  if (file.magnetometer) {
-    const auto& g = *file.magnetometer;
-    const auto& m = g.model;
-    out += "magnetometer:                  # calibrated = matrix*(raw - offset)\n";
-    out += fmt::format(
-        "  input_units: {}           # units of the raw readings the parameters apply to\n",
-        to_string(m.input_units));
-    out += fmt::format("  offset: {}    # h (hard iron), input units\n", vec(m.offset));
-    out += fmt::format("  matrix: {}    # {}\n", mat(m.matrix),
-                       m.aligned_to_accelerometer
-                           ? "R_a_m*A: soft iron, then into the accelerometer frame"
-                           : "A (soft iron), symmetric");
-    out += fmt::format("  field_norm: {:.10g}    # |calibrated field|\n", m.field_norm);
-    out += fmt::format("  aligned_to_accelerometer: {}\n",
-                       m.aligned_to_accelerometer ? "true" : "false");
-    if (g.dip_deg)
-      out += fmt::format("  dip_deg: {:.6g}    # inclination below the horizon\n", *g.dip_deg);
-    if (g.sigma) {
-      const auto& s = *g.sigma;
-      std::string extra;
-      if (s.rotation_deg) extra += ", rotation_deg: " + vec(*s.rotation_deg);
-      if (s.dip_deg) extra += fmt::format(", dip_deg: {:.10g}", *s.dip_deg);
-      out += fmt::format(
-          "  sigma: {{offset: {}, matrix: {}{}}}    # 1-sigma, same order and units{}\n",
-          vec(s.offset), mat(s.matrix), extra,
-          s.rotation_deg ? "; rotation about the accelerometer's x, y, z" : "");
-    }
-    if (g.fit)
-      out += fmt::format(
-          "  fit: {{samples: {}, rejected: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, coverage: "
-          "{:.4g}}}    # rmse in percent of the field\n",
-          g.fit->samples, g.fit->rejected, g.fit->rmse_before, g.fit->rmse_after, g.fit->coverage);
-  }
+  if (file.accelerometer) out += accel_yaml(*file.accelerometer);
+  if (file.gyroscope) out += gyro_yaml(*file.gyroscope);
+  if (file.magnetometer) out += mag_yaml(*file.magnetometer);
   return out;
 }
 
