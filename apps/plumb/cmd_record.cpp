@@ -282,7 +282,8 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
   std::fflush(stdout);
 }
 
-void run(const RecordArgs& a) {
+// The arguments checked before anything is opened.
+void check_args(const RecordArgs& a) {
   if (a.use_stdin == !a.port.empty())
     throw CLI::ValidationError("record", "give either --port PATH or --stdin");
   if (!a.port.empty() && std::filesystem::exists(a.output) &&
@@ -290,10 +291,9 @@ void run(const RecordArgs& a) {
     throw InputError(fmt::format("{}: refusing to write over the port", a.output));
   if (!capture::is_supported_baud(a.baud))
     throw CLI::ValidationError("--baud", fmt::format("{} is not a supported baud rate", a.baud));
-  const double timeout_s = parse_duration_s(a.timeout);
-  const std::string cal_path =
-      a.calibration.empty() ? default_calibration_path(a.output) : a.calibration;
+}
 
+capture::LiveSessionOptions session_options(const RecordArgs& a) {
   capture::LiveSessionOptions so;
   so.min_poses = a.min_poses;
   so.min_coverage = a.min_coverage;
@@ -302,6 +302,232 @@ void run(const RecordArgs& a) {
   so.min_hold_s = a.min_hold_s;
   std::string why;
   if (!so.IsValid(&why)) throw CLI::ValidationError("record", why);
+  return so;
+}
+
+// Ctrl-C and SIGTERM end the capture (not the process), typed keys are not echoed over the
+// display; all put back as they were when the recording is over, and the cursor shown again.
+class TerminalGuard {
+ public:
+  TerminalGuard(bool show, bool enter_ends) : show_(show) {
+    g_interrupted = false;
+    struct sigaction sa {};
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+    // Typed keys are not echoed over the display; Enter is still read.
+    echo_off_ = enter_ends && show && ::tcgetattr(STDIN_FILENO, &tty_before_) == 0;
+    if (echo_off_) {
+      termios t = tty_before_;
+      t.c_lflag &= ~static_cast<tcflag_t>(ECHO);
+      ::tcsetattr(STDIN_FILENO, TCSANOW, &t);
+    }
+  }
+  ~TerminalGuard() {
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+    if (echo_off_) ::tcsetattr(STDIN_FILENO, TCSANOW, &tty_before_);
+    if (show_) {
+      const char* s = "\x1b[?25h\r\n";
+      (void)!::write(STDOUT_FILENO, s, std::strlen(s));
+    }
+  }
+  TerminalGuard(const TerminalGuard&) = delete;
+  TerminalGuard& operator=(const TerminalGuard&) = delete;
+
+ private:
+  bool show_, echo_off_ = false;
+  struct sigaction old_int_ = {};
+  struct sigaction old_term_ = {};
+  termios tty_before_{};
+};
+
+// True when a line was typed on the terminal (Enter ends an interactive recording).
+bool enter_pressed() {
+  pollfd p{STDIN_FILENO, POLLIN, 0};
+  if (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) {
+    char c[256];
+    const ssize_t n = ::read(STDIN_FILENO, c, sizeof c);
+    if (n > 0 && std::memchr(c, '\n', static_cast<std::size_t>(n)) != nullptr) return true;
+  }
+  return false;
+}
+
+// One live capture: the stream read, saved line by line and fed to the session, until it
+// ends; then its last line finished and the summary printed.
+class Capture {
+ public:
+  Capture(const RecordArgs& a, capture::FdReader& src, const std::string& source, int out,
+          const capture::LiveSessionOptions& so, const capture::LineParserOptions& po, bool show,
+          bool enter_ends)
+      : a_(a),
+        src_(src),
+        source_(source),
+        out_(out),
+        rate_given_(po.read.rate_hz.has_value()),
+        show_(show),
+        enter_ends_(enter_ends),
+        parser_(po),
+        session_(so),
+        buf_(1 << 16),
+        t0_(std::chrono::steady_clock::now()) {}
+
+  // The read loop: until the protocol is complete, the stream closes, Ctrl-C, the timeout or
+  // Enter; the display redrawn every 0.1 s.
+  End read_until_end(double timeout_s) {
+    while (true) {
+      const capture::ReadResult r = src_.read_some(buf_.data(), buf_.size(), 100);
+      if (r.status == capture::ReadStatus::kData)
+        take_chunk(std::string_view(buf_.data(), r.bytes));
+      if (session_.complete()) return End::kComplete;
+      if (r.status == capture::ReadStatus::kClosed) return End::kClosed;
+      if (g_interrupted) return End::kInterrupted;
+      if (timeout_s > 0 && wall() >= timeout_s) return End::kTimeout;
+      if (enter_ends_ && enter_pressed()) return End::kEnter;
+      if (show_ && wall() >= next_draw_) {
+        draw(render(a_, source_, session_, parser_, wall(), enter_ends_));
+        next_draw_ = wall() + 0.1;
+      }
+    }
+  }
+
+  // The saved session ends in a whole line: a line half received when plumb stopped reading
+  // is read to its end (it is arriving: a second at most), so a recalibration of the file
+  // sees what record saw. A line cut off by the end of the stream is data as it is.
+  void finish_last_line(End end) {
+    if (end != End::kClosed && !raw_tail_.empty()) {
+      const auto until = wall() + 1.0;
+      while (wall() < until) {
+        const capture::ReadResult r = src_.read_some(buf_.data(), buf_.size(), 100);
+        if (r.status == capture::ReadStatus::kClosed) break;
+        if (r.status != capture::ReadStatus::kData) continue;
+        const std::string_view chunk(buf_.data(), r.bytes);
+        const std::size_t nl = chunk.find('\n');
+        const std::string_view rest =
+            chunk.substr(0, nl == std::string_view::npos ? chunk.size() : nl + 1);
+        raw_tail_.append(rest);
+        parse(rest);
+        if (nl != std::string_view::npos) break;
+      }
+      if (raw_tail_.back() != '\n') dropped_tail_.swap(raw_tail_);
+    }
+    if (!raw_tail_.empty()) write_all(out_, raw_tail_.data(), raw_tail_.size(), a_.output);
+    if (auto last = splitter_.finish(); last && end == End::kClosed)
+      parser_.add_line(*last, samples_);
+    parser_.finish(samples_);
+    consume();
+    if (show_) draw(render(a_, source_, session_, parser_, wall(), enter_ends_));
+  }
+
+  // What was received and saved, and what the protocol still misses; the completion returned.
+  capture::Completion print_summary(End end) const {
+    const auto completion = session_.completion();
+    std::string bad;
+    if (parser_.bad_lines() > 0)
+      bad = fmt::format(" ({} bad, first: {})", parser_.bad_lines(), parser_.first_bad_message());
+    if (show_) fmt::print("\x1b[?25h\n");
+    fmt::print("record: ended: {}\n", end_text(end));
+    fmt::print("record: {} lines{}, {} samples over {:.1f} s, saved to {}\n", parser_.lines(), bad,
+               parser_.samples(), session_.elapsed_s(), a_.output);
+    fmt::print("record: {} poses, coverage {} of {} cells{}\n", session_.poses().size(),
+               session_.cells_covered(), capture::kCoverageCells,
+               session_.has_gyro()
+                   ? fmt::format(", rotation about x/y/z {:.0f}/{:.0f}/{:.0f} deg",
+                                 session_.rotation_deg()[0], session_.rotation_deg()[1],
+                                 session_.rotation_deg()[2])
+                   : std::string());
+    if (!dropped_tail_.empty())
+      fmt::print(
+          "record: the last {} bytes, a line still arriving when recording stopped, are not "
+          "saved\n",
+          dropped_tail_.size());
+    if (completion.complete) {
+      fmt::print("record: protocol complete\n");
+    } else {
+      fmt::print("record: protocol incomplete; missing: {}\n", fmt::join(completion.missing, "; "));
+    }
+    std::fflush(stdout);
+    return completion;
+  }
+
+  [[nodiscard]] std::uint64_t lines() const { return parser_.lines(); }
+
+ private:
+  double wall() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+  // One chunk read: saved, split into lines, parsed, fed to the session.
+  void take_chunk(std::string_view chunk) {
+    // Save through the last newline of the chunk: whole lines, each written as it ends.
+    const std::size_t nl = chunk.rfind('\n');
+    if (nl != std::string_view::npos) {
+      raw_tail_.append(chunk.substr(0, nl + 1));
+      write_all(out_, raw_tail_.data(), raw_tail_.size(), a_.output);
+      raw_tail_.assign(chunk.substr(nl + 1));
+    } else {
+      raw_tail_.append(chunk);
+    }
+    parse(chunk);
+    consume();
+  }
+
+  void parse(std::string_view bytes) {
+    splitter_.feed(bytes, lines_);
+    for (const auto& l : lines_) parser_.add_line(l, samples_);
+    lines_.clear();
+  }
+
+  // The parsed samples into the session; the stream's layout checked once it is known, and
+  // each new pose announced when there is no display.
+  void consume() {
+    for (const auto& s : samples_) {
+      const bool g = s.gyro_raw.allFinite();
+      session_.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
+    }
+    samples_.clear();
+    if (!parser_.layout_error().empty())
+      throw InputError(fmt::format("{}: {}", source_, parser_.layout_error()));
+    if (const auto& L = parser_.layout()) {
+      if (!L->has(io::Role::kAx))
+        throw InputError(fmt::format("{}: no accelerometer columns in the stream ({})", source_,
+                                     fmt::join(L->names, ",")));
+      if (!L->has(io::Role::kTime) && !rate_given_ && !L->preamble_rate_hz)
+        throw InputError(fmt::format("{}: the stream has no time column; pass --rate HZ", source_));
+    }
+    if (!show_ && session_.poses().size() > announced_) {
+      announced_ = session_.poses().size();
+      note(a_.quiet,
+           fmt::format("pose {} at {:.1f} s, coverage {} of {} cells", announced_,
+                       session_.elapsed_s(), session_.cells_covered(), capture::kCoverageCells));
+    }
+  }
+
+  const RecordArgs& a_;
+  capture::FdReader& src_;
+  const std::string& source_;
+  const int out_;
+  const bool rate_given_, show_, enter_ends_;
+  capture::LineSplitter splitter_;
+  capture::LineParser parser_;
+  capture::LiveSession session_;
+  std::vector<std::string> lines_;
+  std::vector<capture::LiveSample> samples_;
+  std::string raw_tail_;  // bytes after the last newline, saved when their line ends
+  std::string dropped_tail_;
+  std::vector<char> buf_;
+  const std::chrono::steady_clock::time_point t0_;
+  double next_draw_ = 0;
+  std::size_t announced_ = 0;
+};
+
+void run(const RecordArgs& a) {
+  check_args(a);
+  const double timeout_s = parse_duration_s(a.timeout);
+  const std::string cal_path =
+      a.calibration.empty() ? default_calibration_path(a.output) : a.calibration;
+  const capture::LiveSessionOptions so = session_options(a);
   capture::LineParserOptions po;
   po.read = a.read;
 
@@ -319,189 +545,23 @@ void run(const RecordArgs& a) {
   const bool enter_ends = !a.until_complete && !a.use_stdin && ::isatty(STDIN_FILENO);
   const bool show = a.display == "always" ||
                     (a.display == "auto" && !a.until_complete && ::isatty(STDOUT_FILENO));
-  g_interrupted = false;
-  struct sigaction sa {};
-  sa.sa_handler = on_interrupt;
-  sigemptyset(&sa.sa_mask);
-  struct sigaction old_int {
-  }, old_term{};
-  ::sigaction(SIGINT, &sa, &old_int);
-  ::sigaction(SIGTERM, &sa, &old_term);
-  // Typed keys are not echoed over the display; Enter is still read.
-  termios tty_before{};
-  const bool echo_off = enter_ends && show && ::tcgetattr(STDIN_FILENO, &tty_before) == 0;
-  if (echo_off) {
-    termios t = tty_before;
-    t.c_lflag &= ~static_cast<tcflag_t>(ECHO);
-    ::tcsetattr(STDIN_FILENO, TCSANOW, &t);
-  }
-  struct Restore {
-    bool show, echo_off;
-    struct sigaction i, t;
-    termios tty;
-    ~Restore() {
-      ::sigaction(SIGINT, &i, nullptr);
-      ::sigaction(SIGTERM, &t, nullptr);
-      if (echo_off) ::tcsetattr(STDIN_FILENO, TCSANOW, &tty);
-      if (show) {
-        const char* s = "\x1b[?25h\r\n";
-        (void)!::write(STDOUT_FILENO, s, std::strlen(s));
-      }
-    }
-  } restore{show, echo_off, old_int, old_term, tty_before};
+  const TerminalGuard terminal(show, enter_ends);
   if (show) {
     const char* s = "\x1b[?25l\x1b[2J";
     write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
   }
 
-  capture::LineSplitter splitter;
-  capture::LineParser parser(po);
-  capture::LiveSession session(so);
-  std::vector<std::string> lines;
-  std::vector<capture::LiveSample> samples;
-  std::string raw_tail;  // bytes after the last newline, saved when their line ends
-  std::vector<char> buf(1 << 16);
-  const auto t0 = std::chrono::steady_clock::now();
-  auto wall = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
-  double next_draw = 0;
-  std::size_t announced = 0;
-  End end = End::kClosed;
-
-  auto consume = [&](std::vector<capture::LiveSample>& got) {
-    for (const auto& s : got) {
-      const bool g = s.gyro_raw.allFinite();
-      session.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
-    }
-    got.clear();
-    if (!parser.layout_error().empty())
-      throw InputError(fmt::format("{}: {}", source, parser.layout_error()));
-    if (const auto& L = parser.layout()) {
-      if (!L->has(io::Role::kAx))
-        throw InputError(fmt::format("{}: no accelerometer columns in the stream ({})", source,
-                                     fmt::join(L->names, ",")));
-      if (!L->has(io::Role::kTime) && !po.read.rate_hz && !L->preamble_rate_hz)
-        throw InputError(fmt::format("{}: the stream has no time column; pass --rate HZ", source));
-    }
-    if (!show && session.poses().size() > announced) {
-      announced = session.poses().size();
-      note(a.quiet,
-           fmt::format("pose {} at {:.1f} s, coverage {} of {} cells", announced,
-                       session.elapsed_s(), session.cells_covered(), capture::kCoverageCells));
-    }
-  };
-
-  while (true) {
-    const capture::ReadResult r = src.read_some(buf.data(), buf.size(), 100);
-    if (r.status == capture::ReadStatus::kData) {
-      const std::string_view chunk(buf.data(), r.bytes);
-      // Save through the last newline of the chunk: whole lines, each written as it ends.
-      const std::size_t nl = chunk.rfind('\n');
-      if (nl != std::string_view::npos) {
-        raw_tail.append(chunk.substr(0, nl + 1));
-        write_all(out, raw_tail.data(), raw_tail.size(), a.output);
-        raw_tail.assign(chunk.substr(nl + 1));
-      } else {
-        raw_tail.append(chunk);
-      }
-      splitter.feed(chunk, lines);
-      for (const auto& l : lines) parser.add_line(l, samples);
-      lines.clear();
-      consume(samples);
-    }
-    if (session.complete()) {
-      end = End::kComplete;
-      break;
-    }
-    if (r.status == capture::ReadStatus::kClosed) {
-      end = End::kClosed;
-      break;
-    }
-    if (g_interrupted) {
-      end = End::kInterrupted;
-      break;
-    }
-    if (timeout_s > 0 && wall() >= timeout_s) {
-      end = End::kTimeout;
-      break;
-    }
-    if (enter_ends) {
-      pollfd p{STDIN_FILENO, POLLIN, 0};
-      if (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN)) {
-        char c[256];
-        const ssize_t n = ::read(STDIN_FILENO, c, sizeof c);
-        if (n > 0 && std::memchr(c, '\n', static_cast<std::size_t>(n)) != nullptr) {
-          end = End::kEnter;
-          break;
-        }
-      }
-    }
-    if (show && wall() >= next_draw) {
-      draw(render(a, source, session, parser, wall(), enter_ends));
-      next_draw = wall() + 0.1;
-    }
-  }
-  // The saved session ends in a whole line: a line half received when plumb stopped reading
-  // is read to its end (it is arriving: a second at most), so a recalibration of the file
-  // sees what record saw. A line cut off by the end of the stream is data as it is.
-  std::string dropped_tail;
-  if (end != End::kClosed && !raw_tail.empty()) {
-    const auto until = wall() + 1.0;
-    while (wall() < until) {
-      const capture::ReadResult r = src.read_some(buf.data(), buf.size(), 100);
-      if (r.status == capture::ReadStatus::kClosed) break;
-      if (r.status != capture::ReadStatus::kData) continue;
-      const std::string_view chunk(buf.data(), r.bytes);
-      const std::size_t nl = chunk.find('\n');
-      const std::string_view rest =
-          chunk.substr(0, nl == std::string_view::npos ? chunk.size() : nl + 1);
-      raw_tail.append(rest);
-      splitter.feed(rest, lines);
-      for (const auto& l : lines) parser.add_line(l, samples);
-      lines.clear();
-      if (nl != std::string_view::npos) break;
-    }
-    if (raw_tail.back() != '\n') dropped_tail.swap(raw_tail);
-  }
-  if (!raw_tail.empty()) write_all(out, raw_tail.data(), raw_tail.size(), a.output);
-  if (auto last = splitter.finish(); last && end == End::kClosed) parser.add_line(*last, samples);
-  parser.finish(samples);
-  consume(samples);
-  if (show) draw(render(a, source, session, parser, wall(), enter_ends));
-
-  const auto completion = session.completion();
-  std::string bad;
-  if (parser.bad_lines() > 0)
-    bad = fmt::format(" ({} bad, first: {})", parser.bad_lines(), parser.first_bad_message());
-  if (show) fmt::print("\x1b[?25h\n");
-  fmt::print("record: ended: {}\n", end_text(end));
-  fmt::print("record: {} lines{}, {} samples over {:.1f} s, saved to {}\n", parser.lines(), bad,
-             parser.samples(), session.elapsed_s(), a.output);
-  fmt::print("record: {} poses, coverage {} of {} cells{}\n", session.poses().size(),
-             session.cells_covered(), capture::kCoverageCells,
-             session.has_gyro() ? fmt::format(", rotation about x/y/z {:.0f}/{:.0f}/{:.0f} deg",
-                                              session.rotation_deg()[0], session.rotation_deg()[1],
-                                              session.rotation_deg()[2])
-                                : std::string());
-  if (!dropped_tail.empty())
-    fmt::print(
-        "record: the last {} bytes, a line still arriving when recording stopped, are not "
-        "saved\n",
-        dropped_tail.size());
-  if (completion.complete) {
-    fmt::print("record: protocol complete\n");
-  } else {
-    fmt::print("record: protocol incomplete; missing: {}\n", fmt::join(completion.missing, "; "));
-  }
-  std::fflush(stdout);
+  Capture cap(a, src, source, out, so, po, show, enter_ends);
+  const End end = cap.read_until_end(timeout_s);
+  cap.finish_last_line(end);
+  const capture::Completion completion = cap.print_summary(end);
   ::fsync(out);
 
   if (!completion.complete && end != End::kEnter)
     throw DataError(fmt::format(
         "the recording ended before the protocol was complete (missing: {}); all {} lines "
         "received are in {}; `plumb calibrate {}` tries anyway",
-        fmt::join(completion.missing, "; "), parser.lines(), a.output, a.output));
+        fmt::join(completion.missing, "; "), cap.lines(), a.output, a.output));
   calibrate_recording(a, cal_path);
 }
 
