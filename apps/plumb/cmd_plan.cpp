@@ -16,26 +16,23 @@
 namespace plumb::cli {
 namespace {
 
+// The flags bind to the plan options; the noise densities are given in the units flags name
+// and converted when the plan is made.
 struct PlanArgs {
-  int poses = 24;
-  double hold_s = 3, still_start_s = 0, rate_hz = 100;
-  double acc_noise = 150e-6;
+  plan::AccelPlanOptions accel;
+  plan::GyroPlanOptions gyro;
+  double acc_noise = 150e-6;  // a typical MEMS part, g/sqrt(Hz); the library has no default
   std::string units = "g";
   std::string directions;
   double gyro_noise = 0;  // 0: no gyroscope part
   std::string gyro_units = "rad/s";
-  double move_s = 2;
-  std::string gyro_bias = "still";
-  std::string acc_model = "seed9";
 };
 
 void print_gyro(const PlanArgs& a, const plan::AccelPlanOptions& protocol) {
-  plan::GyroPlanOptions o;
+  plan::GyroPlanOptions o = a.gyro;
   o.protocol = protocol;
   const double to_rad = a.gyro_units == "deg/s" ? 1.0 / kDegPerRad : 1.0;
   o.gyro_noise_density = a.gyro_noise * to_rad;
-  o.move_s = a.move_s;
-  o.fit_bias = a.gyro_bias == "fit";
   std::string why;
   if (!o.IsValid(&why)) throw CLI::ValidationError("plan", why);
   const plan::GyroPlan plan = plan::plan_gyro(o);
@@ -44,7 +41,7 @@ void print_gyro(const PlanArgs& a, const plan::AccelPlanOptions& protocol) {
   fmt::print("motions:  {} ({}), move {:g} s ({:.3g} s integrated); bias: {}\n", plan.motions,
              a.directions.empty() ? "shortest rotations between the cube's orientations"
                                   : "shortest rotations between the directions",
-             a.move_s, plan.integrated_s,
+             a.gyro.move_s, plan.integrated_s,
              o.fit_bias ? "fitted with the motions (--gyro-bias fit)" : "the still start's mean");
   fmt::print(
       "noise:    {:.4g} {}/sqrt(Hz) -> {:.4g} mrad of angle random walk per motion; {:.4g} mrad "
@@ -69,14 +66,9 @@ void print_gyro(const PlanArgs& a, const plan::AccelPlanOptions& protocol) {
 }
 
 void run(const PlanArgs& a) {
-  plan::AccelPlanOptions o;
-  o.poses = a.poses;
-  o.hold_s = a.hold_s;
-  o.still_start_s = a.still_start_s;
-  o.rate_hz = a.rate_hz;
+  plan::AccelPlanOptions o = a.accel;
   o.accel_noise_density = a.acc_noise;
   o.gravity = a.units == "g" ? 1.0 : kStandardGravity;
-  o.model = *models::parse_accel_model_kind(a.acc_model);  // checked by CLI11
   if (!a.directions.empty()) {
     o.directions = plan::parse_plan_directions(
         io::read_text_file(a.directions, io::kMaxSmallFileBytes, "a list of directions"),
@@ -91,9 +83,9 @@ void run(const PlanArgs& a) {
   fmt::print(
       "protocol: {} poses ({} distinct orientations, {}), hold {:g} s ({:.3g} s kept){}, "
       "{:g} Hz\n",
-      a.poses, plan.distinct_orientations,
-      a.directions.empty() ? "cube faces, corners, edges" : a.directions, a.hold_s, plan.kept_s,
-      a.still_start_s > 0 ? fmt::format(", still start {:g} s", a.still_start_s) : "", a.rate_hz);
+      o.poses, plan.distinct_orientations,
+      a.directions.empty() ? "cube faces, corners, edges" : a.directions, o.hold_s, plan.kept_s,
+      o.still_start_s > 0 ? fmt::format(", still start {:g} s", o.still_start_s) : "", o.rate_hz);
   fmt::print("noise:    {:.4g} {}/sqrt(Hz) -> {:.4g} {} per pose mean; {:.0f} s of still data\n",
              a.acc_noise, u, plan.sigma_pose, u, plan.recording_s);
   fmt::print(
@@ -134,20 +126,20 @@ void add_plan(CLI::App& app) {
       "plan",
       "Expected 1-sigma of each accelerometer (and with --gyro-noise, gyroscope) parameter for a "
       "protocol, before recording it (from the fits' own information at the nominal model)");
-  sub->add_option("--poses", a->poses, "Still poses, the still start included")
+  sub->add_option("--poses", a->accel.poses, "Still poses, the still start included")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  sub->add_option("--hold", a->hold_s,
+  sub->add_option("--hold", a->accel.hold_s,
                   "Time each pose is held still [s]; the static detector keeps 1.2 s less (its 1 s "
                   "window and 0.1 s trims)")
       ->capture_default_str()
       ->check(positive());
-  sub->add_option("--still-start", a->still_start_s,
+  sub->add_option("--still-start", a->accel.still_start_s,
                   "Still start, the first pose [s]; 0: as long as the others (the fit counts "
                   "at most twice the median pose)")
       ->capture_default_str()
       ->check(non_negative());
-  sub->add_option("--rate", a->rate_hz, "Sample rate [Hz]")
+  sub->add_option("--rate", a->accel.rate_hz, "Sample rate [Hz]")
       ->capture_default_str()
       ->check(positive());
   sub->add_option("--accel-noise", a->acc_noise,
@@ -162,11 +154,14 @@ void add_plan(CLI::App& app) {
                   "File of gravity directions in the sensor frame, 'x y z' a line, cycled to "
                   "--poses; default: the 6 faces, 8 corners and 12 edges of a cube")
       ->check(CLI::ExistingFile);
-  sub->add_option("--acc-model", a->acc_model,
-                  "Plan for an extended accelerometer model too: seed9, quadratic or asymmetric "
-                  "(its extra terms' 1-sigma)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"seed9", "quadratic", "asymmetric", "temperature"}));
+  add_choice(*sub, "--acc-model", a->accel.model,
+             std::vector<std::pair<std::string, models::AccelModelKind>>{
+                 {"seed9", models::AccelModelKind::kSeed9},
+                 {"quadratic", models::AccelModelKind::kQuadratic},
+                 {"asymmetric", models::AccelModelKind::kAsymmetric},
+                 {"temperature", models::AccelModelKind::kTemperature}},
+             "Plan for an extended accelerometer model too: seed9, quadratic or asymmetric "
+             "(its extra terms' 1-sigma)");
   sub->add_option("--gyro-noise", a->gyro_noise,
                   "Gyroscope white noise density [--gyro-units/sqrt(Hz)] (the angle random walk; "
                   "plumb noise measures it): adds the gyroscope's expected 1-sigma")
@@ -175,16 +170,15 @@ void add_plan(CLI::App& app) {
                   "Units of the gyro noise density and the gyro bias sigmas")
       ->capture_default_str()
       ->check(CLI::IsMember({"rad/s", "deg/s"}));
-  sub->add_option("--move", a->move_s,
+  sub->add_option("--move", a->gyro.move_s,
                   "Time each rotation between poses takes [s]; the gyro is integrated 1.2 s "
                   "longer (the detector's losses at both pose ends)")
       ->capture_default_str()
       ->check(positive());
-  sub->add_option("--gyro-bias", a->gyro_bias,
-                  "Gyro bias as calibrate will take it: 'still' (mean of the still start) or "
-                  "'fit' (refined with the motions)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"still", "fit"}));
+  add_choice(*sub, "--gyro-bias", a->gyro.fit_bias,
+             std::vector<std::pair<std::string, bool>>{{"still", false}, {"fit", true}},
+             "Gyro bias as calibrate will take it: 'still' (mean of the still start) or "
+             "'fit' (refined with the motions)");
   sub->callback([a] { run(*a); });
 }
 

@@ -96,8 +96,8 @@ void run(const SimulateArgs& a) {
   if (!a.truth.empty()) {
     models::ImuCalibration truth;
     truth.generator = fmt::format("plumb {} simulate --seed {}", PLUMB_VERSION, a.seed);
-    truth.accelerometer = models::AccelBlock{acc, std::nullopt, std::nullopt};
-    truth.gyroscope = models::GyroBlock{gyr, std::nullopt, std::nullopt};
+    truth.accelerometer.emplace().model = acc;
+    truth.gyroscope.emplace().model = gyr;
     io::write_file_atomic(a.truth, io::to_yaml(truth), {a.output});
     note(a.quiet, fmt::format("wrote {} (the true models)", a.truth));
   }

@@ -126,7 +126,8 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
   r.accel = accel_stage(log, options, r.accel_given);
   if (r.accel) append(r.notes, r.accel->notes);
   if (log.has_gyro() && options.calibrate_gyro && !options.calibrate_accel)
-    r.notes.push_back(
+    // emplace_back: push_back of a literal trips a false -Warray-bounds in GCC 12.
+    r.notes.emplace_back(
         "gyroscope: not calibrated (its fit needs the accelerometer's gravity directions)");
   if (log.has_gyro() && options.calibrate_gyro && r.accel) {
     r.gyro = calibrate_gyro(log, *r.accel, options.gyro);
