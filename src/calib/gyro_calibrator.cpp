@@ -495,86 +495,96 @@ GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& ac
 }
 
 namespace {
-GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
-                                  const GyroCalibrationOptions& options) {
-  require_valid(options, "gyroscope options");
-  if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
-  GyroCalibration out;
+
+using Matrix9 = Eigen::Matrix<double, 9, 1>;
+
+// The units of the raw rates: the options', else the log's, else counts (noted: the scale is
+// then found from the data).
+GyroUnits gyro_input_units(const io::ImuLog& log, const GyroCalibrationOptions& options,
+                           std::vector<std::string>& notes) {
   const GyroUnits in_units = options.input_units ? *options.input_units
                              : log.gyro_units    ? *log.gyro_units
                                                  : GyroUnits::kCounts;
   if (!options.input_units && !log.gyro_units)
-    out.notes.push_back("gyroscope units: treated as counts (scale found from the data)");
+    notes.push_back("gyroscope units: treated as counts (scale found from the data)");
+  return in_units;
+}
 
-  // Bias: the mean of the still start.
-  const auto& ss = accel.still_start.range;
-  Eigen::Vector3d bias = Eigen::Vector3d::Zero();
-  for (std::size_t i = ss.begin; i < ss.end; ++i) bias += log.gyro_raw[i];
-  bias /= static_cast<double>(ss.size());
-  Eigen::Vector3d bias_sigma = Eigen::Vector3d::Zero();
+// The gyro bias [raw units] and its 1-sigma, as the fit holds them (unless it refines them).
+struct BiasEstimate {
+  Eigen::Vector3d value = Eigen::Vector3d::Zero();
+  Eigen::Vector3d sigma = Eigen::Vector3d::Zero();
+};
+
+// Bias: the mean of the still start.
+BiasEstimate still_start_bias(const io::ImuLog& log, const detect::SampleRange& ss) {
+  BiasEstimate bias;
+  for (std::size_t i = ss.begin; i < ss.end; ++i) bias.value += log.gyro_raw[i];
+  bias.value /= static_cast<double>(ss.size());
   for (std::size_t i = ss.begin; i < ss.end; ++i)
-    bias_sigma += (log.gyro_raw[i] - bias).cwiseAbs2();
-  bias_sigma = (bias_sigma / static_cast<double>(ss.size() * ss.size())).cwiseSqrt();
+    bias.sigma += (log.gyro_raw[i] - bias.value).cwiseAbs2();
+  bias.sigma = (bias.sigma / static_cast<double>(ss.size() * ss.size())).cwiseSqrt();
+  return bias;
+}
 
-  const models::AccelModel& am = accel.fit.model;
-  // Gravity directions at the accelerometer's temperature (a temperature model's bias drift
-  // turns them by milliradians over a warm-up).
-  const AccelToFrameAt to_frame = [&am](const Eigen::Vector3d& raw, double temp_c) {
-    return am.apply(raw, temp_c);
-  };
-  const double frame_to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
-  const auto mps2 = [&am, frame_to_mps2](const Eigen::Vector3d& raw, double temp_c) {
-    return Eigen::Vector3d(am.apply(raw, temp_c) * frame_to_mps2);
-  };
+// The g-sensitive model: the bias and H from the still poses' rates, and the correction that
+// takes H·a out of every rate. Refused when the poses leave H undetermined.
+void model_g_sensitivity(const PoseRateFit& pr, std::size_t poses, const AccelToFrameAt& mps2,
+                         BiasEstimate& bias, std::optional<RateCorrection>& correction) {
+  if (!pr.determined)
+    throw DataError(fmt::format(
+        "the g-sensitive gyroscope model needs still poses with gravity along every axis "
+        "({} poses, {}): hold each axis up and down at least once",
+        poses, pr.poses < 5 ? "fewer than 5" : "gravity spans fewer than 3 axes"));
+  bias.value = pr.b;
+  bias.sigma = pr.b_sigma;
+  correction = RateCorrection{pr.H, mps2};
+}
 
-  // g-sensitivity: the still poses' mean rates against gravity. Always looked at (a gyro that
-  // reads differently in every orientation is worth a warning); modelled on request.
-  const PoseRateFit pr = fit_pose_rates(accel.poses, mps2);
-  std::optional<RateCorrection> correction;
-  if (options.g_sensitive) {
-    if (!pr.determined)
-      throw DataError(fmt::format(
-          "the g-sensitive gyroscope model needs still poses with gravity along every axis "
-          "({} poses, {}): hold each axis up and down at least once",
-          accel.poses.size(), pr.poses < 5 ? "fewer than 5" : "gravity spans fewer than 3 axes"));
-    bias = pr.b;
-    bias_sigma = pr.b_sigma;
-    correction = RateCorrection{pr.H, mps2};
-  }
-  const auto line =
-      bias_temperature_line(log, ss, accel.poses, correction ? &*correction : nullptr);
-  if (options.bias_temperature) {
-    if (!log.has_temp())
-      throw about(log.source,
-                  DataError("a gyroscope bias that follows the temperature needs a temperature "
-                            "column",
-                            Remedy::kGiveTemperature));
-    if (!line || line->span_c < options.min_temp_span_k)
-      throw about(log.source,
-                  DataError(fmt::format(
-                      "the still intervals span only {:.2f} K; a gyroscope bias that follows the "
-                      "temperature needs {:g} K or more: start recording cold and let the sensor "
-                      "warm up",
-                      line ? line->span_c : 0.0, options.min_temp_span_k)));
-    if (!correction) correction = RateCorrection{Eigen::Matrix3d::Zero(), mps2};
-    correction->beta = line->slope;
-    correction->ref_temp_c = line->ref_temp_c;
-    // The bias at the reference: the line's, the g-sensitive part already out of its points.
-    bias = line->bias_at_ref;
-    bias_sigma = line->bias_sigma;
-  }
-  std::vector<Motion> motions =
-      make_motions(log, accel.poses, to_frame, correction ? &*correction : nullptr);
-  auto used_count = [&] {
-    return static_cast<std::size_t>(
-        std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.info.used; }));
-  };
+// The bias linear in temperature: the line's slope joins the correction (every rate is
+// corrected at its own temperature) and the bias is the line's at its reference. Refused
+// without a temperature column or when the still intervals span too little temperature.
+void model_bias_temperature(const io::ImuLog& log, const std::optional<BiasTemperatureLine>& line,
+                            const GyroCalibrationOptions& options, const AccelToFrameAt& mps2,
+                            BiasEstimate& bias, std::optional<RateCorrection>& correction) {
+  if (!log.has_temp())
+    throw about(log.source,
+                DataError("a gyroscope bias that follows the temperature needs a temperature "
+                          "column",
+                          Remedy::kGiveTemperature));
+  if (!line || line->span_c < options.min_temp_span_k)
+    throw about(log.source,
+                DataError(fmt::format(
+                    "the still intervals span only {:.2f} K; a gyroscope bias that follows the "
+                    "temperature needs {:g} K or more: start recording cold and let the sensor "
+                    "warm up",
+                    line ? line->span_c : 0.0, options.min_temp_span_k)));
+  if (!correction) correction = RateCorrection{Eigen::Matrix3d::Zero(), mps2};
+  correction->beta = line->slope;
+  correction->ref_temp_c = line->ref_temp_c;
+  // The bias at the reference: the line's, the g-sensitive part already out of its points.
+  bias.value = line->bias_at_ref;
+  bias.sigma = line->bias_sigma;
+}
+
+// How many motions the fit uses.
+std::size_t used_count(const std::vector<Motion>& motions) {
+  return static_cast<std::size_t>(
+      std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.info.used; }));
+}
+
+// The warning for a motion left out, before the fit or as an outlier.
+std::string left_out_warning(const MotionResidual& info) {
+  return fmt::format("motion {} -> {} ({:.1f}-{:.1f} s) left out: {}", info.from_pose + 1,
+                     info.to_pose + 1, info.t_begin_s, info.t_end_s, info.left_out_because);
+}
+
+// A warning for every motion left out before the fit; refused with fewer than 4 usable.
+void check_usable_motions(const std::vector<Motion>& motions, std::size_t poses,
+                          std::vector<std::string>& warnings) {
   for (const auto& m : motions)
-    if (!m.info.used)
-      out.warnings.push_back(fmt::format("motion {} -> {} ({:.1f}-{:.1f} s) left out: {}",
-                                         m.info.from_pose + 1, m.info.to_pose + 1, m.info.t_begin_s,
-                                         m.info.t_end_s, m.info.left_out_because));
-  if (used_count() < 4) {
+    if (!m.info.used) warnings.push_back(left_out_warning(m.info));
+  if (used_count(motions) < 4) {
     std::string why;
     for (const auto& m : motions)
       if (!m.info.used)
@@ -583,21 +593,24 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     throw DataError(fmt::format(
         "only {} usable motions between {} still poses; need at least 4 (12 or more for a firm "
         "gyroscope fit): rotate the sensor between every pose, within the gyro's range{}",
-        used_count(), accel.poses.size(), why));
+        used_count(motions), poses, why));
   }
+}
 
-  // Start: M = s·diag(signs) in rad/s per input unit, s over ten decades, signs all eight.
-  Eigen::Matrix<double, 9, 1> best_M = Eigen::Matrix<double, 9, 1>::Zero();
+// M = s·diag(signs), in rad/s per input unit.
+Matrix9 scaled_signs(double s, const Eigen::Vector3d& sg) {
+  Matrix9 M = Matrix9::Zero();
+  M[0] = s * sg[0];
+  M[4] = s * sg[1];
+  M[8] = s * sg[2];
+  return M;
+}
+
+// Start: M = s·diag(signs) in rad/s per input unit, s over ten decades, signs all eight.
+Matrix9 initial_matrix(const std::vector<Motion>& motions, const Eigen::Vector3d& bias) {
   double best_cost = std::numeric_limits<double>::infinity();
   Eigen::Vector3d best_signs = Eigen::Vector3d::Ones();
   double best_s = 1.0;
-  auto M_of = [](double s, const Eigen::Vector3d& sg) {
-    Eigen::Matrix<double, 9, 1> M = Eigen::Matrix<double, 9, 1>::Zero();
-    M[0] = s * sg[0];
-    M[4] = s * sg[1];
-    M[8] = s * sg[2];
-    return M;
-  };
   // The coarse search looks at a dozen motions; the refinement and the fit at all of them.
   std::vector<Motion> probe;
   for (const auto& m : motions)
@@ -606,7 +619,7 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     const Eigen::Vector3d sg((code & 1) ? -1 : 1, (code & 2) ? -1 : 1, (code & 4) ? -1 : 1);
     for (double e = -7; e <= 3; e += 0.25) {
       const double s = std::pow(10.0, e);
-      const double c = total_cost(probe, M_of(s, sg), bias);
+      const double c = total_cost(probe, scaled_signs(s, sg), bias);
       if (c < best_cost) {
         best_cost = c;
         best_signs = sg;
@@ -619,36 +632,50 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     const double gr = (std::sqrt(5.0) - 1) / 2;
     for (int it = 0; it < 25; ++it) {
       const double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
-      if (total_cost(motions, M_of(std::pow(10.0, c1), best_signs), bias) <
-          total_cost(motions, M_of(std::pow(10.0, c2), best_signs), bias))
+      if (total_cost(motions, scaled_signs(std::pow(10.0, c1), best_signs), bias) <
+          total_cost(motions, scaled_signs(std::pow(10.0, c2), best_signs), bias))
         b = c2;
       else
         a = c1;
     }
     best_s = std::pow(10.0, 0.5 * (a + b));
   }
-  best_M = M_of(best_s, best_signs);
+  return scaled_signs(best_s, best_signs);
+}
 
-  const double unit = options.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0;
-  auto model_of = [&](const Eigen::Matrix<double, 9, 1>& Mrad, const Eigen::Vector3d& b) {
+// A gyro model in the output units from M in rad/s per input unit and the bias.
+struct ModelOf {
+  double unit;  // output units per rad/s
+  GyroUnits input_units, output_units;
+  GyroModel operator()(const Matrix9& Mrad, const Eigen::Vector3d& b) const {
     GyroModel m;
     m.bias = b;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) m.matrix(r, c) = Mrad[3 * r + c] * unit;
-    m.input_units = in_units;
-    m.output_units = options.output_units;
+    m.input_units = input_units;
+    m.output_units = output_units;
     return m;
-  };
+  }
+};
+
+// Sets out.initial (the scale-and-signs start) and returns the "before" model: the start, or
+// the identity when the raw rates are in physical units.
+GyroModel start_models(const ModelOf& model_of, const Matrix9& best_M, const Eigen::Vector3d& bias,
+                       GyroCalibration& out) {
   out.initial = model_of(best_M, bias);
   GyroModel before = out.initial;
   out.before_model = "scale only";
-  if (in_units != GyroUnits::kCounts) {
-    const double f = gyro_factor(in_units, GyroUnits::kRadPerSecond);
-    before = model_of(M_of(f, Eigen::Vector3d::Ones()), bias);
+  if (model_of.input_units != GyroUnits::kCounts) {
+    const double f = gyro_factor(model_of.input_units, GyroUnits::kRadPerSecond);
+    before = model_of(scaled_signs(f, Eigen::Vector3d::Ones()), bias);
     out.before_model = "identity";
   }
+  return before;
+}
 
-  // Excitation: how much the motions turn about each axis.
+// Excitation: how much the motions turn about each axis.
+void warn_weak_excitation(const std::vector<Motion>& motions, const Matrix9& best_M,
+                          const Eigen::Vector3d& bias, std::vector<std::string>& warnings) {
   Eigen::Vector3d turned = Eigen::Vector3d::Zero();
   for (const auto& m : motions) {
     if (!m.info.used) continue;
@@ -660,17 +687,29 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
   }
   for (int k = 0; k < 3; ++k)
     if (turned[k] < 0.15 * turned.maxCoeff())
-      out.warnings.push_back(fmt::format(
+      warnings.push_back(fmt::format(
           "the motions turn little about the {} axis ({:.0f} deg in all, against {:.0f} deg about "
           "the most turned axis): the gyroscope's {} column is weakly determined; add rotations "
           "about {}",
           "xyz"[k], turned[k] * kDegPerRad, turned.maxCoeff() * kDegPerRad, "xyz"[k], "xyz"[k]));
+}
 
-  // Levenberg–Marquardt, then once more without outlying motions.
-  Eigen::Matrix<double, 9, 1> M = best_M;
-  Eigen::Vector3d b = bias;
-  ceres::Solver::Summary summary;
-  auto solve = [&]() {
+// The Levenberg–Marquardt fit of M (and b) to the used motions, and its covariance: the
+// state the fit carries from its first solve to its second, once outlying motions are left
+// out.
+struct MotionFit {
+  MotionFit(const std::vector<Motion>& motions, const GyroCalibrationOptions& options,
+            const Eigen::Vector3d& bias_sigma, double unit, const Matrix9& M_start,
+            const Eigen::Vector3d& b_start)
+      : motions(motions),
+        options(options),
+        bias_sigma(bias_sigma),
+        unit(unit),
+        M(M_start),
+        b(b_start) {}
+
+  // Solves from the current M and b; adds the iterations and sets the 1-sigma in `out`.
+  void solve(GyroCalibration& out) {
     ceres::Problem problem;
     for (const auto& m : motions) {
       if (!m.info.used) continue;
@@ -684,10 +723,14 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
         detail::lm_options(options.max_iterations, {1e-14, 1e-14, 1e-14}, ceres::DENSE_QR, 2);
     ceres::Solve(so, &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
-    // Gauss–Newton covariance, scaled by the residual variance. Each motion's residual is
-    // the difference of two unit vectors, nearly perpendicular to gravity: two degrees of
-    // freedom of its three. A bias held at the still start's mean carries its own error into
-    // M: (JᵀJ)⁻¹Jᵀ·J_b·Σ_b·J_bᵀ·J(JᵀJ)⁻¹ is added (checked by GyroUncertainty.*).
+    set_sigma(problem, out);
+  }
+
+  // Gauss–Newton covariance, scaled by the residual variance. Each motion's residual is
+  // the difference of two unit vectors, nearly perpendicular to gravity: two degrees of
+  // freedom of its three. A bias held at the still start's mean carries its own error into
+  // M: (JᵀJ)⁻¹Jᵀ·J_b·Σ_b·J_bᵀ·J(JᵀJ)⁻¹ is added (checked by GyroUncertainty.*).
+  void set_sigma(ceres::Problem& problem, GyroCalibration& out) {
     if (!options.fit_bias) problem.SetParameterBlockVariable(b.data());
     ceres::Problem::EvaluateOptions eo;
     eo.parameter_blocks = {M.data(), b.data()};
@@ -715,33 +758,50 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
           for (int k = 0; k < 3; ++k) out.sigma[k] = std::sqrt(std::max(0.0, cov(9 + k, 9 + k)));
       }
     }
-  };
-  solve();
-  {
-    std::vector<double> errs;
-    for (const auto& m : motions)
-      if (m.info.used) errs.push_back(predict_error_deg(m, model_of(M, b)));
-    const double limit = std::max(2.0, options.outlier_factor * median(errs));
-    std::size_t k = 0, dropped = 0;
-    for (auto& m : motions) {
-      if (!m.info.used) continue;
-      if (errs[k++] > limit && used_count() > 6) {
-        m.info.used = false;
-        m.info.left_out_because = fmt::format(
-            "residual {:.2f} deg, over {:.2f} deg (bumped, or too fast?)", errs[k - 1], limit);
-        out.warnings.push_back(fmt::format(
-            "motion {} -> {} ({:.1f}-{:.1f} s) left out: {}", m.info.from_pose + 1,
-            m.info.to_pose + 1, m.info.t_begin_s, m.info.t_end_s, m.info.left_out_because));
-        ++dropped;
-      }
-    }
-    if (dropped > 0) solve();
   }
-  out.converged = summary.termination_type == ceres::CONVERGENCE;
-  out.message = summary.message;
-  if (!M.allFinite())
+
+  const std::vector<Motion>& motions;
+  const GyroCalibrationOptions& options;
+  const Eigen::Vector3d& bias_sigma;
+  const double unit;  // output units per rad/s
+  Matrix9 M;
+  Eigen::Vector3d b;
+  ceres::Solver::Summary summary;
+};
+
+// Leaves out the motions whose residual under `model` exceeds outlier_factor times the median
+// (and 2 deg), while more than 6 remain, each with a warning; returns how many.
+std::size_t drop_outlying_motions(std::vector<Motion>& motions, const GyroModel& model,
+                                  const GyroCalibrationOptions& options,
+                                  std::vector<std::string>& warnings) {
+  std::vector<double> errs;
+  for (const auto& m : motions)
+    if (m.info.used) errs.push_back(predict_error_deg(m, model));
+  const double limit = std::max(2.0, options.outlier_factor * median(errs));
+  std::size_t k = 0, dropped = 0;
+  for (auto& m : motions) {
+    if (!m.info.used) continue;
+    if (errs[k++] > limit && used_count(motions) > 6) {
+      m.info.used = false;
+      m.info.left_out_because = fmt::format(
+          "residual {:.2f} deg, over {:.2f} deg (bumped, or too fast?)", errs[k - 1], limit);
+      warnings.push_back(left_out_warning(m.info));
+      ++dropped;
+    }
+  }
+  return dropped;
+}
+
+// The fitted model, with what was found outside the motion fit: the bias line's slope (and
+// its bias sigma when the bias was not refined) and the g-sensitivity G = M·H.
+void set_fitted_model(const MotionFit& fit, const ModelOf& model_of,
+                      const std::optional<BiasTemperatureLine>& line, const PoseRateFit& pr,
+                      bool corrected, const GyroCalibrationOptions& options, GyroCalibration& out) {
+  out.converged = fit.summary.termination_type == ceres::CONVERGENCE;
+  out.message = fit.summary.message;
+  if (!fit.M.allFinite())
     throw DataError("the gyroscope fit diverged; the motions do not determine it");
-  out.model = model_of(M, b);
+  out.model = model_of(fit.M, fit.b);
   out.bias_fitted = options.fit_bias;
   if (options.bias_temperature) {
     out.model.bias_temp = line->slope;
@@ -749,7 +809,7 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
     out.bias_temp_sigma = line->slope_sigma;
     if (!options.fit_bias) out.sigma.head<3>() = line->bias_sigma;
   }
-  if (correction && options.g_sensitive) {
+  if (corrected && options.g_sensitive) {
     out.model.g_sensitivity = out.model.matrix * pr.H;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
@@ -757,37 +817,47 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
             out.model.matrix.row(r).cwiseAbs2().dot(pr.H_sigma.col(c).cwiseAbs2());
     out.g_sensitivity_sigma = out.g_sensitivity_sigma.cwiseSqrt();
   }
-  {  // The evidence on g-sensitivity, in output units (the scale is known now).
-    const double to_out = out.model.matrix.diagonal().cwiseAbs().mean();
-    const double n = static_cast<double>(pr.poses);
-    GyroCalibration::PoseRates p;
-    p.poses = pr.poses;
-    p.spread_constant = std::sqrt(pr.ss_constant / std::max(1.0, 3 * n)) * to_out;
-    if (pr.determined) {
-      p.spread_linear = std::sqrt(pr.ss_linear / std::max(1.0, 3 * n)) * to_out;
-      const double dof = 3 * n - 12;
-      if (dof > 0 && pr.ss_linear > 0)
-        p.f_statistic = ((pr.ss_constant - pr.ss_linear) / 9) / (pr.ss_linear / dof);
-    }
-    out.pose_rates = p;
-    // F(9, 3n−12) beyond 10 is far past chance (its 99.9 % point is below 4 for 30 poses);
-    // flag it when g explains most of the spread, so the effect is worth modelling.
-    if (!options.g_sensitive && pr.determined && p.f_statistic > 10 &&
-        p.spread_linear < 0.5 * p.spread_constant)
-      out.warnings.push_back(fmt::format(
-          "the gyroscope's still-pose means vary with orientation ({:.3g} {} RMS across {} poses, "
-          "{:.3g} {} once a g-sensitivity is taken out): the gyro looks g-sensitive; the "
-          "g-sensitive model takes it out",
-          p.spread_constant, to_string(options.output_units), p.poses, p.spread_linear,
-          to_string(options.output_units)));
+}
+
+// The evidence on g-sensitivity, in output units (the scale is known now).
+void report_pose_rates(const PoseRateFit& pr, const GyroCalibrationOptions& options,
+                       GyroCalibration& out) {
+  const double to_out = out.model.matrix.diagonal().cwiseAbs().mean();
+  const double n = static_cast<double>(pr.poses);
+  GyroCalibration::PoseRates p;
+  p.poses = pr.poses;
+  p.spread_constant = std::sqrt(pr.ss_constant / std::max(1.0, 3 * n)) * to_out;
+  if (pr.determined) {
+    p.spread_linear = std::sqrt(pr.ss_linear / std::max(1.0, 3 * n)) * to_out;
+    const double dof = 3 * n - 12;
+    if (dof > 0 && pr.ss_linear > 0)
+      p.f_statistic = ((pr.ss_constant - pr.ss_linear) / 9) / (pr.ss_linear / dof);
   }
+  out.pose_rates = p;
+  // F(9, 3n−12) beyond 10 is far past chance (its 99.9 % point is below 4 for 30 poses);
+  // flag it when g explains most of the spread, so the effect is worth modelling.
+  if (!options.g_sensitive && pr.determined && p.f_statistic > 10 &&
+      p.spread_linear < 0.5 * p.spread_constant)
+    out.warnings.push_back(fmt::format(
+        "the gyroscope's still-pose means vary with orientation ({:.3g} {} RMS across {} poses, "
+        "{:.3g} {} once a g-sensitivity is taken out): the gyro looks g-sensitive; the "
+        "g-sensitive model takes it out",
+        p.spread_constant, to_string(options.output_units), p.poses, p.spread_linear,
+        to_string(options.output_units)));
+}
+
+// Every motion's gravity-prediction error before and after and its rotation into out.motions,
+// and the RMS errors over the used motions.
+void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& poses,
+                   const AccelToFrameAt& to_frame, bool corrected, const GyroModel& before,
+                   std::vector<Motion>& motions, GyroCalibration& out) {
   // The "before" figure is of the plain scale-only model on the rates as read.
   const std::vector<Motion> plain =
-      correction ? make_motions(log, accel.poses, to_frame) : std::vector<Motion>{};
+      corrected ? make_motions(log, poses, to_frame) : std::vector<Motion>{};
   std::vector<double> before_err, after_err;
   for (std::size_t i = 0; i < motions.size(); ++i) {
     auto& m = motions[i];
-    m.info.residual_before_deg = predict_error_deg(correction ? plain[i] : m, before);
+    m.info.residual_before_deg = predict_error_deg(corrected ? plain[i] : m, before);
     m.info.residual_after_deg = predict_error_deg(m, out.model);
     m.info.rotation_deg = rotation_deg(m, out.model);
     if (m.info.used) {
@@ -799,8 +869,56 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
   out.motions_used = after_err.size();
   out.rms_before_deg = rms(before_err);
   out.rms_after_deg = rms(after_err);
+}
+
+GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
+                                  const GyroCalibrationOptions& options) {
+  require_valid(options, "gyroscope options");
+  if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
+  GyroCalibration out;
+  const GyroUnits in_units = gyro_input_units(log, options, out.notes);
+  const auto& ss = accel.still_start.range;
+  BiasEstimate bias = still_start_bias(log, ss);
+
+  const models::AccelModel& am = accel.fit.model;
+  // Gravity directions at the accelerometer's temperature (a temperature model's bias drift
+  // turns them by milliradians over a warm-up).
+  const AccelToFrameAt to_frame = [&am](const Eigen::Vector3d& raw, double temp_c) {
+    return am.apply(raw, temp_c);
+  };
+  const double frame_to_mps2 = accel_factor(am.output_units, AccelUnits::kMetersPerSecond2);
+  const auto mps2 = [&am, frame_to_mps2](const Eigen::Vector3d& raw, double temp_c) {
+    return Eigen::Vector3d(am.apply(raw, temp_c) * frame_to_mps2);
+  };
+
+  // g-sensitivity: the still poses' mean rates against gravity. Always looked at (a gyro that
+  // reads differently in every orientation is worth a warning); modelled on request.
+  const PoseRateFit pr = fit_pose_rates(accel.poses, mps2);
+  std::optional<RateCorrection> correction;
+  if (options.g_sensitive) model_g_sensitivity(pr, accel.poses.size(), mps2, bias, correction);
+  const auto line =
+      bias_temperature_line(log, ss, accel.poses, correction ? &*correction : nullptr);
+  if (options.bias_temperature) model_bias_temperature(log, line, options, mps2, bias, correction);
+  std::vector<Motion> motions =
+      make_motions(log, accel.poses, to_frame, correction ? &*correction : nullptr);
+  check_usable_motions(motions, accel.poses.size(), out.warnings);
+
+  const Matrix9 best_M = initial_matrix(motions, bias.value);
+  const ModelOf model_of{options.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0,
+                         in_units, options.output_units};
+  const GyroModel before = start_models(model_of, best_M, bias.value, out);
+  warn_weak_excitation(motions, best_M, bias.value, out.warnings);
+
+  // Levenberg–Marquardt, then once more without outlying motions.
+  MotionFit fit(motions, options, bias.sigma, model_of.unit, best_M, bias.value);
+  fit.solve(out);
+  if (drop_outlying_motions(motions, model_of(fit.M, fit.b), options, out.warnings) > 0)
+    fit.solve(out);
+  set_fitted_model(fit, model_of, line, pr, correction.has_value(), options, out);
+  report_pose_rates(pr, options, out);
+  score_motions(log, accel.poses, to_frame, correction.has_value(), before, motions, out);
   if (!out.converged)
-    out.warnings.push_back("the gyroscope fit did not converge: " + summary.message);
+    out.warnings.push_back("the gyroscope fit did not converge: " + fit.summary.message);
   if (out.motions_used < 12)
     out.warnings.push_back(fmt::format(
         "only {} motions for 9 parameters; 20 or more rotations about varied axes are better",
