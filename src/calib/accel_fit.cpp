@@ -113,23 +113,12 @@ std::string AccelFitSummary::BriefReport() const {
                      converged ? "converged" : "NOT converged", iterations);
 }
 
-AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
-                          const AccelFitOptions& options) {
-  require_valid(options, "accelerometer fit options");
-  const double g = options.gravity_or_default();
-  const std::size_t n = poses.size();
-  AccelFitSummary s;
-  s.gravity = g;
-  if (n < options.min_poses)
-    throw DataError(fmt::format(
-        "only {} static pose{} found; need at least {}; hold each pose still for 2 s or more "
-        "and spread the poses over all directions",
-        n, n == 1 ? "" : "s", options.min_poses));
+namespace {
 
-  std::vector<Eigen::Vector3d> means(n);
-  for (std::size_t i = 0; i < n; ++i) means[i] = poses[i].accel_mean_raw;
-
-  // Closed-form start: a general ellipsoid, else an axis-aligned one, else a sphere.
+// Closed-form start: a general ellipsoid, else an axis-aligned one, else a sphere.
+models::AccelModel closed_form_start(const std::vector<Eigen::Vector3d>& means, double g,
+                                     const AccelFitOptions& options, AccelFitSummary& s) {
+  const std::size_t n = means.size();
   std::optional<models::AccelModel> init;
   if (auto e = fit_ellipsoid_general(means)) {
     init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
@@ -152,12 +141,16 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
         "the {} pose means do not lie on any ellipsoid; the poses are too few or too alike "
         "(spread them over all directions)",
         n));
-  s.initial = *init;
+  return *init;
+}
 
-  // Coverage: the gravity direction of each pose under the start model.
+// Coverage: the gravity direction of each pose under the start model. Sets
+// s.missing_orientations.
+void find_missing_orientations(const std::vector<Eigen::Vector3d>& means,
+                               const models::AccelModel& init, AccelFitSummary& s) {
   std::array<double, 6> best{-1, -1, -1, -1, -1, -1};
   for (const auto& m : means) {
-    const Eigen::Vector3d u = init->apply(m, kNoTemperature).normalized();
+    const Eigen::Vector3d u = init.apply(m, kNoTemperature).normalized();
     for (int k = 0; k < 3; ++k) {
       best[2 * k] = std::max(best[2 * k], u[k]);
       best[2 * k + 1] = std::max(best[2 * k + 1], -u[k]);
@@ -167,30 +160,46 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
     for (int sgn : {+1, -1})
       if (best[2 * k + (sgn > 0 ? 0 : 1)] < std::cos(55.0 / kDegPerRad))
         s.missing_orientations.push_back(axis_dir(k, sgn));
-  // Distinct orientations: an ellipsoid needs 9 different points, not 9 repeats of 6.
-  {
-    std::vector<Eigen::Vector3d> reps;
-    const double cmax = std::cos(options.distinct_angle_deg / kDegPerRad);
-    for (const auto& m : means) {
-      const Eigen::Vector3d u = init->apply(m, kNoTemperature).normalized();
-      if (std::none_of(reps.begin(), reps.end(), [&](const auto& r) { return r.dot(u) > cmax; }))
-        reps.push_back(u);
-    }
-    s.distinct_orientations = reps.size();
-    if (reps.size() < options.min_poses)
-      throw DataError(fmt::format(
-          "the {} static poses hold only {} distinct orientations ({:g} deg apart); need at "
-          "least {}; add poses in new orientations{}",
-          n, reps.size(), options.distinct_angle_deg, options.min_poses,
-          s.missing_orientations.empty()
-              ? std::string()
-              : fmt::format(", e.g. {}", fmt::join(s.missing_orientations, ", "))));
-  }
+}
 
-  // Noise of each pose's |a|: the sample covariance along the gravity direction over the
-  // sample count. Counts are capped at twice the median so a long still start does not
-  // outweigh every other pose (its mean carries slow bias drift that white noise does not).
-  // Pieces of one pose (the temperature model's still start) share that pose's capped weight.
+// Distinct orientations: an ellipsoid needs 9 different points, not 9 repeats of 6. Sets
+// s.distinct_orientations; refuses fewer than options.min_poses.
+void count_distinct_orientations(const std::vector<Eigen::Vector3d>& means,
+                                 const models::AccelModel& init, const AccelFitOptions& options,
+                                 AccelFitSummary& s) {
+  const std::size_t n = means.size();
+  std::vector<Eigen::Vector3d> reps;
+  const double cmax = std::cos(options.distinct_angle_deg / kDegPerRad);
+  for (const auto& m : means) {
+    const Eigen::Vector3d u = init.apply(m, kNoTemperature).normalized();
+    if (std::none_of(reps.begin(), reps.end(), [&](const auto& r) { return r.dot(u) > cmax; }))
+      reps.push_back(u);
+  }
+  s.distinct_orientations = reps.size();
+  if (reps.size() < options.min_poses)
+    throw DataError(fmt::format(
+        "the {} static poses hold only {} distinct orientations ({:g} deg apart); need at "
+        "least {}; add poses in new orientations{}",
+        n, reps.size(), options.distinct_angle_deg, options.min_poses,
+        s.missing_orientations.empty()
+            ? std::string()
+            : fmt::format(", e.g. {}", fmt::join(s.missing_orientations, ", "))));
+}
+
+// The noise each pose's |a| is weighted by; `uniform` when the input is noiseless.
+struct PoseWeights {
+  std::vector<double> sigma;
+  bool uniform = false;
+};
+
+// Noise of each pose's |a|: the sample covariance along the gravity direction over the
+// sample count. Counts are capped at twice the median so a long still start does not
+// outweigh every other pose (its mean carries slow bias drift that white noise does not).
+// Pieces of one pose (the temperature model's still start) share that pose's capped weight.
+PoseWeights pose_weights(const std::vector<detect::StillPose>& poses,
+                         const std::vector<Eigen::Vector3d>& means, const models::AccelModel& init,
+                         double g) {
+  const std::size_t n = poses.size();
   std::vector<std::size_t> counts(n);
   for (std::size_t i = 0; i < n; ++i) counts[i] = std::max<std::size_t>(1, poses[i].samples());
   // One group per whole pose: a pose alone, or every piece of one pose together.
@@ -209,9 +218,9 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   for (std::size_t i = 0; i < n; ++i) group_count[i] = group_total[std::min(group[i], 2 * n)];
   const double cap = 2.0 * median(whole);
   std::vector<double> sigma(n);
-  const Eigen::Matrix3d K0 = init->matrix();
+  const Eigen::Matrix3d K0 = init.matrix();
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d wh = init->apply(means[i], kNoTemperature).normalized();
+    const Eigen::Vector3d wh = init.apply(means[i], kNoTemperature).normalized();
     const Eigen::Vector3d w = K0.transpose() * wh;
     const double share = std::min(group_count[i], cap) / group_count[i];
     const double n_eff = static_cast<double>(counts[i]) * share;
@@ -220,9 +229,16 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   const double median_sigma = median(sigma);
   const bool uniform = !(median_sigma > 1e-12 * g);  // noiseless input: weigh poses alike
   for (auto& x : sigma) x = uniform ? 1.0 : std::max(x, 0.25 * median_sigma);
+  return {std::move(sigma), uniform};
+}
 
-  // Levenberg–Marquardt.
-  Params p = init->params();
+// Levenberg–Marquardt from the start `init`: sets the iterations, convergence and model of
+// `s` and returns the parameters. Refuses a diverged fit.
+Params solve_seed9(const std::vector<Eigen::Vector3d>& means, const std::vector<double>& sigma,
+                   double g, const models::AccelModel& init, const AccelFitOptions& options,
+                   AccelFitSummary& s) {
+  const std::size_t n = means.size();
+  Params p = init.params();
   ceres::Problem problem;
   for (std::size_t i = 0; i < n; ++i)
     problem.AddResidualBlock(new PoseNormCost(means[i], g, 1.0 / sigma[i]), nullptr, p.data());
@@ -235,8 +251,13 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   s.model = models::AccelModel::from_params(p, options.input_units, options.output_units);
   if (!p.allFinite() || !(s.model.scale.minCoeff() > 0))
     throw DataError("the accelerometer fit diverged; the poses do not determine the model");
+  return p;
+}
 
-  // Residuals before and after.
+// The "before" model the residuals are compared with: a sphere fit for raw counts, else the
+// identity. Sets s.before_model.
+models::AccelModel before_model(const std::vector<Eigen::Vector3d>& means, double g,
+                                const AccelFitOptions& options, AccelFitSummary& s) {
   models::AccelModel before;
   before.input_units = options.input_units;
   before.output_units = options.output_units;
@@ -250,23 +271,31 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
     s.before_model = "identity";
     before.scale.setConstant(accel_factor(options.input_units, options.output_units));
   }
-  s.before = before;
-  s.pose_sigma = sigma;
-  score_poses(s, poses);
+  return before;
+}
 
-  // Uncertainty: weighted Gauss–Newton information at the solution.
+// The weighted Jacobian d(r/σ)/dp of every pose at p, and χ² = Σ (r/σ)².
+Eigen::MatrixXd weighted_jacobian(const Params& p, const std::vector<Eigen::Vector3d>& means,
+                                  const std::vector<double>& sigma, double g, double& chi2) {
+  const std::size_t n = means.size();
   Eigen::MatrixXd J(n, 9);
-  double chi2 = 0;
+  chi2 = 0;
   for (std::size_t i = 0; i < n; ++i) {
     Row9 row;
     const double r = accel_norm_residual(p, means[i], g, &row);
     J.row(static_cast<Eigen::Index>(i)) = row / sigma[i];
     chi2 += (r / sigma[i]) * (r / sigma[i]);
   }
-  const double dof = static_cast<double>(n) - 9.0;
-  s.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
-  // Dimensionless parameters q (bias in g, relative scale, angle) and residuals in g:
-  // p = D·q, so the amplification of pose noise into q is sqrt(diag((Jqᵀ·Jq)⁻¹)).
+  return J;
+}
+
+// Dimensionless parameters q (bias in g, relative scale, angle) and residuals in g:
+// p = D·q, so the amplification of pose noise into q is sqrt(diag((Jqᵀ·Jq)⁻¹)). Sets
+// s.worst_amplification and s.weak_parameters, refuses an amplification over
+// options.max_amplification; returns whether the information is invertible.
+bool check_amplification(const Params& p, const std::vector<Eigen::Vector3d>& means, double g,
+                         const AccelFitOptions& options, AccelFitSummary& s) {
+  const std::size_t n = means.size();
   Eigen::Matrix<double, 9, 1> D;
   for (int k = 0; k < 3; ++k) {
     D[k] = g / p[3 + k];
@@ -305,12 +334,12 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
         "amplified {:.3g}x); add {}",
         n, fmt::join(s.weak_parameters, ", "), s.worst_amplification, add));
   }
-  if (!uniform && smin > 1e-12 * sv[0]) {
-    const Eigen::MatrixXd Jw = J;
-    const Eigen::Matrix<double, 9, 9> info = Jw.transpose() * Jw;
-    s.covariance = info.inverse() * std::max(1.0, s.chi2_per_dof);
-    s.sigma = s.covariance.diagonal().cwiseSqrt();
-  }
+  return smin > 1e-12 * sv[0];
+}
+
+// The warnings on the fit: too few poses, orientations missing, weak parameters, no
+// convergence.
+void warn_accel_fit(std::size_t n, double dof, const AccelFitOptions& options, AccelFitSummary& s) {
   if (dof <= 0)
     s.warnings.push_back(fmt::format(
         "{} poses for 9 parameters: the fit passes through every pose and has no residual to "
@@ -326,7 +355,52 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   if (s.worst_amplification > options.warn_amplification)
     s.warnings.push_back(fmt::format("weakly determined: {} (noise amplified {:.3g}x)",
                                      fmt::join(s.weak_parameters, ", "), s.worst_amplification));
-  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", cs.message));
+  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", s.message));
+}
+
+}  // namespace
+
+AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
+                          const AccelFitOptions& options) {
+  require_valid(options, "accelerometer fit options");
+  const double g = options.gravity_or_default();
+  const std::size_t n = poses.size();
+  AccelFitSummary s;
+  s.gravity = g;
+  if (n < options.min_poses)
+    throw DataError(fmt::format(
+        "only {} static pose{} found; need at least {}; hold each pose still for 2 s or more "
+        "and spread the poses over all directions",
+        n, n == 1 ? "" : "s", options.min_poses));
+
+  std::vector<Eigen::Vector3d> means(n);
+  for (std::size_t i = 0; i < n; ++i) means[i] = poses[i].accel_mean_raw;
+
+  const models::AccelModel init = closed_form_start(means, g, options, s);
+  s.initial = init;
+  find_missing_orientations(means, init, s);
+  count_distinct_orientations(means, init, options, s);
+  const auto [sigma, uniform] = pose_weights(poses, means, init, g);
+  const Params p = solve_seed9(means, sigma, g, init, options, s);
+
+  // Residuals before and after.
+  s.before = before_model(means, g, options, s);
+  s.pose_sigma = sigma;
+  score_poses(s, poses);
+
+  // Uncertainty: weighted Gauss–Newton information at the solution.
+  double chi2 = 0;
+  const Eigen::MatrixXd J = weighted_jacobian(p, means, sigma, g, chi2);
+  const double dof = static_cast<double>(n) - 9.0;
+  s.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
+  const bool invertible = check_amplification(p, means, g, options, s);
+  if (!uniform && invertible) {
+    const Eigen::MatrixXd Jw = J;
+    const Eigen::Matrix<double, 9, 9> info = Jw.transpose() * Jw;
+    s.covariance = info.inverse() * std::max(1.0, s.chi2_per_dof);
+    s.sigma = s.covariance.diagonal().cwiseSqrt();
+  }
+  warn_accel_fit(n, dof, options, s);
   if (options.model != models::AccelModelKind::kSeed9) detail::refine_extended(poses, options, s);
   return s;
 }
