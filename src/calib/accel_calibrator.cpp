@@ -101,15 +101,10 @@ std::vector<detect::StillPose> cut_still_start(const io::ImuLog& log,
   return out;
 }
 
-}  // namespace
-
-AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
-  require_valid(options, "accelerometer options");
-  if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
-  AccelCalibration out;
-  detect::StaticDetector detector(log, options.detector);
-  out.still_start = detector.still_start();
-
+// The fit's options from the calibration's: the input units given, the log's, or detected
+// from the still start (noted); the output units given, else g for counts, else the input's.
+AccelFitOptions fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                            AccelCalibration& out) {
   AccelFitOptions fit = options.fit;
   if (options.input_units) {
     fit.input_units = *options.input_units;
@@ -126,76 +121,87 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
                      : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG
                                                               : fit.input_units;
   fit.gravity = options.gravity;
+  return fit;
+}
 
-  std::vector<double> factors;
-  if (options.threshold_factor)
-    factors = {*options.threshold_factor};
-  else
-    factors = options.sweep_factors;
-  PLUMB_ENSURE(!factors.empty(), "no threshold factors to try");
-
-  // Poses flattened against the accelerometer's range read a wrong |a|: left out, counted.
-  const detect::AccelExtremes extremes = detect::accel_extremes(log);
-  auto drop_saturated = [&](std::vector<detect::StillPose>& poses) {
-    std::string note;
-    std::size_t dropped = 0;
-    for (auto it = poses.begin(); it != poses.end();) {
-      const unsigned axes = detect::saturated_axes(log, *it, extremes);
-      if (axes == 0) {
-        ++it;
-        continue;
-      }
-      if (dropped++ == 0) {
-        const int k = (axes & 1u) ? 0 : (axes & 2u) ? 1 : 2;
-        const Eigen::Vector3d mean = it->accel_mean_raw;
-        note = fmt::format("pose at {:.1f}-{:.1f} s reads {} pinned at {:g}", it->t_begin_s,
-                           it->t_end_s, "xyz"[k], mean[k]);
-      }
-      it = poses.erase(it);
+// Poses flattened against the accelerometer's range read a wrong |a|: left out, counted.
+// Returns the note on them (empty when none were).
+std::string drop_saturated(const io::ImuLog& log, const detect::AccelExtremes& extremes,
+                           std::vector<detect::StillPose>& poses) {
+  std::string note;
+  std::size_t dropped = 0;
+  for (auto it = poses.begin(); it != poses.end();) {
+    const unsigned axes = detect::saturated_axes(log, *it, extremes);
+    if (axes == 0) {
+      ++it;
+      continue;
     }
-    return dropped == 0 ? std::string()
-                        : fmt::format(
-                              "{} saturated poses left out (first: {}): the sensor's "
-                              "range was hit; record with a wider range",
-                              dropped, note);
-  };
+    if (dropped++ == 0) {
+      const int k = (axes & 1u) ? 0 : (axes & 2u) ? 1 : 2;
+      const Eigen::Vector3d mean = it->accel_mean_raw;
+      note = fmt::format("pose at {:.1f}-{:.1f} s reads {} pinned at {:g}", it->t_begin_s,
+                         it->t_end_s, "xyz"[k], mean[k]);
+    }
+    it = poses.erase(it);
+  }
+  return dropped == 0 ? std::string()
+                      : fmt::format(
+                            "{} saturated poses left out (first: {}): the sensor's "
+                            "range was hit; record with a wider range",
+                            dropped, note);
+}
 
+// The threshold sweep's outcome: the poses and seed9 fit of every factor tried, and the best.
+struct Sweep {
   std::optional<std::size_t> best;
-  std::vector<std::string> trial_saturation(factors.size());
-  std::vector<std::vector<detect::StillPose>> trial_poses(factors.size());
-  std::vector<AccelFitSummary> trial_fits(factors.size());
+  std::vector<std::string> saturation;  // the saturated poses' note, per factor
+  std::vector<std::vector<detect::StillPose>> poses;
+  std::vector<AccelFitSummary> fits;
   std::string last_failure;
+};
+
+// Poses and a seed9 fit at every threshold factor (a row of out.sweep each); the best has the
+// lowest residual per pose, corrected for the pose count (ThresholdTrial::sigma_hat).
+Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& detector,
+                       const std::vector<double>& factors, const AccelFitOptions& fit,
+                       double merge_angle_deg, AccelCalibration& out) {
+  const detect::AccelExtremes extremes = detect::accel_extremes(log);
+  Sweep sw;
+  sw.saturation.resize(factors.size());
+  sw.poses.resize(factors.size());
+  sw.fits.resize(factors.size());
   for (std::size_t k = 0; k < factors.size(); ++k) {
     ThresholdTrial t;
     t.factor = factors[k];
-    trial_poses[k] = detect::summarize_poses(log, detector.intervals(out.still_start, factors[k]),
-                                             options.merge_angle_deg);
-    trial_saturation[k] = drop_saturated(trial_poses[k]);
-    t.poses = trial_poses[k].size();
+    sw.poses[k] = detect::summarize_poses(log, detector.intervals(out.still_start, factors[k]),
+                                          merge_angle_deg);
+    sw.saturation[k] = drop_saturated(log, extremes, sw.poses[k]);
+    t.poses = sw.poses[k].size();
     try {
       AccelFitOptions fit9 = fit;
       fit9.model = models::AccelModelKind::kSeed9;
-      trial_fits[k] = fit_accel(trial_poses[k], fit9);
-      t.rmse_after = trial_fits[k].rmse_after;
+      sw.fits[k] = fit_accel(sw.poses[k], fit9);
+      t.rmse_after = sw.fits[k].rmse_after;
       const double dof = static_cast<double>(t.poses) - 9.0;
       double ss = 0;
-      for (double r : trial_fits[k].residual_after) ss += r * r;
+      for (double r : sw.fits[k].residual_after) ss += r * r;
       t.sigma_hat = dof > 0 ? std::sqrt(ss / dof) : std::numeric_limits<double>::infinity();
-      if (!best || t.sigma_hat < out.sweep[*best].sigma_hat) best = k;
+      if (!sw.best || t.sigma_hat < out.sweep[*sw.best].sigma_hat) sw.best = k;
     } catch (const DataError& e) {
       t.failure = e.what();
-      if (!trial_saturation[k].empty()) t.failure += "; " + trial_saturation[k];
-      last_failure = t.failure;
+      if (!sw.saturation[k].empty()) t.failure += "; " + sw.saturation[k];
+      sw.last_failure = t.failure;
     }
     out.sweep.push_back(t);
   }
-  if (!best) throw about(log.source, DataError(last_failure));
-  out.threshold_factor = factors[*best];
-  out.threshold_auto = !options.threshold_factor;
-  out.poses = std::move(trial_poses[*best]);
-  out.fit = std::move(trial_fits[*best]);
+  return sw;
+}
 
-  // The model: seed9 as fitted above, an extended one refitted, or the choice among them.
+// The model: seed9 as fitted in the sweep, an extended one refitted, or the choice among
+// them, on out.poses (the still start cut into pieces when a temperature model is wanted).
+// Sets out.fit, its cross-validation and out.model_choice.
+void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
+               const AccelFitOptions& fit, AccelCalibration& out) {
   const bool temperature_wanted =
       options.choose_model ? log.has_temp() && std::count(options.choice.candidates.begin(),
                                                           options.choice.candidates.end(),
@@ -226,7 +232,35 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   }
   out.fit.rmse_held_out = out.cross_validation.rmse;
   if (fit_poses.size() != out.poses.size()) score_poses(out.fit, out.poses);
-  if (!trial_saturation[*best].empty()) out.fit.warnings.push_back(trial_saturation[*best]);
+}
+
+}  // namespace
+
+AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
+  require_valid(options, "accelerometer options");
+  if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
+  AccelCalibration out;
+  detect::StaticDetector detector(log, options.detector);
+  out.still_start = detector.still_start();
+  const AccelFitOptions fit = fit_options(log, options, out);
+
+  std::vector<double> factors;
+  if (options.threshold_factor)
+    factors = {*options.threshold_factor};
+  else
+    factors = options.sweep_factors;
+  PLUMB_ENSURE(!factors.empty(), "no threshold factors to try");
+
+  Sweep sweep = sweep_thresholds(log, detector, factors, fit, options.merge_angle_deg, out);
+  if (!sweep.best) throw about(log.source, DataError(sweep.last_failure));
+  const std::size_t best = *sweep.best;
+  out.threshold_factor = factors[best];
+  out.threshold_auto = !options.threshold_factor;
+  out.poses = std::move(sweep.poses[best]);
+  out.fit = std::move(sweep.fits[best]);
+
+  fit_model(log, options, fit, out);
+  if (!sweep.saturation[best].empty()) out.fit.warnings.push_back(sweep.saturation[best]);
   return out;
 }
 
