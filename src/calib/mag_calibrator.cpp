@@ -222,21 +222,12 @@ std::string MagCalibration::BriefReport() const {
   return s;
 }
 
-MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Options& options) {
-  require_valid(options, "magnetometer options");
-  const std::size_t n = mag_raw.size();
-  const double r = options.field_norm;
-  const MagUnits units = options.input_units.value_or(MagUnits::kCounts);
-  MagCalibration s;
-  s.samples = n;
-  if (n < options.min_samples)
-    throw DataError(fmt::format(
-        "only {} magnetometer samples; need at least {}; log while tumbling the sensor through "
-        "all directions",
-        n, options.min_samples));
+namespace {
 
-  // The samples must fill a volume: samples in a plane (a circle: rotation about one axis)
-  // leave the ellipsoid's extent across that plane free.
+// The samples must fill a volume: samples in a plane (a circle: rotation about one axis)
+// leave the ellipsoid's extent across that plane free.
+void check_fills_volume(const std::vector<Eigen::Vector3d>& mag_raw, const Options& options) {
+  const std::size_t n = mag_raw.size();
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& m : mag_raw) mean += m;
   mean /= static_cast<double>(n);
@@ -257,87 +248,114 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
         "one axis only; tumble it through all directions",
         n, 100 * thickness, normal[0], normal[1], normal[2]));
   }
+}
 
-  // Algebraic start.
+// Algebraic start: sets s.initial and returns its ellipsoid.
+Ellipsoid algebraic_start(const std::vector<Eigen::Vector3d>& mag_raw, double r, MagUnits units,
+                          MagCalibration& s) {
   const auto e = fit_ellipsoid_specific(mag_raw);
   if (!e)
     throw DataError(fmt::format(
         "no ellipsoid fits the {} magnetometer samples; tumble the sensor through all directions",
-        n));
+        mag_raw.size()));
   s.initial.offset = e->center;
   s.initial.matrix = sqrt_spd(e->shape) * r;
   s.initial.field_norm = r;
   s.initial.input_units = units;
+  return *e;
+}
 
-  // Normalised coordinates about the start's centre, in units of its mean radius.
-  const Eigen::Vector3d c0 = e->center;
+// The geometric fit's parameters (h, A') in normalised coordinates (see GeometricResidual)
+// and the residuals r_i at them.
+struct NormalisedEllipsoid {
+  const std::vector<Eigen::Vector3d>& mag_raw;
+  Eigen::Vector3d c0;  // the start's centre
+  double s0;           // the samples' RMS distance from c0
+  Eigen::Vector3d h;
+  std::array<double, 6> a;
+  std::vector<double> res;
+
+  void residuals_now() {
+    const Eigen::Matrix3d A = sym_from_upper(a);
+    for (std::size_t i = 0; i < mag_raw.size(); ++i)
+      res[i] = (A * ((mag_raw[i] - c0) / s0 - h)).norm() - 1.0;
+  }
+};
+
+// Normalised coordinates about the start's centre, in units of its mean radius; the start
+// `initial` (its matrix maps onto the sphere of radius r) in them.
+NormalisedEllipsoid normalise(const std::vector<Eigen::Vector3d>& mag_raw,
+                              const Eigen::Vector3d& c0, const Eigen::Matrix3d& initial, double r) {
+  const std::size_t n = mag_raw.size();
   double ss = 0;
   for (const auto& m : mag_raw) ss += (m - c0).squaredNorm();
   const double s0 = std::sqrt(ss / static_cast<double>(n));
   PLUMB_ENSURE(s0 > 0, "zero spread after the ellipsoid fit");
-  Eigen::Vector3d h = Eigen::Vector3d::Zero();
-  const Eigen::Matrix3d A0 = s.initial.matrix * (s0 / r);
-  std::array<double, 6> a = {A0(0, 0), A0(0, 1), A0(0, 2), A0(1, 1), A0(1, 2), A0(2, 2)};
+  const Eigen::Matrix3d A0 = initial * (s0 / r);
+  return {mag_raw,
+          c0,
+          s0,
+          Eigen::Vector3d::Zero(),
+          {A0(0, 0), A0(0, 1), A0(0, 2), A0(1, 1), A0(1, 2), A0(2, 2)},
+          std::vector<double>(n)};
+}
 
-  std::vector<double> res(n);
-  auto residuals_now = [&] {
-    const Eigen::Matrix3d A = sym_from_upper(a);
-    for (std::size_t i = 0; i < n; ++i) res[i] = (A * ((mag_raw[i] - c0) / s0 - h)).norm() - 1.0;
-  };
-  residuals_now();
-  s.rmse_initial_percent = 100 * rms(res);
-
-  ceres::Problem::Options po;
-  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  double delta =
-      std::max(options.robust_threshold_sigmas * robust_sigma(res), options.min_robust_threshold);
-  ceres::LossFunctionWrapper loss(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
-  for (std::size_t i = 0; i < n; ++i)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeometricResidual, 1, 3, 6>(
-                                 new GeometricResidual{(mag_raw[i] - c0) / s0}),
-                             &loss, h.data(), a.data());
+// Iteratively re-scaled: the threshold from the start's residuals, then from the fit's. Up
+// to three solves of `problem` (whose residuals go through `loss`), `delta` the threshold;
+// sets the iterations and convergence of `s` and refuses a diverged fit.
+void solve_rescaled(ceres::Problem& problem, ceres::LossFunctionWrapper& loss,
+                    NormalisedEllipsoid& nz, double& delta, const Options& options,
+                    MagCalibration& s) {
   const ceres::Solver::Options so = solver_options(options.max_iterations);
   ceres::Solver::Summary cs;
-  // Iteratively re-scaled: the threshold from the start's residuals, then from the fit's.
   for (int pass = 0; pass < 3; ++pass) {
     ceres::Solve(so, &problem, &cs);
     s.iterations += static_cast<int>(cs.iterations.size());
-    residuals_now();
-    const double next =
-        std::max(options.robust_threshold_sigmas * robust_sigma(res), options.min_robust_threshold);
+    nz.residuals_now();
+    const double next = std::max(options.robust_threshold_sigmas * robust_sigma(nz.res),
+                                 options.min_robust_threshold);
     if (options.loss == Options::Loss::kNone || std::abs(next - delta) < 0.05 * delta) break;
     delta = next;
     loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
   }
   s.converged = cs.termination_type == ceres::CONVERGENCE;
   s.message = cs.message;
-  if (!h.allFinite() || !std::all_of(a.begin(), a.end(), [](double x) { return std::isfinite(x); }))
+  if (!nz.h.allFinite() ||
+      !std::all_of(nz.a.begin(), nz.a.end(), [](double x) { return std::isfinite(x); }))
     throw DataError("the magnetometer fit diverged; the samples do not determine the ellipsoid");
+}
 
+// The fit back in input units: s.unaligned (and s.model, s.condition).
+void set_unaligned_model(const NormalisedEllipsoid& nz, double r, MagUnits units,
+                         MagCalibration& s) {
   // |A·x| only sees AᵀA: take the positive-definite A with the same AᵀA.
-  const Eigen::Matrix3d As = sym_from_upper(a);
+  const Eigen::Matrix3d As = sym_from_upper(nz.a);
   const Eigen::Matrix3d Apd = sqrt_spd(As * As);
-  s.unaligned.offset = c0 + s0 * h;
-  s.unaligned.matrix = Apd * (r / s0);
+  s.unaligned.offset = nz.c0 + nz.s0 * nz.h;
+  s.unaligned.matrix = Apd * (r / nz.s0);
   s.unaligned.field_norm = r;
   s.unaligned.input_units = units;
   s.model = s.unaligned;
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(s.unaligned.matrix);
   s.condition = svd.singularValues()[0] / svd.singularValues()[2];
+}
 
-  // Residuals, spikes.
-  residuals_now();
+// Residuals, spikes: the RMS residuals before, after and over the inliers (within `delta`);
+// returns the inliers.
+std::vector<double> score_residuals(NormalisedEllipsoid& nz, double delta, MagCalibration& s) {
+  const std::vector<Eigen::Vector3d>& mag_raw = nz.mag_raw;
+  const std::size_t n = mag_raw.size();
+  nz.residuals_now();
   s.robust_threshold_percent = 100 * delta;
   std::vector<double> inliers;
   inliers.reserve(n);
-  for (double x : res) {
+  for (double x : nz.res) {
     if (std::abs(x) > delta)
       ++s.rejected;
     else
       inliers.push_back(x);
   }
-  s.rmse_after_percent = 100 * rms(res);
+  s.rmse_after_percent = 100 * rms(nz.res);
   s.rmse_after_inliers_percent = 100 * rms(inliers);
   if (auto sph = fit_sphere(mag_raw)) {
     const double R = 1.0 / std::sqrt(sph->shape(0, 0));
@@ -345,8 +363,14 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
     for (std::size_t i = 0; i < n; ++i) before[i] = (mag_raw[i] - sph->center).norm() / R - 1.0;
     s.rmse_before_percent = 100 * rms(before);
   }
+  return inliers;
+}
 
-  // Uncertainty and excitation: Gauss–Newton information of the (unweighted) residuals.
+// Uncertainty and excitation: Gauss–Newton information of the (unweighted) residuals. Sets
+// s.worst_amplification, refuses one over options.max_amplification, and returns the inverse
+// information.
+Eigen::MatrixXd ellipsoid_information_inverse(ceres::Problem& problem, std::size_t n,
+                                              const Options& options, MagCalibration& s) {
   Eigen::MatrixXd J;
   std::vector<double> dummy;
   evaluate(problem, dummy, &J);
@@ -364,28 +388,38 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
         "amplified {:.3g}x); tumble the sensor through all directions",
         n, fmt::join(weak, ", "), s.worst_amplification));
   }
-  if (inliers.size() > 9) {
-    // The noise is not known: the inliers' residual variance scales the covariance.
-    double ssr = 0;
-    for (double x : inliers) ssr += x * x;
-    const double var = ssr / static_cast<double>(inliers.size() - 9);
-    // Noise makes least squares shrink A (see the header): undo its 1 − 2σ².
-    s.unaligned.matrix *= 1.0 + 2.0 * var;
-    s.model = s.unaligned;
-    // From the normalised parameters back to input units: h = c0 + s0·h', A = A'·r/s0.
-    Eigen::Matrix<double, 9, 1> D;
-    D << s0, s0, s0, Eigen::Matrix<double, 6, 1>::Constant(r / s0);
-    D.tail<6>() *= 1.0 + 2.0 * var;
-    s.covariance = D.asDiagonal() * (var * info_inv) * D.asDiagonal();
-    const Eigen::Matrix<double, 9, 1> sd = s.covariance.diagonal().cwiseSqrt();
-    s.offset_sigma = sd.head<3>();
-    std::array<double, 6> sa{};
-    for (int k = 0; k < 6; ++k) sa[static_cast<std::size_t>(k)] = sd[3 + k];
-    s.matrix_sigma = sym_from_upper(sa);
-    s.model_matrix_sigma = s.matrix_sigma;
-  }
+  return info_inv;
+}
 
-  // Coverage of the calibrated field's directions.
+// The covariance and 1-sigma of (h, A) in input units, when there are inliers to scale it by
+// (more than the 9 parameters); the matrix corrected for the shrinkage noise causes.
+void set_ellipsoid_covariance(const std::vector<double>& inliers, const Eigen::MatrixXd& info_inv,
+                              double s0, double r, MagCalibration& s) {
+  if (inliers.size() <= 9) return;
+  // The noise is not known: the inliers' residual variance scales the covariance.
+  double ssr = 0;
+  for (double x : inliers) ssr += x * x;
+  const double var = ssr / static_cast<double>(inliers.size() - 9);
+  // Noise makes least squares shrink A (see the header): undo its 1 − 2σ².
+  s.unaligned.matrix *= 1.0 + 2.0 * var;
+  s.model = s.unaligned;
+  // From the normalised parameters back to input units: h = c0 + s0·h', A = A'·r/s0.
+  Eigen::Matrix<double, 9, 1> D;
+  D << s0, s0, s0, Eigen::Matrix<double, 6, 1>::Constant(r / s0);
+  D.tail<6>() *= 1.0 + 2.0 * var;
+  s.covariance = D.asDiagonal() * (var * info_inv) * D.asDiagonal();
+  const Eigen::Matrix<double, 9, 1> sd = s.covariance.diagonal().cwiseSqrt();
+  s.offset_sigma = sd.head<3>();
+  std::array<double, 6> sa{};
+  for (int k = 0; k < 6; ++k) sa[static_cast<std::size_t>(k)] = sd[3 + k];
+  s.matrix_sigma = sym_from_upper(sa);
+  s.model_matrix_sigma = s.matrix_sigma;
+}
+
+// Coverage of the calibrated field's directions: the share of the icosphere's cells hit, and
+// the axis directions no sample comes within 45 deg of.
+void set_coverage(const std::vector<Eigen::Vector3d>& mag_raw, const Options& options,
+                  MagCalibration& s) {
   const auto grid = icosphere(options.coverage_subdivisions);
   std::vector<char> hit(grid.size(), 0);
   std::array<double, 6> best_axis{-1, -1, -1, -1, -1, -1};
@@ -416,8 +450,10 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
       if (best_axis[2 * static_cast<std::size_t>(k) + (sign > 0 ? 0 : 1)] <
           std::cos(45.0 / kDegPerRad))
         s.missing_directions.push_back(axis_name(k, sign));
+}
 
-  // Warnings.
+// Warnings: coverage, weak determination, spikes, convergence.
+void warn_mag_fit(std::size_t n, const Options& options, MagCalibration& s) {
   if (s.coverage < options.warn_coverage || !s.missing_directions.empty())
     s.warnings.push_back(fmt::format(
         "sphere coverage {:.0f} % of {} directions{}; tumble the sensor through the missing "
@@ -435,28 +471,66 @@ MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Option
         "{} of {} samples ({:.1f} %) lie beyond the robust threshold: interference, or a field "
         "that changed during the recording",
         s.rejected, n, 100.0 * static_cast<double>(s.rejected) / static_cast<double>(n)));
-  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", cs.message));
+  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", s.message));
+}
+
+}  // namespace
+
+MagCalibration fit_mag(const std::vector<Eigen::Vector3d>& mag_raw, const Options& options) {
+  require_valid(options, "magnetometer options");
+  const std::size_t n = mag_raw.size();
+  const double r = options.field_norm;
+  const MagUnits units = options.input_units.value_or(MagUnits::kCounts);
+  MagCalibration s;
+  s.samples = n;
+  if (n < options.min_samples)
+    throw DataError(fmt::format(
+        "only {} magnetometer samples; need at least {}; log while tumbling the sensor through "
+        "all directions",
+        n, options.min_samples));
+  check_fills_volume(mag_raw, options);
+  const Ellipsoid e = algebraic_start(mag_raw, r, units, s);
+  NormalisedEllipsoid nz = normalise(mag_raw, e.center, s.initial.matrix, r);
+  nz.residuals_now();
+  s.rmse_initial_percent = 100 * rms(nz.res);
+
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  double delta = std::max(options.robust_threshold_sigmas * robust_sigma(nz.res),
+                          options.min_robust_threshold);
+  ceres::LossFunctionWrapper loss(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+  for (std::size_t i = 0; i < n; ++i)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<GeometricResidual, 1, 3, 6>(
+                                 new GeometricResidual{(mag_raw[i] - nz.c0) / nz.s0}),
+                             &loss, nz.h.data(), nz.a.data());
+  solve_rescaled(problem, loss, nz, delta, options, s);
+  set_unaligned_model(nz, r, units, s);
+  const std::vector<double> inliers = score_residuals(nz, delta, s);
+  const Eigen::MatrixXd info_inv = ellipsoid_information_inverse(problem, n, options, s);
+  set_ellipsoid_covariance(inliers, info_inv, nz.s0, r, s);
+  set_coverage(mag_raw, options, s);
+  warn_mag_fit(n, options, s);
   return s;
 }
 
-MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
-                                const std::vector<Eigen::Vector3d>& field_m,
-                                const Options& options) {
-  require_valid(options, "magnetometer options");
-  PLUMB_ENSURE(down_a.size() == field_m.size(), "alignment: unequal numbers of vectors");
-  const std::size_t n = down_a.size();
-  if (n < options.min_align_samples)
-    throw DataError(fmt::format(
-        "only {} magnetometer samples have a usable accelerometer sample for the alignment; need "
-        "at least {}",
-        n, options.min_align_samples));
+namespace {
 
-  auto mean_dot = [&](const Eigen::Matrix3d& R) {
+// The alignment's sample pairs: the gravity direction ĝ (down, accelerometer frame) and the
+// field direction m̂ (magnetometer frame) of each, and what a rotation R does to them.
+struct DipPairs {
+  const std::vector<Eigen::Vector3d>& down_a;
+  const std::vector<Eigen::Vector3d>& field_m;
+  std::size_t n;
+
+  // The mean of ĝᵀ·R·m̂: the sine of the dip under R.
+  double mean_dot(const Eigen::Matrix3d& R) const {
     double m = 0;
     for (std::size_t i = 0; i < n; ++i) m += down_a[i].dot(R * field_m[i]);
     return m / static_cast<double>(n);
-  };
-  auto cost = [&](const Eigen::Matrix3d& R) {
+  }
+  // The sum of squares of ĝᵀ·R·m̂ about its mean.
+  double cost(const Eigen::Matrix3d& R) const {
     const double m = mean_dot(R);
     double c = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -464,11 +538,51 @@ MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
       c += d * d;
     }
     return c;
-  };
+  }
+  // The standard deviation of the per-sample dip under R [deg].
+  double spread(const Eigen::Matrix3d& R) const {
+    double m = 0, m2 = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = std::asin(std::clamp(down_a[i].dot(R * field_m[i]), -1.0, 1.0)) * kDegPerRad;
+      m += d;
+      m2 += d * d;
+    }
+    m /= static_cast<double>(n);
+    return std::sqrt(std::max(0.0, m2 / static_cast<double>(n) - m * m));
+  }
+};
 
-  // Candidates: the 24 axis permutations with signs that are rotations (boards mount their
-  // chips in any of these), and the linear solution of ĝᵀ·M·m̂ − s = 0 over the 9 entries of
-  // M and s, projected onto SO(3).
+// The linear solution of ĝᵀ·M·m̂ − s = 0 over the 9 entries of M and s, projected onto SO(3).
+Eigen::Matrix3d linear_rotation(const DipPairs& pairs) {
+  Eigen::Matrix<double, 10, 10> N = Eigen::Matrix<double, 10, 10>::Zero();
+  for (std::size_t i = 0; i < pairs.n; ++i) {
+    Eigen::Matrix<double, 10, 1> row;
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) row[j + 3 * k] = pairs.down_a[i][j] * pairs.field_m[i][k];
+    row[9] = -1.0;
+    N.selfadjointView<Eigen::Lower>().rankUpdate(row);
+  }
+  N = N.selfadjointView<Eigen::Lower>();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> es(N);
+  const Eigen::Matrix<double, 10, 1> x = es.eigenvectors().col(0);
+  Eigen::Matrix3d M;
+  for (int j = 0; j < 3; ++j)
+    for (int k = 0; k < 3; ++k) M(j, k) = x[j + 3 * k];
+  if (M.determinant() < 0) M = -M;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
+  if (R.determinant() < 0) {
+    Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+    D(2, 2) = -1;
+    R = svd.matrixU() * D * svd.matrixV().transpose();
+  }
+  return R;
+}
+
+// Candidates: the 24 axis permutations with signs that are rotations (boards mount their
+// chips in any of these), and the linear solution of ĝᵀ·M·m̂ − s = 0 over the 9 entries of
+// M and s, projected onto SO(3).
+std::vector<Eigen::Matrix3d> rotation_candidates(const DipPairs& pairs) {
   std::vector<Eigen::Matrix3d> candidates;
   const std::array<std::array<int, 3>, 6> perms = {
       {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
@@ -478,106 +592,73 @@ MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
       for (int k = 0; k < 3; ++k) R(k, p[static_cast<std::size_t>(k)]) = (signs >> k) & 1 ? -1 : 1;
       if (R.determinant() > 0) candidates.push_back(R);
     }
-  {
-    Eigen::Matrix<double, 10, 10> N = Eigen::Matrix<double, 10, 10>::Zero();
-    for (std::size_t i = 0; i < n; ++i) {
-      Eigen::Matrix<double, 10, 1> row;
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) row[j + 3 * k] = down_a[i][j] * field_m[i][k];
-      row[9] = -1.0;
-      N.selfadjointView<Eigen::Lower>().rankUpdate(row);
-    }
-    N = N.selfadjointView<Eigen::Lower>();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> es(N);
-    const Eigen::Matrix<double, 10, 1> x = es.eigenvectors().col(0);
-    Eigen::Matrix3d M;
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 3; ++k) M(j, k) = x[j + 3 * k];
-    if (M.determinant() < 0) M = -M;
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    Eigen::Matrix3d R = svd.matrixU() * svd.matrixV().transpose();
-    if (R.determinant() < 0) {
-      Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-      D(2, 2) = -1;
-      R = svd.matrixU() * D * svd.matrixV().transpose();
-    }
-    if (R.allFinite()) candidates.push_back(R);
-  }
-  std::vector<std::pair<double, std::size_t>> ranked;
-  for (std::size_t c = 0; c < candidates.size(); ++c) ranked.emplace_back(cost(candidates[c]), c);
-  std::sort(ranked.begin(), ranked.end());
+  const Eigen::Matrix3d R = linear_rotation(pairs);
+  if (R.allFinite()) candidates.push_back(R);
+  return candidates;
+}
 
-  // Refine the three best candidates; keep the lowest robust cost.
-  MagAlignment out;
-  double best_cost = HUGE_VAL;
-  Eigen::Quaterniond best_q = Eigen::Quaterniond::Identity();
-  double best_s = 0;
-  const ceres::Solver::Options so = solver_options(options.max_iterations);
-  for (std::size_t c = 0; c < std::min<std::size_t>(3, ranked.size()); ++c) {
-    const Eigen::Quaterniond q0(candidates[ranked[c].second]);
-    std::array<double, 4> q = {q0.x(), q0.y(), q0.z(), q0.w()};
-    double sdot = mean_dot(candidates[ranked[c].second]);
-    std::vector<double> res(n);
-    auto residuals_now = [&] {
-      const Eigen::Quaterniond Q(q[3], q[0], q[1], q[2]);
-      const Eigen::Matrix3d R = Q.normalized().toRotationMatrix();
-      for (std::size_t i = 0; i < n; ++i) res[i] = down_a[i].dot(R * field_m[i]) - sdot;
-    };
-    residuals_now();
-    double delta =
-        std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
-    ceres::Problem::Options po;
-    po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    ceres::Problem problem(po);
-    ceres::LossFunctionWrapper loss(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
-    for (std::size_t i = 0; i < n; ++i)
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DipResidual, 1, 4, 1>(
-                                   new DipResidual{down_a[i], field_m[i]}),
-                               &loss, q.data(), &sdot);
-    problem.SetManifold(q.data(), new ceres::EigenQuaternionManifold);
-    ceres::Solver::Summary cs;
-    for (int pass = 0; pass < 3; ++pass) {
-      ceres::Solve(so, &problem, &cs);
-      residuals_now();
-      const double next =
-          std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
-      if (options.loss == Options::Loss::kNone || std::abs(next - delta) < 0.05 * delta) break;
-      delta = next;
-      loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
-    }
-    // Candidates compare by the robust spread of their residuals (spikes do not count).
-    const double robust_cost = robust_sigma(res);
-    if (c == 0 || robust_cost < best_cost) {
-      best_cost = robust_cost;
-      best_q = Eigen::Quaterniond(q[3], q[0], q[1], q[2]).normalized();
-      best_s = sdot;
-      out.converged = cs.termination_type == ceres::CONVERGENCE;
-    }
-  }
-  out.R_a_m = best_q.toRotationMatrix();
-  out.samples = n;
-  out.dip_deg = std::asin(std::clamp(best_s, -1.0, 1.0)) * kDegPerRad;
-  auto spread = [&](const Eigen::Matrix3d& R) {
-    double m = 0, m2 = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double d = std::asin(std::clamp(down_a[i].dot(R * field_m[i]), -1.0, 1.0)) * kDegPerRad;
-      m += d;
-      m2 += d * d;
-    }
-    m /= static_cast<double>(n);
-    return std::sqrt(std::max(0.0, m2 / static_cast<double>(n) - m * m));
+// One candidate refined by the robust fit of the pairs' dot products.
+struct RefinedRotation {
+  double robust_cost;       // the robust spread of the residuals
+  std::array<double, 4> q;  // the rotation (x, y, z, w), not normalised
+  double sdot;              // the sine of the dip
+  bool converged;
+};
+
+// Refines the rotation R0 as the magnetometer fit does its ellipsoid: robust loss, the
+// threshold rescaled up to three times.
+RefinedRotation refine_rotation(const DipPairs& pairs, const Eigen::Matrix3d& R0,
+                                const Options& options, const ceres::Solver::Options& so) {
+  const std::size_t n = pairs.n;
+  const auto& down_a = pairs.down_a;
+  const auto& field_m = pairs.field_m;
+  const Eigen::Quaterniond q0(R0);
+  std::array<double, 4> q = {q0.x(), q0.y(), q0.z(), q0.w()};
+  double sdot = pairs.mean_dot(R0);
+  std::vector<double> res(n);
+  auto residuals_now = [&] {
+    const Eigen::Quaterniond Q(q[3], q[0], q[1], q[2]);
+    const Eigen::Matrix3d R = Q.normalized().toRotationMatrix();
+    for (std::size_t i = 0; i < n; ++i) res[i] = down_a[i].dot(R * field_m[i]) - sdot;
   };
-  out.dip_spread_deg = spread(out.R_a_m);
-  out.dip_spread_before_deg = spread(Eigen::Matrix3d::Identity());
+  residuals_now();
+  double delta =
+      std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
+  ceres::Problem::Options po;
+  po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  ceres::LossFunctionWrapper loss(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+  for (std::size_t i = 0; i < n; ++i)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<DipResidual, 1, 4, 1>(
+                                 new DipResidual{down_a[i], field_m[i]}),
+                             &loss, q.data(), &sdot);
+  problem.SetManifold(q.data(), new ceres::EigenQuaternionManifold);
+  ceres::Solver::Summary cs;
+  for (int pass = 0; pass < 3; ++pass) {
+    ceres::Solve(so, &problem, &cs);
+    residuals_now();
+    const double next =
+        std::max(options.align_robust_sigmas * robust_sigma(res), options.min_robust_threshold);
+    if (options.loss == Options::Loss::kNone || std::abs(next - delta) < 0.05 * delta) break;
+    delta = next;
+    loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
+  }
+  // Candidates compare by the robust spread of their residuals (spikes do not count).
+  return {robust_sigma(res), q, sdot, cs.termination_type == ceres::CONVERGENCE};
+}
 
-  // Excitation and uncertainty: the rotation is pinned only when the gravity directions vary
-  // enough. Jacobian in (rotation increment δθ, s), R(δθ) = Exp(δθ)·R_a_m.
+// Excitation and uncertainty: the rotation is pinned only when the gravity directions vary
+// enough. Jacobian in (rotation increment δθ, s), R(δθ) = Exp(δθ)·R_a_m. Refuses a rotation
+// the pairs do not pin; sets out.covariance (from the inliers' scatter) and the sigmas.
+void set_alignment_uncertainty(const DipPairs& pairs, double best_s, const Options& options,
+                               MagAlignment& out) {
+  const std::size_t n = pairs.n;
   Eigen::MatrixXd J(static_cast<Eigen::Index>(n), 4);
   std::vector<double> res(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d v = out.R_a_m * field_m[i];
-    J.row(static_cast<Eigen::Index>(i)) << v.cross(down_a[i]).transpose(), -1.0;
-    res[i] = down_a[i].dot(v) - best_s;
+    const Eigen::Vector3d v = out.R_a_m * pairs.field_m[i];
+    J.row(static_cast<Eigen::Index>(i)) << v.cross(pairs.down_a[i]).transpose(), -1.0;
+    res[i] = pairs.down_a[i].dot(v) - best_s;
   }
   Eigen::MatrixXd info_inv;
   const double amp = amplification(J, &info_inv);
@@ -598,6 +679,50 @@ MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
     }
   if (inliers > 4) out.covariance = ssr / static_cast<double>(inliers - 4) * info_inv;
   set_alignment_sigmas(out);
+}
+
+}  // namespace
+
+MagAlignment align_mag_to_accel(const std::vector<Eigen::Vector3d>& down_a,
+                                const std::vector<Eigen::Vector3d>& field_m,
+                                const Options& options) {
+  require_valid(options, "magnetometer options");
+  PLUMB_ENSURE(down_a.size() == field_m.size(), "alignment: unequal numbers of vectors");
+  const std::size_t n = down_a.size();
+  if (n < options.min_align_samples)
+    throw DataError(fmt::format(
+        "only {} magnetometer samples have a usable accelerometer sample for the alignment; need "
+        "at least {}",
+        n, options.min_align_samples));
+  const DipPairs pairs{down_a, field_m, n};
+
+  const std::vector<Eigen::Matrix3d> candidates = rotation_candidates(pairs);
+  std::vector<std::pair<double, std::size_t>> ranked;
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    ranked.emplace_back(pairs.cost(candidates[c]), c);
+  std::sort(ranked.begin(), ranked.end());
+
+  // Refine the three best candidates; keep the lowest robust cost.
+  MagAlignment out;
+  double best_cost = HUGE_VAL;
+  Eigen::Quaterniond best_q = Eigen::Quaterniond::Identity();
+  double best_s = 0;
+  const ceres::Solver::Options so = solver_options(options.max_iterations);
+  for (std::size_t c = 0; c < std::min<std::size_t>(3, ranked.size()); ++c) {
+    const RefinedRotation f = refine_rotation(pairs, candidates[ranked[c].second], options, so);
+    if (c == 0 || f.robust_cost < best_cost) {
+      best_cost = f.robust_cost;
+      best_q = Eigen::Quaterniond(f.q[3], f.q[0], f.q[1], f.q[2]).normalized();
+      best_s = f.sdot;
+      out.converged = f.converged;
+    }
+  }
+  out.R_a_m = best_q.toRotationMatrix();
+  out.samples = n;
+  out.dip_deg = std::asin(std::clamp(best_s, -1.0, 1.0)) * kDegPerRad;
+  out.dip_spread_deg = pairs.spread(out.R_a_m);
+  out.dip_spread_before_deg = pairs.spread(Eigen::Matrix3d::Identity());
+  set_alignment_uncertainty(pairs, best_s, options, out);
   return out;
 }
 
