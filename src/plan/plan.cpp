@@ -330,33 +330,52 @@ Eigen::Matrix<double, 3, 12> gyro_motion_jacobian(const Eigen::Vector3d& g_from,
   return J;
 }
 
-GyroPlan plan_gyro(const GyroPlanOptions& o) {
-  require_valid(o, "plan options");
-  const AccelPlanOptions& pr = o.protocol;
-  const auto n = static_cast<std::size_t>(pr.poses);
-  if (n < 5)
-    throw DataError(fmt::format(
-        "{} poses give {} motions; the gyroscope fit needs 4 or more (20 or more rotations "
-        "about varied axes are better)",
-        n, n > 0 ? n - 1 : 0));
+namespace {
+
+// The gravity direction ("up") of each of the n poses: the protocol's directions, else the
+// default ones, cycled.
+std::vector<Eigen::Vector3d> pose_directions(const AccelPlanOptions& pr, std::size_t n) {
   const std::vector<Eigen::Vector3d> pool =
       pr.directions.empty() ? default_plan_directions() : pr.directions;
   std::vector<Eigen::Vector3d> up(n);
   for (std::size_t i = 0; i < n; ++i) up[i] = pool[i % pool.size()].normalized();
-  const std::size_t m = n - 1;
-  GyroPlan plan;
-  plan.motions = m;
-  if (o.rotations.empty()) {
-    for (std::size_t i = 0; i < m; ++i)
-      plan.rotations.push_back(shortest_rotation(up[i], up[i + 1]));
-  } else {
+  return up;
+}
+
+// Each motion's rotation: the shortest between consecutive gravity directions, or the ones
+// given (one per motion).
+std::vector<Eigen::Vector3d> motion_rotations(const GyroPlanOptions& o,
+                                              const std::vector<Eigen::Vector3d>& up) {
+  const std::size_t n = up.size(), m = n - 1;
+  if (!o.rotations.empty()) {
     if (o.rotations.size() != m)
       throw DataError(fmt::format("{} rotations given for {} motions between {} poses",
                                   o.rotations.size(), m, n));
-    plan.rotations = o.rotations;
+    return o.rotations;
   }
+  std::vector<Eigen::Vector3d> rotations;
+  for (std::size_t i = 0; i < m; ++i) rotations.push_back(shortest_rotation(up[i], up[i + 1]));
+  return rotations;
+}
 
-  // Times as the detector and the fit see them.
+// Times as the detector and the fit see them, and the noise of the gravity directions.
+struct MotionTimes {
+  double loss_s;             // the detector's window and trims, lost at each pose
+  double kept_s;             // of each hold, once the detector has taken its losses
+  double start_kept_s;       // of the still start
+  double before_s, after_s;  // integrated before and after each move
+  double dir_density;        // of a gravity direction [rad/√Hz] per axis
+  double direction_window_s;
+
+  // The data a pose end's gravity direction is taken from [s].
+  double window_of(std::size_t pose) const {
+    return std::min(direction_window_s, pose == 0 ? start_kept_s : kept_s);
+  }
+};
+
+// Refuses holds the detector leaves too little of.
+MotionTimes motion_times(const GyroPlanOptions& o) {
+  const AccelPlanOptions& pr = o.protocol;
   const double loss_s = pr.detector.window_s + 2.0 * pr.detector.trim_s;
   const double kept_s = pr.hold_s - loss_s;
   const double start_s = pr.still_start_s > 0 ? pr.still_start_s : pr.hold_s;
@@ -368,16 +387,22 @@ GyroPlan plan_gyro(const GyroPlanOptions& o) {
         std::min(pr.hold_s, start_s), std::min(kept_s, start_kept_s), loss_s,
         pr.detector.min_pose_s + loss_s));
   const double before_s = 0.5 * loss_s, after_s = 0.5 * loss_s;
-  plan.integrated_s = o.move_s + before_s + after_s;
-  const double D = o.gyro_noise_density;
-  plan.sigma_angle_rad = D * std::sqrt(plan.integrated_s);
   // Gravity directions: the accelerometer's mean over a window at each pose end.
   const double dir_density = pr.accel_noise_density / pr.gravity;  // [rad/√Hz] per axis
-  auto window_of = [&](std::size_t pose) {
-    return std::min(o.direction_window_s, pose == 0 ? start_kept_s : kept_s);
-  };
-  plan.sigma_direction_rad = dir_density / std::sqrt(window_of(1));
+  return {loss_s, kept_s, start_kept_s, before_s, after_s, dir_density, o.direction_window_s};
+}
 
+// The stacked motions' Jacobian (3 rows a motion, 12 columns) and their residuals' noise
+// covariance Sigma, the still start's bias error included unless the bias is fitted.
+struct MotionSystem {
+  Eigen::MatrixXd J, Sigma;
+};
+
+MotionSystem motion_system(const GyroPlanOptions& o, const std::vector<Eigen::Vector3d>& up,
+                           const MotionTimes& t, double var_bias, GyroPlan& plan) {
+  const std::size_t m = plan.motions;
+  const double D = o.gyro_noise_density;
+  const double dir_density = t.dir_density;
   const auto rows = static_cast<Eigen::Index>(3 * m);
   Eigen::MatrixXd J(rows, 12);
   Eigen::MatrixXd Sigma = Eigen::MatrixXd::Zero(rows, rows);
@@ -385,20 +410,20 @@ GyroPlan plan_gyro(const GyroPlanOptions& o) {
   for (std::size_t i = 0; i < m; ++i) {
     const auto r0 = static_cast<Eigen::Index>(3 * i);
     J.middleRows<3>(r0) =
-        gyro_motion_jacobian(up[i], plan.rotations[i], o.move_s, before_s, after_s, o.profile);
+        gyro_motion_jacobian(up[i], plan.rotations[i], o.move_s, t.before_s, t.after_s, o.profile);
     R[i] = exp_so3(plan.rotations[i]);
     const Eigen::Vector3d p = R[i].transpose() * up[i];
     Pp[i] = Eigen::Matrix3d::Identity() - p * p.transpose();
-    const double var_from = dir_density * dir_density / window_of(i);
-    const double var_to = dir_density * dir_density / window_of(i + 1);
+    const double var_from = dir_density * dir_density / t.window_of(i);
+    const double var_to = dir_density * dir_density / t.window_of(i + 1);
     Sigma.block<3, 3>(r0, r0) = (D * D * plan.integrated_s + var_from + var_to) * Pp[i];
     plan.turned_rad += plan.rotations[i].cwiseAbs();
   }
   // The two ends of pose i+1 share samples when it keeps less than two windows: the end of
   // motion i and the start of motion i+1 see the same noise, with opposite signs.
   for (std::size_t i = 0; i + 1 < m; ++i) {
-    const double w = window_of(i + 1);
-    const double overlap = std::max(0.0, 2 * w - kept_s);
+    const double w = t.window_of(i + 1);
+    const double overlap = std::max(0.0, 2 * w - t.kept_s);
     if (overlap <= 0) continue;
     const double c = dir_density * dir_density * overlap / (w * w);
     const auto r0 = static_cast<Eigen::Index>(3 * i);
@@ -406,48 +431,50 @@ GyroPlan plan_gyro(const GyroPlanOptions& o) {
     Sigma.block<3, 3>(r0, r0 + 3) = block;
     Sigma.block<3, 3>(r0 + 3, r0) = block.transpose();
   }
-  const double var_bias = D * D / start_kept_s;  // the still start's mean, per axis
   if (!o.fit_bias) Sigma += var_bias * J.rightCols<3>() * J.rightCols<3>().transpose();
+  return {std::move(J), std::move(Sigma)};
+}
 
-  // Identifiable? In comparable units: M dimensionless, b times the integration time.
-  const int np = o.fit_bias ? 12 : 9;
-  const Eigen::MatrixXd Jp = J.leftCols(np);
+// Identifiable? In comparable units: M dimensionless, b times the integration time. Refuses
+// motions that leave a combination of the parameters `Jp` (the Jacobian's first np columns)
+// free, naming the entries and the axes to rotate about.
+void check_identifiable(const Eigen::MatrixXd& Jp, int np, const GyroPlanOptions& o,
+                        const GyroPlan& plan) {
   Eigen::VectorXd scale = Eigen::VectorXd::Ones(np);
   if (o.fit_bias) scale.tail<3>().setConstant(1.0 / plan.integrated_s);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jp * scale.asDiagonal(), Eigen::ComputeThinV);
   const Eigen::VectorXd sv = svd.singularValues();
   const auto& names = gyro_param_names();
   const double tmax = plan.turned_rad.maxCoeff();
-  if (!(sv[np - 1] > 1e-8 * sv[0])) {
-    const Eigen::VectorXd v = svd.matrixV().col(np - 1);
-    std::vector<std::string> free;
-    Eigen::Vector3d column_weight = Eigen::Vector3d::Zero();
-    for (int k = 0; k < np; ++k) {
-      if (std::abs(v[k]) > 0.2)
-        free.push_back(names[static_cast<std::size_t>(k < 9 ? 3 + k : k - 9)]);
-      if (k < 9) column_weight[k % 3] += v[k] * v[k];
-    }
-    Eigen::Index col = 0;
-    column_weight.maxCoeff(&col);
-    std::string what;
-    for (int k = 0; k < 3; ++k)
-      if (plan.turned_rad[k] < 1e-6 * std::max(tmax, 1e-12))
-        what += fmt::format("{}rotate about {} at least once: the {} column of M is not pinned",
-                            what.empty() ? "" : "; ", "xyz"[k], "xyz"[k]);
-    if (what.empty())
-      what = fmt::format("rotate about varied axes (the {} column of M is the least pinned)",
-                         "xyz"[col]);
-    throw DataError(
-        fmt::format("the {} planned motions do not determine the gyroscope model (free: {}); {}", m,
-                    fmt::join(free, ", "), what));
+  if (sv[np - 1] > 1e-8 * sv[0]) return;
+  const Eigen::VectorXd v = svd.matrixV().col(np - 1);
+  std::vector<std::string> free;
+  Eigen::Vector3d column_weight = Eigen::Vector3d::Zero();
+  for (int k = 0; k < np; ++k) {
+    if (std::abs(v[k]) > 0.2)
+      free.push_back(names[static_cast<std::size_t>(k < 9 ? 3 + k : k - 9)]);
+    if (k < 9) column_weight[k % 3] += v[k] * v[k];
   }
-  const Eigen::MatrixXd A = (Jp.transpose() * Jp).inverse();
-  plan.covariance = A * Jp.transpose() * Sigma * Jp * A;
-  for (int k = 0; k < 9; ++k) plan.sigma[3 + k] = std::sqrt(plan.covariance(k, k));
+  Eigen::Index col = 0;
+  column_weight.maxCoeff(&col);
+  std::string what;
   for (int k = 0; k < 3; ++k)
-    plan.sigma[k] = o.fit_bias ? std::sqrt(plan.covariance(9 + k, 9 + k)) : std::sqrt(var_bias);
+    if (plan.turned_rad[k] < 1e-6 * std::max(tmax, 1e-12))
+      what += fmt::format("{}rotate about {} at least once: the {} column of M is not pinned",
+                          what.empty() ? "" : "; ", "xyz"[k], "xyz"[k]);
+  if (what.empty())
+    what = fmt::format("rotate about varied axes (the {} column of M is the least pinned)",
+                       "xyz"[col]);
+  throw DataError(
+      fmt::format("the {} planned motions do not determine the gyroscope model (free: {}); {}",
+                  plan.motions, fmt::join(free, ", "), what));
+}
 
-  // Weak entries and advice.
+// Weak entries and advice.
+void advise(const GyroPlanOptions& o, const MotionTimes& t, GyroPlan& plan) {
+  const std::size_t m = plan.motions;
+  const auto& names = gyro_param_names();
+  const double tmax = plan.turned_rad.maxCoeff();
   std::vector<double> ms(plan.sigma.data() + 3, plan.sigma.data() + 12);
   const double med = median(ms);
   for (int k = 0; k < 9; ++k)
@@ -475,7 +502,7 @@ GyroPlan plan_gyro(const GyroPlanOptions& o) {
                 "per motion the gyro's angle random walk ({:.3g} mrad over {:.3g} s) outweighs the "
                 "gravity directions' noise ({:.3g} mrad): quicker moves or more motions shrink "
                 "the M sigmas (as sqrt(move + {:g} s) and 1/sqrt(motions))",
-                1e3 * plan.sigma_angle_rad, plan.integrated_s, 1e3 * dir_pair, loss_s)
+                1e3 * plan.sigma_angle_rad, plan.integrated_s, 1e3 * dir_pair, t.loss_s)
           : fmt::format(
                 "per motion the gravity directions' noise ({:.3g} mrad) outweighs the gyro's "
                 "angle random walk ({:.3g} mrad over {:.3g} s): more motions shrink the M sigmas "
@@ -486,7 +513,42 @@ GyroPlan plan_gyro(const GyroPlanOptions& o) {
     plan.advice.push_back(fmt::format(
         "the bias is the still start's mean over {:.3g} s kept: a longer still start shrinks "
         "its sigma as 1/sqrt(still start), and its share of the M sigmas",
-        start_kept_s));
+        t.start_kept_s));
+}
+
+}  // namespace
+
+GyroPlan plan_gyro(const GyroPlanOptions& o) {
+  require_valid(o, "plan options");
+  const AccelPlanOptions& pr = o.protocol;
+  const auto n = static_cast<std::size_t>(pr.poses);
+  if (n < 5)
+    throw DataError(fmt::format(
+        "{} poses give {} motions; the gyroscope fit needs 4 or more (20 or more rotations "
+        "about varied axes are better)",
+        n, n > 0 ? n - 1 : 0));
+  const std::vector<Eigen::Vector3d> up = pose_directions(pr, n);
+  GyroPlan plan;
+  plan.motions = n - 1;
+  plan.rotations = motion_rotations(o, up);
+
+  const MotionTimes t = motion_times(o);
+  plan.integrated_s = o.move_s + t.before_s + t.after_s;
+  const double D = o.gyro_noise_density;
+  plan.sigma_angle_rad = D * std::sqrt(plan.integrated_s);
+  plan.sigma_direction_rad = t.dir_density / std::sqrt(t.window_of(1));
+  const double var_bias = D * D / t.start_kept_s;  // the still start's mean, per axis
+  const MotionSystem sys = motion_system(o, up, t, var_bias, plan);
+
+  const int np = o.fit_bias ? 12 : 9;
+  const Eigen::MatrixXd Jp = sys.J.leftCols(np);
+  check_identifiable(Jp, np, o, plan);
+  const Eigen::MatrixXd A = (Jp.transpose() * Jp).inverse();
+  plan.covariance = A * Jp.transpose() * sys.Sigma * Jp * A;
+  for (int k = 0; k < 9; ++k) plan.sigma[3 + k] = std::sqrt(plan.covariance(k, k));
+  for (int k = 0; k < 3; ++k)
+    plan.sigma[k] = o.fit_bias ? std::sqrt(plan.covariance(9 + k, 9 + k)) : std::sqrt(var_bias);
+  advise(o, t, plan);
   return plan;
 }
 
