@@ -91,31 +91,50 @@ Eigen::VectorXd nnls_small(const Eigen::MatrixXd& A, const Eigen::VectorXd& b,
 
 namespace {
 
-NoiseFitSummary fit_noise_once(const noise::AllanCurve& curve, const NoiseFitOptions& options) {
-  NoiseFitSummary s;
-  s.rate_hz = curve.rate_hz;
-  std::vector<const noise::AllanPoint*> pts;
-  for (const auto& p : curve.points)
-    if (p.edf >= options.min_edf && p.adev > 0 && std::isfinite(p.adev)) pts.push_back(&p);
-  if (pts.empty() && !curve.points.empty() &&
-      std::all_of(curve.points.begin(), curve.points.end(),
-                  [](const noise::AllanPoint& p) { return p.adev == 0; })) {
-    s.notes.push_back("the channel never changes (constant readings): no noise to fit");
-    s.tau_max_s = curve.points.back().tau_s;
-    s.random_walk_is_bound = true;
-    return s;
-  }
-  if (pts.size() < 3)
-    throw DataError(
-        fmt::format("only {} usable points on the Allan deviation curve; need a "
-                    "longer still recording",
-                    pts.size()));
-  s.points = pts.size();
-  s.tau_max_s = pts.back()->tau_s;
+using Points = std::vector<const noise::AllanPoint*>;
 
-  // Weighted NNLS on σ²: row i scaled by √(edf_i/2)/σ²_i, so each residual is the relative
-  // error of σ² in units of its standard deviation (var σ̂² ≈ 2σ⁴/edf). Columns are scaled
-  // to unit norm, since 3/τ² and τ²/2 differ by ten orders of magnitude over the curve.
+// Misfit and covariance on the support, with the final weights: s.chi2_per_dof and s.sigma
+// from the weighted, column-scaled system (Aw, bw) solved by x, c = x / colnorm on `cols`.
+void set_fit_sigma(const Eigen::MatrixXd& Aw, const Eigen::VectorXd& bw, const Eigen::VectorXd& x,
+                   const Eigen::VectorXd& colnorm, const std::vector<int>& cols,
+                   const std::array<double, kNumNoiseTerms>& c, NoiseFitSummary& s) {
+  const Eigen::Index rows = Aw.rows(), ncols = Aw.cols();
+  double chi2 = 0;
+  for (Eigen::Index i = 0; i < rows; ++i) {
+    double fit = 0;
+    for (Eigen::Index k = 0; k < ncols; ++k) fit += Aw(i, k) * x[k];
+    chi2 += (fit - bw[i]) * (fit - bw[i]);
+  }
+  std::vector<Eigen::Index> support;
+  for (Eigen::Index k = 0; k < ncols; ++k)
+    if (x[k] > 0) support.push_back(k);
+  const double dof = static_cast<double>(rows) - static_cast<double>(support.size());
+  s.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
+  std::array<double, kNumNoiseTerms> sig{};
+  if (!support.empty()) {
+    Eigen::MatrixXd As(rows, static_cast<Eigen::Index>(support.size()));
+    for (std::size_t q = 0; q < support.size(); ++q)
+      As.col(static_cast<Eigen::Index>(q)) = Aw.col(support[q]);
+    const Eigen::MatrixXd cov = (As.transpose() * As).inverse() * std::max(1.0, s.chi2_per_dof);
+    for (std::size_t q = 0; q < support.size(); ++q) {
+      const int j = cols[support[q]];
+      const double sd_c =
+          std::sqrt(cov(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(q))) /
+          colnorm[support[q]];
+      // σ(√c) = σ(c) / (2√c).
+      sig[j] = sd_c / (2.0 * std::sqrt(c[j]));
+    }
+  }
+  s.sigma = NoiseCoefficients::from_array(sig);
+}
+
+// Weighted NNLS on σ²: row i scaled by √(edf_i/2)/σ²_i, so each residual is the relative
+// error of σ² in units of its standard deviation (var σ̂² ≈ 2σ⁴/edf). Columns are scaled
+// to unit norm, since 3/τ² and τ²/2 differ by ten orders of magnitude over the curve.
+// Returns c = (Q², N², B², K², R²); sets the misfit and the 1-sigma in `s`.
+std::array<double, kNumNoiseTerms> fit_coefficients(const Points& pts,
+                                                    const NoiseFitOptions& options,
+                                                    NoiseFitSummary& s) {
   const auto rows = static_cast<Eigen::Index>(pts.size());
   std::vector<int> cols;
   for (int j = 0; j < kNumNoiseTerms; ++j)
@@ -144,46 +163,14 @@ NoiseFitSummary fit_noise_once(const noise::AllanCurve& curve, const NoiseFitOpt
     // otherwise give a point infinite weight).
     for (Eigen::Index i = 0; i < rows; ++i)
       sigma2_ref[i] = std::max(model_avar(c, pts[i]->tau_s), 0.1 * pts[i]->adev * pts[i]->adev);
-    if (it == options.iterations) {
-      // Misfit and covariance on the support, with the final weights.
-      double chi2 = 0;
-      for (Eigen::Index i = 0; i < rows; ++i) {
-        double fit = 0;
-        for (Eigen::Index k = 0; k < ncols; ++k) fit += Aw(i, k) * x[k];
-        chi2 += (fit - bw[i]) * (fit - bw[i]);
-      }
-      std::vector<Eigen::Index> support;
-      for (Eigen::Index k = 0; k < ncols; ++k)
-        if (x[k] > 0) support.push_back(k);
-      const double dof = static_cast<double>(rows) - static_cast<double>(support.size());
-      s.chi2_per_dof = dof > 0 ? chi2 / dof : 0.0;
-      std::array<double, kNumNoiseTerms> sig{};
-      if (!support.empty()) {
-        Eigen::MatrixXd As(rows, static_cast<Eigen::Index>(support.size()));
-        for (std::size_t q = 0; q < support.size(); ++q)
-          As.col(static_cast<Eigen::Index>(q)) = Aw.col(support[q]);
-        const Eigen::MatrixXd cov = (As.transpose() * As).inverse() * std::max(1.0, s.chi2_per_dof);
-        for (std::size_t q = 0; q < support.size(); ++q) {
-          const int j = cols[support[q]];
-          const double sd_c =
-              std::sqrt(cov(static_cast<Eigen::Index>(q), static_cast<Eigen::Index>(q))) /
-              colnorm[support[q]];
-          // σ(√c) = σ(c) / (2√c).
-          sig[j] = sd_c / (2.0 * std::sqrt(c[j]));
-        }
-      }
-      s.sigma = NoiseCoefficients::from_array(sig);
-    }
+    if (it == options.iterations) set_fit_sigma(Aw, bw, x, colnorm, cols, c, s);
   }
-  std::array<double, kNumNoiseTerms> root{};
-  for (int j = 0; j < kNumNoiseTerms; ++j) {
-    root[j] = std::sqrt(c[j]);
-    s.active[j] = c[j] > 0;
-  }
-  s.fit = NoiseCoefficients::from_array(root);
+  return c;
+}
 
-  // Read-offs from the local log-log slopes between neighbouring points.
-  auto& r = s.read_off;
+// Read-offs from the local log-log slopes between neighbouring points.
+NoiseReadOff read_off(const Points& pts) {
+  NoiseReadOff r;
   double best_w = std::numeric_limits<double>::infinity();
   double best_k = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
@@ -207,6 +194,40 @@ NoiseFitSummary fit_noise_once(const noise::AllanCurve& curve, const NoiseFitOpt
   r.min_adev = mn->adev;
   r.min_tau_s = mn->tau_s;
   r.bias_instability = mn->adev / std::sqrt(kBiasFactor);
+  return r;
+}
+
+NoiseFitSummary fit_noise_once(const noise::AllanCurve& curve, const NoiseFitOptions& options) {
+  NoiseFitSummary s;
+  s.rate_hz = curve.rate_hz;
+  Points pts;
+  for (const auto& p : curve.points)
+    if (p.edf >= options.min_edf && p.adev > 0 && std::isfinite(p.adev)) pts.push_back(&p);
+  if (pts.empty() && !curve.points.empty() &&
+      std::all_of(curve.points.begin(), curve.points.end(),
+                  [](const noise::AllanPoint& p) { return p.adev == 0; })) {
+    // emplace_back: GCC 12 misreads push_back of this literal as out of bounds (-Warray-bounds).
+    s.notes.emplace_back("the channel never changes (constant readings): no noise to fit");
+    s.tau_max_s = curve.points.back().tau_s;
+    s.random_walk_is_bound = true;
+    return s;
+  }
+  if (pts.size() < 3)
+    throw DataError(
+        fmt::format("only {} usable points on the Allan deviation curve; need a "
+                    "longer still recording",
+                    pts.size()));
+  s.points = pts.size();
+  s.tau_max_s = pts.back()->tau_s;
+
+  const std::array<double, kNumNoiseTerms> c = fit_coefficients(pts, options, s);
+  std::array<double, kNumNoiseTerms> root{};
+  for (int j = 0; j < kNumNoiseTerms; ++j) {
+    root[j] = std::sqrt(c[j]);
+    s.active[j] = c[j] > 0;
+  }
+  s.fit = NoiseCoefficients::from_array(root);
+  s.read_off = read_off(pts);
 
   s.random_walk_reported = s.fit.rate_random_walk;
   if (!(s.fit.rate_random_walk > 0)) {
