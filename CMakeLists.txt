@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(plumb VERSION 0.1.0 LANGUAGES CXX)
+project(plumb VERSION 0.2.0 LANGUAGES CXX)
 
 # Tests and install on by default only when plumb is the top-level project (fmt's habit).
 if(CMAKE_CURRENT_SOURCE_DIR STREQUAL CMAKE_SOURCE_DIR)

@@ -60,10 +60,12 @@ void add_accel_flags(CLI::App& sub, calib::CalibrationOptions& o) {
         a.choose_model = s == "auto";
         if (!a.choose_model) a.fit.model = *models::parse_accel_model_kind(s);
       },
-      "Accelerometer model: seed9 (9-parameter: bias, scale, non-orthogonality, T*S*(raw - b)), "
+      "Accelerometer model: linear (the 9-parameter model: bias, scale, non-orthogonality, "
+      "T*S*(raw - b); 'seed9' is read as linear), "
       "quadratic, asymmetric, temperature (needs a temperature column), or auto (chosen by "
       "leave-one-pose-out cross-validation)");
-  model->check(CLI::IsMember({"seed9", "quadratic", "asymmetric", "temperature", "auto"}));
+  model->check(
+      CLI::IsMember({"linear", "seed9", "quadratic", "asymmetric", "temperature", "auto"}));
   model->default_str(a.choose_model ? "auto" : std::string(models::to_string(a.fit.model)));
 }
 
@@ -84,8 +86,11 @@ void add_gyro_flags(CLI::App& sub, calib::GyroCalibrationOptions& g) {
   bias->check(CLI::IsMember({"still", "fit", "temperature"}));
   bias->default_str(g.fit_bias ? "fit" : g.bias_temperature ? "temperature" : "still");
   add_choice(sub, "--gyro-model", g.g_sensitive,
-             std::vector<std::pair<std::string, bool>>{{"seed", false}, {"g-sensitive", true}},
-             "Gyro model: 'seed' (M*(raw - b)) or 'g-sensitive' (also - G*a, G from the still "
+             std::vector<std::pair<std::string, bool>>{
+                 {"matrix", false}, {"seed", false}, {"g-sensitive", true}},
+             "Gyro model: 'matrix' (M*(raw - b): scales, non-orthogonality and misalignment in "
+             "one 3x3 matrix; 'seed' is read as matrix) or 'g-sensitive' (also - G*a, G from the "
+             "still "
              "poses' rates against gravity)");
 }
 
@@ -124,7 +129,7 @@ void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
     if (t.fit) {
       row.rmse_fit = t.fit->rmse_after;
       row.rmse_held_out = t.cv.rmse;
-      if (i > 0) row.t_vs_seed9 = t.t_vs_seed9;
+      if (i > 0) row.t_vs_linear = t.t_vs_linear;
     }
     row.failure = t.failure;
     row.chosen = i == choice.chosen;

@@ -154,14 +154,17 @@ void add_plan(CLI::App& app) {
                   "File of gravity directions in the sensor frame, 'x y z' a line, cycled to "
                   "--poses; default: the 6 faces, 8 corners and 12 edges of a cube")
       ->check(CLI::ExistingFile);
-  add_choice(*sub, "--acc-model", a->accel.model,
-             std::vector<std::pair<std::string, models::AccelModelKind>>{
-                 {"seed9", models::AccelModelKind::kSeed9},
-                 {"quadratic", models::AccelModelKind::kQuadratic},
-                 {"asymmetric", models::AccelModelKind::kAsymmetric},
-                 {"temperature", models::AccelModelKind::kTemperature}},
-             "Plan for an extended accelerometer model too: seed9, quadratic or asymmetric "
-             "(its extra terms' 1-sigma)");
+  add_choice(
+      *sub, "--acc-model", a->accel.model,
+      std::vector<std::pair<std::string, models::AccelModelKind>>{
+          {"linear", models::AccelModelKind::kLinear},
+          {"seed9", models::AccelModelKind::kLinear},
+          {"quadratic", models::AccelModelKind::kQuadratic},
+          {"asymmetric", models::AccelModelKind::kAsymmetric},
+          {"temperature", models::AccelModelKind::kTemperature}},
+      "Plan for an extended accelerometer model too: linear (the 9 parameters), quadratic or "
+      "asymmetric "
+      "(its extra terms' 1-sigma)");
   sub->add_option("--gyro-noise", a->gyro_noise,
                   "Gyroscope white noise density [--gyro-units/sqrt(Hz)] (the angle random walk; "
                   "plumb noise measures it): adds the gyroscope's expected 1-sigma")

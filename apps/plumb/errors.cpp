@@ -36,7 +36,7 @@ std::string_view flag_hint(Remedy remedy) {
     case Remedy::kMagnetometerAlone:
       return "to calibrate the magnetometer alone (in its own frame), add --no-accel";
     case Remedy::kUseNineParameterModel:
-      return "or calibrate with --acc-model seed9";
+      return "or calibrate with --acc-model linear";
     case Remedy::kUseStdin:
       return "pipe a file through --stdin instead";
   }

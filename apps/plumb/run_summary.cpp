@@ -80,7 +80,7 @@ std::string summary_json(const RunSummary& s) {
           .add("parameters", std::to_string(t.parameters))
           .add("rmse_fit", opt(t.rmse_fit))
           .add("rmse_held_out", opt(t.rmse_held_out))
-          .add("t_vs_seed9", opt(t.t_vs_seed9))
+          .add("t_vs_linear", opt(t.t_vs_linear))
           .add("failure", t.failure.empty() ? "null" : str(t.failure))
           .add("chosen", t.chosen ? "true" : "false");
       rows += fmt::format("{}\n    {}", i ? "," : "", row.text());

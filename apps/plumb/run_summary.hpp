@@ -6,7 +6,7 @@
 /// place and the exit code agrees with `exit_code`:
 ///
 ///     {
-///       "plumb": "0.1.0", "command": "calibrate",
+///       "plumb": "0.2.0", "command": "calibrate",
 ///       "exit_code": 0, "status": "ok", "error": null,
 ///       "log": {"source": "rec.csv", "samples": 24000, "rate_hz": 100, "duration_s": 240},
 ///       "warnings": ["..."],
@@ -45,11 +45,11 @@ struct RunSummary {
   std::optional<noise::NoiseAnalysis> noise;          ///< `noise`: the analysis
   /// `calibrate --acc-model auto`: the table the accelerometer model was chosen from.
   struct ModelTrial {
-    std::string model;  ///< "seed9", "quadratic", ...
+    std::string model;  ///< "linear", "quadratic", ...
     int parameters = 0;
     std::optional<double> rmse_fit;       ///< over the poses fitted [accel output units]
     std::optional<double> rmse_held_out;  ///< leave-one-pose-out
-    std::optional<double> t_vs_seed9;     ///< gain over seed9 in standard errors
+    std::optional<double> t_vs_linear;    ///< gain over the linear model in standard errors
     std::string failure;                  ///< why it was not fitted
     bool chosen = false;
   };

@@ -151,7 +151,7 @@ std::string drop_saturated(const io::ImuLog& log, const detect::AccelExtremes& e
                             dropped, note);
 }
 
-// The threshold sweep's outcome: the poses and seed9 fit of every factor tried, and the best.
+// The threshold sweep's outcome: the poses and linear fit of every factor tried, and the best.
 struct Sweep {
   std::optional<std::size_t> best;
   std::vector<std::string> saturation;  // the saturated poses' note, per factor
@@ -160,7 +160,7 @@ struct Sweep {
   std::string last_failure;
 };
 
-// Poses and a seed9 fit at every threshold factor (a row of out.sweep each); the best has the
+// Poses and a linear fit at every threshold factor (a row of out.sweep each); the best has the
 // lowest residual per pose, corrected for the pose count (ThresholdTrial::sigma_hat).
 Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& detector,
                        const std::vector<double>& factors, const AccelFitOptions& fit,
@@ -179,7 +179,7 @@ Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& dete
     t.poses = sw.poses[k].size();
     try {
       AccelFitOptions fit9 = fit;
-      fit9.model = models::AccelModelKind::kSeed9;
+      fit9.model = models::AccelModelKind::kLinear;
       sw.fits[k] = fit_accel(sw.poses[k], fit9);
       t.rmse_after = sw.fits[k].rmse_after;
       const double dof = static_cast<double>(t.poses) - 9.0;
@@ -197,7 +197,7 @@ Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& dete
   return sw;
 }
 
-// The model: seed9 as fitted in the sweep, an extended one refitted, or the choice among
+// The model: linear as fitted in the sweep, an extended one refitted, or the choice among
 // them, on out.poses (the still start cut into pieces when a temperature model is wanted).
 // Sets out.fit, its cross-validation and out.model_choice.
 void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
@@ -223,7 +223,7 @@ void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
       out.fit = *chosen.fit;
       out.cross_validation = chosen.cv;
     } else {
-      if (fit.model != models::AccelModelKind::kSeed9 || fit_poses.size() != out.poses.size())
+      if (fit.model != models::AccelModelKind::kLinear || fit_poses.size() != out.poses.size())
         out.fit = fit_accel(fit_poses, fit);
       out.cross_validation = cross_validate_accel(fit_poses, fit, out.fit);
     }

@@ -1,4 +1,4 @@
-// The extended accelerometer models' fit on pose means: seed9's nine parameters refined
+// The extended accelerometer models' fit on pose means: linear's nine parameters refined
 // together with the extra terms (quadratic, asymmetric, temperature), by Ceres with automatic
 // derivatives through models::AccelModel::apply.
 
@@ -62,7 +62,7 @@ Eigen::VectorXd dimensionless(const AccelModel& m, double g, double span_k) {
       case AccelModelKind::kTemperature:
         D[9 + a] = a < 3 ? g / (m.scale[a] * span_k) : 1.0 / span_k;
         break;
-      case AccelModelKind::kSeed9:
+      case AccelModelKind::kLinear:
         break;
     }
   }
@@ -78,7 +78,7 @@ std::string separation_advice(AccelModelKind kind) {
     case AccelModelKind::kTemperature:
       return "record poses in many orientations while the temperature changes (start cold, "
              "let the sensor warm up through the poses)";
-    case AccelModelKind::kSeed9:
+    case AccelModelKind::kLinear:
       break;
   }
   return "add poses in more varied orientations";

@@ -234,9 +234,9 @@ PoseWeights pose_weights(const std::vector<detect::StillPose>& poses,
 
 // Levenberg–Marquardt from the start `init`: sets the iterations, convergence and model of
 // `s` and returns the parameters. Refuses a diverged fit.
-Params solve_seed9(const std::vector<Eigen::Vector3d>& means, const std::vector<double>& sigma,
-                   double g, const models::AccelModel& init, const AccelFitOptions& options,
-                   AccelFitSummary& s) {
+Params solve_linear(const std::vector<Eigen::Vector3d>& means, const std::vector<double>& sigma,
+                    double g, const models::AccelModel& init, const AccelFitOptions& options,
+                    AccelFitSummary& s) {
   const std::size_t n = means.size();
   Params p = init.params();
   ceres::Problem problem;
@@ -381,7 +381,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
   find_missing_orientations(means, init, s);
   count_distinct_orientations(means, init, options, s);
   const auto [sigma, uniform] = pose_weights(poses, means, init, g);
-  const Params p = solve_seed9(means, sigma, g, init, options, s);
+  const Params p = solve_linear(means, sigma, g, init, options, s);
 
   // Residuals before and after.
   s.before = before_model(means, g, options, s);
@@ -401,7 +401,7 @@ AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,
     s.sigma = s.covariance.diagonal().cwiseSqrt();
   }
   warn_accel_fit(n, dof, options, s);
-  if (options.model != models::AccelModelKind::kSeed9) detail::refine_extended(poses, options, s);
+  if (options.model != models::AccelModelKind::kLinear) detail::refine_extended(poses, options, s);
   return s;
 }
 

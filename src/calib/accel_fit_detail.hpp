@@ -39,7 +39,7 @@ struct NormSolve {
 NormSolve solve_norm(const std::vector<NormTerm>& terms, const models::AccelModel& start,
                      double gravity, int max_iterations, bool want_jacobian, bool refit = false);
 
-/// Refits `s` (a seed9 fit of `poses`) with the extra terms of options.model: model,
+/// Refits `s` (a linear fit of `poses`) with the extra terms of options.model: model,
 /// residuals, covariance, sigma and extra_sigma, warnings. Throws DataError when the poses
 /// cannot support the extended model (too few, the temperature not spanning
 /// options.min_temp_span_k, or an extra term the poses cannot separate).

@@ -47,9 +47,9 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
                                     const AccelFitOptions& base,
                                     const AccelModelChoiceOptions& options) {
   AccelModelChoice choice;
-  std::vector<models::AccelModelKind> kinds = {models::AccelModelKind::kSeed9};
+  std::vector<models::AccelModelKind> kinds = {models::AccelModelKind::kLinear};
   for (auto k : options.candidates)
-    if (k != models::AccelModelKind::kSeed9) kinds.push_back(k);
+    if (k != models::AccelModelKind::kLinear) kinds.push_back(k);
   for (auto kind : kinds) {
     AccelModelTrial t;
     t.kind = kind;
@@ -67,7 +67,7 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
       t.fit = fit_accel(poses, o);
       t.cv = cross_validate_accel(poses, o, *t.fit);
     } catch (const DataError& e) {
-      if (kind == models::AccelModelKind::kSeed9) throw;
+      if (kind == models::AccelModelKind::kLinear) throw;
       t.failure = e.what();
       t.fit.reset();
     }
@@ -89,22 +89,23 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
     const double var = std::max(0.0, sq / static_cast<double>(m) - mean * mean) *
                        static_cast<double>(m) / static_cast<double>(m - 1);
     const double se = std::sqrt(var / static_cast<double>(m));
-    t.t_vs_seed9 = se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0);
+    t.t_vs_linear = se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0);
     const bool passes =
-        t.t_vs_seed9 > options.min_t && t.cv.rmse < (1.0 - options.min_gain) * seed.rmse;
+        t.t_vs_linear > options.min_t && t.cv.rmse < (1.0 - options.min_gain) * seed.rmse;
     if (passes && (!best || t.cv.rmse < choice.trials[*best].cv.rmse)) best = i;
   }
   if (best) {
     const auto& t = choice.trials[*best];
     choice.chosen = *best;
     choice.reason = fmt::format(
-        "{} predicts the held-out poses better than seed9: RMSE {:.4g} vs {:.4g}, a gain of {:.1f} "
+        "{} predicts the held-out poses better than the linear model: RMSE {:.4g} vs {:.4g}, a "
+        "gain of {:.1f} "
         "standard errors",
-        models::to_string(t.kind), t.cv.rmse, seed.rmse, t.t_vs_seed9);
+        models::to_string(t.kind), t.cv.rmse, seed.rmse, t.t_vs_linear);
   } else {
     choice.chosen = 0;
     choice.reason = fmt::format(
-        "seed9: no extended model predicts the held-out poses better by {:g} standard errors and "
+        "linear: no extended model predicts the held-out poses better by {:g} standard errors and "
         "{:g} %",
         options.min_t, 100.0 * options.min_gain);
   }
@@ -128,7 +129,7 @@ std::string AccelModelChoice::Table(std::string_view units) const {
     }
     out += fmt::format("  {:<12} {:>6}  {:>11.6g}  {:>11.6g}  {:>7}{}\n", models::to_string(t.kind),
                        t.parameters, t.fit->rmse_after, t.cv.rmse,
-                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_seed9), mark);
+                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_linear), mark);
   }
   out += "  " + reason + "\n";
   return out;

@@ -40,7 +40,7 @@ std::string accel(const models::AccelBlock& a) {
       extra = {{"bias_temperature", 0}, {"scale_temperature", 3}};
       o.add("reference_temperature", num(m.reference_temp_c));
       break;
-    case models::AccelModelKind::kSeed9:
+    case models::AccelModelKind::kLinear:
       break;
   }
   const Eigen::VectorXd e = m.extra_params();

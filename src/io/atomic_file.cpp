@@ -27,7 +27,12 @@ AtomicFile::AtomicFile(std::string path, const std::vector<std::string>& inputs)
       throw InputError(fmt::format("{}: refusing to write over an input file", path_));
   const fs::path target(path_);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  tmp_ = (dir / ("." + target.filename().string() + ".XXXXXX")).string();
+  // Appended piece by piece: `"." + name + ".XXXXXX"` trips a false -Wstringop-overflow in
+  // GCC 12.
+  std::string name = ".";
+  name += target.filename().string();
+  name += ".XXXXXX";
+  tmp_ = (dir / name).string();
   const int fd = mkstemp(tmp_.data());
   if (fd < 0) throw InputError(fmt::format("{}: cannot write: {}", path_, std::strerror(errno)));
   ::fchmod(fd, 0644);

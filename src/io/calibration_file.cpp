@@ -191,7 +191,7 @@ std::vector<const char*> extra_vector_keys(models::AccelModelKind kind) {
       return {"asymmetry"};
     case models::AccelModelKind::kTemperature:
       return {"bias_temperature", "scale_temperature"};
-    case models::AccelModelKind::kSeed9:
+    case models::AccelModelKind::kLinear:
       break;
   }
   return {};
@@ -210,7 +210,7 @@ Eigen::VectorXd extra_vectors(const YAML::Node& n, models::AccelModelKind kind,
 
 const char* accel_model_comment(models::AccelModelKind kind) {
   switch (kind) {
-    case models::AccelModelKind::kSeed9:
+    case models::AccelModelKind::kLinear:
       return "calibrated = T*S*(raw - bias), T unit lower-triangular";
     case models::AccelModelKind::kQuadratic:
       return "calibrated = T*(y + q*y^2), y = S*(raw - bias) per axis";
@@ -234,7 +234,7 @@ models::AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
     const auto text = text_of(n["model"], w + ".model", source);
     const auto kind = models::parse_accel_model_kind(text);
     if (!kind)
-      bad(source, fmt::format("{}.model: '{}' is not known to this version (known: seed9, "
+      bad(source, fmt::format("{}.model: '{}' is not known to this version (known: linear, "
                               "quadratic, asymmetric, temperature)",
                               w, text));
     b.model.kind = *kind;
@@ -259,7 +259,7 @@ models::AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
   } else if (n["matrix"]) {
     const Eigen::Matrix3d m = matrix3(n["matrix"], w + ".matrix", source);
     if (std::abs(m(0, 1)) + std::abs(m(0, 2)) + std::abs(m(1, 2)) > 1e-12 * m.norm())
-      bad(source, fmt::format("{}.matrix: must be lower triangular (T*S) for model seed9", w));
+      bad(source, fmt::format("{}.matrix: must be lower triangular (T*S) for the linear model", w));
     b.model.scale = m.diagonal();
     b.model.nonorthogonality << m(1, 0) / m(0, 0), m(2, 0) / m(0, 0), m(2, 1) / m(1, 1);
   } else {
@@ -468,7 +468,7 @@ std::string accel_model_terms_yaml(const models::AccelModel& m) {
       out += fmt::format("  scale_temperature: {}    # 1/K: S*(1 + this*(temp - ref))\n",
                          vec(m.scale_temp));
       break;
-    case models::AccelModelKind::kSeed9:
+    case models::AccelModelKind::kLinear:
       break;
   }
   return out;

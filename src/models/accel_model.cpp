@@ -8,7 +8,7 @@
 namespace plumb::models {
 namespace {
 
-constexpr std::array<std::string_view, 4> kKindNames = {"seed9", "quadratic", "asymmetric",
+constexpr std::array<std::string_view, 4> kKindNames = {"linear", "quadratic", "asymmetric",
                                                         "temperature"};
 
 }  // namespace
@@ -18,6 +18,8 @@ std::string_view to_string(AccelModelKind kind) {
 }
 
 std::optional<AccelModelKind> parse_accel_model_kind(std::string_view text) {
+  // "linear" is what files written before the model was named for what it is say.
+  if (text == "seed9") return AccelModelKind::kLinear;
   for (std::size_t i = 0; i < kKindNames.size(); ++i)
     if (text == kKindNames[i]) return static_cast<AccelModelKind>(i);
   return std::nullopt;
@@ -25,7 +27,7 @@ std::optional<AccelModelKind> parse_accel_model_kind(std::string_view text) {
 
 int extra_param_count(AccelModelKind kind) {
   switch (kind) {
-    case AccelModelKind::kSeed9:
+    case AccelModelKind::kLinear:
       return 0;
     case AccelModelKind::kQuadratic:
     case AccelModelKind::kAsymmetric:
@@ -49,7 +51,7 @@ const char* extra_param_name(AccelModelKind kind, int i) {
       return a[i];
     case AccelModelKind::kTemperature:
       return t[i];
-    case AccelModelKind::kSeed9:
+    case AccelModelKind::kLinear:
       break;
   }
   return "";
@@ -67,7 +69,7 @@ Eigen::VectorXd AccelModel::extra_params() const {
     case AccelModelKind::kTemperature:
       e << bias_temp, scale_temp;
       break;
-    case AccelModelKind::kSeed9:
+    case AccelModelKind::kLinear:
       break;
   }
   return e;
@@ -86,7 +88,7 @@ void AccelModel::set_extra_params(const Eigen::VectorXd& e) {
       bias_temp = e.head<3>();
       scale_temp = e.tail<3>();
       break;
-    case AccelModelKind::kSeed9:
+    case AccelModelKind::kLinear:
       break;
   }
 }

@@ -101,7 +101,8 @@ void plan_extended(const AccelPlanOptions& o, const std::vector<double>& counts,
     throw InputError(
         "the temperature model cannot be planned: its precision rests on the warm-up (how far and "
         "when the "
-        "temperature moves), which the protocol does not give; plan seed9 and record from cold");
+        "temperature moves), which the protocol does not give; plan the linear model and record "
+        "from cold");
   const int k = models::extra_param_count(o.model);
   models::AccelModel m;
   m.kind = o.model;
@@ -240,7 +241,7 @@ AccelPlan plan_accel(const AccelPlanOptions& o) {
   const Eigen::Matrix<double, 9, 9> info = Jw.transpose() * Jw;
   plan.covariance = info.inverse();
   plan.sigma = plan.covariance.diagonal().cwiseSqrt();
-  if (o.model != models::AccelModelKind::kSeed9) plan_extended(o, counts, cap, sigma_sample, plan);
+  if (o.model != models::AccelModelKind::kLinear) plan_extended(o, counts, cap, sigma_sample, plan);
 
   if (!plan.weak_parameters.empty())
     plan.advice.push_back(fmt::format("weakly determined: {} (noise amplified {:.3g}x); add {}",

@@ -63,7 +63,7 @@ void print_accel_extra(Out& out, const models::AccelModel& m, const Eigen::Vecto
       fmt::format_to(out, "bias drift  beta  = {} {}/K\n", with_sigma(m.bias_temp, 0), in_u);
       fmt::format_to(out, "scale drift kappa = {} 1/K\n", with_sigma(m.scale_temp, 3));
       break;
-    case models::AccelModelKind::kSeed9:
+    case models::AccelModelKind::kLinear:
       break;
   }
 }

@@ -38,7 +38,7 @@ AccelModel truth(AccelModelKind kind) {
       m.bias_temp << 8.0, -6.0, 10.0;  // counts/K: about 0.5 mg/K
       m.scale_temp << 2e-4, -1.5e-4, 1e-4;
       break;
-    case AccelModelKind::kSeed9:
+    case AccelModelKind::kLinear:
       break;
   }
   return m;
@@ -87,8 +87,8 @@ AccelCalibrationOptions options(AccelModelKind kind) {
 }
 
 TEST(AccelModelKinds, InvertUndoesApplyForEveryModel) {
-  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
-                    AccelModelKind::kTemperature}) {
+  for (auto kind : {AccelModelKind::kLinear, AccelModelKind::kQuadratic,
+                    AccelModelKind::kAsymmetric, AccelModelKind::kTemperature}) {
     const AccelModel m = truth(kind);
     for (const Eigen::Vector3d f : {Eigen::Vector3d(0.3, -0.8, 0.52), Eigen::Vector3d(-1, 0, 0),
                                     Eigen::Vector3d(0.001, -0.0004, 0.99999)}) {
@@ -101,7 +101,7 @@ TEST(AccelModelKinds, InvertUndoesApplyForEveryModel) {
 TEST(AccelModelKinds, AsymmetricScaleDiffersAboveAndBelowZero) {
   const AccelModel m = truth(AccelModelKind::kAsymmetric);
   AccelModel plain = m;
-  plain.kind = AccelModelKind::kSeed9;
+  plain.kind = AccelModelKind::kLinear;
   // Along x only (T leaves the x axis alone): +1 g reads s(1+a), -1 g reads s(1-a).
   const Eigen::Vector3d up = plain.invert(Eigen::Vector3d(1, 0, 0), kNoTemperature);
   const Eigen::Vector3d down = plain.invert(Eigen::Vector3d(-1, 0, 0), kNoTemperature);
@@ -144,12 +144,12 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
   // Held-out poses are predicted near the noise: the model is the truth's.
   EXPECT_LT(cal.fit.rmse_held_out, 3e-4);
 
-  auto automatic = options(AccelModelKind::kSeed9);
+  auto automatic = options(AccelModelKind::kLinear);
   automatic.choose_model = true;
   const auto chosen = calibrate_accel(rec.log, automatic);
   ASSERT_TRUE(chosen.model_choice);
   EXPECT_EQ(chosen.fit.model.kind, kind) << chosen.model_choice->Table("g");
-  // seed9 cannot describe the effect: its held-out RMSE is far worse.
+  // linear cannot describe the effect: its held-out RMSE is far worse.
   EXPECT_GT(chosen.model_choice->trials.front().cv.rmse, 2 * chosen.fit.rmse_held_out)
       << chosen.model_choice->Table("g");
 }
@@ -162,28 +162,28 @@ INSTANTIATE_TEST_SUITE_P(AccelExtendedModels, ExtendedEffect,
                          });
 
 TEST(AccelExtendedModels, AutoKeepsSeed9WithoutAnExtendedEffect) {
-  // Ten recordings of the plain seed9 sensor, warming up (so temperature is a candidate too).
+  // Ten recordings of the plain linear sensor, warming up (so temperature is a candidate too).
   int kept = 0;
   std::string tables;
   for (std::uint64_t seed = 31; seed < 41; ++seed) {
-    const auto rec = sim::simulate_protocol(protocol(truth(AccelModelKind::kSeed9), seed, true));
-    auto o = options(AccelModelKind::kSeed9);
+    const auto rec = sim::simulate_protocol(protocol(truth(AccelModelKind::kLinear), seed, true));
+    auto o = options(AccelModelKind::kLinear);
     o.choose_model = true;
     const auto cal = calibrate_accel(rec.log, o);
     ASSERT_TRUE(cal.model_choice);
     ASSERT_EQ(cal.model_choice->trials.size(), 4u);
     for (const auto& t : cal.model_choice->trials) EXPECT_TRUE(t.fit) << t.failure;
-    if (cal.fit.model.kind == AccelModelKind::kSeed9)
+    if (cal.fit.model.kind == AccelModelKind::kLinear)
       ++kept;
     else
       tables += cal.model_choice->Table("g");
   }
-  // The rule's false-choice rate is a few percent per recording: all ten, or nine, keep seed9.
+  // The rule's false-choice rate is a few percent per recording: all ten, or nine, keep linear.
   EXPECT_GE(kept, 9) << tables;
 }
 
 TEST(AccelExtendedModels, TemperatureModelSaysWhatItNeeds) {
-  const AccelModel t = truth(AccelModelKind::kSeed9);
+  const AccelModel t = truth(AccelModelKind::kLinear);
   {
     const auto rec = sim::simulate_protocol(protocol(t, 3, false));
     try {
@@ -208,8 +208,8 @@ TEST(AccelExtendedModels, TemperatureModelSaysWhatItNeeds) {
 TEST(AccelUncertainty, TwoSigmaCoverageOverFiftySimulations) {
   // The reported 1-sigma of every parameter, over 50 seeded recordings of each model: the
   // fraction of errors within 2 sigma must be that of a normal error, 0.954 (0.90-0.99).
-  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
-                    AccelModelKind::kTemperature}) {
+  for (auto kind : {AccelModelKind::kLinear, AccelModelKind::kQuadratic,
+                    AccelModelKind::kAsymmetric, AccelModelKind::kTemperature}) {
     int within = 0, total = 0;
     const AccelModel t = truth(kind);
     for (std::uint64_t seed = 100; seed < 150; ++seed) {

@@ -128,7 +128,7 @@ TEST(JsonSummary, AutoModelChoiceIsInTheSummaryAndTheFile) {
   const YAML::Node table = j["accel_model_choice"];
   ASSERT_TRUE(table.IsSequence()) << r.out;
   ASSERT_EQ(table.size(), 4u);
-  EXPECT_EQ(table[0]["model"].as<std::string>(), "seed9");
+  EXPECT_EQ(table[0]["model"].as<std::string>(), "linear");
   EXPECT_EQ(table[1]["model"].as<std::string>(), "quadratic");
   EXPECT_TRUE(table[1]["chosen"].as<bool>()) << r.out;
   EXPECT_LT(table[1]["rmse_held_out"].as<double>(), 0.5 * table[0]["rmse_held_out"].as<double>());

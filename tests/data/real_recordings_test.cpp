@@ -75,8 +75,8 @@ TEST(RealRecordings, XsensModelChoiceKeepsSeed9OnHeldOutPoses) {
   }
   std::printf("XSens: imu_tk's parameters on the same 38 poses (in-sample) %.6f m/s^2\n",
               std::sqrt(ss / 38.0));
-  EXPECT_EQ(cal.fit.model.kind, models::AccelModelKind::kSeed9);
-  // Held out, seed9 predicts each pose to 1.4 mm/s^2, 40 % above its in-sample 1.0.
+  EXPECT_EQ(cal.fit.model.kind, models::AccelModelKind::kLinear);
+  // Held out, linear predicts each pose to 1.4 mm/s^2, 40 % above its in-sample 1.0.
   EXPECT_NEAR(cal.fit.rmse_held_out, 0.00139, 0.00005);
   EXPECT_GT(cal.fit.rmse_held_out, cal.fit.rmse_after);
   // The extended models fit the 38 poses better and predict them worse.
@@ -302,8 +302,8 @@ TEST(RealRecordings, CkExplorerManyPoseLog) {
 }
 
 TEST(RealRecordings, CkExplorerModelChoiceTable) {
-  // 89 poses: the quadratic model predicts the held-out poses 29 % better than seed9, at 1.96
-  // standard errors: just short of the rule's 2, so seed9 stays.
+  // 89 poses: the quadratic model predicts the held-out poses 29 % better than linear, at 1.96
+  // standard errors: just short of the rule's 2, so linear stays.
   PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_log.csv");
   const io::ImuLog log = io::read_log(path, test::ck_explorer_read_options());
   auto o = test::ck_explorer_accel_options();
@@ -316,8 +316,8 @@ TEST(RealRecordings, CkExplorerModelChoiceTable) {
   EXPECT_NEAR(trials[0].cv.rmse, 0.00116, 0.00005);
   ASSERT_TRUE(trials[1].fit);
   EXPECT_LT(trials[1].cv.rmse, 0.8 * trials[0].cv.rmse);
-  EXPECT_NEAR(trials[1].t_vs_seed9, 1.96, 0.1);
-  EXPECT_EQ(cal.fit.model.kind, models::AccelModelKind::kSeed9);
+  EXPECT_NEAR(trials[1].t_vs_linear, 1.96, 0.1);
+  EXPECT_EQ(cal.fit.model.kind, models::AccelModelKind::kLinear);
 }
 
 }  // namespace

@@ -129,7 +129,7 @@ TEST(JsonExport, SameKeysAsTheYamlAtFullPrecision) {
   EXPECT_EQ(j.at("format"), "plumb-calibration/1");
   EXPECT_EQ(j.at("generator"), "plumb 0.1.0 \"test\"");
   const auto& a = f.accelerometer->model;
-  EXPECT_EQ(j.at("accelerometer.model"), "seed9");
+  EXPECT_EQ(j.at("accelerometer.model"), "linear");
   EXPECT_EQ(j.at("accelerometer.input_units"), "counts");
   EXPECT_EQ(j.at("accelerometer.output_units"), "m/s^2");
   for (int i = 0; i < 3; ++i) {

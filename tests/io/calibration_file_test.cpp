@@ -120,8 +120,8 @@ models::ImuCalibration extended(models::AccelModelKind kind) {
 
 TEST(CalibrationFile, EveryAccelerometerModelRoundTrips) {
   using models::AccelModelKind;
-  for (auto kind : {AccelModelKind::kSeed9, AccelModelKind::kQuadratic, AccelModelKind::kAsymmetric,
-                    AccelModelKind::kTemperature}) {
+  for (auto kind : {AccelModelKind::kLinear, AccelModelKind::kQuadratic,
+                    AccelModelKind::kAsymmetric, AccelModelKind::kTemperature}) {
     const auto f = extended(kind);
     const std::string text = io::to_yaml(f);
     const auto back = io::parse_calibration(text, "c.yaml");
@@ -132,13 +132,27 @@ TEST(CalibrationFile, EveryAccelerometerModelRoundTrips) {
     const Eigen::Vector3d raw(33000, 34000, 31000);
     EXPECT_LT((m.apply(raw, 28.0) - f.accelerometer->model.apply(raw, 28.0)).norm(), 1e-9) << text;
     EXPECT_EQ(m.extra_params().size(), models::extra_param_count(kind));
-    if (kind != AccelModelKind::kSeed9) {
+    if (kind != AccelModelKind::kLinear) {
       ASSERT_TRUE(back.accelerometer->extra_sigma) << text;
       EXPECT_LT((*back.accelerometer->extra_sigma - *f.accelerometer->extra_sigma).norm(), 1e-15);
     } else {
       EXPECT_FALSE(back.accelerometer->extra_sigma);
     }
   }
+}
+
+TEST(CalibrationFile, TheLinearModelIsStillReadUnderItsOldNameSeed9) {
+  const std::string acc =
+      "accelerometer:\n  input_units: g\n  output_units: g\n  bias: [0, 0, 0]\n"
+      "  scale: [1, 1, 1]\n  nonorthogonality: [0, 0, 0]\n";
+  for (const char* name : {"seed9", "linear"}) {
+    const auto f = io::parse_calibration(kHead + acc + "  model: " + name + "\n", "c.yaml");
+    ASSERT_TRUE(f.accelerometer);
+    EXPECT_EQ(f.accelerometer->model.kind, models::AccelModelKind::kLinear);
+  }
+  EXPECT_NE(io::to_yaml(io::parse_calibration(kHead + acc + "  model: seed9\n", "c.yaml"))
+                .find("model: linear"),
+            std::string::npos);
 }
 
 TEST(CalibrationFile, AnExtendedTermOfAnotherModelIsRefused) {
@@ -148,7 +162,7 @@ TEST(CalibrationFile, AnExtendedTermOfAnotherModelIsRefused) {
   EXPECT_EQ(refusal(kHead + acc + "  model: quadratic\n"),
             "c.yaml: accelerometer: missing key 'quadratic'");
   EXPECT_EQ(refusal(kHead + acc + "  model: seed9\n  quadratic: [0, 0, 0]\n"),
-            "c.yaml: accelerometer.quadratic: belongs to model quadratic, but the model is seed9");
+            "c.yaml: accelerometer.quadratic: belongs to model quadratic, but the model is linear");
   EXPECT_NE(refusal(kHead + acc + "  model: cubic\n").find("'cubic' is not known"),
             std::string::npos);
   EXPECT_NE(

@@ -33,7 +33,7 @@ struct AccelCalibrationOptions {
   std::optional<AccelUnits> output_units;
   /// |g| in output units; 0: 1 g or 9.80665 m/s^2.
   double gravity = 0.0;
-  /// fit.model is the model fitted (seed9 by default); with `choose_model` the model is
+  /// fit.model is the model fitted (linear by default); with `choose_model` the model is
   /// chosen by leave-one-pose-out cross-validation among `choice.candidates` instead.
   AccelFitOptions fit;  ///< units and gravity are filled from the fields above
   bool choose_model = false;

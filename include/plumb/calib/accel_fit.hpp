@@ -36,8 +36,8 @@ struct AccelFitOptions {
   int max_iterations = 200;
   /// Poses whose gravity directions are closer than this count as one orientation [deg].
   double distinct_angle_deg = 10.0;
-  /// The model fitted: seed9, or seed9 refined with the extra terms of an extended model.
-  models::AccelModelKind model = models::AccelModelKind::kSeed9;
+  /// The model fitted: linear, or linear refined with the extra terms of an extended model.
+  models::AccelModelKind model = models::AccelModelKind::kLinear;
   /// The temperature model needs the pose temperatures to span at least this [K].
   double min_temp_span_k = 2.0;
 
@@ -66,7 +66,7 @@ struct AccelFitSummary {
   models::AccelModel::Params sigma = models::AccelModel::Params::Zero();
   Eigen::Matrix<double, 9, 9> covariance = Eigen::Matrix<double, 9, 9>::Zero();
   /// 1-sigma of the extended model's extra parameters (AccelModel::extra_params() order),
-  /// from the same covariance; empty for seed9.
+  /// from the same covariance; empty for linear.
   Eigen::VectorXd extra_sigma;
   /// The noise each pose's |a| was weighted by [out units] (1 for noiseless input).
   std::vector<double> pose_sigma;

@@ -6,9 +6,9 @@
 /// the leave-one-pose-out (LOPO) residual. A model with more terms always fits the training
 /// poses better; only the held-out residual can show whether the terms are real.
 ///
-/// The rule: an extended model replaces seed9 only when it predicts the held-out poses
+/// The rule: an extended model replaces linear only when it predicts the held-out poses
 /// better by a margin the pose-to-pose scatter cannot explain: the mean of the paired
-/// differences d_j = e_seed9,j² − e_model,j² must exceed `min_t` standard errors of that mean
+/// differences d_j = e_linear,j² − e_model,j² must exceed `min_t` standard errors of that mean
 /// (one-sided) and the LOPO RMSE must fall by at least `min_gain`. Among the models that
 /// pass, the lowest LOPO RMSE wins.
 
@@ -35,17 +35,18 @@ AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& 
 
 /// One candidate of the choice.
 struct AccelModelTrial {
-  models::AccelModelKind kind = models::AccelModelKind::kSeed9;
+  models::AccelModelKind kind = models::AccelModelKind::kLinear;
   int parameters = 9;
   std::optional<AccelFitSummary> fit;  ///< unset when the model could not be fitted
   AccelCrossValidation cv;
-  double t_vs_seed9 = 0.0;  ///< the paired t statistic of the gain over seed9 (0 for seed9)
-  std::string failure;      ///< why it was not fitted, if it was not
+  double t_vs_linear =
+      0.0;              ///< the paired t statistic of the gain over the linear model (0 for it)
+  std::string failure;  ///< why it was not fitted, if it was not
 };
 
 struct AccelModelChoiceOptions {
   std::vector<models::AccelModelKind> candidates = {
-      models::AccelModelKind::kSeed9, models::AccelModelKind::kQuadratic,
+      models::AccelModelKind::kLinear, models::AccelModelKind::kQuadratic,
       models::AccelModelKind::kAsymmetric, models::AccelModelKind::kTemperature};
   double min_t = 2.0;      ///< standard errors the held-out gain must exceed
   double min_gain = 0.05;  ///< fraction the LOPO RMSE must fall by
@@ -55,7 +56,7 @@ struct AccelModelChoiceOptions {
 };
 
 struct AccelModelChoice {
-  std::vector<AccelModelTrial> trials;  ///< seed9 first
+  std::vector<AccelModelTrial> trials;  ///< the linear model first
   std::size_t chosen = 0;               ///< index into trials
   std::string reason;                   ///< one sentence: why this model
   /// The table the choice was made from, one line per model, for the terminal.
@@ -63,7 +64,7 @@ struct AccelModelChoice {
 };
 
 /// Fits every candidate to `poses` (`base.model` is ignored), cross-validates each and
-/// chooses. seed9 must be fittable (its DataError propagates); an extended model that cannot
+/// chooses. linear must be fittable (its DataError propagates); an extended model that cannot
 /// be fitted (no temperature, terms the poses cannot separate) is listed with its failure.
 AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
                                     const AccelFitOptions& base,

@@ -6,7 +6,7 @@
 ///
 ///     format: plumb-calibration/1
 ///     accelerometer:
-///       model: seed9
+///       model: linear
 ///       input_units: counts        # units of the raw readings the parameters apply to
 ///       output_units: m/s^2
 ///       bias: [bx, by, bz]         # input units

@@ -21,7 +21,7 @@
 /// the scale and T. With u = raw − b and y_k = s_k·u_k (the scaled reading of axis k, in output
 /// units), calibrated = T·y' where
 ///
-///     seed9        y'_k = y_k
+///     linear        y'_k = y_k
 ///     quadratic    y'_k = y_k + q_k·y_k²                  q [1/output unit]
 ///     asymmetric   y'_k = y_k·(1 + α_k·tanh(y_k/δ))       α [1]; δ = 0.02 g
 ///     temperature  b(T) = b + β·(T − T₀),  s_k(T) = s_k·(1 + κ_k·(T − T₀))
@@ -43,9 +43,10 @@
 
 namespace plumb::models {
 
-enum class AccelModelKind { kSeed9, kQuadratic, kAsymmetric, kTemperature };
+enum class AccelModelKind { kLinear, kQuadratic, kAsymmetric, kTemperature };
 
-/// "seed9", "quadratic", "asymmetric", "temperature".
+/// "linear", "quadratic", "asymmetric", "temperature" (parse also reads "seed9", the linear
+/// model's name in files written before 0.2).
 std::string_view to_string(AccelModelKind kind);
 std::optional<AccelModelKind> parse_accel_model_kind(std::string_view text);
 /// Extra parameters of `kind` beyond the nine: 0, 3, 3 or 6.
@@ -57,7 +58,7 @@ struct AccelModel {
   static constexpr int kNumParams = 9;
   using Params = Eigen::Matrix<double, kNumParams, 1>;
 
-  AccelModelKind kind = AccelModelKind::kSeed9;
+  AccelModelKind kind = AccelModelKind::kLinear;
 
   Eigen::Vector3d bias = Eigen::Vector3d::Zero();              ///< b [input units]
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();             ///< diag(S) [output/input units]
@@ -71,7 +72,7 @@ struct AccelModel {
   Eigen::Vector3d scale_temp = Eigen::Vector3d::Zero();  ///< κ [1/K] (temperature)
 
   /// T·S·(raw − b) exactly: no term beyond the nine.
-  [[nodiscard]] bool linear() const { return kind == AccelModelKind::kSeed9; }
+  [[nodiscard]] bool linear() const { return kind == AccelModelKind::kLinear; }
   [[nodiscard]] bool needs_temperature() const { return kind == AccelModelKind::kTemperature; }
   /// δ of the asymmetric model: 0.02 g in the output units.
   [[nodiscard]] double asymmetry_width() const {

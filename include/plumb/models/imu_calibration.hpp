@@ -96,7 +96,7 @@ struct ImuCalibration {
   std::optional<AccelBlock> accelerometer;
   std::optional<GyroBlock> gyroscope;
   std::optional<MagBlock> magnetometer;
-  std::string generator;  ///< "plumb 0.1.0", informational
+  std::string generator;  ///< "plumb 0.2.0", informational
 };
 
 }  // namespace plumb::models

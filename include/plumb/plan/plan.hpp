@@ -53,7 +53,7 @@ struct AccelPlanOptions {
   /// An extended model to plan for (quadratic or asymmetric; the temperature model's
   /// precision depends on the warm-up, which a protocol does not say): its extra terms'
   /// 1-sigma, and the nine's with those terms free.
-  models::AccelModelKind model = models::AccelModelKind::kSeed9;
+  models::AccelModelKind model = models::AccelModelKind::kLinear;
 
   bool IsValid(std::string* error) const;
 };
