@@ -11,6 +11,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/io/row_source.hpp"
 
 namespace plumb::noise {
 namespace {
@@ -162,101 +163,6 @@ std::vector<AxisNoise> analyze_channels(const noise::AllanAccumulator& acc, doub
 
 namespace {
 
-// The rows of one log, or of an accelerometer and a gyroscope file read in step (one file per
-// sensor, as imu_tk writes them: the same samples, row by row, with the same timestamps).
-class StillRows {
- public:
-  StillRows(const std::string& path, const io::ReadOptions& o)
-      : a_(std::make_unique<io::LogReader>(path, o)), layout_(a_->layout()), source_(path) {}
-
-  StillRows(const io::SplitPaths& p, const io::ReadOptions& o) {
-    if (!p.mag.empty())
-      throw InputError(
-          fmt::format("{}: plumb noise characterises the accelerometer and the "
-                      "gyroscope; leave out the magnetometer file",
-                      p.mag));
-    if (p.accel.empty() && p.gyro.empty()) throw InputError("no log given");
-    if (!p.accel.empty())
-      a_ = std::make_unique<io::LogReader>(
-          p.accel, io::sensor_file_options(p.accel, o, io::SensorFile::kAccel));
-    if (!p.gyro.empty()) {
-      auto g = std::make_unique<io::LogReader>(
-          p.gyro, io::sensor_file_options(p.gyro, o, io::SensorFile::kGyro));
-      if (a_)
-        g_ = std::move(g);
-      else
-        a_ = std::move(g);
-    }
-    layout_ = a_->layout();
-    source_ = a_->path();
-    for (auto& d : layout_.decisions) d = a_->path() + ": " + d;
-    if (!g_) return;
-    source_ += " + " + g_->path();
-    const io::Layout& gl = g_->layout();
-    for (std::size_t i = 0; i < gl.roles.size(); ++i) {
-      const io::Role r = gl.roles[i];
-      if (r < io::Role::kGx || r > io::Role::kGz) continue;
-      layout_.names.push_back(gl.names[i]);
-      layout_.roles.push_back(r);
-      layout_.text_columns.push_back(false);
-      layout_.unit_hints[static_cast<int>(r)] = gl.unit_hints[static_cast<int>(r)];
-    }
-    for (const auto& d : gl.decisions) layout_.decisions.push_back(g_->path() + ": " + d);
-    if (gl.has(io::Role::kTime) && gl.time_units) g_seconds_ = seconds_per(*gl.time_units);
-    if (layout_.has(io::Role::kTime) && layout_.time_units)
-      a_seconds_ = seconds_per(*layout_.time_units);
-  }
-
-  [[nodiscard]] const io::Layout& layout() const { return layout_; }
-  [[nodiscard]] const std::string& source() const { return source_; }
-  [[nodiscard]] const std::string& path() const { return a_->path(); }
-
-  bool next(io::Row& row) {
-    const bool more = a_->next(row);
-    if (!g_) return more;
-    const bool more_g = g_->next(grow_);
-    if (more != more_g)
-      throw InputError(fmt::format(
-          "{}: ends at line {} while {} goes on; accelerometer and gyroscope files must hold "
-          "the same samples",
-          more ? g_->path() : a_->path(), more ? grow_.line : row.line,
-          more ? a_->path() : g_->path()));
-    if (!more) return false;
-    constexpr int t = static_cast<int>(io::Role::kTime);
-    if (layout_.has(io::Role::kTime) && g_->layout().has(io::Role::kTime)) {
-      const double ta = row.value[t] * a_seconds_, tg = grow_.value[t] * g_seconds_;
-      if (std::abs(ta - tg) > 1e-6 * std::max(1.0, std::abs(ta)))
-        throw InputError(fmt::format(
-            "{}:{}: timestamp {:.9g} s differs from {}:{}'s {:.9g} s; accelerometer and "
-            "gyroscope files must share timestamps",
-            g_->path(), grow_.line, tg, a_->path(), row.line, ta));
-    }
-    for (int k = static_cast<int>(io::Role::kGx); k <= static_cast<int>(io::Role::kGz); ++k)
-      row.value[k] = grow_.value[k];
-    return true;
-  }
-
-  [[nodiscard]] std::uint64_t bytes_read() const {
-    return a_->bytes_read() + (g_ ? g_->bytes_read() : 0);
-  }
-  [[nodiscard]] std::uint64_t file_size() const {
-    return a_->file_size() + (g_ ? g_->file_size() : 0);
-  }
-  [[nodiscard]] std::uint64_t skipped_rows() const {
-    return a_->skipped_rows() + (g_ ? g_->skipped_rows() : 0);
-  }
-  [[nodiscard]] const std::string& first_skip_message() const {
-    return a_->skipped_rows() > 0 || !g_ ? a_->first_skip_message() : g_->first_skip_message();
-  }
-
- private:
-  std::unique_ptr<io::LogReader> a_, g_;
-  io::Layout layout_;
-  io::Row grow_;
-  std::string source_;
-  double a_seconds_ = 1.0, g_seconds_ = 1.0;
-};
-
 // What the analysis reads, decided before the first row: the sensors, the clock, the channels.
 struct Columns {
   bool has_a = false, has_g = false, has_t = false;
@@ -266,7 +172,7 @@ struct Columns {
   std::vector<bool> is_gyro;
 };
 
-Columns columns_of(const StillRows& reader, const NoiseAnalysisOptions& o,
+Columns columns_of(const io::RowSource& reader, const NoiseAnalysisOptions& o,
                    std::vector<std::string>& decisions) {
   const std::string& path = reader.path();
   const io::Layout& L = reader.layout();
@@ -314,7 +220,8 @@ Eigen::Vector3d v3(const io::Row& row, io::Role first) {
 // a probe until the units are decided, then fed in SI units to the Allan accumulator.
 class StillPass {
  public:
-  StillPass(StillRows& reader, const NoiseAnalysisOptions& o, const Columns& cols, NoiseAnalysis& r)
+  StillPass(io::RowSource& reader, const NoiseAnalysisOptions& o, const Columns& cols,
+            NoiseAnalysis& r)
       : reader_(reader),
         o_(o),
         cols_(cols),
@@ -342,7 +249,7 @@ class StillPass {
         feed(a, g);
       }
       if (o_.progress && (rows_ & 0xffff) == 0)
-        o_.progress(reader_.bytes_read(), reader_.file_size());
+        o_.progress(reader_.bytes_read(), reader_.total_bytes());
     }
   }
 
@@ -351,7 +258,7 @@ class StillPass {
   void finish_rows() {
     for (const auto& c : candidates_) judge(c, prev_t_, rows_ - 1);
     if (!to_a_ && !to_g_) decide();
-    if (o_.progress) o_.progress(reader_.file_size(), reader_.file_size());
+    if (o_.progress) o_.progress(reader_.total_bytes(), reader_.total_bytes());
     if (rows_ == 0) throw InputError(fmt::format("{}: no data rows", path_));
     if (reader_.skipped_rows() + dropped_ > 0)
       r_.warnings.push_back(fmt::format(
@@ -491,7 +398,7 @@ class StillPass {
     return true;
   }
 
-  StillRows& reader_;
+  io::RowSource& reader_;
   const NoiseAnalysisOptions& o_;
   const Columns& cols_;
   NoiseAnalysis& r_;
@@ -511,7 +418,7 @@ class StillPass {
   std::vector<Candidate> candidates_;
 };
 
-NoiseAnalysis analyze_rows(StillRows& reader, const NoiseAnalysisOptions& o) {
+NoiseAnalysis analyze_rows(io::RowSource& reader, const NoiseAnalysisOptions& o) {
   NoiseAnalysis r;
   r.source = reader.source();
   for (const auto& d : reader.layout().decisions) r.decisions.push_back(d);
@@ -539,14 +446,20 @@ bool NoiseAnalysisOptions::IsValid(std::string* error) const {
 
 NoiseAnalysis analyze_still_log(const std::string& path, const NoiseAnalysisOptions& options) {
   require_valid(options, "noise analysis options");
-  StillRows rows(path, options.read);
-  return analyze_rows(rows, options);
+  const auto rows = io::open_rows(path, options.read);
+  return analyze_rows(*rows, options);
 }
 
 NoiseAnalysis analyze_still_logs(const io::SplitPaths& paths, const NoiseAnalysisOptions& options) {
   require_valid(options, "noise analysis options");
-  StillRows rows(paths, options.read);
-  return analyze_rows(rows, options);
+  if (!paths.mag.empty())
+    throw InputError(fmt::format(
+        "{}: plumb noise characterises the accelerometer and the gyroscope; leave out the "
+        "magnetometer file",
+        paths.mag));
+  if (paths.accel.empty() && paths.gyro.empty()) throw InputError("no log given");
+  const auto rows = io::open_rows(paths, options.read);
+  return analyze_rows(*rows, options);
 }
 
 formats::KalibrImuNoise NoiseAnalysis::kalibr() const {
