@@ -462,6 +462,11 @@ NoiseAnalysis analyze_still_logs(const io::SplitPaths& paths, const NoiseAnalysi
   return analyze_rows(*rows, options);
 }
 
+NoiseAnalysis analyze_still_rows(io::RowSource& rows, const NoiseAnalysisOptions& options) {
+  require_valid(options, "noise analysis options");
+  return analyze_rows(rows, options);
+}
+
 formats::KalibrImuNoise NoiseAnalysis::kalibr() const {
   formats::KalibrImuNoise k;
   k.update_rate_hz = rate_hz;

@@ -26,6 +26,7 @@
 #include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/io/row_source.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/noise/allan.hpp"
 #include "plumb/noise/noise_fit.hpp"
@@ -96,6 +97,10 @@ NoiseAnalysis analyze_still_log(const std::string& path, const NoiseAnalysisOpti
 /// `t x y z` files), streamed in step: they must hold the same samples with the same
 /// timestamps, row by row.
 NoiseAnalysis analyze_still_logs(const io::SplitPaths& paths, const NoiseAnalysisOptions& options);
+
+/// The same from any row source (a bag, an in-memory log, a pair of files): what the two above
+/// end in. `options.read` has already been applied by whoever opened `rows`.
+NoiseAnalysis analyze_still_rows(io::RowSource& rows, const NoiseAnalysisOptions& options);
 
 /// Curves and fits from an accumulator of `names.size()` SI channels (the in-memory path that
 /// analyze_still_log ends with; tests and simulations use it directly).
