@@ -20,6 +20,7 @@ struct ApplyArgs {
 };
 
 void run(const ApplyArgs& a) {
+  check_files({a.calibration, a.log}, {{"the corrected log", a.output}});
   const auto cal = io::read_calibration(a.calibration);
   io::ApplyOptions o = a.options;
   const bool tty = isatty(STDERR_FILENO) != 0;

@@ -139,7 +139,15 @@ void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
 
 void run(const CalibrateArgs& args, RunSummary& summary) {
   const bool quiet = args.summary.quiet;
-  auto report_file = args.report.open(args.log.inputs());
+  std::vector<std::string> inputs = args.log.inputs();
+  for (const auto* spec : {&args.compare, &args.accel_from})
+    if (!spec->empty())
+      for (auto& p : calibration_spec_paths(*spec)) inputs.push_back(std::move(p));
+  std::vector<io::OutputPath> outputs;
+  if (!args.output.empty()) outputs.push_back({"the calibration", args.output});
+  if (args.report.wanted()) outputs.push_back({"the report", args.report.path()});
+  check_files(inputs, outputs);
+  auto report_file = args.report.open(inputs);
   const io::ImuLog log = args.log.read_log();
   fill_summary(summary, log);
   for (const auto& d : log.decisions) note(quiet, "read: " + d);
@@ -160,7 +168,7 @@ void run(const CalibrateArgs& args, RunSummary& summary) {
   fill_summary(summary, r);
 
   if (!args.output.empty()) {
-    io::write_calibration(r.calibration, args.output, args.log.inputs());
+    io::write_calibration(r.calibration, args.output, inputs);
     summary.written.push_back(args.output);
     note(quiet, fmt::format("wrote {}", args.output));
   }

@@ -82,6 +82,10 @@ void print_comparison(const models::ImuCalibration& a, const models::ImuCalibrat
 namespace {
 
 void run(const CompareArgs& args) {
+  std::vector<std::string> inputs = args.log.inputs();
+  for (const auto* spec : {&args.a, &args.b})
+    for (auto& p : calibration_spec_paths(*spec)) inputs.push_back(std::move(p));
+  check_files(inputs, {});
   const models::ImuCalibration a =
       load_calibration_spec(args.a, nullptr, args.imu_tk_accel_out, args.imu_tk_gyro_out);
   const models::ImuCalibration b =

@@ -77,6 +77,10 @@ void run(const ExportArgs& a) {
   // Everything is rendered before anything is written: an error leaves no file behind.
   const std::vector<Output> outputs = render(a, cal);
   const std::vector<std::string> inputs = {a.calibration, a.noise};
+  std::vector<io::OutputPath> files;
+  for (const auto& o : outputs)
+    if (!o.path.empty()) files.push_back({o.title, o.path});
+  check_files(inputs, files);
   for (const auto& o : outputs) {
     if (o.path.empty()) {
       if (outputs.size() > 1) std::fputs(fmt::format("# ---- {}\n", o.title).c_str(), stdout);

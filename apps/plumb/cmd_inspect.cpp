@@ -17,6 +17,7 @@ struct InspectArgs {
 };
 
 void run(const InspectArgs& args) {
+  check_files(args.log.inputs(), {});
   const io::ImuLog log = args.log.read_log();
   fmt::print("log: {}\n", log.source);
   for (const auto& d : log.decisions) fmt::print("  {}\n", d);

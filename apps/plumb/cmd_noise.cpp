@@ -110,6 +110,13 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
     };
   std::vector<std::string> inputs = a.log.inputs();
   if (!a.calibration.empty()) inputs.push_back(a.calibration);
+  std::vector<io::OutputPath> outputs;
+  for (const auto& [what, path] :
+       {std::pair{"the noise file", &a.output}, std::pair{"the Allan deviation CSV", &a.csv},
+        std::pair{"the plot", &a.plot}})
+    if (!path->empty()) outputs.push_back({what, *path});
+  if (a.report.wanted()) outputs.push_back({"the report", a.report.path()});
+  check_files(inputs, outputs);
   auto report_file = a.report.open(inputs);
   report::StreamedTraces traces;
   if (report_file)
@@ -252,13 +259,17 @@ void add_simulate_still(CLI::App& app) {
       ->check(positive());
   sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   sub->add_option("--acc-noise", a->acc_noise, "Accel white noise [m/s^2/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--acc-walk", a->acc_walk, "Accel bias random walk [m/s^3/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--gyro-noise", a->gyro_noise, "Gyro white noise [rad/s/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--gyro-walk", a->gyro_walk, "Gyro bias random walk [rad/s^2/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--acc-lsb-per-g", a->acc_lsb_per_g,
                   "Write the accelerometer as integer counts at this scale [counts/g]");
   sub->add_option("--gyro-lsb-per-dps", a->gyro_lsb_per_dps,

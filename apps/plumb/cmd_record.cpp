@@ -286,9 +286,11 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
 void check_args(const RecordArgs& a) {
   if (a.use_stdin == !a.port.empty())
     throw CLI::ValidationError("record", "give either --port PATH or --stdin");
-  if (!a.port.empty() && std::filesystem::exists(a.output) &&
-      std::filesystem::equivalent(a.port, a.output))
-    throw InputError(fmt::format("{}: refusing to write over the port", a.output));
+  // stdin's file too: `record --stdin -o s.csv < s.csv` would truncate what it is to read.
+  check_files({a.use_stdin ? std::string(io::kStdStream) : a.port},
+              {{"the session", a.output},
+               {"the calibration",
+                a.calibration.empty() ? default_calibration_path(a.output) : a.calibration}});
   if (!capture::is_supported_baud(a.baud))
     throw CLI::ValidationError("--baud", fmt::format("{} is not a supported baud rate", a.baud));
 }
@@ -354,6 +356,9 @@ bool enter_pressed() {
   return false;
 }
 
+// The longest line the capture holds while it arrives [bytes]: a sample line is under 200.
+constexpr std::size_t kMaxLineBytes = 1 << 16;
+
 // One live capture: the stream read, saved line by line and fed to the session, until it
 // ends; then its last line finished and the summary printed.
 class Capture {
@@ -380,7 +385,7 @@ class Capture {
       const capture::ReadResult r = src_.read_some(buf_.data(), buf_.size(), 100);
       if (r.status == capture::ReadStatus::kData)
         take_chunk(std::string_view(buf_.data(), r.bytes));
-      if (session_.complete()) return End::kComplete;
+      if (a_.until_complete && session_.complete()) return End::kComplete;
       if (r.status == capture::ReadStatus::kClosed) return End::kClosed;
       if (g_interrupted) return End::kInterrupted;
       if (timeout_s > 0 && wall() >= timeout_s) return End::kTimeout;
@@ -469,6 +474,13 @@ class Capture {
     } else {
       raw_tail_.append(chunk);
     }
+    // The unfinished line is held until it ends: bounded, so a stream without newlines
+    // cannot fill memory; the whole lines before it stay saved.
+    if (raw_tail_.size() > kMaxLineBytes)
+      throw InputError(fmt::format(
+          "{}: more than {} bytes without a line end: not a text stream of samples (the {} "
+          "lines before are saved in {})",
+          source_, kMaxLineBytes, parser_.lines(), a_.output));
     parse(chunk);
     consume();
   }
@@ -577,7 +589,8 @@ void add_record(CLI::App& app) {
   sub->add_option("-o,--output", a->output, "Save the raw stream here (CSV, as received)")
       ->required();
   sub->add_option("--calibration", a->calibration,
-                  "Calibration file to write (default: <output stem>.calib.yaml beside -o)");
+                  "Calibration file to write (default: <output stem>.calib.yaml beside -o)")
+      ->check(output_path());
   sub->add_flag("--until-complete", a->until_complete,
                 "Non-interactive: no display, no Enter; stop when complete, at the end of "
                 "input or at --timeout");

@@ -30,6 +30,9 @@ struct SimulateArgs {
 };
 
 void run(const SimulateArgs& a) {
+  std::vector<io::OutputPath> outputs = {{"the recording", a.output}};
+  if (!a.truth.empty()) outputs.push_back({"the truth", a.truth});
+  check_files({}, outputs);
   sim::ProtocolOptions o;
   o.seed = a.seed;
   o.poses = a.poses;
@@ -117,22 +120,33 @@ void add_simulate(CLI::App& app) {
   sub->add_option("--rate", a->rate_hz, "Sampling rate [Hz]")
       ->capture_default_str()
       ->check(positive());
-  sub->add_option("--still-start", a->still_start_s, "Still start [s]")->capture_default_str();
-  sub->add_option("--hold", a->hold_s, "Hold of each pose [s]")->capture_default_str();
-  sub->add_option("--move", a->move_s, "Each rotation between poses [s]")->capture_default_str();
+  sub->add_option("--still-start", a->still_start_s, "Still start [s]")
+      ->capture_default_str()
+      ->check(non_negative());
+  sub->add_option("--hold", a->hold_s, "Hold of each pose [s]")
+      ->capture_default_str()
+      ->check(positive());
+  sub->add_option("--move", a->move_s, "Each rotation between poses [s]")
+      ->capture_default_str()
+      ->check(positive());
   sub->add_option("--units", a->units, "Raw units: counts (MPU-6050-like) or physical (g, deg/s)")
       ->capture_default_str()
       ->check(CLI::IsMember({"counts", "physical"}));
   sub->add_option("--acc-noise", a->acc_noise, "Accel white noise [g/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--acc-walk", a->acc_walk, "Accel bias random walk [g/s/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--gyro-noise", a->gyro_noise, "Gyro white noise [deg/s/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--gyro-walk", a->gyro_walk, "Gyro bias random walk [deg/s^2/sqrt(Hz)]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(non_negative());
   sub->add_option("--jitter", a->jitter, "Timestamp jitter, fraction of a period")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.49));
   sub->add_option("--acc-effect", a->acc_effect,
                   "An extended accelerometer effect of typical size: none, quadratic (0.3 % at "
                   "1 g), asymmetric (0.2 %), temperature (0.5 mg/K, 200 ppm/K; a 22-34 degC "
@@ -141,7 +155,8 @@ void add_simulate(CLI::App& app) {
       ->check(CLI::IsMember({"none", "quadratic", "asymmetric", "temperature"}));
   sub->add_option("--gyro-temp", a->gyro_temp,
                   "Gyro bias drift with temperature [deg/s per K] (adds the warm-up)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(CLI::Range(-1.0, 1.0));
   sub->add_flag("--shuffle", a->shuffle,
                 "Visit the poses in a random order (default: a spiral, whose direction drifts "
                 "steadily)");

@@ -1,6 +1,8 @@
 #include "common.hpp"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -31,6 +33,42 @@ const CLI::Validator& non_negative() {
   static const CLI::Validator v =
       number_check([](double x) { return x >= 0; }, "zero or more", ">= 0");
   return v;
+}
+
+const CLI::Validator& output_path() {
+  static const CLI::Validator v(
+      [](std::string& s) { return s.empty() ? std::string("an empty path; name a file") : ""; },
+      "PATH");
+  return v;
+}
+
+void guard_output_flags(CLI::App& app) {
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    for (CLI::Option* opt : sub->get_options())
+      for (const char* name :
+           {"--output", "--report", "--csv", "--plot", "--truth", "--update-calibration"})
+        if (opt->check_name(name)) opt->check(output_path());
+}
+
+void check_files(const std::vector<std::string>& inputs,
+                 const std::vector<io::OutputPath>& outputs) {
+  io::check_file_plan(inputs, outputs);
+  if (::isatty(STDERR_FILENO) == 0) return;
+  for (const auto& in : inputs) {
+    struct stat st {};
+    if (!in.empty() && in != io::kStdStream && ::stat(in.c_str(), &st) == 0 && S_ISFIFO(st.st_mode))
+      std::fprintf(stderr, "plumb: %s is a FIFO: waiting for a program to write to it\n",
+                   in.c_str());
+  }
+}
+
+std::vector<std::string> calibration_spec_paths(const std::string& spec) {
+  std::vector<std::string> paths;
+  std::size_t from = 0;
+  for (std::size_t comma; (comma = spec.find(',', from)) != std::string::npos; from = comma + 1)
+    paths.push_back(spec.substr(from, comma - from));
+  paths.push_back(spec.substr(from));
+  return paths;
 }
 
 void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate) {

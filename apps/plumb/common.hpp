@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "plumb/io/file_plan.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/models/imu_calibration.hpp"
@@ -20,6 +21,21 @@ namespace plumb::cli {
 /// instead of CLI11's range in full double precision.
 const CLI::Validator& positive();
 const CLI::Validator& non_negative();
+
+/// For output flags: an empty path is refused ("-o ''" would write nothing and exit 0).
+const CLI::Validator& output_path();
+
+/// Puts output_path() on every subcommand's output flags (--output, --report, --csv, --plot,
+/// --truth, --update-calibration), so no subcommand forgets one.
+void guard_output_flags(CLI::App& app);
+
+/// Before any work: refuses an output that is an input or another output (io::check_file_plan),
+/// and tells a user at a terminal which FIFO among `inputs` it is waiting on.
+void check_files(const std::vector<std::string>& inputs,
+                 const std::vector<io::OutputPath>& outputs);
+
+/// The files a calibration spec names (`A.calib,G.calib` is two).
+std::vector<std::string> calibration_spec_paths(const std::string& spec);
 
 /// --columns, --time-units and (with `with_rate`) --rate, bound to `read`.
 void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate);

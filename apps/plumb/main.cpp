@@ -6,8 +6,10 @@
 #include <exception>
 
 #include "commands.hpp"
+#include "common.hpp"
 #include "errors.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/io/atomic_file.hpp"
 #include "report_output.hpp"
 
 int main(int argc, char** argv) {
@@ -24,7 +26,10 @@ int main(int argc, char** argv) {
   plumb::cli::add_noise(app);
   plumb::cli::add_simulate_still(app);
   plumb::cli::add_plan(app);
+  plumb::cli::guard_output_flags(app);
   plumb::cli::remember_command_line(argc, argv);
+  // An interrupted command leaves none of its temporary files behind.
+  plumb::io::remove_temporary_files_on_signals();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -22,6 +22,7 @@ class ReportOutput {
   /// Adds `--report FILE` to `app`.
   void add_to(CLI::App& app);
   [[nodiscard]] bool wanted() const { return !path_.empty(); }
+  [[nodiscard]] const std::string& path() const { return path_; }
   /// Opens the temporary file beside the report (throws InputError naming the path when it
   /// cannot be created, or when it is one of `inputs`); null when no report is wanted. The
   /// temporary file is removed if the file is dropped before write().

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../io/yaml_checks.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/io/text_file.hpp"
@@ -112,6 +113,7 @@ KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& s
     throw InputError(
         fmt::format("{}: line {}: not valid YAML: {}", source, e.mark.line + 1, e.msg));
   }
+  io::detail::refuse_duplicate_keys(root, source);
   if (root.IsMap() && root["imu0"] && root["imu0"].IsMap()) root = root["imu0"];
   if (!root.IsMap())
     throw InputError(fmt::format("{}: not a Kalibr IMU file (expected a YAML mapping)", source));

@@ -17,6 +17,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/text_file.hpp"
+#include "yaml_checks.hpp"
 
 namespace plumb::io {
 namespace {
@@ -624,6 +625,7 @@ models::ImuCalibration parse_calibration(const std::string& text, const std::str
     bad(source, fmt::format("line {}: not valid YAML: {}", e.mark.line + 1, e.msg));
   }
   if (!root.IsMap()) bad(source, "not a plumb calibration file (expected a YAML mapping)");
+  detail::refuse_duplicate_keys(root, source);
   models::ImuCalibration f;
   // Every value is checked for its kind before it is converted; the catch is the last guard,
   // so no YAML exception ever leaves the reader as anything but a one-line InputError.

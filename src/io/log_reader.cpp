@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <map>
 
@@ -194,9 +195,26 @@ bool parse_double(std::string_view field, double& value) {
   return res.ec == std::errc() && res.ptr == last && std::isfinite(value);
 }
 
+namespace {
+
+// `1,5` or `-0,25`: digits, one comma, digits (a locale's decimal separator).
+bool looks_like_decimal_comma(std::string_view f) {
+  if (!f.empty() && (f.front() == '-' || f.front() == '+')) f.remove_prefix(1);
+  const auto comma = f.find(',');
+  if (comma == 0 || comma == std::string_view::npos || comma + 1 == f.size()) return false;
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (i != comma && !(f[i] >= '0' && f[i] <= '9')) return false;
+  return true;
+}
+
+}  // namespace
+
 LogReader::LogReader(std::string path, ReadOptions options)
     : path_(std::move(path)), options_(std::move(options)) {
   require_valid(options_, path_);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path_, ec))
+    throw InputError(fmt::format("{}: is a directory, not a log file", path_));
   file_ = std::fopen(path_.c_str(), "rb");
   if (file_ == nullptr)
     throw InputError(fmt::format("{}: cannot open: {}", path_, std::strerror(errno)));
@@ -442,8 +460,9 @@ std::vector<LogReader::Line> LogReader::sample_lines() {
 std::size_t LogReader::find_data(const std::vector<Line>& sample) {
   // Delimiter from the last sampled line, which is data in any log longer than its preamble.
   const std::string& probe = sample.back().text;
-  layout_.delimiter = probe.find(',') != std::string::npos   ? ','
-                      : probe.find(';') != std::string::npos ? ';'
+  // ';' before ',': a semicolon-separated file is one whose decimal separator is the comma.
+  layout_.delimiter = probe.find(';') != std::string::npos   ? ';'
+                      : probe.find(',') != std::string::npos ? ','
                                                              : ' ';
   std::vector<std::string_view> scratch;
   std::vector<Shape> shapes;
@@ -487,6 +506,14 @@ std::size_t LogReader::find_data(const std::vector<Line>& sample) {
   layout_.first_data_line = sample[d].number;
   layout_.text_columns.resize(ncol);
   for (std::size_t i = 0; i < ncol; ++i) layout_.text_columns[i] = !data_shape.numeric[i];
+  // A locale's decimal comma makes numbers text: say so rather than "cannot tell the columns".
+  split_fields(sample[d].text, layout_.delimiter, scratch);
+  for (std::size_t i = 0; i < ncol && i < scratch.size(); ++i)
+    if (layout_.text_columns[i] && looks_like_decimal_comma(scratch[i]))
+      fail(sample[d].number,
+           fmt::format("field {} \"{}\": a decimal comma (plumb reads 1.5, not 1,5: convert the "
+                       "file's commas to points)",
+                       i + 1, scratch[i].substr(0, 40)));
 
   if (layout_.has_header) {
     split_fields(sample[d - 1].text, layout_.delimiter, scratch);
@@ -600,7 +627,10 @@ bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
       const std::string q = squash(f);
       std::string_view why = f.empty()                              ? "empty field"
                              : (q == "nan" || q.starts_with("inf")) ? "not a finite number"
-                                                                    : "not a number";
+                             : looks_like_decimal_comma(f)
+                                 ? "a decimal comma (plumb reads 1.5, not 1,5: convert the "
+                                   "file's commas to points)"
+                                 : "not a number";
       double big;
       const auto res = fast_float::from_chars(f.data(), f.data() + f.size(), big);
       if (res.ec == std::errc() && res.ptr == f.data() + f.size() && !std::isfinite(big))

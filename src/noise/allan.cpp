@@ -256,6 +256,190 @@ std::vector<AllanCurve> AllanAccumulator::compute_at(double rate_hz,
   return curves;
 }
 
+// ---------------------------------------------------------------------------------------
+// StreamingAllan
+
+namespace {
+
+// The strided sums a level keeps: enough for its largest cluster (2·kFine strides) twice over.
+constexpr std::size_t kRing = 512;
+static_assert(kRing > 4 * StreamingAllan::kFine, "the ring must hold two clusters of 2·kFine");
+
+}  // namespace
+
+// One stride d = 2^j: the strided cumulative sums of the current stretch (the last kRing of
+// them) and the grid points m = q·d it sums.
+struct StreamingAllan::Level {
+  struct Point {
+    std::size_t q = 0;  // cluster size in strides
+    std::uint64_t terms = 0;
+    std::vector<double> sum;  // Σ (S_{p} − 2 S_{p−q} + S_{p−2q})² per channel
+  };
+  std::size_t stride = 1;
+  std::size_t count = 0;  // strided sums pushed in this stretch
+  std::size_t phase = 0;  // samples since the last strided sum
+  std::vector<double> ring;
+  std::vector<Point> points;
+
+  Level(std::size_t stride_, int channels, int points_per_decade) : stride(stride_) {
+    ring.assign(kRing * static_cast<std::size_t>(channels), 0.0);
+    // The grid's cluster sizes this level sums, rounded to its stride.
+    const std::size_t lo = stride == 1 ? 1 : kFine * stride, hi = 2 * kFine * stride;
+    for (int i = 0;; ++i) {
+      const auto m = static_cast<std::size_t>(
+          std::llround(std::pow(10.0, static_cast<double>(i) / points_per_decade)));
+      if (m >= hi) break;
+      if (m < lo) continue;
+      const std::size_t q = (m + stride / 2) / stride;
+      if (points.empty() || q > points.back().q)
+        points.push_back({q, 0, std::vector<double>(static_cast<std::size_t>(channels), 0.0)});
+    }
+  }
+
+  void push(const double* s, int channels) {
+    const auto C = static_cast<std::size_t>(channels);
+    const std::size_t p = count++;
+    double* dst = ring.data() + (p & (kRing - 1)) * C;
+    for (std::size_t c = 0; c < C; ++c) dst[c] = s[c];
+    for (auto& pt : points) {
+      if (p < 2 * pt.q) break;  // the points are in increasing q
+      const double* s1 = ring.data() + ((p - pt.q) & (kRing - 1)) * C;
+      const double* s0 = ring.data() + ((p - 2 * pt.q) & (kRing - 1)) * C;
+      for (std::size_t c = 0; c < C; ++c) {
+        const double d = dst[c] - 2.0 * s1[c] + s0[c];
+        pt.sum[c] += d * d;
+      }
+      ++pt.terms;
+    }
+  }
+};
+
+StreamingAllan::StreamingAllan(int channels, int points_per_decade)
+    : channels_(channels),
+      points_per_decade_(points_per_decade),
+      running_(static_cast<std::size_t>(channels), 0.0L),
+      offset_(static_cast<std::size_t>(channels), 0.0),
+      current_(static_cast<std::size_t>(channels), 0.0),
+      total_(static_cast<std::size_t>(channels), 0.0L) {
+  PLUMB_ENSURE(channels > 0, "StreamingAllan needs at least one channel");
+  PLUMB_ENSURE(points_per_decade > 0, "points_per_decade must be positive");
+  levels_.push_back(std::make_unique<Level>(1, channels_, points_per_decade_));
+  stretches_.push_back(0);
+  start_stretch();
+}
+
+StreamingAllan::~StreamingAllan() = default;
+StreamingAllan::StreamingAllan(StreamingAllan&&) noexcept = default;
+StreamingAllan& StreamingAllan::operator=(StreamingAllan&&) noexcept = default;
+
+// Every level starts the stretch from the current sum (its strided entry 0).
+void StreamingAllan::start_stretch() {
+  for (auto& l : levels_) {
+    l->count = 0;
+    l->phase = 0;
+    l->push(current_.data(), channels_);
+  }
+}
+
+// A level with twice the stride, made from the finest-but-one's history: every other of its
+// strided sums, which its ring still holds whole (it is made when the coarsest level has
+// pushed kRing/2 + 1 sums in this stretch).
+void StreamingAllan::add_level() {
+  const Level& from = *levels_.back();
+  auto to = std::make_unique<Level>(2 * from.stride, channels_, points_per_decade_);
+  const auto C = static_cast<std::size_t>(channels_);
+  for (std::size_t p = 0; p < from.count; p += 2)
+    to->push(from.ring.data() + (p & (kRing - 1)) * C, channels_);
+  to->phase = (from.count - 1) % 2 == 0 ? 0 : from.stride;
+  levels_.push_back(std::move(to));
+}
+
+void StreamingAllan::add(const double* values) {
+  if (n_ == 0)
+    for (int c = 0; c < channels_; ++c) offset_[c] = values[c];
+  for (int c = 0; c < channels_; ++c) {
+    running_[c] += static_cast<long double>(values[c]) - static_cast<long double>(offset_[c]);
+    total_[c] += values[c];
+    current_[c] = static_cast<double>(running_[c]);
+  }
+  ++n_;
+  ++stretches_.back();
+  for (auto& l : levels_) {
+    if (++l->phase < l->stride) continue;
+    l->phase = 0;
+    l->push(current_.data(), channels_);
+  }
+  if (levels_.back()->count == kRing / 2 + 1) add_level();
+}
+
+void StreamingAllan::break_segment() {
+  if (stretches_.back() == 0) return;
+  stretches_.push_back(0);
+  start_stretch();
+}
+
+std::size_t StreamingAllan::segments() const {
+  return static_cast<std::size_t>(
+      std::count_if(stretches_.begin(), stretches_.end(), [](std::size_t n) { return n > 0; }));
+}
+
+std::size_t StreamingAllan::longest_segment() const {
+  return *std::max_element(stretches_.begin(), stretches_.end());
+}
+
+double StreamingAllan::mean(int c) const {
+  return n_ == 0 ? 0.0 : static_cast<double>(total_[c] / static_cast<long double>(n_));
+}
+
+std::size_t StreamingAllan::bytes() const {
+  std::size_t b = stretches_.size() * sizeof(std::size_t);
+  for (const auto& l : levels_)
+    b += l->ring.size() * sizeof(double) +
+         l->points.size() * (sizeof(Level::Point) + static_cast<std::size_t>(channels_) * 8);
+  return b;
+}
+
+std::vector<AllanCurve> StreamingAllan::compute(double rate_hz, const AllanOptions& options) const {
+  require_valid(options, "Allan options");
+  PLUMB_ENSURE(rate_hz > 0, "the rate must be positive");
+  PLUMB_ENSURE(options.points_per_decade == points_per_decade_,
+               "StreamingAllan::compute: the grid is the constructor's");
+  const std::size_t longest = longest_segment();
+  const auto max_m =
+      static_cast<std::size_t>(std::floor(options.max_tau_fraction * static_cast<double>(longest)));
+  if (max_m < 2)
+    throw DataError(
+        fmt::format("{} samples in the longest unbroken stretch: too few for an "
+                    "Allan deviation (need at least {})",
+                    longest, static_cast<std::size_t>(std::ceil(2 / options.max_tau_fraction))));
+  std::vector<AllanCurve> curves(static_cast<std::size_t>(channels_));
+  for (auto& c : curves) c.rate_hz = rate_hz;
+  for (const auto& l : levels_)
+    for (const auto& pt : l->points) {
+      const std::size_t m = pt.q * l->stride;
+      if (m > max_m || pt.terms == 0) continue;
+      double clusters = 0, edf = 0;
+      for (const std::size_t len : stretches_) {
+        if (len / l->stride < 2 * pt.q) continue;
+        clusters += static_cast<double>(len / m);
+        edf += overlapping_adev_edf(len / l->stride, pt.q);
+      }
+      const double dm = static_cast<double>(m);
+      for (int c = 0; c < channels_; ++c) {
+        AllanPoint p;
+        p.m = m;
+        p.tau_s = dm / rate_hz;
+        p.adev = std::sqrt(pt.sum[c] / (2.0 * dm * dm * static_cast<double>(pt.terms)));
+        p.terms = pt.terms;
+        p.clusters = clusters;
+        p.edf = edf;
+        adev_interval(p.adev, p.edf, options.confidence, p.adev_lo, p.adev_hi);
+        curves[c].points.push_back(p);
+      }
+    }
+  return curves;
+}
+
 AllanCurve allan_deviation(const std::vector<double>& samples, double rate_hz,
                            const AllanOptions& options) {
   AllanAccumulator acc(1);

@@ -4,7 +4,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <memory>
 
@@ -18,6 +20,11 @@ namespace {
 
 // Rows read before the units are decided (from their mean |a| and whether they are integers).
 constexpr std::size_t kUnitProbeRows = 256;
+// Samples held back while a long step may still turn out to be a gap (a break must reach the
+// Allan accumulator before the samples after it): a step is judged when the clock has had
+// time to catch up, or earlier when this many samples wait (1.5 MB at 6 channels), which
+// takes a delivery burst longer than that for a gap.
+constexpr std::size_t kMaxHeldRows = 1 << 15;
 
 template <typename Units, typename Parse>
 std::optional<Units> unit_hint(const io::Layout& layout, io::Role first, Parse parse) {
@@ -138,15 +145,13 @@ double adev_at(const noise::AllanCurve& curve, double tau_s) {
   return 0.0;
 }
 
-std::vector<AxisNoise> analyze_channels(const noise::AllanAccumulator& acc, double rate_hz,
-                                        const std::vector<std::string>& names,
-                                        const std::vector<bool>& is_gyro,
-                                        const noise::AllanOptions& allan,
-                                        const NoiseFitOptions& fit) {
-  PLUMB_ENSURE(
-      names.size() == static_cast<std::size_t>(acc.channels()) && is_gyro.size() == names.size(),
-      "one name and kind per channel");
-  auto curves = acc.compute(rate_hz, allan);
+namespace {
+
+std::vector<AxisNoise> axes_of(std::vector<noise::AllanCurve> curves,
+                               const std::vector<std::string>& names,
+                               const std::vector<bool>& is_gyro, const NoiseFitOptions& fit) {
+  PLUMB_ENSURE(names.size() == curves.size() && is_gyro.size() == names.size(),
+               "one name and kind per channel");
   std::vector<AxisNoise> out;
   for (std::size_t c = 0; c < curves.size(); ++c) {
     AxisNoise a;
@@ -159,6 +164,24 @@ std::vector<AxisNoise> analyze_channels(const noise::AllanAccumulator& acc, doub
     out.push_back(std::move(a));
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<AxisNoise> analyze_channels(const noise::AllanAccumulator& acc, double rate_hz,
+                                        const std::vector<std::string>& names,
+                                        const std::vector<bool>& is_gyro,
+                                        const noise::AllanOptions& allan,
+                                        const NoiseFitOptions& fit) {
+  return axes_of(acc.compute(rate_hz, allan), names, is_gyro, fit);
+}
+
+std::vector<AxisNoise> analyze_channels(const noise::StreamingAllan& acc, double rate_hz,
+                                        const std::vector<std::string>& names,
+                                        const std::vector<bool>& is_gyro,
+                                        const noise::AllanOptions& allan,
+                                        const NoiseFitOptions& fit) {
+  return axes_of(acc.compute(rate_hz, allan), names, is_gyro, fit);
 }
 
 namespace {
@@ -227,7 +250,7 @@ class StillPass {
         cols_(cols),
         r_(r),
         path_(reader.path()),
-        acc_(static_cast<int>(cols.names.size())),
+        acc_(static_cast<int>(cols.names.size()), o.allan.points_per_decade),
         values_(cols.names.size()) {}
 
   // The read loop.
@@ -257,7 +280,9 @@ class StillPass {
   // units decided from what it has, the last stretch's span added.
   void finish_rows() {
     for (const auto& c : candidates_) judge(c, prev_t_, rows_ - 1);
+    candidates_.clear();
     if (!to_a_ && !to_g_) decide();
+    release();
     if (o_.progress) o_.progress(reader_.total_bytes(), reader_.total_bytes());
     if (rows_ == 0) throw InputError(fmt::format("{}: no data rows", path_));
     if (reader_.skipped_rows() + dropped_ > 0)
@@ -290,7 +315,7 @@ class StillPass {
           "{} pieces, pooled",
           r_.gaps.size(), worst->length_s, path_, worst->line, r_.segments));
     }
-    r_.memory_bytes = acc_.bytes();
+    r_.memory_bytes = acc_.bytes() + kMaxHeldRows * sizeof(Sample);
     r_.axes = analyze_channels(acc_, *rate, cols_.names, cols_.is_gyro, o_.allan, o_.fit);
   }
 
@@ -315,12 +340,32 @@ class StillPass {
       const Eigen::Vector3d s = to_g_->apply(g);
       for (int k = 0; k < 3; ++k) values_[c++] = s[k];
     }
-    if (!late_breaks_.empty() && late_breaks_.front() == acc_.size()) {
-      acc_.break_segment();
-      late_breaks_.erase(late_breaks_.begin());
+    Sample s{};
+    std::copy(values_.begin(), values_.end(), s.begin());
+    held_.push_back(s);
+    if (held_.size() > kMaxHeldRows && !candidates_.empty()) {
+      const Candidate c = candidates_.front();
+      candidates_.erase(candidates_.begin());
+      judge(c, prev_t_, rows_ - 1);
     }
-    if (o_.on_sample) o_.on_sample(acc_.size(), values_.data(), values_.size());
-    acc_.add(values_.data());
+    release();
+  }
+
+  // The held samples no pending candidate gap can break, into the accumulator (a confirmed
+  // break first where it falls).
+  void release() {
+    const std::size_t limit =
+        candidates_.empty() ? std::numeric_limits<std::size_t>::max() : candidates_.front().idx;
+    while (!held_.empty() && acc_.size() < limit) {
+      if (!late_breaks_.empty() && late_breaks_.front() == acc_.size()) {
+        acc_.break_segment();
+        late_breaks_.erase(late_breaks_.begin());
+      }
+      const Sample& s = held_.front();
+      if (o_.on_sample) o_.on_sample(acc_.size(), s.data(), values_.size());
+      acc_.add(s.data());
+      held_.pop_front();
+    }
   }
 
   // The units from the probe, then the probe fed.
@@ -352,10 +397,7 @@ class StillPass {
     steps_sum_ += c.idx - 1 - seg_begin_;
     seg_begin_ = c.idx;
     seg_t0_ = c.t_after;
-    if (c.idx <= acc_.size())
-      acc_.break_segment_at(c.idx);
-    else
-      late_breaks_.push_back(c.idx);
+    late_breaks_.push_back(c.idx);  // never released past a pending candidate: still ahead
   }
 
   // The row's timestamp: false when the row is dropped (not increasing, with skip_bad_rows).
@@ -395,6 +437,7 @@ class StillPass {
       judge(c, t, idx);
     }
     prev_t_ = t;
+    release();
     return true;
   }
 
@@ -403,7 +446,10 @@ class StillPass {
   const Columns& cols_;
   NoiseAnalysis& r_;
   const std::string& path_;
-  noise::AllanAccumulator acc_;
+  // Accelerometer and gyroscope, at most 6 channels, in SI units.
+  using Sample = std::array<double, 6>;
+  noise::StreamingAllan acc_;
+  std::deque<Sample> held_;  // fed, not yet released to acc_ (at most kMaxHeldRows + 1)
 
   std::vector<Eigen::Vector3d> probe_a_, probe_g_;
   std::optional<ToSi> to_a_, to_g_;

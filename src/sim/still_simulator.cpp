@@ -8,6 +8,7 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/io/atomic_file.hpp"
 #include "plumb/sim/random.hpp"
 
 namespace plumb::sim {
@@ -66,9 +67,7 @@ bool StillSimulator::next(StillSample& s) {
 void write_still_csv(const StillOptions& options, const std::string& path,
                      const std::function<void(std::uint64_t, std::uint64_t)>& progress) {
   StillSimulator sim(options);
-  const std::string tmp = path + ".tmp-plumb";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw InputError(fmt::format("{}: cannot write", path));
+  io::AtomicFile f(path);  // a unique temporary, renamed into place whole; writes checked
   const std::string au = options.accel_counts_per_unit > 0
                              ? std::string("counts")
                              : std::string(to_string(options.accel_units));
@@ -80,7 +79,6 @@ void write_still_csv(const StillOptions& options, const std::string& path,
   buf.reserve(1 << 21);
   StillSample s;
   std::uint64_t k = 0;
-  bool ok = true;
   const bool ai = options.accel_counts_per_unit > 0, gi = options.gyro_counts_per_unit > 0;
   while (sim.next(s)) {
     auto out = std::back_inserter(buf);
@@ -91,23 +89,13 @@ void write_still_csv(const StillOptions& options, const std::string& path,
       gi ? fmt::format_to(out, ",{:.0f}", s.gyro[i]) : fmt::format_to(out, ",{:.9g}", s.gyro[i]);
     buf += '\n';
     if (buf.size() > (1 << 20)) {
-      ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
+      f.write(buf);
       buf.clear();
     }
     if (progress && (++k & 0xffff) == 0) progress(k, sim.size());
   }
-  ok = ok && std::fwrite(buf.data(), 1, buf.size(), f) == buf.size();
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    throw InputError(fmt::format("{}: write failed (disk full?)", path));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw InputError(fmt::format("{}: cannot rename into place: {}", path, ec.message()));
-  }
+  f.write(buf);
+  f.commit();
   if (progress) progress(sim.size(), sim.size());
 }
 

@@ -227,6 +227,9 @@ TEST_F(RecordCli, WritesTheBlocksCalibrateWritesOfTheSavedFile) {
   EXPECT_NE(a.find("rmse_held_out:"), std::string::npos) << a;
   EXPECT_NE(a.find("gyroscope:"), std::string::npos) << a;
   EXPECT_EQ(a, b);
+  // Without --until-complete, standard input is read to its end (the README's rule), not
+  // cut where the protocol became complete.
+  EXPECT_EQ(test::slurp(saved), csv);
 }
 
 std::string tmux(const std::string& socket, const std::string& args) {

@@ -142,6 +142,70 @@ class AllanAccumulator {
   std::vector<std::size_t> segment_begin_;  // sample index where each stretch starts
 };
 
+/// The overlapping Allan deviation of a stream in bounded memory, whatever its length: what
+/// `plumb noise` uses on hours of data. Short averaging times are exact; long ones are computed
+/// on strided cumulative sums, which is the overlapping estimator of the block-averaged series:
+///
+///   - cluster sizes m < 2·kFine use every offset k (exactly AllanAccumulator's σ(τ));
+///   - a cluster size m in [kFine·2^j, 2·kFine·2^j), j ≥ 1, is rounded to a multiple of the
+///     stride d = 2^j and summed over the offsets k that are multiples of d (from the start of
+///     each stretch): the overlapping Allan variance of the series averaged in blocks of d
+///     samples at cluster size m/d ≥ kFine. Unbiased, as the full sum is; with m/d ≥ 64 the
+///     estimator's degrees of freedom are those of the full overlapping sum to within a few
+///     percent (the interval uses edf(N/d, m/d), NIST SP 1065 Table 5 on the averaged series).
+///
+/// Memory: per level j one ring of 2·(2·kFine) + 1 strided sums per channel and the grid
+/// points' sums (a few MB for every log: 24 levels reach 10^9 samples), not 8 bytes a sample.
+/// Work: about 2.5 grid points per sample beyond the exact ones below 2·kFine.
+///
+/// The grid is the log-spaced one of AllanAccumulator::compute (distinct integers, rounded to
+/// the strides above); the longest τ reported is the largest grid point at most
+/// `max_tau_fraction` of the longest stretch (AllanAccumulator::compute ends on that bound
+/// itself, which a stream cannot know in advance).
+class StreamingAllan {
+ public:
+  /// The fine range: cluster sizes below 2·kFine are exact.
+  static constexpr std::size_t kFine = 64;
+
+  StreamingAllan(int channels, int points_per_decade);
+  ~StreamingAllan();
+  StreamingAllan(StreamingAllan&&) noexcept;
+  StreamingAllan& operator=(StreamingAllan&&) noexcept;
+
+  /// Adds one sample: `values[c]` for every channel c in [0, channels).
+  void add(const double* values);
+  /// Starts a new stretch (a gap in the data): no cluster spans the break.
+  void break_segment();
+
+  [[nodiscard]] int channels() const { return channels_; }
+  [[nodiscard]] std::size_t size() const { return n_; }
+  [[nodiscard]] std::size_t segments() const;
+  [[nodiscard]] std::size_t longest_segment() const;
+  [[nodiscard]] double mean(int c) const;
+  /// Bytes held (rings and sums); bounded whatever the length of the stream.
+  [[nodiscard]] std::size_t bytes() const;
+
+  /// The curve of every channel, τ = m / rate_hz, up to options.max_tau_fraction of the
+  /// longest stretch. options.points_per_decade must be the constructor's. Throws DataError
+  /// when the longest stretch is too short.
+  [[nodiscard]] std::vector<AllanCurve> compute(double rate_hz,
+                                                const AllanOptions& options = {}) const;
+
+ private:
+  struct Level;
+  void add_level();
+  void start_stretch();
+
+  int channels_;
+  int points_per_decade_;
+  std::size_t n_ = 0;
+  std::vector<std::unique_ptr<Level>> levels_;
+  std::vector<long double> running_;      // Σ (y − offset) per channel
+  std::vector<double> offset_, current_;  // first sample; the running sums rounded
+  std::vector<long double> total_;        // Σ y per channel, for mean()
+  std::vector<std::size_t> stretches_;    // the length of every stretch, the last growing
+};
+
 /// Convenience: the curve of one in-memory series.
 AllanCurve allan_deviation(const std::vector<double>& samples, double rate_hz,
                            const AllanOptions& options = {});

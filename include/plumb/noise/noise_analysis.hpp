@@ -26,8 +26,8 @@
 #include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
-#include "plumb/io/row_source.hpp"
 #include "plumb/io/log_reader.hpp"
+#include "plumb/io/row_source.hpp"
 #include "plumb/noise/allan.hpp"
 #include "plumb/noise/noise_fit.hpp"
 
@@ -105,6 +105,13 @@ NoiseAnalysis analyze_still_rows(io::RowSource& rows, const NoiseAnalysisOptions
 /// Curves and fits from an accumulator of `names.size()` SI channels (the in-memory path that
 /// analyze_still_log ends with; tests and simulations use it directly).
 std::vector<AxisNoise> analyze_channels(const noise::AllanAccumulator& acc, double rate_hz,
+                                        const std::vector<std::string>& names,
+                                        const std::vector<bool>& is_gyro,
+                                        const noise::AllanOptions& allan = {},
+                                        const NoiseFitOptions& fit = {});
+
+/// The same from a bounded-memory accumulator (what analyze_still_log uses).
+std::vector<AxisNoise> analyze_channels(const noise::StreamingAllan& acc, double rate_hz,
                                         const std::vector<std::string>& names,
                                         const std::vector<bool>& is_gyro,
                                         const noise::AllanOptions& allan = {},
