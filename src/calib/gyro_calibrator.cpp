@@ -23,6 +23,8 @@ using models::GyroModel;
 struct MotionData {
   std::vector<double> h;
   std::vector<Eigen::Vector3d> w0, wm, w1;
+  Eigen::Vector3d w_integral = Eigen::Vector3d::Zero();  // ∫ raw rate dt (Simpson) [raw·s]
+  double duration_s = 0.0;
 };
 
 // Lagrange cubic through (t[i], x[i]) for i in idx, at time tm.
@@ -100,13 +102,16 @@ MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
     m.w0.push_back(w[j]);
     m.wm.push_back(mid);
     m.w1.push_back(w[j + 1]);
+    m.w_integral += h / 6.0 * (w[j] + 4.0 * mid + w[j + 1]);
+    m.duration_s += h;
   }
   return m;
 }
 
-template <typename T>
-void calibrated(const T* M, const T* b, const Eigen::Vector3d& raw, T* out) {
-  const T u[3] = {T(raw[0]) - b[0], T(raw[1]) - b[1], T(raw[2]) - b[2]};
+// B is T, or double for a bias held fixed (the rate then costs Jet·double products only).
+template <typename T, typename B>
+void calibrated(const T* M, const B* b, const Eigen::Vector3d& raw, T* out) {
+  const B u[3] = {B(raw[0]) - b[0], B(raw[1]) - b[1], B(raw[2]) - b[2]};
   for (int r = 0; r < 3; ++r) out[r] = M[3 * r] * u[0] + M[3 * r + 1] * u[1] + M[3 * r + 2] * u[2];
 }
 
@@ -119,8 +124,8 @@ void qdot(const T* q, const T* w, T* d) {
   d[3] = T(0.5) * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]);
 }
 
-template <typename T>
-void integrate(const MotionData& m, const T* M, const T* b, T* q) {
+template <typename T, typename B>
+void integrate(const MotionData& m, const T* M, const B* b, T* q) {
   q[0] = T(1);
   q[1] = q[2] = q[3] = T(0);
   for (std::size_t k = 0; k < m.h.size(); ++k) {
@@ -160,8 +165,8 @@ void rotate_by_conjugate(const T* q, const Eigen::Vector3d& v, T* out) {
 struct MotionCost {
   const MotionData* data;
   Eigen::Vector3d g_from, g_to;  // unit gravity directions in the accelerometer frame
-  template <typename T>
-  bool operator()(const T* M, const T* b, T* r) const {
+  template <typename T, typename B>
+  bool operator()(const T* M, const B* b, T* r) const {
     T q[4];
     integrate(*data, M, b, q);
     T p[3];
@@ -174,6 +179,16 @@ struct MotionCost {
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad;
 }
+
+// The motion cost with the bias held: M's 9 derivatives only, not the bias's 3 more.
+struct MotionCostFixedBias {
+  MotionCost cost;
+  Eigen::Vector3d b;  // raw units
+  template <typename T>
+  bool operator()(const T* M, T* r) const {
+    return cost(M, b.data(), r);
+  }
+};
 
 struct Motion {
   MotionResidual info;
@@ -606,41 +621,141 @@ Matrix9 scaled_signs(double s, const Eigen::Vector3d& sg) {
   return M;
 }
 
-// Start: M = s·diag(signs) in rad/s per input unit, s over ten decades, signs all eight.
-Matrix9 initial_matrix(const std::vector<Motion>& motions, const Eigen::Vector3d& bias) {
+// The rotation angle [rad] that turns g_from into g_to about the unit axis n, in the sense of
+// the motion cost (g_to = Rᵀ·g_from, R turning by the angle about n), in [0, 2π), and the
+// weight of that angle: the product of the two directions' components across n (an axis near
+// gravity leaves the angle undetermined). A fixed-axis view of the motion.
+std::pair<double, double> angle_about(const Eigen::Vector3d& n, const Eigen::Vector3d& g_from,
+                                      const Eigen::Vector3d& g_to) {
+  const Eigen::Vector3d pf = g_from - g_from.dot(n) * n, pt = g_to - g_to.dot(n) * n;
+  const double turned = -std::atan2(n.dot(pf.cross(pt)), pf.dot(pt));
+  return {turned < 0 ? turned + 2 * M_PI : turned, pf.norm() * pt.norm()};
+}
+
+// The scale for the signs `sg` in closed form: each motion's raw rates, integrated, point
+// along the axis it turned about (signs applied) and their length times the scale is the angle
+// it turned; the angle is read off the two gravity directions about that axis. The weighted
+// median of the per-motion ratios, robust to motions that did not turn about one axis.
+// Unset when no motion turns about an axis away from gravity.
+std::optional<double> closed_form_scale(const std::vector<Motion>& motions,
+                                        const Eigen::Vector3d& bias, const Eigen::Vector3d& sg) {
+  std::vector<std::pair<double, double>> ratios;  // (rad per raw unit·s, weight)
+  double total = 0;
+  for (const auto& m : motions) {
+    if (!m.info.used) continue;
+    const Eigen::Vector3d v = sg.cwiseProduct(m.data.w_integral - m.data.duration_s * bias);
+    if (!(v.norm() > 0)) continue;
+    const auto [angle, weight] = angle_about(v.normalized(), m.g_from, m.g_to);
+    if (!(weight > 1e-3)) continue;
+    ratios.emplace_back(angle / v.norm(), weight);
+    total += weight;
+  }
+  if (ratios.empty()) return std::nullopt;
+  std::sort(ratios.begin(), ratios.end());
+  double acc = 0;
+  for (const auto& [r, w] : ratios)
+    if ((acc += w) >= 0.5 * total) return r > 0 ? std::optional<double>(r) : std::nullopt;
+  return std::nullopt;
+}
+
+// The scale-only model's cost as a function of the scale, for Gauss–Newton in one variable.
+struct ScaleCost {
+  const MotionData* data;
+  Eigen::Vector3d g_from, g_to, sg, bias;
+  template <typename T>
+  bool operator()(const T* s, T* r) const {
+    T M[9] = {s[0] * sg[0], T(0), T(0), T(0), s[0] * sg[1], T(0), T(0), T(0), s[0] * sg[2]};
+    return MotionCost{data, g_from, g_to}(M, bias.data(), r);
+  }
+};
+
+// The scale-only model's cost over the used motions at scale `s`, with its first derivative
+// and Gauss–Newton curvature in s, from one integration per motion.
+struct ScalePass {
+  double cost = 0, jtj = 0, jtr = 0;
+};
+ScalePass scale_pass(const std::vector<Motion>& motions, const Eigen::Vector3d& bias,
+                     const Eigen::Vector3d& sg, double s) {
+  using Jet = ceres::Jet<double, 1>;
+  ScalePass p;
+  const Jet sj(s, 0);
+  for (const auto& m : motions) {
+    if (!m.info.used) continue;
+    Jet r[3];
+    ScaleCost{&m.data, m.g_from, m.g_to, sg, bias}(&sj, r);
+    for (const auto& ri : r) {
+      p.cost += ri.a * ri.a;
+      p.jtj += ri.v[0] * ri.v[0];
+      p.jtr += ri.v[0] * ri.a;
+    }
+  }
+  return p;
+}
+
+// The scale that minimises the scale-only model's cost over all used motions, from `s`:
+// Gauss–Newton in s, a step that raises the cost halved; the same minimum the golden-section
+// search of earlier versions found (to 1e-10 in s rather than its 7e-6).
+double refine_scale(const std::vector<Motion>& motions, const Eigen::Vector3d& bias,
+                    const Eigen::Vector3d& sg, double s) {
+  double best_s = s, best_cost = std::numeric_limits<double>::infinity(), step = 0;
+  for (int it = 0; it < 60; ++it) {
+    const ScalePass p = scale_pass(motions, bias, sg, s);
+    if (!(p.cost <= best_cost)) {  // the last step went too far
+      step *= 0.5;
+      if (std::abs(step) <= 1e-10 * best_s) break;
+      s = best_s + step;
+      continue;
+    }
+    best_s = s;
+    best_cost = p.cost;
+    if (!(p.jtj > 0)) break;
+    // Steps of more than half the scale are cut: the cost is far from quadratic there.
+    step = std::clamp(-p.jtr / p.jtj, -0.5 * s, 0.5 * s);
+    if (std::abs(step) <= 1e-10 * s) break;
+    s += step;
+  }
+  return best_s;
+}
+
+// The scale-only start's coarse search over all eight sign sets, each with the scales `of` it
+// gives, on a dozen motions: the best (signs, scale); scale 0 when none is finite.
+template <typename ScalesOf>
+std::pair<Eigen::Vector3d, double> best_signs_and_scale(const std::vector<Motion>& probe,
+                                                        const Eigen::Vector3d& bias, ScalesOf of) {
   double best_cost = std::numeric_limits<double>::infinity();
-  Eigen::Vector3d best_signs = Eigen::Vector3d::Ones();
-  double best_s = 1.0;
-  // The coarse search looks at a dozen motions; the refinement and the fit at all of them.
-  std::vector<Motion> probe;
-  for (const auto& m : motions)
-    if (m.info.used && probe.size() < 12) probe.push_back(m);
+  std::pair<Eigen::Vector3d, double> best{Eigen::Vector3d::Ones(), 0.0};
   for (int code = 0; code < 8; ++code) {
     const Eigen::Vector3d sg((code & 1) ? -1 : 1, (code & 2) ? -1 : 1, (code & 4) ? -1 : 1);
-    for (double e = -7; e <= 3; e += 0.25) {
-      const double s = std::pow(10.0, e);
+    for (const double s : of(sg)) {
       const double c = total_cost(probe, scaled_signs(s, sg), bias);
       if (c < best_cost) {
         best_cost = c;
-        best_signs = sg;
-        best_s = s;
+        best = {sg, s};
       }
     }
   }
-  {  // Golden-section refinement of log10(s) within one grid step.
-    double a = std::log10(best_s) - 0.25, b = std::log10(best_s) + 0.25;
-    const double gr = (std::sqrt(5.0) - 1) / 2;
-    for (int it = 0; it < 25; ++it) {
-      const double c1 = b - gr * (b - a), c2 = a + gr * (b - a);
-      if (total_cost(motions, scaled_signs(std::pow(10.0, c1), best_signs), bias) <
-          total_cost(motions, scaled_signs(std::pow(10.0, c2), best_signs), bias))
-        b = c2;
-      else
-        a = c1;
-    }
-    best_s = std::pow(10.0, 0.5 * (a + b));
-  }
-  return scaled_signs(best_s, best_signs);
+  return best;
+}
+
+// Start: M = s·diag(signs) in rad/s per input unit. The signs are the set (of eight) whose
+// closed-form scale predicts a dozen motions best; the scale is then refined on all of them.
+// When no sign set gives a closed-form scale (no motion turns away from gravity's axis), the
+// coarse search of old picks them: s over ten decades in quarter decades.
+Matrix9 initial_matrix(const std::vector<Motion>& motions, const Eigen::Vector3d& bias) {
+  std::vector<Motion> probe;
+  for (const auto& m : motions)
+    if (m.info.used && probe.size() < 12) probe.push_back(m);
+  auto [signs, s] = best_signs_and_scale(probe, bias, [&](const Eigen::Vector3d& sg) {
+    const auto cf = closed_form_scale(motions, bias, sg);
+    return cf ? std::vector<double>{*cf} : std::vector<double>{};
+  });
+  if (!(s > 0))
+    std::tie(signs, s) = best_signs_and_scale(probe, bias, [](const Eigen::Vector3d&) {
+      std::vector<double> grid;
+      for (double e = -7; e <= 3; e += 0.25) grid.push_back(std::pow(10.0, e));
+      return grid;
+    });
+  return scaled_signs(refine_scale(motions, bias, signs, s), signs);
 }
 
 // A gyro model in the output units from M in rad/s per input unit and the bias.
@@ -713,25 +828,35 @@ struct MotionFit {
     ceres::Problem problem;
     for (const auto& m : motions) {
       if (!m.info.used) continue;
-      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3>(
-                                   new MotionCost{&m.data, m.g_from, m.g_to}),
-                               nullptr, M.data(), b.data());
+      const MotionCost cost{&m.data, m.g_from, m.g_to};
+      if (options.fit_bias)
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3>(new MotionCost(cost)), nullptr,
+            M.data(), b.data());
+      else
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCostFixedBias, 3, 9>(
+                                     new MotionCostFixedBias{cost, b}),
+                                 nullptr, M.data());
     }
-    if (!options.fit_bias) problem.SetParameterBlockConstant(b.data());
     // Two threads: each residual integrates a whole motion.
     const ceres::Solver::Options so =
         detail::lm_options(options.max_iterations, {1e-14, 1e-14, 1e-14}, ceres::DENSE_QR, 2);
     ceres::Solve(so, &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
-    set_sigma(problem, out);
+    set_sigma(out);
   }
 
   // Gauss–Newton covariance, scaled by the residual variance. Each motion's residual is
   // the difference of two unit vectors, nearly perpendicular to gravity: two degrees of
   // freedom of its three. A bias held at the still start's mean carries its own error into
   // M: (JᵀJ)⁻¹Jᵀ·J_b·Σ_b·J_bᵀ·J(JᵀJ)⁻¹ is added (checked by GyroUncertainty.*).
-  void set_sigma(ceres::Problem& problem, GyroCalibration& out) {
-    if (!options.fit_bias) problem.SetParameterBlockVariable(b.data());
+  void set_sigma(GyroCalibration& out) {
+    ceres::Problem problem;  // with the bias free, for its Jacobian
+    for (const auto& m : motions)
+      if (m.info.used)
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3>(
+                                     new MotionCost{&m.data, m.g_from, m.g_to}),
+                                 nullptr, M.data(), b.data());
     ceres::Problem::EvaluateOptions eo;
     eo.parameter_blocks = {M.data(), b.data()};
     double cost = 0;
