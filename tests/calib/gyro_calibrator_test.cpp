@@ -94,6 +94,32 @@ TEST(GyroCalibration, RawCountsConvergeWithoutANominalScale) {
   EXPECT_EQ(f.gyro.model.input_units, GyroUnits::kCounts);
 }
 
+// The closed-form start: an axis wired backwards (a raw axis of negative sign) and raw counts
+// with no nominal scale. The scale-only start finds the signs and the scale the motions
+// turn by; the fit then lands on the truth.
+TEST(GyroCalibration, ScaleOnlyStartFindsSignsAndScaleInClosedForm) {
+  auto o = protocol(100, 24);
+  o.gyro.input_units = GyroUnits::kCounts;
+  o.gyro.output_units = GyroUnits::kDegPerSecond;
+  const Eigen::Vector3d signs(1, -1, -1);
+  o.gyro.matrix = truth_matrix() * signs.asDiagonal() / 131.0;  // 131 LSB per deg/s
+  o.gyro.bias << 310.2, -55.0, 12.5;
+  o.gyro_noise_density = 0.005;
+  const auto rec = sim::simulate_protocol(o);
+  GyroCalibrationOptions go;
+  go.output_units = GyroUnits::kDegPerSecond;
+  const auto f = fit(rec.log, go);
+  const Eigen::Matrix3d start = f.gyro.initial.matrix * 131.0;
+  EXPECT_EQ(f.gyro.before_model, "scale only");
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(start(k, k) > 0, signs[k] > 0) << "axis " << k;
+    // The truth's scales differ by up to a few percent per axis; one scale fits them all.
+    EXPECT_NEAR(std::abs(start(k, k)), 1.0, 0.05) << "axis " << k;
+  }
+  const Eigen::Matrix3d rel = f.gyro.model.matrix * 131.0 - truth_matrix() * signs.asDiagonal();
+  EXPECT_LT(rel.cwiseAbs().maxCoeff(), 2e-3) << f.gyro.model.matrix * 131.0;
+}
+
 TEST(GyroCalibration, DegreesPerSecondInAndOut) {
   auto o = protocol(100, 24);
   o.gyro.input_units = GyroUnits::kDegPerSecond;

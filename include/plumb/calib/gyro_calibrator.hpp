@@ -13,9 +13,9 @@
 /// through the four nearest samples at their real timestamps (jitter and uneven steps are
 /// fine). Derivatives through the integration come from Ceres' automatic differentiation.
 ///
-/// Initialisation needs no nominal scale: M = s·diag(±1, ±1, ±1) with s found by a search
-/// over ten decades (raw counts at 1/4778 rad/s per count or 131 LSB per deg/s alike) and the
-/// signs by trying all eight, then Levenberg–Marquardt on all 9 (or 12) parameters.
+/// Initialisation needs no nominal scale: M = s·diag(±1, ±1, ±1), signs and s in closed form
+/// from the angle each motion turns about its integrated raw rates' axis (docs/gyro_start.md;
+/// raw counts or 131 LSB per deg/s alike), then Levenberg–Marquardt on all 9 (or 12) parameters.
 
 #include <Eigen/Geometry>
 #include <functional>
