@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   plumb::cli::add_noise(app);
   plumb::cli::add_simulate_still(app);
   plumb::cli::add_plan(app);
+  plumb::cli::add_track(app);
   plumb::cli::remember_command_line(argc, argv);
   try {
     app.parse(argc, argv);

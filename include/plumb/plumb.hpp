@@ -70,10 +70,15 @@
 #include "plumb/report/calibration_summary.hpp"
 #include "plumb/report/envelope.hpp"
 #include "plumb/report/html_report.hpp"
+#include "plumb/report/track_report.hpp"
 #include "plumb/sim/mag_simulator.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 #include "plumb/sim/random.hpp"
 #include "plumb/sim/still_simulator.hpp"
+// track
+#include "plumb/track/filter_model.hpp"
+#include "plumb/track/track_stream.hpp"
+#include "plumb/track/tracker.hpp"
 
 namespace plumb {
 

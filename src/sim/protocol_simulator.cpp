@@ -129,6 +129,11 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
       q = rec.orientations[s.pose];
     }
     const Eigen::Vector3d f_b = q.conjugate() * g_w;
+    if (o.record_truth) {
+      rec.truth_q_w_b.push_back(q);
+      rec.truth_gyro_walk.push_back(bg);
+      rec.truth_accel_walk.push_back(ba);
+    }
     Eigen::Vector3d a = f_b + ba + sa * sim::draw3(nd, rng_an);
     ba += sab * sim::draw3(nd, rng_ab);
     const bool has_temp = std::isfinite(o.temp_start_c);

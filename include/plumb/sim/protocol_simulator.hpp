@@ -50,6 +50,9 @@ struct ProtocolOptions {
   /// Visit the poses in a random order (drawn from the seed) instead of the spiral's, whose
   /// gravity direction drifts steadily over the recording, as a person's hardly does.
   bool shuffle_poses = false;
+  /// Keep the truth of every sample (ProtocolRecording::truth_*): what a filter is checked
+  /// against (tests/track/).
+  bool record_truth = false;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
@@ -59,6 +62,10 @@ struct ProtocolRecording {
   io::ImuLog log;                                ///< the simulated log (raw readings)
   std::vector<Eigen::Quaterniond> orientations;  ///< R_w_b of each pose
   std::vector<std::pair<double, double>> holds;  ///< [begin, end) time of each still pose [s]
+  // With ProtocolOptions::record_truth, one entry a sample:
+  std::vector<Eigen::Quaterniond> truth_q_w_b;    ///< R_w_b
+  std::vector<Eigen::Vector3d> truth_gyro_walk;   ///< bias random walk [gyro output units]
+  std::vector<Eigen::Vector3d> truth_accel_walk;  ///< bias random walk [accel output units]
 };
 
 /// The recording described by `options`.

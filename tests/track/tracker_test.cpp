@@ -1,0 +1,166 @@
+// The tracking filter against simulated truth: hand motion between still poses, white noise
+// and bias random walk at the filter's own figures, and calibration biases off by a draw from
+// the filter's prior. Checks coverage (truth within 2 sigma), orientation, observability, the
+// temperature line and the updated calibration.
+
+#include "plumb/track/tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "plumb/core/error.hpp"
+#include "plumb/core/rotation.hpp"
+#include "plumb/sim/protocol_simulator.hpp"
+#include "plumb/sim/random.hpp"
+#include "support/test_support.hpp"
+#include "track_truth.hpp"
+
+namespace plumb::track {
+namespace {
+
+using test::TruthRun;
+
+const TruthRun& standard_run() {
+  static const TruthRun run = [] {
+    test::TruthSetup s;
+    s.seed = 11;
+    return test::run_truth(s);
+  }();
+  return run;
+}
+
+TEST(Tracker, BiasesWithinTwoSigmaAfterConvergence) {
+  const TruthRun& r = standard_run();
+  for (int i = 0; i < 6; ++i) {
+    std::size_t in = 0, n = 0;
+    for (const auto& c : r.checks) {
+      if (c.t_s < r.converged_s) continue;
+      ++n;
+      if (std::abs(c.error[3 + i]) <= 2.0 * std::sqrt(c.P(3 + i, 3 + i))) ++in;
+    }
+    ASSERT_GT(n, 100u);
+    EXPECT_GE(static_cast<double>(in) / n, 0.9) << "bias component " << i;
+  }
+}
+
+TEST(Tracker, OrientationFollowsTheTruth) {
+  const TruthRun& r = standard_run();
+  double sum2 = 0.0, worst = 0.0;
+  std::size_t n = 0;
+  for (const auto& c : r.checks) {
+    if (c.t_s < r.converged_s) continue;
+    const double tilt = std::hypot(c.error[0], c.error[1]);
+    sum2 += tilt * tilt;
+    worst = std::max(worst, tilt);
+    ++n;
+  }
+  const double rms_deg = std::sqrt(sum2 / n) * kDegPerRad;
+  // While still, tilt to the accelerometer bias's sigma over g (~1e-3 rad); hand turns at
+  // ~1.5 rad/s add the gyro bias error's integral. Measured: 0.135 deg RMS (docs/track.md).
+  EXPECT_LT(rms_deg, 0.25);
+  EXPECT_LT(worst * kDegPerRad, 1.0);
+}
+
+TEST(Tracker, TrackedBiasErrorIsSmallAgainstThePrior) {
+  const TruthRun& r = standard_run();
+  const auto& c = r.checks.back();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(c.error[3 + i]), 1e-3) << "gyro " << i;   // prior 2e-2 rad/s
+    EXPECT_LT(std::abs(c.error[6 + i]), 1e-2) << "accel " << i;  // prior 1e-1 m/s²
+  }
+  EXPECT_EQ(r.result.observed_ever, kObservedGyro | kObservedAccel);
+}
+
+// A sensor that never turns: the accelerometer bias across gravity is tied to the tilt and
+// stays at its prior; along gravity it is seen. With zero-rate updates every gyro component
+// is seen; without them the component along gravity is not.
+TEST(Tracker, StillSensorShowsWhatIsUnobservable) {
+  test::TruthSetup s;
+  s.poses = 1;
+  s.still_start_s = 120.0;
+  s.seed = 5;
+  const TruthRun r = test::run_truth(s);
+  const TrackState& f = r.result.final_state;
+  const Eigen::Vector3d up = f.q_w_b.conjugate() * Eigen::Vector3d::UnitZ();  // body frame
+  const Eigen::Matrix3d Pa = r.final_P.block<3, 3>(kAccelBias, kAccelBias);
+  const double prior2 = s.options.accel_bias_sigma * s.options.accel_bias_sigma;
+  EXPECT_LT(std::sqrt(up.dot(Pa * up)), 0.02 * s.options.accel_bias_sigma);
+  // Across gravity: any direction perpendicular to up.
+  const Eigen::Vector3d across = up.unitOrthogonal();
+  EXPECT_GT(across.dot(Pa * across), 0.8 * prior2);
+  for (int i = 0; i < 3; ++i) EXPECT_LT(f.gyro_bias_sigma[i], 1e-3);
+
+  test::TruthSetup s2 = s;
+  s2.options.still_hold_s = 1e9;  // no zero-rate updates
+  const TruthRun r2 = test::run_truth(s2);
+  const Eigen::Matrix3d Pg = r2.final_P.block<3, 3>(kGyroBias, kGyroBias);
+  const double gprior2 = s.options.gyro_bias_sigma * s.options.gyro_bias_sigma;
+  // Along gravity the sigma stays near the prior (the first blocks' tilt uncertainty lets a
+  // little through), across it falls by two orders.
+  EXPECT_GT(up.dot(Pg * up), 0.2 * gprior2);
+  EXPECT_LT(std::sqrt(across.dot(Pg * across)), 0.05 * s.options.gyro_bias_sigma);
+}
+
+TEST(Tracker, LearnsTheGyroBiasTemperatureLine) {
+  test::TruthSetup s;
+  s.seed = 3;
+  s.poses = 16;
+  s.still_start_s = 60.0;
+  s.temp_start_c = 20.0;
+  s.temp_tau_s = 150.0;  // a warm-up over minutes, spanning the poses
+  s.gyro_bias_temp = Eigen::Vector3d(4e-4, -3e-4, 2e-4);  // [rad/s/K]
+  s.options.gyro_random_walk = 2e-4;                      // room for the warm-up's drift
+  s.sim_gyro_walk = 2e-5;  // the sensor's own walk, well below the drift
+  const TruthRun r = test::run_truth(s);
+  ASSERT_TRUE(r.result.gyro_temperature);
+  const TemperatureLine& l = *r.result.gyro_temperature;
+  EXPECT_GT(l.temp_span_c, 9.0);
+  for (int i = 0; i < 3; ++i) {
+    // The tracked bias scatters by ~5e-4 rad/s (the filter's sigma with a walk loose enough
+    // for the drift) over a 9.5 K span: the slope to ~5e-5 rad/s/K, a fifth of the largest.
+    EXPECT_NEAR(l.slope[i], s.gyro_bias_temp[i], 0.2 * s.gyro_bias_temp.cwiseAbs().maxCoeff())
+        << "axis " << i;
+    EXPECT_GT(l.slope_sigma[i], 0.0);
+  }
+  // The updated calibration takes the line: raw-side bias_temp and the bias at its reference.
+  const models::ImuCalibration u = updated_calibration(r.calibration, r.result);
+  const auto& g = u.gyroscope->model;
+  EXPECT_TRUE(test::near_vec(s.gyro_bias_temp, g.bias_temp, 8e-5));
+  const Eigen::Vector3d truth_at_ref =
+      r.truth_gyro_bias + s.gyro_bias_temp * (g.reference_temp_c - 35.0);
+  EXPECT_TRUE(test::near_vec(truth_at_ref, g.bias, 1e-3));
+}
+
+TEST(Tracker, UpdatedCalibrationCarriesTheFinalBiases) {
+  const TruthRun& r = standard_run();
+  const models::ImuCalibration u = updated_calibration(r.calibration, r.result);
+  // Identity models in rad/s and g: the raw-side bias is the calibrated-side one.
+  const Eigen::Vector3d bg = u.gyroscope->model.bias, sg = u.gyroscope->sigma->head<3>();
+  const Eigen::Vector3d ba = u.accelerometer->model.bias, sa = u.accelerometer->sigma->head<3>();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT(std::abs(bg[i] - r.final_truth[3 + i]), 3.0 * sg[i] + 1e-6);
+    EXPECT_LT(std::abs(ba[i] * kStandardGravity - r.final_truth[6 + i]),
+              3.0 * sa[i] * kStandardGravity + 1e-6);
+  }
+}
+
+TEST(Tracker, RefusesBadInputAndOptions) {
+  TrackOptions o;
+  o.block_s = -1;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  const models::ImuCalibration c = test::identity_calibration();
+  EXPECT_THROW(Tracker(c, o), InputError);
+  models::ImuCalibration no_gyro = c;
+  no_gyro.gyroscope.reset();
+  EXPECT_THROW(Tracker(no_gyro, TrackOptions{}), InputError);
+  Tracker t(c, TrackOptions{});
+  t.add(1.0, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero(), kNoTemperature);
+  EXPECT_THROW(t.add(1.0, Eigen::Vector3d(0, 0, 1), Eigen::Vector3d::Zero(), kNoTemperature),
+               InputError);
+}
+
+}  // namespace
+}  // namespace plumb::track
