@@ -26,8 +26,8 @@
 namespace plumb::cli {
 namespace {
 
+// Ctrl-C ends a live stream: the filter finishes and the outputs are written.
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop.store(true); }
 
 struct TrackArgs {
   LogArgs log;
@@ -151,7 +151,7 @@ void run(const TrackArgs& a) {
     po.read = a.log.read;
     capture::FdReader src =
         a.use_stdin ? capture::stdin_reader() : capture::open_serial_port(a.port, a.baud);
-    std::signal(SIGINT, on_interrupt);
+    std::signal(SIGINT, [](int) { g_stop.store(true); });
     r = track::track_live(src, po, cal, o, a.every, sink, &g_stop);
   } else {
     auto rows = a.log.is_split() ? io::open_rows(a.log.split, a.log.read)

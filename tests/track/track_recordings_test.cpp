@@ -88,8 +88,9 @@ TEST(TrackRecordings, SunsidedTenMinuteStillGyroBiasMatchesTheMeans) {
       w.rms_dps, w.worst_dps, w.worst_sigmas);
   // The means of 60 s carry 0.01/√60 ≈ 0.0013 deg/s of white noise; the bias wanders by
   // ~0.003 deg/s (the Allan minimum); the filter's memory is ~25 s (noise over walk).
-  EXPECT_LT(w.rms_dps, 0.01);
-  EXPECT_LT(w.worst_dps, 0.02);
+  // Measured: rms 0.0016, worst 0.0043 deg/s (1.5 sigma).
+  EXPECT_LT(w.rms_dps, 0.005);
+  EXPECT_LT(w.worst_dps, 0.01);
 }
 
 TEST(TrackRecordings, TedaldiStaticTestGyroBiasMatchesTheMeans) {
@@ -102,8 +103,9 @@ TEST(TrackRecordings, TedaldiStaticTestGyroBiasMatchesTheMeans) {
   std::printf(
       "tedaldi static: tracked vs 30 s means: rms %.4f deg/s, worst %.4f deg/s (%.2f sigma)\n",
       w.rms_dps, w.worst_dps, w.worst_sigmas);
-  EXPECT_LT(w.rms_dps, 0.01);
-  EXPECT_LT(w.worst_dps, 0.02);
+  // Measured: rms 0.0011, worst 0.0018 deg/s (0.6 sigma).
+  EXPECT_LT(w.rms_dps, 0.005);
+  EXPECT_LT(w.worst_dps, 0.01);
 }
 
 }  // namespace
