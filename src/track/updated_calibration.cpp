@@ -63,6 +63,14 @@ void update_accel(models::AccelBlock& a, const TrackResult& r) {
   }
   if (!a.sigma) a.sigma = models::AccelModel::Params::Zero();
   a.sigma->head<3>() = sigma_through(Ainv, s.accel_bias_sigma * to_out);
+  // A sigma block needs the extra parameters' sigmas of the model's kind (zero: not tracked).
+  const int extra = models::extra_param_count(m.kind);
+  if (!a.extra_sigma || a.extra_sigma->size() != extra) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(extra);
+    if (line && extra == 6)
+      e.head<3>() = sigma_through(Ainv, r.accel_temperature->slope_sigma * to_out);
+    a.extra_sigma = e;
+  }
 }
 
 }  // namespace
