@@ -13,6 +13,8 @@ option(PLUMB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitize
 # Precompiled headers for what nearly every file includes (Eigen above all): parsed once per
 # target instead of once per file, about 1.3 s of each file's compile on two cores.
 option(PLUMB_PCH "Precompile the common third-party headers" ON)
+# The Python module (python/): built when pybind11, Python's headers and NumPy are found.
+option(PLUMB_PYTHON "Build the Python module plumb (python/)" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -66,10 +68,24 @@ if(PLUMB_PCH)
     <optional> <string> <vector>)
 endif()
 
+# The interpreter the Python module is built for and tested with: the one given
+# (-DPython3_EXECUTABLE=...), else the system's /usr/bin/python3 when it has NumPy (a pyenv or
+# venv python3 first on PATH often has not), else whatever FindPython finds.
+if(PLUMB_PYTHON AND NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  execute_process(COMMAND /usr/bin/python3 -c "import numpy" RESULT_VARIABLE plumb_numpy_rc
+    OUTPUT_QUIET ERROR_QUIET)
+  if(plumb_numpy_rc EQUAL 0)
+    set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter")
+  endif()
+endif()
+
 if(PLUMB_TESTS)
   enable_testing()
   add_subdirectory(tests)
   add_subdirectory(fuzz)  # libFuzzer targets and their bounded runs (PLUMB_FUZZ, clang)
+endif()
+if(PLUMB_PYTHON)
+  add_subdirectory(python)
 endif()
 if(PLUMB_BENCH)
   find_package(benchmark QUIET)

@@ -1,0 +1,345 @@
+// plumb._plumb: the module's entry point, its exceptions, and plumb.Log / plumb.read_log.
+
+#include <fmt/format.h>
+
+#include <cstring>
+
+#include "bindings.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/units.hpp"
+#include "plumb/io/log_reader.hpp"
+#include "plumb/io/memory_log.hpp"
+
+namespace plumb::python {
+
+namespace {
+
+PyObject* g_input_error = nullptr;
+PyObject* g_unsupported_fit = nullptr;
+
+// What to pass from Python for a Remedy: the module's words for it, as the CLI has its flags.
+const char* remedy_hint(Remedy r) {
+  switch (r) {
+    case Remedy::kNone: return "";
+    case Remedy::kNameColumns: return "pass columns='t,ax,ay,az,gx,gy,gz' (- skips a column)";
+    case Remedy::kNameTimeColumn: return "name the time column in columns=..., or pass rate=HZ";
+    case Remedy::kGiveRate: return "pass rate=HZ";
+    case Remedy::kGiveTimeUnits: return "pass time_units='s'|'ms'|'us'|'ns'";
+    case Remedy::kGiveTemperature: return "name the temperature column (columns=...,temp) or pass temp=";
+    case Remedy::kGiveAccelScale: return "pass calibration=... or acc_lsb_per_g=...";
+    case Remedy::kGiveGyroScale: return "pass calibration=... or gyro_lsb_per_dps=...";
+    case Remedy::kGiveGyroUnits: return "pass gyro_units='rad/s'|'deg/s'|'counts'";
+    case Remedy::kSplitAtGaps: return "pass split_gaps=True";
+    case Remedy::kMagnetometerAlone: return "pass no_accel=True";
+    case Remedy::kUseNineParameterModel: return "calibrate with acc_model='linear'";
+    case Remedy::kUseStdin: return "";
+  }
+  return "";
+}
+
+// Raises `type` with the library's one line; the remedy in Python's words as `.remedy`.
+void raise(PyObject* type, const Error& e) {
+  py::object exc = py::reinterpret_steal<py::object>(PyObject_CallFunction(type, "s", e.what()));
+  if (!exc) return;  // the call set its own error
+  exc.attr("remedy") = py::str(remedy_hint(e.remedy()));
+  PyErr_SetObject(type, exc.ptr());
+}
+
+template <typename Units>
+std::optional<Units> units_arg(const std::optional<std::string>& s,
+                               std::optional<Units> (*parse)(std::string_view), const char* what,
+                               const char* expected) {
+  if (!s) return std::nullopt;
+  const auto u = parse(*s);
+  if (!u) throw InputError(fmt::format("{}: expected {}, not '{}'", what, expected, *s));
+  return u;
+}
+
+io::ReadOptions read_options(const std::optional<std::string>& columns,
+                             std::optional<double> rate,
+                             const std::optional<std::string>& time_units,
+                             const std::optional<std::string>& acc_units,
+                             const std::optional<std::string>& gyro_units,
+                             const std::optional<std::string>& mag_units, bool skip_bad_rows) {
+  io::ReadOptions o;
+  if (columns) o.columns = io::parse_columns(*columns);
+  o.rate_hz = rate;
+  o.time_units = units_arg(time_units, parse_time_units, "time_units", "s, ms, us or ns");
+  o.accel_units = units_arg(acc_units, parse_accel_units, "acc_units", "g, m/s^2 or counts");
+  o.gyro_units = units_arg(gyro_units, parse_gyro_units, "gyro_units", "rad/s, deg/s or counts");
+  o.mag_units = units_arg(mag_units, parse_mag_units, "mag_units", "gauss, uT, nT or counts");
+  o.skip_bad_rows = skip_bad_rows;
+  require_valid(o, "read options");
+  return o;
+}
+
+std::string fspath(const py::handle& p) {
+  return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
+}
+
+Log read_log(const py::object& path, const py::object& accel, const py::object& gyro,
+             const py::object& mag, const std::optional<std::string>& columns,
+             std::optional<double> rate, const std::optional<std::string>& time_units,
+             const std::optional<std::string>& acc_units,
+             const std::optional<std::string>& gyro_units,
+             const std::optional<std::string>& mag_units, bool skip_bad_rows) {
+  const io::ReadOptions o =
+      read_options(columns, rate, time_units, acc_units, gyro_units, mag_units, skip_bad_rows);
+  io::SplitPaths split;
+  if (!accel.is_none()) split.accel = fspath(accel);
+  if (!gyro.is_none()) split.gyro = fspath(gyro);
+  if (!mag.is_none()) split.mag = fspath(mag);
+  const bool is_split = !split.accel.empty() || !split.gyro.empty() || !split.mag.empty();
+  if (is_split == !path.is_none())
+    throw InputError(is_split ? "give either a log or accel/gyro/mag files, not both"
+                              : "no log given");
+  std::string p = is_split ? std::string() : fspath(path);
+  py::gil_scoped_release release;
+  auto log = std::make_shared<io::ImuLog>(is_split ? io::read_split_logs(split, o)
+                                                   : io::read_log(p, o));
+  return Log{std::move(log)};
+}
+
+Log make_log(const py::object& t, const py::object& acc, const py::object& gyro,
+             const py::object& mag, const py::object& temp, const py::object& mag_t,
+             std::optional<double> rate, const std::optional<std::string>& acc_units,
+             const std::optional<std::string>& gyro_units,
+             const std::optional<std::string>& mag_units, const std::string& source) {
+  auto log = std::make_shared<io::ImuLog>();
+  log->source = source;
+  if (!t.is_none()) log->t_s = to_vec1(t, "t");
+  if (!acc.is_none()) log->accel_raw = to_vec3(acc, "acc");
+  if (!gyro.is_none()) log->gyro_raw = to_vec3(gyro, "gyro");
+  if (!mag.is_none()) log->mag_raw = to_vec3(mag, "mag");
+  if (!temp.is_none()) log->temp_c = to_vec1(temp, "temp");
+  if (!mag_t.is_none()) log->mag_t_s = to_vec1(mag_t, "mag_t");
+  log->accel_units = units_arg(acc_units, parse_accel_units, "acc_units", "g, m/s^2 or counts");
+  log->gyro_units = units_arg(gyro_units, parse_gyro_units, "gyro_units", "rad/s, deg/s or counts");
+  log->mag_units = units_arg(mag_units, parse_mag_units, "mag_units", "gauss, uT, nT or counts");
+  io::finish_log(*log, rate);
+  return Log{std::move(log)};
+}
+
+template <typename Units>
+py::object units_or_none(const std::optional<Units>& u) {
+  return u ? py::object(py::str(std::string(to_string(*u)))) : py::object(py::none());
+}
+
+}  // namespace
+
+void bind_errors(py::module_& m) {
+  py::object value_error = py::reinterpret_borrow<py::object>(PyExc_ValueError);
+  g_input_error = PyErr_NewExceptionWithDoc(
+      "plumb.InputError",
+      "Bad input: a file that cannot be read as asked, an array of the wrong shape, options out "
+      "of range. str(e) is the library's one line (naming the file, line and field); e.remedy "
+      "says what to pass, when the library can tell.",
+      value_error.ptr(), nullptr);
+  g_unsupported_fit = PyErr_NewExceptionWithDoc(
+      "plumb.UnsupportedFit",
+      "The data cannot support the fit asked for (too few poses, an unexcited axis, no still "
+      "start): the CLI's exit code 3. str(e) is the library's one line; e.remedy what to pass.",
+      PyExc_RuntimeError, nullptr);
+  m.add_object("InputError", py::handle(g_input_error));
+  m.add_object("UnsupportedFit", py::handle(g_unsupported_fit));
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      raise(g_input_error, e);
+    } catch (const DataError& e) {
+      raise(g_unsupported_fit, e);
+    }
+  });
+}
+
+void bind_log(py::module_& m) {
+  py::class_<Log>(m, "Log", R"doc(An IMU recording: timestamps and the raw readings of each sensor present.
+
+Log(t=None, acc=None, gyro=None, mag=None, temp=None, mag_t=None, rate=None,
+    acc_units=None, gyro_units=None, mag_units=None, source="arrays")
+
+t: (N,) sample times [s], strictly increasing (or None with rate=HZ: t = i / rate).
+acc, gyro, mag: (N, 3) readings in their units (any real dtype and memory order; converted
+to float64 only when they are not already). mag may have its own times mag_t (M,).
+temp: (N,) temperature [degC]. *_units: "g", "m/s^2", "counts"; "rad/s", "deg/s", "counts";
+"gauss", "uT", "nT", "counts" (None: detected, as the CLI does).
+The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if absent.)doc")
+      .def(py::init(&make_log), py::kw_only(), py::arg("t") = py::none(),
+           py::arg("acc") = py::none(), py::arg("gyro") = py::none(), py::arg("mag") = py::none(),
+           py::arg("temp") = py::none(), py::arg("mag_t") = py::none(),
+           py::arg("rate") = py::none(), py::arg("acc_units") = py::none(),
+           py::arg("gyro_units") = py::none(), py::arg("mag_units") = py::none(),
+           py::arg("source") = "arrays")
+      .def_property_readonly(
+          "t", [](py::object self) { return view1(self.cast<Log&>().log->t_s, self); },
+          "Sample times (N,) [s].")
+      .def_property_readonly(
+          "acc",
+          [](py::object self) {
+            const auto& l = *self.cast<Log&>().log;
+            return l.has_accel() ? view3(l.accel_raw, self) : py::object(py::none());
+          },
+          "Accelerometer readings (N, 3) [acc_units], None if absent.")
+      .def_property_readonly(
+          "gyro",
+          [](py::object self) {
+            const auto& l = *self.cast<Log&>().log;
+            return l.has_gyro() ? view3(l.gyro_raw, self) : py::object(py::none());
+          },
+          "Gyroscope readings (N, 3) [gyro_units], None if absent.")
+      .def_property_readonly(
+          "mag",
+          [](py::object self) {
+            const auto& l = *self.cast<Log&>().log;
+            return l.has_mag() ? view3(l.mag_raw, self) : py::object(py::none());
+          },
+          "Magnetometer readings (M, 3) [mag_units], None if absent.")
+      .def_property_readonly(
+          "mag_t",
+          [](py::object self) {
+            const auto& l = *self.cast<Log&>().log;
+            return l.has_mag() ? view1(l.mag_t_s, self) : py::object(py::none());
+          },
+          "Magnetometer sample times (M,) [s], None if absent.")
+      .def_property_readonly(
+          "temp",
+          [](py::object self) {
+            const auto& l = *self.cast<Log&>().log;
+            return l.has_temp() ? view1(l.temp_c, self) : py::object(py::none());
+          },
+          "Temperature (N,) [degC], None if absent.")
+      .def_property_readonly(
+          "acc_units", [](const Log& l) { return units_or_none(l.log->accel_units); },
+          "Units of acc ('g', 'm/s^2', 'counts'), None: to be detected.")
+      .def_property_readonly(
+          "gyro_units", [](const Log& l) { return units_or_none(l.log->gyro_units); },
+          "Units of gyro ('rad/s', 'deg/s', 'counts'), None: to be detected.")
+      .def_property_readonly(
+          "mag_units", [](const Log& l) { return units_or_none(l.log->mag_units); },
+          "Units of mag ('gauss', 'uT', 'nT', 'counts'), None: counts or calibrated.")
+      .def_property_readonly(
+          "rate_hz", [](const Log& l) { return l.log->rate_hz; }, "Mean sampling rate [Hz].")
+      .def_property_readonly(
+          "duration_s", [](const Log& l) { return l.log->duration_s(); }, "Duration [s].")
+      .def_property_readonly(
+          "source", [](const Log& l) { return l.log->source; }, "The file(s) it came from.")
+      .def_property_readonly(
+          "decisions", [](const Log& l) { return l.log->decisions; },
+          "What the reader decided (layout, units, time), one line each.")
+      .def_property_readonly(
+          "warnings", [](const Log& l) { return l.log->warnings; },
+          "What the user should know (skipped rows, gaps), one line each.")
+      .def("__len__", [](const Log& l) { return l.log->size(); })
+      .def("__repr__", [](const Log& l) {
+        const auto& g = *l.log;
+        std::string sensors;
+        auto add = [&sensors](bool has, const char* name) {
+          if (!has) return;
+          if (!sensors.empty()) sensors += ", ";
+          sensors += name;
+        };
+        add(g.has_accel(), "acc");
+        add(g.has_gyro(), "gyro");
+        add(g.has_mag(), "mag");
+        add(g.has_temp(), "temp");
+        return fmt::format("<plumb.Log {}: {} samples, {:.1f} Hz, {:.1f} s; {}>", g.source,
+                           g.size(), g.rate_hz, g.duration_s(), sensors);
+      });
+
+  m.def("read_log", &read_log,
+        R"doc(Reads a log file (CSV or whitespace text), as the CLI does: the same options as its reading flags.
+
+read_log(path=None, *, accel=None, gyro=None, mag=None, columns=None, rate=None,
+         time_units=None, acc_units=None, gyro_units=None, mag_units=None,
+         skip_bad_rows=False) -> Log
+
+path: one file with every column; or accel=, gyro=, mag=: one file per sensor (imu_tk's
+'t x y z'). columns: roles in file order, e.g. "t,ax,ay,az,gx,gy,gz" ("-" skips a column).
+rate: sampling rate [Hz] when the log has no timestamps. time_units: "s", "ms", "us", "ns"
+(default: detected). acc_units / gyro_units / mag_units as in Log. skip_bad_rows: turn
+malformed rows into a counted warning. Raises InputError (file, line, field) on bad input.)doc",
+        py::arg("path") = py::none(), py::kw_only(), py::arg("accel") = py::none(),
+        py::arg("gyro") = py::none(), py::arg("mag") = py::none(),
+        py::arg("columns") = py::none(), py::arg("rate") = py::none(),
+        py::arg("time_units") = py::none(), py::arg("acc_units") = py::none(),
+        py::arg("gyro_units") = py::none(), py::arg("mag_units") = py::none(),
+        py::arg("skip_bad_rows") = false);
+}
+
+py::object view3(const std::vector<Eigen::Vector3d>& v, py::handle owner) {
+  static_assert(sizeof(Eigen::Vector3d) == 3 * sizeof(double));
+  py::array_t<double> a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}},
+                        {py::ssize_t{sizeof(Eigen::Vector3d)}, py::ssize_t{sizeof(double)}},
+                        v.empty() ? nullptr : v.front().data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+py::object view1(const std::vector<double>& v, py::handle owner) {
+  py::array_t<double> a({static_cast<py::ssize_t>(v.size())}, {py::ssize_t{sizeof(double)}},
+                        v.data(), owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+std::vector<Eigen::Vector3d> to_vec3(const py::handle& h, const char* what) {
+  auto a = py::array_t<double, py::array::forcecast>::ensure(h);
+  if (!a) throw InputError(fmt::format("{}: expected an array of numbers of shape (N, 3)", what));
+  if (a.ndim() != 2 || a.shape(1) != 3)
+    throw InputError(fmt::format("{}: expected an array of shape (N, 3), not {}", what,
+                                 py::str(py::handle(h).attr("shape")).cast<std::string>()));
+  const auto n = static_cast<std::size_t>(a.shape(0));
+  std::vector<Eigen::Vector3d> v(n);
+  if (a.strides(0) == 3 * sizeof(double) && a.strides(1) == sizeof(double)) {
+    if (n) std::memcpy(v.front().data(), a.data(), n * sizeof(Eigen::Vector3d));
+  } else {  // any other memory order: read through the strides, no intermediate copy
+    const auto r = a.unchecked<2>();
+    for (std::size_t i = 0; i < n; ++i)
+      v[i] = Eigen::Vector3d(r(i, 0), r(i, 1), r(i, 2));
+  }
+  return v;
+}
+
+std::vector<double> to_vec1(const py::handle& h, const char* what) {
+  auto a = py::array_t<double, py::array::forcecast>::ensure(h);
+  if (!a || a.ndim() != 1)
+    throw InputError(fmt::format("{}: expected a one-dimensional array of numbers", what));
+  const auto r = a.unchecked<1>();
+  std::vector<double> v(static_cast<std::size_t>(a.shape(0)));
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = r(static_cast<py::ssize_t>(i));
+  return v;
+}
+
+py::array_t<double> to_array(const Eigen::MatrixXd& m) {
+  py::array_t<double> a({m.rows(), m.cols()});
+  auto w = a.mutable_unchecked<2>();
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c) w(r, c) = m(r, c);
+  return a;
+}
+
+py::array_t<double> to_array(const Eigen::VectorXd& v) {
+  py::array_t<double> a(v.size());
+  auto w = a.mutable_unchecked<1>();
+  for (Eigen::Index i = 0; i < v.size(); ++i) w(i) = v[i];
+  return a;
+}
+
+std::shared_ptr<io::ImuLog> log_of(const py::handle& log_or_path) {
+  if (py::isinstance<Log>(log_or_path)) return log_or_path.cast<Log&>().log;
+  const std::string p = fspath(log_or_path);
+  py::gil_scoped_release release;
+  return std::make_shared<io::ImuLog>(io::read_log(p));
+}
+
+}  // namespace plumb::python
+
+PYBIND11_MODULE(_plumb, m) {
+  m.doc() = "plumb's C++ library, bound for Python (use the plumb package, not this module).";
+  m.attr("__version__") = PLUMB_VERSION;
+  plumb::python::bind_errors(m);
+  plumb::python::bind_log(m);
+  plumb::python::bind_calibration(m);
+  plumb::python::bind_noise_plan(m);
+}
