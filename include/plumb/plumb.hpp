@@ -35,6 +35,8 @@
 #include "plumb/io/corrected_log.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
+#include "plumb/io/log_rows.hpp"
+#include "plumb/io/memory_log.hpp"
 // detect
 #include "plumb/detect/poses.hpp"
 #include "plumb/detect/static_detector.hpp"

@@ -43,7 +43,8 @@ using Opt = Option<CalibrateOptions>;
 
 std::vector<Opt> accel_options() {
   return {
-      {"output_units", "units of the calibrated acceleration: 'g' or 'm/s^2' (None: input units, g for counts)",
+      {"output_units",
+       "units of the calibrated acceleration: 'g' or 'm/s^2' (None: input units, g for counts)",
        [](const CalibrateOptions& o) -> py::object {
          const auto& u = o.calib.accel.output_units;
          return u ? py::object(py::str(std::string(to_string(*u)))) : py::object(py::none());
@@ -64,11 +65,19 @@ std::vector<Opt> accel_options() {
              v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
        }},
       {"window", "variance window [s]",
-       [](const CalibrateOptions& o) { return py::object(py::float_(o.calib.accel.detector.window_s)); },
-       [](CalibrateOptions& o, const py::handle& v) { o.calib.accel.detector.window_s = v.cast<double>(); }},
+       [](const CalibrateOptions& o) {
+         return py::object(py::float_(o.calib.accel.detector.window_s));
+       },
+       [](CalibrateOptions& o, const py::handle& v) {
+         o.calib.accel.detector.window_s = v.cast<double>();
+       }},
       {"min_pose", "shortest still pose kept [s]",
-       [](const CalibrateOptions& o) { return py::object(py::float_(o.calib.accel.detector.min_pose_s)); },
-       [](CalibrateOptions& o, const py::handle& v) { o.calib.accel.detector.min_pose_s = v.cast<double>(); }},
+       [](const CalibrateOptions& o) {
+         return py::object(py::float_(o.calib.accel.detector.min_pose_s));
+       },
+       [](CalibrateOptions& o, const py::handle& v) {
+         o.calib.accel.detector.min_pose_s = v.cast<double>();
+       }},
       {"min_still_start", "shortest still start [s]",
        [](const CalibrateOptions& o) {
          return py::object(py::float_(o.calib.accel.detector.min_still_start_s));
@@ -131,7 +140,9 @@ std::vector<Opt> gyro_mag_options() {
        "'temperature' (linear in temperature; needs temp)",
        [](const CalibrateOptions& o) {
          const auto& g = o.calib.gyro;
-         return py::object(py::str(g.fit_bias ? "fit" : g.bias_temperature ? "temperature" : "still"));
+         return py::object(py::str(g.fit_bias           ? "fit"
+                                   : g.bias_temperature ? "temperature"
+                                                        : "still"));
        },
        [](CalibrateOptions& o, const py::handle& v) {
          const std::string s = choice(v, "gyro_bias", {"still", "fit", "temperature"});
@@ -153,12 +164,15 @@ std::vector<Opt> gyro_mag_options() {
       {"mag_robust", "magnetometer: robust loss, 'huber', 'cauchy' or 'none'",
        [](const CalibrateOptions& o) {
          const Loss l = o.calib.mag.loss;
-         return py::object(
-             py::str(l == Loss::kHuber ? "huber" : l == Loss::kCauchy ? "cauchy" : "none"));
+         return py::object(py::str(l == Loss::kHuber    ? "huber"
+                                   : l == Loss::kCauchy ? "cauchy"
+                                                        : "none"));
        },
        [](CalibrateOptions& o, const py::handle& v) {
          const std::string s = choice(v, "mag_robust", {"huber", "cauchy", "none"});
-         o.calib.mag.loss = s == "huber" ? Loss::kHuber : s == "cauchy" ? Loss::kCauchy : Loss::kNone;
+         o.calib.mag.loss = s == "huber"    ? Loss::kHuber
+                            : s == "cauchy" ? Loss::kCauchy
+                                            : Loss::kNone;
        }},
       {"mag_robust_threshold",
        "magnetometer: spike threshold, x the residuals' robust standard deviation",
@@ -238,11 +252,13 @@ void bind_calibration(py::module_& m) {
                           "The calibration of one IMU: a block per sensor (accelerometer, "
                           "gyroscope, magnetometer; None when absent), each with its model, its "
                           "1-sigma and the figures of its fit.")
-      .def("to_json", [](const Calibration& c) { return formats::to_json(c.cal); },
-           "The calibration as JSON text: the calibration file's keys, every number at full "
-           "precision.")
-      .def("to_yaml", [](const Calibration& c) { return io::to_yaml(c.cal); },
-           "The calibration file's text (plumb-calibration/1 YAML), as save() writes it.")
+      .def(
+          "to_json", [](const Calibration& c) { return formats::to_json(c.cal); },
+          "The calibration as JSON text: the calibration file's keys, every number at full "
+          "precision.")
+      .def(
+          "to_yaml", [](const Calibration& c) { return io::to_yaml(c.cal); },
+          "The calibration file's text (plumb-calibration/1 YAML), as save() writes it.")
       .def(
           "save",
           [](const Calibration& c, const py::object& path) {
@@ -309,8 +325,9 @@ void bind_calibration(py::module_& m) {
   m.def("calibrate", &calibrate, py::arg("log"),
         "Calibrates every sensor of a log (a plumb.Log or a path); keyword options as the "
         "CLI's flags. See plumb.calibrate's docstring for the list.");
-  m.def("_calibrate_options", [] { return describe(calibrate_options()); },
-        "[(name, default, description)] of calibrate's keyword options.");
+  m.def(
+      "_calibrate_options", [] { return describe(calibrate_options()); },
+      "[(name, default, description)] of calibrate's keyword options.");
 }
 
 }  // namespace plumb::python

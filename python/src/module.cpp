@@ -20,19 +20,32 @@ PyObject* g_unsupported_fit = nullptr;
 // What to pass from Python for a Remedy: the module's words for it, as the CLI has its flags.
 const char* remedy_hint(Remedy r) {
   switch (r) {
-    case Remedy::kNone: return "";
-    case Remedy::kNameColumns: return "pass columns='t,ax,ay,az,gx,gy,gz' (- skips a column)";
-    case Remedy::kNameTimeColumn: return "name the time column in columns=..., or pass rate=HZ";
-    case Remedy::kGiveRate: return "pass rate=HZ";
-    case Remedy::kGiveTimeUnits: return "pass time_units='s'|'ms'|'us'|'ns'";
-    case Remedy::kGiveTemperature: return "name the temperature column (columns=...,temp) or pass temp=";
-    case Remedy::kGiveAccelScale: return "pass calibration=... or acc_lsb_per_g=...";
-    case Remedy::kGiveGyroScale: return "pass calibration=... or gyro_lsb_per_dps=...";
-    case Remedy::kGiveGyroUnits: return "pass gyro_units='rad/s'|'deg/s'|'counts'";
-    case Remedy::kSplitAtGaps: return "pass split_gaps=True";
-    case Remedy::kMagnetometerAlone: return "pass no_accel=True";
-    case Remedy::kUseNineParameterModel: return "calibrate with acc_model='linear'";
-    case Remedy::kUseStdin: return "";
+    case Remedy::kNone:
+      return "";
+    case Remedy::kNameColumns:
+      return "pass columns='t,ax,ay,az,gx,gy,gz' (- skips a column)";
+    case Remedy::kNameTimeColumn:
+      return "name the time column in columns=..., or pass rate=HZ";
+    case Remedy::kGiveRate:
+      return "pass rate=HZ";
+    case Remedy::kGiveTimeUnits:
+      return "pass time_units='s'|'ms'|'us'|'ns'";
+    case Remedy::kGiveTemperature:
+      return "name the temperature column (columns=...,temp) or pass temp=";
+    case Remedy::kGiveAccelScale:
+      return "pass calibration=... or acc_lsb_per_g=...";
+    case Remedy::kGiveGyroScale:
+      return "pass calibration=... or gyro_lsb_per_dps=...";
+    case Remedy::kGiveGyroUnits:
+      return "pass gyro_units='rad/s'|'deg/s'|'counts'";
+    case Remedy::kSplitAtGaps:
+      return "pass split_gaps=True";
+    case Remedy::kMagnetometerAlone:
+      return "pass no_accel=True";
+    case Remedy::kUseNineParameterModel:
+      return "calibrate with acc_model='linear'";
+    case Remedy::kUseStdin:
+      return "";
   }
   return "";
 }
@@ -55,8 +68,7 @@ std::optional<Units> units_arg(const std::optional<std::string>& s,
   return u;
 }
 
-io::ReadOptions read_options(const std::optional<std::string>& columns,
-                             std::optional<double> rate,
+io::ReadOptions read_options(const std::optional<std::string>& columns, std::optional<double> rate,
                              const std::optional<std::string>& time_units,
                              const std::optional<std::string>& acc_units,
                              const std::optional<std::string>& gyro_units,
@@ -95,8 +107,8 @@ Log read_log(const py::object& path, const py::object& accel, const py::object& 
                               : "no log given");
   std::string p = is_split ? std::string() : fspath(path);
   py::gil_scoped_release release;
-  auto log = std::make_shared<io::ImuLog>(is_split ? io::read_split_logs(split, o)
-                                                   : io::read_log(p, o));
+  auto log =
+      std::make_shared<io::ImuLog>(is_split ? io::read_split_logs(split, o) : io::read_log(p, o));
   return Log{std::move(log)};
 }
 
@@ -154,7 +166,8 @@ void bind_errors(py::module_& m) {
 }
 
 void bind_log(py::module_& m) {
-  py::class_<Log>(m, "Log", R"doc(An IMU recording: timestamps and the raw readings of each sensor present.
+  py::class_<Log>(m, "Log",
+                  R"doc(An IMU recording: timestamps and the raw readings of each sensor present.
 
 Log(t=None, acc=None, gyro=None, mag=None, temp=None, mag_t=None, rate=None,
     acc_units=None, gyro_units=None, mag_units=None, source="arrays")
@@ -247,8 +260,9 @@ The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if 
                            g.size(), g.rate_hz, g.duration_s(), sensors);
       });
 
-  m.def("read_log", &read_log,
-        R"doc(Reads a log file (CSV or whitespace text), as the CLI does: the same options as its reading flags.
+  m.def(
+      "read_log", &read_log,
+      R"doc(Reads a log file (CSV or whitespace text), as the CLI does: the same options as its reading flags.
 
 read_log(path=None, *, accel=None, gyro=None, mag=None, columns=None, rate=None,
          time_units=None, acc_units=None, gyro_units=None, mag_units=None,
@@ -259,12 +273,11 @@ path: one file with every column; or accel=, gyro=, mag=: one file per sensor (i
 rate: sampling rate [Hz] when the log has no timestamps. time_units: "s", "ms", "us", "ns"
 (default: detected). acc_units / gyro_units / mag_units as in Log. skip_bad_rows: turn
 malformed rows into a counted warning. Raises InputError (file, line, field) on bad input.)doc",
-        py::arg("path") = py::none(), py::kw_only(), py::arg("accel") = py::none(),
-        py::arg("gyro") = py::none(), py::arg("mag") = py::none(),
-        py::arg("columns") = py::none(), py::arg("rate") = py::none(),
-        py::arg("time_units") = py::none(), py::arg("acc_units") = py::none(),
-        py::arg("gyro_units") = py::none(), py::arg("mag_units") = py::none(),
-        py::arg("skip_bad_rows") = false);
+      py::arg("path") = py::none(), py::kw_only(), py::arg("accel") = py::none(),
+      py::arg("gyro") = py::none(), py::arg("mag") = py::none(), py::arg("columns") = py::none(),
+      py::arg("rate") = py::none(), py::arg("time_units") = py::none(),
+      py::arg("acc_units") = py::none(), py::arg("gyro_units") = py::none(),
+      py::arg("mag_units") = py::none(), py::arg("skip_bad_rows") = false);
 }
 
 py::object view3(const std::vector<Eigen::Vector3d>& v, py::handle owner) {
@@ -295,8 +308,7 @@ std::vector<Eigen::Vector3d> to_vec3(const py::handle& h, const char* what) {
     if (n) std::memcpy(v.front().data(), a.data(), n * sizeof(Eigen::Vector3d));
   } else {  // any other memory order: read through the strides, no intermediate copy
     const auto r = a.unchecked<2>();
-    for (std::size_t i = 0; i < n; ++i)
-      v[i] = Eigen::Vector3d(r(i, 0), r(i, 1), r(i, 2));
+    for (std::size_t i = 0; i < n; ++i) v[i] = Eigen::Vector3d(r(i, 0), r(i, 1), r(i, 2));
   }
   return v;
 }

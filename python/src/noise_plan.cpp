@@ -35,13 +35,18 @@ py::object f(double v) { return py::float_(v); }
 
 const std::vector<NOpt>& noise_options() {
   static const std::vector<NOpt> all = {
-      {"acc_lsb_per_g", "nominal accelerometer scale of raw counts [counts/g], e.g. 16384 (0: none)",
+      {"acc_lsb_per_g",
+       "nominal accelerometer scale of raw counts [counts/g], e.g. 16384 (0: none)",
        [](const NoiseOptions& o) { return f(o.analysis.accel_counts_per_g); },
-       [](NoiseOptions& o, const py::handle& v) { o.analysis.accel_counts_per_g = v.cast<double>(); }},
+       [](NoiseOptions& o, const py::handle& v) {
+         o.analysis.accel_counts_per_g = v.cast<double>();
+       }},
       {"gyro_lsb_per_dps",
        "nominal gyroscope scale of raw counts [counts/(deg/s)], e.g. 131 (0: none)",
        [](const NoiseOptions& o) { return f(o.analysis.gyro_counts_per_dps); },
-       [](NoiseOptions& o, const py::handle& v) { o.analysis.gyro_counts_per_dps = v.cast<double>(); }},
+       [](NoiseOptions& o, const py::handle& v) {
+         o.analysis.gyro_counts_per_dps = v.cast<double>();
+       }},
       {"calibration",
        "a Calibration (or calibration file) whose models turn raw counts into physical units",
        [](const NoiseOptions&) { return py::object(py::none()); },
@@ -60,15 +65,23 @@ const std::vector<NOpt>& noise_options() {
        [](const NoiseOptions& o) { return f(o.analysis.max_gap_s); },
        [](NoiseOptions& o, const py::handle& v) { o.analysis.max_gap_s = v.cast<double>(); }},
       {"per_decade", "averaging times per decade",
-       [](const NoiseOptions& o) { return py::object(py::int_(o.analysis.allan.points_per_decade)); },
-       [](NoiseOptions& o, const py::handle& v) { o.analysis.allan.points_per_decade = v.cast<int>(); }},
+       [](const NoiseOptions& o) {
+         return py::object(py::int_(o.analysis.allan.points_per_decade));
+       },
+       [](NoiseOptions& o, const py::handle& v) {
+         o.analysis.allan.points_per_decade = v.cast<int>();
+       }},
       {"max_tau", "longest averaging time as a fraction of the record",
        [](const NoiseOptions& o) { return f(o.analysis.allan.max_tau_fraction); },
-       [](NoiseOptions& o, const py::handle& v) { o.analysis.allan.max_tau_fraction = v.cast<double>(); }},
-      {"rate", "sampling rate [Hz], overriding the timestamps' (they are then only checked for gaps)",
+       [](NoiseOptions& o, const py::handle& v) {
+         o.analysis.allan.max_tau_fraction = v.cast<double>();
+       }},
+      {"rate",
+       "sampling rate [Hz], overriding the timestamps' (they are then only checked for gaps)",
        [](const NoiseOptions&) { return py::object(py::none()); },
        [](NoiseOptions& o, const py::handle& v) {
-         o.analysis.read.rate_hz = v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
+         o.analysis.read.rate_hz =
+             v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
        }},
       {"rostopic", "the IMU topic written to the Kalibr file",
        [](const NoiseOptions& o) { return py::object(py::str(o.rostopic)); },
@@ -193,14 +206,19 @@ const std::vector<POpt>& plan_options() {
        [](PlanOptions& o, const py::handle& v) { o.accel_noise = v.cast<double>(); }},
       {"units", "units of the noise density and the bias sigmas: 'g' or 'm/s^2'",
        [](const PlanOptions& o) { return py::object(py::str(o.units)); },
-       [](PlanOptions& o, const py::handle& v) { o.units = choice(v, "units", {"g", "m/s^2"}); }},
+       [](PlanOptions& o, const py::handle& v) {
+         o.units = choice(v, "units", {"g", "m/s^2"});
+       }},
       {"directions", "gravity directions (K, 3) in the sensor frame, cycled to poses (None: cube)",
        [](const PlanOptions&) { return py::object(py::none()); },
        [](PlanOptions& o, const py::handle& v) {
-         o.accel.directions = v.is_none() ? std::vector<Eigen::Vector3d>{} : to_vec3(v, "directions");
+         o.accel.directions =
+             v.is_none() ? std::vector<Eigen::Vector3d>{} : to_vec3(v, "directions");
        }},
       {"acc_model", "plan for an extended model too: 'linear', 'quadratic' or 'asymmetric'",
-       [](const PlanOptions& o) { return py::object(py::str(std::string(models::to_string(o.accel.model)))); },
+       [](const PlanOptions& o) {
+         return py::object(py::str(std::string(models::to_string(o.accel.model))));
+       },
        [](PlanOptions& o, const py::handle& v) {
          o.accel.model = *models::parse_accel_model_kind(
              choice(v, "acc_model", {"linear", "seed9", "quadratic", "asymmetric", "temperature"}));
@@ -265,16 +283,16 @@ py::object run_plan(const py::kwargs& kwargs) {
   py::dict extra;
   for (Eigen::Index k = 0; k < p.extra_sigma.size(); ++k)
     extra[extra_names[static_cast<std::size_t>(k)]] = p.extra_sigma[k];
-  return ns(py::arg("sigma") = named(plan::accel_param_names(), p.sigma),
-            py::arg("extra_sigma") = extra, py::arg("covariance") = to_array(Eigen::MatrixXd(p.covariance)),
-            py::arg("kept_s") = p.kept_s, py::arg("sigma_pose") = p.sigma_pose,
-            py::arg("condition_number") = p.condition_number,
-            py::arg("worst_amplification") = p.worst_amplification,
-            py::arg("weak_parameters") = p.weak_parameters,
-            py::arg("missing_orientations") = p.missing_orientations,
-            py::arg("distinct_orientations") = p.distinct_orientations,
-            py::arg("recording_s") = p.recording_s, py::arg("advice") = p.advice,
-            py::arg("units") = a.units, py::arg("gyro") = gyro);
+  return ns(
+      py::arg("sigma") = named(plan::accel_param_names(), p.sigma), py::arg("extra_sigma") = extra,
+      py::arg("covariance") = to_array(Eigen::MatrixXd(p.covariance)), py::arg("kept_s") = p.kept_s,
+      py::arg("sigma_pose") = p.sigma_pose, py::arg("condition_number") = p.condition_number,
+      py::arg("worst_amplification") = p.worst_amplification,
+      py::arg("weak_parameters") = p.weak_parameters,
+      py::arg("missing_orientations") = p.missing_orientations,
+      py::arg("distinct_orientations") = p.distinct_orientations,
+      py::arg("recording_s") = p.recording_s, py::arg("advice") = p.advice,
+      py::arg("units") = a.units, py::arg("gyro") = gyro);
 }
 
 }  // namespace
@@ -283,11 +301,12 @@ void bind_noise_plan(py::module_& m) {
   py::class_<Noise>(m, "NoiseAnalysis",
                     "The noise of a still recording: Allan deviation of every accelerometer and "
                     "gyroscope axis (SI units), the fitted noise terms, Kalibr's figures.")
-      .def_property_readonly("kalibr", &kalibr_dict,
-                             "Kalibr's imu.yaml keys: accelerometer_noise_density [m/s^2/sqrt(Hz)], "
-                             "accelerometer_random_walk [m/s^3/sqrt(Hz)], gyroscope_noise_density "
-                             "[rad/s/sqrt(Hz)], gyroscope_random_walk [rad/s^2/sqrt(Hz)] (the "
-                             "largest axis), rostopic, update_rate [Hz].")
+      .def_property_readonly(
+          "kalibr", &kalibr_dict,
+          "Kalibr's imu.yaml keys: accelerometer_noise_density [m/s^2/sqrt(Hz)], "
+          "accelerometer_random_walk [m/s^3/sqrt(Hz)], gyroscope_noise_density "
+          "[rad/s/sqrt(Hz)], gyroscope_random_walk [rad/s^2/sqrt(Hz)] (the "
+          "largest axis), rostopic, update_rate [Hz].")
       .def_property_readonly(
           "kalibr_yaml", [](const Noise& n) { return formats::to_kalibr_yaml(n.kalibr()); },
           "The Kalibr imu.yaml text.")
@@ -299,15 +318,18 @@ void bind_noise_plan(py::module_& m) {
           "axes", [](const Noise& n) { return axes_list(n.r); },
           "Per axis: name, unit, white (N), bias_instability (B), rate_random_walk (K), "
           "quantization, drift, adev_1s, chi2_per_dof, notes (SI units).")
-      .def_property_readonly("samples", [](const Noise& n) { return n.r.samples; }, "Rows used.")
-      .def_property_readonly("rate_hz", [](const Noise& n) { return n.r.rate_hz; },
-                             "Mean rate used for tau [Hz].")
-      .def_property_readonly("duration_s", [](const Noise& n) { return n.r.duration_s; },
-                             "Sum of the stretches' spans [s].")
-      .def_property_readonly("decisions", [](const Noise& n) { return n.r.decisions; },
-                             "What was decided (units, rate, layout).")
-      .def_property_readonly("warnings", [](const Noise& n) { return n.r.warnings; },
-                             "What the user should know.")
+      .def_property_readonly(
+          "samples", [](const Noise& n) { return n.r.samples; }, "Rows used.")
+      .def_property_readonly(
+          "rate_hz", [](const Noise& n) { return n.r.rate_hz; }, "Mean rate used for tau [Hz].")
+      .def_property_readonly(
+          "duration_s", [](const Noise& n) { return n.r.duration_s; },
+          "Sum of the stretches' spans [s].")
+      .def_property_readonly(
+          "decisions", [](const Noise& n) { return n.r.decisions; },
+          "What was decided (units, rate, layout).")
+      .def_property_readonly(
+          "warnings", [](const Noise& n) { return n.r.warnings; }, "What the user should know.")
       .def(
           "save",
           [](const Noise& n, const py::object& path) {

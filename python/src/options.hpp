@@ -36,13 +36,15 @@ py::list describe(const std::vector<Option<Opts>>& options) {
 template <typename Opts>
 Opts apply_kwargs(const std::vector<Option<Opts>>& options, const py::dict& kwargs,
                   const char* function, Opts opts = {}) {
-  for (const auto& [key, value] : kwargs) {
-    const std::string k = py::str(key).cast<std::string>();
+  for (const auto& item : kwargs) {
+    const py::handle value = item.second;
+    const std::string k = py::str(item.first).cast<std::string>();
     const Option<Opts>* found = nullptr;
     for (const auto& o : options)
       if (o.name == k) found = &o;
     if (!found)
-      throw py::type_error(fmt::format("{}() got an unexpected keyword argument '{}'", function, k));
+      throw py::type_error(
+          fmt::format("{}() got an unexpected keyword argument '{}'", function, k));
     try {
       found->set(opts, value);
     } catch (const py::cast_error&) {
@@ -59,7 +61,8 @@ inline std::string choice(const py::handle& v, const std::string& name,
   const std::string s = py::str(v).cast<std::string>();
   for (const auto& c : choices)
     if (c == s) return s;
-  throw InputError(fmt::format("{}: expected one of {}, not '{}'", name, fmt::join(choices, ", "), s));
+  throw InputError(
+      fmt::format("{}: expected one of {}, not '{}'", name, fmt::join(choices, ", "), s));
 }
 
 }  // namespace plumb::python

@@ -50,8 +50,12 @@ def test_save_writes_the_cli_file_and_loads_back(cli_run, from_file, tmp_path):
     path = tmp_path / "py.yaml"
     from_file.calibration.save(path)
     assert path.read_text() == cli_run["yaml"].read_text()
+    # The file holds 10 significant digits of the parameters, fewer of the fit's figures.
     loaded = plumb.load_calibration(cli_run["yaml"])
-    assert_close(loaded.to_dict(), from_file.calibration.to_dict(), 1e-9, atol=1e-15)
+    assert_close(loaded.to_dict(), from_file.calibration.to_dict(), 1e-5, atol=1e-15)
+    for key in ("bias", "scale", "nonorthogonality", "matrix"):
+        np.testing.assert_allclose(getattr(loaded.accelerometer, key),
+                                   getattr(from_file.calibration.accelerometer, key), rtol=1e-9)
 
 
 def test_blocks_are_arrays(from_file):
@@ -64,13 +68,13 @@ def test_blocks_are_arrays(from_file):
     json.dumps(cal.to_dict())  # plain Python types
 
 
-def test_apply_matches_plumb_apply(cli_run, from_file):
+def test_apply_matches_plumb_apply(cli_run):
     log = plumb.read_log(EXAMPLE)
-    out = from_file.calibration.apply(log)
+    out = plumb.load_calibration(cli_run["yaml"]).apply(log)  # the file `plumb apply` took
     cli_out = np.loadtxt(cli_run["corrected"], delimiter=",", skiprows=1)
-    # The CLI writes 9 significant digits.
-    np.testing.assert_allclose(out.acc, cli_out[:, 1:4], rtol=1e-8, atol=1e-12)
-    np.testing.assert_allclose(out.gyro, cli_out[:, 4:7], rtol=1e-8, atol=1e-12)
+    # The CLI writes 9 significant digits (values of order 1 g and 1 rad/s).
+    np.testing.assert_allclose(out.acc, cli_out[:, 1:4], rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(out.gyro, cli_out[:, 4:7], rtol=1e-8, atol=1e-9)
     assert np.array_equal(out.t, log.t)
     assert out.acc_units == "g" and out.gyro_units == "rad/s"
 

@@ -40,11 +40,11 @@ class MemoryRows : public RowSource {
     auto set = [&row](Role r, double v) { row.value[static_cast<int>(r)] = v; };
     set(Role::kTime, log_.t_s[i]);
     if (log_.has_accel())
-      for (int k = 0; k < 3; ++k) set(static_cast<Role>(static_cast<int>(Role::kAx) + k),
-                                      log_.accel_raw[i][k]);
+      for (int k = 0; k < 3; ++k)
+        set(static_cast<Role>(static_cast<int>(Role::kAx) + k), log_.accel_raw[i][k]);
     if (log_.has_gyro())
-      for (int k = 0; k < 3; ++k) set(static_cast<Role>(static_cast<int>(Role::kGx) + k),
-                                      log_.gyro_raw[i][k]);
+      for (int k = 0; k < 3; ++k)
+        set(static_cast<Role>(static_cast<int>(Role::kGx) + k), log_.gyro_raw[i][k]);
     if (log_.has_temp()) set(Role::kTemp, log_.temp_c[i]);
     return true;
   }

@@ -18,18 +18,20 @@ void check_length(const ImuLog& log, std::size_t n, const char* what) {
 void check_finite(const ImuLog& log, const std::vector<Eigen::Vector3d>& v, const char* what) {
   for (std::size_t i = 0; i < v.size(); ++i)
     if (!v[i].allFinite())
-      throw InputError(fmt::format("{}: sample {}: {} reading is not a finite number", log.source,
-                                   i, what));
+      throw InputError(
+          fmt::format("{}: sample {}: {} reading is not a finite number", log.source, i, what));
 }
 
 void check_increasing(const ImuLog& log, const std::vector<double>& t, const char* what) {
   for (std::size_t i = 0; i < t.size(); ++i) {
     if (!std::isfinite(t[i]))
-      throw InputError(fmt::format("{}: sample {}: {} is not a finite number", log.source, i, what));
+      throw InputError(
+          fmt::format("{}: sample {}: {} is not a finite number", log.source, i, what));
     if (i > 0 && !(t[i] > t[i - 1]))
-      throw InputError(fmt::format("{}: sample {}: {} {:.9g} s is not after the one before "
-                                   "({:.9g} s): timestamps must increase",
-                                   log.source, i, what, t[i], t[i - 1]));
+      throw InputError(
+          fmt::format("{}: sample {}: {} {:.9g} s is not after the one before "
+                      "({:.9g} s): timestamps must increase",
+                      log.source, i, what, t[i], t[i - 1]));
   }
 }
 
@@ -47,11 +49,18 @@ double temp_at(const ImuLog& log, std::size_t i) {
   return log.has_temp() ? log.temp_c[i] : kNoTemperature;
 }
 
+// out = A·in + c in one pass (Eigen's default construction leaves `out` unwritten).
+void affine(const Eigen::Matrix3d& A, const Eigen::Vector3d& c,
+            const std::vector<Eigen::Vector3d>& in, std::vector<Eigen::Vector3d>& out) {
+  out.resize(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) out[i].noalias() = A * in[i] + c;
+}
+
 void correct_accel(const models::AccelModel& m, const ImuLog& in, ImuLog& out) {
+  out.accel_raw.resize(in.accel_raw.size());
   if (m.linear()) {  // the affine map, once: the hot path of a large log
     const Eigen::Matrix3d A = m.matrix();
-    const Eigen::Vector3d c = -A * m.bias;
-    for (auto& a : out.accel_raw) a = A * a + c;
+    affine(A, -A * m.bias, in.accel_raw, out.accel_raw);
   } else {
     for (std::size_t i = 0; i < in.accel_raw.size(); ++i)
       out.accel_raw[i] = m.apply(in.accel_raw[i], temp_at(in, i));
@@ -62,9 +71,9 @@ void correct_accel(const models::AccelModel& m, const ImuLog& in, ImuLog& out) {
 // w = M·(raw − b(T)) − G·a, a the calibrated specific force in m/s² (GyroModel::apply).
 void correct_gyro(const models::ImuCalibration& cal, const ImuLog& in, ImuLog& out) {
   const auto& m = cal.gyroscope->model;
+  out.gyro_raw.resize(in.gyro_raw.size());
   if (!m.g_sensitive() && !m.temperature_compensated()) {
-    const Eigen::Vector3d c = -m.matrix * m.bias;
-    for (auto& w : out.gyro_raw) w = m.matrix * w + c;
+    affine(m.matrix, -m.matrix * m.bias, in.gyro_raw, out.gyro_raw);
   } else {
     if (m.g_sensitive() && (!cal.accelerometer || !in.has_accel()))
       throw InputError(fmt::format(
@@ -73,12 +82,12 @@ void correct_gyro(const models::ImuCalibration& cal, const ImuLog& in, ImuLog& o
           !cal.accelerometer ? "an accelerometer block in the calibration"
                              : "the accelerometer readings in the log"));
     const models::AccelModel* am = cal.accelerometer ? &cal.accelerometer->model : nullptr;
-    const double f =
-        am ? accel_factor(am->output_units, AccelUnits::kMetersPerSecond2) : 0.0;
+    const double f = am ? accel_factor(am->output_units, AccelUnits::kMetersPerSecond2) : 0.0;
     for (std::size_t i = 0; i < in.gyro_raw.size(); ++i) {
       const double temp = temp_at(in, i);
-      const Eigen::Vector3d a = m.g_sensitive() ? Eigen::Vector3d(f * am->apply(in.accel_raw[i], temp))
-                                                : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d a = m.g_sensitive()
+                                    ? Eigen::Vector3d(f * am->apply(in.accel_raw[i], temp))
+                                    : Eigen::Vector3d::Zero();
       out.gyro_raw[i] = m.apply(in.gyro_raw[i], a, temp);
     }
   }
@@ -90,8 +99,8 @@ void check_fits(const models::ImuCalibration& cal, const ImuLog& log) {
   const bool gyro = cal.gyroscope && log.has_gyro();
   const bool mag = cal.magnetometer && log.has_mag();
   if (!accel && !gyro && !mag)
-    throw InputError(fmt::format("{}: none of the calibration's sensors is in this log",
-                                 log.source));
+    throw InputError(
+        fmt::format("{}: none of the calibration's sensors is in this log", log.source));
   if (accel)
     check_units(log, log.accel_units, cal.accelerometer->model.input_units, "accelerometer");
   if (gyro) check_units(log, log.gyro_units, cal.gyroscope->model.input_units, "gyroscope");
@@ -99,11 +108,11 @@ void check_fits(const models::ImuCalibration& cal, const ImuLog& log) {
   if (!log.has_temp() && ((accel && cal.accelerometer->model.needs_temperature()) ||
                           (gyro && cal.gyroscope->model.temperature_compensated())))
     throw InputError(
-        fmt::format("{}: the {} calibration follows the temperature: the log needs its "
-                    "temperature (none given)",
-                    log.source,
-                    accel && cal.accelerometer->model.needs_temperature() ? "accelerometer"
-                                                                          : "gyroscope"),
+        fmt::format(
+            "{}: the {} calibration follows the temperature: the log needs its "
+            "temperature (none given)",
+            log.source,
+            accel && cal.accelerometer->model.needs_temperature() ? "accelerometer" : "gyroscope"),
         Remedy::kGiveTemperature);
 }
 
@@ -111,7 +120,8 @@ void check_fits(const models::ImuCalibration& cal, const ImuLog& log) {
 
 void finish_log(ImuLog& log, std::optional<double> rate_hz) {
   if (rate_hz && !(*rate_hz > 0 && std::isfinite(*rate_hz)))
-    throw InputError(fmt::format("{}: the rate must be positive, not {:g} Hz", log.source, *rate_hz));
+    throw InputError(
+        fmt::format("{}: the rate must be positive, not {:g} Hz", log.source, *rate_hz));
   if (log.t_s.empty()) {
     const std::size_t n = std::max({log.accel_raw.size(), log.gyro_raw.size(), log.temp_c.size()});
     if (n > 0 && !rate_hz)
@@ -146,16 +156,34 @@ void finish_log(ImuLog& log, std::optional<double> rate_hz) {
 
 ImuLog apply_calibration(const models::ImuCalibration& cal, const ImuLog& log) {
   check_fits(cal, log);
-  ImuLog out = log;
-  out.decisions.clear();
-  out.warnings.clear();
-  if (cal.accelerometer && log.has_accel()) correct_accel(cal.accelerometer->model, log, out);
-  if (cal.gyroscope && log.has_gyro()) correct_gyro(cal, log, out);
-  if (cal.magnetometer && log.has_mag()) {
+  const bool accel = cal.accelerometer && log.has_accel();
+  const bool gyro = cal.gyroscope && log.has_gyro();
+  const bool mag = cal.magnetometer && log.has_mag();
+  // Everything but the readings to correct copied; those are written once, corrected.
+  ImuLog out;
+  out.source = log.source;
+  out.t_s = log.t_s;
+  out.timestamps_synthesised = log.timestamps_synthesised;
+  out.rate_hz = log.rate_hz;
+  out.temp_c = log.temp_c;
+  out.mag_t_s = log.mag_t_s;
+  out.accel_units = log.accel_units;
+  out.gyro_units = log.gyro_units;
+  out.mag_units = log.mag_units;
+  if (accel)
+    correct_accel(cal.accelerometer->model, log, out);
+  else
+    out.accel_raw = log.accel_raw;
+  if (gyro)
+    correct_gyro(cal, log, out);
+  else
+    out.gyro_raw = log.gyro_raw;
+  if (mag) {
     const auto& m = cal.magnetometer->model;
-    const Eigen::Vector3d c = -m.matrix * m.offset;
-    for (auto& v : out.mag_raw) v = m.matrix * v + c;
+    affine(m.matrix, -m.matrix * m.offset, log.mag_raw, out.mag_raw);
     out.mag_units.reset();  // field_norm units, which MagUnits does not name
+  } else {
+    out.mag_raw = log.mag_raw;
   }
   return out;
 }
