@@ -66,10 +66,12 @@ TEST(ApplyInMemory, EqualsTheStreamedApplyOfTheSameLog) {
   const ImuLog file = read_log(d.path("out.csv"));  // 9 significant digits
   const ImuLog mem = apply_calibration(cal, read_log(in));
   ASSERT_EQ(mem.size(), file.size());
+  // The file holds 9 significant digits: 1e-8 relative to the reading's size.
+  auto tol = [](const Eigen::Vector3d& v) { return 1e-8 * std::max(1.0, v.cwiseAbs().maxCoeff()); };
   for (std::size_t i = 0; i < mem.size(); ++i) {
-    ASSERT_TRUE(test::near_vec(file.accel_raw[i], mem.accel_raw[i], 1e-8)) << i;
-    ASSERT_TRUE(test::near_vec(file.gyro_raw[i], mem.gyro_raw[i], 1e-8)) << i;
-    ASSERT_TRUE(test::near_vec(file.mag_raw[i], mem.mag_raw[i], 1e-8)) << i;
+    ASSERT_TRUE(test::near_vec(file.accel_raw[i], mem.accel_raw[i], tol(file.accel_raw[i]))) << i;
+    ASSERT_TRUE(test::near_vec(file.gyro_raw[i], mem.gyro_raw[i], tol(file.gyro_raw[i]))) << i;
+    ASSERT_TRUE(test::near_vec(file.mag_raw[i], mem.mag_raw[i], tol(file.mag_raw[i]))) << i;
   }
   EXPECT_EQ(mem.t_s, read_log(in).t_s);
   EXPECT_EQ(mem.accel_units, AccelUnits::kG);
