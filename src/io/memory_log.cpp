@@ -3,6 +3,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdint>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "plumb/core/error.hpp"
 
@@ -49,15 +53,38 @@ double temp_at(const ImuLog& log, std::size_t i) {
   return log.has_temp() ? log.temp_c[i] : kNoTemperature;
 }
 
+// `v` sized to `n` elements, its memory asked for in huge pages before it is first written (as
+// numpy does for large arrays): on 4 KiB pages the page faults of a fresh 240 MB array cost
+// several times the correction itself (2.6 s against 0.12 s for 10 million samples of two
+// sensors, in a virtual machine).
+template <typename T>
+void size_for_bulk(std::vector<T>& v, std::size_t n) {
+  v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kPage = 4096;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(v.data()) + kPage - 1) & ~(kPage - 1);
+  const auto end = reinterpret_cast<std::uintptr_t>(v.data() + n) & ~(kPage - 1);
+  if (n * sizeof(T) >= (std::size_t{1} << 21) && end > begin)
+    (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint only
+#endif
+  v.resize(n);
+}
+
+template <typename T>
+void copy_bulk(const std::vector<T>& in, std::vector<T>& out) {
+  size_for_bulk(out, in.size());
+  std::copy(in.begin(), in.end(), out.begin());
+}
+
 // out = A·in + c in one pass (Eigen's default construction leaves `out` unwritten).
 void affine(const Eigen::Matrix3d& A, const Eigen::Vector3d& c,
             const std::vector<Eigen::Vector3d>& in, std::vector<Eigen::Vector3d>& out) {
-  out.resize(in.size());
+  size_for_bulk(out, in.size());
   for (std::size_t i = 0; i < in.size(); ++i) out[i].noalias() = A * in[i] + c;
 }
 
 void correct_accel(const models::AccelModel& m, const ImuLog& in, ImuLog& out) {
-  out.accel_raw.resize(in.accel_raw.size());
+  size_for_bulk(out.accel_raw, in.accel_raw.size());
   if (m.linear()) {  // the affine map, once: the hot path of a large log
     const Eigen::Matrix3d A = m.matrix();
     affine(A, -A * m.bias, in.accel_raw, out.accel_raw);
@@ -71,7 +98,7 @@ void correct_accel(const models::AccelModel& m, const ImuLog& in, ImuLog& out) {
 // w = M·(raw − b(T)) − G·a, a the calibrated specific force in m/s² (GyroModel::apply).
 void correct_gyro(const models::ImuCalibration& cal, const ImuLog& in, ImuLog& out) {
   const auto& m = cal.gyroscope->model;
-  out.gyro_raw.resize(in.gyro_raw.size());
+  size_for_bulk(out.gyro_raw, in.gyro_raw.size());
   if (!m.g_sensitive() && !m.temperature_compensated()) {
     affine(m.matrix, -m.matrix * m.bias, in.gyro_raw, out.gyro_raw);
   } else {
@@ -162,28 +189,28 @@ ImuLog apply_calibration(const models::ImuCalibration& cal, const ImuLog& log) {
   // Everything but the readings to correct copied; those are written once, corrected.
   ImuLog out;
   out.source = log.source;
-  out.t_s = log.t_s;
+  copy_bulk(log.t_s, out.t_s);
   out.timestamps_synthesised = log.timestamps_synthesised;
   out.rate_hz = log.rate_hz;
-  out.temp_c = log.temp_c;
-  out.mag_t_s = log.mag_t_s;
+  copy_bulk(log.temp_c, out.temp_c);
+  copy_bulk(log.mag_t_s, out.mag_t_s);
   out.accel_units = log.accel_units;
   out.gyro_units = log.gyro_units;
   out.mag_units = log.mag_units;
   if (accel)
     correct_accel(cal.accelerometer->model, log, out);
   else
-    out.accel_raw = log.accel_raw;
+    copy_bulk(log.accel_raw, out.accel_raw);
   if (gyro)
     correct_gyro(cal, log, out);
   else
-    out.gyro_raw = log.gyro_raw;
+    copy_bulk(log.gyro_raw, out.gyro_raw);
   if (mag) {
     const auto& m = cal.magnetometer->model;
     affine(m.matrix, -m.matrix * m.offset, log.mag_raw, out.mag_raw);
     out.mag_units.reset();  // field_norm units, which MagUnits does not name
   } else {
-    out.mag_raw = log.mag_raw;
+    copy_bulk(log.mag_raw, out.mag_raw);
   }
   return out;
 }
