@@ -136,6 +136,13 @@ void run(const TrackArgs& a) {
   std::vector<std::string> inputs = a.log.inputs();
   inputs.push_back(a.calibration);
   if (!a.noise.empty()) inputs.push_back(a.noise);
+  if (a.use_stdin) inputs.emplace_back(io::kStdStream);
+  if (!a.port.empty()) inputs.push_back(a.port);
+  std::vector<io::OutputPath> outputs;
+  if (!a.output.empty()) outputs.push_back({"the track", a.output});
+  if (!a.updated.empty()) outputs.push_back({"the updated calibration", a.updated});
+  if (a.report.wanted()) outputs.push_back({"the report", a.report.path()});
+  check_files(inputs, outputs);
   const bool with_mag =
       o.use_magnetometer && cal.magnetometer && cal.magnetometer->model.aligned_to_accelerometer;
   CsvOut csv(a.output, inputs, with_mag);
