@@ -40,6 +40,20 @@ find_package(yaml-cpp REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_path(FAST_FLOAT_INCLUDE_DIR fast_float/fast_float.h REQUIRED)
+# The bag readers (src/io/bag/): SQLite for rosbag2's .db3, the chunk decompressors of ROS 1
+# bags (bz2, LZ4 frame) and MCAP (zstd, LZ4 frame), zlib's CRC-32. Linked by path, so the
+# installed package's consumers need no find_package of their own for them.
+find_package(SQLite3 REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_library(PLUMB_ZSTD_LIBRARY zstd REQUIRED)
+find_library(PLUMB_LZ4_LIBRARY lz4 REQUIRED)
+find_path(PLUMB_ZSTD_INCLUDE_DIR zstd.h REQUIRED)
+find_path(PLUMB_LZ4_INCLUDE_DIR lz4frame.h REQUIRED)
+set(PLUMB_BAG_LIBRARIES ${SQLite3_LIBRARIES} ${BZIP2_LIBRARIES} ${ZLIB_LIBRARIES}
+  ${PLUMB_ZSTD_LIBRARY} ${PLUMB_LZ4_LIBRARY})
+set(PLUMB_BAG_INCLUDE_DIRS ${SQLite3_INCLUDE_DIRS} ${BZIP2_INCLUDE_DIR} ${ZLIB_INCLUDE_DIRS}
+  ${PLUMB_ZSTD_INCLUDE_DIR} ${PLUMB_LZ4_INCLUDE_DIR})
 
 # The library: every algorithm lives here. One folder per area (see README "Layout").
 file(GLOB_RECURSE PLUMB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
@@ -48,8 +62,9 @@ add_library(plumb::plumb ALIAS plumb)
 target_compile_features(plumb PUBLIC cxx_std_20)
 target_include_directories(plumb
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR})
-target_link_libraries(plumb PUBLIC Eigen3::Eigen PRIVATE Ceres::ceres yaml-cpp fmt::fmt)
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR} ${PLUMB_BAG_INCLUDE_DIRS})
+target_link_libraries(plumb PUBLIC Eigen3::Eigen
+  PRIVATE Ceres::ceres yaml-cpp fmt::fmt ${PLUMB_BAG_LIBRARIES})
 target_compile_definitions(plumb PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
 target_compile_options(plumb PRIVATE -Wall -Wextra -Wpedantic)
 if(PLUMB_PCH)

@@ -31,14 +31,16 @@ endif()
 # so the normal library stays as it is.
 file(GLOB PLUMB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/core/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/bag/*.cpp
   ${PROJECT_SOURCE_DIR}/src/models/*.cpp ${PROJECT_SOURCE_DIR}/src/formats/imu_tk.cpp
   ${PROJECT_SOURCE_DIR}/src/capture/line_parser.cpp)
 add_library(plumb_fuzz_readers STATIC ${PLUMB_FUZZ_LIB_SOURCES})
 target_compile_features(plumb_fuzz_readers PUBLIC cxx_std_20)
 target_include_directories(plumb_fuzz_readers
   PUBLIC ${PROJECT_SOURCE_DIR}/include
-  PRIVATE ${PROJECT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR})
-target_link_libraries(plumb_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt)
+  PRIVATE ${PROJECT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR} ${PLUMB_BAG_INCLUDE_DIRS})
+target_link_libraries(plumb_fuzz_readers PUBLIC Eigen3::Eigen yaml-cpp fmt::fmt
+  ${PLUMB_BAG_LIBRARIES})
 target_compile_definitions(plumb_fuzz_readers PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
 # Assertions on whatever the build type (-UNDEBUG): Eigen's checks find what a release
 # build would let pass silently.
@@ -54,9 +56,10 @@ add_test(NAME fuzz.seeds
 set_tests_properties(fuzz.seeds PROPERTIES FIXTURES_SETUP plumb_fuzz_seeds TIMEOUT 300)
 
 math(EXPR plumb_fuzz_timeout "${PLUMB_FUZZ_SECONDS} + 120")
-foreach(name log_reader calibration_file imu_tk_calib line_parser)
+foreach(name log_reader calibration_file imu_tk_calib line_parser mcap cdr rosbag2)
   add_executable(fuzz_${name} ${name}_fuzz.cpp)
   target_link_libraries(fuzz_${name} PRIVATE plumb_fuzz_readers)
+  target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)  # cdr: internal
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   add_dependencies(plumb_tests fuzz_${name})
   # New inputs go to corpus/NAME (kept between runs), findings to artifacts/.

@@ -8,7 +8,7 @@
 set -euo pipefail
 out=$1 plumb=$2 src=$3 shared=${4:-}
 rm -rf "$out/seeds"
-mkdir -p "$out"/seeds/{log_reader,line_parser,calibration_file,imu_tk_calib} "$out"/corpus/{log_reader,line_parser,calibration_file,imu_tk_calib}
+mkdir -p "$out"/seeds/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2} "$out"/corpus/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -52,4 +52,29 @@ if [ -n "$shared" ] && [ -d "$shared" ]; then
     log_seed "$f" "$(basename "$(dirname "$f")")_$(basename "$f")"
   done
 fi
+# Bags: the public ones under 64 KiB (MCAP and ROS 1 for mcap, .db3 for rosbag2) with their
+# halves (a file cut short), and hand-built CDR / ROS 1 messages of each type for cdr.
+if [ -n "$shared" ] && [ -d "$shared/ros_bags" ]; then
+  for f in "$shared"/ros_bags/*/*.mcap "$shared"/ros_bags/*/*.bag "$shared"/ros_bags/*/*.db3; do
+    [ -f "$f" ] && [ "$(stat -c %s "$f")" -le 65536 ] || continue
+    name=$(basename "$(dirname "$f")")_$(basename "$f")
+    case "$f" in
+      *.db3) cp "$f" "$out/seeds/rosbag2/$name" ;;
+      *)
+        { printf '\x00'; cat "$f"; } > "$out/seeds/mcap/$name"
+        { printf '\x01'; head -c $(( $(stat -c %s "$f") / 2 )) "$f"; } > "$out/seeds/mcap/${name}_cut"
+        ;;
+    esac
+  done
+fi
+zeros() { head -c "$1" /dev/zero; }
+# CDR: encapsulation 00 01 00 00, stamp, frame_id "" (length 1, NUL), padding to 8, then the body.
+{ printf '\x00\x00\x01\x00\x00'; zeros 8; printf '\x01\x00\x00\x00\x00'; zeros 3; zeros 296; } > "$out/seeds/cdr/imu_cdr"
+{ printf '\x01\x00\x01\x00\x00'; zeros 8; printf '\x01\x00\x00\x00\x00'; zeros 3; zeros 96; } > "$out/seeds/cdr/mag_cdr"
+{ printf '\x02\x00\x01\x00\x00'; zeros 8; printf '\x01\x00\x00\x00\x00'; zeros 3; zeros 16; } > "$out/seeds/cdr/temp_cdr"
+# ROS 1: seq, stamp, frame_id "" (length 0), then the body.
+{ printf '\x04'; zeros 16; zeros 296; } > "$out/seeds/cdr/imu_ros1"
+{ printf '\x05'; zeros 16; zeros 96; } > "$out/seeds/cdr/mag_ros1"
+printf '\x01std_msgs/Header header\ngeometry_msgs/Vector3 magnetic_field\nfloat64[9] magnetic_field_covariance\n================================================================================\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n' > "$out/seeds/cdr/mag_definition"
+
 echo "seeds: $(find "$out/seeds" -type f | wc -l) files in $out/seeds"

@@ -39,3 +39,24 @@ if(Python3_Interpreter_FOUND)
 endif()
 add_test(NAME lint.AppsCallNoCalibrator
   COMMAND bash ${PROJECT_SOURCE_DIR}/tools/apps_call_no_calibrator.sh ${PROJECT_SOURCE_DIR})
+
+# Bags (tests/bags/): fixtures written at test time by the real tools (python3-rosbag,
+# @mcap/core and the ROS serialisation libraries from npm, sql.js), then read back. The
+# fixture step skips, saying why, when node or python3-rosbag is absent; the tests then skip.
+set(PLUMB_BAG_FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/bag_fixtures)
+add_executable(plumb_bag_tests bags/bag_formats.cpp bags/shared_bags.cpp support/test_support.cpp)
+target_include_directories(plumb_bag_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(plumb_bag_tests PRIVATE plumb::plumb GTest::gtest GTest::gtest_main
+  fmt::fmt yaml-cpp)
+target_compile_definitions(plumb_bag_tests PRIVATE
+  PLUMB_SHARED_DATA="${PLUMB_SHARED_DATA}"
+  PLUMB_CLI="$<TARGET_FILE:plumb_cli>"
+  PLUMB_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PLUMB_BAG_FIXTURES="${PLUMB_BAG_FIXTURES}")
+add_dependencies(plumb_tests plumb_bag_tests)
+add_test(NAME bags.MakeFixtures
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bags/make_fixtures.sh ${PLUMB_BAG_FIXTURES}
+          ${PROJECT_SOURCE_DIR})
+set_tests_properties(bags.MakeFixtures PROPERTIES FIXTURES_SETUP plumb_bag_fixtures TIMEOUT 300)
+gtest_discover_tests(plumb_bag_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED plumb_bag_fixtures)

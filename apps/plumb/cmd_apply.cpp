@@ -46,6 +46,7 @@ void add_apply(CLI::App& app) {
   sub->add_option("log", a->log, "Log to correct (any layout plumb reads)")->required();
   sub->add_option("-o,--output", a->output, "Corrected log to write")->required();
   add_layout_flags(*sub, a->options.read, false);
+  add_bag_flags(*sub, a->options.read);
   sub->add_flag("--skip-bad-rows", a->options.read.skip_bad_rows,
                 "Skip malformed rows with a counted warning");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing");

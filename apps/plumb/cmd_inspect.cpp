@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/detect/poses.hpp"
+#include "plumb/io/bag.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -16,8 +17,28 @@ struct InspectArgs {
   detect::PoseDetectionOptions detection;
 };
 
+// A bag's topics: name, type, messages, rate and receive-time span.
+void print_topics(const io::BagContents& c) {
+  fmt::print("bag: {}\n", c.format);
+  fmt::print("  {:<40} {:<36} {:>9} {:>10} {:>22}\n", "topic", "type", "messages", "rate [Hz]",
+             "time span [s]");
+  for (const auto& t : c.topics)
+    fmt::print(
+        "  {:<40} {:<36} {:>9} {:>10.2f} {:>22}\n", t.name, t.type, t.messages, t.rate_hz,
+        t.messages == 0 ? std::string("-") : fmt::format("{:.3f} - {:.3f}", t.first_s, t.last_s));
+  if (!c.damage.empty()) fmt::print("  warning: {}\n", c.damage);
+}
+
 void run(const InspectArgs& args) {
   check_files(args.log.inputs(), {});
+  if (!args.log.is_split() && io::is_bag(args.log.log)) {
+    const io::BagContents contents = io::list_bag_topics(args.log.log);
+    print_topics(contents);
+    if (!contents.has_sensor_data()) {
+      fmt::print("no sensor_msgs/Imu or MagneticField messages: nothing more to read\n");
+      return;
+    }
+  }
   const io::ImuLog log = args.log.read_log();
   fmt::print("log: {}\n", log.source);
   for (const auto& d : log.decisions) fmt::print("  {}\n", d);

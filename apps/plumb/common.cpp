@@ -93,8 +93,24 @@ void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate) {
              "Timestamp units: s, ms, us, ns (default: detect)");
 }
 
+void add_bag_flags(CLI::App& app, io::ReadOptions& read) {
+  app.add_option("--topic", read.topic,
+                 "Bags: the sensor_msgs/Imu topic (default: the only one in the file)");
+  app.add_option("--mag-topic", read.mag_topic,
+                 "Bags: the sensor_msgs/MagneticField topic (default: the only one)");
+  app.add_option("--temp-topic", read.temp_topic,
+                 "Bags: the sensor_msgs/Temperature topic (default: the only one)");
+  add_choice(app, "--time", read.bag_time,
+             std::vector<std::pair<std::string, io::BagTime>>{{"header", io::BagTime::kHeader},
+                                                              {"receive", io::BagTime::kReceive}},
+             "Bags: time samples by their header stamps or by the recorder's receive time");
+}
+
 void LogArgs::add_to(CLI::App& app, bool positional_required) {
-  auto* opt = app.add_option("log", log, "Log file with all columns (CSV or whitespace text)");
+  auto* opt = app.add_option(
+      "log", log,
+      "Log with all columns (CSV or whitespace text), or a bag: ROS 1 .bag, MCAP, ROS 2 bag "
+      "folder or .db3");
   if (positional_required) opt->required();
   app.add_option("--accel", split.accel,
                  "Accelerometer file (imu_tk style 't x y z'), instead of LOG");
@@ -108,6 +124,7 @@ void LogArgs::add_to(CLI::App& app, bool positional_required) {
   add_parsed(app, "--mag-units", read.mag_units, parse_mag_units, "gauss, uT, nT or counts",
              "Magnetometer units: gauss, uT, nT, counts");
   app.add_flag("--skip-bad-rows", read.skip_bad_rows, "Skip malformed rows with a counted warning");
+  add_bag_flags(app, read);
 }
 
 void LogArgs::check_one_source() const {

@@ -40,6 +40,9 @@ std::vector<std::string> calibration_spec_paths(const std::string& spec);
 /// --columns, --time-units and (with `with_rate`) --rate, bound to `read`.
 void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate);
 
+/// --topic, --mag-topic, --temp-topic and --time (bags), bound to `read`.
+void add_bag_flags(CLI::App& app, io::ReadOptions& read);
+
 /// Flags that say how to read a log, as every subcommand that reads one accepts them; they
 /// bind to `read`, whose defaults are the library's.
 struct LogArgs {

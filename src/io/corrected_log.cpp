@@ -10,6 +10,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/atomic_file.hpp"
+#include "plumb/io/row_source.hpp"
 
 namespace plumb::io {
 
@@ -272,12 +273,20 @@ class RowWriter {
         f.size = static_cast<std::size_t>(res.ptr - f.text.data());
       }
     }
-    for (std::size_t i = 0; i < row.fields.size(); ++i) {
+    // A source without text (a bag's rows) has values only: written at full precision.
+    const bool text = row.fields.size() == l_.roles.size();
+    for (std::size_t i = 0; i < l_.roles.size(); ++i) {
       if (i) buf += l_.delimiter;
-      if (is_replaced_[i])
+      if (is_replaced_[i]) {
         buf.append(replaced_[i].text.data(), replaced_[i].size);
-      else
+      } else if (text) {
         buf.append(row.fields[i].data(), row.fields[i].size());
+      } else if (l_.roles[i] != Role::kNone) {
+        std::array<char, 32> t;
+        const auto res =
+            std::to_chars(t.data(), t.data() + t.size(), row.value[static_cast<int>(l_.roles[i])]);
+        buf.append(t.data(), static_cast<std::size_t>(res.ptr - t.data()));
+      }
     }
     buf += '\n';
   }
@@ -300,7 +309,8 @@ class RowWriter {
 ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::string& log_path,
                              const std::string& out_path, const ApplyOptions& options) {
   ApplyStats stats;
-  LogReader reader(log_path, options.read);
+  const std::unique_ptr<RowSource> rows = open_rows(log_path, options.read);  // text or bag
+  RowSource& reader = *rows;
   const Layout& l = reader.layout();
   check_log_fits(cal, l, log_path);
   const std::vector<Correction> corrections = corrections_for(cal, l, log_path, stats);
@@ -321,15 +331,15 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
       out.write(buf);
       buf.clear();
       if (options.progress && reader.bytes_read() >= next_progress) {
-        options.progress(reader.bytes_read(), reader.file_size());
-        next_progress = reader.bytes_read() + reader.file_size() / 100;
+        options.progress(reader.bytes_read(), reader.total_bytes());
+        next_progress = reader.bytes_read() + reader.total_bytes() / 100;
       }
     }
   }
   out.write(buf);
   out.commit();
-  if (options.progress) options.progress(reader.file_size(), reader.file_size());
-  stats.bytes = reader.file_size();
+  if (options.progress) options.progress(reader.total_bytes(), reader.total_bytes());
+  stats.bytes = reader.total_bytes();
   if (reader.skipped_rows() > 0)
     stats.notes.push_back(fmt::format("skipped {} malformed rows; first: {}", reader.skipped_rows(),
                                       reader.first_skip_message()));

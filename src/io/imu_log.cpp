@@ -8,6 +8,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
+#include "plumb/io/bag.hpp"
 
 namespace plumb::io {
 namespace {
@@ -217,6 +218,7 @@ ReadOptions sensor_file_options(const std::string& path, const ReadOptions& opti
 }
 
 ImuLog read_log(const std::string& path, const ReadOptions& options) {
+  if (is_bag(path)) return read_bag(path, options);
   Series s = read_series(path, options, Only::kAny);
   ImuLog log;
   log.source = path;

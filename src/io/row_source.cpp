@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "plumb/core/error.hpp"
+#include "plumb/io/bag.hpp"
 
 namespace plumb::io {
 namespace {
@@ -121,6 +122,7 @@ class PairedRows : public RowSource {
 }  // namespace
 
 std::unique_ptr<RowSource> open_rows(const std::string& path, const ReadOptions& options) {
+  if (is_bag(path)) return open_bag_rows(path, options);
   return std::make_unique<TextRows>(path, options);
 }
 

@@ -56,6 +56,12 @@ struct HeaderGuess {
 };
 HeaderGuess guess_role(std::string_view header_name);
 
+/// Which clock a bag's samples are timed by.
+enum class BagTime {
+  kHeader,   ///< the message's header stamp (the driver's time of measurement)
+  kReceive,  ///< the recorder's receive time (ROS 1 record time, MCAP log_time)
+};
+
 /// How to read a log; every field has a default that auto-detects.
 struct ReadOptions {
   /// Explicit column roles in file order; empty: from the header or column count.
@@ -76,6 +82,16 @@ struct ReadOptions {
   std::optional<AccelUnits> accel_units;
   std::optional<GyroUnits> gyro_units;
   std::optional<MagUnits> mag_units;
+  /// Bags (ROS 1, ROS 2, MCAP): the sensor_msgs/Imu topic; empty: the only one in the file.
+  std::string topic;
+  /// Bags: the sensor_msgs/MagneticField topic; empty: the only one, if there is one.
+  std::string mag_topic;
+  /// Bags: the sensor_msgs/Temperature topic, joined onto the IMU's times; empty: the only
+  /// one, if there is one.
+  std::string temp_topic;
+  /// Bags: the clock of the samples; header stamps fall back to the receive time (with a
+  /// note) when they are zero or do not increase.
+  BagTime bag_time = BagTime::kHeader;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;

@@ -1,0 +1,71 @@
+#pragma once
+// Decoded samples of a bag's chosen topics, shared by read_bag and the bag's rows (internal).
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/bag/bag_stream.hpp"
+#include "io/bag/ros_messages.hpp"
+#include "plumb/io/log_reader.hpp"
+
+namespace plumb::io::bag {
+
+/// The topics read for each role; empty: none.
+struct Selection {
+  std::string imu, mag, temp;
+  std::vector<std::string> decisions;  ///< which topics were taken and why
+};
+/// Chooses the topics from the options and the file's catalog; throws InputError when a
+/// named topic is missing or holds another type, or when several Imu topics leave a choice.
+Selection select_topics(const std::vector<Connection>& catalog, const ReadOptions& options,
+                        const std::string& path);
+/// "topic (type), ..." for messages.
+std::string topic_list(const std::vector<Connection>& catalog);
+
+struct Sample {
+  MsgType role = MsgType::kOther;
+  std::int64_t receive_ns = 0;
+  std::uint64_t index = 0;
+  Decoded value;
+};
+
+/// The messages of the chosen topics, decoded, in file order.
+class SampleReader {
+ public:
+  SampleReader(const std::string& path, const ReadOptions& options);
+  bool next(Sample& s);
+  [[nodiscard]] const Selection& selection() const { return selection_; }
+  [[nodiscard]] const std::string& damage() const { return stream_->damage(); }
+  [[nodiscard]] std::string describe() const { return stream_->describe(); }
+  [[nodiscard]] const std::vector<std::string>& notes() const { return notes_; }
+  [[nodiscard]] std::uint64_t bytes_read() const { return stream_->bytes_read(); }
+  [[nodiscard]] std::uint64_t total_bytes() const { return stream_->total_bytes(); }
+
+ private:
+  MsgType role_of(std::size_t connection);
+  std::string path_;
+  ReadOptions options_;
+  std::unique_ptr<MessageStream> stream_;
+  Selection selection_;
+  std::vector<MsgType> roles_;
+  std::vector<std::string> notes_;
+  bool noted_no_definition_ = false;
+};
+
+/// The samples' times [ns]: header stamps unless `preferred` says receive or the stamps are
+/// all zero or do not increase (then the receive time, with a note). Sorts `samples` by
+/// receive time and drops those whose time repeats or goes back (counted in `dropped`).
+std::vector<std::int64_t> choose_times(std::vector<Sample>& samples, BagTime preferred,
+                                       const std::string& what, std::vector<std::string>& notes,
+                                       std::uint64_t& dropped);
+
+/// Which streams hold raw counts rather than REP 103's units.
+struct Units {
+  bool accel_counts = false, gyro_counts = false, mag_counts = false;
+};
+Units detect_units(const std::vector<Eigen::Vector3d>& acc, const std::vector<Eigen::Vector3d>& gyr,
+                   const std::vector<Eigen::Vector3d>& mag, std::vector<std::string>& notes);
+
+}  // namespace plumb::io::bag

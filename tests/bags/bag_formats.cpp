@@ -1,0 +1,267 @@
+// The bag readers on files written by the real tools (tests/bags/make_fixtures.sh: python3-
+// rosbag for ROS 1, @mcap/core and the ROS serialisation libraries for MCAP and CDR, sql.js
+// with rosbag2's tables for .db3): the bundled example written as sensor_msgs/Imu in every
+// format reads back as the CSV's own numbers and calibrates to the CSV's calibration;
+// damaged files read up to the damage; topics, units and clocks as docs/bags.md says.
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "plumb/calib/pipeline.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/io/bag.hpp"
+#include "plumb/io/calibration_file.hpp"
+#include "plumb/io/imu_log.hpp"
+#include "plumb/io/row_source.hpp"
+#include "support/test_support.hpp"
+
+namespace plumb::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string fixture(const std::string& name) {
+  return std::string(PLUMB_BAG_FIXTURES) + "/" + name;
+}
+
+#define PLUMB_REQUIRE_FIXTURE(var, name)                                                      \
+  const std::string var = fixture(name);                                                      \
+  if (!fs::exists(var))                                                                       \
+  GTEST_SKIP() << "skipped: " << var                                                          \
+               << " not generated (make_fixtures.sh needs node with tests/bags/node_modules " \
+                  "and /usr/bin/python3 with python3-rosbag; see its output)"
+
+const ImuLog& csv_log() {
+  static const ImuLog log = read_log(std::string(PLUMB_SOURCE_DIR) + "/examples/mems_protocol.csv");
+  return log;
+}
+
+// The first `n` samples of `bag` are the CSV's, bit for bit.
+void expect_same_samples(const ImuLog& bag, std::size_t n) {
+  const ImuLog& csv = csv_log();
+  ASSERT_LE(n, csv.size());
+  ASSERT_GE(bag.size(), n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ASSERT_EQ(bag.t_s[i], csv.t_s[i]) << "sample " << i;
+    ASSERT_EQ(bag.accel_raw[i], csv.accel_raw[i]) << "sample " << i;
+    ASSERT_EQ(bag.gyro_raw[i], csv.gyro_raw[i]) << "sample " << i;
+  }
+}
+
+bool has_line(const std::vector<std::string>& lines, const std::string& what) {
+  for (const auto& l : lines)
+    if (l.find(what) != std::string::npos) return true;
+  return false;
+}
+
+class EveryFormat : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(EveryFormat, ReadsTheCsvsSamplesExactly) {
+  PLUMB_REQUIRE_FIXTURE(path, GetParam());
+  const ImuLog log = read_log(path);
+  EXPECT_EQ(log.size(), csv_log().size());
+  expect_same_samples(log, csv_log().size());
+  EXPECT_FALSE(log.accel_units.has_value()) << "raw counts: left for the calibrator to detect";
+  EXPECT_TRUE(has_line(log.decisions, "raw counts"))
+      << fmt::format("{}", fmt::join(log.decisions, "\n"));
+  EXPECT_TRUE(log.warnings.empty()) << log.warnings.front();
+}
+
+TEST_P(EveryFormat, StreamsTheCsvsRows) {
+  PLUMB_REQUIRE_FIXTURE(path, GetParam());
+  const auto rows = open_rows(path, {});
+  Row row;
+  std::size_t n = 0;
+  const ImuLog& csv = csv_log();
+  while (rows->next(row)) {
+    ASSERT_LT(n, csv.size());
+    ASSERT_EQ(row.value[static_cast<int>(Role::kTime)], csv.t_s[n]);
+    for (int k = 0; k < 3; ++k) {
+      ASSERT_EQ(row.value[static_cast<int>(Role::kAx) + k], csv.accel_raw[n][k]);
+      ASSERT_EQ(row.value[static_cast<int>(Role::kGx) + k], csv.gyro_raw[n][k]);
+    }
+    ++n;
+  }
+  EXPECT_EQ(n, csv.size());
+  EXPECT_EQ(rows->skipped_rows(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bags, EveryFormat,
+                         ::testing::Values("example_none.bag", "example_bz2.bag", "example_lz4.bag",
+                                           "unsorted.bag", "example_cdr_zstd.mcap",
+                                           "example_cdr_lz4.mcap", "example_cdr_none.mcap",
+                                           "example_ros1_zstd.mcap", "example_ros1_lz4.mcap",
+                                           "example_cdr_zstd_nosummary.mcap",
+                                           "example_cdr_unchunked.mcap", "rosbag2_schema1",
+                                           "rosbag2_schema2", "rosbag2_schema3", "rosbag2_schema4",
+                                           "rosbag2_mcap", "rosbag2_crashed", "bare.db3"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+// Every number of two calibration files' YAML agrees to 1e-12 relative; text (the source
+// file's name) is not compared.
+void expect_same_numbers(const YAML::Node& a, const YAML::Node& b, const std::string& where) {
+  ASSERT_EQ(a.Type(), b.Type()) << where;
+  if (a.IsMap()) {
+    for (const auto& kv : a) {
+      const std::string key = kv.first.as<std::string>();
+      ASSERT_TRUE(b[key]) << where << "." << key << " missing";
+      expect_same_numbers(kv.second, b[key], where + "." + key);
+    }
+  } else if (a.IsSequence()) {
+    ASSERT_EQ(a.size(), b.size()) << where;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      expect_same_numbers(a[i], b[i], fmt::format("{}[{}]", where, i));
+  } else if (a.IsScalar()) {
+    double x = 0, y = 0;
+    if (YAML::convert<double>::decode(a, x) && YAML::convert<double>::decode(b, y))
+      EXPECT_LE(std::abs(x - y), 1e-12 * std::max(std::abs(x), std::abs(y))) << where;
+  }
+}
+
+class Calibrates : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Calibrates, ToTheCsvsCalibration) {
+  PLUMB_REQUIRE_FIXTURE(path, GetParam());
+  static const YAML::Node expected = YAML::Load(to_yaml(calib::calibrate(csv_log()).calibration));
+  const YAML::Node got = YAML::Load(to_yaml(calib::calibrate(read_log(path)).calibration));
+  expect_same_numbers(expected, got, "calibration");
+}
+
+INSTANTIATE_TEST_SUITE_P(Bags, Calibrates,
+                         ::testing::Values("example_bz2.bag", "example_cdr_zstd.mcap",
+                                           "rosbag2_schema4"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+TEST(DamagedBags, TruncatedMcapReadsUpToTheCut) {
+  PLUMB_REQUIRE_FIXTURE(path, "truncated.mcap");
+  const ImuLog log = read_log(path);
+  EXPECT_GT(log.size(), 5000u);
+  EXPECT_LT(log.size(), csv_log().size());
+  expect_same_samples(log, log.size());
+  ASSERT_EQ(log.warnings.size(), 1u);
+  EXPECT_NE(log.warnings[0].find("cut short"), std::string::npos) << log.warnings[0];
+  EXPECT_NE(log.warnings[0].find(fmt::format("{} messages", log.size())), std::string::npos)
+      << log.warnings[0];
+}
+
+TEST(DamagedBags, CorruptChunkReadsEverythingBeforeIt) {
+  PLUMB_REQUIRE_FIXTURE(path, "corrupt_chunk.bag");
+  const ImuLog log = read_log(path);
+  EXPECT_GT(log.size(), 1000u);
+  EXPECT_LT(log.size(), csv_log().size());
+  expect_same_samples(log, log.size());
+  ASSERT_EQ(log.warnings.size(), 1u);
+  EXPECT_NE(log.warnings[0].find("the chunk at byte"), std::string::npos) << log.warnings[0];
+  EXPECT_NE(log.warnings[0].find("damaged"), std::string::npos) << log.warnings[0];
+}
+
+TEST(BagTopics, ListsTopicsCountsAndRates) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  const BagContents c = list_bag_topics(path);
+  ASSERT_EQ(c.topics.size(), 4u);
+  EXPECT_EQ(c.format, "MCAP (zstd chunks)");
+  EXPECT_EQ(c.topics[0].name, "/imu/data");
+  EXPECT_EQ(c.topics[0].type, "sensor_msgs/msg/Imu");
+  EXPECT_EQ(c.topics[0].messages, 6000u);
+  EXPECT_NEAR(c.topics[0].rate_hz, 100.0, 1e-9);
+  EXPECT_NEAR(c.topics[0].last_s - c.topics[0].first_s, 59.99, 1e-6);
+  EXPECT_EQ(c.topics[1].messages, 600u);
+  EXPECT_EQ(c.topics[2].messages, 60u);
+  EXPECT_TRUE(c.has_sensor_data());
+}
+
+TEST(BagTopics, PhysicalUnitsMagnetometerAndTemperature) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  ReadOptions o;
+  o.temp_topic = "/imu/temperature";
+  const ImuLog log = read_log(path, o);
+  ASSERT_EQ(log.size(), 6000u);
+  EXPECT_EQ(log.accel_units, AccelUnits::kMetersPerSecond2);
+  EXPECT_EQ(log.gyro_units, GyroUnits::kRadPerSecond);
+  EXPECT_EQ(log.mag_units, MagUnits::kMicroTesla);
+  ASSERT_EQ(log.mag_raw.size(), 600u);
+  EXPECT_NEAR(log.mag_raw[0].x(), 20.0, 1e-9);  // 2e-5 T
+  EXPECT_NEAR(log.mag_raw[0].z(), -40.0, 1e-9);
+  EXPECT_NEAR(log.mag_t_s[1] - log.mag_t_s[0], 0.1, 1e-12);
+  ASSERT_EQ(log.temp_c.size(), log.size());
+  // The temperature ramps 0.1 degC/s: linear interpolation between its 1 Hz samples is exact.
+  for (std::size_t i = 0; i < 5900; i += 37)
+    EXPECT_NEAR(log.temp_c[i], 25 + 0.1 * log.t_s[i], 1e-9);
+  EXPECT_NEAR(log.t_s[1], 0.01, 1e-15);  // header stamps (receive times are 2 ms later)
+  EXPECT_TRUE(log.warnings.empty());
+}
+
+TEST(BagTopics, SeveralTemperatureTopicsAreLeftOutWithANote) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  const ImuLog log = read_log(path);
+  EXPECT_TRUE(log.temp_c.empty());
+  EXPECT_TRUE(has_line(log.decisions, "/imu/temperature, /cpu/temperature left out"));
+}
+
+TEST(BagTopics, AnotherTypeOnTheTopicIsRefusedNamingIt) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  ReadOptions o;
+  o.topic = "/imu/mag";
+  try {
+    read_log(path, o);
+    FAIL() << "read a MagneticField topic as Imu";
+  } catch (const InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("holds sensor_msgs/msg/MagneticField, not sensor_msgs/Imu"),
+        std::string::npos)
+        << e.what();
+  }
+  o.topic = "/nope";
+  try {
+    read_log(path, o);
+    FAIL() << "read a topic that is not there";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no topic '/nope'; its topics: /imu/data"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(BagTopics, ZeroHeaderStampsFallBackToTheReceiveTime) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim_zero_stamps.mcap");
+  const ImuLog log = read_log(path);
+  ASSERT_EQ(log.size(), 6000u);
+  EXPECT_NEAR(log.t_s.back(), 59.99, 1e-9);
+  EXPECT_TRUE(has_line(log.decisions, "header stamps are all zero: timed by the receive time"));
+  ReadOptions o;
+  o.bag_time = BagTime::kReceive;
+  const ImuLog recv = read_log(fixture("sim.mcap"), o);
+  EXPECT_EQ(recv.t_s, log.t_s);
+}
+
+TEST(BagTopics, ReadingCreatesNothingBesideTheInput) {
+  PLUMB_REQUIRE_FIXTURE(path, "rosbag2_schema4");
+  auto listing = [&] {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(path)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  const auto before = listing();
+  const auto rows = open_rows(path, {});
+  Row row;
+  ASSERT_TRUE(rows->next(row));
+  EXPECT_EQ(listing(), before) << "while the database is open";
+}
+
+}  // namespace
+}  // namespace plumb::io
