@@ -248,6 +248,41 @@ TEST(BagTopics, ZeroHeaderStampsFallBackToTheReceiveTime) {
   EXPECT_EQ(recv.t_s, log.t_s);
 }
 
+// `plumb apply` with a bag in writes the CSV the CSV gives, value for value.
+TEST(BagCli, ApplyWritesTheCsvsCorrectedValues) {
+  PLUMB_REQUIRE_FIXTURE(path, "example_cdr_zstd.mcap");
+  plumb::test::TempDir dir;
+  const std::string csv = std::string(PLUMB_SOURCE_DIR) + "/examples/mems_protocol.csv";
+  write_calibration(calib::calibrate(csv_log()).calibration, dir.path("cal.yaml"));
+  auto r = plumb::test::run_cli(fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"),
+                                            path, dir.path("bag.csv")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = plumb::test::run_cli(fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"), csv,
+                                       dir.path("csv.csv")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // Time is written as the shortest text of the double (0.01), the CSV's as it was (0.010000000).
+  const ImuLog a = read_log(dir.path("bag.csv")), b = read_log(dir.path("csv.csv"));
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(a.t_s, b.t_s);
+  EXPECT_EQ(a.accel_raw, b.accel_raw);
+  EXPECT_EQ(a.gyro_raw, b.gyro_raw);
+}
+
+TEST(BagCli, TopicFlagAndItsErrors) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  auto r = plumb::test::run_cli(fmt::format("inspect '{}' --topic /imu/temperature", path));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("holds sensor_msgs/msg/Temperature, not sensor_msgs/Imu"), std::string::npos)
+      << r.err;
+  r = plumb::test::run_cli(
+      fmt::format("inspect '{}' --temp-topic /imu/temperature --time receive", path));
+  EXPECT_EQ(r.exit_code, 3) << "the simulation moves from its start: no still start";
+  EXPECT_NE(r.out.find("times from the receive time"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("sensors: accelerometer gyroscope magnetometer temperature"),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(BagTopics, ReadingCreatesNothingBesideTheInput) {
   PLUMB_REQUIRE_FIXTURE(path, "rosbag2_schema4");
   auto listing = [&] {

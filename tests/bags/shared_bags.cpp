@@ -145,6 +145,29 @@ INSTANTIATE_TEST_SUITE_P(
       return n;
     });
 
+// `plumb noise` streams the real IMU bags: the samples, rate and span of SOURCE.md.
+TEST(SharedNoise, NoiseReadsTheSamplesRateAndSpanOfSourceMd) {
+  PLUMB_REQUIRE_DATA(husky, "ros_bags/rl_husky_test1/test1.bag");
+  plumb::test::TempDir dir;
+  auto r = plumb::test::run_cli("noise '" + husky + "' -o '" + dir.path("n.yaml") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(11865 samples, 30.0133 Hz, 395.3 s)"), std::string::npos) << r.out;
+  PLUMB_REQUIRE_DATA(drone, "ros_bags/rl_ardrone_test3/test3.bag");
+  r = plumb::test::run_cli("noise '" + drone + "' -o '" + dir.path("d.yaml") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("(25217 samples, 182.995 Hz, 137.8 s)"), std::string::npos) << r.out;
+}
+
+TEST(SharedInspect, InspectListsTheTopicsOfSourceMd) {
+  PLUMB_REQUIRE_DATA(husky, "ros_bags/rl_husky_test1/test1.bag");
+  const auto r = plumb::test::run_cli("inspect '" + husky + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("bag: ROS 1 bag (bz2 chunks)"), std::string::npos) << r.out;
+  for (const char* line : {"/imu/data", "sensor_msgs/Imu", "11865", "30.01", "/fix", "989", "2.50"})
+    EXPECT_NE(r.out.find(line), std::string::npos) << line << "\n" << r.out;
+  EXPECT_NE(r.out.find("samples: 11865, 0.000 - 395.292 s"), std::string::npos) << r.out;
+}
+
 TEST(SharedMag, InorbitMagneticFieldAndTemperatureWithZeroStamps) {
   PLUMB_REQUIRE_DATA(ros1, "ros_bags/inorbit_fake_mag_ros1/fake_sensors_sample.bag");
   const ImuLog a = read_log(ros1);

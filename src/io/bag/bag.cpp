@@ -202,6 +202,7 @@ bool SampleReader::next(Sample& s) {
 std::vector<std::int64_t> choose_times(std::vector<Sample>& samples, BagTime preferred,
                                        const std::string& what, std::vector<std::string>& notes,
                                        std::uint64_t& dropped) {
+  if (samples.empty()) return {};
   // Received order first: the recorder's clock is the one a bag is written by.
   std::stable_sort(samples.begin(), samples.end(),
                    [](const Sample& a, const Sample& b) { return a.receive_ns < b.receive_ns; });
