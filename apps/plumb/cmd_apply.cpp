@@ -44,7 +44,9 @@ void add_apply(CLI::App& app) {
   auto* sub = app.add_subcommand("apply", "Write a log with its sensors run through a calibration");
   sub->add_option("calibration", a->calibration, "Calibration file (YAML)")->required();
   sub->add_option("log", a->log, "Log to correct (any layout plumb reads)")->required();
-  sub->add_option("-o,--output", a->output, "Corrected log to write")->required();
+  sub->add_option("-o,--output", a->output,
+                  "Corrected log to write (CSV; from a bag, .mcap writes a corrected MCAP)")
+      ->required();
   add_layout_flags(*sub, a->options.read, false);
   add_bag_flags(*sub, a->options.read);
   sub->add_flag("--skip-bad-rows", a->options.read.skip_bad_rows,

@@ -8,8 +8,10 @@
 #include <limits>
 #include <optional>
 
+#include "io/bag/bag_sample.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/atomic_file.hpp"
+#include "plumb/io/bag.hpp"
 #include "plumb/io/row_source.hpp"
 
 namespace plumb::io {
@@ -304,6 +306,42 @@ class RowWriter {
   std::vector<bool> is_replaced_;
 };
 
+// A bag in, an MCAP out: the Imu messages corrected in place, in REP 103's units.
+ApplyStats apply_to_mcap(const models::ImuCalibration& cal, const std::string& log_path,
+                         const std::string& out_path, const ApplyOptions& options, const Layout& l,
+                         const std::vector<Correction>& corrections, ApplyStats& stats) {
+  if (!is_bag(log_path))
+    throw InputError(fmt::format(
+        "{}: an MCAP file is written from a bag (ROS 1, ROS 2 or MCAP) only; this is a text log",
+        log_path));
+  const double accel_scale =
+      cal.accelerometer && cal.accelerometer->model.output_units == AccelUnits::kG
+          ? kStandardGravity
+          : 1.0;
+  const double gyro_scale =
+      cal.gyroscope && cal.gyroscope->model.output_units == GyroUnits::kDegPerSecond ? M_PI / 180
+                                                                                     : 1.0;
+  auto correct = [&](Row& row) {
+    std::vector<Eigen::Vector3d> v;  // all from the raw values before any is replaced
+    for (const auto& c : corrections) v.push_back(corrected(c, l, row));
+    for (std::size_t i = 0; i < corrections.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        row.value[static_cast<int>(l.roles[corrections[i].cols[k]])] = v[i][k];
+  };
+  const auto s =
+      bag::write_corrected_mcap(log_path, out_path, options.read, correct, accel_scale, gyro_scale);
+  stats.rows = s.corrected;
+  if (accel_scale != 1.0 || gyro_scale != 1.0)
+    stats.notes.emplace_back("written in m/s^2 and rad/s (REP 103), 1 g = 9.80665 m/s^2");
+  stats.notes.push_back(fmt::format("{} messages written, {} of them Imu messages corrected{}",
+                                    s.messages, s.corrected,
+                                    s.skipped > 0 ? fmt::format("; {} of topics in an encoding "
+                                                                "other than cdr or ros1 left out",
+                                                                s.skipped)
+                                                  : ""));
+  return stats;
+}
+
 }  // namespace
 
 ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::string& log_path,
@@ -314,6 +352,8 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
   const Layout& l = reader.layout();
   check_log_fits(cal, l, log_path);
   const std::vector<Correction> corrections = corrections_for(cal, l, log_path, stats);
+  if (out_path.size() > 5 && out_path.ends_with(".mcap"))
+    return apply_to_mcap(cal, log_path, out_path, options, l, corrections, stats);
 
   AtomicFile out(out_path, {log_path});
   std::string buf;

@@ -254,11 +254,11 @@ TEST(BagCli, ApplyWritesTheCsvsCorrectedValues) {
   plumb::test::TempDir dir;
   const std::string csv = std::string(PLUMB_SOURCE_DIR) + "/examples/mems_protocol.csv";
   write_calibration(calib::calibrate(csv_log()).calibration, dir.path("cal.yaml"));
-  auto r = plumb::test::run_cli(fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"),
-                                            path, dir.path("bag.csv")));
+  auto r = plumb::test::run_cli(
+      fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"), path, dir.path("bag.csv")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = plumb::test::run_cli(fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"), csv,
-                                       dir.path("csv.csv")));
+  r = plumb::test::run_cli(
+      fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"), csv, dir.path("csv.csv")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // Time is written as the shortest text of the double (0.01), the CSV's as it was (0.010000000).
   const ImuLog a = read_log(dir.path("bag.csv")), b = read_log(dir.path("csv.csv"));
@@ -266,6 +266,52 @@ TEST(BagCli, ApplyWritesTheCsvsCorrectedValues) {
   EXPECT_EQ(a.t_s, b.t_s);
   EXPECT_EQ(a.accel_raw, b.accel_raw);
   EXPECT_EQ(a.gyro_raw, b.gyro_raw);
+}
+
+// `plumb apply -o out.mcap` from a ROS 1 bag and from an MCAP: the official @mcap/core reader
+// and deserialisers read the result back, with the corrected values (in m/s^2 and rad/s) of
+// the CSV apply writes, on the original topic and stamps.
+TEST(BagCli, ApplyWritesAnMcapThatMcapCoreReads) {
+  PLUMB_REQUIRE_FIXTURE(bag, "example_bz2.bag");
+  const std::string js = std::string(PLUMB_SOURCE_DIR) + "/tests/bags/read_mcap.js";
+  if (std::system("node --version >/dev/null 2>&1") != 0 ||
+      !fs::exists(std::string(PLUMB_SOURCE_DIR) + "/tests/bags/node_modules/@mcap/core"))
+    GTEST_SKIP() << "skipped: needs node and tests/bags/node_modules (npm ci --prefix tests/bags)";
+  plumb::test::TempDir dir;
+  const std::string csv = std::string(PLUMB_SOURCE_DIR) + "/examples/mems_protocol.csv";
+  write_calibration(calib::calibrate(csv_log()).calibration, dir.path("cal.yaml"));
+  auto r = plumb::test::run_cli(
+      fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"), csv, dir.path("csv.csv")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ImuLog expected = read_log(dir.path("csv.csv"));  // in g and rad/s
+  for (const std::string in : {bag, fixture("example_cdr_zstd.mcap")}) {
+    const std::string out = dir.path("out.mcap"), txt = dir.path("out.txt");
+    fs::remove(out);
+    r = plumb::test::run_cli(
+        fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"), in, out));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_EQ(std::system(fmt::format("node '{}' '{}' > '{}'", js, out, txt).c_str()), 0);
+    std::ifstream lines(txt);
+    std::string topic;
+    std::int64_t sec = 0, nsec = 0, log_time = 0;
+    double v[6];
+    std::size_t i = 0;
+    while (lines >> topic >> sec >> nsec >> log_time >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >>
+           v[5]) {
+      ASSERT_LT(i, expected.size());
+      EXPECT_EQ(topic, "/imu/data_raw");
+      const std::int64_t t_ns = std::llround(csv_log().t_s[i] * 1e9);
+      EXPECT_EQ(sec * 1000000000 + nsec, 1700000000LL * 1000000000 + t_ns) << i;
+      EXPECT_EQ(log_time, 1700000000LL * 1000000000 + t_ns + 1000000) << i;
+      for (int k = 0; k < 3; ++k) {
+        const double a = expected.accel_raw[i][k] * 9.80665, w = expected.gyro_raw[i][k];
+        ASSERT_NEAR(v[k], a, 2e-8 * std::max(1.0, std::abs(a))) << in << " sample " << i;
+        ASSERT_NEAR(v[3 + k], w, 2e-8 * std::max(1e-3, std::abs(w))) << in << " sample " << i;
+      }
+      ++i;
+    }
+    EXPECT_EQ(i, expected.size()) << in;
+  }
 }
 
 TEST(BagCli, TopicFlagAndItsErrors) {

@@ -2,6 +2,7 @@
 // Decoded samples of a bag's chosen topics, shared by read_bag and the bag's rows (internal).
 
 #include <Eigen/Core>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -67,5 +68,23 @@ struct Units {
 };
 Units detect_units(const std::vector<Eigen::Vector3d>& acc, const std::vector<Eigen::Vector3d>& gyr,
                    const std::vector<Eigen::Vector3d>& mag, std::vector<std::string>& notes);
+
+}  // namespace plumb::io::bag
+
+namespace plumb::io::bag {
+
+/// Writes `out` (through AtomicFile, never over an input) as an MCAP file holding every
+/// message of the bag `in` on its original topic with its original receive time; the chosen
+/// Imu topic's messages carry `correct`'s accelerometer and gyroscope (a Row with t, ax..gz
+/// in, corrected in place) times `accel_to_mps2` and `gyro_to_rads` (REP 103's units), every
+/// other field (stamp, orientation, covariances, frame_id) as it was. Returns the messages
+/// written and the Imu messages corrected.
+struct McapWriteStats {
+  std::uint64_t messages = 0, corrected = 0, skipped = 0;
+};
+McapWriteStats write_corrected_mcap(const std::string& in, const std::string& out,
+                                    const ReadOptions& options,
+                                    const std::function<void(Row&)>& correct, double accel_to_mps2,
+                                    double gyro_to_rads);
 
 }  // namespace plumb::io::bag

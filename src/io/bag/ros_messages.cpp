@@ -49,6 +49,11 @@ class Wire {
     pos_ += n;
   }
   [[nodiscard]] bool ok() const { return ok_; }
+  /// Where the next 8-aligned double starts.
+  std::size_t next_f64() {
+    align(8);
+    return pos_;
+  }
 
  private:
   std::string_view d_;
@@ -124,15 +129,19 @@ bool decode(Encoding e, MsgType t, std::string_view data, Decoded& out, std::str
     return false;
   }
   Wire w(data, big, !ros1);
+  const std::size_t origin = ros1 ? 0 : 4;
+  out.big_endian = big;
   out.stamp_ns = header(w, ros1);
   if (t == MsgType::kImu) {
-    w.skip(0);
     for (int k = 0; k < 4; ++k) w.f64();  // orientation
     for (int k = 0; k < 9; ++k) w.f64();
+    out.w_offset = origin + w.next_f64();
     vec3(w, out.w);
     for (int k = 0; k < 9; ++k) w.f64();
+    out.a_offset = origin + w.next_f64();
     vec3(w, out.a);
   } else if (t == MsgType::kMag) {
+    out.a_offset = origin + w.next_f64();
     vec3(w, out.a);
   } else if (t == MsgType::kTemp) {
     out.temp = w.f64();

@@ -26,6 +26,10 @@ struct Decoded {
   double a[3] = {0, 0, 0};    ///< Imu linear_acceleration [m/s^2] or MagneticField [T]
   double w[3] = {0, 0, 0};    ///< Imu angular_velocity [rad/s]
   double temp = 0;            ///< Temperature [degC]
+  /// Where `a` and `w` start in the message bytes (encapsulation header included), and the
+  /// byte order, so a writer can put corrected values in their place.
+  std::size_t a_offset = 0, w_offset = 0;
+  bool big_endian = false;
 };
 
 /// Decodes `data`; false with `error` saying what is wrong (too short, an unknown CDR kind).
