@@ -204,8 +204,9 @@ std::vector<std::int64_t> choose_times(std::vector<Sample>& samples, BagTime pre
                                        std::uint64_t& dropped) {
   if (samples.empty()) return {};
   // Received order first: the recorder's clock is the one a bag is written by.
-  std::stable_sort(samples.begin(), samples.end(),
-                   [](const Sample& a, const Sample& b) { return a.receive_ns < b.receive_ns; });
+  auto by_receive = [](const Sample& a, const Sample& b) { return a.receive_ns < b.receive_ns; };
+  if (!std::is_sorted(samples.begin(), samples.end(), by_receive))
+    std::stable_sort(samples.begin(), samples.end(), by_receive);
   bool header = preferred == BagTime::kHeader;
   if (header) {
     const bool all_zero = std::all_of(samples.begin(), samples.end(),
@@ -227,18 +228,18 @@ std::vector<std::int64_t> choose_times(std::vector<Sample>& samples, BagTime pre
   }
   std::vector<std::int64_t> t;
   t.reserve(samples.size());
-  std::vector<Sample> kept;
-  kept.reserve(samples.size());
-  for (auto& s : samples) {
-    const std::int64_t ti = header ? s.value.stamp_ns : s.receive_ns;
+  std::size_t kept = 0;  // compacted in place: no copy of an hour's samples
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const std::int64_t ti = header ? samples[i].value.stamp_ns : samples[i].receive_ns;
     if (!t.empty() && ti <= t.back()) {
       ++dropped;
       continue;
     }
     t.push_back(ti);
-    kept.push_back(s);
+    if (kept != i) samples[kept] = samples[i];
+    ++kept;
   }
-  samples = std::move(kept);
+  samples.resize(kept);
   if (preferred == BagTime::kReceive)
     notes.push_back(fmt::format("{}: times from the receive time", what));
   return t;
