@@ -121,6 +121,9 @@ Kind kind_of(const std::string& path) {
     }
     return Kind::kNotBag;
   }
+  // Only a regular file is sniffed: reading the first bytes of a pipe, a FIFO or a terminal
+  // would take them from the text reader that comes next (the bag readers seek anyway).
+  if (!std::filesystem::is_regular_file(path, ec)) return Kind::kNotBag;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return Kind::kNotBag;
   char head[16] = {};
