@@ -22,6 +22,23 @@ bool AllanOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// The largest cluster size the options allow on the longest stretch; a DataError when that
+// leaves fewer than two (both accumulators share the rule).
+std::size_t longest_cluster(std::size_t longest, const AllanOptions& options) {
+  const auto max_m =
+      static_cast<std::size_t>(std::floor(options.max_tau_fraction * static_cast<double>(longest)));
+  if (max_m < 2)
+    throw DataError(
+        fmt::format("{} samples in the longest unbroken stretch: too few for an "
+                    "Allan deviation (need at least {})",
+                    longest, static_cast<std::size_t>(std::ceil(2 / options.max_tau_fraction))));
+  return max_m;
+}
+
+}  // namespace
+
 std::vector<std::size_t> log_spaced_cluster_sizes(std::size_t max_m, int points_per_decade) {
   PLUMB_ENSURE(points_per_decade > 0, "points_per_decade must be positive");
   std::vector<std::size_t> out;
@@ -194,14 +211,7 @@ std::size_t AllanAccumulator::bytes() const {
 std::vector<AllanCurve> AllanAccumulator::compute(double rate_hz,
                                                   const AllanOptions& options) const {
   require_valid(options, "Allan options");
-  const std::size_t longest = longest_segment();
-  const auto max_m =
-      static_cast<std::size_t>(std::floor(options.max_tau_fraction * static_cast<double>(longest)));
-  if (max_m < 2)
-    throw DataError(
-        fmt::format("{} samples in the longest unbroken stretch: too few for an "
-                    "Allan deviation (need at least {})",
-                    longest, static_cast<std::size_t>(std::ceil(2 / options.max_tau_fraction))));
+  const std::size_t max_m = longest_cluster(longest_segment(), options);
   return compute_at(rate_hz, log_spaced_cluster_sizes(max_m, options.points_per_decade),
                     options.confidence);
 }
@@ -404,14 +414,7 @@ std::vector<AllanCurve> StreamingAllan::compute(double rate_hz, const AllanOptio
   PLUMB_ENSURE(rate_hz > 0, "the rate must be positive");
   PLUMB_ENSURE(options.points_per_decade == points_per_decade_,
                "StreamingAllan::compute: the grid is the constructor's");
-  const std::size_t longest = longest_segment();
-  const auto max_m =
-      static_cast<std::size_t>(std::floor(options.max_tau_fraction * static_cast<double>(longest)));
-  if (max_m < 2)
-    throw DataError(
-        fmt::format("{} samples in the longest unbroken stretch: too few for an "
-                    "Allan deviation (need at least {})",
-                    longest, static_cast<std::size_t>(std::ceil(2 / options.max_tau_fraction))));
+  const std::size_t max_m = longest_cluster(longest_segment(), options);
   std::vector<AllanCurve> curves(static_cast<std::size_t>(channels_));
   for (auto& c : curves) c.rate_hz = rate_hz;
   for (const auto& l : levels_)
