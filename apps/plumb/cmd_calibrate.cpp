@@ -203,6 +203,9 @@ void add_calibrate(CLI::App& app) {
       "--no-accel", args->no_accel,
       "Do not calibrate the accelerometer (nor the gyroscope, which needs it): the magnetometer "
       "alone, in its own frame, e.g. from a tumble with no still poses");
+  sub->add_flag_callback(
+      "--no-gyro", [args] { args->options.calibrate_gyro = false; },
+      "Do not calibrate the gyroscope (the accelerometer and magnetometer alone)");
   sub->get_option("--accel-from")->excludes(no_accel);
   sub->get_option("--acc-model")->excludes(no_accel);
   auto* json = sub->add_flag("--json", args->json,

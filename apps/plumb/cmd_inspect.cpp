@@ -52,13 +52,16 @@ void run(const InspectArgs& args) {
   if (!log.has_accel() && !log.has_gyro()) return;
   const detect::PoseDetection found = detect::detect_poses(log, args.detection);
   const auto& start = found.still_start;
-  fmt::print("still start: {:.2f} - {:.2f} s ({:.1f} s); variance norm accel {:.4g}{}\n",
-             log.t_s[start.range.begin], log.t_s[start.range.end - 1],
+  const bool quiet = start.rule == detect::StillRule::kQuietestWindows;
+  fmt::print("still rule: {}\n", start.description);
+  fmt::print("{}: {:.2f} - {:.2f} s ({:.1f} s); variance norm accel {:.4g}{}\n",
+             quiet ? "first still interval" : "still start", log.t_s[start.range.begin],
+             log.t_s[start.range.end - 1],
              log.t_s[start.range.end - 1] - log.t_s[start.range.begin], start.accel_variance,
              log.has_gyro() ? fmt::format(", gyro {:.4g}", start.gyro_variance) : "");
   const auto& poses = found.poses;
-  fmt::print("still intervals at {:g} x the still start's variance: {}\n",
-             args.detection.threshold_factor, poses.size());
+  fmt::print("still intervals at {:g} x the {}: {}\n", args.detection.threshold_factor,
+             quiet ? "quiet level" : "still start's variance", poses.size());
   fmt::print("  {:>4}  {:>9}  {:>9}  {:>7}  {:>34}  {:>30}\n", "#", "start [s]", "end [s]",
              "dur [s]", "accel mean", "accel std");
   for (std::size_t i = 0; i < poses.size(); ++i) {

@@ -39,6 +39,10 @@ std::string_view flag_hint(Remedy remedy) {
       return "or calibrate with --acc-model linear";
     case Remedy::kUseStdin:
       return "pipe a file through --stdin instead";
+    case Remedy::kLeaveGyroOut:
+      return "to calibrate the other sensors without it, add --no-gyro";
+    case Remedy::kLeaveMagOut:
+      return "to calibrate the other sensors without it, add --no-mag";
   }
   return "";
 }

@@ -151,6 +151,32 @@ std::string drop_saturated(const io::ImuLog& log, const detect::AccelExtremes& e
                             dropped, note);
 }
 
+// Poses whose samples turn (their mean shorter than the samples, the spread slow: a hand
+// still moving, or a slow tumble read as quiet) would pull the fit off |g|: left out, counted.
+// Returns the note on them (empty when none were).
+std::string drop_moving(const io::ImuLog& log, std::vector<detect::StillPose>& poses) {
+  std::string first;
+  std::size_t dropped = 0;
+  for (auto it = poses.begin(); it != poses.end();) {
+    double shortfall = 0.0;
+    for (const auto& part : it->parts) {
+      const detect::Stillness s = detect::stillness(log.accel_raw, part);
+      if (s.moving()) shortfall = std::max(shortfall, s.shortfall);
+    }
+    if (shortfall == 0.0) {
+      ++it;
+      continue;
+    }
+    if (dropped++ == 0)
+      first = fmt::format("{:.1f}-{:.1f} s, its mean {:.2g} % shorter than its samples",
+                          it->t_begin_s, it->t_end_s, 100.0 * shortfall);
+    it = poses.erase(it);
+  }
+  return dropped == 0 ? std::string()
+                      : fmt::format("{} moving poses left out (first: {}): hold each pose still",
+                                    dropped, first);
+}
+
 // The threshold sweep's outcome: the poses and linear fit of every factor tried, and the best.
 struct Sweep {
   std::optional<std::size_t> best;
@@ -176,6 +202,8 @@ Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& dete
     sw.poses[k] = detect::summarize_poses(log, detector.intervals(out.still_start, factors[k]),
                                           merge_angle_deg);
     sw.saturation[k] = drop_saturated(log, extremes, sw.poses[k]);
+    const std::string moving = drop_moving(log, sw.poses[k]);
+    if (!moving.empty()) sw.saturation[k] += (sw.saturation[k].empty() ? "" : "; ") + moving;
     t.poses = sw.poses[k].size();
     try {
       AccelFitOptions fit9 = fit;
@@ -234,6 +262,20 @@ void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
   if (fit_poses.size() != out.poses.size()) score_poses(out.fit, out.poses);
 }
 
+// Never worse than raw: a calibration that does not fit the poses better than the raw
+// readings, or does not predict held-out poses better, is refused, not written.
+void refuse_unless_better(const io::ImuLog& log, const AccelFitSummary& fit) {
+  const bool held_out_worse =
+      std::isfinite(fit.rmse_held_out) && !(fit.rmse_held_out < fit.rmse_before);
+  if (fit.rmse_after < fit.rmse_before && !held_out_worse) return;
+  throw DataError(fmt::format(
+      "{}: the accelerometer calibration would not be better than the raw readings: |a| - g "
+      "RMSE {:.4g} raw ({}), {:.4g} calibrated, {:.4g} on held-out poses; the poses' scatter "
+      "is what limits it (hold each pose still, in more orientations), or the sensor needs no "
+      "calibration",
+      log.source, fit.rmse_before, fit.before_model, fit.rmse_after, fit.rmse_held_out));
+}
+
 }  // namespace
 
 AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
@@ -242,6 +284,8 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   AccelCalibration out;
   detect::StaticDetector detector(log, options.detector);
   out.still_start = detector.still_start();
+  if (out.still_start.rule == detect::StillRule::kQuietestWindows)
+    out.notes.push_back("accelerometer: " + out.still_start.description);
   const AccelFitOptions fit = fit_options(log, options, out);
 
   std::vector<double> factors;
@@ -261,6 +305,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
 
   fit_model(log, options, fit, out);
   if (!sweep.saturation[best].empty()) out.fit.warnings.push_back(sweep.saturation[best]);
+  refuse_unless_better(log, out.fit);
   return out;
 }
 

@@ -107,6 +107,23 @@ std::optional<MagCalibration> mag_stage(const io::ImuLog& log, const Calibration
   return calibrate_mag(log, o.mag, &ref);
 }
 
+// Never worse than raw: a gyroscope or magnetometer calibration that does not fit its data
+// better than the raw readings stops the run (the accelerometer's own check is in its fit).
+void refuse_unless_better(const io::ImuLog& log, const CalibrationResult& r) {
+  if (r.gyro && !(r.gyro->rms_after_deg < r.gyro->rms_before_deg))
+    throw DataError(fmt::format("{}: the gyroscope calibration would not be better than the raw "
+                                "rates: gravity predicted across {} motions to {:.3g} deg RMS raw "
+                                "({}), {:.3g} deg calibrated",
+                                log.source, r.gyro->motions_used, r.gyro->rms_before_deg,
+                                r.gyro->before_model, r.gyro->rms_after_deg),
+                    Remedy::kLeaveGyroOut);
+  if (r.mag && !(r.mag->rmse_after_percent < r.mag->rmse_before_percent))
+    throw DataError(fmt::format("{}: the magnetometer calibration would not be better than the "
+                                "raw readings: field norm RMSE {:.3g} % raw, {:.3g} % calibrated",
+                                log.source, r.mag->rmse_before_percent, r.mag->rmse_after_percent),
+                    Remedy::kLeaveMagOut);
+}
+
 }  // namespace
 
 CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& options) {
@@ -135,6 +152,7 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
   }
   r.mag = mag_stage(log, options, r.accel ? &*r.accel : nullptr);
   if (r.mag) append(r.notes, r.mag->notes);
+  refuse_unless_better(log, r);
 
   r.calibration.generator = options.generator;
   if (r.accel && r.accel_given) {

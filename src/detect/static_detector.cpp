@@ -21,6 +21,9 @@ bool StaticDetectorOptions::IsValid(std::string* error) const {
   if (!(trim_s >= 0)) return bad("trim_s must not be negative");
   if (!(max_gap_s > 0)) return bad("max_gap_s must be positive");
   if (!(min_still_start_s >= min_pose_s)) return bad("min_still_start_s must be >= min_pose_s");
+  if (!(short_window_s > 0)) return bad("short_window_s must be positive");
+  if (!(short_min_pose_s > 0)) return bad("short_min_pose_s must be positive");
+  if (!(rate_tolerance > 0)) return bad("rate_tolerance must be positive");
   return true;
 }
 
@@ -59,6 +62,46 @@ std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x
   return out;
 }
 
+std::vector<Eigen::Vector3d> windowed_mean(const std::vector<Eigen::Vector3d>& x,
+                                           std::size_t window) {
+  const std::size_t n = x.size();
+  std::vector<Eigen::Vector3d> out(n, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> cum(n + 1, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) cum[i + 1] = cum[i] + x[i];
+  const std::size_t half = window / 2;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i >= half ? i - half : 0;
+    const std::size_t b = std::min(n, i + half + 1);
+    out[i] = (cum[b] - cum[a]) / static_cast<double>(b - a);
+  }
+  return out;
+}
+
+Stillness stillness(const std::vector<Eigen::Vector3d>& x, SampleRange r) {
+  Stillness s;
+  if (r.size() < 3) return s;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  double mean_norm = 0.0;
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    mean += x[i];
+    mean_norm += x[i].norm();
+  }
+  const auto n = static_cast<double>(r.size());
+  mean /= n;
+  mean_norm /= n;
+  double var = 0.0, mssd = 0.0;
+  for (std::size_t i = r.begin; i < r.end; ++i) {
+    var += (x[i] - mean).squaredNorm();
+    if (i + 1 < r.end) mssd += (x[i + 1] - x[i]).squaredNorm();
+  }
+  var /= n - 1;
+  mssd /= n - 1;
+  s.shortfall = mean_norm > 0 ? 1.0 - mean.norm() / mean_norm : 0.0;
+  // A quantised still sensor can read the same code for a whole pose: no spread, still.
+  s.smoothness = mssd > 0 ? var / (0.5 * mssd) : (var > 0 ? 1e9 : 1.0);
+  return s;
+}
+
 StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions options)
     : log_(log), options_(options) {
   require_valid(options_, "still detection options");
@@ -71,15 +114,26 @@ StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions opti
           "one continuous recording: cut the log at the gap",
           log.source, step, log.t_s[i - 1] - log.t_s.front(), i));
   }
-  window_ = std::max<std::size_t>(
-      3, static_cast<std::size_t>(std::lround(options_.window_s * log.rate_hz)));
-  if (log.has_accel()) acc_var_ = windowed_variance_norm(log.accel_raw, window_);
-  if (log.has_gyro() && (options_.use_gyro || !log.has_accel()))
-    gyr_var_ = windowed_variance_norm(log.gyro_raw, window_);
+  compute_variances(options_.window_s);
+  std::string no_start;
+  start_ = find_still_start(&no_start);
+  if (!start_) start_ = find_quietest_windows(&failure_);
+  if (start_ && start_->rule == StillRule::kQuietestWindows)
+    start_->description = no_start + "; " + start_->description;
 }
 
-std::vector<SampleRange> StaticDetector::runs(const std::vector<bool>& mask,
-                                              std::size_t min_len) const {
+void StaticDetector::compute_variances(double window_s) {
+  window_ =
+      std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(window_s * log_.rate_hz)));
+  if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
+  if (log_.has_gyro() && (options_.use_gyro || !log_.has_accel()))
+    gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
+}
+
+// Runs of still samples, each widened by `dilate` samples a side (a still window's centre
+// stands for all its samples), trimmed, and kept when at least `min_len` long.
+std::vector<SampleRange> StaticDetector::runs(const std::vector<bool>& mask, std::size_t min_len,
+                                              std::size_t dilate) const {
   std::vector<SampleRange> out;
   const std::size_t n = mask.size();
   const auto trim = static_cast<std::size_t>(std::lround(options_.trim_s * log_.rate_hz));
@@ -88,8 +142,10 @@ std::vector<SampleRange> StaticDetector::runs(const std::vector<bool>& mask,
     while (i < n && !mask[i]) ++i;
     std::size_t j = i;
     while (j < n && mask[j]) ++j;
-    if (j > i && j - i > 2 * trim) {
-      SampleRange r{i + trim, j - trim};
+    const std::size_t lo = i >= dilate ? i - dilate : 0;
+    const std::size_t hi = std::min(n, j + dilate);
+    if (j > i && hi - lo > 2 * trim) {
+      SampleRange r{lo + trim, hi - trim};
       if (r.size() >= min_len) out.push_back(r);
     }
     i = j;
@@ -105,16 +161,17 @@ double median_over(const std::vector<double>& v, SampleRange r) {
                                     v.begin() + static_cast<std::ptrdiff_t>(r.end)));
 }
 
+double floor_of(const std::vector<double>& v) {
+  // A noiseless log (simulation) has a floor of rounding error; 1e-10 of the busy level keeps
+  // that from being read as motion.
+  return v.empty() ? 0.0 : std::max(percentile(v, 0.1), 1e-10 * percentile(v, 0.9));
+}
+
 }  // namespace
 
-StillStart StaticDetector::still_start() const {
-  // A first look at what "still" means in this log: the quietest tenth of the windows sets a
-  // floor, and anything within 10× of it is still enough to find the still start.
-  // A noiseless log (simulation) has a floor of rounding error; 1e-10 of the busy level
-  // keeps that from being read as motion.
-  auto floor_of = [](const std::vector<double>& v) {
-    return v.empty() ? 0.0 : std::max(percentile(v, 0.1), 1e-10 * percentile(v, 0.9));
-  };
+// A first look at what "still" means in this log: the quietest tenth of the windows sets a
+// floor, and the first stretch within 10x of it and min_still_start_s long is the still start.
+std::optional<StillStart> StaticDetector::find_still_start(std::string* failure) const {
   const double floor_a = floor_of(acc_var_);
   const double floor_g = floor_of(gyr_var_);
   const std::size_t n = log_.size();
@@ -127,20 +184,95 @@ StillStart StaticDetector::still_start() const {
       static_cast<std::size_t>(std::ceil(options_.min_still_start_s * log_.rate_hz));
   const auto found = runs(mask, min_len);
   if (found.empty()) {
-    const auto longest = runs(mask, 1);
     double best = 0;
-    for (const auto& r : longest)
+    for (const auto& r : runs(mask, 1))
       best = std::max(best, static_cast<double>(r.size()) / log_.rate_hz);
-    throw DataError(fmt::format(
-        "{}: no still start: the longest still stretch is {:.1f} s, shorter than the {:.1f} s "
-        "needed; start the recording with the sensor at rest for 10-50 s",
-        log_.source, best, options_.min_still_start_s));
+    *failure = fmt::format("no still start of {:g} s (the longest still stretch is {:.1f} s)",
+                           options_.min_still_start_s, best);
+    return std::nullopt;
+  }
+  // A slow turn can be as quiet as a still start; its mean is short of its samples.
+  const auto still = first_not_moving(found);
+  if (!still) {
+    const Stillness m = stillness(log_.accel_raw, found.front());
+    *failure = fmt::format(
+        "no still start: the {} quiet stretch(es) of {:g} s or more are moving (the first, at "
+        "{:.1f} s, reads a mean {:.1f} % shorter than its samples)",
+        found.size(), options_.min_still_start_s, log_.t_s[found.front().begin] - log_.t_s.front(),
+        100.0 * m.shortfall);
+    return std::nullopt;
   }
   StillStart s;
-  s.range = found.front();
+  s.range = *still;
+  s.window_s = options_.window_s;
   if (!acc_var_.empty()) s.accel_variance = std::max(median_over(acc_var_, s.range), floor_a);
   if (!gyr_var_.empty()) s.gyro_variance = std::max(median_over(gyr_var_, s.range), floor_g);
+  s.description = fmt::format("still level from the still start ({:.1f} s, {:g} s window)",
+                              static_cast<double>(s.range.size()) / log_.rate_hz, s.window_s);
   return s;
+}
+
+// No still start: the still level is the quietest tenth of the short windows, and a still
+// gyroscope must read near the quiet windows' median rate (its bias), so a slow steady turn,
+// quiet in variance, is not taken for still.
+std::optional<StillStart> StaticDetector::find_quietest_windows(std::string* failure) {
+  compute_variances(std::min(options_.short_window_s, options_.window_s));
+  StillStart s;
+  s.rule = StillRule::kQuietestWindows;
+  s.window_s = static_cast<double>(window_) / log_.rate_hz;
+  s.accel_variance = floor_of(acc_var_);
+  s.gyro_variance = floor_of(gyr_var_);
+  if (!gyr_var_.empty()) {
+    const auto rate = windowed_mean(log_.gyro_raw, window_);
+    std::vector<double> quiet[3];
+    for (std::size_t i = 0; i < rate.size(); ++i)
+      if (gyr_var_[i] <= s.gyro_variance &&
+          (acc_var_.empty() || acc_var_[i] <= 10 * s.accel_variance))
+        for (int k = 0; k < 3; ++k) quiet[k].push_back(rate[i][k]);
+    Eigen::Vector3d bias = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) bias[k] = quiet[k].empty() ? 0.0 : median(quiet[k]);
+    rate_offset_.resize(rate.size());
+    for (std::size_t i = 0; i < rate.size(); ++i) rate_offset_[i] = (rate[i] - bias).norm();
+    rate_limit_ = options_.rate_tolerance * std::sqrt(std::max(s.gyro_variance, 1e-12));
+  }
+  const auto found = intervals(s, 1.0 * 10.0);
+  if (found.empty()) {
+    *failure = fmt::format(
+        "no still interval: no stretch of {:g} s is within 10x of the log's quietest windows",
+        options_.short_min_pose_s);
+    return std::nullopt;
+  }
+  const auto still = first_not_moving(found);
+  if (!still) {
+    *failure = fmt::format(
+        "no still interval: the log's {} quietest stretches are all moving (a slow tumble)",
+        found.size());
+    return std::nullopt;
+  }
+  s.range = *still;
+  s.description =
+      fmt::format("still level from the quietest tenth of the {:g} s windows", s.window_s);
+  return s;
+}
+
+std::optional<SampleRange> StaticDetector::first_not_moving(
+    const std::vector<SampleRange>& ranges) const {
+  for (const auto& r : ranges)
+    if (acc_var_.empty() || !stillness(log_.accel_raw, r).moving()) return r;
+  return std::nullopt;
+}
+
+bool StaticDetector::turning(std::size_t i) const {
+  return !rate_offset_.empty() && rate_offset_[i] > rate_limit_;
+}
+
+StillStart StaticDetector::still_start() const {
+  if (!start_)
+    throw DataError(fmt::format(
+        "{}: {}; start the recording with the sensor at rest for 10-50 s, or hold each pose "
+        "still for 1-2 s",
+        log_.source, failure_));
+  return *start_;
 }
 
 std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, double factor) const {
@@ -152,6 +284,12 @@ std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, doub
   for (std::size_t i = 0; i < n; ++i) {
     if (!acc_var_.empty() && acc_var_[i] > ta) mask[i] = false;
     if (!gyr_var_.empty() && gyr_var_[i] > tg) mask[i] = false;
+    if (turning(i)) mask[i] = false;
+  }
+  if (start.rule == StillRule::kQuietestWindows) {
+    const auto min_len =
+        static_cast<std::size_t>(std::ceil(options_.short_min_pose_s * log_.rate_hz));
+    return runs(mask, min_len, window_ / 2);
   }
   const auto min_len = static_cast<std::size_t>(std::ceil(options_.min_pose_s * log_.rate_hz));
   return runs(mask, min_len);

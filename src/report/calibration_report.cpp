@@ -10,6 +10,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/formats/equations.hpp"
+#include "plumb/report/calibration_summary.hpp"
 
 namespace plumb::report {
 namespace {
@@ -269,8 +270,7 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
   r.title = "plumb calibrate: " + log.source;
   r.command = o.command;
   r.version = o.version;
-  r.summary.push_back(fmt::format("log: {} ({} samples, {:.1f} Hz, {:.1f} s)", log.source,
-                                  log.size(), log.rate_hz, log.duration_s()));
+  r.summary.push_back("log: " + log_extent(log));
   append(r.warnings, log.warnings, "read: ");
   append(r.notes, log.decisions, "read: ");
 

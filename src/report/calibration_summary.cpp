@@ -279,12 +279,22 @@ void print_mag(Out& out, const calib::MagCalibration& cal) {
 
 bool SummaryOptions::IsValid(std::string* /*error*/) const { return true; }
 
+std::string log_extent(const io::ImuLog& log) {
+  if (log.size() == 0 && log.mag_t_s.size() > 1) {
+    const double span = log.mag_t_s.back() - log.mag_t_s.front();
+    return fmt::format("{} ({} magnetometer samples, {:.1f} Hz, {:.1f} s)", log.source,
+                       log.mag_t_s.size(), static_cast<double>(log.mag_t_s.size() - 1) / span,
+                       span);
+  }
+  return fmt::format("{} ({} samples, {:.1f} Hz, {:.1f} s)", log.source, log.size(), log.rate_hz,
+                     log.duration_s());
+}
+
 std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationResult& r,
                                 const SummaryOptions& options) {
   std::string text;
   Out out(text);
-  fmt::format_to(out, "log:         {} ({} samples, {:.1f} Hz, {:.1f} s)\n", log.source, log.size(),
-                 log.rate_hz, log.duration_s());
+  fmt::format_to(out, "log:         {}\n", log_extent(log));
   if (r.accel && r.accel_given)
     fmt::format_to(out,
                    "accelerometer: given by {} (not fitted); {} poses; RMSE of |a| - g {:.6f} {}\n",

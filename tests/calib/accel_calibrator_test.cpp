@@ -6,6 +6,8 @@
 #include <random>
 
 #include "plumb/core/error.hpp"
+#include "plumb/core/rotation.hpp"
+#include "plumb/core/units.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 #include "support/test_support.hpp"
 
@@ -180,12 +182,83 @@ TEST(AccelCalibration, PosesInOnePlaneDoNotPinTheModel) {
   }
 }
 
-TEST(AccelCalibration, NoStillStartIsAnError) {
-  auto o = protocol(100e-6);
-  o.still_start_s = 2.0;
-  o.hold_s = 2.0;
+// A still start of 1.5 s and holds of 1.5 s (what people record without a protocol): no 5 s
+// still start, so the still level comes from the log's quietest windows; every pose is found
+// and the parameters land within 4 of the fit's own sigmas (the noise bound, checked above).
+TEST(AccelCalibration, ShortHoldsCalibrateFromTheQuietestWindows) {
+  auto o = protocol(150e-6, 5);
+  o.still_start_s = 1.5;
+  o.hold_s = 1.5;
   const auto rec = sim::simulate_protocol(o);
-  EXPECT_THROW((void)calibrate_accel(rec.log, options_g()), DataError);
+  const auto cal = calibrate_accel(rec.log, options_g());
+  EXPECT_EQ(cal.still_start.rule, detect::StillRule::kQuietestWindows);
+  EXPECT_GE(cal.poses.size(), 23u);
+  const AccelModel::Params err = cal.fit.model.params() - truth_counts().params();
+  for (int k = 0; k < 9; ++k) {
+    EXPECT_GT(cal.fit.sigma[k], 0.0);
+    EXPECT_LT(std::abs(err[k]), 4 * cal.fit.sigma[k]) << "parameter " << k;
+  }
+  bool said = false;
+  for (const auto& n : cal.notes) said |= n.find("quietest") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+// A hand tumble that never stops: the body turns at 15-25 deg/s about an axis that wanders,
+// read through the counts model with white noise. Accelerometer only, as hobby tumble logs are.
+io::ImuLog slow_tumble(double seconds, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> noise(0.0, 150e-6 * std::sqrt(100.0));
+  const AccelModel truth = truth_counts();
+  io::ImuLog log;
+  log.source = "tumble.csv";
+  log.rate_hz = 100.0;
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+    const double t = i / 100.0;
+    const Eigen::Vector3d axis =
+        Eigen::Vector3d(std::sin(0.13 * t), std::cos(0.07 * t), std::sin(0.05 * t + 1))
+            .normalized();
+    const double rate = (20.0 + 5.0 * std::sin(0.3 * t)) * kPi / 180.0;
+    R = R * exp_so3(axis * rate / 100.0);
+    const Eigen::Vector3d f = R.transpose() * Eigen::Vector3d(0, 0, 1);
+    const Eigen::Vector3d n(noise(rng), noise(rng), noise(rng));
+    log.t_s.push_back(t);
+    log.accel_raw.push_back(truth.invert(f + n, kNoTemperature));
+  }
+  return log;
+}
+
+// The quietest stretches of a slow tumble are turning: a mean shorter than its samples.
+// Refused, never calibrated.
+TEST(AccelCalibration, ASlowTumbleIsNotTakenForStillPoses) {
+  const io::ImuLog log = slow_tumble(120.0, 6);
+  try {
+    const auto cal = calibrate_accel(log, options_g());
+    FAIL() << "expected DataError; found " << cal.poses.size() << " poses";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("moving"), std::string::npos) << e.what();
+  }
+}
+
+// A sensor that needs no calibration: identity truth, only noise. The fit on the training
+// poses always reads lower than raw, but the held-out poses read worse: refused, not written.
+TEST(AccelCalibration, NotBetterThanRawIsRefused) {
+  auto o = protocol(300e-6, 7);
+  o.accel = AccelModel{};
+  o.accel.input_units = AccelUnits::kG;
+  o.accel.output_units = AccelUnits::kG;
+  o.poses = 12;
+  const auto rec = sim::simulate_protocol(o);
+  AccelCalibrationOptions opt;
+  opt.threshold_factor = 6.0;
+  try {
+    const auto cal = calibrate_accel(rec.log, opt);
+    FAIL() << "expected DataError; RMSE raw " << cal.fit.rmse_before << ", held-out "
+           << cal.fit.rmse_held_out;
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("not be better than the raw readings"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(AccelCalibration, ThresholdSweepPicksAUsableFactorAndReportsIt) {

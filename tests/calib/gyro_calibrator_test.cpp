@@ -331,6 +331,7 @@ TEST(GyroBiasTemperature, TheDriftIsRecoveredAndTheMotionsPredictBetter) {
   o.move_s = 2;
   o.shuffle_poses = true;
   o.accel.input_units = o.accel.output_units = AccelUnits::kG;
+  test::add_seed_accel_errors(o.accel);
   o.gyro.input_units = o.gyro.output_units = GyroUnits::kRadPerSecond;
   o.gyro.matrix << 1.012, 0.004, -0.011, -0.006, 0.991, 0.008, 0.015, -0.003, 1.005;
   o.gyro.bias << 0.02, -0.013, 0.007;
@@ -382,6 +383,7 @@ TEST(GyroBiasTemperature, NeedsATemperatureThatChanges) {
   sim::ProtocolOptions o;
   o.poses = 20;
   o.accel.input_units = o.accel.output_units = AccelUnits::kG;
+  test::add_seed_accel_errors(o.accel);
   o.gyro.input_units = o.gyro.output_units = GyroUnits::kRadPerSecond;
   o.temp_start_c = o.temp_end_c = 25.0;
   const auto rec = sim::simulate_protocol(o);

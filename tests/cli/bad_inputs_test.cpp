@@ -141,9 +141,6 @@ std::vector<BadCase> cases() {
          return d.write("long.csv", l + "1\n");
        },
        2, ":1: line longer than 1048576 bytes: not a text log?"},
-      {"no_still_start",
-       [](const TempDir& d) { return simulate(d, "sim.csv", "--still-start 0.5"); }, 3,
-       ": no still start: the longest still stretch is"},
       {"never_stops_moving",
        [](const TempDir& d) {
          return accel_log(d, "moving.csv", 6000, [](double t) {
@@ -151,7 +148,7 @@ std::vector<BadCase> cases() {
                                   std::sin(0.7 * t) * std::sin(0.3 * t), std::cos(0.7 * t));
          });
        },
-       3, "only 1 static pose found; need at least 9"},
+       3, "no still interval: the log's 1 quietest stretches are all moving"},
       {"every_pose_in_one_plane",
        // A still start, then 24 poses 15 deg apart, turning about x only.
        [](const TempDir& d) {

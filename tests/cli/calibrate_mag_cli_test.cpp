@@ -1,8 +1,11 @@
 // plumb calibrate on magnetometer logs, end to end.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
+#include <sstream>
 
 #include "plumb/io/calibration_file.hpp"
 #include "support/test_support.hpp"
@@ -42,6 +45,27 @@ TEST(CalibrateMagCli, Qmc5883lMagOnlyLogWritesAMagnetometerBlock) {
   // 22745 samples: the offset to far better than 1 % of the ~1000-count radius.
   EXPECT_LT(m.sigma->offset.maxCoeff(), 10.0);
   EXPECT_FALSE(m.sigma->rotation_deg.has_value());
+}
+
+// A headerless three-column file given with --mag alone: the summary counts its samples (it
+// said "0 samples", counting the absent inertial ones).
+TEST(CalibrateMagCli, MagOnlyFileSummaryCountsItsSamples) {
+  PLUMB_REQUIRE_DATA(path, "qmc5883l_mag_tomisuarez/filtered_raw_data.csv");
+  TempDir dir;
+  std::string rows;
+  std::size_t n = 0;
+  std::istringstream in(test::slurp(path));
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && (std::isdigit(static_cast<unsigned char>(line[0])) || line[0] == '-')) {
+      rows += line + "\n";
+      ++n;
+    }
+  const std::string mag = dir.write("mag_data.txt", rows);
+  auto r = run_cli("calibrate --mag " + mag + " --rate 50 --no-accel -o " + dir.path("m.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find(fmt::format("({} magnetometer samples, 50.0 Hz", n)), std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("(0 samples"), std::string::npos) << r.out;
 }
 
 // Accelerometer and magnetometer in one log: the block is aligned and its sigma carries the

@@ -426,6 +426,7 @@ TEST(AccelPlan, ExtendedModelSigmaMatchesTheFitsOwn) {
       s.move_s = 2;
       s.shuffle_poses = true;
       s.accel.kind = kind;
+      test::add_seed_accel_errors(s.accel);
       s.accel_noise_density = 150e-6;
       s.with_gyro = false;
       const auto rec = sim::simulate_protocol(s);

@@ -8,6 +8,15 @@
 
 namespace plumb::test {
 
+// The seed's accelerometer errors (in g): what a sensor that needs calibrating has. A test of
+// something else (the gyroscope, a plan) gives its simulated accelerometer these, since an
+// accelerometer without errors has nothing to calibrate and is refused (never worse than raw).
+inline void add_seed_accel_errors(models::AccelModel& m) {
+  m.scale << 1.0064, 0.9969, 0.9937;
+  m.bias << 0.0009, -0.0052, 0.0136;
+  m.nonorthogonality << -0.0156, 0.0531, 0.0034;
+}
+
 inline sim::ProtocolOptions physical_protocol(double rate_hz, int poses, std::uint64_t seed = 21) {
   sim::ProtocolOptions o;
   o.seed = seed;

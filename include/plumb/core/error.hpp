@@ -30,6 +30,8 @@ enum class Remedy {
   kMagnetometerAlone,      ///< calibrate the magnetometer alone, without the accelerometer
   kUseNineParameterModel,  ///< a format that holds only the 9-parameter accelerometer model
   kUseStdin,               ///< not a serial port: pipe the stream in instead
+  kLeaveGyroOut,           ///< calibrate the other sensors without the gyroscope
+  kLeaveMagOut,            ///< calibrate the other sensors without the magnetometer
 };
 
 /// Base of plumb's own exceptions; what() is one line a user can act on.

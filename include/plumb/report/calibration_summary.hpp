@@ -24,6 +24,9 @@ struct SummaryOptions {
 
 /// The summary of `result` (calibrated from `log`), from the `log:` line on, each line ending
 /// in a newline.
+/// "file (N samples, R Hz, D s)": the inertial samples, or a magnetometer-only log's own.
+std::string log_extent(const io::ImuLog& log);
+
 std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationResult& result,
                                 const SummaryOptions& options = {});
 
