@@ -75,10 +75,13 @@ void print_accel(Out& out, const SummaryOptions& args, const io::ImuLog& log,
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   fmt::format_to(out, "accelerometer\n");
   const auto& ss = cal.still_start.range;
-  fmt::format_to(out, "still start: {:.2f} - {:.2f} s ({:.1f} s)\n", log.t_s[ss.begin],
-                 log.t_s[ss.end - 1], log.t_s[ss.end - 1] - log.t_s[ss.begin]);
+  const bool quiet = cal.still_start.rule == detect::StillRule::kQuietestWindows;
+  fmt::format_to(out, "still start: {:.2f} - {:.2f} s ({:.1f} s){}\n", log.t_s[ss.begin],
+                 log.t_s[ss.end - 1], log.t_s[ss.end - 1] - log.t_s[ss.begin],
+                 quiet ? ", the first still interval (no still start)" : "");
   fmt::format_to(
-      out, "threshold:   {:g} x the still start's variance ({})\n", cal.threshold_factor,
+      out, "threshold:   {:g} x the {} ({})\n", cal.threshold_factor,
+      quiet ? "quietest windows' variance" : "still start's variance",
       cal.threshold_auto ? "chosen: lowest residual per pose, corrected for pose count" : "given");
   if (cal.threshold_auto && !args.quiet) {
     std::string row1 = "  factor  ", row2 = "  poses   ", row3 = "  sigma   ";

@@ -301,6 +301,20 @@ TEST(RealRecordings, CkExplorerManyPoseLog) {
   EXPECT_LT(cal.fit.rmse_after, 0.5 * cal.fit.rmse_before);
 }
 
+// The same log with every detector default: no 5 s still start, so the quietest windows set
+// the still level (no flag needed any more), and most of the poses are found.
+TEST(RealRecordings, CkExplorerManyPoseLogWithTheDefaults) {
+  PLUMB_REQUIRE_DATA(path, "ck_explorer_acc_mag/acc_log.csv");
+  const io::ImuLog log = io::read_log(path, test::ck_explorer_read_options());
+  const auto cal = calib::calibrate_accel(log, {});
+  std::printf("ck_explorer, defaults: %s; %zu poses, RMSE %.6f -> %.6f g, held out %.6f g\n",
+              cal.still_start.description.c_str(), cal.poses.size(), cal.fit.rmse_before,
+              cal.fit.rmse_after, cal.fit.rmse_held_out);
+  EXPECT_EQ(cal.still_start.rule, detect::StillRule::kQuietestWindows);
+  EXPECT_GT(cal.poses.size(), 60u);
+  EXPECT_LT(cal.fit.rmse_held_out, 0.15 * cal.fit.rmse_before);
+}
+
 TEST(RealRecordings, CkExplorerModelChoiceTable) {
   // 89 poses: the quadratic model predicts the held-out poses 29 % better than linear, at 1.96
   // standard errors: just short of the rule's 2, so linear stays.
