@@ -306,7 +306,24 @@ class RowWriter {
   std::vector<bool> is_replaced_;
 };
 
-// A bag in, an MCAP out: the Imu messages corrected in place, in REP 103's units.
+// Multiplier from tesla to `u`; 1 for counts and arbitrary units (no physical scale).
+double tesla_to(MagUnits u) {
+  switch (u) {
+    case MagUnits::kGauss:
+      return 1e4;
+    case MagUnits::kMicroTesla:
+      return 1e6;
+    case MagUnits::kNanoTesla:
+      return 1e9;
+    case MagUnits::kCounts:
+    case MagUnits::kArbitrary:
+      break;
+  }
+  return 1.0;
+}
+
+// A bag in, an MCAP out: the Imu (and MagneticField) messages corrected in place, in REP
+// 103's units.
 ApplyStats apply_to_mcap(const models::ImuCalibration& cal, const std::string& log_path,
                          const std::string& out_path, const ApplyOptions& options, const Layout& l,
                          const std::vector<Correction>& corrections, ApplyStats& stats) {
@@ -314,25 +331,43 @@ ApplyStats apply_to_mcap(const models::ImuCalibration& cal, const std::string& l
     throw InputError(fmt::format(
         "{}: an MCAP file is written from a bag (ROS 1, ROS 2 or MCAP) only; this is a text log",
         log_path));
-  const double accel_scale =
-      cal.accelerometer && cal.accelerometer->model.output_units == AccelUnits::kG
-          ? kStandardGravity
-          : 1.0;
-  const double gyro_scale =
-      cal.gyroscope && cal.gyroscope->model.output_units == GyroUnits::kDegPerSecond ? M_PI / 180
-                                                                                     : 1.0;
-  auto correct = [&](Row& row) {
+  bag::McapCorrection fix;
+  fix.accel_to_mps2 = cal.accelerometer && cal.accelerometer->model.output_units == AccelUnits::kG
+                          ? kStandardGravity
+                          : 1.0;
+  fix.gyro_to_rads = cal.gyroscope && cal.gyroscope->model.output_units == GyroUnits::kDegPerSecond
+                         ? M_PI / 180
+                         : 1.0;
+  fix.imu = [&](Row& row) {
     std::vector<Eigen::Vector3d> v;  // all from the raw values before any is replaced
     for (const auto& c : corrections) v.push_back(corrected(c, l, row));
     for (std::size_t i = 0; i < corrections.size(); ++i)
       for (int k = 0; k < 3; ++k)
         row.value[static_cast<int>(l.roles[corrections[i].cols[k]])] = v[i][k];
   };
-  const auto s =
-      bag::write_corrected_mcap(log_path, out_path, options.read, correct, accel_scale, gyro_scale);
+  if (cal.magnetometer) {
+    // MagneticField is in tesla (REP 103); a calibration in counts takes the values as published.
+    const models::MagModel& mag = cal.magnetometer->model;
+    fix.mag_scale = tesla_to(mag.input_units);
+    fix.mag = [&mag](const Eigen::Vector3d& raw) { return mag.apply(raw); };
+  }
+  const auto s = bag::write_corrected_mcap(log_path, out_path, options.read, fix);
   stats.rows = s.corrected;
-  if (accel_scale != 1.0 || gyro_scale != 1.0)
+  if (fix.accel_to_mps2 != 1.0 || fix.gyro_to_rads != 1.0)
     stats.notes.emplace_back("written in m/s^2 and rad/s (REP 103), 1 g = 9.80665 m/s^2");
+  if (cal.magnetometer) {
+    // The rows of a bag carry no magnetometer columns: corrections_for said "not in the log".
+    std::erase(stats.notes, std::string("magnetometer: not in the log"));
+    stats.notes.push_back(
+        s.mag_corrected > 0
+            ? fmt::format("{} MagneticField messages corrected{}", s.mag_corrected,
+                          fix.mag_scale != 1.0
+                              ? fmt::format(" (read as {}, written in tesla)",
+                                            to_string(cal.magnetometer->model.input_units))
+                              : " (values as published: the calibration "
+                                "takes counts)")
+            : std::string("magnetometer: no MagneticField topic in the bag to correct"));
+  }
   stats.notes.push_back(fmt::format("{} messages written, {} of them Imu messages corrected{}",
                                     s.messages, s.corrected,
                                     s.skipped > 0 ? fmt::format("; {} of topics in an encoding "

@@ -8,15 +8,18 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
+#include "io/bag/bag_stream.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/bag.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/row_source.hpp"
+#include "plumb/models/imu_calibration.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb::io {
@@ -145,6 +148,35 @@ INSTANTIATE_TEST_SUITE_P(Bags, Calibrates,
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return n;
                          });
+
+// CRC-32 one bit at a time, as the polynomial defines it: the reference the folded code is
+// checked against.
+std::uint32_t crc32_bitwise(std::string_view d) {
+  std::uint32_t c = 0xFFFFFFFFu;
+  for (const char ch : d) {
+    c ^= static_cast<unsigned char>(ch);
+    for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+  }
+  return ~c;
+}
+
+// The chunk CRC (carry-less folding where the CPU has it) on every length up to 300 bytes
+// at every alignment, and on a megabyte: the lane folds, the 16-byte folds and the tail.
+TEST(BagCrc, MatchesTheBitwiseCrcOnEveryLengthAndAlignment) {
+  std::string bytes(1 << 20, '\0');
+  std::uint64_t state = 88172645463325252ULL;
+  for (char& b : bytes) {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    b = static_cast<char>(state >> 56);
+  }
+  const std::string_view all(bytes);
+  EXPECT_EQ(bag::crc32(std::string_view("123456789")), 0xCBF43926u);  // the check value
+  for (std::size_t at = 0; at < 16; ++at)
+    for (std::size_t n = 0; n <= 300; ++n)
+      ASSERT_EQ(bag::crc32(all.substr(at, n)), crc32_bitwise(all.substr(at, n)))
+          << n << " bytes at " << at;
+  EXPECT_EQ(bag::crc32(all.substr(3)), crc32_bitwise(all.substr(3)));
+}
 
 TEST(DamagedBags, TruncatedMcapReadsUpToTheCut) {
   PLUMB_REQUIRE_FIXTURE(path, "truncated.mcap");
@@ -312,6 +344,59 @@ TEST(BagCli, ApplyWritesAnMcapThatMcapCoreReads) {
     }
     EXPECT_EQ(i, expected.size()) << in;
   }
+}
+
+// `plumb apply -o out.mcap` with a magnetometer block: the MagneticField messages are written
+// corrected, the values `plumb apply` writes for the same samples as CSV (in uT; the MCAP in
+// tesla), and the Imu's gyroscope corrected beside them.
+TEST(BagCli, ApplyWritesTheMagnetometerCorrectedInAnMcap) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  plumb::test::TempDir dir;
+  models::ImuCalibration cal;
+  models::GyroBlock gyro;
+  gyro.model.bias = Eigen::Vector3d(0.01, -0.02, 0.005);  // rad/s
+  cal.gyroscope = gyro;
+  models::MagBlock mag;
+  mag.model.input_units = MagUnits::kMicroTesla;
+  mag.model.offset = Eigen::Vector3d(3.0, -5.0, 7.0);  // uT: hard iron far above 9 digits
+  mag.model.matrix << 1.1, 0.02, -0.01, 0.02, 0.95, 0.03, -0.01, 0.03, 1.05;
+  mag.model.field_norm = 45.0;
+  cal.magnetometer = mag;
+  write_calibration(cal, dir.path("cal.yaml"));
+  const ImuLog raw = read_log(path);
+  ASSERT_EQ(raw.mag_raw.size(), 600u);
+  {  // the same magnetometer samples as CSV, in uT at full precision
+    std::ofstream csv(dir.path("mag.csv"));
+    csv << "t,mx,my,mz\n";
+    for (std::size_t i = 0; i < raw.mag_raw.size(); ++i)
+      csv << fmt::format("{},{},{},{}\n", raw.mag_t_s[i], raw.mag_raw[i].x(), raw.mag_raw[i].y(),
+                         raw.mag_raw[i].z());
+  }
+  auto r = plumb::test::run_cli(fmt::format("apply -q '{}' '{}' -o '{}'", dir.path("cal.yaml"),
+                                            dir.path("mag.csv"), dir.path("mag_out.csv")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = plumb::test::run_cli(
+      fmt::format("apply '{}' '{}' -o '{}'", dir.path("cal.yaml"), path, dir.path("out.mcap")));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("600 MagneticField messages corrected"), std::string::npos) << r.err;
+  std::ifstream in(dir.path("mag_out.csv"));
+  std::string line;
+  std::getline(in, line);  // header
+  const ImuLog out = read_log(dir.path("out.mcap"));
+  ASSERT_EQ(out.mag_raw.size(), raw.mag_raw.size());
+  EXPECT_EQ(out.mag_t_s, raw.mag_t_s);
+  for (std::size_t i = 0; i < out.mag_raw.size(); ++i) {
+    ASSERT_TRUE(std::getline(in, line)) << "row " << i;
+    double t = 0;
+    Eigen::Vector3d m;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &t, &m[0], &m[1], &m[2]), 4) << line;
+    // The CSV holds 9 significant digits: 5e-8 uT at 45 uT, a tenth of this bound.
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(out.mag_raw[i][k], m[k], 5e-7) << "sample " << i;
+    ASSERT_GT((out.mag_raw[i] - raw.mag_raw[i]).norm(), 1.0) << "left uncorrected: " << i;
+  }
+  ASSERT_EQ(out.gyro_raw.size(), raw.gyro_raw.size());
+  for (std::size_t i = 0; i < out.size(); i += 97)
+    ASSERT_NEAR((out.gyro_raw[i] - (raw.gyro_raw[i] - gyro.model.bias)).norm(), 0.0, 1e-15) << i;
 }
 
 TEST(BagCli, TopicFlagAndItsErrors) {

@@ -199,47 +199,105 @@ bool SampleReader::next(Sample& s) {
 
 // ---- times and units --------------------------------------------------------------------
 
-std::vector<std::int64_t> choose_times(std::vector<Sample>& samples, BagTime preferred,
-                                       const std::string& what, std::vector<std::string>& notes,
-                                       std::uint64_t& dropped) {
-  if (samples.empty()) return {};
-  // Received order first: the recorder's clock is the one a bag is written by.
-  auto by_receive = [](const Sample& a, const Sample& b) { return a.receive_ns < b.receive_ns; };
-  if (!std::is_sorted(samples.begin(), samples.end(), by_receive))
-    std::stable_sort(samples.begin(), samples.end(), by_receive);
-  bool header = preferred == BagTime::kHeader;
-  if (header) {
-    const bool all_zero = std::all_of(samples.begin(), samples.end(),
-                                      [](const Sample& s) { return s.value.stamp_ns == 0; });
-    std::size_t back = 0, first_back = 0;
-    for (std::size_t i = 1; i < samples.size(); ++i)
-      if (samples[i].value.stamp_ns <= samples[i - 1].value.stamp_ns && back++ == 0) first_back = i;
-    if (all_zero) {
-      notes.push_back(
-          fmt::format("{}: header stamps are all zero: timed by the receive time", what));
-      header = false;
-    } else if (back > 0) {
-      notes.push_back(fmt::format(
-          "{}: header stamps do not increase ({} times, first at message {} of {}): timed by "
-          "the receive time",
-          what, back, first_back + 1, samples.size()));
-      header = false;
-    }
+void Series::reserve(std::size_t n, MsgType role) {
+  receive_ns.reserve(n);
+  stamp_ns.reserve(n);
+  if (role == MsgType::kImu || role == MsgType::kMag) a.reserve(n);
+  if (role == MsgType::kImu) w.reserve(n);
+  if (role == MsgType::kTemp) temp.reserve(n);
+}
+
+void Series::push(const Sample& s) {
+  receive_ns.push_back(s.receive_ns);
+  stamp_ns.push_back(s.value.stamp_ns);
+  if (s.role == MsgType::kImu || s.role == MsgType::kMag)
+    a.emplace_back(s.value.a[0], s.value.a[1], s.value.a[2]);
+  if (s.role == MsgType::kImu) w.emplace_back(s.value.w[0], s.value.w[1], s.value.w[2]);
+  if (s.role == MsgType::kTemp) temp.push_back(s.value.temp);
+}
+
+namespace {
+
+// Reorders every column of `s` to `order` (indices into the old columns).
+template <typename T>
+void permute(std::vector<T>& v, const std::vector<std::size_t>& order) {
+  if (v.empty()) return;
+  std::vector<T> out;
+  out.reserve(order.size());
+  for (std::size_t i : order) out.push_back(v[i]);
+  v.swap(out);
+}
+
+void sort_by_receive(Series& s) {
+  if (std::is_sorted(s.receive_ns.begin(), s.receive_ns.end())) return;
+  std::vector<std::size_t> order(s.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t x, std::size_t y) { return s.receive_ns[x] < s.receive_ns[y]; });
+  permute(s.receive_ns, order);
+  permute(s.stamp_ns, order);
+  permute(s.a, order);
+  permute(s.w, order);
+  permute(s.temp, order);
+}
+
+// Keeps the samples `keep` says (in place: no copy of an hour's samples).
+template <typename T>
+void compact(std::vector<T>& v, const std::vector<bool>& keep) {
+  if (v.empty()) return;
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (keep[i]) v[kept++] = v[i];
+  v.resize(kept);
+}
+
+// Whether the header stamps time the samples; a note when they cannot.
+bool stamps_usable(const Series& s, const std::string& what, std::vector<std::string>& notes) {
+  const auto& st = s.stamp_ns;
+  if (std::all_of(st.begin(), st.end(), [](std::int64_t v) { return v == 0; })) {
+    notes.push_back(fmt::format("{}: header stamps are all zero: timed by the receive time", what));
+    return false;
   }
-  std::vector<std::int64_t> t;
-  t.reserve(samples.size());
-  std::size_t kept = 0;  // compacted in place: no copy of an hour's samples
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const std::int64_t ti = header ? samples[i].value.stamp_ns : samples[i].receive_ns;
-    if (!t.empty() && ti <= t.back()) {
+  std::size_t back = 0, first_back = 0;
+  for (std::size_t i = 1; i < st.size(); ++i)
+    if (st[i] <= st[i - 1] && back++ == 0) first_back = i;
+  if (back == 0) return true;
+  notes.push_back(
+      fmt::format("{}: header stamps do not increase ({} times, first at message {} of {}): "
+                  "timed by the receive time",
+                  what, back, first_back + 1, st.size()));
+  return false;
+}
+
+}  // namespace
+
+std::vector<std::int64_t> choose_times(Series& samples, BagTime preferred, const std::string& what,
+                                       std::vector<std::string>& notes, std::uint64_t& dropped) {
+  if (samples.size() == 0) return {};
+  // Received order first: the recorder's clock is the one a bag is written by.
+  sort_by_receive(samples);
+  const bool header = preferred == BagTime::kHeader && stamps_usable(samples, what, notes);
+  std::vector<std::int64_t> t =
+      header ? std::move(samples.stamp_ns) : std::move(samples.receive_ns);
+  samples.stamp_ns.clear();
+  samples.receive_ns.clear();
+  std::size_t kept = 0;
+  std::vector<bool> keep;  // built only once a sample is dropped
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (kept > 0 && t[i] <= t[kept - 1]) {
+      if (keep.empty()) keep.assign(t.size(), true);
+      keep[i] = false;
       ++dropped;
       continue;
     }
-    t.push_back(ti);
-    if (kept != i) samples[kept] = samples[i];
-    ++kept;
+    t[kept++] = t[i];
   }
-  samples.resize(kept);
+  t.resize(kept);
+  if (!keep.empty()) {
+    compact(samples.a, keep);
+    compact(samples.w, keep);
+    compact(samples.temp, keep);
+  }
   if (preferred == BagTime::kReceive)
     notes.push_back(fmt::format("{}: times from the receive time", what));
   return t;
@@ -301,13 +359,14 @@ namespace {
 
 using bag::Sample;
 
-void split_by_role(bag::SampleReader& reader, std::vector<Sample>& imu, std::vector<Sample>& mag,
-                   std::vector<Sample>& temp) {
+void split_by_role(bag::SampleReader& reader, bag::Series& imu, bag::Series& mag,
+                   bag::Series& temp) {
+  const bag::Selection& sel = reader.selection();
+  imu.reserve(reader.expected_messages(sel.imu), MsgType::kImu);
+  mag.reserve(reader.expected_messages(sel.mag), MsgType::kMag);
   Sample s;
-  while (reader.next(s)) {
-    auto& into = s.role == MsgType::kImu ? imu : s.role == MsgType::kMag ? mag : temp;
-    into.push_back(s);
-  }
+  while (reader.next(s))
+    (s.role == MsgType::kImu ? imu : s.role == MsgType::kMag ? mag : temp).push(s);
 }
 
 // Temperature at each IMU time: linear between the temperature samples, held at the ends.
@@ -341,16 +400,16 @@ std::vector<double> seconds_from(const std::vector<std::int64_t>& ns, std::int64
 ImuLog read_bag(const std::string& path, const ReadOptions& options) {
   require_valid(options, "read options");
   bag::SampleReader reader(path, options);
-  std::vector<Sample> imu, mag, temp;
+  bag::Series imu, mag, temp;
   split_by_role(reader, imu, mag, temp);
   const bag::Selection& sel = reader.selection();
   ImuLog log;
   log.source = path;
   log.decisions.push_back(fmt::format("{}: {}", path, reader.describe()));
   for (const auto& d : sel.decisions) log.decisions.push_back(fmt::format("{}: {}", path, d));
-  if (!sel.imu.empty() && imu.empty())
+  if (!sel.imu.empty() && imu.size() == 0)
     throw InputError(fmt::format("{}: topic '{}' holds no messages", path, sel.imu));
-  if (sel.imu.empty() && mag.empty())
+  if (sel.imu.empty() && mag.size() == 0)
     throw InputError(fmt::format("{}: topic '{}' holds no messages", path, sel.mag));
   std::vector<std::string> notes;
   std::uint64_t dropped = 0;
@@ -362,16 +421,12 @@ ImuLog read_bag(const std::string& path, const ReadOptions& options) {
                                       origin / 1000000000, origin % 1000000000,
                                       sel.imu.empty() ? sel.mag : sel.imu));
   log.t_s = seconds_from(t_imu, origin);
-  for (const auto& s : imu) {
-    log.accel_raw.emplace_back(s.value.a[0], s.value.a[1], s.value.a[2]);
-    log.gyro_raw.emplace_back(s.value.w[0], s.value.w[1], s.value.w[2]);
-  }
+  log.accel_raw = std::move(imu.a);
+  log.gyro_raw = std::move(imu.w);
   log.mag_t_s = seconds_from(t_mag, origin);
-  for (const auto& s : mag) log.mag_raw.emplace_back(s.value.a[0], s.value.a[1], s.value.a[2]);
-  if (!temp.empty() && !log.t_s.empty()) {
-    std::vector<double> v;
-    for (const auto& s : temp) v.push_back(s.value.temp);
-    log.temp_c = join_temperature(log.t_s, seconds_from(t_temp, origin), v);
+  log.mag_raw = std::move(mag.a);
+  if (!temp.temp.empty() && !log.t_s.empty()) {
+    log.temp_c = join_temperature(log.t_s, seconds_from(t_temp, origin), temp.temp);
     notes.push_back(fmt::format("temperature: {} joined onto the IMU's times", sel.temp));
   }
   const bag::Units u = bag::detect_units(log.accel_raw, log.gyro_raw, log.mag_raw, notes);

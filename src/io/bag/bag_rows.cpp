@@ -99,19 +99,15 @@ class BagRows : public RowSource {
     if (pending_.empty())
       throw InputError(
           fmt::format("{}: topic '{}' holds no messages", path_, reader_.selection().imu));
-    std::vector<Sample> head(pending_.begin(), pending_.end());
+    bag::Series head;
+    for (const auto& h : pending_) head.push(h);
     std::vector<std::string> notes;
     std::uint64_t dropped = 0;
     const auto t =
         bag::choose_times(head, options.bag_time, reader_.selection().imu, notes, dropped);
     // The clock choose_times took on the first samples: header stamps unless it noted why not.
     header_ = options.bag_time == BagTime::kHeader && notes.empty();
-    std::vector<Eigen::Vector3d> acc, gyr;
-    for (const auto& h : head) {
-      acc.emplace_back(h.value.a[0], h.value.a[1], h.value.a[2]);
-      gyr.emplace_back(h.value.w[0], h.value.w[1], h.value.w[2]);
-    }
-    units_ = bag::detect_units(acc, gyr, {}, notes);
+    units_ = bag::detect_units(head.a, head.w, {}, notes);
     layout_.decisions.push_back(reader_.describe());
     for (const auto& d : reader_.selection().decisions) layout_.decisions.push_back(d);
     for (const auto& n : notes) layout_.decisions.push_back(n);

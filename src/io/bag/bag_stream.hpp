@@ -4,11 +4,14 @@
 // file or a rosbag2 sqlite3 database. Decoding the messages is ros_messages.hpp's job;
 // choosing topics and building an ImuLog or rows is bag.cpp's.
 
+#include <bit>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace plumb::io::bag {
@@ -47,6 +50,11 @@ class MessageStream {
   /// Every connection the file declares, from its index or summary when it has one, else by
   /// reading it through (a fresh stream; this one is not moved).
   [[nodiscard]] virtual std::vector<Connection> catalog() = 0;
+  /// The messages on `topic` by the file's summary (read by catalog()), for reserving
+  /// memory; 0 when unknown.
+  [[nodiscard]] virtual std::uint64_t expected_messages(const std::string& /*topic*/) const {
+    return 0;
+  }
   [[nodiscard]] virtual std::uint64_t bytes_read() const = 0;
   [[nodiscard]] virtual std::uint64_t total_bytes() const = 0;
   /// "ROS 1 bag (bz2 chunks)", "MCAP (zstd chunks)", ... once something was read.
@@ -103,20 +111,12 @@ class Cursor {
       pos_ = d_.size();
       return v;
     }
-    unsigned char b[sizeof(T)];
-    for (std::size_t i = 0; i < sizeof(T); ++i) b[i] = static_cast<unsigned char>(d_[pos_ + i]);
-    std::uint64_t u = 0;
-    for (std::size_t i = sizeof(T); i-- > 0;) u = (u << 8) | b[i];
-    if constexpr (sizeof(T) == 8) {
-      __builtin_memcpy(&v, &u, 8);
-    } else {
-      auto w = static_cast<std::uint32_t>(u);
-      if constexpr (sizeof(T) == 4) __builtin_memcpy(&v, &w, 4);
-      if constexpr (sizeof(T) == 2) {
-        auto h = static_cast<std::uint16_t>(u);
-        __builtin_memcpy(&v, &h, 2);
-      }
-      if constexpr (sizeof(T) == 1) v = static_cast<T>(u);
+    std::memcpy(&v, d_.data() + pos_, sizeof(T));
+    if constexpr (std::endian::native == std::endian::big && sizeof(T) > 1) {
+      unsigned char b[sizeof(T)];
+      std::memcpy(b, &v, sizeof(T));
+      for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
+      std::memcpy(&v, b, sizeof(T));
     }
     pos_ += sizeof(T);
     return v;

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <unordered_map>
@@ -23,6 +24,7 @@ enum Op : std::uint8_t {
   kChannel = 0x04,
   kMessage = 0x05,
   kChunk = 0x06,
+  kStatistics = 0x0B,
   kDataEnd = 0x0F,
 };
 
@@ -50,6 +52,11 @@ class McapStream : public MessageStream {
   }
 
   std::vector<Connection> catalog() override;
+  [[nodiscard]] std::uint64_t expected_messages(const std::string& topic) const override {
+    // A corrupt summary is no reason to allocate: a message takes some bytes of the file.
+    const auto it = expected_.find(topic);
+    return it == expected_.end() ? 0 : std::min(it->second, file_.size() / 8);
+  }
   [[nodiscard]] std::uint64_t bytes_read() const override { return pos_; }
   [[nodiscard]] std::uint64_t total_bytes() const override { return file_.size(); }
   [[nodiscard]] std::string describe() const override {
@@ -81,7 +88,27 @@ class McapStream : public MessageStream {
   std::unordered_map<std::uint16_t, std::size_t> channels_;
   std::set<std::string> compressions_;
   std::uint64_t messages_ = 0;
+  std::map<std::string, std::uint64_t> expected_;  // messages per topic, by the summary
 };
+
+// The summary's per-channel message counts (a Statistics record), by topic.
+void count_by_topic(std::string_view statistics, const std::vector<Connection>& connections,
+                    const std::unordered_map<std::uint16_t, std::size_t>& channels,
+                    std::map<std::string, std::uint64_t>& out) {
+  Cursor c(statistics);
+  c.get<std::uint64_t>();                              // message count
+  c.get<std::uint16_t>();                              // schema count
+  for (int k = 0; k < 4; ++k) c.get<std::uint32_t>();  // channel ... chunk counts
+  c.get<std::uint64_t>();                              // start and end times
+  c.get<std::uint64_t>();
+  Cursor counts(c.str32());
+  while (counts.ok() && counts.left() >= 10) {
+    const auto id = counts.get<std::uint16_t>();
+    const auto n = counts.get<std::uint64_t>();
+    if (const auto ch = channels.find(id); ch != channels.end())
+      out[connections[ch->second].topic] += n;
+  }
+}
 
 bool McapStream::next_top_level(Message& m) {
   const std::uint64_t size = file_.size();
@@ -253,13 +280,17 @@ std::vector<Connection> McapStream::catalog() {
   McapStream reader(file_.path());  // a second parser for the summary's records
   Cursor c(summary);
   Message unused;
+  std::string_view statistics;
   while (c.left() >= 9) {
     const auto op = c.get<std::uint8_t>();
     const std::string_view content = c.bytes(c.get<std::uint64_t>());
     if (!c.ok()) break;
     if (op == kSchema || op == kChannel) reader.handle(op, content, unused, summary_start);
+    if (op == kStatistics) statistics = content;
   }
   if (reader.connections().empty()) return by_reading();
+  if (!statistics.empty())
+    count_by_topic(statistics, reader.connections(), reader.channels_, expected_);
   return reader.connections();
 }
 

@@ -68,12 +68,49 @@ void put_f64(std::string& bytes, std::size_t at, double v, bool big_endian) {
     bytes[at + (big_endian ? 7 - i : i)] = static_cast<char>((u >> (8 * i)) & 0xFF);
 }
 
+// The Imu message's accelerometer and gyroscope replaced in `bytes` by their corrected values.
+void correct_imu(const McapCorrection& fix, const Decoded& d, Row& row, std::string& bytes) {
+  row.value.fill(std::numeric_limits<double>::quiet_NaN());
+  row.value[static_cast<int>(Role::kTime)] = static_cast<double>(d.stamp_ns) / 1e9;
+  for (int k = 0; k < 3; ++k) {
+    row.value[static_cast<int>(Role::kAx) + k] = d.a[k];
+    row.value[static_cast<int>(Role::kGx) + k] = d.w[k];
+  }
+  fix.imu(row);
+  for (int k = 0; k < 3; ++k) {
+    put_f64(bytes, d.a_offset + 8 * k,
+            row.value[static_cast<int>(Role::kAx) + k] * fix.accel_to_mps2, d.big_endian);
+    put_f64(bytes, d.w_offset + 8 * k,
+            row.value[static_cast<int>(Role::kGx) + k] * fix.gyro_to_rads, d.big_endian);
+  }
+}
+
+void correct_mag(const McapCorrection& fix, const Decoded& d, std::string& bytes) {
+  const Eigen::Vector3d m = fix.mag(Eigen::Vector3d(d.a[0], d.a[1], d.a[2]) * fix.mag_scale);
+  for (int k = 0; k < 3; ++k)
+    put_f64(bytes, d.a_offset + 8 * k, m[k] / fix.mag_scale, d.big_endian);
+}
+
+// The schema and channel records of connection `c`, written as channel `id`.
+void declare(McapOut& mcap, const Connection& c, std::uint16_t id) {
+  std::string schema, ch;
+  McapOut::append<std::uint16_t>(schema, id);
+  McapOut::append_str(schema, c.type);
+  McapOut::append_str(schema, c.encoding == Encoding::kRos1 ? "ros1msg" : "ros2msg");
+  McapOut::append_str(schema, c.definition);
+  mcap.record(0x03, schema);
+  McapOut::append<std::uint16_t>(ch, id);
+  McapOut::append<std::uint16_t>(ch, id);
+  McapOut::append_str(ch, c.topic);
+  McapOut::append_str(ch, c.encoding_name);
+  McapOut::append<std::uint32_t>(ch, 0);  // no metadata
+  mcap.record(0x04, ch);
+}
+
 }  // namespace
 
 McapWriteStats write_corrected_mcap(const std::string& in, const std::string& out,
-                                    const ReadOptions& options,
-                                    const std::function<void(Row&)>& correct, double accel_to_mps2,
-                                    double gyro_to_rads) {
+                                    const ReadOptions& options, const McapCorrection& fix) {
   auto stream = open_stream(in);
   const Selection sel = select_topics(stream->catalog(), options, in);
   if (sel.imu.empty()) throw InputError(fmt::format("{}: no sensor_msgs/Imu topic to correct", in));
@@ -89,52 +126,33 @@ McapWriteStats write_corrected_mcap(const std::string& in, const std::string& ou
   McapWriteStats stats;
   Message m;
   Row row;
-  std::string bytes;
+  std::string bytes, rec;
   while (stream->next(m)) {
     const Connection& c = stream->connections()[m.connection];
     auto [it, added] = channel.try_emplace(m.connection, 0);
     if (added && c.encoding != Encoding::kOther && channel.size() < 65535) {
       it->second = static_cast<std::uint16_t>(channel.size());
-      std::string schema, ch;
-      McapOut::append<std::uint16_t>(schema, it->second);
-      McapOut::append_str(schema, c.type);
-      McapOut::append_str(schema, c.encoding == Encoding::kRos1 ? "ros1msg" : "ros2msg");
-      McapOut::append_str(schema, c.definition);
-      mcap.record(0x03, schema);
-      McapOut::append<std::uint16_t>(ch, it->second);
-      McapOut::append<std::uint16_t>(ch, it->second);
-      McapOut::append_str(ch, c.topic);
-      McapOut::append_str(ch, c.encoding_name);
-      McapOut::append<std::uint32_t>(ch, 0);  // no metadata
-      mcap.record(0x04, ch);
+      declare(mcap, c, it->second);
     }
     if (it->second == 0) {
       ++stats.skipped;
       continue;
     }
     bytes.assign(m.data);
-    if (c.topic == sel.imu && msg_type(c.type) == MsgType::kImu) {
+    const MsgType type = msg_type(c.type);
+    const bool imu = c.topic == sel.imu && type == MsgType::kImu;
+    const bool mag = fix.mag && !sel.mag.empty() && c.topic == sel.mag && type == MsgType::kMag;
+    if (imu || mag) {
       Decoded d;
       std::string error;
-      if (!decode(c.encoding, MsgType::kImu, m.data, d, error))
+      if (!decode(c.encoding, type, m.data, d, error))
         throw InputError(
             fmt::format("{}: message {} on '{}': {}", in, m.index + 1, c.topic, error));
-      row.value.fill(std::numeric_limits<double>::quiet_NaN());
-      row.value[static_cast<int>(Role::kTime)] = static_cast<double>(d.stamp_ns) / 1e9;
-      for (int k = 0; k < 3; ++k) {
-        row.value[static_cast<int>(Role::kAx) + k] = d.a[k];
-        row.value[static_cast<int>(Role::kGx) + k] = d.w[k];
-      }
-      correct(row);
-      for (int k = 0; k < 3; ++k) {
-        put_f64(bytes, d.a_offset + 8 * k,
-                row.value[static_cast<int>(Role::kAx) + k] * accel_to_mps2, d.big_endian);
-        put_f64(bytes, d.w_offset + 8 * k,
-                row.value[static_cast<int>(Role::kGx) + k] * gyro_to_rads, d.big_endian);
-      }
-      ++stats.corrected;
+      if (imu) correct_imu(fix, d, row, bytes);
+      if (mag) correct_mag(fix, d, bytes);
+      ++(imu ? stats.corrected : stats.mag_corrected);
     }
-    std::string rec;
+    rec.clear();
     McapOut::append<std::uint16_t>(rec, it->second);
     McapOut::append<std::uint32_t>(rec, static_cast<std::uint32_t>(m.index));
     McapOut::append<std::uint64_t>(rec, static_cast<std::uint64_t>(m.receive_ns));

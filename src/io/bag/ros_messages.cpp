@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -20,25 +21,35 @@ class Wire {
   void align(std::size_t n) {
     if (aligned_) pos_ = (pos_ + n - 1) / n * n;
   }
-  std::uint64_t uint(std::size_t n) {
-    align(n);
-    if (pos_ + n > d_.size()) {
+  // Fixed-width reads by memcpy and one byte swap when the message's order is not the
+  // host's: the decoder runs once per message of an hour-long bag.
+  template <typename U>
+  U get() {
+    align(sizeof(U));
+    if (pos_ + sizeof(U) > d_.size()) {
       ok_ = false;
       return 0;
     }
-    std::uint64_t u = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const auto b = static_cast<unsigned char>(d_[pos_ + (big_ ? i : n - 1 - i)]);
-      u = (u << 8) | b;
+    U u;
+    std::memcpy(&u, d_.data() + pos_, sizeof(U));
+    if (big_ != (std::endian::native == std::endian::big)) {
+      if constexpr (sizeof(U) == 8) u = __builtin_bswap64(u);
+      if constexpr (sizeof(U) == 4) u = __builtin_bswap32(u);
     }
-    pos_ += n;
+    pos_ += sizeof(U);
     return u;
   }
+  std::uint32_t u32() { return get<std::uint32_t>(); }
   double f64() {
-    const std::uint64_t u = uint(8);
+    const std::uint64_t u = get<std::uint64_t>();
     double v;
     std::memcpy(&v, &u, 8);
     return v;
+  }
+  /// Passes over `n` doubles (orientation, covariances) without decoding them.
+  void skip_f64(std::size_t n) {
+    align(8);
+    skip(8 * n);
   }
   void skip(std::uint64_t n) {
     if (n > d_.size() - std::min(pos_, d_.size())) {
@@ -69,12 +80,12 @@ void vec3(Wire& w, double* v) {
 // std_msgs/Header: ROS 1 has `uint32 seq` and u32 secs; ROS 2 an int32 sec. Strings: ROS 1's
 // length counts the bytes, CDR's the bytes and a NUL.
 std::int64_t header(Wire& w, bool ros1) {
-  if (ros1) w.uint(4);
-  const std::uint64_t sec_bits = w.uint(4);
+  if (ros1) w.u32();
+  const std::uint32_t sec_bits = w.u32();
   const std::int64_t sec = ros1 ? static_cast<std::int64_t>(sec_bits)
                                 : static_cast<std::int64_t>(static_cast<std::int32_t>(sec_bits));
-  const auto nsec = static_cast<std::int64_t>(w.uint(4));
-  w.skip(w.uint(4));  // frame_id
+  const auto nsec = static_cast<std::int64_t>(w.u32());
+  w.skip(w.u32());  // frame_id
   return sec * 1000000000 + nsec;
 }
 
@@ -133,11 +144,10 @@ bool decode(Encoding e, MsgType t, std::string_view data, Decoded& out, std::str
   out.big_endian = big;
   out.stamp_ns = header(w, ros1);
   if (t == MsgType::kImu) {
-    for (int k = 0; k < 4; ++k) w.f64();  // orientation
-    for (int k = 0; k < 9; ++k) w.f64();
+    w.skip_f64(4 + 9);  // orientation and its covariance
     out.w_offset = origin + w.next_f64();
     vec3(w, out.w);
-    for (int k = 0; k < 9; ++k) w.f64();
+    w.skip_f64(9);
     out.a_offset = origin + w.next_f64();
     vec3(w, out.a);
   } else if (t == MsgType::kMag) {
