@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "io/bag/bag_sample.hpp"
 #include "io/bag/bag_stream.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/core/error.hpp"
@@ -176,6 +177,21 @@ TEST(BagCrc, MatchesTheBitwiseCrcOnEveryLengthAndAlignment) {
       ASSERT_EQ(bag::crc32(all.substr(at, n)), crc32_bitwise(all.substr(at, n)))
           << n << " bytes at " << at;
   EXPECT_EQ(bag::crc32(all.substr(3)), crc32_bitwise(all.substr(3)));
+}
+
+// read_bag reserves its columns from the MCAP summary's message counts (Statistics record);
+// a file without a summary gives none, and the columns grow as read.
+TEST(BagTopics, McapSummaryCountsTheMessagesPerTopic) {
+  PLUMB_REQUIRE_FIXTURE(path, "sim.mcap");
+  const bag::SampleReader sim(path, {});
+  EXPECT_EQ(sim.expected_messages("/imu/data"), 6000u);
+  EXPECT_EQ(sim.expected_messages("/imu/mag"), 600u);
+  EXPECT_EQ(sim.expected_messages("/cpu/temperature"), 60u);
+  EXPECT_EQ(sim.expected_messages("/no/such/topic"), 0u);
+  const bag::SampleReader bare(fixture("example_cdr_zstd_nosummary.mcap"), {});
+  EXPECT_EQ(bare.expected_messages("/imu/data_raw"), 0u);
+  const bag::SampleReader example(fixture("example_cdr_zstd.mcap"), {});
+  EXPECT_EQ(example.expected_messages("/imu/data_raw"), csv_log().size());
 }
 
 TEST(DamagedBags, TruncatedMcapReadsUpToTheCut) {
