@@ -74,24 +74,34 @@ void add_gyro_flags(CLI::App& sub, calib::GyroCalibrationOptions& g) {
              std::vector<std::pair<std::string, GyroUnits>>{{"rad/s", GyroUnits::kRadPerSecond},
                                                             {"deg/s", GyroUnits::kDegPerSecond}},
              "Units of the calibrated rate: rad/s or deg/s");
+  // An explicit --gyro-model without --gyro-bias keeps the still start's bias (the model as
+  // before the choice existed); --gyro-bias auto chooses it whatever the model.
   auto* bias = sub.add_option_function<std::string>(
       "--gyro-bias",
       [&g](const std::string& s) {
+        g.choice.vary_bias = s == "auto";
         g.fit_bias = s == "fit";
         g.bias_temperature = s == "temperature";
       },
-      "Gyro bias: 'still' (mean of the still start), 'fit' (refined with the motions) or "
+      "Gyro bias: 'still' (mean of the still start), 'fit' (refined with the motions), "
       "'temperature' (linear in temperature, from the still start and poses; needs a "
-      "temperature column)");
-  bias->check(CLI::IsMember({"still", "fit", "temperature"}));
-  bias->default_str(g.fit_bias ? "fit" : g.bias_temperature ? "temperature" : "still");
-  add_choice(sub, "--gyro-model", g.g_sensitive,
-             std::vector<std::pair<std::string, bool>>{
-                 {"matrix", false}, {"seed", false}, {"g-sensitive", true}},
-             "Gyro model: 'matrix' (M*(raw - b): scales, non-orthogonality and misalignment in "
-             "one 3x3 matrix; 'seed' is read as matrix) or 'g-sensitive' (also - G*a, G from the "
-             "still "
-             "poses' rates against gravity)");
+      "temperature column) or 'auto' (still or fit, chosen by held-out motions; the default "
+      "with --gyro-model auto, else still)");
+  bias->check(CLI::IsMember({"auto", "still", "fit", "temperature"}));
+  bias->default_str("auto");
+  auto* model = sub.add_option_function<std::string>(
+      "--gyro-model",
+      [&g, bias](const std::string& s) {
+        g.choice.vary_g_sensitivity = s == "auto";
+        g.g_sensitive = s == "g-sensitive";
+        if (s != "auto" && bias->count() == 0) g.choice.vary_bias = false;
+      },
+      "Gyro model: 'matrix' (M*(raw - b): scales, non-orthogonality and misalignment in one "
+      "3x3 matrix; 'seed' is read as matrix), 'g-sensitive' (also - G*a, G from the still "
+      "poses' rates against gravity) or 'auto' (the one that predicts each motion best from "
+      "the fit made without it; see docs/gyro_model_choice.md)");
+  model->check(CLI::IsMember({"auto", "matrix", "seed", "g-sensitive"}));
+  model->default_str("auto");
 }
 
 // Flags that the options cannot hold as they stand: a file to load, a flag that turns a
@@ -119,21 +129,39 @@ void fill_summary(RunSummary& summary, const io::ImuLog& log) {
 void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
   summary.warnings.insert(summary.warnings.end(), r.warnings.begin(), r.warnings.end());
   summary.calibration = r.calibration;
-  if (!r.accel || !r.accel->model_choice) return;
-  const auto& choice = *r.accel->model_choice;
-  for (std::size_t i = 0; i < choice.trials.size(); ++i) {
-    const auto& t = choice.trials[i];
-    RunSummary::ModelTrial row;
-    row.model = std::string(models::to_string(t.kind));
-    row.parameters = t.parameters;
-    if (t.fit) {
-      row.rmse_fit = t.fit->rmse_after;
-      row.rmse_held_out = t.cv.rmse;
-      if (i > 0) row.t_vs_linear = t.t_vs_linear;
+  if (r.accel && r.accel->model_choice) {
+    const auto& choice = *r.accel->model_choice;
+    for (std::size_t i = 0; i < choice.trials.size(); ++i) {
+      const auto& t = choice.trials[i];
+      RunSummary::ModelTrial row;
+      row.model = std::string(models::to_string(t.kind));
+      row.parameters = t.parameters;
+      if (t.fit) {
+        row.rmse_fit = t.fit->rmse_after;
+        row.rmse_held_out = t.cv.rmse;
+        if (i > 0) row.t_vs_linear = t.t_vs_linear;
+      }
+      row.failure = t.failure;
+      row.chosen = i == choice.chosen;
+      summary.accel_model_choice.push_back(row);
     }
-    row.failure = t.failure;
-    row.chosen = i == choice.chosen;
-    summary.accel_model_choice.push_back(row);
+  }
+  if (r.gyro && r.gyro->model_choice) {
+    const auto& choice = *r.gyro->model_choice;
+    for (std::size_t i = 0; i < choice.trials.size(); ++i) {
+      const auto& t = choice.trials[i];
+      RunSummary::ModelTrial row;
+      row.model = t.name();
+      row.parameters = t.parameters;
+      if (t.model) {
+        row.rmse_fit = t.rms_fit_deg;
+        row.rmse_held_out = t.rms_held_out_deg;
+        if (i > 0) row.t_vs_linear = t.t_vs_simplest;
+      }
+      row.failure = t.failure;
+      row.chosen = i == choice.chosen;
+      summary.gyro_model_choice.push_back(row);
+    }
   }
 }
 

@@ -30,6 +30,25 @@ std::string axis(const noise::AxisNoise& a, double rate_hz) {
   return o.text();
 }
 
+// A model choice's table as a JSON array, one object per candidate.
+std::string trial_rows(const std::vector<RunSummary::ModelTrial>& trials, const char* t_key) {
+  std::string rows = "[";
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const auto& t = trials[i];
+    auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("null"); };
+    Object row(4);
+    row.add("model", str(t.model))
+        .add("parameters", std::to_string(t.parameters))
+        .add("rmse_fit", opt(t.rmse_fit))
+        .add("rmse_held_out", opt(t.rmse_held_out))
+        .add(t_key, opt(t.t_vs_linear))
+        .add("failure", t.failure.empty() ? "null" : str(t.failure))
+        .add("chosen", t.chosen ? "true" : "false");
+    rows += fmt::format("{}\n    {}", i ? "," : "", row.text());
+  }
+  return rows + "\n  ]";
+}
+
 }  // namespace
 
 std::string_view status_name(ExitCode code) {
@@ -70,23 +89,10 @@ std::string summary_json(const RunSummary& s) {
     if (!cal.empty() && cal.back() == '\n') cal.pop_back();
     root.add("calibration", formats::json::indented(cal, 2));
   }
-  if (!s.accel_model_choice.empty()) {
-    std::string rows = "[";
-    for (std::size_t i = 0; i < s.accel_model_choice.size(); ++i) {
-      const auto& t = s.accel_model_choice[i];
-      auto opt = [](const std::optional<double>& v) { return v ? num(*v) : std::string("null"); };
-      Object row(4);
-      row.add("model", str(t.model))
-          .add("parameters", std::to_string(t.parameters))
-          .add("rmse_fit", opt(t.rmse_fit))
-          .add("rmse_held_out", opt(t.rmse_held_out))
-          .add("t_vs_linear", opt(t.t_vs_linear))
-          .add("failure", t.failure.empty() ? "null" : str(t.failure))
-          .add("chosen", t.chosen ? "true" : "false");
-      rows += fmt::format("{}\n    {}", i ? "," : "", row.text());
-    }
-    root.add("accel_model_choice", rows + "\n  ]");
-  }
+  if (!s.accel_model_choice.empty())
+    root.add("accel_model_choice", trial_rows(s.accel_model_choice, "t_vs_linear"));
+  if (!s.gyro_model_choice.empty())
+    root.add("gyro_model_choice", trial_rows(s.gyro_model_choice, "t_vs_simplest"));
   if (s.noise) {
     std::string axes = "[";
     for (std::size_t i = 0; i < s.noise->axes.size(); ++i)

@@ -54,6 +54,9 @@ struct RunSummary {
     bool chosen = false;
   };
   std::vector<ModelTrial> accel_model_choice;
+  /// The gyroscope's (rmse in deg, held out by motion; t_vs_linear is the gain over the
+  /// simplest candidate, written as t_vs_simplest).
+  std::vector<ModelTrial> gyro_model_choice;
 };
 
 /// The name of an exit code in the summary's `status`.

@@ -23,6 +23,7 @@ struct CalibrateOptions {
   report::SummaryOptions summary;
   std::optional<models::ImuCalibration> accel_from;
   std::string accel_from_name;
+  bool gyro_bias_given = false;  // gyro_bias passed: the bias is as given, whatever gyro_model
 };
 
 struct Result {
@@ -135,28 +136,38 @@ std::vector<Opt> gyro_mag_options() {
          o.calib.gyro.output_units =
              *parse_gyro_units(choice(v, "gyro_output_units", {"rad/s", "deg/s"}));
        }},
-      {"gyro_bias",
-       "gyro bias: 'still' (mean of the still start), 'fit' (refined with the motions) or "
-       "'temperature' (linear in temperature; needs temp)",
+      {"gyro_model",
+       "gyro model: 'matrix' (M*(raw - b)), 'g-sensitive' (also - G*a, G from the still poses) "
+       "or 'auto' (the one that predicts each motion best from the fit made without it)",
        [](const CalibrateOptions& o) {
          const auto& g = o.calib.gyro;
-         return py::object(py::str(g.fit_bias           ? "fit"
-                                   : g.bias_temperature ? "temperature"
-                                                        : "still"));
+         return py::object(py::str(g.choose_model && g.choice.vary_g_sensitivity ? "auto"
+                                   : g.g_sensitive                               ? "g-sensitive"
+                                                                                 : "matrix"));
        },
        [](CalibrateOptions& o, const py::handle& v) {
-         const std::string s = choice(v, "gyro_bias", {"still", "fit", "temperature"});
+         const std::string s = choice(v, "gyro_model", {"auto", "matrix", "seed", "g-sensitive"});
+         o.calib.gyro.choose_model = true;
+         o.calib.gyro.choice.vary_g_sensitivity = s == "auto";
+         o.calib.gyro.g_sensitive = s == "g-sensitive";
+       }},
+      {"gyro_bias",
+       "gyro bias: 'still' (mean of the still start), 'fit' (refined with the motions), "
+       "'temperature' (linear in temperature; needs temp) or 'auto' (still or fit, chosen by "
+       "held-out motions; the default with gyro_model='auto', else still)",
+       [](const CalibrateOptions& o) {
+         const auto& g = o.calib.gyro;
+         return py::object(py::str(g.choose_model && g.choice.vary_bias ? "auto"
+                                   : g.fit_bias                         ? "fit"
+                                   : g.bias_temperature                 ? "temperature"
+                                                                        : "still"));
+       },
+       [](CalibrateOptions& o, const py::handle& v) {
+         const std::string s = choice(v, "gyro_bias", {"auto", "still", "fit", "temperature"});
+         o.gyro_bias_given = true;
+         o.calib.gyro.choice.vary_bias = s == "auto";
          o.calib.gyro.fit_bias = s == "fit";
          o.calib.gyro.bias_temperature = s == "temperature";
-       }},
-      {"gyro_model",
-       "gyro model: 'matrix' (M*(raw - b)) or 'g-sensitive' (also - G*a, G from the still poses)",
-       [](const CalibrateOptions& o) {
-         return py::object(py::str(o.calib.gyro.g_sensitive ? "g-sensitive" : "matrix"));
-       },
-       [](CalibrateOptions& o, const py::handle& v) {
-         o.calib.gyro.g_sensitive =
-             choice(v, "gyro_model", {"matrix", "seed", "g-sensitive"}) == "g-sensitive";
        }},
       {"field_norm", "magnetometer: |calibrated field|, e.g. the local field strength in uT",
        [](const CalibrateOptions& o) { return py::object(py::float_(o.calib.mag.field_norm)); },
@@ -220,6 +231,9 @@ const std::vector<Opt>& calibrate_options() {
 
 Result calibrate(const py::object& log_or_path, const py::kwargs& kwargs) {
   CalibrateOptions o = apply_kwargs(calibrate_options(), kwargs, "calibrate");
+  // An explicit gyro model without gyro_bias keeps the still start's bias, as the CLI does.
+  if (!o.gyro_bias_given && !o.calib.gyro.choice.vary_g_sensitivity)
+    o.calib.gyro.choice.vary_bias = false;
   if (o.accel_from) {
     o.calib.accel_model_given = o.accel_from->accelerometer->model;
     o.summary.accel_given_by = o.accel_from_name;

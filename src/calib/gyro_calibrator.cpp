@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "calib/ceres_support.hpp"
+#include "calib/gyro_choice_detail.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
@@ -260,6 +261,7 @@ std::vector<bool> saturated_samples(const std::vector<Eigen::Vector3d>& w) {
 }  // namespace
 
 bool GyroCalibrationOptions::IsValid(std::string* error) const {
+  if (choose_model && !choice.IsValid(error)) return false;
   if (output_units == GyroUnits::kCounts) {
     if (error) *error = "gyro output units must be rad/s or deg/s";
     return false;
@@ -494,16 +496,15 @@ std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,
   return out;
 }
 
-namespace {
-GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
-                                  const GyroCalibrationOptions& options);
-}  // namespace
-
 GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& accel,
                                const GyroCalibrationOptions& options) {
+  require_valid(options, "gyroscope options");
   // Every refusal names the log (the accelerometer's do already).
   try {
-    return calibrate_gyro_on(log, accel, options);
+    if (options.choose_model && (options.choice.vary_g_sensitivity ||
+                                 (options.choice.vary_bias && !options.bias_temperature)))
+      return detail::choose_gyro_model(log, accel, options);
+    return detail::calibrate_gyro_one(log, accel, options, nullptr);
   } catch (const DataError& e) {
     throw about(log.source, e);
   }
@@ -971,6 +972,57 @@ void report_pose_rates(const PoseRateFit& pr, const GyroCalibrationOptions& opti
         to_string(options.output_units)));
 }
 
+// Each used motion's error predicted by the fit without it, indexed like `motions` (NaN for
+// the others). The fit without motion j is one Gauss–Newton step from the full fit θ:
+// Δ_j = (JᵀJ − J_jᵀJ_j)⁻¹·J_jᵀ·r_j (the full fit's gradient is zero, so leaving j out leaves
+// −J_jᵀ·r_j), and motion j is then integrated under θ + Δ_j; or, with exact_refits, a
+// Levenberg–Marquardt refit from θ (docs/gyro_model_choice.md).
+std::vector<double> held_out_errors(const std::vector<Motion>& motions, const MotionFit& fit,
+                                    const ModelOf& model_of) {
+  const bool fb = fit.options.fit_bias;
+  std::vector<double> out(motions.size(), std::numeric_limits<double>::quiet_NaN());
+  if (fit.options.choice.exact_refits) {
+    std::vector<Motion> loo = motions;
+    for (std::size_t j = 0; j < loo.size(); ++j) {
+      if (!loo[j].info.used) continue;
+      loo[j].info.used = false;
+      MotionFit refit(loo, fit.options, fit.bias_sigma, fit.unit, fit.M, fit.b);
+      GyroCalibration scratch;
+      refit.solve(scratch);
+      loo[j].info.used = true;
+      out[j] = predict_error_deg(motions[j], model_of(refit.M, refit.b));
+    }
+    return out;
+  }
+  using Jac = Eigen::Matrix<double, 3, 12>;
+  std::vector<Jac> Js(motions.size(), Jac::Zero());
+  std::vector<Eigen::Vector3d> rs(motions.size(), Eigen::Vector3d::Zero());
+  const int np = fb ? 12 : 9;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(np, np);
+  for (std::size_t j = 0; j < motions.size(); ++j) {
+    const auto& m = motions[j];
+    if (!m.info.used) continue;
+    const ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3> cost(
+        new MotionCost{&m.data, m.g_from, m.g_to});
+    const double* params[2] = {fit.M.data(), fit.b.data()};
+    Eigen::Matrix<double, 3, 9, Eigen::RowMajor> JM;
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Jb;
+    double* jac[2] = {JM.data(), Jb.data()};
+    cost.Evaluate(params, rs[j].data(), jac);
+    Js[j] << JM, Jb;
+    A += Js[j].leftCols(np).transpose() * Js[j].leftCols(np);
+  }
+  for (std::size_t j = 0; j < motions.size(); ++j) {
+    if (!motions[j].info.used) continue;
+    const Eigen::MatrixXd J = Js[j].leftCols(np);
+    const Eigen::VectorXd step = (A - J.transpose() * J).ldlt().solve(J.transpose() * rs[j]);
+    const Matrix9 M = fit.M + step.head<9>();
+    const Eigen::Vector3d b = fb ? Eigen::Vector3d(fit.b + step.tail<3>()) : fit.b;
+    out[j] = predict_error_deg(motions[j], model_of(M, b));
+  }
+  return out;
+}
+
 // Every motion's gravity-prediction error before and after and its rotation into out.motions,
 // and the RMS errors over the used motions.
 void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& poses,
@@ -996,9 +1048,11 @@ void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& 
   out.rms_after_deg = rms(after_err);
 }
 
-GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration& accel,
-                                  const GyroCalibrationOptions& options) {
-  require_valid(options, "gyroscope options");
+}  // namespace
+
+GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
+                                           const GyroCalibrationOptions& options,
+                                           std::vector<double>* held_out_deg) {
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
   GyroCalibration out;
   const GyroUnits in_units = gyro_input_units(log, options, out.notes);
@@ -1042,6 +1096,7 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
   set_fitted_model(fit, model_of, line, pr, correction.has_value(), options, out);
   report_pose_rates(pr, options, out);
   score_motions(log, accel.poses, to_frame, correction.has_value(), before, motions, out);
+  if (held_out_deg) *held_out_deg = held_out_errors(motions, fit, model_of);
   if (!out.converged)
     out.warnings.push_back("the gyroscope fit did not converge: " + fit.summary.message);
   if (out.motions_used < 12)
@@ -1052,7 +1107,5 @@ GyroCalibration calibrate_gyro_on(const io::ImuLog& log, const AccelCalibration&
   if (line) out.bias_vs_temperature = *line;
   return out;
 }
-
-}  // namespace
 
 }  // namespace plumb::calib

@@ -152,6 +152,9 @@ void print_gyro(Out& out, const SummaryOptions& args, const calib::GyroCalibrati
                                : "mean of the still start",
                  fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
   fmt::format_to(out, "motions:     {} used of {}\n", g.motions_used, g.motions.size());
+  if (g.model_choice) fmt::format_to(out, "{}", g.model_choice->Table());
+  fmt::format_to(out, "model:       {}{}\n", gs ? "g-sensitive" : "matrix",
+                 g.model_choice ? " (chosen by leave-one-motion-out cross-validation)" : "");
   fmt::format_to(out,
                  "gravity-prediction error (RMS over {} motions): {:.4f} deg ({}) -> {:.4f} deg\n",
                  g.motions_used, g.rms_before_deg, g.before_model, g.rms_after_deg);

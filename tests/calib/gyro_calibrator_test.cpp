@@ -22,12 +22,19 @@ sim::ProtocolOptions protocol(double rate, int poses) {
 
 Eigen::Matrix3d truth_matrix() { return protocol(100, 24).gyro.matrix; }
 
+// The model the options name, not chosen: what these tests check.
+GyroCalibrationOptions fixed_model() {
+  GyroCalibrationOptions o;
+  o.choose_model = false;
+  return o;
+}
+
 struct Fitted {
   AccelCalibration accel;
   GyroCalibration gyro;
 };
 
-Fitted fit(const io::ImuLog& log, GyroCalibrationOptions go = {}) {
+Fitted fit(const io::ImuLog& log, GyroCalibrationOptions go = fixed_model()) {
   Fitted f;
   f.accel = calibrate_accel(log, {});
   f.gyro = calibrate_gyro(log, f.accel, go);
@@ -86,7 +93,7 @@ TEST(GyroCalibration, RawCountsConvergeWithoutANominalScale) {
   o.gyro_noise_density = 0.005;
   o.quantize = true;
   const auto rec = sim::simulate_protocol(o);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.output_units = GyroUnits::kDegPerSecond;
   const auto f = fit(rec.log, go);
   const Eigen::Matrix3d rel = f.gyro.model.matrix * 131.0 - truth_matrix();
@@ -106,7 +113,7 @@ TEST(GyroCalibration, ScaleOnlyStartFindsSignsAndScaleInClosedForm) {
   o.gyro.bias << 310.2, -55.0, 12.5;
   o.gyro_noise_density = 0.005;
   const auto rec = sim::simulate_protocol(o);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.output_units = GyroUnits::kDegPerSecond;
   const auto f = fit(rec.log, go);
   const Eigen::Matrix3d start = f.gyro.initial.matrix * 131.0;
@@ -126,7 +133,7 @@ TEST(GyroCalibration, DegreesPerSecondInAndOut) {
   o.gyro.output_units = GyroUnits::kDegPerSecond;
   o.gyro.bias << 1.2, -0.4, 0.6;
   const auto rec = sim::simulate_protocol(o);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.input_units = GyroUnits::kDegPerSecond;
   go.output_units = GyroUnits::kDegPerSecond;
   const auto f = fit(rec.log, go);
@@ -151,7 +158,7 @@ TEST(GyroCalibration, FittedBiasRecoversTheBias) {
   auto o = protocol(100, 24);
   o.gyro_noise_density = 0.005 / kDegPerRad;
   const auto rec = sim::simulate_protocol(o);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.fit_bias = true;
   const auto f = fit(rec.log, go);
   EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 2e-4);
@@ -195,7 +202,7 @@ TEST(GyroCalibration, RotationsAboutOneAxisAreWarnedAbout) {
   accel.poses = detect::summarize_poses(log, det.intervals(accel.still_start, 6), 2.0);
   accel.fit.model = models::AccelModel{};
   ASSERT_GE(accel.poses.size(), 10u);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.input_units = GyroUnits::kRadPerSecond;
   const auto g = calibrate_gyro(log, accel, go);
   bool warned_x = false, warned_y = false;
@@ -225,7 +232,7 @@ sim::ProtocolOptions g_sensitive_protocol() {
 TEST(GyroCalibration, GSensitiveModelRecoversGFromTheStillPoses) {
   const auto o = g_sensitive_protocol();
   const auto rec = sim::simulate_protocol(o);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.g_sensitive = true;
   const auto f = fit(rec.log, go);
   // Each pose mean carries 0.005 deg/s/sqrt(Hz) over >= 3 s: 5e-5 rad/s; 30 poses with gravity
@@ -240,7 +247,7 @@ TEST(GyroCalibration, GSensitiveModelRecoversGFromTheStillPoses) {
   EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-3);
   EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 1e-4);
   // The plain model on the same data: a warning naming the cure, and a worse prediction.
-  const auto plain = calibrate_gyro(rec.log, f.accel, {});
+  const auto plain = calibrate_gyro(rec.log, f.accel, fixed_model());
   bool warned = false;
   for (const auto& w : plain.warnings) warned |= w.find("g-sensitive") != std::string::npos;
   EXPECT_TRUE(warned);
@@ -257,13 +264,13 @@ TEST(GyroCalibration, NoGSensitivityIsNotInvented) {
   auto o = g_sensitive_protocol();
   o.gyro.g_sensitivity.setZero();
   const auto rec = sim::simulate_protocol(o);
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.g_sensitive = true;
   const auto f = fit(rec.log, go);
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c)
       EXPECT_LT(std::abs(f.gyro.model.g_sensitivity(r, c)), 4 * f.gyro.g_sensitivity_sigma(r, c));
-  const auto plain = calibrate_gyro(rec.log, f.accel, {});
+  const auto plain = calibrate_gyro(rec.log, f.accel, fixed_model());
   for (const auto& w : plain.warnings) EXPECT_EQ(w.find("g-sensitive"), std::string::npos) << w;
   ASSERT_TRUE(plain.pose_rates.has_value());
   EXPECT_LT(plain.pose_rates->f_statistic, 10.0);
@@ -278,7 +285,7 @@ TEST(GyroCalibration, GSensitiveModelNeedsGravityAlongEveryAxis) {
     a.z() = 0;
     p.accel_mean_raw = accel.fit.model.invert(a.normalized(), kNoTemperature);
   }
-  GyroCalibrationOptions go;
+  GyroCalibrationOptions go = fixed_model();
   go.g_sensitive = true;
   EXPECT_THROW((void)calibrate_gyro(rec.log, accel, go), DataError);
 }
@@ -311,7 +318,7 @@ TEST(GyroCalibration, TooFewMotionsIsAnError) {
   const auto rec = sim::simulate_protocol(o);
   auto accel = calibrate_accel(rec.log, {});
   accel.poses.resize(4);
-  EXPECT_THROW((void)calibrate_gyro(rec.log, accel, {}), DataError);
+  EXPECT_THROW((void)calibrate_gyro(rec.log, accel, fixed_model()), DataError);
 }
 
 }  // namespace
@@ -344,9 +351,9 @@ TEST(GyroBiasTemperature, TheDriftIsRecoveredAndTheMotionsPredictBetter) {
   const auto rec = sim::simulate_protocol(o);
   AccelCalibrationOptions ao;
   const auto acc = calibrate_accel(rec.log, ao);
-  GyroCalibrationOptions plain;
+  GyroCalibrationOptions plain = fixed_model();
   const auto still = calibrate_gyro(rec.log, acc, plain);
-  GyroCalibrationOptions with_temp;
+  GyroCalibrationOptions with_temp = fixed_model();
   with_temp.bias_temperature = true;
   const auto temp = calibrate_gyro(rec.log, acc, with_temp);
   ASSERT_TRUE(temp.model.temperature_compensated());
@@ -386,7 +393,7 @@ TEST(GyroBiasTemperature, NeedsATemperatureThatChanges) {
   o.temp_start_c = o.temp_end_c = 25.0;
   const auto rec = sim::simulate_protocol(o);
   const auto acc = calibrate_accel(rec.log, AccelCalibrationOptions{});
-  GyroCalibrationOptions g;
+  GyroCalibrationOptions g = fixed_model();
   g.bias_temperature = true;
   try {
     (void)calibrate_gyro(rec.log, acc, g);
@@ -414,7 +421,7 @@ TEST(GyroUncertainty, TwoSigmaCoverageOverFiftySimulations) {
     o.gyro_noise_density = 2e-3;  // rad/s/sqrt(Hz)
     const auto rec = sim::simulate_protocol(o);
     const auto acc = calibrate_accel(rec.log, AccelCalibrationOptions{});
-    const auto g = calibrate_gyro(rec.log, acc, GyroCalibrationOptions{});
+    const auto g = calibrate_gyro(rec.log, acc, fixed_model());
     const models::GyroModel::Params err = g.model.params() - o.gyro.params();
     for (int k = 0; k < 12; ++k) {
       const double z = err[k] / g.sigma[k];
@@ -461,7 +468,7 @@ TEST(GyroCalibration, GravityFollowsATemperatureAccelerometerModel) {
   ao.fit.model = models::AccelModelKind::kTemperature;
   const auto acc = calibrate_accel(rec.log, ao);
   ASSERT_EQ(acc.fit.model.kind, models::AccelModelKind::kTemperature);
-  const auto g = calibrate_gyro(rec.log, acc, GyroCalibrationOptions{});
+  const auto g = calibrate_gyro(rec.log, acc, fixed_model());
   EXPECT_LT(g.rms_after_deg, 0.05);
   // The same through the public function with the temperature-aware frame.
   const auto& am = acc.fit.model;
@@ -497,7 +504,7 @@ TEST(GyroUncertainty, TwoSigmaCoverageOfG) {
     auto o = coverage_protocol(seed);
     o.gyro.g_sensitivity = truth_g_sensitivity();
     const auto rec = sim::simulate_protocol(o);
-    GyroCalibrationOptions go;
+    GyroCalibrationOptions go = fixed_model();
     go.g_sensitive = true;
     const auto f = fit(rec.log, go);
     const Eigen::Matrix3d err = f.gyro.model.g_sensitivity - truth_g_sensitivity();
@@ -521,7 +528,7 @@ TEST(GyroUncertainty, TwoSigmaCoverageOfTheTemperatureSlope) {
     o.temp_end_c = 34.0;
     o.temp_tau_s = 60.0;
     const auto rec = sim::simulate_protocol(o);
-    GyroCalibrationOptions go;
+    GyroCalibrationOptions go = fixed_model();
     go.bias_temperature = true;
     const auto f = fit(rec.log, go);
     const Eigen::Vector3d err = f.gyro.model.bias_temp - o.gyro.bias_temp;

@@ -109,7 +109,9 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   o.output_units = AccelUnits::kMetersPerSecond2;
   o.gravity = 9.81744;
   const auto accel = calib::calibrate_accel(log, o);
-  const auto gyro = calib::calibrate_gyro(log, accel, {});
+  calib::GyroCalibrationOptions plain;  // the matrix model, bias from the still start (imu_tk)
+  plain.choose_model = false;
+  const auto gyro = calib::calibrate_gyro(log, accel, plain);
   ASSERT_EQ(gyro.motions.size(), 37u);
   // Both evaluated the same way: each tool's own accelerometer gives the gravity directions
   // (imu_tk's frame differs from ours), each tool's gyroscope carries them across the same 37
@@ -122,22 +124,22 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   std::printf("XSens gyro: 37 motions: imu_tk RMS %.4f deg, plumb %.4f deg (before %.4f, %s)\n",
               imu_tk_rms, gyro.rms_after_deg, gyro.rms_before_deg, gyro.before_model.c_str());
   EXPECT_EQ(gyro.motions_used, 37u);
-  // plumb's default (bias = still-start mean, as imu_tk) lands within 1 % of imu_tk: 0.530 vs
-  // 0.528 deg; the difference comes from the accelerometer frames the gravity directions are
-  // taken in. With the bias refined (--gyro-bias fit) plumb is well below it (next check).
+  // plumb's plain model (bias = still-start mean, as imu_tk) lands within 1 % of imu_tk: 0.530
+  // vs 0.528 deg; the difference comes from the accelerometer frames the gravity directions
+  // are taken in. With the bias refined (--gyro-bias fit) plumb is well below it (next check).
   EXPECT_LE(gyro.rms_after_deg, 1.01 * imu_tk_rms);
-  calib::GyroCalibrationOptions fit_bias;
+  calib::GyroCalibrationOptions fit_bias = plain;
   fit_bias.fit_bias = true;
   const auto gyro_fb = calib::calibrate_gyro(log, accel, fit_bias);
   std::printf("XSens gyro, bias refined: plumb %.4f deg\n", gyro_fb.rms_after_deg);
   EXPECT_LT(gyro_fb.rms_after_deg, imu_tk_rms);
   // Why both sit near 0.53 deg: this gyro is g-sensitive. Its still-pose means move with
-  // gravity by 1.2e-3 rad/s RMS (0.07 deg/s), the default run says so, and G fitted on the still
+  // gravity by 1.2e-3 rad/s RMS (0.07 deg/s), the plain run says so, and G fitted on the still
   // poses alone (it never sees the motions) cuts the motions' residual to a quarter.
   bool warned = false;
   for (const auto& w : gyro.warnings) warned |= w.find("g-sensitive") != std::string::npos;
   EXPECT_TRUE(warned);
-  calib::GyroCalibrationOptions gs;
+  calib::GyroCalibrationOptions gs = plain;
   gs.g_sensitive = true;
   const auto gyro_gs = calib::calibrate_gyro(log, accel, gs);
   std::printf("XSens gyro, g-sensitive: plumb %.4f deg; G max %.3g rad/s per m/s^2\n",
@@ -151,6 +153,16 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   const auto d = gyro.model.decompose();
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(1.0 / d.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
+  // The default chooses by held-out motions: a g-sensitive model, at least 20 % below imu_tk
+  // (the bar: the user who does not know the flag gets the better answer).
+  const auto chosen = calib::calibrate_gyro(log, accel, {});
+  ASSERT_TRUE(chosen.model_choice);
+  std::printf("%s", chosen.model_choice->Table().c_str());
+  EXPECT_TRUE(chosen.model.g_sensitive());
+  EXPECT_LE(chosen.rms_after_deg, 0.8 * imu_tk_rms);
+  // Held out, too: the chosen model predicts motions it was not fitted to at least 20 % better.
+  const auto& best = chosen.model_choice->trials[chosen.model_choice->chosen];
+  EXPECT_LE(best.rms_held_out_deg, 0.8 * imu_tk_rms);
 }
 
 TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
@@ -176,8 +188,10 @@ TEST(RealRecordings, XsensImuTkCalibFilesLoadAndCompare) {
   ours.accelerometer = models::AccelBlock{
       accel.fit.model, std::nullopt,
       models::AccelFitInfo{38, 0, 0, "", 9.81744, 0, AccelUnits::kMetersPerSecond2}};
+  calib::GyroCalibrationOptions plain;  // imu_tk's model, to compare like with like
+  plain.choose_model = false;
   ours.gyroscope =
-      models::GyroBlock{calib::calibrate_gyro(log, accel, {}).model, std::nullopt, std::nullopt};
+      models::GyroBlock{calib::calibrate_gyro(log, accel, plain).model, std::nullopt, std::nullopt};
   const auto c = eval::compare_calibrations(ours, theirs, log);
   std::printf(
       "compare on XSens: %zu poses: accel RMSE plumb %.6f imu_tk %.6f m/s^2; gyro %.4f vs %.4f "

@@ -296,6 +296,7 @@ Eigen::Matrix<double, 12, 1> gyro_scatter_over_plan(int runs, bool fit_bias) {
     EXPECT_EQ(acc.poses.size(), 24u) << "run " << run;
     calib::GyroCalibrationOptions go;
     go.input_units = GyroUnits::kRadPerSecond;
+    go.choose_model = false;  // the bias as the plan takes it
     go.fit_bias = fit_bias;
     const auto gyr = calib::calibrate_gyro(rec.log, acc, go);
     EXPECT_EQ(gyr.motions_used, 23u) << "run " << run;

@@ -29,6 +29,24 @@
 
 namespace plumb::calib {
 
+/// Choosing the gyroscope model by held-out motions (`--gyro-model auto`,
+/// docs/gyro_model_choice.md): every candidate is fitted, each used motion predicted by the
+/// fit made without it, and a richer model replaces the simplest only when its held-out
+/// errors are lower by more than `min_t` standard errors of the paired differences of squared
+/// errors and by `min_gain` of the RMS (the accelerometer's rule, accel_model_choice.hpp).
+struct GyroModelChoiceOptions {
+  bool vary_g_sensitivity = true;  ///< try plain and g-sensitive (else `g_sensitive` as given)
+  /// Try the still start's bias and a fitted one (else `fit_bias` as given); never with
+  /// `bias_temperature`.
+  bool vary_bias = true;
+  double min_t = 2.0;      ///< standard errors the held-out gain must exceed
+  double min_gain = 0.05;  ///< fraction the held-out RMS must fall by
+  /// Leave each motion out by an exact refit instead of the one Gauss–Newton step from the
+  /// full fit (for checking the step; some ten times slower).
+  bool exact_refits = false;
+  bool IsValid(std::string* error) const;
+};
+
 struct GyroCalibrationOptions {
   /// Units of the raw rates; unset: the log's, else counts unless the still start looks
   /// physical (|bias| below 0.5 rad/s is read as rad/s only when given).
@@ -48,6 +66,10 @@ struct GyroCalibrationOptions {
   /// A motion whose residual exceeds this many times the median (and 2 deg) is left out.
   double outlier_factor = 5.0;
   int max_iterations = 100;
+  /// Choose g_sensitive and fit_bias (whichever `choice` leaves free) by held-out motions;
+  /// false: the model the fields above say.
+  bool choose_model = true;
+  GyroModelChoiceOptions choice;
   bool IsValid(std::string* error) const;
 };
 
@@ -70,6 +92,29 @@ struct BiasTemperatureLine {
   Eigen::Vector3d bias_sigma = Eigen::Vector3d::Zero();   ///< 1-sigma of bias_at_ref
   double ref_temp_c = 0.0, span_c = 0.0;
   std::size_t points = 0;
+};
+
+/// One candidate of the gyroscope model choice.
+struct GyroModelTrial {
+  bool g_sensitive = false, fit_bias = false;
+  int parameters = 12;                     ///< M, b (and G)
+  std::optional<models::GyroModel> model;  ///< unset when it could not be fitted
+  double rms_fit_deg = 0.0;                ///< gravity-prediction RMS over the motions its fit used
+  /// Each motion's error predicted by the fit without it, indexed like the motions; NaN for a
+  /// motion the fit did not use (left out before the fit or as an outlier).
+  std::vector<double> held_out_deg;
+  double rms_held_out_deg = 0.0;  ///< over the motions every candidate used
+  double t_vs_simplest = 0.0;     ///< paired t of the gain over the first trial (0 for it)
+  std::string failure;            ///< why it was not fitted, if it was not
+  [[nodiscard]] std::string name() const;
+};
+
+struct GyroModelChoice {
+  std::vector<GyroModelTrial> trials;  ///< the simplest first
+  std::size_t chosen = 0;
+  std::size_t compared_motions = 0;         ///< motions used by every candidate's fit
+  std::string reason;                       ///< one sentence: why this model
+  [[nodiscard]] std::string Table() const;  ///< one line per model, for the terminal
 };
 
 struct GyroCalibration {
@@ -100,12 +145,15 @@ struct GyroCalibration {
   std::optional<PoseRates> pose_rates;
   /// 1-sigma of model.g_sensitivity (g-sensitive model only) [output units per m/s²].
   Eigen::Matrix3d g_sensitivity_sigma = Eigen::Matrix3d::Zero();
+  /// With options.choose_model: the candidates and the choice (model above is the chosen).
+  std::optional<GyroModelChoice> model_choice;
   std::vector<std::string> warnings;
   std::vector<std::string> notes;
 };
 
 /// Calibrates the gyroscope of `log` against the accelerometer calibration `accel` (its
-/// poses and model). Throws DataError when the motions cannot support the fit.
+/// poses and model), or with options.choose_model each candidate and keeps the one the
+/// held-out motions choose. Throws DataError when the motions cannot support the fit.
 GyroCalibration calibrate_gyro(const io::ImuLog& log, const AccelCalibration& accel,
                                const GyroCalibrationOptions& options);
 

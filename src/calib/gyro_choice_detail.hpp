@@ -1,0 +1,23 @@
+#pragma once
+// Internals shared by the gyroscope calibration (gyro_calibrator.cpp) and its model choice
+// (gyro_model_choice.cpp).
+
+#include <vector>
+
+#include "plumb/calib/gyro_calibrator.hpp"
+
+namespace plumb::calib::detail {
+
+/// The calibration with the model `options` names (choose_model ignored). With
+/// `held_out_deg`, also each motion's error predicted by the fit without it (NaN for the
+/// motions the fit did not use).
+GyroCalibration calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
+                                   const GyroCalibrationOptions& options,
+                                   std::vector<double>* held_out_deg);
+
+/// Fits every candidate `options.choice` leaves free and returns the chosen one's
+/// calibration, with the table in model_choice.
+GyroCalibration choose_gyro_model(const io::ImuLog& log, const AccelCalibration& accel,
+                                  const GyroCalibrationOptions& options);
+
+}  // namespace plumb::calib::detail

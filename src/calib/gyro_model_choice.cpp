@@ -1,0 +1,163 @@
+// The gyroscope model choice by held-out motions (docs/gyro_model_choice.md): every candidate
+// fitted, each motion predicted by the fit without it, the accelerometer's paired-t rule.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
+#include "calib/gyro_choice_detail.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
+
+namespace plumb::calib {
+namespace {
+
+// The candidates (g-sensitive, fitted bias) `o` leaves free, the simplest first.
+std::vector<std::pair<bool, bool>> candidates(const GyroCalibrationOptions& o) {
+  const bool vary_bias = o.choice.vary_bias && !o.bias_temperature;
+  const std::vector<bool> gs = o.choice.vary_g_sensitivity ? std::vector<bool>{false, true}
+                                                           : std::vector<bool>{o.g_sensitive};
+  const std::vector<bool> fb =
+      vary_bias ? std::vector<bool>{false, true} : std::vector<bool>{o.fit_bias};
+  std::vector<std::pair<bool, bool>> out;
+  for (const bool g : gs)
+    for (const bool b : fb) out.emplace_back(g, b);
+  return out;
+}
+
+// The motions every fitted candidate's fit used (its held-out error finite).
+std::vector<std::size_t> common_motions(const std::vector<GyroModelTrial>& trials) {
+  std::vector<std::size_t> common;
+  const std::size_t n = trials.front().held_out_deg.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    bool all = true;
+    for (const auto& t : trials)
+      if (t.model) all &= std::isfinite(t.held_out_deg[j]);
+    if (all) common.push_back(j);
+  }
+  return common;
+}
+
+// The paired t statistic of the gain of `t` over `base` on the motions `idx`: the mean of
+// e_base² − e_t² over its standard error.
+double paired_t(const GyroModelTrial& base, const GyroModelTrial& t,
+                const std::vector<std::size_t>& idx) {
+  const auto m = static_cast<double>(idx.size());
+  double mean = 0, sq = 0;
+  for (const std::size_t j : idx) {
+    const double eb = base.held_out_deg[j], et = t.held_out_deg[j];
+    const double d = eb * eb - et * et;
+    mean += d;
+    sq += d * d;
+  }
+  mean /= m;
+  const double var = std::max(0.0, sq / m - mean * mean) * m / (m - 1);
+  const double se = std::sqrt(var / m);
+  return se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
+
+// Scores the fitted trials on the common motions and sets chosen and reason.
+void decide(GyroModelChoice& c, const GyroModelChoiceOptions& o) {
+  const auto idx = common_motions(c.trials);
+  c.compared_motions = idx.size();
+  for (auto& t : c.trials) {
+    if (!t.model) continue;
+    std::vector<double> e;
+    for (const std::size_t j : idx) e.push_back(t.held_out_deg[j]);
+    t.rms_held_out_deg = rms(e);
+  }
+  const auto& base = c.trials.front();
+  std::optional<std::size_t> best;
+  for (std::size_t i = 1; i < c.trials.size(); ++i) {
+    auto& t = c.trials[i];
+    if (!t.model || idx.size() < 3) continue;
+    t.t_vs_simplest = paired_t(base, t, idx);
+    const bool passes = t.t_vs_simplest > o.min_t &&
+                        t.rms_held_out_deg < (1.0 - o.min_gain) * base.rms_held_out_deg;
+    if (passes && (!best || t.rms_held_out_deg < c.trials[*best].rms_held_out_deg)) best = i;
+  }
+  c.chosen = best.value_or(0);
+  const auto& t = c.trials[c.chosen];
+  c.reason =
+      best ? fmt::format(
+                 "{} predicts the held-out motions better than {}: RMS {:.4f} vs {:.4f} "
+                 "deg, a gain of {:.1f} standard errors",
+                 t.name(), base.name(), t.rms_held_out_deg, base.rms_held_out_deg, t.t_vs_simplest)
+           : fmt::format(
+                 "{}: no richer model predicts the held-out motions better by {:g} "
+                 "standard errors and {:g} %",
+                 base.name(), o.min_t, 100.0 * o.min_gain);
+}
+
+}  // namespace
+
+bool GyroModelChoiceOptions::IsValid(std::string* error) const {
+  auto bad = [&](const char* what) {
+    if (error) *error = what;
+    return false;
+  };
+  if (!(min_t >= 0)) return bad("the gyro model choice's min_t must not be negative");
+  if (!(min_gain >= 0 && min_gain < 1))
+    return bad("the gyro model choice's min_gain must be in [0, 1)");
+  return true;
+}
+
+std::string GyroModelTrial::name() const {
+  return fmt::format("{}{}", g_sensitive ? "g-sensitive" : "matrix",
+                     fit_bias ? " + fitted bias" : "");
+}
+
+GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCalibration& accel,
+                                          const GyroCalibrationOptions& options) {
+  GyroModelChoice choice;
+  std::vector<GyroCalibration> fits;
+  for (const auto& [gs, fb] : candidates(options)) {
+    GyroCalibrationOptions o = options;
+    o.choose_model = false;
+    o.g_sensitive = gs;
+    o.fit_bias = fb;
+    GyroModelTrial t;
+    t.g_sensitive = gs;
+    t.fit_bias = fb;
+    t.parameters = 12 + (gs ? 9 : 0) + (o.bias_temperature ? 3 : 0);
+    try {
+      fits.push_back(calibrate_gyro_one(log, accel, o, &t.held_out_deg));
+      t.model = fits.back().model;
+      t.rms_fit_deg = fits.back().rms_after_deg;
+    } catch (const DataError& e) {
+      if (choice.trials.empty()) throw;  // the simplest model must fit
+      fits.emplace_back();
+      t.failure = e.what();
+    }
+    choice.trials.push_back(std::move(t));
+  }
+  decide(choice, options.choice);
+  GyroCalibration out = std::move(fits[choice.chosen]);
+  out.model_choice = std::move(choice);
+  return out;
+}
+
+std::string GyroModelChoice::Table() const {
+  std::string out = fmt::format(
+      "gyroscope model choice: leave-one-motion-out, each of {} motions predicted by the fit "
+      "made without it [deg]\n",
+      compared_motions);
+  out += fmt::format("  {:<26} {:>6}  {:>9}  {:>9}  {:>7}\n", "model", "params", "RMS fit",
+                     "RMS held", "gain/se");
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const auto& t = trials[i];
+    if (!t.model) {
+      out += fmt::format("  {:<26} {:>6}  not fitted: {}\n", t.name(), t.parameters, t.failure);
+      continue;
+    }
+    out += fmt::format("  {:<26} {:>6}  {:>9.4f}  {:>9.4f}  {:>7}{}\n", t.name(), t.parameters,
+                       t.rms_fit_deg, t.rms_held_out_deg,
+                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_simplest),
+                       i == chosen ? "  <- chosen" : "");
+  }
+  out += "  " + reason + "\n";
+  return out;
+}
+
+}  // namespace plumb::calib
