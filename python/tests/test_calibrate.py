@@ -82,6 +82,7 @@ def test_apply_matches_plumb_apply(cli_run):
 def test_options_and_help(from_file):
     doc = plumb.calibrate.__doc__
     assert "acc_model = 'linear'" in doc and "window = 1.0" in doc and "[s]" in doc
+    assert "gyro_model = 'auto'" in doc and "gyro_bias = 'auto'" in doc
     res = plumb.calibrate(plumb.read_log(EXAMPLE), output_units="m/s^2", gyro_output_units="deg/s")
     assert res.calibration.accelerometer.output_units == "m/s^2"
     np.testing.assert_allclose(res.calibration.accelerometer.scale,

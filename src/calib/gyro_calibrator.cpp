@@ -863,6 +863,9 @@ struct MotionFit {
     double cost = 0;
     std::vector<double> residuals;
     const Eigen::MatrixXd J_all = detail::dense_jacobian(problem, eo, &cost, &residuals);
+    jacobian = J_all;
+    this->residuals = Eigen::Map<const Eigen::VectorXd>(
+        residuals.data(), static_cast<Eigen::Index>(residuals.size()));
     const Eigen::MatrixXd J = options.fit_bias ? J_all : Eigen::MatrixXd(J_all.leftCols(9));
     const Eigen::MatrixXd J_b = J_all.rightCols(3);
     const double dof = 2.0 * static_cast<double>(J_all.rows() / 3) - static_cast<double>(J.cols());
@@ -893,6 +896,9 @@ struct MotionFit {
   Matrix9 M;
   Eigen::Vector3d b;
   ceres::Solver::Summary summary;
+  // At the last solve's M and b (bias columns last), 3 rows per used motion; and the residuals.
+  Eigen::MatrixXd jacobian;
+  Eigen::VectorXd residuals;
 };
 
 // Leaves out the motions whose residual under `model` exceeds outlier_factor times the median
@@ -994,28 +1000,17 @@ std::vector<double> held_out_errors(const std::vector<Motion>& motions, const Mo
     }
     return out;
   }
-  using Jac = Eigen::Matrix<double, 3, 12>;
-  std::vector<Jac> Js(motions.size(), Jac::Zero());
-  std::vector<Eigen::Vector3d> rs(motions.size(), Eigen::Vector3d::Zero());
+  // The Jacobian and residuals set_sigma took at the fit, 3 rows per used motion in order.
   const int np = fb ? 12 : 9;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(np, np);
-  for (std::size_t j = 0; j < motions.size(); ++j) {
-    const auto& m = motions[j];
-    if (!m.info.used) continue;
-    const ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3> cost(
-        new MotionCost{&m.data, m.g_from, m.g_to});
-    const double* params[2] = {fit.M.data(), fit.b.data()};
-    Eigen::Matrix<double, 3, 9, Eigen::RowMajor> JM;
-    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> Jb;
-    double* jac[2] = {JM.data(), Jb.data()};
-    cost.Evaluate(params, rs[j].data(), jac);
-    Js[j] << JM, Jb;
-    A += Js[j].leftCols(np).transpose() * Js[j].leftCols(np);
-  }
+  const Eigen::MatrixXd J_all = fit.jacobian.leftCols(np);
+  const Eigen::MatrixXd A = J_all.transpose() * J_all;
+  Eigen::Index row = 0;
   for (std::size_t j = 0; j < motions.size(); ++j) {
     if (!motions[j].info.used) continue;
-    const Eigen::MatrixXd J = Js[j].leftCols(np);
-    const Eigen::VectorXd step = (A - J.transpose() * J).ldlt().solve(J.transpose() * rs[j]);
+    const Eigen::MatrixXd J = J_all.middleRows(row, 3);
+    const Eigen::Vector3d r = fit.residuals.segment<3>(row);
+    row += 3;
+    const Eigen::VectorXd step = (A - J.transpose() * J).ldlt().solve(J.transpose() * r);
     const Matrix9 M = fit.M + step.head<9>();
     const Eigen::Vector3d b = fb ? Eigen::Vector3d(fit.b + step.tail<3>()) : fit.b;
     out[j] = predict_error_deg(motions[j], model_of(M, b));
@@ -1052,7 +1047,8 @@ void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& 
 
 GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
                                            const GyroCalibrationOptions& options,
-                                           std::vector<double>* held_out_deg) {
+                                           std::vector<double>* held_out_deg,
+                                           const models::GyroModel* start) {
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
   GyroCalibration out;
   const GyroUnits in_units = gyro_input_units(log, options, out.notes);
@@ -1088,8 +1084,12 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
   const GyroModel before = start_models(model_of, best_M, bias.value, out);
   warn_weak_excitation(motions, best_M, bias.value, out.warnings);
 
-  // Levenberg–Marquardt, then once more without outlying motions.
-  MotionFit fit(motions, options, bias.sigma, model_of.unit, best_M, bias.value);
+  // Levenberg–Marquardt (from `start`'s M when given), then once more without outlying motions.
+  Matrix9 M0 = best_M;
+  if (start)
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M0[3 * r + c] = start->matrix(r, c) / model_of.unit;
+  MotionFit fit(motions, options, bias.sigma, model_of.unit, M0, bias.value);
   fit.solve(out);
   if (drop_outlying_motions(motions, model_of(fit.M, fit.b), options, out.warnings) > 0)
     fit.solve(out);

@@ -4,7 +4,10 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <exception>
+#include <future>
 #include <limits>
+#include <optional>
 
 #include "calib/gyro_choice_detail.hpp"
 #include "plumb/core/error.hpp"
@@ -110,28 +113,55 @@ std::string GyroModelTrial::name() const {
 
 GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCalibration& accel,
                                           const GyroCalibrationOptions& options) {
-  GyroModelChoice choice;
-  std::vector<GyroCalibration> fits;
-  for (const auto& [gs, fb] : candidates(options)) {
+  // Two fits at a time (the machine's cores; the motion fits' own two threads leave the rest
+  // of each fit serial): first those with the bias held, then those that refine it, each
+  // starting from its sibling's matrix.
+  const auto cands = candidates(options);
+  std::vector<GyroModelTrial> trials(cands.size());
+  std::vector<GyroCalibration> fits(cands.size());
+  std::vector<std::exception_ptr> errors(cands.size());
+  auto sibling = [&](std::size_t i) -> std::optional<std::size_t> {
+    for (std::size_t k = 0; k < cands.size(); ++k)
+      if (cands[i].second && !cands[k].second && cands[k].first == cands[i].first) return k;
+    return std::nullopt;
+  };
+  auto run = [&](std::size_t i) {
     GyroCalibrationOptions o = options;
     o.choose_model = false;
-    o.g_sensitive = gs;
-    o.fit_bias = fb;
-    GyroModelTrial t;
-    t.g_sensitive = gs;
-    t.fit_bias = fb;
-    t.parameters = 12 + (gs ? 9 : 0) + (o.bias_temperature ? 3 : 0);
+    o.g_sensitive = cands[i].first;
+    o.fit_bias = cands[i].second;
+    auto& t = trials[i];
+    t.g_sensitive = o.g_sensitive;
+    t.fit_bias = o.fit_bias;
+    t.parameters = 12 + (o.g_sensitive ? 9 : 0) + (o.bias_temperature ? 3 : 0);
+    const auto sib = sibling(i);
+    const models::GyroModel* start = sib && trials[*sib].model ? &*trials[*sib].model : nullptr;
     try {
-      fits.push_back(calibrate_gyro_one(log, accel, o, &t.held_out_deg));
-      t.model = fits.back().model;
-      t.rms_fit_deg = fits.back().rms_after_deg;
+      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, start);
+      t.model = fits[i].model;
+      t.rms_fit_deg = fits[i].rms_after_deg;
     } catch (const DataError& e) {
-      if (choice.trials.empty()) throw;  // the simplest model must fit
-      fits.emplace_back();
+      if (i == 0) errors[i] = std::current_exception();  // the simplest model must fit
       t.failure = e.what();
+    } catch (...) {
+      errors[i] = std::current_exception();
     }
-    choice.trials.push_back(std::move(t));
+  };
+  for (const bool second : {false, true}) {
+    std::vector<std::size_t> phase;
+    for (std::size_t i = 0; i < cands.size(); ++i)
+      if (sibling(i).has_value() == second) phase.push_back(i);
+    for (std::size_t k = 0; k < phase.size(); k += 2) {
+      auto other = k + 1 < phase.size() ? std::async(std::launch::async, run, phase[k + 1])
+                                        : std::future<void>();
+      run(phase[k]);
+      if (other.valid()) other.get();
+    }
   }
+  for (const auto& e : errors)
+    if (e) std::rethrow_exception(e);
+  GyroModelChoice choice;
+  choice.trials = std::move(trials);
   decide(choice, options.choice);
   GyroCalibration out = std::move(fits[choice.chosen]);
   out.model_choice = std::move(choice);

@@ -53,6 +53,33 @@ TEST(JsonSummary, CalibrateSuccessHoldsTheFiguresAndWhatWasWritten) {
   EXPECT_TRUE(j["calibration"]["gyroscope"]["fit"]["residual_after_deg"].IsScalar());
 }
 
+// The gyroscope's model choice (the default, --gyro-model auto) is in the summary; an explicit
+// model makes none.
+TEST(JsonSummary, GyroModelChoiceIsInTheSummaryUnlessTheModelIsGiven) {
+  TempDir dir;
+  const std::string rec = dir.path("rec.csv"), out = dir.path("calib.yaml");
+  ASSERT_EQ(run_cli("simulate -q -o " + rec + " --seed 5 --gyro-noise 0.005").exit_code, 0);
+  const auto r = run_cli("calibrate -q --json " + rec + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const YAML::Node table = parse(r.out)["gyro_model_choice"];
+  ASSERT_TRUE(table.IsSequence()) << r.out;
+  ASSERT_EQ(table.size(), 4u);
+  EXPECT_EQ(table[0]["model"].as<std::string>(), "matrix");
+  EXPECT_EQ(table[3]["model"].as<std::string>(), "g-sensitive + fitted bias");
+  int chosen = 0;
+  for (const auto& row : table) {
+    chosen += row["chosen"].as<bool>() ? 1 : 0;
+    EXPECT_GT(row["rmse_held_out"].as<double>(), 0.0);
+  }
+  EXPECT_EQ(chosen, 1);
+  EXPECT_TRUE(table[0]["t_vs_simplest"].IsNull());
+  EXPECT_TRUE(table[1]["t_vs_simplest"].IsScalar());
+  const auto m = run_cli("calibrate -q --json --gyro-model matrix " + rec + " -o " + out);
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_FALSE(parse(m.out)["gyro_model_choice"]) << m.out;
+  EXPECT_EQ(YAML::LoadFile(out)["gyroscope"]["model"].as<std::string>(), "matrix");
+}
+
 TEST(JsonSummary, CalibrateFailureHoldsTheErrorAndNoCalibration) {
   TempDir dir;
   const std::string rec = dir.path("rec.csv"), out = dir.path("calib.yaml");

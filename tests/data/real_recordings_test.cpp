@@ -228,6 +228,7 @@ TEST(RealRecordings, Mpu6050GyroIntegratesTheNinetyDegreeTestWithinHalfADegree) 
   const auto accel = calib::accel_with_known_model(log, given.accelerometer->model, {}, 100.0);
   calib::GyroCalibrationOptions go;
   go.output_units = GyroUnits::kDegPerSecond;
+  go.choose_model = false;  // the matrix model: its bias is swapped for the other log's below
   const auto gyro = calib::calibrate_gyro(log, accel, go);
   std::printf("MPU-6050 gyro: %zu motions, %.3f -> %.3f deg; scales %.2f %.2f %.2f LSB/(deg/s)\n",
               gyro.motions_used, gyro.rms_before_deg, gyro.rms_after_deg,
