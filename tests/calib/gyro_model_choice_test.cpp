@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "plumb/calib/gyro_calibrator.hpp"
+#include "plumb/calib/pipeline.hpp"
+#include "plumb/io/calibration_file.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 #include "support/protocol_options.hpp"
 
@@ -51,6 +53,15 @@ TEST(GyroModelChoice, AutoChoosesGSensitiveAndRecoversG) {
   // The plain model's held-out error is the G*a it cannot take out: several times the chosen.
   EXPECT_GT(c.trials.front().rms_held_out_deg, 2 * chosen_trial(g).rms_held_out_deg) << c.Table();
   EXPECT_NE(c.Table().find("<- chosen"), std::string::npos);
+  // The file names the chosen model and reads back as it.
+  models::ImuCalibration file;
+  file.gyroscope = gyro_block(g);
+  const std::string text = io::to_yaml(file);
+  EXPECT_NE(text.find("model: g-sensitive"), std::string::npos) << text;
+  const auto back = io::parse_calibration(text, "chosen.yaml");
+  ASSERT_TRUE(back.gyroscope);
+  EXPECT_LT((back.gyroscope->model.g_sensitivity - g.model.g_sensitivity).cwiseAbs().maxCoeff(),
+            1e-12);
 }
 
 TEST(GyroModelChoice, NoGSensitivityKeepsTheMatrixModel) {
@@ -90,7 +101,7 @@ TEST(GyroModelChoice, OnlyWhatIsLeftFreeIsChosen) {
 // agree to 1 % of the exact error (plus 1e-4 deg for the integration's floor), and the choice
 // must be the same.
 TEST(GyroModelChoice, OneStepHeldOutAgreesWithExactRefits) {
-  const auto rec = sim::simulate_protocol(noisy_protocol(truth_g_sensitivity(), 100, 14));
+  const auto rec = sim::simulate_protocol(noisy_protocol(truth_g_sensitivity(), 50, 14));
   const auto accel = calibrate_accel(rec.log, {});
   GyroCalibrationOptions exact;
   exact.choice.exact_refits = true;
