@@ -169,6 +169,7 @@ def calibrate(
     mag_robust_threshold: float = ...,
     mag_align_tolerance: float = ...,
     mag_no_align: bool = ...,
+    no_gyro: bool = ...,
     no_mag: bool = ...,
     poses: bool = ...,
     motions: bool = ...,

@@ -46,6 +46,10 @@ const char* remedy_hint(Remedy r) {
       return "calibrate with acc_model='linear'";
     case Remedy::kUseStdin:
       return "";
+    case Remedy::kLeaveGyroOut:
+      return "pass no_gyro=True to calibrate the other sensors without it";
+    case Remedy::kLeaveMagOut:
+      return "pass no_mag=True to calibrate the other sensors without it";
   }
   return "";
 }
