@@ -67,6 +67,13 @@ void add_accel_flags(CLI::App& sub, calib::CalibrationOptions& o) {
   model->check(
       CLI::IsMember({"linear", "seed9", "quadratic", "asymmetric", "temperature", "auto"}));
   model->default_str(a.choose_model ? "auto" : std::string(models::to_string(a.fit.model)));
+  auto* data = sub.add_option_function<std::string>(
+      "--acc-data", [&a](const std::string& s) { a.data = calib::parse_accel_data(s); },
+      "Accelerometer data: poses (still poses), tumble (the quasi-static samples of a slow "
+      "motion, no still poses needed), both, or auto (poses, joined by the motion when it "
+      "predicts held-out poses better; the tumble when there are no usable poses)");
+  data->check(CLI::IsMember({"poses", "tumble", "both", "auto"}));
+  data->default_str(std::string(calib::to_string(a.data)));
 }
 
 void add_gyro_flags(CLI::App& sub, calib::GyroCalibrationOptions& g) {
@@ -205,6 +212,7 @@ void add_calibrate(CLI::App& app) {
       "alone, in its own frame, e.g. from a tumble with no still poses");
   sub->get_option("--accel-from")->excludes(no_accel);
   sub->get_option("--acc-model")->excludes(no_accel);
+  sub->get_option("--acc-data")->excludes(no_accel);
   auto* json = sub->add_flag("--json", args->json,
                              "Print the summary as JSON on stdout instead of text, also on "
                              "failure (for scripts; see the README)");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "calib/accel_data_detail.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/detect/poses.hpp"
@@ -27,6 +28,7 @@ bool AccelCalibrationOptions::IsValid(std::string* error) const {
   if (output_units == AccelUnits::kCounts) return bad("the output units must be g or m/s^2");
   if (!(gravity >= 0 && std::isfinite(gravity))) return bad("|g| must be positive (0: default)");
   if (!(temperature_piece_s > 0)) return bad("temperature_piece_s must be positive");
+  if (!quasi_static.IsValid(error)) return false;
   if (!fit.IsValid(error)) return false;
   return !choose_model || choice.IsValid(error);
 }
@@ -239,6 +241,14 @@ void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
 AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOptions& options) {
   require_valid(options, "accelerometer options");
   if (!log.has_accel()) throw InputError(fmt::format("{}: no accelerometer columns", log.source));
+  if (options.data != AccelData::kPoses) return detail::calibrate_accel_with_motion(log, options);
+  return detail::calibrate_accel_from_poses(log, options);
+}
+
+namespace detail {
+
+AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,
+                                            const AccelCalibrationOptions& options) {
   AccelCalibration out;
   detect::StaticDetector detector(log, options.detector);
   out.still_start = detector.still_start();
@@ -263,5 +273,7 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   if (!sweep.saturation[best].empty()) out.fit.warnings.push_back(sweep.saturation[best]);
   return out;
 }
+
+}  // namespace detail
 
 }  // namespace plumb::calib

@@ -208,27 +208,34 @@ PoseWeights pose_weights(const std::vector<detect::StillPose>& poses,
     const int parent = poses[i].piece_of;
     group[i] = parent >= 0 ? n + static_cast<std::size_t>(parent) : i;
   }
-  std::vector<double> group_total(2 * n + 1, 0.0);
+  std::vector<double> group_total(2 * n + 1, 0.0);  // quasi-static windows stay out of it
   for (std::size_t i = 0; i < n; ++i)
-    group_total[std::min(group[i], 2 * n)] += static_cast<double>(counts[i]);
+    if (!poses[i].quasi_static)
+      group_total[std::min(group[i], 2 * n)] += static_cast<double>(counts[i]);
   std::vector<double> whole;  // sample counts of whole poses, pieces summed
   for (double c : group_total)
     if (c > 0) whole.push_back(c);
   std::vector<double> group_count(n);
   for (std::size_t i = 0; i < n; ++i) group_count[i] = group_total[std::min(group[i], 2 * n)];
-  const double cap = 2.0 * median(whole);
-  std::vector<double> sigma(n);
+  const double cap = whole.empty() ? 0.0 : 2.0 * median(whole);
+  std::vector<double> sigma(n), still_sigma;
   const Eigen::Matrix3d K0 = init.matrix();
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d wh = init.apply(means[i], kNoTemperature).normalized();
     const Eigen::Vector3d w = K0.transpose() * wh;
-    const double share = std::min(group_count[i], cap) / group_count[i];
+    // A quasi-static window's covariance is already that of its mean: no cap.
+    const double share =
+        poses[i].quasi_static ? 1.0 : std::min(group_count[i], cap) / group_count[i];
     const double n_eff = static_cast<double>(counts[i]) * share;
     sigma[i] = std::sqrt(std::max(0.0, w.dot(poses[i].accel_cov_raw * w)) / n_eff);
+    if (!poses[i].quasi_static) still_sigma.push_back(sigma[i]);
   }
-  const double median_sigma = median(sigma);
+  const double median_sigma = median(still_sigma.empty() ? sigma : still_sigma);
   const bool uniform = !(median_sigma > 1e-12 * g);  // noiseless input: weigh poses alike
-  for (auto& x : sigma) x = uniform ? 1.0 : std::max(x, 0.25 * median_sigma);
+  for (std::size_t i = 0; i < n; ++i)
+    sigma[i] = uniform                 ? 1.0
+               : poses[i].quasi_static ? std::max(sigma[i], 1e-3 * median_sigma)
+                                       : std::max(sigma[i], 0.25 * median_sigma);
   return {std::move(sigma), uniform};
 }
 

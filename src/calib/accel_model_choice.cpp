@@ -30,7 +30,7 @@ AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& 
   auto terms = detail::norm_terms(poses, full.model, full.pose_sigma);
   AccelCrossValidation cv;
   for (std::size_t j = 0; j < poses.size(); ++j) {
-    if (poses[j].piece_of >= 0) continue;
+    if (poses[j].piece_of >= 0 || poses[j].quasi_static) continue;
     terms[j].included = false;
     const auto fit =
         detail::solve_norm(terms, full.model, full.gravity, options.max_iterations, false, true);

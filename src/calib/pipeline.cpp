@@ -36,6 +36,8 @@ models::AccelBlock accel_block(const AccelCalibration& cal) {
   info.threshold_factor = cal.threshold_factor;
   info.units = fit.model.output_units;
   if (std::isfinite(fit.rmse_held_out)) info.rmse_held_out = fit.rmse_held_out;
+  info.data = std::string(to_string(cal.data));
+  info.quasi_static = cal.quasi_static.size();
   block.fit = std::move(info);
   return block;
 }
@@ -129,7 +131,12 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
     // emplace_back: push_back of a literal trips a false -Warray-bounds in GCC 12.
     r.notes.emplace_back(
         "gyroscope: not calibrated (its fit needs the accelerometer's gravity directions)");
-  if (log.has_gyro() && options.calibrate_gyro && r.accel) {
+  const bool tumble_only = r.accel && r.accel->data == AccelData::kTumble;
+  if (log.has_gyro() && options.calibrate_gyro && tumble_only)
+    r.notes.emplace_back(
+        "gyroscope: not calibrated (its fit needs still poses; the accelerometer came from a "
+        "tumble)");
+  if (log.has_gyro() && options.calibrate_gyro && r.accel && !tumble_only) {
     r.gyro = calibrate_gyro(log, *r.accel, options.gyro);
     append(r.notes, r.gyro->notes);
   }

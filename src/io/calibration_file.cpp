@@ -303,7 +303,7 @@ models::AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
     const std::string fw = w + ".fit";
     check_keys(f, fw,
                {"poses", "rmse_before", "rmse_after", "units", "before_model", "gravity",
-                "threshold_factor", "rmse_held_out"},
+                "threshold_factor", "rmse_held_out", "data", "quasi_static_windows"},
                source);
     models::AccelFitInfo fi;
     fi.poses = count(need(f, "poses", fw, source), fw + ".poses", source);
@@ -317,6 +317,9 @@ models::AccelBlock parse_accel(const YAML::Node& n, const std::string& source) {
       fi.threshold_factor = number(f["threshold_factor"], fw + ".threshold_factor", source);
     if (f["rmse_held_out"])
       fi.rmse_held_out = number(f["rmse_held_out"], fw + ".rmse_held_out", source);
+    if (f["data"]) fi.data = text_of(f["data"], fw + ".data", source);
+    if (f["quasi_static_windows"])
+      fi.quasi_static = count(f["quasi_static_windows"], fw + ".quasi_static_windows", source);
     b.fit = fi;
   }
   if (!(b.model.scale.minCoeff() > 0))
@@ -510,10 +513,14 @@ std::string accel_yaml(const models::AccelBlock& a) {
     const auto& f = *a.fit;
     out += fmt::format(
         "  fit: {{poses: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, units: {}, before_model: "
-        "{}, gravity: {:.10g}, threshold_factor: {:g}{}}}\n",
+        "{}, gravity: {:.10g}, threshold_factor: {:g}{}{}}}\n",
         f.poses, f.rmse_before, f.rmse_after, to_string(f.units),
         f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor,
-        f.rmse_held_out ? fmt::format(", rmse_held_out: {:.6g}", *f.rmse_held_out) : "");
+        f.rmse_held_out ? fmt::format(", rmse_held_out: {:.6g}", *f.rmse_held_out) : "",
+        f.data.empty() ? std::string()
+        : f.quasi_static > 0
+            ? fmt::format(", data: {}, quasi_static_windows: {}", f.data, f.quasi_static)
+            : fmt::format(", data: {}", f.data));
   }
   return out;
 }

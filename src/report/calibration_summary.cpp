@@ -68,12 +68,56 @@ void print_accel_extra(Out& out, const models::AccelModel& m, const Eigen::Vecto
   }
 }
 
+// The quasi-static windows of a motion the fit used (docs/accel_tumble.md).
+void print_quasi_static(Out& out, const calib::AccelCalibration& cal, const std::string& out_u) {
+  const auto& q = cal.quasi_static_summary;
+  fmt::format_to(out,
+                 "quasi-static: {} of {} windows kept, {} rejected; scatter beyond noise {:.3g} "
+                 "{}; correlation x{:.2f}; weight cap x{:.2f}\n",
+                 q.quasi_static, q.windows, q.rejected, q.motion_sigma, out_u, q.correlation,
+                 q.weight_scale);
+  fmt::format_to(out, "  RMSE of |a| - g over the {} windows fitted: {:.6f} -> {:.6f} {}\n",
+                 cal.quasi_static.size(), q.rmse_before, q.rmse_after, out_u);
+}
+
+// T, S, b, their 1-sigma, the extra terms and the compensation equations.
+void print_accel_model(Out& out, const calib::AccelCalibration& cal, const std::string& in_u,
+                       const std::string& out_u) {
+  const auto& fit = cal.fit;
+  const auto& m = fit.model;
+  const int ps = decimals_for(m.scale.cwiseAbs().maxCoeff());
+  print_matrix(out, "T", m.T(), 4);
+  fmt::format_to(out, "S = diag{}\n", fmt_vec(m.scale, ps));
+  fmt::format_to(out, "b = {} {}\n",
+                 fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
+  if (fit.sigma.any()) {
+    const auto& s = fit.sigma;
+    fmt::format_to(out, "1-sigma: b {} {}, S {}, T (t_yx, t_zx, t_zy) {}\n",
+                   fmt_vec(s.segment<3>(0), decimals_for(s.segment<3>(0).maxCoeff()) + 1), in_u,
+                   fmt_vec(s.segment<3>(3), decimals_for(s.segment<3>(3).maxCoeff()) + 1),
+                   fmt_vec(s.segment<3>(6), decimals_for(s.segment<3>(6).maxCoeff()) + 1));
+  }
+  print_accel_extra(out, m, fit.extra_sigma, in_u, out_u);
+  fmt::format_to(out, "compensation (acc_n raw in {}, ACC_f calibrated in {}{}):\n", in_u, out_u,
+                 m.needs_temperature() ? ", temp in degC" : "");
+  for (const auto& e : formats::accel_equations(m)) fmt::format_to(out, "  {}\n", e);
+}
+
 void print_accel(Out& out, const SummaryOptions& args, const io::ImuLog& log,
                  const calib::AccelCalibration& cal) {
   const auto& fit = cal.fit;
   const auto& m = fit.model;
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   fmt::format_to(out, "accelerometer\n");
+  fmt::format_to(out, "data:        {} ({})\n", calib::to_string(cal.data),
+                 cal.data_reason.empty() ? "still poses" : cal.data_reason);
+  if (!cal.quasi_static.empty()) print_quasi_static(out, cal, out_u);
+  if (cal.data == calib::AccelData::kTumble) {
+    fmt::format_to(out, "units:       {} -> {}, |g| = {:.10g} {}\n", in_u, out_u, fit.gravity,
+                   out_u);
+    print_accel_model(out, cal, in_u, out_u);
+    return;
+  }
   const auto& ss = cal.still_start.range;
   fmt::format_to(out, "still start: {:.2f} - {:.2f} s ({:.1f} s)\n", log.t_s[ss.begin],
                  log.t_s[ss.end - 1], log.t_s[ss.end - 1] - log.t_s[ss.begin]);
@@ -122,22 +166,7 @@ void print_accel(Out& out, const SummaryOptions& args, const io::ImuLog& log,
                      cal.poses[i].t_begin_s, cal.poses[i].t_end_s, cal.poses[i].samples(),
                      fit.residual_before[i], fit.residual_after[i]);
   }
-  const int ps = decimals_for(m.scale.cwiseAbs().maxCoeff());
-  print_matrix(out, "T", m.T(), 4);
-  fmt::format_to(out, "S = diag{}\n", fmt_vec(m.scale, ps));
-  fmt::format_to(out, "b = {} {}\n",
-                 fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
-  if (fit.sigma.any()) {
-    const auto& s = fit.sigma;
-    fmt::format_to(out, "1-sigma: b {} {}, S {}, T (t_yx, t_zx, t_zy) {}\n",
-                   fmt_vec(s.segment<3>(0), decimals_for(s.segment<3>(0).maxCoeff()) + 1), in_u,
-                   fmt_vec(s.segment<3>(3), decimals_for(s.segment<3>(3).maxCoeff()) + 1),
-                   fmt_vec(s.segment<3>(6), decimals_for(s.segment<3>(6).maxCoeff()) + 1));
-  }
-  print_accel_extra(out, m, fit.extra_sigma, in_u, out_u);
-  fmt::format_to(out, "compensation (acc_n raw in {}, ACC_f calibrated in {}{}):\n", in_u, out_u,
-                 m.needs_temperature() ? ", temp in degC" : "");
-  for (const auto& e : formats::accel_equations(m)) fmt::format_to(out, "  {}\n", e);
+  print_accel_model(out, cal, in_u, out_u);
 }
 
 void print_gyro(Out& out, const SummaryOptions& args, const calib::GyroCalibration& g,

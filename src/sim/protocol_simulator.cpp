@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -17,6 +18,29 @@ namespace {
 // Minimum-jerk profile and its derivative, tau in [0, 1].
 double smooth(double tau) { return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau); }
 double smooth_dot(double tau) { return 30 * tau * tau * (1 - tau) * (1 - tau); }
+
+// The tumble's rotation after `t` seconds: the magnetometer simulator's incommensurate
+// rates, scaled to about `rate_dps`.
+Eigen::Quaterniond tumble_rotation(double t, double rate_dps) {
+  const double f = 2 * kPi * rate_dps / 25.0;
+  return Eigen::Quaterniond(Eigen::AngleAxisd(f * 0.031 * t, Eigen::Vector3d::UnitZ()) *
+                            Eigen::AngleAxisd(f * 0.0171 * t, Eigen::Vector3d::UnitX()) *
+                            Eigen::AngleAxisd(f * 0.0529 * t, Eigen::Vector3d::UnitZ()));
+}
+
+// The hand's linear acceleration: a Gauss-Markov process per world axis (correlation time
+// 0.5 s), RMS 1: broadband like a hand's, not a few clean lines.
+struct HandMotion {
+  std::mt19937_64 rng;
+  std::normal_distribution<double> nd;
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  explicit HandMotion(std::uint64_t seed) : rng(seed * 7 + 8) { a = draw3(nd, rng); }
+  Eigen::Vector3d step(double dt) {
+    const double phi = std::exp(-dt / 0.5);
+    a = phi * a + std::sqrt(1 - phi * phi) * draw3(nd, rng);
+    return a;
+  }
+};
 
 }  // namespace
 
@@ -41,11 +65,14 @@ bool ProtocolOptions::IsValid(std::string* error) const {
     return false;
   };
   if (!(rate_hz > 0 && rate_hz <= 1e5)) return bad("the rate must be in (0, 100000] Hz");
-  if (poses < 1 || poses > 100000) return bad("poses must be 1 to 100000");
+  if (poses < 0 || poses > 100000) return bad("poses must be 0 to 100000");
+  if (poses == 0 && !(tumble_s > 0)) return bad("a recording without poses needs a tumble");
+  if (!(tumble_s >= 0) || !(tumble_rate_dps > 0) || !(hand_accel >= 0))
+    return bad("the tumble's length and hand acceleration must be >= 0, its rate > 0");
   if (!(still_start_s >= 0) || !(hold_s > 0) || !(move_s > 0))
     return bad("the still start must be >= 0 s, holds and moves > 0 s");
   // The recording is held in memory: a few hundred bytes a sample.
-  const double samples = rate_hz * (still_start_s + poses * (hold_s + move_s));
+  const double samples = rate_hz * (still_start_s + poses * (hold_s + move_s) + tumble_s);
   if (!(samples <= 5e7))
     return bad(
         fmt::format("{:.3g} samples are more than the 5e7 a simulation holds in memory", samples));
@@ -58,6 +85,27 @@ bool ProtocolOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// The up direction of each pose: spread, less those near avoid_up, optionally shuffled.
+std::vector<Eigen::Vector3d> pose_directions(const ProtocolOptions& o) {
+  auto dirs = spread_directions(o.poses, o.seed);
+  if (o.avoid_up.norm() > 0) {
+    const Eigen::Vector3d up = o.avoid_up.normalized();
+    const double c = std::cos(o.avoid_deg / kDegPerRad);
+    dirs.erase(std::remove_if(dirs.begin(), dirs.end(),
+                              [&](const Eigen::Vector3d& u) { return u.dot(up) > c; }),
+               dirs.end());
+  }
+  if (o.shuffle_poses && dirs.size() > 2) {
+    std::mt19937_64 rng_order(o.seed * 7 + 7);
+    std::shuffle(dirs.begin() + 1, dirs.end(), rng_order);  // the still start stays first
+  }
+  return dirs;
+}
+
+}  // namespace
+
 ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
   require_valid(o, "simulation options");
   ProtocolRecording rec;
@@ -67,11 +115,7 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
   std::uniform_real_distribution<double> ud(-1.0, 1.0);
 
   // Orientation of each pose: the body direction u points up, with a random yaw.
-  auto dirs = spread_directions(o.poses, o.seed);
-  if (o.shuffle_poses && dirs.size() > 2) {
-    std::mt19937_64 rng_order(o.seed * 7 + 7);
-    std::shuffle(dirs.begin() + 1, dirs.end(), rng_order);  // the still start stays first
-  }
+  const auto dirs = pose_directions(o);
   for (const auto& u : dirs) {
     // R_w_b such that R_w_bᵀ·e_z = u, i.e. R_w_b·u = e_z.
     const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(u, Eigen::Vector3d::UnitZ());
@@ -85,12 +129,16 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
     int pose;  // hold: pose index; move: target pose index
     bool moving;
     Eigen::Vector3d phi;  // rotation vector of a move, in the start pose's body frame
+    bool tumble = false;
   };
   std::vector<Segment> segs;
   double t = 0;
-  segs.push_back({t, t + o.still_start_s, 0, false, Eigen::Vector3d::Zero()});
-  t += o.still_start_s;
-  for (int i = 1; i < o.poses; ++i) {
+  const int poses = static_cast<int>(dirs.size());
+  if (poses > 0) {
+    segs.push_back({t, t + o.still_start_s, 0, false, Eigen::Vector3d::Zero()});
+    t += o.still_start_s;
+  }
+  for (int i = 1; i < poses; ++i) {
     const Eigen::Quaterniond dq = rec.orientations[i - 1].conjugate() * rec.orientations[i];
     segs.push_back({t, t + o.move_s, i, true, log_so3(dq)});
     t += o.move_s;
@@ -99,6 +147,13 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
   }
   for (const auto& s : segs)
     if (!s.moving) rec.holds.emplace_back(s.t0, s.t1);
+  if (o.tumble_s > 0) {
+    segs.push_back({t, t + o.tumble_s, poses - 1, true, Eigen::Vector3d::Zero(), true});
+    t += o.tumble_s;
+  }
+  const Eigen::Quaterniond tumble_start =
+      rec.orientations.empty() ? Eigen::Quaterniond::Identity() : rec.orientations.back();
+  HandMotion hand(o.seed);
 
   const double dt = 1.0 / o.rate_hz;
   const auto n = static_cast<std::size_t>(std::floor(t * o.rate_hz));
@@ -121,14 +176,22 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
     const Segment& s = segs[seg];
     Eigen::Quaterniond q;
     Eigen::Vector3d w_b = Eigen::Vector3d::Zero();
-    if (s.moving) {
+    Eigen::Vector3d a_w = Eigen::Vector3d::Zero();  // the hand's linear acceleration
+    if (s.tumble) {
+      const double h = 1e-5;
+      q = tumble_start * tumble_rotation(tk - s.t0, o.tumble_rate_dps);
+      w_b = log_so3(tumble_rotation(tk - s.t0, o.tumble_rate_dps).conjugate() *
+                    tumble_rotation(tk - s.t0 + h, o.tumble_rate_dps)) /
+            h;
+      a_w = o.hand_accel * hand.step(dt);
+    } else if (s.moving) {
       const double tau = std::clamp((tk - s.t0) / (s.t1 - s.t0), 0.0, 1.0);
       q = rec.orientations[s.pose - 1] * exp_so3_quaternion(smooth(tau) * s.phi);
       w_b = smooth_dot(tau) / (s.t1 - s.t0) * s.phi;
     } else {
       q = rec.orientations[s.pose];
     }
-    const Eigen::Vector3d f_b = q.conjugate() * g_w;
+    const Eigen::Vector3d f_b = q.conjugate() * (g_w + a_w);
     if (o.record_truth) {
       rec.truth_q_w_b.push_back(q);
       rec.truth_gyro_walk.push_back(bg);

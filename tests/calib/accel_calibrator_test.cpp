@@ -185,7 +185,13 @@ TEST(AccelCalibration, NoStillStartIsAnError) {
   o.still_start_s = 2.0;
   o.hold_s = 2.0;
   const auto rec = sim::simulate_protocol(o);
-  EXPECT_THROW((void)calibrate_accel(rec.log, options_g()), DataError);
+  auto opt = options_g();
+  opt.data = AccelData::kPoses;
+  EXPECT_THROW((void)calibrate_accel(rec.log, opt), DataError);
+  // auto takes the quasi-static samples instead: the 2 s holds are still.
+  opt.data = AccelData::kAuto;
+  const auto cal = calibrate_accel(rec.log, opt);
+  EXPECT_EQ(cal.data, AccelData::kTumble) << cal.data_reason;
 }
 
 TEST(AccelCalibration, ThresholdSweepPicksAUsableFactorAndReportsIt) {

@@ -12,6 +12,7 @@
 
 #include "plumb/calib/accel_fit.hpp"
 #include "plumb/calib/accel_model_choice.hpp"
+#include "plumb/calib/accel_quasi_static.hpp"
 #include "plumb/detect/static_detector.hpp"
 #include "plumb/detect/still_pose.hpp"
 #include "plumb/io/imu_log.hpp"
@@ -41,6 +42,12 @@ struct AccelCalibrationOptions {
   /// The temperature model's still start is cut into pieces of about this length [s] (at
   /// most 12), so that its warm-up drift shows.
   double temperature_piece_s = 5.0;
+  /// The data fitted: still poses, the quasi-static samples of a slow motion, both, or
+  /// chosen (docs/accel_tumble.md). The motion's samples are fitted with the linear model.
+  /// Default poses: auto turns some refusals (no still start, hand-held poses) into tumble
+  /// fits, a change of behaviour left to a decision.
+  AccelData data = AccelData::kPoses;
+  QuasiStaticOptions quasi_static;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
@@ -69,6 +76,12 @@ struct AccelCalibration {
   AccelCrossValidation cross_validation;
   std::optional<AccelModelChoice> model_choice;  ///< with choose_model: the table
   std::vector<std::string> notes;                ///< decisions (units detected, threshold chosen)
+  /// The data the fit used: kPoses, kTumble (no still start, no poses) or kBoth.
+  AccelData data = AccelData::kPoses;
+  std::string data_reason;  ///< one sentence: why this data
+  /// The quasi-static windows fitted (kTumble, kBoth), in time order, and their figures.
+  std::vector<detect::StillPose> quasi_static;
+  QuasiStaticSummary quasi_static_summary;
 };
 
 /// Units of an accelerometer whose still reading has norm `norm`: about 1 is g, about 9.8

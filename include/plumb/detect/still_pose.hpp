@@ -24,6 +24,10 @@ struct StillPose {
   /// temperature model): the index of that pose. Pieces share that pose's weight and are
   /// never held out alone.
   int piece_of = -1;
+  /// A quasi-static window of a motion (calib/accel_quasi_static.hpp), not a still pose: its
+  /// accel_cov_raw / sample_count is the whole variance of its mean, taken as given; it is
+  /// never held out.
+  bool quasi_static = false;
   [[nodiscard]] std::size_t samples() const { return sample_count; }
   [[nodiscard]] double duration_s() const { return t_end_s - t_begin_s; }
 };

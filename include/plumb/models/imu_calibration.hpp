@@ -27,6 +27,10 @@ struct AccelFitInfo {
   AccelUnits units = AccelUnits::kG;
   /// Leave-one-pose-out RMSE of |a| − g [units], when it was computed.
   std::optional<double> rmse_held_out;
+  /// The data fitted: "poses", "tumble" (quasi-static samples of a motion) or "both"; empty
+  /// when unknown (files written before it was recorded).
+  std::string data;
+  std::size_t quasi_static = 0;  ///< quasi-static windows fitted (tumble, both)
 };
 
 struct AccelBlock {

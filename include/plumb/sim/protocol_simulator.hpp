@@ -53,6 +53,18 @@ struct ProtocolOptions {
   /// Keep the truth of every sample (ProtocolRecording::truth_*): what a filter is checked
   /// against (tests/track/).
   bool record_truth = false;
+  /// A slow continuous tumble after the last pose [s]: R_w_b(t) = R_last·Rz(α t)·Rx(β t)·Rz(γ t)
+  /// with incommensurate rates, which sweeps every gravity direction in about a minute. With
+  /// poses = 0 the recording is the tumble alone (no still start, no poses).
+  double tumble_s = 0.0;
+  double tumble_rate_dps = 25.0;  ///< typical body rate of the tumble [deg/s]
+  /// RMS linear acceleration of the hand during the tumble, per world axis: smooth (a few
+  /// sinusoids of 0.2-1.3 Hz) [accel output units].
+  double hand_accel = 0.0;
+  /// Poses whose up direction (body frame) lies within avoid_deg of avoid_up are left out
+  /// (poses that miss a direction); zero: none.
+  Eigen::Vector3d avoid_up = Eigen::Vector3d::Zero();
+  double avoid_deg = 60.0;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;

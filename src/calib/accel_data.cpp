@@ -1,0 +1,237 @@
+// Which data the accelerometer fit uses (AccelCalibrationOptions::data): the still poses,
+// the quasi-static samples of the motion, or both; the auto rule in docs/accel_tumble.md.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "calib/accel_data_detail.hpp"
+#include "plumb/core/error.hpp"
+#include "plumb/core/stats.hpp"
+
+namespace plumb::calib::detail {
+namespace {
+
+std::vector<detect::StillPose> joined(const std::vector<detect::StillPose>& a,
+                                      const std::vector<detect::StillPose>& b) {
+  std::vector<detect::StillPose> all = a;
+  all.insert(all.end(), b.begin(), b.end());
+  return all;
+}
+
+// The fit's options for a log without a still start: units given, the log's, or detected
+// from the median |a| of the quasi-static windows (noted).
+AccelFitOptions tumble_fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                                   const std::vector<detect::StillPose>& windows,
+                                   AccelCalibration& out) {
+  AccelFitOptions fit = options.fit;
+  if (options.input_units) {
+    fit.input_units = *options.input_units;
+  } else if (log.accel_units) {
+    fit.input_units = *log.accel_units;
+  } else {
+    std::vector<double> norms;
+    for (const auto& w : windows) norms.push_back(w.accel_mean_raw.norm());
+    const double norm = median(norms);
+    fit.input_units = detect_accel_units(norm);
+    out.notes.push_back(
+        fmt::format("accelerometer units: {} (the quasi-static windows read a median |a| = {:.6g})",
+                    to_string(fit.input_units), norm));
+  }
+  fit.output_units = options.output_units                     ? *options.output_units
+                     : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG
+                                                              : fit.input_units;
+  fit.gravity = options.gravity;
+  fit.model = models::AccelModelKind::kLinear;
+  return fit;
+}
+
+std::string motion_note(const QuasiStaticSummary& q, std::string_view units) {
+  return fmt::format(
+      "{} of {} windows quasi-static, {} rejected; unexplained scatter {:.3g} {}, correlation "
+      "x{:.2f}, weight cap x{:.2f}; RMSE of |a| - g over them {:.6g} -> {:.6g} {}",
+      q.quasi_static, q.windows, q.rejected, q.motion_sigma, units, q.correlation, q.weight_scale,
+      q.rmse_before, q.rmse_after, units);
+}
+
+// The whole log's quasi-static windows alone (no still start, no poses).
+AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                             const std::string& reason) {
+  AccelCalibration out;
+  auto windows = find_quasi_static(log, {}, options.quasi_static, out.quasi_static_summary);
+  const AccelFitOptions fo = tumble_fit_options(log, options, windows, out);
+  out.fit = fit_with_quasi_static({}, std::move(windows), fo, options.quasi_static,
+                                  out.quasi_static, out.quasi_static_summary);
+  out.data = AccelData::kTumble;
+  out.data_reason = reason;
+  out.notes.push_back(
+      fmt::format("accelerometer data: tumble ({}); {}", reason,
+                  motion_note(out.quasi_static_summary, to_string(out.fit.model.output_units))));
+  if (options.fit.model != models::AccelModelKind::kLinear || options.choose_model)
+    out.notes.emplace_back("accelerometer: a tumble is fitted with the linear model only");
+  return out;
+}
+
+// The paired t statistic of the held-out gain e_a² − e_b² (b better: positive).
+double paired_gain_t(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t m = a.size();
+  if (m < 3 || b.size() != m) return 0.0;
+  double mean = 0, sq = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double d = a[j] * a[j] - b[j] * b[j];
+    mean += d;
+    sq += d * d;
+  }
+  mean /= static_cast<double>(m);
+  const double var = std::max(0.0, sq / static_cast<double>(m) - mean * mean) *
+                     static_cast<double>(m) / static_cast<double>(m - 1);
+  const double se = std::sqrt(var / static_cast<double>(m));
+  return se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
+
+// The held-out residuals of the still poses under a linear fit of them alone.
+AccelCrossValidation poses_only_cv(const AccelCalibration& cal, const AccelFitOptions& fo) {
+  if (cal.fit.model.kind == models::AccelModelKind::kLinear &&
+      cal.cross_validation.residual.size() == cal.poses.size())
+    return cal.cross_validation;
+  const AccelFitSummary lin = fit_accel(cal.poses, fo);
+  return cross_validate_accel(cal.poses, fo, lin);
+}
+
+struct BothTrial {
+  AccelFitSummary fit;
+  AccelCrossValidation cv;
+  std::vector<detect::StillPose> kept;
+  QuasiStaticSummary summary;
+};
+
+// The still poses of `cal` joined by the motion's quasi-static windows, cross-validated
+// over the still poses.
+BothTrial fit_both(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                   const AccelCalibration& cal, const AccelFitOptions& fo) {
+  BothTrial t;
+  std::vector<detect::SampleRange> still;
+  for (const auto& p : cal.poses) still.push_back(p.range);
+  auto windows = find_quasi_static(log, still, options.quasi_static, t.summary);
+  t.fit = fit_with_quasi_static(cal.poses, std::move(windows), fo, options.quasi_static, t.kept,
+                                t.summary);
+  t.cv = cross_validate_accel(joined(cal.poses, t.kept), fo, t.fit);
+  t.fit.rmse_held_out = t.cv.rmse;
+  score_poses(t.fit, cal.poses);  // residuals and RMSEs over the still poses
+  return t;
+}
+
+AccelFitOptions linear_options(const AccelCalibration& cal, const AccelCalibrationOptions& o) {
+  AccelFitOptions fo = o.fit;
+  fo.input_units = cal.fit.model.input_units;
+  fo.output_units = cal.fit.model.output_units;
+  fo.gravity = o.gravity;
+  fo.model = models::AccelModelKind::kLinear;
+  return fo;
+}
+
+// Leaves out the "still" poses that turned during their hold (their spread many times the
+// white noise: a slow tumble the detector took for poses), refitting the rest (noted).
+// Returns false when too few still poses remain.
+bool drop_moving_poses(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                       const AccelFitOptions& fo, AccelCalibration& cal) {
+  const double noise = accel_white_noise(log).sum();
+  // Noiseless input (a simulation): nothing to judge the spread by.
+  if (!(noise > 0) || cal.poses.empty() ||
+      !(noise > 1e-18 * cal.poses.front().accel_mean_raw.squaredNorm()))
+    return true;
+  std::vector<detect::StillPose> still;
+  for (const auto& p : cal.poses)
+    if (p.accel_cov_raw.trace() <= options.quasi_static.max_pose_spread * noise) still.push_back(p);
+  const std::size_t moving = cal.poses.size() - still.size();
+  if (moving == 0) return true;
+  const std::string note = fmt::format(
+      "{} of the {} still poses turned during their hold (spread over {:g} x the white noise); "
+      "left to the motion",
+      moving, cal.poses.size(), options.quasi_static.max_pose_spread);
+  if (still.size() < fo.min_poses) {
+    cal.data_reason = note;
+    return false;
+  }
+  try {
+    cal.fit = fit_accel(still, fo);
+  } catch (const DataError& e) {
+    cal.data_reason = note + "; the rest: " + e.what();
+    return false;
+  }
+  cal.poses = std::move(still);
+  cal.cross_validation = cross_validate_accel(cal.poses, fo, cal.fit);
+  cal.fit.rmse_held_out = cal.cross_validation.rmse;
+  cal.model_choice.reset();
+  cal.notes.push_back("accelerometer: " + note);
+  return true;
+}
+
+// Poses, or both when the motion helps predict the held-out poses (always with kBoth).
+AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                            AccelCalibration cal) {
+  const AccelFitOptions fo = linear_options(cal, options);
+  if (!drop_moving_poses(log, options, fo, cal)) {
+    if (options.data == AccelData::kBoth) throw DataError(cal.data_reason);
+    return tumble_only(log, options, "no usable still poses: " + cal.data_reason);
+  }
+  const std::string units(to_string(cal.fit.model.output_units));
+  std::optional<BothTrial> both;
+  try {
+    both = fit_both(log, options, cal, fo);
+  } catch (const DataError& e) {
+    if (options.data == AccelData::kBoth) throw;
+    cal.data_reason = fmt::format("the motion adds nothing: {}", e.what());
+  }
+  if (both) {
+    const AccelCrossValidation alone = poses_only_cv(cal, fo);
+    const double t = paired_gain_t(alone.residual, both->cv.residual);
+    const bool better =
+        t > options.choice.min_t && both->cv.rmse < (1.0 - options.choice.min_gain) * alone.rmse;
+    const std::string why = fmt::format(
+        "held-out RMSE over the {} still poses {:.4g} {} with the motion vs {:.4g} {} without "
+        "(gain {:.1f} standard errors)",
+        cal.poses.size(), both->cv.rmse, units, alone.rmse, units, t);
+    if (better || options.data == AccelData::kBoth) {
+      cal.data = AccelData::kBoth;
+      cal.data_reason = why;
+      cal.fit = std::move(both->fit);
+      cal.cross_validation = std::move(both->cv);
+      cal.quasi_static = std::move(both->kept);
+      cal.quasi_static_summary = both->summary;
+      cal.model_choice.reset();
+      cal.notes.push_back(fmt::format("accelerometer data: both ({}); the motion: {}", why,
+                                      motion_note(cal.quasi_static_summary, units)));
+      return cal;
+    }
+    cal.data_reason = "the motion does not predict the still poses better: " + why;
+  }
+  cal.data = AccelData::kPoses;
+  cal.notes.push_back(fmt::format("accelerometer data: poses ({})", cal.data_reason));
+  return cal;
+}
+
+}  // namespace
+
+AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
+                                             const AccelCalibrationOptions& options) {
+  if (options.data == AccelData::kTumble)
+    return tumble_only(log, options, "asked for: the quasi-static samples of the motion");
+  std::optional<AccelCalibration> cal;
+  try {
+    cal = calibrate_accel_from_poses(log, options);
+  } catch (const DataError& e) {
+    if (options.data == AccelData::kBoth) throw;
+    try {
+      return tumble_only(log, options, fmt::format("no usable still poses: {}", e.what()));
+    } catch (const DataError& t) {
+      throw DataError(fmt::format("{}; nor can a tumble stand in: {}", e.what(), t.what()),
+                      e.remedy());
+    }
+  }
+  return add_motion(log, options, std::move(*cal));
+}
+
+}  // namespace plumb::calib::detail
