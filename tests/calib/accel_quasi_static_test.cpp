@@ -11,6 +11,7 @@
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/io/calibration_file.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 
 namespace plumb::calib {
@@ -180,6 +181,11 @@ TEST(AccelQuasiStatic, PipelineSkipsTheGyroscopeAfterATumble) {
   EXPECT_FALSE(r.gyro);
   ASSERT_TRUE(r.calibration.accelerometer && r.calibration.accelerometer->fit);
   EXPECT_EQ(r.calibration.accelerometer->fit->data, "tumble");
+  // The calibration file says so, and reads back.
+  const auto back = io::parse_calibration(io::to_yaml(r.calibration), "round trip");
+  ASSERT_TRUE(back.accelerometer && back.accelerometer->fit);
+  EXPECT_EQ(back.accelerometer->fit->data, "tumble");
+  EXPECT_EQ(back.accelerometer->fit->quasi_static, r.accel->quasi_static.size());
 }
 
 TEST(AccelQuasiStatic, DataModeNamesParse) {
