@@ -210,9 +210,11 @@ namespace {
 // Scales each window's variance: base covariance plus `extra_raw`² along its direction, all
 // times `factor`.
 void set_variance(std::vector<detect::StillPose>& windows, const std::vector<Eigen::Matrix3d>& base,
-                  double extra_raw, double factor) {
+                  double extra_raw, double factor, const Eigen::Vector3d& bias) {
   for (std::size_t i = 0; i < windows.size(); ++i) {
-    const Eigen::Vector3d u = windows[i].accel_mean_raw.normalized();
+    // Along gravity: the direction about the fitted bias (raw counts may be offset by more
+    // than |g|).
+    const Eigen::Vector3d u = (windows[i].accel_mean_raw - bias).normalized();
     const double n = static_cast<double>(windows[i].sample_count);
     windows[i].accel_cov_raw = factor * (base[i] + n * extra_raw * extra_raw * u * u.transpose());
   }
@@ -254,6 +256,21 @@ double still_weight(const AccelFitSummary& fit, const std::vector<detect::StillP
   return w;
 }
 
+// The still poses with their variance scaled by their own fit's χ²/dof (when above 1): the
+// windows' χ² (about 1 each) would otherwise dilute the poses' and shrink the covariance.
+std::vector<detect::StillPose> scaled_to_their_scatter(std::vector<detect::StillPose> poses,
+                                                       const AccelFitOptions& fo,
+                                                       QuasiStaticSummary& summary) {
+  if (poses.size() <= 9) return poses;
+  try {
+    summary.pose_scale = std::max(1.0, fit_accel(poses, fo).chi2_per_dof);
+  } catch (const DataError&) {
+    return poses;  // the joined fit decides
+  }
+  for (auto& p : poses) p.accel_cov_raw *= summary.pose_scale;
+  return poses;
+}
+
 std::vector<detect::StillPose> joined(const std::vector<detect::StillPose>& poses,
                                       const std::vector<detect::StillPose>& windows) {
   std::vector<detect::StillPose> all = poses;
@@ -263,7 +280,7 @@ std::vector<detect::StillPose> joined(const std::vector<detect::StillPose>& pose
 
 }  // namespace
 
-AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& poses,
+AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& still_poses,
                                       std::vector<detect::StillPose> windows,
                                       const AccelFitOptions& fit_options,
                                       const QuasiStaticOptions& o,
@@ -271,6 +288,7 @@ AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& pose
                                       QuasiStaticSummary& summary) {
   AccelFitOptions fo = fit_options;
   fo.model = models::AccelModelKind::kLinear;
+  const std::vector<detect::StillPose> poses = scaled_to_their_scatter(still_poses, fo, summary);
   const std::size_t np = poses.size();
   std::vector<Eigen::Matrix3d> base;
   for (const auto& w : windows) base.push_back(w.accel_cov_raw);
@@ -306,7 +324,7 @@ AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& pose
     windows = std::move(keep);
     base = std::move(keep_base);
     extra_out = new_extra;
-    set_variance(windows, base, extra_out / k, 1.0);
+    set_variance(windows, base, extra_out / k, 1.0, fit.model.bias);
     if (settled) break;
   }
   fit = fit_accel(joined(poses, windows), fo);
@@ -316,7 +334,7 @@ AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& pose
   summary.correlation = correlation_inflation(z, windows, o.window_s);
   summary.motion_sigma = extra_out;
   const double k = fit.model.scale.mean();
-  set_variance(windows, base, extra_out / k, summary.correlation);
+  set_variance(windows, base, extra_out / k, summary.correlation, fit.model.bias);
   if (np > 0) {
     // The motion never outweighs the still poses.
     fit = fit_accel(joined(poses, windows), fo);
@@ -325,7 +343,8 @@ AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& pose
     for (std::size_t i = np; i < fit.pose_sigma.size(); ++i)
       w_motion += 1.0 / (fit.pose_sigma[i] * fit.pose_sigma[i]);
     summary.weight_scale = std::max(1.0, w_motion / (o.max_weight_ratio * w_still));
-    set_variance(windows, base, extra_out / k, summary.correlation * summary.weight_scale);
+    set_variance(windows, base, extra_out / k, summary.correlation * summary.weight_scale,
+                 fit.model.bias);
   }
   fit = fit_accel(joined(poses, windows), fo);
   std::vector<double> before(fit.residual_before.begin() + np, fit.residual_before.end());

@@ -86,6 +86,7 @@ TEST(AccelQuasiStatic, SlowTumbleWithoutPosesRecoversTheModelWithinItsSigma) {
   double m = 0;
   for (double v : z2) m += v;
   const double rms_z = std::sqrt(m / static_cast<double>(z2.size()));
+  std::printf("RMS of error / sigma over 3 seeds x 9 parameters: %.2f\n", rms_z);
   EXPECT_GT(rms_z, 0.5);
   EXPECT_LT(rms_z, 2.0);
 }

@@ -62,6 +62,8 @@ struct QuasiStaticSummary {
   double motion_sigma = 0.0;     ///< scatter of |a| the noise does not explain [out units]
   double correlation = 1.0;      ///< variance inflation for correlated windows (>= 1)
   double weight_scale = 1.0;     ///< factor on their variances from the weight cap (>= 1)
+  /// Factor on the still poses' variances: their own fit's χ²/dof when above 1 (both).
+  double pose_scale = 1.0;
   double rmse_before = 0.0, rmse_after = 0.0;  ///< |a| − g over the kept windows [out units]
 };
 
