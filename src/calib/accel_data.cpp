@@ -132,6 +132,11 @@ AccelFitOptions linear_options(const AccelCalibration& cal, const AccelCalibrati
   return fo;
 }
 
+// An extended model, or the choice among them: the motion's windows are fitted linear only.
+bool extended_asked(const AccelCalibrationOptions& o) {
+  return o.choose_model || o.fit.model != models::AccelModelKind::kLinear;
+}
+
 // Leaves out the "still" poses that turned during their hold (their spread many times the
 // white noise: a slow tumble the detector took for poses), refitting the rest (noted).
 // Returns false when too few still poses remain.
@@ -173,6 +178,12 @@ bool drop_moving_poses(const io::ImuLog& log, const AccelCalibrationOptions& opt
 AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
                             AccelCalibration cal) {
   const AccelFitOptions fo = linear_options(cal, options);
+  if (options.data == AccelData::kAuto && extended_asked(options)) {
+    cal.data = AccelData::kPoses;
+    cal.data_reason = "the motion is fitted with the linear model only; the model asked for kept";
+    cal.notes.push_back(fmt::format("accelerometer data: poses ({})", cal.data_reason));
+    return cal;
+  }
   if (!drop_moving_poses(log, options, fo, cal)) {
     if (options.data == AccelData::kBoth) throw DataError(cal.data_reason);
     return tumble_only(log, options, "no usable still poses: " + cal.data_reason);
@@ -223,7 +234,9 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
   try {
     cal = calibrate_accel_from_poses(log, options);
   } catch (const DataError& e) {
-    if (options.data == AccelData::kBoth) throw;
+    // A refused extended model is not replaced by a linear tumble.
+    if (options.data == AccelData::kBoth || options.fit.model != models::AccelModelKind::kLinear)
+      throw;
     try {
       return tumble_only(log, options, fmt::format("no usable still poses: {}", e.what()));
     } catch (const DataError& t) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -138,6 +139,24 @@ std::vector<char> excluded_samples(const io::ImuLog& log,
   return ex;
 }
 
+// A window pinned at the accelerometer's range on some axis (half its samples at the log's
+// extreme while another axis shows noise, as detect::saturated_axes judges poses) reads a
+// wrong |a|.
+bool saturated(const io::ImuLog& log, const detect::SampleRange& r,
+               const detect::AccelExtremes& ext) {
+  std::array<std::size_t, 3> pinned{0, 0, 0};
+  std::array<bool, 3> varies{false, false, false};
+  for (std::size_t i = r.begin; i < r.end; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const double v = log.accel_raw[i][k];
+      pinned[k] += v == ext.lo[k] || v == ext.hi[k];
+      varies[k] = varies[k] || v != log.accel_raw[r.begin][k];
+    }
+  for (int k = 0; k < 3; ++k)
+    if (2 * pinned[k] >= r.size() && (varies[(k + 1) % 3] || varies[(k + 2) % 3])) return true;
+  return false;
+}
+
 // Centre and radius of the raw readings: a sphere through the stiller half of the windows.
 std::pair<Eigen::Vector3d, double> raw_sphere(const std::vector<Window>& windows) {
   std::vector<double> ex;
@@ -167,6 +186,7 @@ std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
   const auto windows =
       cut_windows(log, excluded_samples(log, exclude, o.pose_margin_s), o.window_s, nv.sum());
   summary.windows = windows.size();
+  const detect::AccelExtremes ext = detect::accel_extremes(log);
   std::vector<detect::StillPose> out;
   if (windows.size() >= 9) {
     const auto [c, r] = raw_sphere(windows);
@@ -179,6 +199,7 @@ std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
       const double shortfall = std::max(0.0, w.excess) / (2.0 * r);
       const double noise_var = u.dot(N * u) / n;
       if (!(shortfall <= o.max_shortfall_sigmas * std::sqrt(noise_var))) continue;
+      if (saturated(log, w.range, ext)) continue;
       const double rate = rate_dps(log, w.gyro);
       if (std::isfinite(rate) && rate > o.max_rate_dps) continue;
       detect::StillPose p;
