@@ -232,12 +232,18 @@ io::ImuLog slow_tumble(double seconds, std::uint64_t seed) {
 // Refused, never calibrated.
 TEST(AccelCalibration, ASlowTumbleIsNotTakenForStillPoses) {
   const io::ImuLog log = slow_tumble(120.0, 6);
+  auto opt = options_g();
+  opt.data = AccelData::kPoses;
   try {
-    const auto cal = calibrate_accel(log, options_g());
+    const auto cal = calibrate_accel(log, opt);
     FAIL() << "expected DataError; found " << cal.poses.size() << " poses";
   } catch (const DataError& e) {
     EXPECT_NE(std::string(e.what()).find("moving"), std::string::npos) << e.what();
   }
+  // auto calibrates from the tumble's quasi-static samples instead, saying so.
+  opt.data = AccelData::kAuto;
+  const auto cal = calibrate_accel(log, opt);
+  EXPECT_EQ(cal.data, AccelData::kTumble) << cal.data_reason;
 }
 
 // A sensor that needs no calibration: identity truth, only noise. The fit on the training
@@ -251,6 +257,7 @@ TEST(AccelCalibration, NotBetterThanRawIsRefused) {
   const auto rec = sim::simulate_protocol(o);
   AccelCalibrationOptions opt;
   opt.threshold_factor = 6.0;
+  opt.data = AccelData::kPoses;
   try {
     const auto cal = calibrate_accel(rec.log, opt);
     FAIL() << "expected DataError; RMSE raw " << cal.fit.rmse_before << ", held-out "
