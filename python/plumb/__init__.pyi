@@ -159,6 +159,7 @@ def calibrate(
     min_pose: float = ...,
     min_still_start: float = ...,
     acc_model: str = ...,
+    acc_data: str = ...,
     accel_from: Union[None, Calibration, _Path] = ...,
     no_accel: bool = ...,
     gyro_output_units: str = ...,

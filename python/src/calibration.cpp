@@ -101,6 +101,17 @@ std::vector<Opt> accel_options() {
          o.calib.accel.choose_model = s == "auto";
          if (s != "auto") o.calib.accel.fit.model = *models::parse_accel_model_kind(s);
        }},
+      {"acc_data",
+       "accelerometer data: 'poses' (still poses), 'tumble' (the quasi-static samples of a slow "
+       "motion), 'both', or 'auto' (poses, joined by the motion when it predicts held-out poses "
+       "better; the tumble when there are no usable poses)",
+       [](const CalibrateOptions& o) {
+         return py::object(py::str(std::string(calib::to_string(o.calib.accel.data))));
+       },
+       [](CalibrateOptions& o, const py::handle& v) {
+         o.calib.accel.data =
+             calib::parse_accel_data(choice(v, "acc_data", {"poses", "tumble", "both", "auto"}));
+       }},
       {"accel_from",
        "use this accelerometer calibration instead of fitting one: a Calibration, or a file "
        "(plumb YAML or imu_tk .calib)",

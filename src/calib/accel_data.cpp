@@ -240,8 +240,10 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
   try {
     cal = calibrate_accel_from_poses(log, options);
   } catch (const DataError& e) {
-    // A refused extended model is not replaced by a linear tumble.
-    if (options.data == AccelData::kBoth || options.fit.model != models::AccelModelKind::kLinear)
+    // A refused extended model is not replaced by a linear tumble, nor is a log whose
+    // refusal has a remedy (a timestamp gap, units to give): the tumble would share it.
+    if (options.data == AccelData::kBoth || options.fit.model != models::AccelModelKind::kLinear ||
+        e.remedy() != Remedy::kNone)
       throw;
     try {
       return tumble_only(log, options, fmt::format("no usable still poses: {}", e.what()));

@@ -109,10 +109,11 @@ StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions opti
   for (std::size_t i = 1; i < log.t_s.size(); ++i) {
     const double step = log.t_s[i] - log.t_s[i - 1];
     if (GapRule{0.0, options_.max_gap_s}.is_gap(step, 0.0))
-      throw DataError(fmt::format(
-          "{}: the timestamps jump by {:.1f} s after t = {:.2f} s (sample {}); still poses need "
-          "one continuous recording: cut the log at the gap",
-          log.source, step, log.t_s[i - 1] - log.t_s.front(), i));
+      throw DataError(fmt::format("{}: the timestamps jump by {:.1f} s after t = {:.2f} s (sample "
+                                  "{}); still poses need "
+                                  "one continuous recording: cut the log at the gap",
+                                  log.source, step, log.t_s[i - 1] - log.t_s.front(), i),
+                      Remedy::kSplitAtGaps);
   }
   compute_variances(options_.window_s);
   std::string no_start;

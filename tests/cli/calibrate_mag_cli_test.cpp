@@ -90,15 +90,16 @@ TEST(CalibrateMagCli, AlignedBlockCarriesTheRotationSigma) {
 }
 
 // sunsided's full-sphere session: an MPU-6050 tumbled by hand (no still poses) beside an
-// HMC5883L. The accelerometer cannot be calibrated from it; the refusal says how to get the
-// magnetometer alone, and --no-accel gives it, in its own frame.
+// HMC5883L. The accelerometer's poses are refused; with --acc-data poses the refusal says how
+// to get the magnetometer alone, and --no-accel gives it, in its own frame. (The default takes
+// the accelerometer from the tumble.)
 TEST(CalibrateMagCli, NoAccelCalibratesTheMagnetometerOfATumbleAlone) {
   PLUMB_REQUIRE_DATA(acc, "mpu6050_hmc5883l_sunsided/full-sphere_mpu6050.csv");
   PLUMB_REQUIRE_DATA(mag, "mpu6050_hmc5883l_sunsided/full-sphere_hmc5883l.csv");
   TempDir dir;
   const std::string out = dir.path("calib.yaml");
   const std::string inputs = "--accel " + acc + " --mag " + mag + " -o " + out;
-  auto refused = run_cli("calibrate " + inputs);
+  auto refused = run_cli("calibrate " + inputs + " --acc-data poses");
   EXPECT_EQ(refused.exit_code, 3) << refused.err;
   EXPECT_NE(refused.err.find("add --no-accel"), std::string::npos) << refused.err;
   EXPECT_FALSE(std::filesystem::exists(out));

@@ -280,8 +280,10 @@ TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {
   // poses for 9 parameters: refused, saying how many were found and how to record instead.
   PLUMB_REQUIRE_DATA(path, "mpu6050_tedaldi_tomisuarez/example_data_calibration.csv");
   const io::ImuLog log = io::read_log(path);
+  calib::AccelCalibrationOptions poses;
+  poses.data = calib::AccelData::kPoses;
   try {
-    const auto cal = calib::calibrate_accel(log, {});
+    const auto cal = calib::calibrate_accel(log, poses);
     FAIL() << "calibrated from " << cal.poses.size() << " hand-held poses";
   } catch (const DataError& e) {
     std::printf("MPU-6050: refused: %s\n", e.what());
@@ -289,6 +291,15 @@ TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {
     EXPECT_NE(what.find("static poses found; need at least 9"), std::string::npos) << what;
     EXPECT_NE(what.find("hold each pose still for 2 s"), std::string::npos) << what;
   }
+  // The default (auto) takes the hand motion's quasi-static samples instead, saying why, and
+  // does better than the raw readings over them.
+  const auto cal = calib::calibrate_accel(log, {});
+  EXPECT_EQ(cal.data, calib::AccelData::kTumble);
+  EXPECT_NE(cal.data_reason.find("static poses found"), std::string::npos) << cal.data_reason;
+  std::printf("MPU-6050, auto: tumble, RMSE %.4f -> %.4f g over %zu windows\n",
+              cal.quasi_static_summary.rmse_before, cal.quasi_static_summary.rmse_after,
+              cal.quasi_static_summary.quasi_static);
+  EXPECT_LT(cal.quasi_static_summary.rmse_after, 0.5 * cal.quasi_static_summary.rmse_before);
 }
 
 TEST(RealRecordings, FerrarisSixOrientationsAreTooFewDistinctOnes) {

@@ -44,9 +44,9 @@ struct AccelCalibrationOptions {
   double temperature_piece_s = 5.0;
   /// The data fitted: still poses, the quasi-static samples of a slow motion, both, or
   /// chosen (docs/accel_tumble.md). The motion's samples are fitted with the linear model.
-  /// Default poses: auto turns some refusals (no still start, hand-held poses) into tumble
-  /// fits, a change of behaviour left to a decision.
-  AccelData data = AccelData::kPoses;
+  /// auto (the default): the poses, joined by the motion when it predicts held-out poses
+  /// better, the tumble when the poses are refused for want of still poses.
+  AccelData data = AccelData::kAuto;
   QuasiStaticOptions quasi_static;
 
   /// True if the options are consistent; otherwise says why in `error`.
