@@ -45,10 +45,11 @@ add_test(NAME lint.AppsCallNoCalibrator
 # fixture step skips, saying why, when node or python3-rosbag is absent; the tests then skip.
 set(PLUMB_BAG_FIXTURES ${CMAKE_CURRENT_BINARY_DIR}/bag_fixtures)
 add_executable(plumb_bag_tests bags/bag_formats.cpp bags/shared_bags.cpp support/test_support.cpp)
-target_include_directories(plumb_bag_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+target_include_directories(plumb_bag_tests PRIVATE ${PLUMB_ZSTD_INCLUDE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/src)  # the MCAP CRC: internal
 target_link_libraries(plumb_bag_tests PRIVATE plumb::plumb GTest::gtest GTest::gtest_main
-  fmt::fmt yaml-cpp)
+  fmt::fmt yaml-cpp
+  ${PLUMB_ZSTD_LIBRARY})  # the codec tests compress their own input
 target_compile_definitions(plumb_bag_tests PRIVATE
   PLUMB_SHARED_DATA="${PLUMB_SHARED_DATA}"
   PLUMB_CLI="$<TARGET_FILE:plumb_cli>"

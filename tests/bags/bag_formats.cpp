@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
+#include <zstd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -177,6 +178,29 @@ TEST(BagCrc, MatchesTheBitwiseCrcOnEveryLengthAndAlignment) {
       ASSERT_EQ(bag::crc32(all.substr(at, n)), crc32_bitwise(all.substr(at, n)))
           << n << " bytes at " << at;
   EXPECT_EQ(bag::crc32(all.substr(3)), crc32_bitwise(all.substr(3)));
+}
+
+// A chunk's stated size is checked against the zstd frame's own, and where the frame states
+// none the output grows with what it holds: a damaged length allocates nothing (a fuzzer's
+// 64 KiB chunk claiming 2 GiB once took 12 s to zero-fill under ASan).
+TEST(BagCodecs, ZstdNeverTrustsAStatedSize) {
+  const std::string zeros(1 << 20, '\0');  // compresses about a thousandfold
+  std::string framed(ZSTD_compressBound(zeros.size()), '\0');
+  framed.resize(ZSTD_compress(framed.data(), framed.size(), zeros.data(), zeros.size(), 3));
+  std::string out;
+  EXPECT_TRUE(bag::zstd_decompress(framed, zeros.size(), out));
+  EXPECT_EQ(out, zeros);
+  EXPECT_FALSE(bag::zstd_decompress(framed, std::size_t{1} << 30, out));  // not the frame's
+  ZSTD_CCtx* c = ZSTD_createCCtx();
+  ZSTD_CCtx_setParameter(c, ZSTD_c_contentSizeFlag, 0);  // as a streaming writer leaves it
+  std::string bare(ZSTD_compressBound(zeros.size()), '\0');
+  bare.resize(ZSTD_compress2(c, bare.data(), bare.size(), zeros.data(), zeros.size()));
+  ZSTD_freeCCtx(c);
+  EXPECT_TRUE(bag::zstd_decompress(bare, zeros.size(), out));
+  EXPECT_EQ(out, zeros);
+  EXPECT_FALSE(bag::zstd_decompress(bare, std::size_t{1} << 30, out));  // holds less
+  EXPECT_FALSE(bag::zstd_decompress(bare, zeros.size() - 1, out));      // holds more
+  EXPECT_FALSE(bag::zstd_decompress(bare.substr(0, bare.size() / 2), zeros.size(), out));  // cut
 }
 
 // read_bag reserves its columns from the MCAP summary's message counts (Statistics record);

@@ -124,19 +124,55 @@ std::uint32_t crc32(std::string_view data) {
 // trusting it would let a corrupt length allocate the machine's memory.
 constexpr std::size_t kMaxChunkBytes = std::size_t{1} << 31;
 
+namespace {
+
+// Decompresses a frame whose stated size is out of proportion to its input (a zstd frame
+// can expand a thousandfold, and a damaged length can claim gigabytes): the output grows
+// with what the frame really holds, so a false size costs nothing and a real one its output.
+bool zstd_decompress_growing(ZSTD_DCtx* ctx, std::string_view in, std::size_t expected,
+                             std::string& out) {
+  ZSTD_DCtx_reset(ctx, ZSTD_reset_session_only);
+  ZSTD_inBuffer src{in.data(), in.size(), 0};
+  out.clear();
+  std::size_t size = std::min(expected, std::max<std::size_t>(std::size_t{1} << 20, 4 * in.size()));
+  for (;;) {
+    const std::size_t have = out.size();
+    out.resize(size);
+    ZSTD_outBuffer dst{out.data(), out.size(), have};
+    const std::size_t r = ZSTD_decompressStream(ctx, &dst, &src);
+    out.resize(dst.pos);
+    if (ZSTD_isError(r)) return false;
+    if (r == 0) return dst.pos == expected;                    // the frame is complete
+    if (dst.pos == have && src.pos == src.size) return false;  // input cut
+    if (dst.pos == expected) return false;                     // holds more than stated
+    size = std::min(expected, 2 * std::max(size, dst.pos));
+  }
+}
+
+}  // namespace
+
 bool zstd_decompress(std::string_view in, std::size_t expected, std::string& out) {
   if (expected > kMaxChunkBytes) return false;
+  // A frame that states its size must state the chunk's.
+  const unsigned long long stated = ZSTD_getFrameContentSize(in.data(), in.size());
+  if (stated == ZSTD_CONTENTSIZE_ERROR) return false;
+  if (stated != ZSTD_CONTENTSIZE_UNKNOWN && stated != expected) return false;
   // One context per thread, kept: a fresh one per chunk costs its allocation every time.
   thread_local const std::unique_ptr<ZSTD_DCtx, std::size_t (*)(ZSTD_DCtx*)> ctx(ZSTD_createDCtx(),
                                                                                  ZSTD_freeDCtx);
   if (!ctx) return false;
+  // Sensor chunks compress a few times; far beyond that, decompress as the output comes.
+  if (expected > 32 * in.size() + 4096)
+    return zstd_decompress_growing(ctx.get(), in, expected, out);
   out.resize(expected);
   const std::size_t r = ZSTD_decompressDCtx(ctx.get(), out.data(), expected, in.data(), in.size());
   return !ZSTD_isError(r) && r == expected;
 }
 
 bool lz4f_decompress(std::string_view in, std::size_t expected, std::string& out) {
-  if (expected > kMaxChunkBytes) return false;
+  // LZ4 cannot expand more than 255-fold (a match length is coded a byte per 255), so a
+  // larger stated size is damage.
+  if (expected > kMaxChunkBytes || expected > 256 * in.size() + 65536) return false;
   LZ4F_dctx* ctx = nullptr;
   if (LZ4F_isError(LZ4F_createDecompressionContext(&ctx, LZ4F_VERSION))) return false;
   out.resize(expected);
