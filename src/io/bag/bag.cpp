@@ -65,7 +65,9 @@ BagContents list_bag_topics(const std::string& path) {
     t.first_s = static_cast<double>(s.first) * 1e-9;
     t.last_s = static_cast<double>(s.last) * 1e-9;
     if (s.n > 1 && s.last > s.first)
-      t.rate_hz = static_cast<double>(s.n - 1) * 1e9 / static_cast<double>(s.last - s.first);
+      // In double: a damaged stamp can put the two ends further apart than int64 reaches.
+      t.rate_hz = static_cast<double>(s.n - 1) * 1e9 /
+                  (static_cast<double>(s.last) - static_cast<double>(s.first));
   }
   BagContents out;
   out.format = stream->describe();
