@@ -65,9 +65,11 @@ BagContents list_bag_topics(const std::string& path) {
     t.first_s = static_cast<double>(s.first) * 1e-9;
     t.last_s = static_cast<double>(s.last) * 1e-9;
     if (s.n > 1 && s.last > s.first)
-      // In double: a damaged stamp can put the two ends further apart than int64 reaches.
+      // Unsigned: last > first, so the span fits in 64 bits unsigned exactly, even where
+      // damaged stamps put it beyond what a signed difference can hold.
       t.rate_hz = static_cast<double>(s.n - 1) * 1e9 /
-                  (static_cast<double>(s.last) - static_cast<double>(s.first));
+                  static_cast<double>(static_cast<std::uint64_t>(s.last) -
+                                      static_cast<std::uint64_t>(s.first));
   }
   BagContents out;
   out.format = stream->describe();
