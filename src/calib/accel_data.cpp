@@ -80,23 +80,6 @@ AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOption
   return out;
 }
 
-// The paired t statistic of the held-out gain e_a² − e_b² (b better: positive).
-double paired_gain_t(const std::vector<double>& a, const std::vector<double>& b) {
-  const std::size_t m = a.size();
-  if (m < 3 || b.size() != m) return 0.0;
-  double mean = 0, sq = 0;
-  for (std::size_t j = 0; j < m; ++j) {
-    const double d = a[j] * a[j] - b[j] * b[j];
-    mean += d;
-    sq += d * d;
-  }
-  mean /= static_cast<double>(m);
-  const double var = std::max(0.0, sq / static_cast<double>(m) - mean * mean) *
-                     static_cast<double>(m) / static_cast<double>(m - 1);
-  const double se = std::sqrt(var / static_cast<double>(m));
-  return se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0.0);
-}
-
 // The held-out residuals of the still poses under a linear fit of them alone.
 AccelCrossValidation poses_only_cv(const AccelCalibration& cal, const AccelFitOptions& fo) {
   if (cal.fit.model.kind == models::AccelModelKind::kLinear &&

@@ -11,6 +11,22 @@
 
 namespace plumb::calib {
 
+double paired_gain_t(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t m = a.size();
+  if (m < 3 || b.size() != m) return 0.0;
+  double mean = 0, sq = 0;
+  for (std::size_t j = 0; j < m; ++j) {
+    const double d = a[j] * a[j] - b[j] * b[j];
+    mean += d;
+    sq += d * d;
+  }
+  const auto n = static_cast<double>(m);
+  mean /= n;
+  const double var = std::max(0.0, sq / n - mean * mean) * n / (n - 1);
+  const double se = std::sqrt(var / n);
+  return se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+}
+
 bool AccelModelChoiceOptions::IsValid(std::string* error) const {
   auto bad = [&](const char* what) {
     if (error) *error = what;
@@ -79,17 +95,7 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
   for (std::size_t i = 1; i < choice.trials.size(); ++i) {
     auto& t = choice.trials[i];
     if (!t.fit || t.cv.residual.size() != m || m < 3) continue;
-    double mean = 0, sq = 0;
-    for (std::size_t j = 0; j < m; ++j) {
-      const double d = seed.residual[j] * seed.residual[j] - t.cv.residual[j] * t.cv.residual[j];
-      mean += d;
-      sq += d * d;
-    }
-    mean /= static_cast<double>(m);
-    const double var = std::max(0.0, sq / static_cast<double>(m) - mean * mean) *
-                       static_cast<double>(m) / static_cast<double>(m - 1);
-    const double se = std::sqrt(var / static_cast<double>(m));
-    t.t_vs_linear = se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0);
+    t.t_vs_linear = paired_gain_t(seed.residual, t.cv.residual);
     const bool passes =
         t.t_vs_linear > options.min_t && t.cv.rmse < (1.0 - options.min_gain) * seed.rmse;
     if (passes && (!best || t.cv.rmse < choice.trials[*best].cv.rmse)) best = i;

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "calib/gyro_choice_detail.hpp"
+#include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
@@ -46,18 +47,12 @@ std::vector<std::size_t> common_motions(const std::vector<GyroModelTrial>& trial
 // e_base² − e_t² over its standard error.
 double paired_t(const GyroModelTrial& base, const GyroModelTrial& t,
                 const std::vector<std::size_t>& idx) {
-  const auto m = static_cast<double>(idx.size());
-  double mean = 0, sq = 0;
+  std::vector<double> eb, et;
   for (const std::size_t j : idx) {
-    const double eb = base.held_out_deg[j], et = t.held_out_deg[j];
-    const double d = eb * eb - et * et;
-    mean += d;
-    sq += d * d;
+    eb.push_back(base.held_out_deg[j]);
+    et.push_back(t.held_out_deg[j]);
   }
-  mean /= m;
-  const double var = std::max(0.0, sq / m - mean * mean) * m / (m - 1);
-  const double se = std::sqrt(var / m);
-  return se > 0 ? mean / se : (mean > 0 ? std::numeric_limits<double>::infinity() : 0.0);
+  return paired_gain_t(eb, et);
 }
 
 // Scores the fitted trials on the common motions and sets chosen and reason.

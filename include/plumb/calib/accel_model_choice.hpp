@@ -33,6 +33,11 @@ AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& 
                                           const AccelFitOptions& options,
                                           const AccelFitSummary& full);
 
+/// The paired t statistic of the held-out gain of `b` over `a`: the mean of e_a,j² − e_b,j²
+/// over its standard error (positive when b predicts better; 0 with fewer than 3 pairs or
+/// unequal lengths). The rule every model and data choice uses.
+double paired_gain_t(const std::vector<double>& a, const std::vector<double>& b);
+
 /// One candidate of the choice.
 struct AccelModelTrial {
   models::AccelModelKind kind = models::AccelModelKind::kLinear;
