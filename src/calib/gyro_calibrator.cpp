@@ -10,6 +10,7 @@
 
 #include "calib/ceres_support.hpp"
 #include "calib/gyro_choice_detail.hpp"
+#include "plumb/calib/motion_integration.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
@@ -18,28 +19,6 @@ namespace plumb::calib {
 namespace {
 
 using models::GyroModel;
-
-// The samples of one motion, ready for integration: per step its length and the raw rate at
-// its start, middle and end (the middle from a cubic through the four nearest samples).
-struct MotionData {
-  std::vector<double> h;
-  std::vector<Eigen::Vector3d> w0, wm, w1;
-  Eigen::Vector3d w_integral = Eigen::Vector3d::Zero();  // ∫ raw rate dt (Simpson) [raw·s]
-  double duration_s = 0.0;
-};
-
-// Lagrange cubic through (t[i], x[i]) for i in idx, at time tm.
-Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& x,
-                         const std::array<std::size_t, 4>& idx, double tm) {
-  Eigen::Vector3d out = Eigen::Vector3d::Zero();
-  for (int a = 0; a < 4; ++a) {
-    double l = 1.0;
-    for (int c = 0; c < 4; ++c)
-      if (c != a) l *= (tm - t[idx[c]]) / (t[idx[a]] - t[idx[c]]);
-    out += l * x[idx[a]];
-  }
-  return out;
-}
 
 // What a g-sensitive gyroscope reads because of the specific force: H·a, with H = M⁻¹·G in raw
 // units per m/s² and a the calibrated accelerometer reading of the same sample.
@@ -71,9 +50,8 @@ struct RateCorrection {
   }
 };
 
-MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
-                   const RateCorrection* correction) {
-  MotionData m;
+MotionRates prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
+                    const RateCorrection* correction) {
   const auto& t = log.t_s;
   const std::size_t n = log.size();
   // The rates this motion's steps and their cubics touch, with the g-sensitive part removed.
@@ -90,130 +68,94 @@ MotionData prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
   }
   const std::vector<double> tt(t.begin() + static_cast<std::ptrdiff_t>(lo),
                                t.begin() + static_cast<std::ptrdiff_t>(hi));
-  for (std::size_t k = begin; k < end; ++k) {
-    const std::size_t j = k - lo;  // k in the local arrays
-    const double h = t[k + 1] - t[k];
-    const double tm = t[k] + 0.5 * h;
-    Eigen::Vector3d mid;
-    if (k >= 1 && k + 2 < n)
-      mid = cubic_at(tt, w, {j - 1, j, j + 1, j + 2}, tm);
-    else
-      mid = 0.5 * (w[j] + w[j + 1]);
-    m.h.push_back(h);
-    m.w0.push_back(w[j]);
-    m.wm.push_back(mid);
-    m.w1.push_back(w[j + 1]);
-    m.w_integral += h / 6.0 * (w[j] + 4.0 * mid + w[j + 1]);
-    m.duration_s += h;
-  }
-  return m;
+  return motion_rates(tt, w, begin - lo, end - lo);
 }
 
-// B is T, or double for a bias held fixed (the rate then costs Jet·double products only).
-template <typename T, typename B>
-void calibrated(const T* M, const B* b, const Eigen::Vector3d& raw, T* out) {
-  const B u[3] = {B(raw[0]) - b[0], B(raw[1]) - b[1], B(raw[2]) - b[2]};
-  for (int r = 0; r < 3; ++r) out[r] = M[3 * r] * u[0] + M[3 * r + 1] * u[1] + M[3 * r + 2] * u[2];
-}
-
-// dq/dt = ½·q ⊗ (0, w), q = (w, x, y, z).
-template <typename T>
-void qdot(const T* q, const T* w, T* d) {
-  d[0] = T(-0.5) * (q[1] * w[0] + q[2] * w[1] + q[3] * w[2]);
-  d[1] = T(0.5) * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1]);
-  d[2] = T(0.5) * (q[0] * w[1] - q[1] * w[2] + q[3] * w[0]);
-  d[3] = T(0.5) * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0]);
-}
-
-template <typename T, typename B>
-void integrate(const MotionData& m, const T* M, const B* b, T* q) {
-  q[0] = T(1);
-  q[1] = q[2] = q[3] = T(0);
-  for (std::size_t k = 0; k < m.h.size(); ++k) {
-    T w0[3], wm[3], w1[3];
-    calibrated(M, b, m.w0[k], w0);
-    calibrated(M, b, m.wm[k], wm);
-    calibrated(M, b, m.w1[k], w1);
-    const T h(m.h[k]);
-    T k1[4], k2[4], k3[4], k4[4], tmp[4];
-    qdot(q, w0, k1);
-    for (int i = 0; i < 4; ++i) tmp[i] = q[i] + T(0.5) * h * k1[i];
-    qdot(tmp, wm, k2);
-    for (int i = 0; i < 4; ++i) tmp[i] = q[i] + T(0.5) * h * k2[i];
-    qdot(tmp, wm, k3);
-    for (int i = 0; i < 4; ++i) tmp[i] = q[i] + h * k3[i];
-    qdot(tmp, w1, k4);
-    for (int i = 0; i < 4; ++i) q[i] += h / T(6) * (k1[i] + T(2) * k2[i] + T(2) * k3[i] + k4[i]);
-    using std::sqrt;
-    const T norm = sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (int i = 0; i < 4; ++i) q[i] /= norm;
-  }
-}
-
-// v expressed in the frame rotated by q: Rᵀ·v, i.e. v rotated by q's conjugate.
-template <typename T>
-void rotate_by_conjugate(const T* q, const Eigen::Vector3d& v, T* out) {
-  const T u[3] = {-q[1], -q[2], -q[3]};
-  const T vv[3] = {T(v[0]), T(v[1]), T(v[2])};
-  // t = 2·(u × v); out = v + w·t + u × t
-  const T t[3] = {T(2) * (u[1] * vv[2] - u[2] * vv[1]), T(2) * (u[2] * vv[0] - u[0] * vv[2]),
-                  T(2) * (u[0] * vv[1] - u[1] * vv[0])};
-  out[0] = vv[0] + q[0] * t[0] + (u[1] * t[2] - u[2] * t[1]);
-  out[1] = vv[1] + q[0] * t[1] + (u[2] * t[0] - u[0] * t[2]);
-  out[2] = vv[2] + q[0] * t[2] + (u[0] * t[1] - u[1] * t[0]);
-}
-
-struct MotionCost {
-  const MotionData* data;
+// One motion's residual: gravity where it ends against gravity where it began carried through
+// the integrated rotation, g_to − Rᵀ·g_from. With R turned by q ⊗ Exp(δθ), Rᵀ·g_from moves by
+// [Rᵀ·g_from]×·δθ, so the residual's Jacobian is −[p]× times the rotation's (row-major for
+// Ceres; J_b may be null).
+struct MotionResidual3 {
+  const MotionRates* rates;
   Eigen::Vector3d g_from, g_to;  // unit gravity directions in the accelerometer frame
-  template <typename T, typename B>
-  bool operator()(const T* M, const B* b, T* r) const {
-    T q[4];
-    integrate(*data, M, b, q);
-    T p[3];
-    rotate_by_conjugate(q, g_from, p);
-    for (int i = 0; i < 3; ++i) r[i] = T(g_to[i]) - p[i];
+
+  void operator()(const double* M9, const double* b, double* r, double* J_M, double* J_b) const {
+    const Eigen::Matrix3d M = matrix_of(M9);
+    const Eigen::Map<const Eigen::Vector3d> bias(b);
+    if (!J_M && !J_b) {
+      const Eigen::Vector3d p = integrate_motion(*rates, M, bias).conjugate() * g_from;
+      Eigen::Map<Eigen::Vector3d> res(r);
+      res = g_to - p;
+      return;
+    }
+    const MotionRotation rot = integrate_motion_with_jacobian(*rates, M, bias);
+    const Eigen::Vector3d p = rot.q.conjugate() * g_from;
+    Eigen::Map<Eigen::Vector3d> res(r);
+    res = g_to - p;
+    Eigen::Matrix3d minus_skew;
+    minus_skew << 0, p[2], -p[1], -p[2], 0, p[0], p[1], -p[0], 0;
+    if (J_M) {
+      Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> jm(J_M);
+      jm = minus_skew * rot.d_M;
+    }
+    if (J_b) {
+      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> jb(J_b);
+      jb = minus_skew * rot.d_b;
+    }
+  }
+};
+
+// The motion cost in M (9, row-major) and b (3).
+class MotionCost final : public ceres::SizedCostFunction<3, 9, 3> {
+ public:
+  explicit MotionCost(MotionResidual3 eval) : eval_(eval) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    eval_(p[0], p[1], r, J ? J[0] : nullptr, J ? J[1] : nullptr);
     return true;
   }
+
+ private:
+  MotionResidual3 eval_;
+};
+
+// The motion cost with the bias held: M's 9 derivatives only.
+class MotionCostFixedBias final : public ceres::SizedCostFunction<3, 9> {
+ public:
+  MotionCostFixedBias(MotionResidual3 eval, const Eigen::Vector3d& b) : eval_(eval), b_(b) {}
+  bool Evaluate(double const* const* p, double* r, double** J) const override {
+    eval_(p[0], b_.data(), r, J ? J[0] : nullptr, nullptr);
+    return true;
+  }
+
+ private:
+  MotionResidual3 eval_;
+  Eigen::Vector3d b_;  // raw units
 };
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::atan2(a.cross(b).norm(), a.dot(b)) * kDegPerRad;
 }
 
-// The motion cost with the bias held: M's 9 derivatives only, not the bias's 3 more.
-struct MotionCostFixedBias {
-  MotionCost cost;
-  Eigen::Vector3d b;  // raw units
-  template <typename T>
-  bool operator()(const T* M, T* r) const {
-    return cost(M, b.data(), r);
-  }
-};
-
 struct Motion {
   MotionResidual info;
-  MotionData data;
+  MotionRates data;
   Eigen::Vector3d g_from, g_to;
 };
 
+// The model's M in rad/s per raw unit (the cost works in rad/s; a deg/s model is converted).
+Eigen::Matrix3d rad_matrix(const GyroModel& model) {
+  return model.output_units == GyroUnits::kDegPerSecond ? Eigen::Matrix3d(model.matrix / kDegPerRad)
+                                                        : model.matrix;
+}
+
 double predict_error_deg(const Motion& m, const GyroModel& model) {
-  // The cost works in rad/s; a deg/s model is converted here.
-  Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
-  if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
-  double q[4];
-  integrate(m.data, Mr.data(), model.bias.data(), q);
-  Eigen::Vector3d pred;
-  rotate_by_conjugate(q, m.g_from, pred.data());
+  const Eigen::Vector3d pred =
+      integrate_motion(m.data, rad_matrix(model), model.bias).conjugate() * m.g_from;
   return angle_deg(pred, m.g_to);
 }
 
 double rotation_deg(const Motion& m, const GyroModel& model) {
-  Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
-  if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
-  double q[4];
-  integrate(m.data, Mr.data(), model.bias.data(), q);
-  return 2.0 * std::atan2(std::sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3]), std::abs(q[0])) *
+  return Eigen::AngleAxisd(integrate_motion(m.data, rad_matrix(model), model.bias)).angle() *
          kDegPerRad;
 }
 
@@ -222,9 +164,8 @@ double total_cost(const std::vector<Motion>& motions, const Eigen::Matrix<double
   double c = 0;
   for (const auto& m : motions) {
     if (!m.info.used) continue;
-    MotionCost cost{&m.data, m.g_from, m.g_to};
     double r[3];
-    cost(M.data(), b.data(), r);
+    MotionResidual3{&m.data, m.g_from, m.g_to}(M.data(), b.data(), r, nullptr, nullptr);
     c += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
   }
   return c;
@@ -284,12 +225,8 @@ Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, 
         "{}: the gyroscope's bias follows the temperature: the log needs its temperature column",
         log.source));
   const auto corr = RateCorrection::of(model, accel_mps2);
-  const MotionData m = prepare(log, begin, end, corr ? &*corr : nullptr);
-  Eigen::Matrix<double, 9, 1> Mr = model.params().tail<9>();
-  if (model.output_units == GyroUnits::kDegPerSecond) Mr /= kDegPerRad;
-  double q[4];
-  integrate(m, Mr.data(), model.bias.data(), q);
-  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  return integrate_motion(prepare(log, begin, end, corr ? &*corr : nullptr), rad_matrix(model),
+                          model.bias);
 }
 
 namespace {
@@ -659,17 +596,6 @@ std::optional<double> closed_form_scale(const std::vector<Motion>& motions,
   return std::nullopt;
 }
 
-// The scale-only model's cost as a function of the scale, for Gauss–Newton in one variable.
-struct ScaleCost {
-  const MotionData* data;
-  Eigen::Vector3d g_from, g_to, sg, bias;
-  template <typename T>
-  bool operator()(const T* s, T* r) const {
-    T M[9] = {s[0] * sg[0], T(0), T(0), T(0), s[0] * sg[1], T(0), T(0), T(0), s[0] * sg[2]};
-    return MotionCost{data, g_from, g_to}(M, bias.data(), r);
-  }
-};
-
 // The scale-only model's cost over the used motions at scale `s`, with its first derivative
 // and Gauss–Newton curvature in s, from one integration per motion.
 struct ScalePass {
@@ -677,18 +603,16 @@ struct ScalePass {
 };
 ScalePass scale_pass(const std::vector<Motion>& motions, const Eigen::Vector3d& bias,
                      const Eigen::Vector3d& sg, double s) {
-  using Jet = ceres::Jet<double, 1>;
   ScalePass p;
-  const Jet sj(s, 0);
+  const Eigen::Matrix3d dM = sg.asDiagonal();  // dM/ds
   for (const auto& m : motions) {
     if (!m.info.used) continue;
-    Jet r[3];
-    ScaleCost{&m.data, m.g_from, m.g_to, sg, bias}(&sj, r);
-    for (const auto& ri : r) {
-      p.cost += ri.a * ri.a;
-      p.jtj += ri.v[0] * ri.v[0];
-      p.jtr += ri.v[0] * ri.a;
-    }
+    const MotionTurn t = integrate_motion_along(m.data, s * dM, bias, dM);
+    const Eigen::Vector3d pred = t.q.conjugate() * m.g_from, r = m.g_to - pred;
+    const Eigen::Vector3d ds = -pred.cross(t.turn);  // −[p]×·δθ
+    p.cost += r.squaredNorm();
+    p.jtj += ds.squaredNorm();
+    p.jtr += ds.dot(r);
   }
   return p;
 }
@@ -772,6 +696,13 @@ struct ModelOf {
     m.output_units = output_units;
     return m;
   }
+  // M in rad/s per input unit, row-major, of a model in the output units.
+  [[nodiscard]] Matrix9 params(const GyroModel& m) const {
+    Matrix9 M;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) M[3 * r + c] = m.matrix(r, c) / unit;
+    return M;
+  }
 };
 
 // Sets out.initial (the scale-and-signs start) and returns the "before" model: the start, or
@@ -795,11 +726,8 @@ void warn_weak_excitation(const std::vector<Motion>& motions, const Matrix9& bes
   Eigen::Vector3d turned = Eigen::Vector3d::Zero();
   for (const auto& m : motions) {
     if (!m.info.used) continue;
-    double q[4];
-    integrate(m.data, best_M.data(), bias.data(), q);
-    const Eigen::Vector3d v(q[1], q[2], q[3]);
-    const double ang = 2.0 * std::atan2(v.norm(), std::abs(q[0]));
-    if (v.norm() > 0) turned += (ang * v.normalized()).cwiseAbs();
+    const Eigen::AngleAxisd turn(integrate_motion(m.data, matrix_of(best_M.data()), bias));
+    turned += (turn.angle() * turn.axis()).cwiseAbs();
   }
   for (int k = 0; k < 3; ++k)
     if (turned[k] < 0.15 * turned.maxCoeff())
@@ -829,15 +757,11 @@ struct MotionFit {
     ceres::Problem problem;
     for (const auto& m : motions) {
       if (!m.info.used) continue;
-      const MotionCost cost{&m.data, m.g_from, m.g_to};
+      const MotionResidual3 eval{&m.data, m.g_from, m.g_to};
       if (options.fit_bias)
-        problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3>(new MotionCost(cost)), nullptr,
-            M.data(), b.data());
+        problem.AddResidualBlock(new MotionCost(eval), nullptr, M.data(), b.data());
       else
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCostFixedBias, 3, 9>(
-                                     new MotionCostFixedBias{cost, b}),
-                                 nullptr, M.data());
+        problem.AddResidualBlock(new MotionCostFixedBias(eval, b), nullptr, M.data());
     }
     // Two threads: each residual integrates a whole motion.
     const ceres::Solver::Options so =
@@ -855,9 +779,8 @@ struct MotionFit {
     ceres::Problem problem;  // with the bias free, for its Jacobian
     for (const auto& m : motions)
       if (m.info.used)
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MotionCost, 3, 9, 3>(
-                                     new MotionCost{&m.data, m.g_from, m.g_to}),
-                                 nullptr, M.data(), b.data());
+        problem.AddResidualBlock(new MotionCost({&m.data, m.g_from, m.g_to}), nullptr, M.data(),
+                                 b.data());
     ceres::Problem::EvaluateOptions eo;
     eo.parameter_blocks = {M.data(), b.data()};
     double cost = 0;
@@ -1048,7 +971,7 @@ void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& 
 GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
                                            const GyroCalibrationOptions& options,
                                            std::vector<double>* held_out_deg,
-                                           const models::GyroModel* start) {
+                                           const GyroCalibration* sibling) {
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
   GyroCalibration out;
   const GyroUnits in_units = gyro_input_units(log, options, out.notes);
@@ -1078,17 +1001,16 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
       make_motions(log, accel.poses, to_frame, correction ? &*correction : nullptr);
   check_usable_motions(motions, accel.poses.size(), out.warnings);
 
-  const Matrix9 best_M = initial_matrix(motions, bias.value);
   const ModelOf model_of{options.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0,
                          in_units, options.output_units};
+  const Matrix9 best_M =
+      sibling ? model_of.params(sibling->initial) : initial_matrix(motions, bias.value);
   const GyroModel before = start_models(model_of, best_M, bias.value, out);
   warn_weak_excitation(motions, best_M, bias.value, out.warnings);
 
-  // Levenberg–Marquardt (from `start`'s M when given), then once more without outlying motions.
-  Matrix9 M0 = best_M;
-  if (start)
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) M0[3 * r + c] = start->matrix(r, c) / model_of.unit;
+  // Levenberg–Marquardt (from the sibling's M when given), then once more without outlying
+  // motions.
+  const Matrix9 M0 = sibling ? model_of.params(sibling->model) : best_M;
   MotionFit fit(motions, options, bias.sigma, model_of.unit, M0, bias.value);
   fit.solve(out);
   if (drop_outlying_motions(motions, model_of(fit.M, fit.b), options, out.warnings) > 0)

@@ -10,12 +10,13 @@ namespace plumb::calib::detail {
 
 /// The calibration with the model `options` names (choose_model ignored). With
 /// `held_out_deg`, also each motion's error predicted by the fit without it (NaN for the
-/// motions the fit did not use). With `start`, the motion fit starts from its matrix (a
-/// candidate's sibling with the bias held) instead of the scale-only start.
+/// motions the fit did not use). With `sibling` (the same model with the bias held), its
+/// scale-only start is taken as this fit's (the same motions and bias give the same one) and
+/// the motion fit starts from its fitted matrix.
 GyroCalibration calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
                                    const GyroCalibrationOptions& options,
                                    std::vector<double>* held_out_deg,
-                                   const models::GyroModel* start = nullptr);
+                                   const GyroCalibration* sibling = nullptr);
 
 /// Fits every candidate `options.choice` leaves free and returns the chosen one's
 /// calibration, with the table in model_choice.

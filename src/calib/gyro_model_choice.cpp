@@ -130,9 +130,9 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
     t.fit_bias = o.fit_bias;
     t.parameters = 12 + (o.g_sensitive ? 9 : 0) + (o.bias_temperature ? 3 : 0);
     const auto sib = sibling(i);
-    const models::GyroModel* start = sib && trials[*sib].model ? &*trials[*sib].model : nullptr;
+    const GyroCalibration* sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
     try {
-      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, start);
+      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, sibling);
       t.model = fits[i].model;
       t.rms_fit_deg = fits[i].rms_after_deg;
     } catch (const DataError& e) {

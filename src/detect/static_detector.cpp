@@ -27,6 +27,36 @@ bool StaticDetectorOptions::IsValid(std::string* error) const {
   return true;
 }
 
+namespace {
+
+// A sum kept to twice double precision (TwoSum: each addition's rounding error is carried in
+// `lo`), so that a window's sums can be slid along the log, adding the sample that enters and
+// subtracting the one that leaves, without drifting from the window's exact sums.
+struct ExactSum {
+  double hi = 0.0, lo = 0.0;
+  void add(double x) {
+    const double s = hi + x, back = s - hi;
+    lo += (hi - (s - back)) + (x - back);
+    hi = s;
+  }
+  [[nodiscard]] long double value() const {
+    return static_cast<long double>(hi) + static_cast<long double>(lo);
+  }
+};
+
+// The centred values' sum and sum of squares over a sliding window, per axis.
+struct WindowSums {
+  ExactSum s[3], ss[3];
+  void add(const Eigen::Vector3d& d, double sign) {
+    for (int k = 0; k < 3; ++k) {
+      s[k].add(sign * d[k]);
+      ss[k].add(sign * d[k] * d[k]);
+    }
+  }
+};
+
+}  // namespace
+
 std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x,
                                            std::size_t window) {
   const std::size_t n = x.size();
@@ -35,29 +65,23 @@ std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : x) mean += v;
   mean /= static_cast<double>(n);
-  // Prefix sums of the centred values and their squares.
-  std::vector<std::array<long double, 6>> cum(n + 1);
-  cum[0].fill(0.0L);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) {
-      const long double d = x[i][k] - mean[k];
-      cum[i + 1][k] = cum[i][k] + d;
-      cum[i + 1][3 + k] = cum[i][3 + k] + d * d;
-    }
-  }
+  // The window [a, b) about sample i, slid along (values centred on the log's mean).
   const std::size_t half = window / 2;
+  WindowSums sums;
+  std::size_t a = 0, b = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t a = i >= half ? i - half : 0;
-    const std::size_t b = std::min(n, i + half + 1);
-    const long double m = static_cast<long double>(b - a);
-    long double norm2 = 0.0L;
+    for (const std::size_t bi = std::min(n, i + half + 1); b < bi; ++b) sums.add(x[b] - mean, 1);
+    for (const std::size_t ai = i >= half ? i - half : 0; a < ai; ++a) sums.add(x[a] - mean, -1);
+    // ss − s²/m cancels nearly all its digits on a pose far from the log's mean: in long double.
+    const auto m = static_cast<long double>(b - a);
+    double norm2 = 0.0;
     for (int k = 0; k < 3; ++k) {
-      const long double s = cum[b][k] - cum[a][k];
-      const long double ss = cum[b][3 + k] - cum[a][3 + k];
-      const long double var = std::max(0.0L, (ss - s * s / m) / std::max(1.0L, m - 1));
+      const long double s = sums.s[k].value(), ss = sums.ss[k].value();
+      const auto var =
+          static_cast<double>(std::max(0.0L, (ss - s * s / m) / std::max(1.0L, m - 1)));
       norm2 += var * var;
     }
-    out[i] = static_cast<double>(std::sqrt(norm2));
+    out[i] = std::sqrt(norm2);
   }
   return out;
 }

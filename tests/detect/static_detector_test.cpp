@@ -63,5 +63,31 @@ TEST(WindowedMean, MatchesTheDirectMeanAwayFromTheEnds) {
   EXPECT_LT((m[10] - direct / 5.0).norm(), 1e-12);
 }
 
+// The slid window sums against a direct two-pass variance of every window (the ends' shorter
+// windows included), on raw counts far from zero with steps between poses, where a plain
+// running sum would lose the small variances to cancellation.
+TEST(WindowedVariance, MatchesTheDirectVarianceOfEveryWindow) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 3.0);
+  std::vector<Eigen::Vector3d> x;
+  for (int i = 0; i < 3000; ++i) {
+    const double level = 33000.0 + 16000.0 * ((i / 500) % 3);
+    x.emplace_back(level + noise(rng), -level + noise(rng), 0.5 * level + noise(rng));
+  }
+  const std::size_t window = 41, half = window / 2;
+  const auto v = windowed_variance_norm(x, window);
+  double worst = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const std::size_t a = i >= half ? i - half : 0, b = std::min(x.size(), i + half + 1);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
+    for (std::size_t j = a; j < b; ++j) mean += x[j];
+    mean /= static_cast<double>(b - a);
+    for (std::size_t j = a; j < b; ++j) var += (x[j] - mean).cwiseAbs2();
+    const double direct = (var / static_cast<double>(b - a - 1)).norm();
+    worst = std::max(worst, std::abs(v[i] - direct) / direct);
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
 }  // namespace
 }  // namespace plumb::detect

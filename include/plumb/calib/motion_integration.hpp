@@ -1,0 +1,63 @@
+#pragma once
+// The rotation a gyroscope's rates turn through over one motion, under a linear model
+// ω = M·(raw − b), and its derivatives in M and b: what the gyroscope fit evaluates thousands
+// of times. A fourth-order Magnus step per sample interval (docs/gyro_fit.md): the rotation
+// vector of a step is h·M·(ū − b) + h²/12·(ω₀ × ω₁), ū the Simpson mean of the raw rate over the
+// step (its midpoint from a cubic through the four nearest samples), ω₀, ω₁ the calibrated rates
+// at its ends. The step's rotation vector is linear in the rates but for the small coning term,
+// so the Jacobian is a sum over the steps in one forward pass, in doubles.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <vector>
+
+namespace plumb::calib {
+
+/// The raw rates of one motion, ready for integration.
+struct MotionRates {
+  std::vector<double> h;                ///< step lengths [s]
+  std::vector<Eigen::Vector3d> w;       ///< raw rate at the step ends (h.size() + 1 of them)
+  std::vector<Eigen::Vector3d> w_mean;  ///< Simpson mean of the raw rate over each step
+  Eigen::Vector3d w_integral = Eigen::Vector3d::Zero();  ///< ∫ raw rate dt [raw·s]
+  double duration_s = 0.0;
+
+  [[nodiscard]] std::size_t steps() const { return h.size(); }
+};
+
+/// The rates from the timestamps `t` and raw rates `w` of samples [begin, end] (both included):
+/// each step's midpoint rate from the Lagrange cubic through the four nearest samples at their
+/// real times (the mean of the ends where the log has no neighbour). `begin <= end < t.size()`.
+MotionRates motion_rates(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& w,
+                         std::size_t begin, std::size_t end);
+
+/// M row-major as 9 numbers (M(r, c) = M9[3r + c]), rad/s per raw unit.
+using Matrix9Params = Eigen::Matrix<double, 9, 1>;
+
+/// The rotation q (body frame at the end in the frame at the start: dq/dt = ½·q ⊗ (0, ω)).
+Eigen::Quaterniond integrate_motion(const MotionRates& m, const Eigen::Matrix3d& M,
+                                    const Eigen::Vector3d& b);
+
+/// The rotation and its derivatives as a right perturbation q ⊗ Exp(δθ): δθ = d_M·δM9 + d_b·δb.
+struct MotionRotation {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Matrix<double, 3, 9> d_M = Eigen::Matrix<double, 3, 9>::Zero();
+  Eigen::Matrix3d d_b = Eigen::Matrix3d::Zero();
+};
+MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen::Matrix3d& M,
+                                              const Eigen::Vector3d& b);
+
+/// The rotation and its derivative along one direction dM of M (b held): δθ = turn·ε for
+/// M + ε·dM. A third of the full Jacobian's cost: what a one-parameter search needs.
+struct MotionTurn {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d turn = Eigen::Vector3d::Zero();
+};
+MotionTurn integrate_motion_along(const MotionRates& m, const Eigen::Matrix3d& M,
+                                  const Eigen::Vector3d& b, const Eigen::Matrix3d& dM);
+
+/// M from its 9 row-major numbers.
+inline Eigen::Matrix3d matrix_of(const double* M9) {
+  return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(M9);
+}
+
+}  // namespace plumb::calib
