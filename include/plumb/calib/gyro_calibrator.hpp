@@ -9,9 +9,9 @@
 /// ĝ are the gravity directions over the last second of pose i and the first second of pose
 /// i+1 (a hand-held pose tilts a little while it is held), and
 /// R(·) is the body rotation from the end of pose i to the start of pose i+1, integrated with
-/// 4th-order Runge–Kutta on the quaternion, the rate between samples taken from a cubic
+/// a 4th-order Magnus step per sample interval, the rate between samples taken from a cubic
 /// through the four nearest samples at their real timestamps (jitter and uneven steps are
-/// fine). Derivatives through the integration come from Ceres' automatic differentiation.
+/// fine); its Jacobian in closed form (plumb/calib/motion_integration.hpp, docs/gyro_fit.md).
 ///
 /// Initialisation needs no nominal scale: M = s·diag(±1, ±1, ±1), signs and s in closed form
 /// from the angle each motion turns about its integrated raw rates' axis (docs/gyro_start.md;
