@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
@@ -241,6 +242,15 @@ ImuLog read_log(const std::string& path, const ReadOptions& options) {
 ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
   ImuLog log;
   std::vector<std::string> sources;
+  // The files are independent until they are joined: the gyroscope's and the magnetometer's are
+  // read on threads of their own while the accelerometer's is read here. Errors are reported in
+  // the order of the files (each future is waited for, and rethrows, in turn).
+  auto later = [&](const std::string& path, Only only) {
+    return path.empty() ? std::future<Series>()
+                        : std::async(std::launch::async, read_series, path, options, only);
+  };
+  std::future<Series> gyro_file = later(paths.gyro, Only::kGyro),
+                      mag_file = later(paths.mag, Only::kMag);
   Series acc, gyr;
   if (!paths.accel.empty()) {
     acc = read_series(paths.accel, options, Only::kAccel);
@@ -253,7 +263,7 @@ ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
     log.temp_c = std::move(acc.temp);
   }
   if (!paths.gyro.empty()) {
-    gyr = read_series(paths.gyro, options, Only::kGyro);
+    gyr = gyro_file.get();
     if (gyr.gyr.empty()) throw InputError(fmt::format("{}: no gyroscope columns", paths.gyro));
     adopt(log, gyr, paths.gyro);
     sources.push_back(paths.gyro);
@@ -278,7 +288,7 @@ ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
     if (log.temp_c.empty()) log.temp_c = std::move(gyr.temp);
   }
   if (!paths.mag.empty()) {
-    Series mag = read_series(paths.mag, options, Only::kMag);
+    Series mag = mag_file.get();
     if (mag.mag.empty()) throw InputError(fmt::format("{}: no magnetometer columns", paths.mag));
     adopt(log, mag, paths.mag);
     sources.push_back(paths.mag);
