@@ -1,13 +1,18 @@
-// Speed of the gyroscope fit's inner loop: one motion's rotation, with and without its
-// Jacobian, per integration step (docs/gyro_fit.md).
-//   ./build/bench/plumb_bench --benchmark_filter=Motion
+// Speed of the gyroscope fit: its inner loop (one motion's rotation, with and without its
+// Jacobian, per integration step; docs/gyro_fit.md) and the whole fit on imu_tk's XSens
+// recording (needs ../shared/data; skipped with a message without it).
+//   ./build/bench/plumb_bench --benchmark_filter='Motion|XsensGyro'
 
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
 #include <vector>
 
+#include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/calib/motion_integration.hpp"
+#include "plumb/io/imu_log.hpp"
 
 namespace {
 
@@ -41,5 +46,33 @@ void MotionRotationWithJacobian(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * m.steps()));
 }
 BENCHMARK(MotionRotationWithJacobian);
+
+}  // namespace
+
+namespace {
+
+std::string xsens_file(const char* name) {
+  return (std::filesystem::path(PLUMB_SHARED_DATA) / "imu_tk" / name).string();
+}
+
+// The gyroscope part alone of `plumb calibrate` on imu_tk's XSens recording (log read and
+// accelerometer calibrated once, outside the timing): arg 1 is the default model choice
+// (four fits), arg 0 the matrix model alone.
+void XsensGyro(benchmark::State& state) {
+  if (!std::filesystem::exists(xsens_file("xsens_acc.mat"))) {
+    state.SkipWithError("skipped: ../shared/data/imu_tk not found");
+    return;
+  }
+  const auto log =
+      plumb::io::read_split_logs({xsens_file("xsens_acc.mat"), xsens_file("xsens_gyro.mat"), ""});
+  plumb::calib::AccelCalibrationOptions ao;
+  ao.output_units = plumb::AccelUnits::kMetersPerSecond2;
+  ao.gravity = 9.81744;
+  const auto acc = plumb::calib::calibrate_accel(log, ao);
+  plumb::calib::GyroCalibrationOptions go;
+  go.choose_model = state.range(0) != 0;
+  for (auto _ : state) benchmark::DoNotOptimize(plumb::calib::calibrate_gyro(log, acc, go));
+}
+BENCHMARK(XsensGyro)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -154,11 +154,6 @@ double predict_error_deg(const Motion& m, const GyroModel& model) {
   return angle_deg(pred, m.g_to);
 }
 
-double rotation_deg(const Motion& m, const GyroModel& model) {
-  return Eigen::AngleAxisd(integrate_motion(m.data, rad_matrix(model), model.bias)).angle() *
-         kDegPerRad;
-}
-
 double total_cost(const std::vector<Motion>& motions, const Eigen::Matrix<double, 9, 1>& M,
                   const Eigen::Vector3d& b) {
   double c = 0;
@@ -763,9 +758,11 @@ struct MotionFit {
       else
         problem.AddResidualBlock(new MotionCostFixedBias(eval, b), nullptr, M.data());
     }
-    // Two threads: each residual integrates a whole motion.
+    // Two threads: each residual integrates a whole motion. A relative cost change of 1e-10
+    // leaves the parameters within about 1e-4 of their sigma of the minimum (1e-14 took a
+    // third more iterations for nothing a figure shows).
     const ceres::Solver::Options so =
-        detail::lm_options(options.max_iterations, {1e-14, 1e-14, 1e-14}, ceres::DENSE_QR, 2);
+        detail::lm_options(options.max_iterations, {1e-10, 1e-10, 1e-10}, ceres::DENSE_QR, 2);
     ceres::Solve(so, &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
     set_sigma(out);
@@ -945,16 +942,21 @@ std::vector<double> held_out_errors(const std::vector<Motion>& motions, const Mo
 // and the RMS errors over the used motions.
 void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& poses,
                    const AccelToFrameAt& to_frame, bool corrected, const GyroModel& before,
-                   std::vector<Motion>& motions, GyroCalibration& out) {
-  // The "before" figure is of the plain scale-only model on the rates as read.
+                   const GyroCalibration* sibling, std::vector<Motion>& motions,
+                   GyroCalibration& out) {
+  // The "before" figure is of the plain scale-only model on the rates as read: a sibling's
+  // (the same start on the same motions) when there is one.
   const std::vector<Motion> plain =
-      corrected ? make_motions(log, poses, to_frame) : std::vector<Motion>{};
+      corrected && !sibling ? make_motions(log, poses, to_frame) : std::vector<Motion>{};
   std::vector<double> before_err, after_err;
+  const Eigen::Matrix3d M = rad_matrix(out.model);
   for (std::size_t i = 0; i < motions.size(); ++i) {
     auto& m = motions[i];
-    m.info.residual_before_deg = predict_error_deg(corrected ? plain[i] : m, before);
-    m.info.residual_after_deg = predict_error_deg(m, out.model);
-    m.info.rotation_deg = rotation_deg(m, out.model);
+    m.info.residual_before_deg = sibling ? sibling->motions[i].residual_before_deg
+                                         : predict_error_deg(corrected ? plain[i] : m, before);
+    const Eigen::Quaterniond q = integrate_motion(m.data, M, out.model.bias);
+    m.info.residual_after_deg = angle_deg(q.conjugate() * m.g_from, m.g_to);
+    m.info.rotation_deg = Eigen::AngleAxisd(q).angle() * kDegPerRad;
     if (m.info.used) {
       before_err.push_back(m.info.residual_before_deg);
       after_err.push_back(m.info.residual_after_deg);
@@ -1017,7 +1019,7 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
     fit.solve(out);
   set_fitted_model(fit, model_of, line, pr, correction.has_value(), options, out);
   report_pose_rates(pr, options, out);
-  score_motions(log, accel.poses, to_frame, correction.has_value(), before, motions, out);
+  score_motions(log, accel.poses, to_frame, correction.has_value(), before, sibling, motions, out);
   if (held_out_deg) *held_out_deg = held_out_errors(motions, fit, model_of);
   if (!out.converged)
     out.warnings.push_back("the gyroscope fit did not converge: " + fit.summary.message);

@@ -106,9 +106,10 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 }
 
 [[gnu::always_inline]] inline Eigen::Matrix3d right_jacobian(const Eigen::Vector3d& phi) {
-  const auto [a, b] = jr_coefficients(phi.squaredNorm());
-  const Eigen::Matrix3d K = skew(phi);
-  return Eigen::Matrix3d::Identity() - a * K + b * K * K;
+  const double s = phi.squaredNorm();
+  const auto [a, b] = jr_coefficients(s);
+  // [φ]×² = φ·φᵀ − θ²·I
+  return (1 - b * s) * Eigen::Matrix3d::Identity() - a * skew(phi) + b * phi * phi.transpose();
 }
 
 // Jr(φ)·v without forming Jr: v − a·φ × v + b·φ × (φ × v).
@@ -197,7 +198,7 @@ MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen:
                                               const Eigen::Vector3d& b) {
   MotionRotation out;
   double q[4] = {1, 0, 0, 0}, d[4];
-  // sum_M(i + 3r, c): row i of the rotation's derivative in M(r, c).
+  // sum_M(3c + i, r): row i of the rotation's derivative in M(r, c), before Rᵀ.
   Eigen::Matrix<double, 9, 3> sum_M = Eigen::Matrix<double, 9, 3>::Zero();
   Eigen::Matrix3d sum_b = Eigen::Matrix3d::Zero();
   Eigen::Vector3d u0 = m.w[0] - b, om0 = M * u0;
@@ -210,28 +211,21 @@ MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen:
     multiply_right(q, d);
     C = rotation_of(q);
     const Eigen::Matrix3d G = C * right_jacobian(phi);
-    const Eigen::Matrix3d X0 = G * skew(om0), X1 = G * skew(om1);
-    // ∂φ/∂M(r,c) = (h·ū_c − c·u0_c·[ω₁]× + c·u1_c·[ω₀]×)·e_r: column (r, c) of the sum gains
-    // G, X1 and X0's column r weighted by h·ū_c, −c·u0_c and c·u1_c; as a product, the 9×3
-    // stack of the three matrices times the 3×3 of the weights.
-    Eigen::Matrix<double, 9, 3> P;
-    P.col(0) = G.reshaped();
-    P.col(1) = X1.reshaped();
-    P.col(2) = X0.reshaped();
-    Eigen::Matrix3d V;
-    V.row(0) = h * ub.transpose();
-    V.row(1) = -c * u0.transpose();
-    V.row(2) = c * u1.transpose();
-    sum_M += P * V;
+    // ∂φ/∂M(r,c) = (h·ū_c·I + c·[z_c]×)·e_r with z_c = u1_c·ω₀ − u0_c·ω₁ (the coning term's
+    // share), so column block c of the sum gains G·(h·ū_c·I + c·[z_c]×).
+    for (int col = 0; col < 3; ++col) {
+      const Eigen::Vector3d z = c * (u1[col] * om0 - u0[col] * om1);
+      sum_M.middleRows<3>(3 * col) += G * (h * ub[col] * Eigen::Matrix3d::Identity() + skew(z));
+    }
     // ∂φ/∂b = (−h·I + c·[ω₁ − ω₀]×)·M
-    sum_b += -h * G + c * (X1 - X0);
+    sum_b += G * (-h * Eigen::Matrix3d::Identity() + skew(c * (om1 - om0)));
     u0 = u1;
     om0 = om1;
   }
   out.q = Eigen::Quaterniond(q[0], q[1], q[2], q[3]).normalized();
   for (int r = 0; r < 3; ++r)
     for (int col = 0; col < 3; ++col)
-      out.d_M.col(3 * r + col) = C.transpose() * sum_M.block<3, 1>(3 * r, col);
+      out.d_M.col(3 * r + col) = C.transpose() * sum_M.block<3, 1>(3 * col, r);
   out.d_b = C.transpose() * sum_b * M;
   return out;
 }
