@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "calib/accel_data_detail.hpp"
 #include "plumb/core/error.hpp"
@@ -188,8 +189,39 @@ struct Sweep {
   std::string last_failure;
 };
 
+// The poses and linear fit at one threshold factor into slot k of `sw`; the trial's row.
+ThresholdTrial threshold_trial(const io::ImuLog& log, const detect::StaticDetector& detector,
+                               const detect::StillStart& still_start,
+                               const detect::AccelExtremes& extremes, double factor,
+                               const AccelFitOptions& fit, double merge_angle_deg, Sweep& sw,
+                               std::size_t k) {
+  ThresholdTrial t;
+  t.factor = factor;
+  sw.poses[k] =
+      detect::summarize_poses(log, detector.intervals(still_start, factor), merge_angle_deg);
+  sw.saturation[k] = drop_saturated(log, extremes, sw.poses[k]);
+  const std::string moving = drop_moving(log, sw.poses[k]);
+  if (!moving.empty()) sw.saturation[k] += (sw.saturation[k].empty() ? "" : "; ") + moving;
+  t.poses = sw.poses[k].size();
+  try {
+    AccelFitOptions fit9 = fit;
+    fit9.model = models::AccelModelKind::kLinear;
+    sw.fits[k] = fit_accel(sw.poses[k], fit9);
+    t.rmse_after = sw.fits[k].rmse_after;
+    const double dof = static_cast<double>(t.poses) - 9.0;
+    double ss = 0;
+    for (double r : sw.fits[k].residual_after) ss += r * r;
+    t.sigma_hat = dof > 0 ? std::sqrt(ss / dof) : std::numeric_limits<double>::infinity();
+  } catch (const DataError& e) {
+    t.failure = e.what();
+    if (!sw.saturation[k].empty()) t.failure += "; " + sw.saturation[k];
+  }
+  return t;
+}
+
 // Poses and a linear fit at every threshold factor (a row of out.sweep each); the best has the
-// lowest residual per pose, corrected for the pose count (ThresholdTrial::sigma_hat).
+// lowest residual per pose, corrected for the pose count (ThresholdTrial::sigma_hat). The
+// factors are independent: every other one runs on a second thread.
 Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& detector,
                        const std::vector<double>& factors, const AccelFitOptions& fit,
                        double merge_angle_deg, AccelCalibration& out) {
@@ -198,30 +230,21 @@ Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& dete
   sw.saturation.resize(factors.size());
   sw.poses.resize(factors.size());
   sw.fits.resize(factors.size());
+  std::vector<ThresholdTrial> trials(factors.size());
+  auto run = [&](std::size_t first) {
+    for (std::size_t k = first; k < factors.size(); k += 2)
+      trials[k] = threshold_trial(log, detector, out.still_start, extremes, factors[k], fit,
+                                  merge_angle_deg, sw, k);
+  };
+  auto odd = std::async(std::launch::async, run, 1);
+  run(0);
+  odd.get();
   for (std::size_t k = 0; k < factors.size(); ++k) {
-    ThresholdTrial t;
-    t.factor = factors[k];
-    sw.poses[k] = detect::summarize_poses(log, detector.intervals(out.still_start, factors[k]),
-                                          merge_angle_deg);
-    sw.saturation[k] = drop_saturated(log, extremes, sw.poses[k]);
-    const std::string moving = drop_moving(log, sw.poses[k]);
-    if (!moving.empty()) sw.saturation[k] += (sw.saturation[k].empty() ? "" : "; ") + moving;
-    t.poses = sw.poses[k].size();
-    try {
-      AccelFitOptions fit9 = fit;
-      fit9.model = models::AccelModelKind::kLinear;
-      sw.fits[k] = fit_accel(sw.poses[k], fit9);
-      t.rmse_after = sw.fits[k].rmse_after;
-      const double dof = static_cast<double>(t.poses) - 9.0;
-      double ss = 0;
-      for (double r : sw.fits[k].residual_after) ss += r * r;
-      t.sigma_hat = dof > 0 ? std::sqrt(ss / dof) : std::numeric_limits<double>::infinity();
-      if (!sw.best || t.sigma_hat < out.sweep[*sw.best].sigma_hat) sw.best = k;
-    } catch (const DataError& e) {
-      t.failure = e.what();
-      if (!sw.saturation[k].empty()) t.failure += "; " + sw.saturation[k];
+    const ThresholdTrial& t = trials[k];
+    if (!t.failure.empty())
       sw.last_failure = t.failure;
-    }
+    else if (!sw.best || t.sigma_hat < out.sweep[*sw.best].sigma_hat)
+      sw.best = k;
     out.sweep.push_back(t);
   }
   return sw;

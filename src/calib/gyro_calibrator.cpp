@@ -88,7 +88,7 @@ struct MotionResidual3 {
       res = g_to - p;
       return;
     }
-    const MotionRotation rot = integrate_motion_with_jacobian(*rates, M, bias);
+    const MotionRotation rot = integrate_motion_with_jacobian(*rates, M, bias, J_b != nullptr);
     const Eigen::Vector3d p = rot.q.conjugate() * g_from;
     Eigen::Map<Eigen::Vector3d> res(r);
     res = g_to - p;

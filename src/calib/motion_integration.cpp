@@ -195,7 +195,7 @@ MotionTurn integrate_motion_along(const MotionRates& m, const Eigen::Matrix3d& M
 // R⁻¹·C_k·Jr(φ_k)·δφ_k (C_k the rotation after step k), so the end's derivatives are R⁻¹ times
 // the sum over the steps of C_k·Jr(φ_k)·∂φ_k, gathered in one forward pass.
 MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen::Matrix3d& M,
-                                              const Eigen::Vector3d& b) {
+                                              const Eigen::Vector3d& b, bool bias_too) {
   MotionRotation out;
   double q[4] = {1, 0, 0, 0}, d[4];
   // sum_M(3c + i, r): row i of the rotation's derivative in M(r, c), before Rᵀ.
@@ -218,7 +218,7 @@ MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen:
       sum_M.middleRows<3>(3 * col) += G * (h * ub[col] * Eigen::Matrix3d::Identity() + skew(z));
     }
     // ∂φ/∂b = (−h·I + c·[ω₁ − ω₀]×)·M
-    sum_b += G * (-h * Eigen::Matrix3d::Identity() + skew(c * (om1 - om0)));
+    if (bias_too) sum_b += G * (-h * Eigen::Matrix3d::Identity() + skew(c * (om1 - om0)));
     u0 = u1;
     om0 = om1;
   }

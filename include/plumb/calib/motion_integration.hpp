@@ -37,14 +37,15 @@ using Matrix9Params = Eigen::Matrix<double, 9, 1>;
 Eigen::Quaterniond integrate_motion(const MotionRates& m, const Eigen::Matrix3d& M,
                                     const Eigen::Vector3d& b);
 
-/// The rotation and its derivatives as a right perturbation q ⊗ Exp(δθ): δθ = d_M·δM9 + d_b·δb.
+/// The rotation and its derivatives as a right perturbation q ⊗ Exp(δθ): δθ = d_M·δM9 + d_b·δb
+/// (d_b left zero unless `bias_too`: a fit that holds the bias saves a sixth of the work).
 struct MotionRotation {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
   Eigen::Matrix<double, 3, 9> d_M = Eigen::Matrix<double, 3, 9>::Zero();
   Eigen::Matrix3d d_b = Eigen::Matrix3d::Zero();
 };
 MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen::Matrix3d& M,
-                                              const Eigen::Vector3d& b);
+                                              const Eigen::Vector3d& b, bool bias_too = true);
 
 /// The rotation and its derivative along one direction dM of M (b held): δθ = turn·ε for
 /// M + ε·dM. A third of the full Jacobian's cost: what a one-parameter search needs.
