@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "calib/accel_fit_detail.hpp"
 #include "plumb/core/error.hpp"
@@ -43,18 +44,29 @@ AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& 
                                           const AccelFitSummary& full) {
   PLUMB_ENSURE(full.pose_sigma.size() == poses.size(),
                "cross_validate_accel: the fit is not of these poses");
-  auto terms = detail::norm_terms(poses, full.model, full.pose_sigma);
+  std::vector<std::size_t> held;
+  for (std::size_t j = 0; j < poses.size(); ++j)
+    if (poses[j].piece_of < 0 && !poses[j].quasi_static) held.push_back(j);
+  // The refits are independent: every other one on a second thread, each with its own terms.
+  std::vector<double> residual(held.size());
+  auto run = [&](std::size_t first) {
+    auto terms = detail::norm_terms(poses, full.model, full.pose_sigma);
+    for (std::size_t i = first; i < held.size(); i += 2) {
+      const std::size_t j = held[i];
+      terms[j].included = false;
+      const auto fit =
+          detail::solve_norm(terms, full.model, full.gravity, options.max_iterations, false, true);
+      terms[j].included = true;
+      residual[i] =
+          fit.model.apply(poses[j].accel_mean_raw, poses[j].temp_mean_c).norm() - full.gravity;
+    }
+  };
+  auto odd = std::async(std::launch::async, run, 1);
+  run(0);
+  odd.get();
   AccelCrossValidation cv;
-  for (std::size_t j = 0; j < poses.size(); ++j) {
-    if (poses[j].piece_of >= 0 || poses[j].quasi_static) continue;
-    terms[j].included = false;
-    const auto fit =
-        detail::solve_norm(terms, full.model, full.gravity, options.max_iterations, false, true);
-    terms[j].included = true;
-    cv.held_out.push_back(j);
-    cv.residual.push_back(fit.model.apply(poses[j].accel_mean_raw, poses[j].temp_mean_c).norm() -
-                          full.gravity);
-  }
+  cv.held_out = std::move(held);
+  cv.residual = std::move(residual);
   cv.rmse = rms(cv.residual);
   return cv;
 }
