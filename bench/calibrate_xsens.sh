@@ -18,3 +18,6 @@ done
 wall=$(cut -d' ' -f1 "$work/times.txt" | sort -n | sed -n 4p)
 cpu=$(awk '{ printf "%.2f\n", $2 + $3 }' "$work/times.txt" | sort -n | sed -n 4p)
 echo "calibrate XSens (accel + gyro), median of 7: wall ${wall} s, CPU ${cpu} s"
+# The peer: imu_tk's test_imu_calib on the same recording, plots off, whole process, median
+# of 7 on the same kind of machine (issue #20): 0.666 s.
+awk -v w="$wall" 'BEGIN { printf "ratio to imu_tk (0.666 s): %.3f (%.1fx faster)\n", w / 0.666, 0.666 / w }'
