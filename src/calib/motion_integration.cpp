@@ -210,15 +210,16 @@ MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen:
     exp_quaternion(phi, d);
     multiply_right(q, d);
     C = rotation_of(q);
-    const Eigen::Matrix3d G = C * right_jacobian(phi);
+    Eigen::Matrix3d G;
+    G.noalias() = C * right_jacobian(phi);
     // ∂φ/∂M(r,c) = (h·ū_c·I + c·[z_c]×)·e_r with z_c = u1_c·ω₀ − u0_c·ω₁ (the coning term's
     // share), so column block c of the sum gains G·(h·ū_c·I + c·[z_c]×).
     for (int col = 0; col < 3; ++col) {
       const Eigen::Vector3d z = c * (u1[col] * om0 - u0[col] * om1);
-      sum_M.middleRows<3>(3 * col) += G * (h * ub[col] * Eigen::Matrix3d::Identity() + skew(z));
+      sum_M.middleRows<3>(3 * col).noalias() += G * (h * ub[col] * Eigen::Matrix3d::Identity() + skew(z));
     }
     // ∂φ/∂b = (−h·I + c·[ω₁ − ω₀]×)·M
-    if (bias_too) sum_b += G * (-h * Eigen::Matrix3d::Identity() + skew(c * (om1 - om0)));
+    if (bias_too) sum_b.noalias() += G * (-h * Eigen::Matrix3d::Identity() + skew(c * (om1 - om0)));
     u0 = u1;
     om0 = om1;
   }
