@@ -1,6 +1,7 @@
 // The extended accelerometer models' fit on pose means: linear's nine parameters refined
 // together with the extra terms (quadratic, asymmetric, temperature), by Ceres with automatic
-// derivatives through models::AccelModel::apply.
+// derivatives through models::AccelModel::apply; the held-out refits of a cross-validation by a
+// small Levenberg–Marquardt of our own on the same functor.
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
@@ -98,8 +99,92 @@ std::vector<NormTerm> norm_terms(const std::vector<detect::StillPose>& poses,
   return terms;
 }
 
+// A held-out refit: Levenberg–Marquardt in N = 9 + k parameters by hand, with forward-mode
+// derivatives of the same NormFunctor. A cross-validation makes one refit per pose from the
+// full fit's solution, converged in a few steps; building a Ceres problem for each cost more
+// than its arithmetic. The same stopping rules as solve_norm's refits: a relative cost change
+// under 1e-12, or a step under 1e-10 of the parameters.
+template <int N>
+NormSolve refit_norm(const std::vector<NormTerm>& terms, const AccelModel& start, double gravity,
+                     int max_iterations) {
+  using Jet = ceres::Jet<double, N>;
+  using Vec = Eigen::Matrix<double, N, 1>;
+  const AccelModelKind kind = start.kind;
+  Vec x;
+  x.template head<9>() = start.params();
+  if constexpr (N > 9) x.template tail<N - 9>() = start.extra_params();
+  std::vector<NormFunctor> f;
+  for (const auto& t : terms)
+    if (t.included) f.emplace_back(kind, t, start.asymmetry_width(), gravity);
+  auto cost_at = [&](const Vec& v) {
+    const double* p[2] = {v.data(), v.data() + 9};
+    double c = 0, r;
+    for (const auto& fi : f) {
+      fi(p, &r);
+      c += 0.5 * r * r;
+    }
+    return c;
+  };
+  // The normal equations of the weighted residuals at v: JᵀJ and Jᵀr.
+  auto normal_equations = [&](const Vec& v, Eigen::Matrix<double, N, N>& A, Vec& g) {
+    Jet vj[N];
+    for (int i = 0; i < N; ++i) vj[i] = Jet(v[i], i);
+    const Jet* pj[2] = {vj, vj + 9};
+    A.setZero();
+    g.setZero();
+    for (const auto& fi : f) {
+      Jet r;
+      fi(pj, &r);
+      A.template selfadjointView<Eigen::Lower>().rankUpdate(r.v);
+      g += r.a * r.v;
+    }
+    A = A.template selfadjointView<Eigen::Lower>();
+  };
+  NormSolve out;
+  double cost = cost_at(x), lambda = 1e-4;
+  Eigen::Matrix<double, N, N> A;
+  Vec g;
+  for (int it = 0; it < max_iterations && !out.converged; ++it) {
+    out.iterations = it + 1;
+    normal_equations(x, A, g);
+    // Raise the damping until a step lowers the cost; none does at the minimum (to rounding).
+    bool stepped = false;
+    for (; !stepped && lambda < 1e16; lambda *= 4) {
+      Eigen::Matrix<double, N, N> D = A;
+      D.diagonal() += lambda * A.diagonal();
+      const Vec step = D.ldlt().solve(-g);
+      const double c = cost_at(x + step);
+      if (!(c < cost)) continue;
+      stepped = true;
+      out.converged = step.norm() <= 1e-10 * (x.norm() + 1e-10) || cost - c <= 1e-12 * cost;
+      x += step;
+      cost = c;
+      lambda = std::max(lambda / 16, 1e-12);  // the loop's *4 follows
+    }
+    if (!stepped) out.converged = true;
+  }
+  out.model = start;
+  out.model.bias = x.template segment<3>(0);
+  out.model.scale = x.template segment<3>(3);
+  out.model.nonorthogonality = x.template segment<3>(6);
+  if constexpr (N > 9) out.model.set_extra_params(x.template tail<N - 9>());
+  out.cost = cost;
+  out.message = out.converged ? "converged" : "iteration limit";
+  return out;
+}
+
 NormSolve solve_norm(const std::vector<NormTerm>& terms, const AccelModel& start, double gravity,
                      int max_iterations, bool want_jacobian, bool refit) {
+  if (refit && !want_jacobian) switch (models::extra_param_count(start.kind)) {
+      case 0:
+        return refit_norm<9>(terms, start, gravity, max_iterations);
+      case 3:
+        return refit_norm<12>(terms, start, gravity, max_iterations);
+      case 6:
+        return refit_norm<15>(terms, start, gravity, max_iterations);
+      default:
+        break;
+    }
   const AccelModelKind kind = start.kind;
   const int k = models::extra_param_count(kind);
   AccelModel::Params p = start.params();

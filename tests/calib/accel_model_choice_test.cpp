@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "calib/accel_fit_detail.hpp"
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
@@ -84,6 +85,37 @@ AccelCalibrationOptions options(AccelModelKind kind) {
   o.output_units = AccelUnits::kG;
   o.fit.model = kind;
   return o;
+}
+
+// A held-out refit (hand-rolled Levenberg–Marquardt from the full fit) lands on the minimum
+// Ceres finds from the same start with its tightest tolerances, for every model kind.
+TEST(AccelCrossValidation, HeldOutRefitsMatchCeres) {
+  for (auto kind : {AccelModelKind::kLinear, AccelModelKind::kQuadratic,
+                    AccelModelKind::kAsymmetric, AccelModelKind::kTemperature}) {
+    const bool warm = kind == AccelModelKind::kTemperature;
+    const auto rec = sim::simulate_protocol(protocol(truth(kind), 3, warm));
+    const auto cal = calibrate_accel(rec.log, options(kind));
+    AccelFitOptions fo;
+    fo.input_units = AccelUnits::kCounts;
+    fo.output_units = AccelUnits::kG;
+    fo.model = kind;
+    const AccelFitSummary full = fit_accel(cal.poses, fo);
+    auto terms = detail::norm_terms(cal.poses, full.model, full.pose_sigma);
+    double worst = 0;
+    for (std::size_t j = 0; j < terms.size(); j += 5) {
+      terms[j].included = false;
+      const auto fast = detail::solve_norm(terms, full.model, full.gravity, 100, false, true);
+      const auto ceres = detail::solve_norm(terms, full.model, full.gravity, 100, false);
+      terms[j].included = true;
+      EXPECT_TRUE(fast.converged) << models::to_string(kind) << " pose " << j;
+      const auto predict = [&](const AccelModel& m) {
+        return m.apply(cal.poses[j].accel_mean_raw, cal.poses[j].temp_mean_c).norm();
+      };
+      worst = std::max(worst, std::abs(predict(fast.model) - predict(ceres.model)));
+    }
+    // The poses' noise is ~1e-4 g: agreement to 1e-9 g is the same minimum.
+    EXPECT_LT(worst, 1e-9) << models::to_string(kind);
+  }
 }
 
 TEST(AccelModelKinds, InvertUndoesApplyForEveryModel) {
