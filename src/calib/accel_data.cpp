@@ -99,11 +99,12 @@ struct BothTrial {
 // The still poses of `cal` joined by the motion's quasi-static windows, cross-validated
 // over the still poses.
 BothTrial fit_both(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                   const AccelCalibration& cal, const AccelFitOptions& fo) {
+                   const AccelCalibration& cal, const AccelFitOptions& fo,
+                   const Eigen::Vector3d& white_noise) {
   BothTrial t;
   std::vector<detect::SampleRange> still;
   for (const auto& p : cal.poses) still.push_back(p.range);
-  auto windows = find_quasi_static(log, still, options.quasi_static, t.summary);
+  auto windows = find_quasi_static(log, still, options.quasi_static, t.summary, white_noise);
   t.fit = fit_with_quasi_static(cal.poses, std::move(windows), fo, options.quasi_static, t.kept,
                                 t.summary);
   t.cv = cross_validate_accel(joined(cal.poses, t.kept), fo, t.fit);
@@ -130,8 +131,7 @@ bool extended_asked(const AccelCalibrationOptions& o) {
 // white noise: a slow tumble the detector took for poses), refitting the rest (noted).
 // Returns false when too few still poses remain.
 bool drop_moving_poses(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                       const AccelFitOptions& fo, AccelCalibration& cal) {
-  const double noise = accel_white_noise(log).sum();
+                       const AccelFitOptions& fo, double noise, AccelCalibration& cal) {
   // Noiseless input (a simulation): nothing to judge the spread by.
   if (!(noise > 0) || cal.poses.empty() ||
       !(noise > 1e-18 * cal.poses.front().accel_mean_raw.squaredNorm()))
@@ -173,14 +173,15 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
     cal.notes.push_back(fmt::format("accelerometer data: poses ({})", cal.data_reason));
     return cal;
   }
-  if (!drop_moving_poses(log, options, fo, cal)) {
+  const Eigen::Vector3d white_noise = accel_white_noise(log);
+  if (!drop_moving_poses(log, options, fo, white_noise.sum(), cal)) {
     if (options.data == AccelData::kBoth) throw DataError(cal.data_reason);
     return tumble_only(log, options, "no usable still poses: " + cal.data_reason);
   }
   const std::string units(to_string(cal.fit.model.output_units));
   std::optional<BothTrial> both;
   try {
-    both = fit_both(log, options, cal, fo);
+    both = fit_both(log, options, cal, fo, white_noise);
   } catch (const DataError& e) {
     if (options.data == AccelData::kBoth) throw;
     cal.data_reason = fmt::format("the motion adds nothing: {}", e.what());

@@ -178,9 +178,17 @@ std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
                                                  const std::vector<detect::SampleRange>& exclude,
                                                  const QuasiStaticOptions& o,
                                                  QuasiStaticSummary& summary) {
+  if (log.size() < 10) throw DataError(fmt::format("{}: too short for a tumble", log.source));
+  return find_quasi_static(log, exclude, o, summary, accel_white_noise(log));
+}
+
+std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
+                                                 const std::vector<detect::SampleRange>& exclude,
+                                                 const QuasiStaticOptions& o,
+                                                 QuasiStaticSummary& summary,
+                                                 const Eigen::Vector3d& nv) {
   require_valid(o, "quasi-static options");
   if (log.size() < 10) throw DataError(fmt::format("{}: too short for a tumble", log.source));
-  const Eigen::Vector3d nv = accel_white_noise(log);
   const Eigen::Matrix3d N = nv.asDiagonal();
   summary.noise_raw = std::sqrt(nv.mean());
   const auto windows =

@@ -24,34 +24,35 @@ StillPose summarize(const io::ImuLog& log, const std::vector<detect::SampleRange
   for (const auto& r : parts) count += r.size();
   p.sample_count = count;
   const double n = static_cast<double>(count);
+  // One pass for the means, then one for the accelerometer's covariance about its mean (no
+  // cancellation on raw counts), its six distinct terms only.
+  Eigen::Vector3d am = Eigen::Vector3d::Zero(), gm = Eigen::Vector3d::Zero();
+  double ts = 0;
+  for (const auto& r : parts)
+    for (std::size_t i = r.begin; i < r.end; ++i) {
+      if (log.has_accel()) am += log.accel_raw[i];
+      if (log.has_gyro()) gm += log.gyro_raw[i];
+      if (log.has_temp()) ts += log.temp_c[i];
+    }
   if (log.has_accel()) {
-    // Two passes: the mean, then the covariance about it (no cancellation on raw counts).
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (const auto& r : parts)
-      for (std::size_t i = r.begin; i < r.end; ++i) m += log.accel_raw[i];
-    m /= n;
-    Eigen::Matrix3d c = Eigen::Matrix3d::Zero();
+    am /= n;
+    double c[6] = {};  // xx, xy, xz, yy, yz, zz
     for (const auto& r : parts)
       for (std::size_t i = r.begin; i < r.end; ++i) {
-        const Eigen::Vector3d d = log.accel_raw[i] - m;
-        c += d * d.transpose();
+        const Eigen::Vector3d d = log.accel_raw[i] - am;
+        c[0] += d[0] * d[0];
+        c[1] += d[0] * d[1];
+        c[2] += d[0] * d[2];
+        c[3] += d[1] * d[1];
+        c[4] += d[1] * d[2];
+        c[5] += d[2] * d[2];
       }
-    p.accel_mean_raw = m;
-    p.accel_cov_raw = c / std::max(1.0, n - 1);
+    p.accel_mean_raw = am;
+    p.accel_cov_raw << c[0], c[1], c[2], c[1], c[3], c[4], c[2], c[4], c[5];
+    p.accel_cov_raw /= std::max(1.0, n - 1);
   }
-  if (log.has_gyro()) {
-    Eigen::Vector3d m = Eigen::Vector3d::Zero();
-    for (const auto& r : parts)
-      for (std::size_t i = r.begin; i < r.end; ++i) m += log.gyro_raw[i];
-    p.gyro_mean_raw = m / n;
-  }
-  p.temp_mean_c = std::numeric_limits<double>::quiet_NaN();
-  if (log.has_temp()) {
-    double s = 0;
-    for (const auto& r : parts)
-      for (std::size_t i = r.begin; i < r.end; ++i) s += log.temp_c[i];
-    p.temp_mean_c = s / n;
-  }
+  if (log.has_gyro()) p.gyro_mean_raw = gm / n;
+  p.temp_mean_c = log.has_temp() ? ts / n : std::numeric_limits<double>::quiet_NaN();
   return p;
 }
 

@@ -78,6 +78,12 @@ std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
                                                  const std::vector<detect::SampleRange>& exclude,
                                                  const QuasiStaticOptions& options,
                                                  QuasiStaticSummary& summary);
+/// The same with the white noise already known (accel_white_noise(log)).
+std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
+                                                 const std::vector<detect::SampleRange>& exclude,
+                                                 const QuasiStaticOptions& options,
+                                                 QuasiStaticSummary& summary,
+                                                 const Eigen::Vector3d& white_noise);
 
 /// Fits `poses` (may be empty) with the quasi-static windows `windows`: rejects outliers,
 /// adds the unexplained scatter to each window's variance, inflates it for the windows'
