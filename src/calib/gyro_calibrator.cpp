@@ -71,37 +71,13 @@ MotionRates prepare(const io::ImuLog& log, std::size_t begin, std::size_t end,
   return motion_rates(tt, w, begin - lo, end - lo);
 }
 
-// One motion's residual: gravity where it ends against gravity where it began carried through
-// the integrated rotation, g_to − Rᵀ·g_from. With R turned by q ⊗ Exp(δθ), Rᵀ·g_from moves by
-// [Rᵀ·g_from]×·δθ, so the residual's Jacobian is −[p]× times the rotation's (row-major for
-// Ceres; J_b may be null).
+// One motion's residual and its Jacobians (plumb/calib/motion_integration.hpp).
 struct MotionResidual3 {
   const MotionRates* rates;
   Eigen::Vector3d g_from, g_to;  // unit gravity directions in the accelerometer frame
 
   void operator()(const double* M9, const double* b, double* r, double* J_M, double* J_b) const {
-    const Eigen::Matrix3d M = matrix_of(M9);
-    const Eigen::Map<const Eigen::Vector3d> bias(b);
-    if (!J_M && !J_b) {
-      const Eigen::Vector3d p = integrate_motion(*rates, M, bias).conjugate() * g_from;
-      Eigen::Map<Eigen::Vector3d> res(r);
-      res = g_to - p;
-      return;
-    }
-    const MotionRotation rot = integrate_motion_with_jacobian(*rates, M, bias, J_b != nullptr);
-    const Eigen::Vector3d p = rot.q.conjugate() * g_from;
-    Eigen::Map<Eigen::Vector3d> res(r);
-    res = g_to - p;
-    Eigen::Matrix3d minus_skew;
-    minus_skew << 0, p[2], -p[1], -p[2], 0, p[0], p[1], -p[0], 0;
-    if (J_M) {
-      Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> jm(J_M);
-      jm = minus_skew * rot.d_M;
-    }
-    if (J_b) {
-      Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> jb(J_b);
-      jb = minus_skew * rot.d_b;
-    }
+    gravity_residual(*rates, M9, b, g_from, g_to, r, J_M, J_b);
   }
 };
 

@@ -216,7 +216,8 @@ MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen:
     // share), so column block c of the sum gains G·(h·ū_c·I + c·[z_c]×).
     for (int col = 0; col < 3; ++col) {
       const Eigen::Vector3d z = c * (u1[col] * om0 - u0[col] * om1);
-      sum_M.middleRows<3>(3 * col).noalias() += G * (h * ub[col] * Eigen::Matrix3d::Identity() + skew(z));
+      sum_M.middleRows<3>(3 * col).noalias() +=
+          G * (h * ub[col] * Eigen::Matrix3d::Identity() + skew(z));
     }
     // ∂φ/∂b = (−h·I + c·[ω₁ − ω₀]×)·M
     if (bias_too) sum_b.noalias() += G * (-h * Eigen::Matrix3d::Identity() + skew(c * (om1 - om0)));
@@ -229,6 +230,32 @@ MotionRotation integrate_motion_with_jacobian(const MotionRates& m, const Eigen:
       out.d_M.col(3 * r + col) = C.transpose() * sum_M.block<3, 1>(3 * col, r);
   out.d_b = C.transpose() * sum_b * M;
   return out;
+}
+
+// With R turned by q ⊗ Exp(δθ), Rᵀ·g_from moves by [Rᵀ·g_from]×·δθ: the residual's Jacobian
+// is −[p]× times the rotation's.
+void gravity_residual(const MotionRates& m, const double* M9, const double* b,
+                      const Eigen::Vector3d& g_from, const Eigen::Vector3d& g_to, double* r,
+                      double* J_M, double* J_b) {
+  const Eigen::Matrix3d M = matrix_of(M9);
+  const Eigen::Map<const Eigen::Vector3d> bias(b);
+  Eigen::Map<Eigen::Vector3d> res(r);
+  if (!J_M && !J_b) {
+    res = g_to - integrate_motion(m, M, bias).conjugate() * g_from;
+    return;
+  }
+  const MotionRotation rot = integrate_motion_with_jacobian(m, M, bias, J_b != nullptr);
+  const Eigen::Vector3d p = rot.q.conjugate() * g_from;
+  res = g_to - p;
+  const Eigen::Matrix3d minus_skew = -skew(p);
+  if (J_M) {
+    Eigen::Map<Eigen::Matrix<double, 3, 9, Eigen::RowMajor>> jm(J_M);
+    jm = minus_skew * rot.d_M;
+  }
+  if (J_b) {
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> jb(J_b);
+    jb = minus_skew * rot.d_b;
+  }
 }
 
 }  // namespace plumb::calib

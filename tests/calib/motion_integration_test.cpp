@@ -134,5 +134,37 @@ TEST(MotionIntegration, JacobianMatchesFiniteDifferences) {
   }
 }
 
+// The gyroscope fit's residual g_to − Rᵀ·g_from and its Jacobians against central differences.
+TEST(MotionIntegration, GravityResidualJacobianMatchesFiniteDifferences) {
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> M;
+  M << 2.1e-4, 3.0e-6, -2.0e-6, 1.0e-6, 2.0e-4, 5.0e-6, -4.0e-6, 2.0e-6, 2.05e-4;
+  const Eigen::Vector3d b(320.0, -150.0, 75.0);
+  const Samples s = sample(100, 1.5, M, b);
+  const auto m = motion_rates(s.t, s.w, 1, s.t.size() - 2);
+  const Eigen::Vector3d g_from = Eigen::Vector3d(0.2, -0.3, 0.93).normalized();
+  const Eigen::Vector3d g_to = Eigen::Vector3d(-0.5, 0.1, 0.86).normalized();
+  Eigen::Matrix<double, 12, 1> theta;
+  theta.head<9>() = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(M.data());
+  theta.tail<3>() = b;
+  double r[3], J_M[27], J_b[9];
+  gravity_residual(m, theta.data(), theta.data() + 9, g_from, g_to, r, J_M, J_b);
+  double r_only[3];
+  gravity_residual(m, theta.data(), theta.data() + 9, g_from, g_to, r_only);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(r[i], r_only[i]);
+  for (int p = 0; p < 12; ++p) {
+    const double eps = p < 9 ? 1e-9 : 1e-3;
+    Eigen::Matrix<double, 12, 1> up = theta, down = theta;
+    up[p] += eps;
+    down[p] -= eps;
+    Eigen::Vector3d ru, rd;
+    gravity_residual(m, up.data(), up.data() + 9, g_from, g_to, ru.data());
+    gravity_residual(m, down.data(), down.data() + 9, g_from, g_to, rd.data());
+    const Eigen::Vector3d fd = (ru - rd) / (2 * eps);
+    Eigen::Vector3d an;
+    for (int i = 0; i < 3; ++i) an[i] = p < 9 ? J_M[9 * i + p] : J_b[3 * i + p - 9];
+    EXPECT_LT((fd - an).norm(), 1e-6 * an.norm() + 1e-9) << "parameter " << p;
+  }
+}
+
 }  // namespace
 }  // namespace plumb::calib

@@ -56,6 +56,14 @@ struct MotionTurn {
 MotionTurn integrate_motion_along(const MotionRates& m, const Eigen::Matrix3d& M,
                                   const Eigen::Vector3d& b, const Eigen::Matrix3d& dM);
 
+/// The gyroscope fit's residual of one motion: gravity where it ends against gravity where it
+/// began carried through the integrated rotation, r = g_to − Rᵀ·g_from (unit directions in the
+/// accelerometer frame). With J_M (3×9) and J_b (3×3) not null, its Jacobians in M9 and b,
+/// row-major (Ceres's layout).
+void gravity_residual(const MotionRates& m, const double* M9, const double* b,
+                      const Eigen::Vector3d& g_from, const Eigen::Vector3d& g_to, double* r,
+                      double* J_M = nullptr, double* J_b = nullptr);
+
 /// M from its 9 row-major numbers.
 inline Eigen::Matrix3d matrix_of(const double* M9) {
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(M9);
