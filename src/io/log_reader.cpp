@@ -11,6 +11,10 @@
 #include <limits>
 #include <map>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
@@ -301,6 +305,16 @@ bool is_comment_line(std::string_view t) {
 }
 
 bool looks_binary(std::string_view t) {
+#if defined(__SSE2__)
+  // Sixteen bytes at a time: a byte below 0x20 other than the tab (this runs on every line).
+  const __m128i limit = _mm_set1_epi8(0x1f), tab = _mm_set1_epi8('\t');
+  while (t.size() >= 16) {
+    const __m128i x = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t.data()));
+    const __m128i control = _mm_cmpeq_epi8(_mm_min_epu8(x, limit), x);
+    if (_mm_movemask_epi8(_mm_andnot_si128(_mm_cmpeq_epi8(x, tab), control)) != 0) return true;
+    t.remove_prefix(16);
+  }
+#endif
   for (char c : t) {
     const auto u = static_cast<unsigned char>(c);
     if (u == 0 || (u < 0x20 && c != '\t')) return true;
@@ -425,6 +439,9 @@ void LogReader::detect_layout() {
   estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
   pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
                   std::make_move_iterator(sample.end()));
+  plain_rows_ = layout_.delimiter != ' ' &&
+                std::find(layout_.roles.begin(), layout_.roles.end(), Role::kNone) ==
+                    layout_.roles.end();
 }
 
 // The first kSampleLines text lines (blanks, comments and binary noise left out), which the
@@ -598,10 +615,50 @@ void LogReader::decide_time_units(const std::vector<Line>& sample, std::size_t f
   }
 }
 
+namespace {
+
+// The usual row in one pass: every role's field a finite number in range that ends exactly at
+// the delimiter (the number's own end finds the field's). Anything else (blanks around a
+// field, text, a missing or extra field, a bad number) returns false, and the general path
+// reads the row again to tell what is wrong; what this accepts, it reads as that path does.
+bool parse_plain_row(std::string_view text, const Layout& l, Row& row) {
+  const char delim = l.delimiter;
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  const std::size_t n = l.roles.size();
+  row.fields.clear();
+  row.value.fill(std::numeric_limits<double>::quiet_NaN());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Role r = l.roles[i];
+    const char* stop;
+    if (r == Role::kNone) {
+      const void* d = std::memchr(p, delim, static_cast<std::size_t>(end - p));
+      stop = d != nullptr ? static_cast<const char*>(d) : end;
+      row.fields.push_back(trim(std::string_view(p, static_cast<std::size_t>(stop - p))));
+    } else {
+      double v;
+      const auto res = fast_float::from_chars(p < end && *p == '+' ? p + 1 : p, end, v);
+      stop = res.ptr;
+      if (res.ec != std::errc() || (stop != end && *stop != delim) || !std::isfinite(v) ||
+          (r != Role::kTime && std::abs(v) > kMaxReading))
+        return false;
+      row.fields.emplace_back(p, static_cast<std::size_t>(stop - p));
+      row.value[static_cast<int>(r)] = v;
+    }
+    if (i + 1 == n) return stop == end;
+    if (stop == end) return false;
+    p = stop + 1;
+  }
+  return false;
+}
+
+}  // namespace
+
 bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
                           std::string& error) const {
-  split_fields(text, layout_.delimiter, row.fields);
   row.line = number;
+  if (layout_.delimiter != ' ' && parse_plain_row(text, layout_, row)) return true;
+  split_fields(text, layout_.delimiter, row.fields);
   if (row.fields.size() != layout_.roles.size()) {
     error = fmt::format("expected {} fields, found {}", layout_.roles.size(), row.fields.size());
     // A row cut by another delimiter than the log's: say so, it is the usual cause.
@@ -665,6 +722,13 @@ bool LogReader::next(Row& row) {
         pending_.shrink_to_fit();
       }
       if (!read_line(text, number)) return false;
+      // A row of numbers and delimiters only is neither blank, a comment nor binary (no
+      // control byte gets through that parse, and no text column is there to hold one): it
+      // skips those checks. Anything else takes them, then the general path.
+      if (plain_rows_ && parse_plain_row(text, layout_, row)) {
+        row.line = number;
+        return true;
+      }
       text = trim(text);
       if (text.empty() || is_comment_line(text)) continue;
       if (looks_binary(text)) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "plumb/core/error.hpp"
 
@@ -288,11 +289,25 @@ struct StreamingAllan::Level {
   std::size_t stride = 1;
   std::size_t count = 0;  // strided sums pushed in this stretch
   std::size_t phase = 0;  // samples since the last strided sum
+  std::size_t channels = 1;
   std::vector<double> ring;
   std::vector<Point> points;
 
-  Level(std::size_t stride_, int channels, int points_per_decade) : stride(stride_) {
-    ring.assign(kRing * static_cast<std::size_t>(channels), 0.0);
+  // The finest level (stride 1, every sample, a score of grid points) sums its points in
+  // batches over a linear window of its sums rather than sample by sample: a loop over
+  // kBatch samples per point vectorises, the per-sample one did not (4x the speed). The
+  // window keeps 2·q_max sums of history before the sums not yet summed.
+  static constexpr std::size_t kBatch = 2048;
+  bool batched = false;
+  std::vector<double> window;
+  std::size_t history = 0;      // sums kept before the unsummed ones
+  std::size_t window_base = 0;  // stretch index of window[0]
+  std::size_t window_size = 0;  // sums in the window
+  std::size_t summed = 0;       // stretch index of the first sum not yet in the points
+
+  Level(std::size_t stride_, int channels_, int points_per_decade)
+      : stride(stride_), channels(static_cast<std::size_t>(channels_)) {
+    ring.assign(kRing * channels, 0.0);
     // The grid's cluster sizes this level sums, rounded to its stride.
     const std::size_t lo = stride == 1 ? 1 : kFine * stride, hi = 2 * kFine * stride;
     for (int i = 0;; ++i) {
@@ -302,25 +317,79 @@ struct StreamingAllan::Level {
       if (m < lo) continue;
       const std::size_t q = (m + stride / 2) / stride;
       if (points.empty() || q > points.back().q)
-        points.push_back({q, 0, std::vector<double>(static_cast<std::size_t>(channels), 0.0)});
+        points.push_back({q, 0, std::vector<double>(channels, 0.0)});
+    }
+    batched = stride == 1 && !points.empty();
+    if (batched) {
+      history = 2 * points.back().q;
+      window.assign((history + kBatch) * channels, 0.0);
     }
   }
 
-  void push(const double* s, int channels) {
-    const auto C = static_cast<std::size_t>(channels);
+  // A sample's sums copied: for six channels (an IMU) inline, not the call to memmove that
+  // std::copy becomes (a twentieth of the pass).
+  void copy_sums(const double* s, double* d) const {
+    if (channels == 6)
+      std::memcpy(d, s, 6 * sizeof(double));
+    else
+      std::copy(s, s + channels, d);
+  }
+
+  void push(const double* s) {
     const std::size_t p = count++;
-    double* dst = ring.data() + (p & (kRing - 1)) * C;
-    for (std::size_t c = 0; c < C; ++c) dst[c] = s[c];
+    copy_sums(s, ring.data() + (p & (kRing - 1)) * channels);
+    if (batched) {
+      if (window_size == history + kBatch) flush();
+      copy_sums(s, window.data() + window_size * channels);
+      ++window_size;
+      return;
+    }
+    const double* dst = ring.data() + (p & (kRing - 1)) * channels;
     for (auto& pt : points) {
       if (p < 2 * pt.q) break;  // the points are in increasing q
-      const double* s1 = ring.data() + ((p - pt.q) & (kRing - 1)) * C;
-      const double* s0 = ring.data() + ((p - 2 * pt.q) & (kRing - 1)) * C;
-      for (std::size_t c = 0; c < C; ++c) {
+      const double* s1 = ring.data() + ((p - pt.q) & (kRing - 1)) * channels;
+      const double* s0 = ring.data() + ((p - 2 * pt.q) & (kRing - 1)) * channels;
+      for (std::size_t c = 0; c < channels; ++c) {
         const double d = dst[c] - 2.0 * s1[c] + s0[c];
         pt.sum[c] += d * d;
       }
       ++pt.terms;
     }
+  }
+
+  // The window's sums not yet summed into point `pt`, added to `sum` (and counted in `terms`).
+  void pending(const Point& pt, double* sum, std::uint64_t& terms) const {
+    const std::size_t end = window_base + window_size;
+    const std::size_t from = std::max(summed, 2 * pt.q);
+    if (from >= end) return;
+    const double* w = window.data();
+    const std::size_t C = channels;
+    sum_runs_any(static_cast<int>(C), w + (from - 2 * pt.q - window_base) * C,
+                 w + (from - pt.q - window_base) * C, w + (from - window_base) * C, end - from,
+                 sum);
+    terms += end - from;
+  }
+
+  // Every pending sum into the points; the window keeps its history.
+  void flush() {
+    if (!batched) return;
+    for (auto& pt : points) pending(pt, pt.sum.data(), pt.terms);
+    summed = window_base + window_size;
+    if (window_size > history) {
+      const std::size_t drop = window_size - history;
+      std::copy(window.begin() + static_cast<std::ptrdiff_t>(drop * channels),
+                window.begin() + static_cast<std::ptrdiff_t>(window_size * channels),
+                window.begin());
+      window_base += drop;
+      window_size = history;
+    }
+  }
+
+  // A new stretch: what the last one left summed, then nothing held.
+  void restart() {
+    flush();
+    count = phase = 0;
+    window_base = window_size = summed = 0;
   }
 };
 
@@ -329,8 +398,7 @@ StreamingAllan::StreamingAllan(int channels, int points_per_decade)
       points_per_decade_(points_per_decade),
       running_(static_cast<std::size_t>(channels), 0.0L),
       offset_(static_cast<std::size_t>(channels), 0.0),
-      current_(static_cast<std::size_t>(channels), 0.0),
-      total_(static_cast<std::size_t>(channels), 0.0L) {
+      current_(static_cast<std::size_t>(channels), 0.0) {
   PLUMB_ENSURE(channels > 0, "StreamingAllan needs at least one channel");
   PLUMB_ENSURE(points_per_decade > 0, "points_per_decade must be positive");
   levels_.push_back(std::make_unique<Level>(1, channels_, points_per_decade_));
@@ -345,9 +413,8 @@ StreamingAllan& StreamingAllan::operator=(StreamingAllan&&) noexcept = default;
 // Every level starts the stretch from the current sum (its strided entry 0).
 void StreamingAllan::start_stretch() {
   for (auto& l : levels_) {
-    l->count = 0;
-    l->phase = 0;
-    l->push(current_.data(), channels_);
+    l->restart();
+    l->push(current_.data());
   }
 }
 
@@ -359,7 +426,7 @@ void StreamingAllan::add_level() {
   auto to = std::make_unique<Level>(2 * from.stride, channels_, points_per_decade_);
   const auto C = static_cast<std::size_t>(channels_);
   for (std::size_t p = 0; p < from.count; p += 2)
-    to->push(from.ring.data() + (p & (kRing - 1)) * C, channels_);
+    to->push(from.ring.data() + (p & (kRing - 1)) * C);
   to->phase = (from.count - 1) % 2 == 0 ? 0 : from.stride;
   levels_.push_back(std::move(to));
 }
@@ -369,7 +436,6 @@ void StreamingAllan::add(const double* values) {
     for (int c = 0; c < channels_; ++c) offset_[c] = values[c];
   for (int c = 0; c < channels_; ++c) {
     running_[c] += static_cast<long double>(values[c]) - static_cast<long double>(offset_[c]);
-    total_[c] += values[c];
     current_[c] = static_cast<double>(running_[c]);
   }
   ++n_;
@@ -377,7 +443,7 @@ void StreamingAllan::add(const double* values) {
   for (auto& l : levels_) {
     if (++l->phase < l->stride) continue;
     l->phase = 0;
-    l->push(current_.data(), channels_);
+    l->push(current_.data());
   }
   if (levels_.back()->count == kRing / 2 + 1) add_level();
 }
@@ -398,13 +464,16 @@ std::size_t StreamingAllan::longest_segment() const {
 }
 
 double StreamingAllan::mean(int c) const {
-  return n_ == 0 ? 0.0 : static_cast<double>(total_[c] / static_cast<long double>(n_));
+  // From the running sum: a second long double sum per sample cost a sixth of the pass.
+  return n_ == 0 ? 0.0
+                 : static_cast<double>(static_cast<long double>(offset_[c]) +
+                                       running_[c] / static_cast<long double>(n_));
 }
 
 std::size_t StreamingAllan::bytes() const {
   std::size_t b = stretches_.size() * sizeof(std::size_t);
   for (const auto& l : levels_)
-    b += l->ring.size() * sizeof(double) +
+    b += (l->ring.size() + l->window.size()) * sizeof(double) +
          l->points.size() * (sizeof(Level::Point) + static_cast<std::size_t>(channels_) * 8);
   return b;
 }
@@ -419,8 +488,11 @@ std::vector<AllanCurve> StreamingAllan::compute(double rate_hz, const AllanOptio
   for (auto& c : curves) c.rate_hz = rate_hz;
   for (const auto& l : levels_)
     for (const auto& pt : l->points) {
+      std::vector<double> sum = pt.sum;  // with the finest level's sums not yet flushed
+      std::uint64_t terms = pt.terms;
+      l->pending(pt, sum.data(), terms);
       const std::size_t m = pt.q * l->stride;
-      if (m > max_m || pt.terms == 0) continue;
+      if (m > max_m || terms == 0) continue;
       double clusters = 0, edf = 0;
       for (const std::size_t len : stretches_) {
         if (len / l->stride < 2 * pt.q) continue;
@@ -432,8 +504,8 @@ std::vector<AllanCurve> StreamingAllan::compute(double rate_hz, const AllanOptio
         AllanPoint p;
         p.m = m;
         p.tau_s = dm / rate_hz;
-        p.adev = std::sqrt(pt.sum[c] / (2.0 * dm * dm * static_cast<double>(pt.terms)));
-        p.terms = pt.terms;
+        p.adev = std::sqrt(sum[c] / (2.0 * dm * dm * static_cast<double>(terms)));
+        p.terms = terms;
         p.clusters = clusters;
         p.edf = edf;
         adev_interval(p.adev, p.edf, options.confidence, p.adev_lo, p.adev_hi);

@@ -332,16 +332,15 @@ class StillPass {
 
   void feed(const Eigen::Vector3d& a, const Eigen::Vector3d& g) {
     std::size_t c = 0;
+    Sample s{};  // written in place: a copy of the runtime-sized values_ cost a call a row
     if (cols_.has_a) {
-      const Eigen::Vector3d s = to_a_->apply(a);
-      for (int k = 0; k < 3; ++k) values_[c++] = s[k];
+      const Eigen::Vector3d v = to_a_->apply(a);
+      for (int k = 0; k < 3; ++k) s[c++] = v[k];
     }
     if (cols_.has_g) {
-      const Eigen::Vector3d s = to_g_->apply(g);
-      for (int k = 0; k < 3; ++k) values_[c++] = s[k];
+      const Eigen::Vector3d v = to_g_->apply(g);
+      for (int k = 0; k < 3; ++k) s[c++] = v[k];
     }
-    Sample s{};
-    std::copy(values_.begin(), values_.end(), s.begin());
     held_.push_back(s);
     if (held_.size() > kMaxHeldRows && !candidates_.empty()) {
       const Candidate c = candidates_.front();

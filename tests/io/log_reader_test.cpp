@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <string>
+#include <vector>
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/imu_log.hpp"
@@ -274,6 +277,47 @@ TEST(LogReader, ARefusedFileLeavesNoDescriptorOpen) {
   const auto before = open_fds();
   for (int i = 0; i < 100; ++i) EXPECT_THROW(LogReader(empty, {}), InputError);
   EXPECT_EQ(open_fds(), before);
+}
+
+// Rows the one-pass reader takes (plain numbers) and rows it hands to the general path
+// (blanks, signs, exponents, empty text) read the same: values as strtod reads the trimmed
+// field, fields trimmed; and a bad row far past the sample is still named by line and column.
+TEST(LogReader, PlainAndUntidyRowsReadAlike) {
+  const char* kRows[] = {"{},1.5,-2.25,9.81,a", "{}, +1.5 ,2e-3,\t9.8 ,b c", "{},+7,-0.0,1E+2,x",
+                         "{},1.5,2,3,"};
+  TempDir d;
+  std::string text = "t,ax,ay,az,label\n";
+  std::vector<std::string> lines;
+  for (int i = 0; i < 400; ++i) {
+    std::string line = kRows[i % 4];
+    line.replace(line.find("{}"), 2, std::to_string(i * 0.01));
+    lines.push_back(line);
+    text += line + "\n";
+  }
+  LogReader r(d.write("mixed.csv", text), {});
+  Row row;
+  for (const auto& line : lines) {
+    ASSERT_TRUE(r.next(row));
+    std::vector<std::string_view> want;
+    split_fields(line, ',', want);
+    ASSERT_EQ(row.fields.size(), want.size()) << line;
+    for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(row.fields[k], want[k]) << line;
+    for (int k = 0; k < 4; ++k) {
+      const std::string f(want[k]);
+      EXPECT_EQ(row.value[k], std::strtod(f.c_str(), nullptr)) << line;
+    }
+  }
+  EXPECT_FALSE(r.next(row));
+
+  const std::string head = text.substr(0, text.find("0.5"));  // the header and 50 rows
+  EXPECT_NE(error_of(d.write("extra.csv", head + "0.5,1,2,3,a,b\n"))
+                .find("extra.csv:52: expected 5 fields, found 6"),
+            std::string::npos);
+  EXPECT_NE(error_of(d.write("junk.csv", head + "0.5,1,2.5x,3,a\n"))
+                .find("junk.csv:52: column 'ay': not a number: \"2.5x\""),
+            std::string::npos);
+  EXPECT_NE(error_of(d.write("cut.csv", head + "0.5,1,2\n")).find("cut.csv:52: expected 5"),
+            std::string::npos);
 }
 
 }  // namespace

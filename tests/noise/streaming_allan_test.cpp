@@ -94,6 +94,44 @@ TEST(StreamingAllan, BreaksMatchTheInMemoryStretches) {
   expect_close(b, 100.0, 2 * StreamingAllan::kFine);
 }
 
+// Six channels (an IMU: the inlined copies), stretches that end just before, at and after
+// the finest level's batches (2048 sums), and curves asked for mid-stream (the sums not yet
+// batched are counted, and asking changes nothing after): the exact range as the in-memory
+// sum, term for term.
+TEST(StreamingAllan, SixChannelsAcrossBatchesBreaksAndEarlyCurves) {
+  AllanAccumulator full(6);
+  StreamingAllan streamed(6, 10);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> nd;
+  double v[6];
+  auto check = [&] {
+    const auto s = streamed.compute(200.0);
+    std::vector<std::size_t> ms;
+    for (const auto& p : s[0].points)
+      if (p.m < 2 * StreamingAllan::kFine) ms.push_back(p.m);
+    ASSERT_GT(ms.size(), 15u);
+    const auto f = full.compute_at(200.0, ms, AllanOptions{}.confidence);
+    for (int c = 0; c < 6; ++c)
+      for (std::size_t i = 0; i < ms.size(); ++i) {
+        EXPECT_NEAR(s[c].points[i].adev, f[c].points[i].adev, 1e-12 * f[c].points[i].adev)
+            << "channel " << c << ", m = " << ms[i];
+        EXPECT_EQ(s[c].points[i].terms, f[c].points[i].terms);
+      }
+  };
+  for (const int len : {2047, 2048, 2049, 6000, 300, 4097}) {
+    for (int i = 0; i < len; ++i) {
+      for (int c = 0; c < 6; ++c) v[c] = (c < 3 ? 9.8 * (c == 2) : 0.01) + 0.01 * (c + 1) * nd(rng);
+      full.add(v);
+      streamed.add(v);
+    }
+    check();
+    full.break_segment();
+    streamed.break_segment();
+  }
+  EXPECT_EQ(streamed.segments(), 6u);
+  EXPECT_NEAR(streamed.mean(2), full.mean(2), 1e-12);
+}
+
 TEST(StreamingAllan, MemoryDoesNotGrowWithTheStream) {
   StreamingAllan a(6, 10);
   double v[6] = {0, 0, 0, 0, 0, 0};

@@ -9,6 +9,7 @@
 /// names is replaced, the link stays); a character device, FIFO or socket (`/dev/null`, a
 /// pipe) is written through, and "-" is standard output; a folder or block device is refused.
 
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -41,6 +42,7 @@ class AtomicFile {
   std::string tmp_;     // empty when written through
   std::FILE* file_ = nullptr;
   int slot_ = -1;  // in the registry of temporary files removed on a signal
+  std::uint64_t written_ = 0, flushed_ = 0;  // bytes written, and handed to the disk so far
   bool committed_ = false, through_ = false, is_stdout_ = false;
 };
 

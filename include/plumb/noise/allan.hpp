@@ -202,7 +202,6 @@ class StreamingAllan {
   std::vector<std::unique_ptr<Level>> levels_;
   std::vector<long double> running_;      // Σ (y − offset) per channel
   std::vector<double> offset_, current_;  // first sample; the running sums rounded
-  std::vector<long double> total_;        // Σ y per channel, for mean()
   std::vector<std::size_t> stretches_;    // the length of every stretch, the last growing
 };
 
