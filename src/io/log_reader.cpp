@@ -17,6 +17,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "plumb/io/number_text.hpp"
 
 namespace plumb::io {
 namespace {
@@ -439,9 +440,8 @@ void LogReader::detect_layout() {
   estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
   pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
                   std::make_move_iterator(sample.end()));
-  plain_rows_ = layout_.delimiter != ' ' &&
-                std::find(layout_.roles.begin(), layout_.roles.end(), Role::kNone) ==
-                    layout_.roles.end();
+  plain_rows_ = layout_.delimiter != ' ' && std::find(layout_.roles.begin(), layout_.roles.end(),
+                                                      Role::kNone) == layout_.roles.end();
 }
 
 // The first kSampleLines text lines (blanks, comments and binary noise left out), which the
@@ -637,9 +637,14 @@ bool parse_plain_row(std::string_view text, const Layout& l, Row& row) {
       row.fields.push_back(trim(std::string_view(p, static_cast<std::size_t>(stop - p))));
     } else {
       double v;
-      const auto res = fast_float::from_chars(p < end && *p == '+' ? p + 1 : p, end, v);
-      stop = res.ptr;
-      if (res.ec != std::errc() || (stop != end && *stop != delim) || !std::isfinite(v) ||
+      const char* const first = p < end && *p == '+' ? p + 1 : p;
+      stop = read_plain_decimal(first, end, v);
+      if (stop == nullptr) {  // an exponent, 17 digits, inf, junk: the general parser
+        const auto res = fast_float::from_chars(first, end, v);
+        if (res.ec != std::errc()) return false;
+        stop = res.ptr;
+      }
+      if ((stop != end && *stop != delim) || !std::isfinite(v) ||
           (r != Role::kTime && std::abs(v) > kMaxReading))
         return false;
       row.fields.emplace_back(p, static_cast<std::size_t>(stop - p));

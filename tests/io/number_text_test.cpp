@@ -1,5 +1,7 @@
 // write_g9 against the library's own %.9g (std::to_chars at precision 9): the same bytes for
 // every double, at the magnitudes a corrected log holds and at the edges of its fast path.
+// read_plain_decimal against strtod (correctly rounded): the same double and the same end
+// for every form it takes, and the forms it leaves to a general parser left.
 
 #include "plumb/io/number_text.hpp"
 
@@ -9,6 +11,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -60,6 +65,53 @@ TEST(WriteG9, MatchesTheLibraryAtTheEdges) {
   EXPECT_EQ(g9(1234567.125), "1234567.12");  // the tie to even, as printf writes it
   EXPECT_EQ(g9(-0.000368554688), "-0.000368554688");
   EXPECT_EQ(g9(6.142578125e-05), "6.14257812e-05");
+}
+
+// The same double as strtod, and the same end, for what it reads; 0 returned for the rest.
+int read_differs(const std::string& s, int& read) {
+  double a = 0;
+  const char* e = read_plain_decimal(s.data(), s.data() + s.size(), a);
+  if (e == nullptr) return 0;
+  ++read;
+  char* end = nullptr;
+  const double b = std::strtod(s.c_str(), &end);
+  const bool same = end == e && std::memcmp(&a, &b, sizeof a) == 0;
+  if (!same) ADD_FAILURE() << "'" << s << "': " << a << " vs " << b;
+  return same ? 0 : 1;
+}
+
+TEST(ReadPlainDecimal, ReadsAsStrtodDoes) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::uniform_int_distribution<int> e(-12, 10), prec(0, 20), len(1, 24);
+  int differ = 0, read = 0;
+  char buf[64];
+  for (int i = 0; i < 100000 && differ < 5; ++i) {
+    const double v = u(rng) * std::pow(10.0, e(rng));
+    std::snprintf(buf, sizeof buf, i % 2 ? "%.*f" : "%.*g", prec(rng), v);
+    differ += read_differs(buf, read) + read_differs(std::string(buf) + ",1.5", read);
+  }
+  const char kAlphabet[] = "0123456789.-eE+ ,";  // any string a number might be cut from
+  for (int i = 0; i < 100000 && differ < 5; ++i) {
+    std::string s;
+    for (int k = len(rng); k > 0; --k) s += kAlphabet[rng() % (sizeof kAlphabet - 1)];
+    differ += read_differs(s, read);
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(read, 100000);
+}
+
+TEST(ReadPlainDecimal, LeavesOtherFormsToTheGeneralParser) {
+  double v = 0;
+  auto takes = [&v](const char* s) {
+    return read_plain_decimal(s, s + std::strlen(s), v) != nullptr;
+  };
+  EXPECT_TRUE(takes("-0.000160344751") && v == -0.000160344751);
+  EXPECT_TRUE(takes("9007199254740992") && v == 9007199254740992.0);  // 2^53: exact
+  EXPECT_TRUE(takes("-0.0") && std::signbit(v));
+  for (const char* s : {"9007199254740993", "1e5", "1.5E-3", "12345678901234567890", ".5", "1.",
+                        "-", "+1", "inf", "nan", " 1", "0.12345678901234567890123"})
+    EXPECT_FALSE(takes(s)) << s;
 }
 
 }  // namespace

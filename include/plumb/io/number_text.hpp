@@ -1,7 +1,12 @@
 #pragma once
 /// @file
-/// Decimal text of a double as `printf("%.9g")` and `std::to_chars(..., general, 9)` write it,
-/// byte for byte, several times faster than either on the corrected log's hot path.
+/// Decimal text of a double both ways on the logs' hot paths: `write_g9` writes what
+/// `printf("%.9g")` and `std::to_chars(..., general, 9)` write, byte for byte, several times
+/// faster; `read_plain_decimal` reads the plain decimals loggers write (`-0.000160344751`)
+/// to the same double as any correctly rounding parser, faster than a general one.
+
+#include <cstdint>
+#include <cstring>
 
 namespace plumb::io {
 
@@ -11,5 +16,67 @@ inline constexpr int kG9Chars = 32;
 /// Writes `v` at 9 significant digits in the `%g` style (trailing zeros dropped) to `out`,
 /// which has kG9Chars bytes of room; returns the end of what was written.
 char* write_g9(char* out, double v);
+
+namespace detail {
+
+// Eight ASCII digits at p, all of them digits: their value; else -1. (Two multiplications
+// combine the pairs, then the quads, then the halves.)
+inline std::int64_t eight_digits(const char* p) {
+  std::uint64_t w;
+  std::memcpy(&w, p, 8);
+  const std::uint64_t d = w - 0x3030303030303030ULL;
+  // Every byte in '0'..'9': 0x3_ (so no borrow above), and below 10 (adding 6 stays < 16).
+  if ((w & 0xF0F0F0F0F0F0F0F0ULL) != 0x3030303030303030ULL ||
+      ((d + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) != 0)
+    return -1;
+  const std::uint64_t pairs = (d * 10 + (d >> 8)) & 0x00FF00FF00FF00FFULL;
+  const std::uint64_t quads = (pairs * 100 + (pairs >> 16)) & 0x0000FFFF0000FFFFULL;
+  return static_cast<std::int64_t>((quads * 10000 + (quads >> 32)) & 0xFFFFFFFFULL);
+}
+
+}  // namespace detail
+
+/// Reads `[-]digits.digits` (at least one digit each side of an optional point, at most 19
+/// in all, no exponent) at [first, last) into `v`, returning the end of the number; nullptr
+/// for any other form or when the value needs more than the exact quotient of two doubles
+/// (mantissa above 2^53, more than 22 decimals), which a general parser then reads. What it
+/// reads is correctly rounded: one IEEE division of two exact doubles.
+inline const char* read_plain_decimal(const char* first, const char* last, double& v) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                      1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                      1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const char* p = first;
+  const bool negative = p < last && *p == '-';
+  p += negative ? 1 : 0;
+  std::uint64_t w = 0;
+  auto digits = [&](const char* q) {
+    while (last - q >= 8) {
+      const std::int64_t e = detail::eight_digits(q);
+      if (e < 0) break;
+      w = w * 100000000 + static_cast<std::uint64_t>(e);
+      q += 8;
+    }
+    while (q < last && static_cast<unsigned char>(*q - '0') < 10)
+      w = w * 10 + static_cast<unsigned>(*q++ - '0');
+    return q;
+  };
+  const char* int_end = digits(p);
+  const auto int_digits = int_end - p;
+  if (int_digits == 0 || int_end == last || *int_end != '.') {
+    if (int_digits == 0 || int_digits > 19 || (int_end < last && (*int_end | 0x20) == 'e') ||
+        w > (std::uint64_t{1} << 53))
+      return nullptr;
+    v = negative ? -static_cast<double>(w) : static_cast<double>(w);
+    return int_end;
+  }
+  const char* end = digits(int_end + 1);
+  const auto decimals = end - int_end - 1;
+  if (decimals == 0 || int_digits + decimals > 19 || decimals > 22 ||
+      (end < last && (*end | 0x20) == 'e') || w > (std::uint64_t{1} << 53))
+    return nullptr;
+  const double q = static_cast<double>(w) / kPow10[decimals];
+  v = negative ? -q : q;
+  return end;
+}
 
 }  // namespace plumb::io
