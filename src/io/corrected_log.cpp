@@ -274,7 +274,7 @@ class RowWriter {
   }
 
   // Writes the row at `p`, which has room(row) bytes; returns the end. Into a plain buffer:
-  // the string appends' checks were a tenth of apply's time.
+  // cheaper than a std::string's appends, which check the capacity field by field.
   char* append(const Row& row, char* p) {
     for (const auto& c : corrections_) {
       const Eigen::Vector3d v = corrected(c, l_, row);
