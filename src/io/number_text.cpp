@@ -74,7 +74,7 @@ void digits_of(std::uint64_t q, char* d) {
 // The digits of q (kDigits of them, the first non-zero) in %g's layout for exponent x. The
 // copies are of fixed sizes (the room is kG9Chars); the lengths then say what counts.
 char* layout(char* p, std::uint64_t q, int x) {
-  char d[kDigits];
+  char d[2 * kDigits] = {};  // room for the fixed-size copies below to read past the digits
   digits_of(q, d);
   int n = kDigits;
   while (n > 1 && d[n - 1] == '0') --n;
