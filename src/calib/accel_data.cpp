@@ -130,8 +130,8 @@ bool extended_asked(const AccelCalibrationOptions& o) {
 // Leaves out the "still" poses that turned during their hold (their spread many times the
 // white noise: a slow tumble the detector took for poses), refitting the rest (noted).
 // Returns false when too few still poses remain.
-bool drop_moving_poses(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                       const AccelFitOptions& fo, double noise, AccelCalibration& cal) {
+bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOptions& fo,
+                       double noise, AccelCalibration& cal) {
   // Noiseless input (a simulation): nothing to judge the spread by.
   if (!(noise > 0) || cal.poses.empty() ||
       !(noise > 1e-18 * cal.poses.front().accel_mean_raw.squaredNorm()))
@@ -174,7 +174,7 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
     return cal;
   }
   const Eigen::Vector3d white_noise = accel_white_noise(log);
-  if (!drop_moving_poses(log, options, fo, white_noise.sum(), cal)) {
+  if (!drop_moving_poses(options, fo, white_noise.sum(), cal)) {
     if (options.data == AccelData::kBoth) throw DataError(cal.data_reason);
     return tumble_only(log, options, "no usable still poses: " + cal.data_reason);
   }

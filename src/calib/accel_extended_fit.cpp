@@ -116,8 +116,14 @@ NormSolve refit_norm(const std::vector<NormTerm>& terms, const AccelModel& start
   std::vector<NormFunctor> f;
   for (const auto& t : terms)
     if (t.included) f.emplace_back(kind, t, start.asymmetry_width(), gravity);
+  // The functor reads the extra block only for kinds that have one; the buffers are sized for
+  // the largest (the temperature model's 6) so that no instantiation can read past them.
+  constexpr int kMax = 15;
+  static_assert(N <= kMax);
   auto cost_at = [&](const Vec& v) {
-    const double* p[2] = {v.data(), v.data() + 9};
+    double buf[kMax] = {};
+    for (int i = 0; i < N; ++i) buf[i] = v[i];
+    const double* p[2] = {buf, buf + 9};
     double c = 0, r;
     for (const auto& fi : f) {
       fi(p, &r);
@@ -127,7 +133,7 @@ NormSolve refit_norm(const std::vector<NormTerm>& terms, const AccelModel& start
   };
   // The normal equations of the weighted residuals at v: JᵀJ and Jᵀr.
   auto normal_equations = [&](const Vec& v, Eigen::Matrix<double, N, N>& A, Vec& g) {
-    Jet vj[N];
+    Jet vj[kMax];
     for (int i = 0; i < N; ++i) vj[i] = Jet(v[i], i);
     const Jet* pj[2] = {vj, vj + 9};
     A.setZero();
