@@ -171,17 +171,19 @@ double mean_rate(const std::vector<double>& t) {
 
 void check_gaps(const std::vector<double>& t, const std::string& what, ImuLog& log) {
   if (t.size() < 3) return;
-  std::vector<double> steps(t.size() - 1);
-  for (std::size_t i = 1; i < t.size(); ++i) steps[i - 1] = t[i] - t[i - 1];
-  const double median_step = median(steps);
+  // The median step from every step of a log up to 65 536 steps, of evenly strided ones beyond
+  // (a full selection over hours of samples cost a seventh of reading them; a regular log's
+  // median is the same either way).
+  const double median_step = median_step_s(t, 1 << 16);
   std::size_t gaps = 0;
   double worst = 0, at = 0;
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (kReadWarningGap.is_gap(steps[i], median_step)) {
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    const double step = t[i] - t[i - 1];
+    if (kReadWarningGap.is_gap(step, median_step)) {
       ++gaps;
-      if (steps[i] > worst) {
-        worst = steps[i];
-        at = t[i];
+      if (step > worst) {
+        worst = step;
+        at = t[i - 1];
       }
     }
   }
