@@ -440,8 +440,8 @@ void LogReader::detect_layout() {
   estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
   pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
                   std::make_move_iterator(sample.end()));
-  plain_rows_ = layout_.delimiter != ' ' && std::find(layout_.roles.begin(), layout_.roles.end(),
-                                                      Role::kNone) == layout_.roles.end();
+  plain_rows_ =
+      std::find(layout_.roles.begin(), layout_.roles.end(), Role::kNone) == layout_.roles.end();
 }
 
 // The first kSampleLines text lines (blanks, comments and binary noise left out), which the
@@ -657,12 +657,47 @@ bool parse_plain_row(std::string_view text, const Layout& l, Row& row) {
   return false;
 }
 
+// The same for a log whose fields are separated by runs of blanks (spaces, tabs, and a '\r'
+// as split_fields takes it): blanks before the first field and after the last are allowed, as
+// there. A text column goes to the general path.
+bool parse_plain_blank_row(std::string_view text, const Layout& l, Row& row) {
+  auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  const char* p = text.data();
+  const char* const end = p + text.size();
+  const std::size_t n = l.roles.size();
+  row.fields.clear();
+  row.value.fill(std::numeric_limits<double>::quiet_NaN());
+  while (p < end && blank(*p)) ++p;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Role r = l.roles[i];
+    if (r == Role::kNone || p == end) return false;
+    double v;
+    const char* const first = *p == '+' ? p + 1 : p;
+    const char* stop = read_plain_decimal(first, end, v);
+    if (stop == nullptr) {  // an exponent, 17 digits, inf, junk: the general parser
+      const auto res = fast_float::from_chars(first, end, v);
+      if (res.ec != std::errc()) return false;
+      stop = res.ptr;
+    }
+    if ((stop != end && !blank(*stop)) || !std::isfinite(v) ||
+        (r != Role::kTime && std::abs(v) > kMaxReading))
+      return false;
+    row.fields.emplace_back(p, static_cast<std::size_t>(stop - p));
+    row.value[static_cast<int>(r)] = v;
+    p = stop;
+    while (p < end && blank(*p)) ++p;
+  }
+  return p == end;
+}
+
 }  // namespace
 
 bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
                           std::string& error) const {
   row.line = number;
-  if (layout_.delimiter != ' ' && parse_plain_row(text, layout_, row)) return true;
+  if (layout_.delimiter == ' ' ? parse_plain_blank_row(text, layout_, row)
+                               : parse_plain_row(text, layout_, row))
+    return true;
   split_fields(text, layout_.delimiter, row.fields);
   if (row.fields.size() != layout_.roles.size()) {
     error = fmt::format("expected {} fields, found {}", layout_.roles.size(), row.fields.size());
@@ -730,7 +765,8 @@ bool LogReader::next(Row& row) {
       // A row of numbers and delimiters only is neither blank, a comment nor binary (no
       // control byte gets through that parse, and no text column is there to hold one): it
       // skips those checks. Anything else takes them, then the general path.
-      if (plain_rows_ && parse_plain_row(text, layout_, row)) {
+      if (plain_rows_ && (layout_.delimiter == ' ' ? parse_plain_blank_row(text, layout_, row)
+                                                   : parse_plain_row(text, layout_, row))) {
         row.line = number;
         return true;
       }

@@ -320,5 +320,45 @@ TEST(LogReader, PlainAndUntidyRowsReadAlike) {
             std::string::npos);
 }
 
+// The blank-separated logs (imu_tk's .mat files, many loggers' dumps): rows of numbers only,
+// tidy or padded with spaces, tabs and a '\r', read one pass as the general path reads them;
+// the errors still name the line and the column.
+TEST(LogReader, PlainBlankSeparatedRowsReadAsTheGeneralPath) {
+  const char* kRows[] = {"{} 1.5 -2.25 9.81", "   {}\t +1.5   2e-3 \t9.8  ", "{} +7 -0.0 1E+2\r",
+                         "{} 3.3108000e+04 3.3329000e+04 3.6429000e+04"};
+  TempDir d;
+  std::string text = "t ax ay az\n";
+  std::vector<std::string> lines;
+  for (int i = 0; i < 400; ++i) {
+    std::string line = kRows[i % 4];
+    line.replace(line.find("{}"), 2, std::to_string(i * 0.01));
+    lines.push_back(line);
+    text += line + "\n";
+  }
+  LogReader r(d.write("blanks.txt", text), {});
+  ASSERT_EQ(r.layout().delimiter, ' ');
+  Row row;
+  for (const auto& line : lines) {
+    ASSERT_TRUE(r.next(row));
+    std::vector<std::string_view> want;
+    split_fields(line, ' ', want);
+    ASSERT_EQ(row.fields.size(), want.size()) << line;
+    for (std::size_t k = 0; k < want.size(); ++k) {
+      EXPECT_EQ(row.fields[k], want[k]) << line;
+      const std::string f(want[k]);
+      EXPECT_EQ(row.value[k], std::strtod(f.c_str(), nullptr)) << line;
+    }
+  }
+  EXPECT_FALSE(r.next(row));
+
+  const std::string head = text.substr(0, text.find("0.5"));  // the header and 50 rows
+  EXPECT_NE(error_of(d.write("extra.txt", head + "0.5 1 2 3 4\n"))
+                .find("extra.txt:52: expected 4 fields, found 5"),
+            std::string::npos);
+  EXPECT_NE(error_of(d.write("junk.txt", head + "0.5 1 2.5x 3\n"))
+                .find("junk.txt:52: column 'ay': not a number: \"2.5x\""),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace plumb::io

@@ -173,7 +173,7 @@ class LogReader {
   std::vector<char> buffer_;
   std::size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
-  bool plain_rows_ = false;  // numbers only, comma/semicolon/tab: the one-pass row first
+  bool plain_rows_ = false;  // numbers only: the one-pass row first
   std::uint64_t line_number_ = 0;
   std::uint64_t bytes_consumed_ = 0;
   std::uint64_t file_size_ = 0;
