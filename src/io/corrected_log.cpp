@@ -5,6 +5,7 @@
 #include <array>
 #include <cctype>
 #include <charconv>
+#include <future>
 #include <limits>
 #include <optional>
 
@@ -254,62 +255,100 @@ Eigen::Vector3d corrected(const Correction& c, const Layout& l, const Row& row) 
   return v;
 }
 
-// Writes rows with the corrected columns replaced and every other field copied as it is.
-class RowWriter {
+// Rows on their way out, a batch at a time. The reader's fields are views into its buffer,
+// valid only until it reads on, so a batch keeps the text of every field copied as it is (a
+// bag's rows, without text, are formatted here at full precision) and the corrected values.
+// Formatting those (9 significant digits, as %.9g writes them, by write_g9) is more than half
+// of apply's time: it runs on a second thread while the reader fills the next batch. Aligned
+// to its own cache lines: the reader appends to one batch while the writer reads the other,
+// and sharing a line between them halved the reader's speed.
+class alignas(128) RowBatch {
  public:
-  RowWriter(const Layout& l, const std::vector<Correction>& corrections)
-      : l_(l),
-        corrections_(corrections),
-        replaced_(l.roles.size()),
-        is_replaced_(l.roles.size(), false) {
-    for (const auto& c : corrections)
-      for (int col : c.cols) is_replaced_[col] = true;
+  RowBatch(const Layout& l, const std::vector<Correction>& corrections)
+      : l_(l), corrections_(corrections), value_of_(l.roles.size(), -1) {
+    for (std::size_t c = 0; c < corrections.size(); ++c)
+      for (int k = 0; k < 3; ++k)
+        value_of_[static_cast<std::size_t>(corrections[c].cols[k])] = static_cast<int>(3 * c) + k;
   }
 
-  // Room append() may use for `row`.
-  [[nodiscard]] std::size_t room(const Row& row) const {
-    std::size_t n = l_.roles.size() * (kG9Chars + 1) + 1;
-    for (const auto f : row.fields) n += f.size();
-    return n;
+  [[nodiscard]] std::size_t rows() const { return row_end_.size(); }
+
+  void clear() {
+    values_.clear();
+    kept_.clear();
+    kept_end_.clear();
+    row_end_.clear();
   }
 
-  // Writes the row at `p`, which has room(row) bytes; returns the end. Into a plain buffer:
-  // cheaper than a std::string's appends, which check the capacity field by field.
-  char* append(const Row& row, char* p) {
+  void add(const Row& row) {
     for (const auto& c : corrections_) {
       const Eigen::Vector3d v = corrected(c, l_, row);
-      for (int k = 0; k < 3; ++k) {
-        Field& f = replaced_[c.cols[k]];
-        f.size = static_cast<std::size_t>(write_g9(f.text.data(), v[k]) - f.text.data());
-      }
+      values_.push_back(v[0]);
+      values_.push_back(v[1]);
+      values_.push_back(v[2]);
     }
-    // A source without text (a bag's rows) has values only: written at full precision.
     const bool text = row.fields.size() == l_.roles.size();
     for (std::size_t i = 0; i < l_.roles.size(); ++i) {
-      if (i) *p++ = l_.delimiter;
-      if (is_replaced_[i]) {
-        p = std::copy_n(replaced_[i].text.data(), replaced_[i].size, p);
-      } else if (text) {
-        p = std::copy_n(row.fields[i].data(), row.fields[i].size(), p);
+      if (value_of_[i] >= 0) continue;
+      if (text) {
+        kept_.append(row.fields[i]);
       } else if (l_.roles[i] != Role::kNone) {
-        p = std::to_chars(p, p + kG9Chars, row.value[static_cast<int>(l_.roles[i])]).ptr;
+        char num[kG9Chars];
+        const char* end =
+            std::to_chars(num, num + kG9Chars, row.value[static_cast<int>(l_.roles[i])]).ptr;
+        kept_.append(num, static_cast<std::size_t>(end - num));
+      }
+      kept_end_.push_back(kept_.size());
+    }
+    row_end_.push_back(kept_.size());
+  }
+
+  // Formats the batch into `buf` (which only grows) and writes it to `out` in pieces of about
+  // 1 MiB.
+  void write(AtomicFile& out, std::vector<char>& buf) const {
+    constexpr std::size_t kPiece = 1 << 20;
+    const std::size_t cols = l_.roles.size(), per_row = 3 * corrections_.size();
+    const std::size_t kept_cols = cols - per_row, row_room = cols * (kG9Chars + 1) + 1;
+    if (buf.size() < 2 * kPiece) buf.resize(2 * kPiece);
+    std::size_t used = 0, at = 0;
+    for (std::size_t r = 0; r < rows(); ++r) {
+      const std::size_t room = row_room + row_end_[r] - at;
+      if (used + room > buf.size()) buf.resize(used + room);  // a long line's text
+      char* p = buf.data() + used;
+      for (std::size_t i = 0, k = r * kept_cols; i < cols; ++i) {
+        if (i) *p++ = l_.delimiter;
+        if (value_of_[i] >= 0) {
+          p = write_g9(p, values_[r * per_row + static_cast<std::size_t>(value_of_[i])]);
+        } else {
+          const std::size_t end = kept_end_[k++];
+          p = std::copy(kept_.data() + at, kept_.data() + end, p);
+          at = end;
+        }
+      }
+      *p++ = '\n';
+      used = static_cast<std::size_t>(p - buf.data());
+      if (used > kPiece) {
+        out.write(std::string_view(buf.data(), used));
+        used = 0;
       }
     }
-    *p++ = '\n';
-    return p;
+    out.write(std::string_view(buf.data(), used));
   }
 
  private:
-  // 9 significant digits (float precision and then some), as %.9g writes them; write_g9 is
-  // two and a half times faster than std::to_chars at a precision on this hot path.
-  struct Field {
-    std::array<char, kG9Chars> text;
-    std::size_t size = 0;
-  };
   const Layout& l_;
   const std::vector<Correction>& corrections_;
-  std::vector<Field> replaced_;
-  std::vector<bool> is_replaced_;
+  std::vector<int> value_of_;  // per column: its index among a row's corrected values, or −1
+  std::vector<double> values_;
+  std::string kept_;                   // the kept fields' text, row after row
+  std::vector<std::size_t> kept_end_;  // per row and kept column: where its text ends in kept_
+  std::vector<std::size_t> row_end_;   // per row: where its kept text ends
+};
+
+// What the writing thread touches, on cache lines of its own (see RowBatch).
+struct alignas(128) WriterState {
+  AtomicFile file;
+  std::vector<char> buf;
 };
 
 // Multiplier from tesla to `u`; 1 for counts and arbitrary units (no physical scale).
@@ -396,33 +435,35 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
   if (out_path.size() > 5 && out_path.ends_with(".mcap"))
     return apply_to_mcap(cal, log_path, out_path, options, l, corrections, stats);
 
-  AtomicFile out(out_path, {log_path});
+  WriterState writer{AtomicFile(out_path, {log_path}), {}};
+  AtomicFile& out = writer.file;
   std::string header;
   append_header(header, l, corrections);
   out.write(header);
 
-  // Streamed: the text goes out in pieces of about 1 MiB.
-  constexpr std::size_t kPiece = 1 << 20;
-  std::vector<char> buf(2 * kPiece);
-  std::size_t used = 0;
+  // Streamed in batches: the reader fills one while the other is formatted and written.
+  constexpr std::size_t kBatchRows = 1 << 14;
+  RowBatch batches[2] = {RowBatch(l, corrections), RowBatch(l, corrections)};
+  std::future<void> writing;  // declared after what it uses: waited for before they go
+  int cur = 0;
   Row row;
-  RowWriter writer(l, corrections);
   std::uint64_t next_progress = 0;
   while (reader.next(row)) {
-    const std::size_t room = writer.room(row);
-    if (used + room > buf.size()) buf.resize(used + room);  // a long line's text
-    used = static_cast<std::size_t>(writer.append(row, buf.data() + used) - buf.data());
+    batches[cur].add(row);
     ++stats.rows;
-    if (used > kPiece) {
-      out.write(std::string_view(buf.data(), used));
-      used = 0;
-      if (options.progress && reader.bytes_read() >= next_progress) {
-        options.progress(reader.bytes_read(), reader.total_bytes());
-        next_progress = reader.bytes_read() + reader.total_bytes() / 100;
-      }
+    if (batches[cur].rows() < kBatchRows) continue;
+    if (writing.valid()) writing.get();  // the other batch is free once its write is done
+    writing = std::async(std::launch::async,
+                         [&writer, b = &batches[cur]] { b->write(writer.file, writer.buf); });
+    cur ^= 1;
+    batches[cur].clear();
+    if (options.progress && reader.bytes_read() >= next_progress) {
+      options.progress(reader.bytes_read(), reader.total_bytes());
+      next_progress = reader.bytes_read() + reader.total_bytes() / 100;
     }
   }
-  out.write(std::string_view(buf.data(), used));
+  if (writing.valid()) writing.get();
+  batches[cur].write(out, writer.buf);
   out.commit();
   if (options.progress) options.progress(reader.total_bytes(), reader.total_bytes());
   stats.bytes = reader.total_bytes();
