@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <future>
 
 #include "calib/accel_data_detail.hpp"
@@ -102,29 +103,6 @@ std::vector<detect::StillPose> cut_still_start(const io::ImuLog& log,
     }
   }
   return out;
-}
-
-// The fit's options from the calibration's: the input units given, the log's, or detected
-// from the still start (noted); the output units given, else g for counts, else the input's.
-AccelFitOptions fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                            AccelCalibration& out) {
-  AccelFitOptions fit = options.fit;
-  if (options.input_units) {
-    fit.input_units = *options.input_units;
-  } else if (log.accel_units) {
-    fit.input_units = *log.accel_units;
-  } else {
-    const auto start = detect::summarize_poses(log, {out.still_start.range});
-    const double norm = start.front().accel_mean_raw.norm();
-    fit.input_units = detect_accel_units(norm);
-    out.notes.push_back(fmt::format("accelerometer units: {} (the still start reads |a| = {:.6g})",
-                                    to_string(fit.input_units), norm));
-  }
-  fit.output_units = options.output_units                     ? *options.output_units
-                     : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG
-                                                              : fit.input_units;
-  fit.gravity = options.gravity;
-  return fit;
 }
 
 // Poses flattened against the accelerometer's range read a wrong |a|: left out, counted.
@@ -312,6 +290,27 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
 
 namespace detail {
 
+AccelFitOptions fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                            const std::function<double()>& reference_norm,
+                            std::string_view reference, AccelCalibration& out) {
+  AccelFitOptions fit = options.fit;
+  if (options.input_units) {
+    fit.input_units = *options.input_units;
+  } else if (log.accel_units) {
+    fit.input_units = *log.accel_units;
+  } else {
+    const double norm = reference_norm();
+    fit.input_units = detect_accel_units(norm);
+    out.notes.push_back(fmt::format("accelerometer units: {} ({} |a| = {:.6g})",
+                                    to_string(fit.input_units), reference, norm));
+  }
+  fit.output_units = options.output_units                     ? *options.output_units
+                     : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG
+                                                              : fit.input_units;
+  fit.gravity = options.gravity;
+  return fit;
+}
+
 AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,
                                             const AccelCalibrationOptions& options) {
   AccelCalibration out;
@@ -319,7 +318,12 @@ AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,
   out.still_start = detector.still_start();
   if (out.still_start.rule == detect::StillRule::kQuietestWindows)
     out.notes.push_back("accelerometer: " + out.still_start.description);
-  const AccelFitOptions fit = fit_options(log, options, out);
+  const AccelFitOptions fit = fit_options(
+      log, options,
+      [&] {
+        return detect::summarize_poses(log, {out.still_start.range}).front().accel_mean_raw.norm();
+      },
+      "the still start reads", out);
 
   std::vector<double> factors;
   if (options.threshold_factor)

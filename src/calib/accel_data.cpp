@@ -21,29 +21,18 @@ std::vector<detect::StillPose> joined(const std::vector<detect::StillPose>& a,
   return all;
 }
 
-// The fit's options for a log without a still start: units given, the log's, or detected
-// from the median |a| of the quasi-static windows (noted).
+// The fit's options for a log without a still start: units detected, if need be, from the
+// median |a| of the quasi-static windows; linear.
 AccelFitOptions tumble_fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
                                    const std::vector<detect::StillPose>& windows,
                                    AccelCalibration& out) {
-  AccelFitOptions fit = options.fit;
-  if (options.input_units) {
-    fit.input_units = *options.input_units;
-  } else if (log.accel_units) {
-    fit.input_units = *log.accel_units;
-  } else {
+  auto median_norm = [&windows] {
     std::vector<double> norms;
     for (const auto& w : windows) norms.push_back(w.accel_mean_raw.norm());
-    const double norm = median(norms);
-    fit.input_units = detect_accel_units(norm);
-    out.notes.push_back(
-        fmt::format("accelerometer units: {} (the quasi-static windows read a median |a| = {:.6g})",
-                    to_string(fit.input_units), norm));
-  }
-  fit.output_units = options.output_units                     ? *options.output_units
-                     : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG
-                                                              : fit.input_units;
-  fit.gravity = options.gravity;
+    return median(norms);
+  };
+  AccelFitOptions fit =
+      fit_options(log, options, median_norm, "the quasi-static windows read a median", out);
   fit.model = models::AccelModelKind::kLinear;
   return fit;
 }
