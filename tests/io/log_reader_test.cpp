@@ -279,21 +279,31 @@ TEST(LogReader, ARefusedFileLeavesNoDescriptorOpen) {
   EXPECT_EQ(open_fds(), before);
 }
 
+// 400 rows cycling through four templates, "{}" the row's time; the file's text after
+// `header`, and the lines.
+struct CycledRows {
+  std::string text;
+  std::vector<std::string> lines;
+};
+CycledRows cycled_rows(const char* const (&rows)[4], const std::string& header) {
+  CycledRows c{header, {}};
+  for (int i = 0; i < 400; ++i) {
+    std::string line = rows[i % 4];
+    line.replace(line.find("{}"), 2, std::to_string(i * 0.01));
+    c.lines.push_back(line);
+    c.text += line + "\n";
+  }
+  return c;
+}
+
 // Rows the one-pass reader takes (plain numbers) and rows it hands to the general path
 // (blanks, signs, exponents, empty text) read the same: values as strtod reads the trimmed
 // field, fields trimmed; and a bad row far past the sample is still named by line and column.
 TEST(LogReader, PlainAndUntidyRowsReadAlike) {
-  const char* kRows[] = {"{},1.5,-2.25,9.81,a", "{}, +1.5 ,2e-3,\t9.8 ,b c", "{},+7,-0.0,1E+2,x",
-                         "{},1.5,2,3,"};
+  const char* const kRows[] = {"{},1.5,-2.25,9.81,a", "{}, +1.5 ,2e-3,\t9.8 ,b c",
+                               "{},+7,-0.0,1E+2,x", "{},1.5,2,3,"};
   TempDir d;
-  std::string text = "t,ax,ay,az,label\n";
-  std::vector<std::string> lines;
-  for (int i = 0; i < 400; ++i) {
-    std::string line = kRows[i % 4];
-    line.replace(line.find("{}"), 2, std::to_string(i * 0.01));
-    lines.push_back(line);
-    text += line + "\n";
-  }
+  const auto [text, lines] = cycled_rows(kRows, "t,ax,ay,az,label\n");
   LogReader r(d.write("mixed.csv", text), {});
   Row row;
   for (const auto& line : lines) {
@@ -324,17 +334,10 @@ TEST(LogReader, PlainAndUntidyRowsReadAlike) {
 // tidy or padded with spaces, tabs and a '\r', read one pass as the general path reads them;
 // the errors still name the line and the column.
 TEST(LogReader, PlainBlankSeparatedRowsReadAsTheGeneralPath) {
-  const char* kRows[] = {"{} 1.5 -2.25 9.81", "   {}\t +1.5   2e-3 \t9.8  ", "{} +7 -0.0 1E+2\r",
-                         "{} 3.3108000e+04 3.3329000e+04 3.6429000e+04"};
+  const char* const kRows[] = {"{} 1.5 -2.25 9.81", "   {}\t +1.5   2e-3 \t9.8  ",
+                               "{} +7 -0.0 1E+2\r", "{} 3.3108000e+04 3.3329000e+04 3.6429000e+04"};
   TempDir d;
-  std::string text = "t ax ay az\n";
-  std::vector<std::string> lines;
-  for (int i = 0; i < 400; ++i) {
-    std::string line = kRows[i % 4];
-    line.replace(line.find("{}"), 2, std::to_string(i * 0.01));
-    lines.push_back(line);
-    text += line + "\n";
-  }
+  const auto [text, lines] = cycled_rows(kRows, "t ax ay az\n");
   LogReader r(d.write("blanks.txt", text), {});
   ASSERT_EQ(r.layout().delimiter, ' ');
   Row row;
