@@ -30,9 +30,6 @@ struct MotionRates {
 MotionRates motion_rates(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& w,
                          std::size_t begin, std::size_t end);
 
-/// M row-major as 9 numbers (M(r, c) = M9[3r + c]), rad/s per raw unit.
-using Matrix9Params = Eigen::Matrix<double, 9, 1>;
-
 /// The rotation q (body frame at the end in the frame at the start: dq/dt = ½·q ⊗ (0, ω)).
 Eigen::Quaterniond integrate_motion(const MotionRates& m, const Eigen::Matrix3d& M,
                                     const Eigen::Vector3d& b);
@@ -64,7 +61,8 @@ void gravity_residual(const MotionRates& m, const double* M9, const double* b,
                       const Eigen::Vector3d& g_from, const Eigen::Vector3d& g_to, double* r,
                       double* J_M = nullptr, double* J_b = nullptr);
 
-/// M from its 9 row-major numbers.
+/// M from its 9 row-major numbers (M(r, c) = M9[3r + c], rad/s per raw unit), the layout
+/// of M9 and of the Jacobians' columns above.
 inline Eigen::Matrix3d matrix_of(const double* M9) {
   return Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(M9);
 }
