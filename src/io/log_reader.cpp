@@ -617,6 +617,21 @@ void LogReader::decide_time_units(const std::vector<Line>& sample, std::size_t f
 
 namespace {
 
+// A role's number at [p, end) (a leading '+' allowed), finite and, but for time, in range:
+// its end, or nullptr for anything else.
+[[gnu::always_inline]] inline const char* read_number(const char* p, const char* end, Role r,
+                                                      double& v) {
+  const char* const first = p < end && *p == '+' ? p + 1 : p;
+  const char* stop = read_plain_decimal(first, end, v);
+  if (stop == nullptr) {  // an exponent, 17 digits, inf, junk: the general parser
+    const auto res = fast_float::from_chars(first, end, v);
+    if (res.ec != std::errc()) return nullptr;
+    stop = res.ptr;
+  }
+  if (!std::isfinite(v) || (r != Role::kTime && std::abs(v) > kMaxReading)) return nullptr;
+  return stop;
+}
+
 // The usual row in one pass: every role's field a finite number in range that ends exactly at
 // the delimiter (the number's own end finds the field's). Anything else (blanks around a
 // field, text, a missing or extra field, a bad number) returns false, and the general path
@@ -637,16 +652,8 @@ bool parse_plain_row(std::string_view text, const Layout& l, Row& row) {
       row.fields.push_back(trim(std::string_view(p, static_cast<std::size_t>(stop - p))));
     } else {
       double v;
-      const char* const first = p < end && *p == '+' ? p + 1 : p;
-      stop = read_plain_decimal(first, end, v);
-      if (stop == nullptr) {  // an exponent, 17 digits, inf, junk: the general parser
-        const auto res = fast_float::from_chars(first, end, v);
-        if (res.ec != std::errc()) return false;
-        stop = res.ptr;
-      }
-      if ((stop != end && *stop != delim) || !std::isfinite(v) ||
-          (r != Role::kTime && std::abs(v) > kMaxReading))
-        return false;
+      stop = read_number(p, end, r, v);
+      if (stop == nullptr || (stop != end && *stop != delim)) return false;
       row.fields.emplace_back(p, static_cast<std::size_t>(stop - p));
       row.value[static_cast<int>(r)] = v;
     }
@@ -672,16 +679,8 @@ bool parse_plain_blank_row(std::string_view text, const Layout& l, Row& row) {
     const Role r = l.roles[i];
     if (r == Role::kNone || p == end) return false;
     double v;
-    const char* const first = *p == '+' ? p + 1 : p;
-    const char* stop = read_plain_decimal(first, end, v);
-    if (stop == nullptr) {  // an exponent, 17 digits, inf, junk: the general parser
-      const auto res = fast_float::from_chars(first, end, v);
-      if (res.ec != std::errc()) return false;
-      stop = res.ptr;
-    }
-    if ((stop != end && !blank(*stop)) || !std::isfinite(v) ||
-        (r != Role::kTime && std::abs(v) > kMaxReading))
-      return false;
+    const char* const stop = read_number(p, end, r, v);
+    if (stop == nullptr || (stop != end && !blank(*stop))) return false;
     row.fields.emplace_back(p, static_cast<std::size_t>(stop - p));
     row.value[static_cast<int>(r)] = v;
     p = stop;
@@ -690,14 +689,17 @@ bool parse_plain_blank_row(std::string_view text, const Layout& l, Row& row) {
   return p == end;
 }
 
+// The one-pass row for the log's delimiter.
+bool parse_plain(std::string_view text, const Layout& l, Row& row) {
+  return l.delimiter == ' ' ? parse_plain_blank_row(text, l, row) : parse_plain_row(text, l, row);
+}
+
 }  // namespace
 
 bool LogReader::parse_row(std::string_view text, std::uint64_t number, Row& row,
                           std::string& error) const {
   row.line = number;
-  if (layout_.delimiter == ' ' ? parse_plain_blank_row(text, layout_, row)
-                               : parse_plain_row(text, layout_, row))
-    return true;
+  if (parse_plain(text, layout_, row)) return true;
   split_fields(text, layout_.delimiter, row.fields);
   if (row.fields.size() != layout_.roles.size()) {
     error = fmt::format("expected {} fields, found {}", layout_.roles.size(), row.fields.size());
@@ -765,8 +767,7 @@ bool LogReader::next(Row& row) {
       // A row of numbers and delimiters only is neither blank, a comment nor binary (no
       // control byte gets through that parse, and no text column is there to hold one): it
       // skips those checks. Anything else takes them, then the general path.
-      if (plain_rows_ && (layout_.delimiter == ' ' ? parse_plain_blank_row(text, layout_, row)
-                                                   : parse_plain_row(text, layout_, row))) {
+      if (plain_rows_ && parse_plain(text, layout_, row)) {
         row.line = number;
         return true;
       }
