@@ -88,7 +88,8 @@ TEST(ReadPlainDecimal, ReadsAsStrtodDoes) {
   char buf[64];
   for (int i = 0; i < 100000 && differ < 5; ++i) {
     const double v = u(rng) * std::pow(10.0, e(rng));
-    std::snprintf(buf, sizeof buf, i % 2 ? "%.*f" : "%.*g", prec(rng), v);
+    const char* const format = i % 3 == 0 ? "%.*f" : i % 3 == 1 ? "%.*g" : "%.*e";
+    std::snprintf(buf, sizeof buf, format, prec(rng), v);
     differ += read_differs(buf, read) + read_differs(std::string(buf) + ",1.5", read);
   }
   const char kAlphabet[] = "0123456789.-eE+ ,";  // any string a number might be cut from
@@ -109,8 +110,13 @@ TEST(ReadPlainDecimal, LeavesOtherFormsToTheGeneralParser) {
   EXPECT_TRUE(takes("-0.000160344751") && v == -0.000160344751);
   EXPECT_TRUE(takes("9007199254740992") && v == 9007199254740992.0);  // 2^53: exact
   EXPECT_TRUE(takes("-0.0") && std::signbit(v));
-  for (const char* s : {"9007199254740993", "1e5", "1.5E-3", "12345678901234567890", ".5", "1.",
-                        "-", "+1", "inf", "nan", " 1", "0.12345678901234567890123"})
+  EXPECT_TRUE(takes("3.3108000e+04") && v == 33108.0);  // imu_tk's and MATLAB's dumps
+  EXPECT_TRUE(takes("1e5") && v == 1e5);
+  EXPECT_TRUE(takes("-1.5E-3") && v == -1.5e-3);
+  EXPECT_TRUE(takes("2.5e-21") && v == 2.5e-21);  // 25 / 10^22
+  for (const char* s :
+       {"9007199254740993", "12345678901234567890", ".5", "1.", "-", "+1", "inf", "nan", " 1",
+        "0.12345678901234567890123", "1e", "1e+", "1.5e-", "1e00001", "1e23", "1.5e-22", "1e400"})
     EXPECT_FALSE(takes(s)) << s;
 }
 

@@ -2,8 +2,8 @@
 /// @file
 /// Decimal text of a double both ways on the logs' hot paths: `write_g9` writes what
 /// `printf("%.9g")` and `std::to_chars(..., general, 9)` write, byte for byte, several times
-/// faster; `read_plain_decimal` reads the plain decimals loggers write (`-0.000160344751`)
-/// to the same double as any correctly rounding parser, faster than a general one.
+/// faster; `read_plain_decimal` reads the short decimals loggers write (`-0.000160344751`,
+/// `3.3108000e+04`) to the same double as any correctly rounding parser, faster than a general one.
 
 #include <cstdint>
 #include <cstring>
@@ -36,11 +36,12 @@ inline std::int64_t eight_digits(const char* p) {
 
 }  // namespace detail
 
-/// Reads `[-]digits.digits` (at least one digit each side of an optional point, at most 19
-/// in all, no exponent) at [first, last) into `v`, returning the end of the number; nullptr
-/// for any other form or when the value needs more than the exact quotient of two doubles
-/// (mantissa above 2^53, more than 22 decimals), which a general parser then reads. What it
-/// reads is correctly rounded: one IEEE division of two exact doubles.
+/// Reads `[-]digits[.digits][(e|E)[+|-]digits]` (at least one digit each side of a point, at
+/// most 19 in the mantissa, 4 in the exponent) at [first, last) into `v`, returning the end of
+/// the number; nullptr for any other form or when the value is not the exact product or
+/// quotient of two doubles (mantissa above 2^53, a power of ten beyond 10^±22), which a
+/// general parser then reads. What it reads is correctly rounded: one IEEE multiplication or
+/// division of two exact doubles (Clinger's fast path).
 inline const char* read_plain_decimal(const char* first, const char* last, double& v) {
   static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
                                       1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
@@ -49,6 +50,9 @@ inline const char* read_plain_decimal(const char* first, const char* last, doubl
   const bool negative = p < last && *p == '-';
   p += negative ? 1 : 0;
   std::uint64_t w = 0;
+  auto digit = [last](const char* q) {
+    return q < last && static_cast<unsigned char>(*q - '0') < 10;
+  };
   auto digits = [&](const char* q) {
     while (last - q >= 8) {
       const std::int64_t e = detail::eight_digits(q);
@@ -56,25 +60,35 @@ inline const char* read_plain_decimal(const char* first, const char* last, doubl
       w = w * 100000000 + static_cast<std::uint64_t>(e);
       q += 8;
     }
-    while (q < last && static_cast<unsigned char>(*q - '0') < 10)
-      w = w * 10 + static_cast<unsigned>(*q++ - '0');
+    while (digit(q)) w = w * 10 + static_cast<unsigned>(*q++ - '0');
     return q;
   };
-  const char* int_end = digits(p);
-  const auto int_digits = int_end - p;
-  if (int_digits == 0 || int_end == last || *int_end != '.') {
-    if (int_digits == 0 || int_digits > 19 || (int_end < last && (*int_end | 0x20) == 'e') ||
-        w > (std::uint64_t{1} << 53))
-      return nullptr;
-    v = negative ? -static_cast<double>(w) : static_cast<double>(w);
-    return int_end;
+  const char* end = digits(p);
+  const auto int_digits = end - p;
+  if (int_digits == 0) return nullptr;
+  long decimals = 0;
+  if (end < last && *end == '.') {
+    const char* const point = end;
+    end = digits(point + 1);
+    decimals = end - point - 1;
+    if (decimals == 0) return nullptr;
   }
-  const char* end = digits(int_end + 1);
-  const auto decimals = end - int_end - 1;
-  if (decimals == 0 || int_digits + decimals > 19 || decimals > 22 ||
-      (end < last && (*end | 0x20) == 'e') || w > (std::uint64_t{1} << 53))
-    return nullptr;
-  const double q = static_cast<double>(w) / kPow10[decimals];
+  if (int_digits + decimals > 19 || w > (std::uint64_t{1} << 53)) return nullptr;
+  int exp10 = 0;
+  if (end < last && (*end | 0x20) == 'e') {
+    const char* q = end + 1;
+    const bool minus = q < last && *q == '-';
+    q += q < last && (*q == '-' || *q == '+') ? 1 : 0;
+    const char* const first_digit = q;
+    while (digit(q) && q - first_digit < 4) exp10 = exp10 * 10 + (*q++ - '0');
+    if (q == first_digit || digit(q)) return nullptr;
+    exp10 = minus ? -exp10 : exp10;
+    end = q;
+  }
+  const long k = exp10 - decimals;
+  if (k > 22 || k < -22) return nullptr;
+  const double x = static_cast<double>(w);
+  const double q = k >= 0 ? x * kPow10[k] : x / kPow10[-k];
   v = negative ? -q : q;
   return end;
 }
