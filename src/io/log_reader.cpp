@@ -23,6 +23,7 @@ namespace plumb::io {
 namespace {
 
 constexpr std::size_t kSampleLines = 256;
+constexpr std::size_t kFirstChunkBytes = 1 << 16;  // the sample's lines, in most logs
 constexpr std::size_t kChunkBytes = 1 << 20;
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
@@ -229,9 +230,11 @@ LogReader::LogReader(std::string path, ReadOptions options)
     std::fseek(file_, 0, SEEK_SET);
   }
   // A small file gets a buffer its size (the live parser opens one per layout attempt); a
-  // large one, or one of unknown size, reads in 1 MiB chunks.
-  buffer_.resize(file_size_ > 0 ? std::clamp<std::size_t>(file_size_ + 1, 4096, kChunkBytes)
-                                : kChunkBytes);
+  // large one, or one of unknown size, starts with what the layout's sample needs: a reader
+  // opened only to look at the layout reads no more (fresh pages cost a fault each, tens of
+  // microseconds in a virtual machine).
+  grow_buffer(file_size_ > 0 ? std::clamp<std::size_t>(file_size_ + 1, 4096, kFirstChunkBytes)
+                             : kFirstChunkBytes);
   try {
     detect_layout();
   } catch (...) {
@@ -253,9 +256,16 @@ void LogReader::fail(std::uint64_t line, const std::string& what, Remedy remedy)
   throw InputError(fmt::format("{}:{}: {}", path_, line, what), remedy);
 }
 
+void LogReader::grow_buffer(std::size_t size) {
+  auto bigger = std::make_unique_for_overwrite<char[]>(size);
+  if (end_ > 0) std::memcpy(bigger.get(), buffer_.get(), end_);
+  buffer_ = std::move(bigger);
+  capacity_ = size;
+}
+
 bool LogReader::read_line(std::string_view& out, std::uint64_t& number) {
   while (true) {
-    const char* base = buffer_.data();
+    const char* base = buffer_.get();
     const void* nl = std::memchr(base + begin_, '\n', end_ - begin_);
     if (nl != nullptr) {
       const auto pos = static_cast<std::size_t>(static_cast<const char*>(nl) - base);
@@ -271,19 +281,23 @@ bool LogReader::read_line(std::string_view& out, std::uint64_t& number) {
       begin_ = end_;
       break;
     }
-    // Move the partial line to the front and read more; grow for long lines up to the limit.
+    // Move the partial line to the front and read more; grow for long lines up to the limit,
+    // and to full chunks once past the first.
     if (begin_ > 0) {
-      std::memmove(buffer_.data(), buffer_.data() + begin_, end_ - begin_);
+      std::memmove(buffer_.get(), buffer_.get() + begin_, end_ - begin_);
       end_ -= begin_;
       begin_ = 0;
     }
-    if (end_ == buffer_.size()) {
-      if (buffer_.size() > options_.max_line_bytes)
+    if (end_ == capacity_) {
+      if (capacity_ > options_.max_line_bytes)
         fail(line_number_ + 1,
              fmt::format("line longer than {} bytes: not a text log?", options_.max_line_bytes));
-      buffer_.resize(buffer_.size() * 2);
+      grow_buffer(capacity_ * 2);
+    } else if (capacity_ < kChunkBytes &&
+               (file_size_ == 0 || bytes_consumed_ + capacity_ < file_size_)) {
+      grow_buffer(kChunkBytes);
     }
-    const std::size_t got = std::fread(buffer_.data() + end_, 1, buffer_.size() - end_, file_);
+    const std::size_t got = std::fread(buffer_.get() + end_, 1, capacity_ - end_, file_);
     end_ += got;
     if (got == 0) {
       if (std::ferror(file_)) fail(0, "read error");

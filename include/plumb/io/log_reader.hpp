@@ -170,7 +170,11 @@ class LogReader {
   ReadOptions options_;
   Layout layout_;
   std::FILE* file_ = nullptr;
-  std::vector<char> buffer_;
+  void grow_buffer(std::size_t size);
+  // Not zeroed (reads fill it); starts small, for the layout's sample, and grows to full
+  // chunks as the rows are read.
+  std::unique_ptr<char[]> buffer_;
+  std::size_t capacity_ = 0;
   std::size_t begin_ = 0, end_ = 0;
   bool eof_ = false;
   bool plain_rows_ = false;  // numbers only: the one-pass row first
