@@ -1,6 +1,6 @@
 // Speed of the gyroscope fit: its inner loop (one motion's rotation, with and without its
-// Jacobian, per integration step; docs/gyro_fit.md) and the whole fit on imu_tk's XSens
-// recording (needs ../shared/data; skipped with a message without it).
+// Jacobian, per sample interval: at 100 Hz a step spans two; docs/gyro_fit.md) and the whole fit on
+// imu_tk's XSens recording (needs ../shared/data; skipped with a message without it).
 //   ./build/bench/plumb_bench --benchmark_filter='Motion|XsensGyro'
 
 #include <benchmark/benchmark.h>
@@ -16,7 +16,9 @@
 
 namespace {
 
-// 5 s of a hand-held turn at 100 Hz in raw counts (M ≈ 2e-4 rad/s per count).
+// 5 s of a hand-held turn at 100 Hz in raw counts (M ≈ 2e-4 rad/s per count): samples 1 to
+// 500, 499 intervals.
+constexpr int64_t kIntervals = 499;
 plumb::calib::MotionRates motion() {
   std::vector<double> t;
   std::vector<Eigen::Vector3d> w;
@@ -35,7 +37,8 @@ const Eigen::Vector3d kBias(32768, 32768, 32768);
 void MotionRotation(benchmark::State& state) {
   const auto m = motion();
   for (auto _ : state) benchmark::DoNotOptimize(plumb::calib::integrate_motion(m, kM, kBias));
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * m.steps()));
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * kIntervals);
+  state.counters["steps"] = static_cast<double>(m.steps());
 }
 BENCHMARK(MotionRotation);
 
@@ -43,7 +46,8 @@ void MotionRotationWithJacobian(benchmark::State& state) {
   const auto m = motion();
   for (auto _ : state)
     benchmark::DoNotOptimize(plumb::calib::integrate_motion_with_jacobian(m, kM, kBias));
-  state.SetItemsProcessed(static_cast<int64_t>(state.iterations() * m.steps()));
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * kIntervals);
+  state.counters["steps"] = static_cast<double>(m.steps());
 }
 BENCHMARK(MotionRotationWithJacobian);
 

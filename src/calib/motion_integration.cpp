@@ -130,25 +130,54 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
 
 }  // namespace
 
+namespace {
+
+// Two sample intervals make one step when together they last at most this long and neither is
+// more than half as long again as the other: the step then turns by under 0.1 rad at 4 rad/s,
+// where the fourth-order step's error (of order (h·ω)⁵) stays near 1e-8 rad over a motion. The
+// pair's mean rate is that of its two intervals (each interval's Simpson mean as when alone), so
+// ∫ raw rate dt is the same either way: only the coning term sees the coarser step.
+constexpr double kPairMaxS = 0.025;
+constexpr double kPairMaxRatio = 1.5;
+
+bool pairs(double h1, double h2) {
+  return h1 > 0 && h2 > 0 && h1 + h2 <= kPairMaxS && h1 <= kPairMaxRatio * h2 &&
+         h2 <= kPairMaxRatio * h1;
+}
+
+}  // namespace
+
 MotionRates motion_rates(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& w,
                          std::size_t begin, std::size_t end) {
   PLUMB_ENSURE(begin <= end && end < t.size() && t.size() == w.size(),
                "motion_rates: range out of the samples");
   MotionRates m;
-  const std::size_t n = t.size(), steps = end - begin;
-  m.h.reserve(steps);
-  m.w_mean.reserve(steps);
-  m.w.assign(w.begin() + static_cast<std::ptrdiff_t>(begin),
-             w.begin() + static_cast<std::ptrdiff_t>(end + 1));
-  for (std::size_t k = begin; k < end; ++k) {
+  const std::size_t n = t.size();
+  m.h.reserve(end - begin);
+  m.w_mean.reserve(end - begin);
+  m.w.reserve(end - begin + 1);
+  m.w.push_back(w[begin]);
+  // The Simpson mean over sample interval k, its midpoint from the cubic through the four
+  // nearest samples.
+  auto interval_mean = [&](std::size_t k) {
     const double h = t[k + 1] - t[k];
     const Eigen::Vector3d mid = (k >= 1 && k + 2 < n)
                                     ? cubic_at(t, w, {k - 1, k, k + 1, k + 2}, t[k] + 0.5 * h)
                                     : Eigen::Vector3d(0.5 * (w[k] + w[k + 1]));
-    const Eigen::Vector3d mean = (w[k] + 4.0 * mid + w[k + 1]) / 6.0;
+    return Eigen::Vector3d((w[k] + 4.0 * mid + w[k + 1]) / 6.0);
+  };
+  for (std::size_t k = begin; k < end;) {
+    const double h1 = t[k + 1] - t[k];
+    const bool pair = k + 2 <= end && pairs(h1, t[k + 2] - t[k + 1]);
+    const double h = pair ? t[k + 2] - t[k] : h1;
+    const Eigen::Vector3d sum =
+        pair ? Eigen::Vector3d(h1 * interval_mean(k) + (t[k + 2] - t[k + 1]) * interval_mean(k + 1))
+             : Eigen::Vector3d(h1 * interval_mean(k));
+    k += pair ? 2 : 1;
     m.h.push_back(h);
-    m.w_mean.push_back(mean);
-    m.w_integral += h * mean;
+    m.w_mean.push_back(sum / h);
+    m.w.push_back(w[k]);
+    m.w_integral += sum;
     m.duration_s += h;
   }
   return m;

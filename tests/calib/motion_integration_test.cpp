@@ -65,12 +65,17 @@ double error_rad(double rate_hz, double duration_s) {
 }
 
 TEST(MotionIntegration, FourthOrderAgainstAFineReference) {
-  // 3 s of 1-2 rad/s about a turning axis: the end rotation within 2e-8 rad at 100 Hz, and the
-  // error falls about 16-fold per halving of the step (fourth order), not 4-fold.
+  // 3 s of 1-2 rad/s about a turning axis. At 100 and 200 Hz a step spans two sample intervals;
+  // at 30 and 60 Hz one. The end rotation within 5e-8 rad at 100 Hz, and the error falls about
+  // 16-fold per halving of the step (fourth order), not 4-fold, either way.
   const double e100 = error_rad(100, 3.0), e200 = error_rad(200, 3.0);
-  EXPECT_LT(e100, 2e-8);
+  const double e30 = error_rad(30, 3.0), e60 = error_rad(60, 3.0);
+  EXPECT_LT(e100, 5e-8);
   EXPECT_GT(e100 / e200, 12.0) << e100 << " " << e200;
-  std::printf("end-rotation error: %.3g rad at 100 Hz, %.3g rad at 200 Hz\n", e100, e200);
+  EXPECT_GT(e30 / e60, 12.0) << e30 << " " << e60;
+  std::printf(
+      "end-rotation error: %.3g rad at 30 Hz, %.3g at 60 Hz, %.3g at 100 Hz, %.3g at 200 Hz\n", e30,
+      e60, e100, e200);
 }
 
 TEST(MotionIntegration, ConstantRateIsExact) {

@@ -1,11 +1,12 @@
 #pragma once
 // The rotation a gyroscope's rates turn through over one motion, under a linear model
 // ω = M·(raw − b), and its derivatives in M and b: what the gyroscope fit evaluates thousands
-// of times. A fourth-order Magnus step per sample interval (docs/gyro_fit.md): the rotation
-// vector of a step is h·M·(ū − b) + h²/12·(ω₀ × ω₁), ū the Simpson mean of the raw rate over the
-// step (its midpoint from a cubic through the four nearest samples), ω₀, ω₁ the calibrated rates
-// at its ends. The step's rotation vector is linear in the rates but for the small coning term,
-// so the Jacobian is a sum over the steps in one forward pass, in doubles.
+// of times. A fourth-order Magnus step per sample interval, or per two of them where they are
+// short (docs/gyro_fit.md): the rotation vector of a step is h·M·(ū − b) + h²/12·(ω₀ × ω₁), ū
+// the Simpson mean of the raw rate over the step (each interval's midpoint from a cubic through
+// the four nearest samples), ω₀, ω₁ the calibrated rates at its ends. The step's rotation vector is
+// linear in the rates but for the small coning term, so the Jacobian is a sum over the steps in one
+// forward pass, in doubles.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -25,8 +26,10 @@ struct MotionRates {
 };
 
 /// The rates from the timestamps `t` and raw rates `w` of samples [begin, end] (both included):
-/// each step's midpoint rate from the Lagrange cubic through the four nearest samples at their
-/// real times (the mean of the ends where the log has no neighbour). `begin <= end < t.size()`.
+/// steps of two sample intervals where both are short and alike (together at most 25 ms), of
+/// one elsewhere; each interval's midpoint rate from the Lagrange cubic through the four
+/// nearest samples at their real times (the mean of the ends where the log has no neighbour).
+/// `begin <= end < t.size()`.
 MotionRates motion_rates(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& w,
                          std::size_t begin, std::size_t end);
 
