@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <future>
 #include <limits>
 #include <optional>
 
@@ -153,16 +154,17 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
 }
 
 // Poses, or both when the motion helps predict the held-out poses (always with kBoth).
+// `white_noise_of` gives accel_white_noise(log); not valid when the motion is not looked at.
 AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                            AccelCalibration cal) {
+                            AccelCalibration cal, std::future<Eigen::Vector3d> white_noise_of) {
   const AccelFitOptions fo = linear_options(cal, options);
-  if (options.data == AccelData::kAuto && extended_asked(options)) {
+  if (!white_noise_of.valid()) {
     cal.data = AccelData::kPoses;
     cal.data_reason = "the motion is fitted with the linear model only; the model asked for kept";
     cal.notes.push_back(fmt::format("accelerometer data: poses ({})", cal.data_reason));
     return cal;
   }
-  const Eigen::Vector3d white_noise = accel_white_noise(log);
+  const Eigen::Vector3d white_noise = white_noise_of.get();
   if (!drop_moving_poses(options, fo, white_noise.sum(), cal)) {
     if (options.data == AccelData::kBoth) throw DataError(cal.data_reason);
     return tumble_only(log, options, "no usable still poses: " + cal.data_reason);
@@ -209,6 +211,11 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
                                              const AccelCalibrationOptions& options) {
   if (options.data == AccelData::kTumble)
     return tumble_only(log, options, "asked for: the quasi-static samples of the motion");
+  // The white noise (three medians over the whole log) only needs the log: it is found on a
+  // second thread while the poses are (whose own second thread is idle at first).
+  std::future<Eigen::Vector3d> white_noise;
+  if (!(options.data == AccelData::kAuto && extended_asked(options)))
+    white_noise = std::async(std::launch::async, [&log] { return accel_white_noise(log); });
   std::optional<AccelCalibration> cal;
   try {
     cal = calibrate_accel_from_poses(log, options);
@@ -225,7 +232,7 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
                       e.remedy());
     }
   }
-  return add_motion(log, options, std::move(*cal));
+  return add_motion(log, options, std::move(*cal), std::move(white_noise));
 }
 
 }  // namespace plumb::calib::detail
