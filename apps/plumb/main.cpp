@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string_view>
 
 #include "commands.hpp"
 #include "common.hpp"
@@ -26,8 +27,8 @@ namespace {
 // blocks under 64 MiB from the heap (larger ones, hours of samples, still mapped apart), no
 // trimming under 256 MiB, the heap grown 16 MiB at a time, and its first 32 MiB in huge pages
 // where the kernel offers them on request (transparent_hugepage=madvise): one fault per 2 MiB.
-// Pages are still only taken when touched. On XSens's calibration 2 700 faults became 800 and
-// the CPU time fell from 91 to 74 ms; `apply` and `noise` gain 5 %, their memory as flat as
+// Pages are still only taken when touched. On XSens's calibration 2 700 faults became 500 and
+// the CPU time fell from 93 to 68 ms; `apply` and `noise` gain 5 %, their memory as flat as
 // before (README, Benchmarks).
 void tune_allocator() {
   mallopt(M_ARENA_MAX, 1);
@@ -40,6 +41,41 @@ void tune_allocator() {
   const auto first = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
   madvise(reinterpret_cast<void*>(first), kHeap - kHuge, MADV_HUGEPAGE);  // advice: may fail
   std::free(p);
+  // The heap below `first` cannot take huge pages (they are 2 MiB aligned): a block that fills
+  // it, kept for ever and never touched (so it costs no memory), puts what follows above.
+  const std::size_t head = first - reinterpret_cast<std::uintptr_t>(p);
+  // volatile: a block never read is not optimised away.
+  [[maybe_unused]] static void* volatile kept_head = nullptr;
+  if (head > 64) kept_head = std::malloc(head - 32);
+}
+
+// The subcommands: only the one named first on the command line when it is one of them (each
+// builds dozens of options and their checks, about a millisecond for all eleven), else all of
+// them, for the overview help and for CLI11's errors about an unknown command.
+void add_commands(CLI::App& app, std::string_view first_arg) {
+  struct Command {
+    std::string_view name;
+    void (*add)(CLI::App&);
+  };
+  static constexpr Command kCommands[] = {
+      {"calibrate", plumb::cli::add_calibrate},
+      {"apply", plumb::cli::add_apply},
+      {"compare", plumb::cli::add_compare},
+      {"inspect", plumb::cli::add_inspect},
+      {"export", plumb::cli::add_export},
+      {"simulate", plumb::cli::add_simulate},
+      {"record", plumb::cli::add_record},
+      {"noise", plumb::cli::add_noise},
+      {"simulate-still", plumb::cli::add_simulate_still},
+      {"plan", plumb::cli::add_plan},
+      {"track", plumb::cli::add_track},
+  };
+  for (const Command& c : kCommands)
+    if (c.name == first_arg) {
+      c.add(app);
+      return;
+    }
+  for (const Command& c : kCommands) c.add(app);
 }
 
 }  // namespace
@@ -49,17 +85,7 @@ int main(int argc, char** argv) {
   CLI::App app{"plumb: calibrate accelerometers, gyroscopes and magnetometers without a turntable"};
   app.set_version_flag("--version", std::string("plumb ") + PLUMB_VERSION);
   app.require_subcommand(1);
-  plumb::cli::add_calibrate(app);
-  plumb::cli::add_apply(app);
-  plumb::cli::add_compare(app);
-  plumb::cli::add_inspect(app);
-  plumb::cli::add_export(app);
-  plumb::cli::add_simulate(app);
-  plumb::cli::add_record(app);
-  plumb::cli::add_noise(app);
-  plumb::cli::add_simulate_still(app);
-  plumb::cli::add_plan(app);
-  plumb::cli::add_track(app);
+  add_commands(app, argc > 1 ? std::string_view(argv[1]) : std::string_view());
   plumb::cli::guard_output_flags(app);
   plumb::cli::remember_command_line(argc, argv);
   // An interrupted command leaves none of its temporary files behind.
