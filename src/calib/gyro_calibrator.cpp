@@ -142,31 +142,34 @@ double total_cost(const std::vector<Motion>& motions, const Eigen::Matrix<double
   return c;
 }
 
-// Runs of 3 or more samples pinned at an axis's extreme value: the sensor's range was hit.
+// Runs of 3 or more samples pinned at an axis's extreme value: the sensor's range was hit. Two
+// passes over the log: the extremes of every axis, then the runs at them.
 std::vector<bool> saturated_samples(const std::vector<Eigen::Vector3d>& w) {
-  std::vector<bool> sat(w.size(), false);
-  if (w.size() < 3) return sat;
-  for (int k = 0; k < 3; ++k) {
-    double lo = w[0][k], hi = w[0][k];
-    for (const auto& v : w) {
-      lo = std::min(lo, v[k]);
-      hi = std::max(hi, v[k]);
-    }
-    for (double ext : {lo, hi}) {
-      std::size_t i = 0;
-      while (i < w.size()) {
-        if (w[i][k] != ext) {
-          ++i;
-          continue;
-        }
-        std::size_t j = i;
-        while (j < w.size() && w[j][k] == ext) ++j;
-        if (j - i >= 3)
-          for (std::size_t a = i; a < j; ++a) sat[a] = true;
-        i = j;
-      }
-    }
+  const std::size_t n = w.size();
+  std::vector<bool> sat(n, false);
+  if (n < 3) return sat;
+  Eigen::Vector3d lo = w[0], hi = w[0];
+  for (const auto& v : w) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
   }
+  // Per axis and extreme (low, high): where the current run at it began, or n for none.
+  std::size_t run_begin[3][2] = {{n, n}, {n, n}, {n, n}};
+  auto close = [&sat](std::size_t begin, std::size_t end) {
+    if (end - begin >= 3)
+      for (std::size_t a = begin; a < end; ++a) sat[a] = true;
+  };
+  for (std::size_t i = 0; i <= n; ++i)
+    for (int k = 0; k < 3; ++k)
+      for (int x = 0; x < 2; ++x) {
+        const bool at = i < n && w[i][k] == (x == 0 ? lo[k] : hi[k]);
+        std::size_t& b = run_begin[k][x];
+        if (at && b == n) b = i;
+        if (!at && b != n) {
+          close(b, i);
+          b = n;
+        }
+      }
   return sat;
 }
 

@@ -9,17 +9,17 @@
 namespace plumb::calib {
 namespace {
 
-// Lagrange cubic through (t[i], x[i]) for i in idx, at time tm.
+// Lagrange cubic through (t[i], x[i]) for i in idx, at time tm: each weight one quotient of
+// products (four divisions, not twelve).
 Eigen::Vector3d cubic_at(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& x,
                          const std::array<std::size_t, 4>& idx, double tm) {
-  Eigen::Vector3d out = Eigen::Vector3d::Zero();
-  for (int a = 0; a < 4; ++a) {
-    double l = 1.0;
-    for (int c = 0; c < 4; ++c)
-      if (c != a) l *= (tm - t[idx[c]]) / (t[idx[a]] - t[idx[c]]);
-    out += l * x[idx[a]];
-  }
-  return out;
+  const double t0 = t[idx[0]], t1 = t[idx[1]], t2 = t[idx[2]], t3 = t[idx[3]];
+  const double d0 = tm - t0, d1 = tm - t1, d2 = tm - t2, d3 = tm - t3;
+  const double l0 = (d1 * d2 * d3) / ((t0 - t1) * (t0 - t2) * (t0 - t3));
+  const double l1 = (d0 * d2 * d3) / ((t1 - t0) * (t1 - t2) * (t1 - t3));
+  const double l2 = (d0 * d1 * d3) / ((t2 - t0) * (t2 - t1) * (t2 - t3));
+  const double l3 = (d0 * d1 * d2) / ((t3 - t0) * (t3 - t1) * (t3 - t2));
+  return l0 * x[idx[0]] + l1 * x[idx[1]] + l2 * x[idx[2]] + l3 * x[idx[3]];
 }
 
 // Steps turn by far less than 0.5 rad (that is 2900 deg/s at 100 Hz): there the functions of
