@@ -81,24 +81,63 @@ struct MotionResidual3 {
   }
 };
 
+// A motion's residual and its Jacobian in M and b at one point (M, b): the last the fit
+// evaluated with both. A fit that starts where its sibling ended (the same M, the same held
+// bias) finds its first Jacobian here, and the covariance at the end of a fit its last.
+struct MotionJacobian {
+  bool valid = false;
+  double M[9], b[3], r[3], J_M[27], J_b[9];
+
+  [[nodiscard]] bool at(const double* M9, const double* b3) const {
+    return valid && std::equal(M9, M9 + 9, M) && std::equal(b3, b3 + 3, b);
+  }
+  void evaluate(const MotionResidual3& eval, const double* M9, const double* b3) {
+    eval(M9, b3, r, J_M, J_b);
+    std::copy(M9, M9 + 9, M);
+    std::copy(b3, b3 + 3, b);
+    valid = true;
+  }
+};
+
 // The motion cost in M (9, row-major) and b (3).
 class MotionCost final : public ceres::SizedCostFunction<3, 9, 3> {
  public:
-  explicit MotionCost(MotionResidual3 eval) : eval_(eval) {}
+  MotionCost(MotionResidual3 eval, MotionJacobian* cache) : eval_(eval), cache_(cache) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    eval_(p[0], p[1], r, J ? J[0] : nullptr, J ? J[1] : nullptr);
+    if (J == nullptr || J[0] == nullptr || J[1] == nullptr) {
+      if (cache_->at(p[0], p[1])) {
+        std::copy(cache_->r, cache_->r + 3, r);
+        if (J && J[0]) std::copy(cache_->J_M, cache_->J_M + 27, J[0]);
+        if (J && J[1]) std::copy(cache_->J_b, cache_->J_b + 9, J[1]);
+      } else {
+        eval_(p[0], p[1], r, J ? J[0] : nullptr, J ? J[1] : nullptr);
+      }
+      return true;
+    }
+    if (!cache_->at(p[0], p[1])) cache_->evaluate(eval_, p[0], p[1]);
+    std::copy(cache_->r, cache_->r + 3, r);
+    std::copy(cache_->J_M, cache_->J_M + 27, J[0]);
+    std::copy(cache_->J_b, cache_->J_b + 9, J[1]);
     return true;
   }
 
  private:
   MotionResidual3 eval_;
+  MotionJacobian* cache_;  // this motion's; each residual block has its own
 };
 
-// The motion cost with the bias held: M's 9 derivatives only.
+// The motion cost with the bias held: M's 9 derivatives only (its own evaluations leave the
+// cache alone: they lack the bias's columns).
 class MotionCostFixedBias final : public ceres::SizedCostFunction<3, 9> {
  public:
-  MotionCostFixedBias(MotionResidual3 eval, const Eigen::Vector3d& b) : eval_(eval), b_(b) {}
+  MotionCostFixedBias(MotionResidual3 eval, const Eigen::Vector3d& b, const MotionJacobian* cache)
+      : eval_(eval), b_(b), cache_(cache) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
+    if (cache_->at(p[0], b_.data())) {
+      std::copy(cache_->r, cache_->r + 3, r);
+      if (J && J[0]) std::copy(cache_->J_M, cache_->J_M + 27, J[0]);
+      return true;
+    }
     eval_(p[0], b_.data(), r, J ? J[0] : nullptr, nullptr);
     return true;
   }
@@ -106,6 +145,7 @@ class MotionCostFixedBias final : public ceres::SizedCostFunction<3, 9> {
  private:
   MotionResidual3 eval_;
   Eigen::Vector3d b_;  // raw units
+  const MotionJacobian* cache_;
 };
 
 double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -116,6 +156,8 @@ struct Motion {
   MotionResidual info;
   MotionRates data;
   Eigen::Vector3d g_from, g_to;
+  // Written while a fit evaluates (each motion's by its own residual block only).
+  mutable MotionJacobian jacobian;
 };
 
 // The model's M in rad/s per raw unit (the cost works in rad/s; a deg/s model is converted).
@@ -733,9 +775,9 @@ struct MotionFit {
       if (!m.info.used) continue;
       const MotionResidual3 eval{&m.data, m.g_from, m.g_to};
       if (options.fit_bias)
-        problem.AddResidualBlock(new MotionCost(eval), nullptr, M.data(), b.data());
+        problem.AddResidualBlock(new MotionCost(eval, &m.jacobian), nullptr, M.data(), b.data());
       else
-        problem.AddResidualBlock(new MotionCostFixedBias(eval, b), nullptr, M.data());
+        problem.AddResidualBlock(new MotionCostFixedBias(eval, b, &m.jacobian), nullptr, M.data());
     }
     // Two threads: each residual integrates a whole motion. A relative cost change of 1e-10
     // leaves the parameters within about 1e-4 of their sigma of the minimum (1e-14 took a
@@ -752,19 +794,28 @@ struct MotionFit {
   // freedom of its three. A bias held at the still start's mean carries its own error into
   // M: (JᵀJ)⁻¹Jᵀ·J_b·Σ_b·J_bᵀ·J(JᵀJ)⁻¹ is added (checked by GyroUncertainty.*).
   void set_sigma(GyroCalibration& out) {
-    ceres::Problem problem;  // with the bias free, for its Jacobian
+    // The Jacobian with the bias free, at (M, b): a fit with the bias free has just evaluated
+    // it there; one that held it evaluates it now.
+    std::vector<const Motion*> used;
     for (const auto& m : motions)
-      if (m.info.used)
-        problem.AddResidualBlock(new MotionCost({&m.data, m.g_from, m.g_to}), nullptr, M.data(),
-                                 b.data());
-    ceres::Problem::EvaluateOptions eo;
-    eo.parameter_blocks = {M.data(), b.data()};
+      if (m.info.used) used.push_back(&m);
+    const auto rows = static_cast<Eigen::Index>(3 * used.size());
+    Eigen::MatrixXd J_all(rows, 12);
+    residuals.resize(rows);
     double cost = 0;
-    std::vector<double> residuals;
-    const Eigen::MatrixXd J_all = detail::dense_jacobian(problem, eo, &cost, &residuals);
+    for (std::size_t k = 0; k < used.size(); ++k) {
+      const Motion& m = *used[k];
+      if (!m.jacobian.at(M.data(), b.data()))
+        m.jacobian.evaluate({&m.data, m.g_from, m.g_to}, M.data(), b.data());
+      const auto row = static_cast<Eigen::Index>(3 * k);
+      J_all.block<3, 9>(row, 0) =
+          Eigen::Map<const Eigen::Matrix<double, 3, 9, Eigen::RowMajor>>(m.jacobian.J_M);
+      J_all.block<3, 3>(row, 9) =
+          Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(m.jacobian.J_b);
+      residuals.segment<3>(row) = Eigen::Map<const Eigen::Vector3d>(m.jacobian.r);
+      cost += 0.5 * residuals.segment<3>(row).squaredNorm();
+    }
     jacobian = J_all;
-    this->residuals = Eigen::Map<const Eigen::VectorXd>(
-        residuals.data(), static_cast<Eigen::Index>(residuals.size()));
     const Eigen::MatrixXd J = options.fit_bias ? J_all : Eigen::MatrixXd(J_all.leftCols(9));
     const Eigen::MatrixXd J_b = J_all.rightCols(3);
     const double dof = 2.0 * static_cast<double>(J_all.rows() / 3) - static_cast<double>(J.cols());
@@ -949,10 +1000,17 @@ void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& 
 
 }  // namespace
 
+struct detail::GyroFitMotions {
+  std::vector<Motion> motions;  // as made and checked, before the fit left any out
+  Matrix9 M;                    // where the fit ended
+};
+
 GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
                                            const GyroCalibrationOptions& options,
                                            std::vector<double>* held_out_deg,
-                                           const GyroCalibration* sibling) {
+                                           const GyroCalibration* sibling,
+                                           const GyroFitMotions* sibling_motions,
+                                           std::shared_ptr<const GyroFitMotions>* made) {
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
   GyroCalibration out;
   const GyroUnits in_units = gyro_input_units(log, options, out.notes);
@@ -978,9 +1036,11 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
   const auto line =
       bias_temperature_line(log, ss, accel.poses, correction ? &*correction : nullptr);
   if (options.bias_temperature) model_bias_temperature(log, line, options, mps2, bias, correction);
-  std::vector<Motion> motions =
-      make_motions(log, accel.poses, to_frame, correction ? &*correction : nullptr);
+  std::vector<Motion> motions = sibling_motions ? sibling_motions->motions
+                                                : make_motions(log, accel.poses, to_frame,
+                                                               correction ? &*correction : nullptr);
   check_usable_motions(motions, accel.poses.size(), out.warnings);
+  std::vector<Motion> as_made = made ? motions : std::vector<Motion>{};
 
   const ModelOf model_of{options.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0,
                          in_units, options.output_units};
@@ -991,7 +1051,9 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
 
   // Levenberg–Marquardt (from the sibling's M when given), then once more without outlying
   // motions.
-  const Matrix9 M0 = sibling ? model_of.params(sibling->model) : best_M;
+  const Matrix9 M0 = sibling_motions ? sibling_motions->M
+                     : sibling       ? model_of.params(sibling->model)
+                                     : best_M;
   MotionFit fit(motions, options, bias.sigma, model_of.unit, M0, bias.value);
   fit.solve(out);
   if (drop_outlying_motions(motions, model_of(fit.M, fit.b), options, out.warnings) > 0)
@@ -1008,6 +1070,10 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
         out.motions_used));
 
   if (line) out.bias_vs_temperature = *line;
+  if (made) {
+    for (std::size_t i = 0; i < motions.size(); ++i) as_made[i].jacobian = motions[i].jacobian;
+    *made = std::make_shared<const GyroFitMotions>(GyroFitMotions{std::move(as_made), fit.M});
+  }
   return out;
 }
 

@@ -115,6 +115,7 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
   std::vector<GyroModelTrial> trials(cands.size());
   std::vector<GyroCalibration> fits(cands.size());
   std::vector<std::exception_ptr> errors(cands.size());
+  std::vector<std::shared_ptr<const GyroFitMotions>> made(cands.size());
   auto sibling = [&](std::size_t i) -> std::optional<std::size_t> {
     for (std::size_t k = 0; k < cands.size(); ++k)
       if (cands[i].second && !cands[k].second && cands[k].first == cands[i].first) return k;
@@ -130,9 +131,13 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
     t.fit_bias = o.fit_bias;
     t.parameters = 12 + (o.g_sensitive ? 9 : 0) + (o.bias_temperature ? 3 : 0);
     const auto sib = sibling(i);
+    bool has_sibling = false;  // some later fit starts from this one
+    for (std::size_t k = 0; k < cands.size(); ++k) has_sibling |= sibling(k) == i;
     const GyroCalibration* sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
+    const GyroFitMotions* sibling_motions = sibling ? made[*sib].get() : nullptr;
     try {
-      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, sibling);
+      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, sibling, sibling_motions,
+                                   has_sibling ? &made[i] : nullptr);
       t.model = fits[i].model;
       t.rms_fit_deg = fits[i].rms_after_deg;
     } catch (const DataError& e) {
