@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <future>
@@ -199,7 +200,7 @@ ThresholdTrial threshold_trial(const io::ImuLog& log, const detect::StaticDetect
 
 // Poses and a linear fit at every threshold factor (a row of out.sweep each); the best has the
 // lowest residual per pose, corrected for the pose count (ThresholdTrial::sigma_hat). The
-// factors are independent: every other one runs on a second thread.
+// factors are independent: two threads share them out.
 Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& detector,
                        const std::vector<double>& factors, const AccelFitOptions& fit,
                        double merge_angle_deg, AccelCalibration& out) {
@@ -209,14 +210,17 @@ Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& dete
   sw.poses.resize(factors.size());
   sw.fits.resize(factors.size());
   std::vector<ThresholdTrial> trials(factors.size());
-  auto run = [&](std::size_t first) {
-    for (std::size_t k = first; k < factors.size(); k += 2)
+  // Each thread takes the next factor not yet taken: the trials' costs differ, and another
+  // thread (the white noise's) may hold a core for a while.
+  std::atomic<std::size_t> next{0};
+  auto run = [&] {
+    for (std::size_t k; (k = next++) < factors.size();)
       trials[k] = threshold_trial(log, detector, out.still_start, extremes, factors[k], fit,
                                   merge_angle_deg, sw, k);
   };
-  auto odd = std::async(std::launch::async, run, 1);
-  run(0);
-  odd.get();
+  auto other = std::async(std::launch::async, run);
+  run();
+  other.get();
   for (std::size_t k = 0; k < factors.size(); ++k) {
     const ThresholdTrial& t = trials[k];
     if (!t.failure.empty())

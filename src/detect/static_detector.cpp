@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
@@ -150,9 +151,15 @@ StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions opti
 void StaticDetector::compute_variances(double window_s) {
   window_ =
       std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(window_s * log_.rate_hz)));
-  if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
+  // The two sensors' variances are independent: the gyroscope's on a second thread when the
+  // log is long enough to pay for starting one (a live recording's detector runs often, on
+  // a few seconds).
+  std::future<std::vector<double>> gyr;
   if (log_.has_gyro() && (options_.use_gyro || !log_.has_accel()))
-    gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
+    gyr = std::async(log_.size() >= (1u << 14) ? std::launch::async : std::launch::deferred,
+                     [this] { return windowed_variance_norm(log_.gyro_raw, window_); });
+  if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
+  if (gyr.valid()) gyr_var_ = gyr.get();
 }
 
 // Runs of still samples, each widened by `dilate` samples a side (a still window's centre
