@@ -653,6 +653,9 @@ double refine_scale(const std::vector<Motion>& motions, const Eigen::Vector3d& b
     // Steps of more than half the scale are cut: the cost is far from quadratic there.
     step = std::clamp(-p.jtr / p.jtj, -0.5 * s, 0.5 * s);
     if (std::abs(step) <= 1e-10 * s) break;
+    // A step this small is taken without a pass to confirm it: the cost is quadratic in s
+    // there, and the next step would be below 1e-14 of s.
+    if (std::abs(step) <= 1e-7 * s) return s + step;
     s += step;
   }
   return best_s;
