@@ -975,12 +975,14 @@ std::vector<double> held_out_errors(const std::vector<Motion>& motions, const Mo
 // and the RMS errors over the used motions.
 void score_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& poses,
                    const AccelToFrameAt& to_frame, bool corrected, const GyroModel& before,
-                   const GyroCalibration* sibling, std::vector<Motion>& motions,
-                   GyroCalibration& out) {
-  // The "before" figure is of the plain scale-only model on the rates as read: a sibling's
-  // (the same start on the same motions) when there is one.
-  const std::vector<Motion> plain =
-      corrected && !sibling ? make_motions(log, poses, to_frame) : std::vector<Motion>{};
+                   const GyroCalibration* sibling, const std::vector<Motion>* as_read,
+                   std::vector<Motion>& motions, GyroCalibration& out) {
+  // The "before" figure is of the plain scale-only model on the rates as read (`as_read`, or
+  // made here): a sibling's (the same start on the same motions) when there is one.
+  const std::vector<Motion> made_here = corrected && !sibling && !as_read
+                                            ? make_motions(log, poses, to_frame)
+                                            : std::vector<Motion>{};
+  const std::vector<Motion>& plain = as_read ? *as_read : made_here;
   std::vector<double> before_err, after_err;
   const Eigen::Matrix3d M = rad_matrix(out.model);
   for (std::size_t i = 0; i < motions.size(); ++i) {
@@ -1008,12 +1010,35 @@ struct detail::GyroFitMotions {
   Matrix9 M;                    // where the fit ended
 };
 
+struct detail::GyroStart {
+  std::vector<Motion> motions;  // of the rates as read, as made and checked
+  Matrix9 M;                    // the scale-only start on them
+};
+
+namespace {
+
+// Gives the start another fit waits for, or null if this fit ends (fails) before it has one.
+struct StartGiver {
+  explicit StartGiver(std::promise<std::shared_ptr<const detail::GyroStart>>* p) : promise(p) {}
+  std::promise<std::shared_ptr<const detail::GyroStart>>* promise;
+  void give(std::shared_ptr<const detail::GyroStart> start) {
+    if (promise) promise->set_value(std::move(start));
+    promise = nullptr;
+  }
+  StartGiver(const StartGiver&) = delete;
+  StartGiver& operator=(const StartGiver&) = delete;
+  ~StartGiver() { give(nullptr); }
+};
+
+}  // namespace
+
 GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCalibration& accel,
                                            const GyroCalibrationOptions& options,
                                            std::vector<double>* held_out_deg,
-                                           const GyroCalibration* sibling,
-                                           const GyroFitMotions* sibling_motions,
-                                           std::shared_ptr<const GyroFitMotions>* made) {
+                                           const GyroShare& share) {
+  StartGiver giver{share.start_out};
+  const GyroCalibration* const sibling = share.sibling;
+  const GyroFitMotions* const sibling_motions = share.sibling_motions;
   if (!log.has_gyro()) throw InputError(fmt::format("{}: no gyroscope columns", log.source));
   GyroCalibration out;
   const GyroUnits in_units = gyro_input_units(log, options, out.notes);
@@ -1043,12 +1068,18 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
                                                 : make_motions(log, accel.poses, to_frame,
                                                                correction ? &*correction : nullptr);
   check_usable_motions(motions, accel.poses.size(), out.warnings);
-  std::vector<Motion> as_made = made ? motions : std::vector<Motion>{};
+  std::vector<Motion> as_made = share.made ? motions : std::vector<Motion>{};
 
   const ModelOf model_of{options.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0,
                          in_units, options.output_units};
-  const Matrix9 best_M =
-      sibling ? model_of.params(sibling->initial) : initial_matrix(motions, bias.value);
+  // The start: a sibling's, another fit's on the rates as read, or found here.
+  const std::shared_ptr<const GyroStart> given =
+      share.start_in.valid() && !sibling ? share.start_in.get() : nullptr;
+  const Matrix9 best_M = sibling ? model_of.params(sibling->initial)
+                         : given ? given->M
+                                 : initial_matrix(motions, bias.value);
+  if (!correction && !sibling)
+    giver.give(std::make_shared<const GyroStart>(GyroStart{motions, best_M}));
   const GyroModel before = start_models(model_of, best_M, bias.value, out);
   warn_weak_excitation(motions, best_M, bias.value, out.warnings);
 
@@ -1063,7 +1094,8 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
     fit.solve(out);
   set_fitted_model(fit, model_of, line, pr, correction.has_value(), options, out);
   report_pose_rates(pr, options, out);
-  score_motions(log, accel.poses, to_frame, correction.has_value(), before, sibling, motions, out);
+  score_motions(log, accel.poses, to_frame, correction.has_value(), before, sibling,
+                given ? &given->motions : nullptr, motions, out);
   if (held_out_deg) *held_out_deg = held_out_errors(motions, fit, model_of);
   if (!out.converged)
     out.warnings.push_back("the gyroscope fit did not converge: " + fit.summary.message);
@@ -1073,9 +1105,9 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
         out.motions_used));
 
   if (line) out.bias_vs_temperature = *line;
-  if (made) {
+  if (share.made) {
     for (std::size_t i = 0; i < motions.size(); ++i) as_made[i].jacobian = motions[i].jacobian;
-    *made = std::make_shared<const GyroFitMotions>(GyroFitMotions{std::move(as_made), fit.M});
+    *share.made = std::make_shared<const GyroFitMotions>(GyroFitMotions{std::move(as_made), fit.M});
   }
   return out;
 }

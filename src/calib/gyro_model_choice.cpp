@@ -110,7 +110,8 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
                                           const GyroCalibrationOptions& options) {
   // Two fits at a time (the machine's cores; the motion fits' own two threads leave the rest
   // of each fit serial): first those with the bias held, then those that refine it, each
-  // starting from its sibling's matrix.
+  // starting from its sibling's matrix and motions. Of the first two, the g-sensitive fit
+  // takes the other's start (found on the rates as read) as soon as it is found.
   const auto cands = candidates(options);
   std::vector<GyroModelTrial> trials(cands.size());
   std::vector<GyroCalibration> fits(cands.size());
@@ -121,7 +122,7 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
       if (cands[i].second && !cands[k].second && cands[k].first == cands[i].first) return k;
     return std::nullopt;
   };
-  auto run = [&](std::size_t i) {
+  auto run = [&](std::size_t i, GyroShare share) {
     GyroCalibrationOptions o = options;
     o.choose_model = false;
     o.g_sensitive = cands[i].first;
@@ -133,11 +134,11 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
     const auto sib = sibling(i);
     bool has_sibling = false;  // some later fit starts from this one
     for (std::size_t k = 0; k < cands.size(); ++k) has_sibling |= sibling(k) == i;
-    const GyroCalibration* sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
-    const GyroFitMotions* sibling_motions = sibling ? made[*sib].get() : nullptr;
+    share.sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
+    share.sibling_motions = share.sibling ? made[*sib].get() : nullptr;
+    share.made = has_sibling ? &made[i] : nullptr;
     try {
-      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, sibling, sibling_motions,
-                                   has_sibling ? &made[i] : nullptr);
+      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, share);
       t.model = fits[i].model;
       t.rms_fit_deg = fits[i].rms_after_deg;
     } catch (const DataError& e) {
@@ -152,9 +153,21 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
     for (std::size_t i = 0; i < cands.size(); ++i)
       if (sibling(i).has_value() == second) phase.push_back(i);
     for (std::size_t k = 0; k < phase.size(); k += 2) {
-      auto other = k + 1 < phase.size() ? std::async(std::launch::async, run, phase[k + 1])
-                                        : std::future<void>();
-      run(phase[k]);
+      GyroShare first, other_share;
+      std::promise<std::shared_ptr<const GyroStart>> start;
+      if (k + 1 < phase.size() && !second) {
+        const auto [a, b] = std::pair{phase[k], phase[k + 1]};
+        const bool a_gives = !cands[a].first && cands[b].first;
+        const bool b_gives = cands[a].first && !cands[b].first;
+        if (a_gives || b_gives) {
+          (a_gives ? first : other_share).start_out = &start;
+          (a_gives ? other_share : first).start_in = start.get_future().share();
+        }
+      }
+      auto other = k + 1 < phase.size()
+                       ? std::async(std::launch::async, run, phase[k + 1], other_share)
+                       : std::future<void>();
+      run(phase[k], first);
       if (other.valid()) other.get();
     }
   }
