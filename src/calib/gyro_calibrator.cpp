@@ -104,20 +104,15 @@ class MotionCost final : public ceres::SizedCostFunction<3, 9, 3> {
  public:
   MotionCost(MotionResidual3 eval, MotionJacobian* cache) : eval_(eval), cache_(cache) {}
   bool Evaluate(double const* const* p, double* r, double** J) const override {
-    if (J == nullptr || J[0] == nullptr || J[1] == nullptr) {
-      if (cache_->at(p[0], p[1])) {
-        std::copy(cache_->r, cache_->r + 3, r);
-        if (J && J[0]) std::copy(cache_->J_M, cache_->J_M + 27, J[0]);
-        if (J && J[1]) std::copy(cache_->J_b, cache_->J_b + 9, J[1]);
-      } else {
-        eval_(p[0], p[1], r, J ? J[0] : nullptr, J ? J[1] : nullptr);
-      }
+    // An evaluation of both blocks is kept; one at the kept point is read.
+    if (J && J[0] && J[1] && !cache_->at(p[0], p[1])) cache_->evaluate(eval_, p[0], p[1]);
+    if (!cache_->at(p[0], p[1])) {
+      eval_(p[0], p[1], r, J ? J[0] : nullptr, J ? J[1] : nullptr);
       return true;
     }
-    if (!cache_->at(p[0], p[1])) cache_->evaluate(eval_, p[0], p[1]);
     std::copy(cache_->r, cache_->r + 3, r);
-    std::copy(cache_->J_M, cache_->J_M + 27, J[0]);
-    std::copy(cache_->J_b, cache_->J_b + 9, J[1]);
+    if (J && J[0]) std::copy(cache_->J_M, cache_->J_M + 27, J[0]);
+    if (J && J[1]) std::copy(cache_->J_b, cache_->J_b + 9, J[1]);
     return true;
   }
 
