@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "plumb/core/gaps.hpp"
@@ -15,20 +16,47 @@ double rms(const std::vector<double>& v) {
   return std::sqrt(s / static_cast<double>(v.size()));
 }
 
+namespace {
+
+// The k-th smallest of v (from 0), which may be reordered. Many integers spanning no more
+// values than there are of them (raw counts, their differences and deviations) are counted,
+// not partitioned: a pass to check and bound them, a pass to count, and the same value
+// std::nth_element finds, in a third of its time.
+double kth_smallest(std::vector<double>& v, std::size_t k) {
+  const std::size_t n = v.size();
+  if (n >= 4096) {
+    double lo = v[0], hi = v[0];
+    bool integers = true;
+    for (const double x : v) {
+      integers &= x == std::trunc(x);  // false for NaN and the infinities too
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    if (integers && hi - lo < static_cast<double>(n)) {
+      std::vector<std::uint32_t> count(static_cast<std::size_t>(hi - lo) + 1, 0);
+      for (const double x : v) ++count[static_cast<std::size_t>(x - lo)];
+      std::size_t seen = 0;
+      for (std::size_t j = 0;; ++j)
+        if ((seen += count[j]) > k) return lo + static_cast<double>(j);
+    }
+  }
+  const auto at = v.begin() + static_cast<std::ptrdiff_t>(k);
+  std::nth_element(v.begin(), at, v.end());
+  return *at;
+}
+
+}  // namespace
+
 double median(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
+  return kth_smallest(v, v.size() / 2);
 }
 
 double percentile(std::vector<double> v, double p) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   p = std::clamp(p, 0.0, 1.0);
   const auto k = static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1) + 0.5));
-  const auto at = v.begin() + static_cast<std::ptrdiff_t>(k);
-  std::nth_element(v.begin(), at, v.end());
-  return *at;
+  return kth_smallest(v, k);
 }
 
 double median_abs_deviation(const std::vector<double>& v) {
