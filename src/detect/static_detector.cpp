@@ -196,18 +196,35 @@ StaticDetector::StaticDetector(const io::ImuLog& log, StaticDetectorOptions opti
     start_->description = no_start + "; " + start_->description;
 }
 
+namespace {
+
+// The quietest tenth of the windows' level. A noiseless log (simulation) has a floor of
+// rounding error; 1e-10 of the busy level keeps that from being read as motion.
+double floor_of(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : std::max(percentile(v, 0.1), 1e-10 * percentile(v, 0.9));
+}
+
+}  // namespace
+
 void StaticDetector::compute_variances(double window_s) {
   window_ =
       std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(window_s * log_.rate_hz)));
-  // The two sensors' variances are independent: the gyroscope's on a second thread when the
-  // log is long enough to pay for starting one (a live recording's detector runs often, on
-  // a few seconds).
-  std::future<std::vector<double>> gyr;
+  // The two sensors' variances and floors are independent: the gyroscope's on a second thread
+  // when the log is long enough to pay for starting one (a live recording's detector runs
+  // often, on a few seconds).
+  std::future<void> gyr;
   if (log_.has_gyro() && (options_.use_gyro || !log_.has_accel()))
-    gyr = std::async(log_.size() >= (1u << 14) ? std::launch::async : std::launch::deferred,
-                     [this] { return windowed_variance_norm(log_.gyro_raw, window_); });
+    gyr =
+        std::async(log_.size() >= (1u << 14) ? std::launch::async : std::launch::deferred, [this] {
+          gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
+          gyr_floor_ = floor_of(gyr_var_);
+        });
+  else
+    gyr_var_.clear();
   if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
-  if (gyr.valid()) gyr_var_ = gyr.get();
+  acc_floor_ = floor_of(acc_var_);
+  if (gyr.valid()) gyr.get();
+  if (gyr_var_.empty()) gyr_floor_ = 0.0;
 }
 
 // Runs of still samples, each widened by `dilate` samples a side (a still window's centre
@@ -241,19 +258,13 @@ double median_over(const std::vector<double>& v, SampleRange r) {
                                     v.begin() + static_cast<std::ptrdiff_t>(r.end)));
 }
 
-double floor_of(const std::vector<double>& v) {
-  // A noiseless log (simulation) has a floor of rounding error; 1e-10 of the busy level keeps
-  // that from being read as motion.
-  return v.empty() ? 0.0 : std::max(percentile(v, 0.1), 1e-10 * percentile(v, 0.9));
-}
-
 }  // namespace
 
 // A first look at what "still" means in this log: the quietest tenth of the windows sets a
 // floor, and the first stretch within 10x of it and min_still_start_s long is the still start.
 std::optional<StillStart> StaticDetector::find_still_start(std::string* failure) const {
-  const double floor_a = floor_of(acc_var_);
-  const double floor_g = floor_of(gyr_var_);
+  const double floor_a = acc_floor_;
+  const double floor_g = gyr_floor_;
   const std::size_t n = log_.size();
   std::vector<bool> mask(n, true);
   for (std::size_t i = 0; i < n; ++i) {
@@ -300,8 +311,8 @@ std::optional<StillStart> StaticDetector::find_quietest_windows(std::string* fai
   StillStart s;
   s.rule = StillRule::kQuietestWindows;
   s.window_s = static_cast<double>(window_) / log_.rate_hz;
-  s.accel_variance = floor_of(acc_var_);
-  s.gyro_variance = floor_of(gyr_var_);
+  s.accel_variance = acc_floor_;
+  s.gyro_variance = gyr_floor_;
   if (!gyr_var_.empty()) {
     const auto rate = windowed_mean(log_.gyro_raw, window_);
     std::vector<double> quiet[3];

@@ -102,6 +102,7 @@ class StaticDetector {
   StaticDetectorOptions options_;
   std::size_t window_ = 0;
   std::vector<double> acc_var_, gyr_var_;
+  double acc_floor_ = 0.0, gyr_floor_ = 0.0;  ///< their quietest tenth's level
   /// Quietest-windows rule: each window's mean rate's distance from the quiet median rate,
   /// and the distance beyond which it is turning.
   std::vector<double> rate_offset_;
