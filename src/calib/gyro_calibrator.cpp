@@ -849,14 +849,18 @@ struct MotionFit {
   Eigen::VectorXd residuals;
 };
 
-// Leaves out the motions whose residual under `model` exceeds outlier_factor times the median
-// (and 2 deg), while more than 6 remain, each with a warning; returns how many.
-std::size_t drop_outlying_motions(std::vector<Motion>& motions, const GyroModel& model,
+// Leaves out the motions whose error at the fit (`residuals`: 3 rows per used motion) exceeds
+// outlier_factor times the median (and 2 deg), while more than 6 remain, each with a warning;
+// returns how many.
+std::size_t drop_outlying_motions(std::vector<Motion>& motions, const Eigen::VectorXd& residuals,
                                   const GyroCalibrationOptions& options,
                                   std::vector<std::string>& warnings) {
+  // Each used motion's error from its residual at the fit, g_to − p for unit g_to and p:
+  // |r| = 2·sin(θ/2), so no motion is integrated again.
   std::vector<double> errs;
-  for (const auto& m : motions)
-    if (m.info.used) errs.push_back(predict_error_deg(m, model));
+  for (Eigen::Index row = 0; row + 3 <= residuals.size(); row += 3)
+    errs.push_back(2.0 * std::asin(std::min(1.0, 0.5 * residuals.segment<3>(row).norm())) *
+                   kDegPerRad);
   const double limit = std::max(2.0, options.outlier_factor * median(errs));
   std::size_t k = 0, dropped = 0;
   for (auto& m : motions) {
@@ -1085,8 +1089,7 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
                                      : best_M;
   MotionFit fit(motions, options, bias.sigma, model_of.unit, M0, bias.value);
   fit.solve(out);
-  if (drop_outlying_motions(motions, model_of(fit.M, fit.b), options, out.warnings) > 0)
-    fit.solve(out);
+  if (drop_outlying_motions(motions, fit.residuals, options, out.warnings) > 0) fit.solve(out);
   set_fitted_model(fit, model_of, line, pr, correction.has_value(), options, out);
   report_pose_rates(pr, options, out);
   score_motions(log, accel.poses, to_frame, correction.has_value(), before, sibling,

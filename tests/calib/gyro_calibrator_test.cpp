@@ -80,6 +80,38 @@ TEST(GyroCalibration, RealisticNoiseAt200HzWithThirtyPoses) {
           << r << "," << c;
 }
 
+// A motion bumped mid-turn (a 0.3 s knock of 30 deg/s about x, as a hand that hits the table
+// gives): its error stands far above the others', it is left out with a warning naming it,
+// and the fit of the rest recovers the matrix as if it had never been recorded.
+TEST(GyroCalibration, ABumpedMotionIsLeftOutAndTheFitHolds) {
+  auto o = protocol(200, 30);
+  o.accel_noise_density = 100e-6;
+  o.gyro_noise_density = 0.005 / kDegPerRad;
+  auto rec = sim::simulate_protocol(o);
+  const auto clean = fit(rec.log);
+  // The knock: in the middle of the motion from pose 10 to pose 11.
+  const double mid = 0.5 * (rec.holds[10].second + rec.holds[11].first);
+  for (std::size_t i = 0; i < rec.log.size(); ++i)
+    if (std::abs(rec.log.t_s[i] - mid) < 0.15) rec.log.gyro_raw[i][0] += 30.0 / kDegPerRad;
+  const auto bumped = fit(rec.log);
+  EXPECT_EQ(bumped.gyro.motions_used + 1, clean.gyro.motions_used);
+  ASSERT_EQ(bumped.gyro.motions.size(), clean.gyro.motions.size());
+  int left_out = -1;
+  for (std::size_t i = 0; i < bumped.gyro.motions.size(); ++i)
+    if (!bumped.gyro.motions[i].used) left_out = static_cast<int>(i);
+  EXPECT_EQ(left_out, 10);
+  bool warned = false;
+  for (const auto& w : bumped.gyro.warnings)
+    warned |= w.find("motion 11 -> 12") != std::string::npos &&
+              w.find("bumped, or too fast?") != std::string::npos;
+  EXPECT_TRUE(warned);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT(std::abs(bumped.gyro.model.matrix(r, c) - truth_matrix()(r, c)),
+                4 * bumped.gyro.sigma[3 + 3 * r + c] + 1e-6)
+          << r << "," << c;
+}
+
 TEST(GyroCalibration, RawCountsConvergeWithoutANominalScale) {
   auto o = protocol(100, 24);
   o.gyro.input_units = GyroUnits::kCounts;
