@@ -9,12 +9,8 @@ BUILD=${1:-build}
 WORK=${2:-/tmp/plumb-noise-bench}
 RUNS=${3:-5}
 PLUMB="$BUILD/plumb"
-mkdir -p "$WORK"
-REC="$WORK/still_3h.csv"
-if [ ! -f "$REC" ]; then
-  echo "simulating $REC (3 h at 200 Hz)..."
-  "$PLUMB" simulate-still -q -o "$REC" --hours 3 --rate 200 --seed 1
-fi
+. "$(dirname "$0")/still_log.sh"
+REC=$(still_log "$PLUMB" "$WORK" 3)
 ls -l "$REC"
 : > "$WORK/times.txt"
 i=0

@@ -8,12 +8,8 @@ set -eu
 BUILD=${1:-build}
 WORK=${2:-/tmp/plumb-track-bench}
 PLUMB="$BUILD/plumb"
-mkdir -p "$WORK"
-REC="$WORK/still_10h.csv"
-if [ ! -f "$REC" ]; then
-  echo "simulating $REC (10 h at 200 Hz)..."
-  "$PLUMB" simulate-still -q -o "$REC" --hours 10 --rate 200 --seed 1
-fi
+. "$(dirname "$0")/still_log.sh"
+REC=$(still_log "$PLUMB" "$WORK" 10)
 CAL="$WORK/identity.yaml"
 cat > "$CAL" <<'YAML'
 format: plumb-calibration/1
