@@ -178,7 +178,6 @@ std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
                                                  const std::vector<detect::SampleRange>& exclude,
                                                  const QuasiStaticOptions& o,
                                                  QuasiStaticSummary& summary) {
-  if (log.size() < 10) throw DataError(fmt::format("{}: too short for a tumble", log.source));
   return find_quasi_static(log, exclude, o, summary, accel_white_noise(log));
 }
 

@@ -63,6 +63,18 @@ TEST(WindowedMean, MatchesTheDirectMeanAwayFromTheEnds) {
   EXPECT_LT((m[10] - direct / 5.0).norm(), 1e-12);
 }
 
+// The norm of the per-axis variance of the window about sample i (`half` samples a side, cut at
+// the ends), in two passes: the mean, then the squares about it.
+double direct_variance_norm(const std::vector<Eigen::Vector3d>& x, std::size_t i,
+                            std::size_t half) {
+  const std::size_t a = i >= half ? i - half : 0, b = std::min(x.size(), i + half + 1);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
+  for (std::size_t j = a; j < b; ++j) mean += x[j];
+  mean /= static_cast<double>(b - a);
+  for (std::size_t j = a; j < b; ++j) var += (x[j] - mean).cwiseAbs2();
+  return (var / static_cast<double>(b - a - 1)).norm();
+}
+
 // The slid window sums against a direct two-pass variance of every window (the ends' shorter
 // windows included), on raw counts far from zero with steps between poses, where a plain
 // running sum would lose the small variances to cancellation.
@@ -78,12 +90,7 @@ TEST(WindowedVariance, MatchesTheDirectVarianceOfEveryWindow) {
   const auto v = windowed_variance_norm(x, window);
   double worst = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    const std::size_t a = i >= half ? i - half : 0, b = std::min(x.size(), i + half + 1);
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
-    for (std::size_t j = a; j < b; ++j) mean += x[j];
-    mean /= static_cast<double>(b - a);
-    for (std::size_t j = a; j < b; ++j) var += (x[j] - mean).cwiseAbs2();
-    const double direct = (var / static_cast<double>(b - a - 1)).norm();
+    const double direct = direct_variance_norm(x, i, half);
     worst = std::max(worst, std::abs(v[i] - direct) / direct);
   }
   EXPECT_LT(worst, 1e-9);
@@ -124,12 +131,7 @@ TEST(WindowedVariance, RawCountsAreExact) {
   double worst_direct = 0;
   for (std::size_t i = 0; i < x.size(); ++i) {
     differ += v[i] == exact(x, i) ? 0 : 1;
-    const std::size_t a = i >= half ? i - half : 0, b = std::min(x.size(), i + half + 1);
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
-    for (std::size_t j = a; j < b; ++j) mean += x[j];
-    mean /= static_cast<double>(b - a);
-    for (std::size_t j = a; j < b; ++j) var += (x[j] - mean).cwiseAbs2();
-    const double direct = (var / static_cast<double>(b - a - 1)).norm();
+    const double direct = direct_variance_norm(x, i, half);
     worst_direct = std::max(worst_direct, std::abs(v[i] - direct) / direct);
   }
   EXPECT_EQ(differ, 0);

@@ -296,6 +296,25 @@ CycledRows cycled_rows(const char* const (&rows)[4], const std::string& header) 
   return c;
 }
 
+// Reads every row of `r` and expects each of `lines` in turn: its fields as split_fields splits
+// the line, its first `numeric` values as strtod reads those fields; then no more rows.
+void expect_read_as_split(LogReader& r, const std::vector<std::string>& lines, char delimiter,
+                          int numeric) {
+  Row row;
+  for (const auto& line : lines) {
+    ASSERT_TRUE(r.next(row));
+    std::vector<std::string_view> want;
+    split_fields(line, delimiter, want);
+    ASSERT_EQ(row.fields.size(), want.size()) << line;
+    for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(row.fields[k], want[k]) << line;
+    for (int k = 0; k < numeric; ++k) {
+      const std::string f(want[static_cast<std::size_t>(k)]);
+      EXPECT_EQ(row.value[k], std::strtod(f.c_str(), nullptr)) << line;
+    }
+  }
+  EXPECT_FALSE(r.next(row));
+}
+
 // Rows the one-pass reader takes (plain numbers) and rows it hands to the general path
 // (blanks, signs, exponents, empty text) read the same: values as strtod reads the trimmed
 // field, fields trimmed; and a bad row far past the sample is still named by line and column.
@@ -305,19 +324,7 @@ TEST(LogReader, PlainAndUntidyRowsReadAlike) {
   TempDir d;
   const auto [text, lines] = cycled_rows(kRows, "t,ax,ay,az,label\n");
   LogReader r(d.write("mixed.csv", text), {});
-  Row row;
-  for (const auto& line : lines) {
-    ASSERT_TRUE(r.next(row));
-    std::vector<std::string_view> want;
-    split_fields(line, ',', want);
-    ASSERT_EQ(row.fields.size(), want.size()) << line;
-    for (std::size_t k = 0; k < want.size(); ++k) EXPECT_EQ(row.fields[k], want[k]) << line;
-    for (int k = 0; k < 4; ++k) {
-      const std::string f(want[k]);
-      EXPECT_EQ(row.value[k], std::strtod(f.c_str(), nullptr)) << line;
-    }
-  }
-  EXPECT_FALSE(r.next(row));
+  expect_read_as_split(r, lines, ',', 4);
 
   const std::string head = text.substr(0, text.find("0.5"));  // the header and 50 rows
   EXPECT_NE(error_of(d.write("extra.csv", head + "0.5,1,2,3,a,b\n"))
@@ -340,19 +347,7 @@ TEST(LogReader, PlainBlankSeparatedRowsReadAsTheGeneralPath) {
   const auto [text, lines] = cycled_rows(kRows, "t ax ay az\n");
   LogReader r(d.write("blanks.txt", text), {});
   ASSERT_EQ(r.layout().delimiter, ' ');
-  Row row;
-  for (const auto& line : lines) {
-    ASSERT_TRUE(r.next(row));
-    std::vector<std::string_view> want;
-    split_fields(line, ' ', want);
-    ASSERT_EQ(row.fields.size(), want.size()) << line;
-    for (std::size_t k = 0; k < want.size(); ++k) {
-      EXPECT_EQ(row.fields[k], want[k]) << line;
-      const std::string f(want[k]);
-      EXPECT_EQ(row.value[k], std::strtod(f.c_str(), nullptr)) << line;
-    }
-  }
-  EXPECT_FALSE(r.next(row));
+  expect_read_as_split(r, lines, ' ', 4);
 
   const std::string head = text.substr(0, text.find("0.5"));  // the header and 50 rows
   EXPECT_NE(error_of(d.write("extra.txt", head + "0.5 1 2 3 4\n"))
