@@ -63,8 +63,19 @@ target_compile_features(plumb PUBLIC cxx_std_20)
 target_include_directories(plumb
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR} ${PLUMB_BAG_INCLUDE_DIRS})
-target_link_libraries(plumb PUBLIC Eigen3::Eigen
-  PRIVATE Ceres::ceres yaml-cpp fmt::fmt ${PLUMB_BAG_LIBRARIES})
+target_link_libraries(plumb PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+# Ceres, yaml-cpp and the bag libraries: shared, or their archives for an executable that asks
+# (plumb_link_static_deps, cmake/StaticDeps.cmake). The property is read from the target being
+# linked; compiling plumb itself always sees the shared targets' include paths.
+include(cmake/StaticDeps.cmake)
+set(PLUMB_SHARED_DEPS Ceres::ceres yaml-cpp ${PLUMB_BAG_LIBRARIES})
+if(PLUMB_STATIC_LINK_LIBRARIES)
+  set(plumb_static "$<BOOL:$<TARGET_PROPERTY:PLUMB_STATIC_DEPS>>")
+  target_link_libraries(plumb PRIVATE "$<$<NOT:${plumb_static}>:${PLUMB_SHARED_DEPS}>"
+    "$<${plumb_static}:${PLUMB_STATIC_LINK_LIBRARIES}>")
+else()
+  target_link_libraries(plumb PRIVATE ${PLUMB_SHARED_DEPS})
+endif()
 target_compile_definitions(plumb PUBLIC PLUMB_VERSION="${PROJECT_VERSION}")
 target_compile_options(plumb PRIVATE -Wall -Wextra -Wpedantic)
 if(PLUMB_PCH)
@@ -77,6 +88,7 @@ file(GLOB PLUMB_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/p
 add_executable(plumb_cli ${PLUMB_APP_SOURCES})
 set_target_properties(plumb_cli PROPERTIES OUTPUT_NAME plumb)
 target_link_libraries(plumb_cli PRIVATE plumb::plumb CLI11::CLI11 fmt::fmt)
+plumb_link_static_deps(plumb_cli)
 target_compile_options(plumb_cli PRIVATE -Wall -Wextra -Wpedantic)
 if(PLUMB_PCH)
   target_precompile_headers(plumb_cli PRIVATE <CLI/CLI.hpp> <Eigen/Dense> <fmt/format.h>

@@ -1,0 +1,66 @@
+# The static archives plumb's own executables link in place of the shared libraries behind
+# Ceres and the bag readers (README, "Fuzzing, sanitizers and linking").
+#
+# Loading the 31 shared objects of that chain (SuiteSparse, ATLAS, LAPACK, glog, gflags, the
+# decompressors, ...) cost a calibration's process about 5 ms of its 43 (the dynamic loader's
+# page faults and symbol binding), more than its gyroscope model choice saves by running two
+# fits at a time. Debian ships an archive of each, built position-independent, except METIS
+# and GCC's runtimes (libgfortran, libgomp), which stay shared.
+#
+# Sets PLUMB_STATIC_LINK_LIBRARIES to what replaces Ceres::ceres, yaml-cpp and the bag
+# libraries for a target whose PLUMB_STATIC_DEPS property is on, or to nothing (the shared
+# libraries for every target) when PLUMB_STATIC_DEPS is off or an archive is missing. The
+# Python module never takes it: a second, static copy of glog and gflags in a process that
+# loads another would clash over their global flags.
+
+option(PLUMB_STATIC_DEPS
+  "Link plumb's executables with the static archives of Ceres's and the bag readers' dependencies"
+  ON)
+
+set(PLUMB_STATIC_LINK_LIBRARIES "")
+
+# The archives, in link order: each after the archives that call it.
+set(_plumb_archives
+  glog gflags
+  cholmod ccolamd camd colamd amd suitesparseconfig cxsparse
+  lapack f77blas blas atlas
+  yaml-cpp sqlite3 bz2 z zstd lz4)
+# What those archives call that is installed only shared: METIS by its runtime's name (Debian's
+# libmetis-dev, which adds libmetis.so, is not needed otherwise), GCC's and the system's by -l.
+set(_plumb_archive_shared_deps gfortran gomp unwind Threads::Threads ${CMAKE_DL_LIBS} rt m)
+
+function(_plumb_find_static_deps)
+  get_target_property(ceres_archive Ceres::ceres IMPORTED_LOCATION_RELEASE)
+  if(NOT ceres_archive)
+    get_target_property(ceres_archive Ceres::ceres IMPORTED_LOCATION_NOCONFIG)
+  endif()
+  if(NOT ceres_archive MATCHES "\\.a$")
+    message(STATUS "plumb: Ceres is not a static archive here; linking its shared dependencies")
+    return()
+  endif()
+  find_library(metis NAMES metis libmetis.so.5 NO_CACHE)
+  if(NOT metis)
+    message(STATUS "plumb: no METIS library; linking the shared libraries")
+    return()
+  endif()
+  set(paths "${ceres_archive}")
+  foreach(name IN LISTS _plumb_archives)
+    find_library(archive NAMES lib${name}.a NO_CACHE)
+    if(NOT archive)
+      message(STATUS "plumb: no lib${name}.a; linking the shared libraries")
+      return()
+    endif()
+    list(APPEND paths "${archive}")
+    unset(archive)
+  endforeach()
+  set(PLUMB_STATIC_LINK_LIBRARIES ${paths} ${metis} ${_plumb_archive_shared_deps} PARENT_SCOPE)
+endfunction()
+
+if(PLUMB_STATIC_DEPS)
+  _plumb_find_static_deps()
+endif()
+
+# Links `target` (an executable) with the archives when they were found.
+function(plumb_link_static_deps target)
+  set_property(TARGET ${target} PROPERTY PLUMB_STATIC_DEPS ON)
+endfunction()
