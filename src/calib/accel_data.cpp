@@ -4,11 +4,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <future>
 #include <limits>
 #include <optional>
 
 #include "calib/accel_data_detail.hpp"
+#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
@@ -156,7 +156,8 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
 // Poses, or both when the motion helps predict the held-out poses (always with kBoth).
 // `white_noise_of` gives accel_white_noise(log); not valid when the motion is not looked at.
 AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                            AccelCalibration cal, std::future<Eigen::Vector3d> white_noise_of) {
+                            AccelCalibration cal,
+                            plumb::detail::AsyncResult<Eigen::Vector3d> white_noise_of) {
   const AccelFitOptions fo = linear_options(cal, options);
   if (!white_noise_of.valid()) {
     cal.data = AccelData::kPoses;
@@ -213,9 +214,9 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
     return tumble_only(log, options, "asked for: the quasi-static samples of the motion");
   // The white noise (three medians over the whole log) only needs the log: it is found on a
   // second thread while the poses are (whose own second thread is idle at first).
-  std::future<Eigen::Vector3d> white_noise;
+  plumb::detail::AsyncResult<Eigen::Vector3d> white_noise;
   if (!(options.data == AccelData::kAuto && extended_asked(options)))
-    white_noise = std::async(std::launch::async, [&log] { return accel_white_noise(log); });
+    white_noise = plumb::detail::run_async([&log] { return accel_white_noise(log); });
   std::optional<AccelCalibration> cal;
   try {
     cal = calibrate_accel_from_poses(log, options);

@@ -758,11 +758,12 @@ void warn_weak_excitation(const std::vector<Motion>& motions, const Matrix9& bes
 struct MotionFit {
   MotionFit(const std::vector<Motion>& motions, const GyroCalibrationOptions& options,
             const Eigen::Vector3d& bias_sigma, double unit, const Matrix9& M_start,
-            const Eigen::Vector3d& b_start)
+            const Eigen::Vector3d& b_start, int threads)
       : motions(motions),
         options(options),
         bias_sigma(bias_sigma),
         unit(unit),
+        threads(threads),
         M(M_start),
         b(b_start) {}
 
@@ -777,11 +778,11 @@ struct MotionFit {
       else
         problem.AddResidualBlock(new MotionCostFixedBias(eval, b, &m.jacobian), nullptr, M.data());
     }
-    // Two threads: each residual integrates a whole motion. A relative cost change of 1e-10
-    // leaves the parameters within about 1e-4 of their sigma of the minimum (1e-14 took a
+    // Each residual integrates a whole motion: `threads` share them. A relative cost change of
+    // 1e-10 leaves the parameters within about 1e-4 of their sigma of the minimum (1e-14 took a
     // third more iterations for nothing a figure shows).
     const ceres::Solver::Options so =
-        detail::lm_options(options.max_iterations, {1e-10, 1e-10, 1e-10}, ceres::DENSE_QR, 2);
+        detail::lm_options(options.max_iterations, {1e-10, 1e-10, 1e-10}, ceres::DENSE_QR, threads);
     ceres::Solve(so, &problem, &summary);
     out.iterations += static_cast<int>(summary.iterations.size());
     set_sigma(out);
@@ -841,6 +842,7 @@ struct MotionFit {
   const GyroCalibrationOptions& options;
   const Eigen::Vector3d& bias_sigma;
   const double unit;  // output units per rad/s
+  const int threads;  // for each solve's evaluations
   Matrix9 M;
   Eigen::Vector3d b;
   ceres::Solver::Summary summary;
@@ -944,7 +946,7 @@ std::vector<double> held_out_errors(const std::vector<Motion>& motions, const Mo
     for (std::size_t j = 0; j < loo.size(); ++j) {
       if (!loo[j].info.used) continue;
       loo[j].info.used = false;
-      MotionFit refit(loo, fit.options, fit.bias_sigma, fit.unit, fit.M, fit.b);
+      MotionFit refit(loo, fit.options, fit.bias_sigma, fit.unit, fit.M, fit.b, fit.threads);
       GyroCalibration scratch;
       refit.solve(scratch);
       loo[j].info.used = true;
@@ -1087,7 +1089,7 @@ GyroCalibration detail::calibrate_gyro_one(const io::ImuLog& log, const AccelCal
   const Matrix9 M0 = sibling_motions ? sibling_motions->M
                      : sibling       ? model_of.params(sibling->model)
                                      : best_M;
-  MotionFit fit(motions, options, bias.sigma, model_of.unit, M0, bias.value);
+  MotionFit fit(motions, options, bias.sigma, model_of.unit, M0, bias.value, share.solver_threads);
   fit.solve(out);
   if (drop_outlying_motions(motions, fit.residuals, options, out.warnings) > 0) fit.solve(out);
   set_fitted_model(fit, model_of, line, pr, correction.has_value(), options, out);

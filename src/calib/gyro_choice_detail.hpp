@@ -30,6 +30,9 @@ struct GyroShare {
   /// corrected), as soon as it is found.
   std::promise<std::shared_ptr<const GyroStart>>* start_out = nullptr;
   std::shared_future<std::shared_ptr<const GyroStart>> start_in;  ///< another fit's start_out
+  /// Threads for each solve's evaluations: one when the fit runs beside another (each thread a
+  /// solve starts is a new one).
+  int solver_threads = 2;
 };
 
 /// The calibration with the model `options` names (choose_model ignored). With

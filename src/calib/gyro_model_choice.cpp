@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "calib/gyro_choice_detail.hpp"
+#include "core/async.hpp"
 #include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
@@ -154,6 +155,7 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
       if (sibling(i).has_value() == second) phase.push_back(i);
     for (std::size_t k = 0; k < phase.size(); k += 2) {
       GyroShare first, other_share;
+      if (k + 1 < phase.size()) first.solver_threads = other_share.solver_threads = 1;
       std::promise<std::shared_ptr<const GyroStart>> start;
       if (k + 1 < phase.size() && !second) {
         const auto [a, b] = std::pair{phase[k], phase[k + 1]};
@@ -165,8 +167,9 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
         }
       }
       auto other = k + 1 < phase.size()
-                       ? std::async(std::launch::async, run, phase[k + 1], other_share)
-                       : std::future<void>();
+                       ? plumb::detail::run_async(
+                             [&run, i = phase[k + 1], other_share] { run(i, other_share); })
+                       : plumb::detail::AsyncResult<void>();
       run(phase[k], first);
       if (other.valid()) other.get();
     }

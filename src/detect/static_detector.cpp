@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <future>
 
+#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
@@ -212,18 +212,21 @@ void StaticDetector::compute_variances(double window_s) {
   // The two sensors' variances and floors are independent: the gyroscope's on a second thread
   // when the log is long enough to pay for starting one (a live recording's detector runs
   // often, on a few seconds).
-  std::future<void> gyr;
-  if (log_.has_gyro() && (options_.use_gyro || !log_.has_accel()))
-    gyr =
-        std::async(log_.size() >= (1u << 14) ? std::launch::async : std::launch::deferred, [this] {
-          gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
-          gyr_floor_ = floor_of(gyr_var_);
-        });
-  else
-    gyr_var_.clear();
+  const bool gyro = log_.has_gyro() && (options_.use_gyro || !log_.has_accel());
+  auto gyro_part = [this] {
+    gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
+    gyr_floor_ = floor_of(gyr_var_);
+  };
+  const bool beside = gyro && log_.size() >= (1u << 14);
+  plumb::detail::AsyncResult<void> gyr =
+      beside ? plumb::detail::run_async(gyro_part) : plumb::detail::AsyncResult<void>();
+  if (!gyro) gyr_var_.clear();
   if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
   acc_floor_ = floor_of(acc_var_);
-  if (gyr.valid()) gyr.get();
+  if (beside)
+    gyr.get();
+  else if (gyro)
+    gyro_part();
   if (gyr_var_.empty()) gyr_floor_ = 0.0;
 }
 
