@@ -109,9 +109,8 @@ std::string GyroModelTrial::name() const {
 
 GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCalibration& accel,
                                           const GyroCalibrationOptions& options) {
-  // Two fits at a time (the machine's cores; the motion fits' own two threads leave the rest
-  // of each fit serial): first those with the bias held, then those that refine it, each
-  // starting from its sibling's matrix and motions. Of the first two, the g-sensitive fit
+  // Two fits at a time (the machine's cores): each with the bias held, then the one that
+  // refines it from its sibling's matrix and motions. Of the first two, the g-sensitive fit
   // takes the other's start (found on the rates as read) as soon as it is found.
   const auto cands = candidates(options);
   std::vector<GyroModelTrial> trials(cands.size());
@@ -149,31 +148,40 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
       errors[i] = std::current_exception();
     }
   };
-  for (const bool second : {false, true}) {
-    std::vector<std::size_t> phase;
-    for (std::size_t i = 0; i < cands.size(); ++i)
-      if (sibling(i).has_value() == second) phase.push_back(i);
-    for (std::size_t k = 0; k < phase.size(); k += 2) {
-      GyroShare first, other_share;
-      if (k + 1 < phase.size()) first.solver_threads = other_share.solver_threads = 1;
-      std::promise<std::shared_ptr<const GyroStart>> start;
-      if (k + 1 < phase.size() && !second) {
-        const auto [a, b] = std::pair{phase[k], phase[k + 1]};
-        const bool a_gives = !cands[a].first && cands[b].first;
-        const bool b_gives = cands[a].first && !cands[b].first;
-        if (a_gives || b_gives) {
-          (a_gives ? first : other_share).start_out = &start;
-          (a_gives ? other_share : first).start_in = start.get_future().share();
-        }
-      }
-      auto other = k + 1 < phase.size()
-                       ? plumb::detail::run_async(
-                             [&run, i = phase[k + 1], other_share] { run(i, other_share); })
-                       : plumb::detail::AsyncResult<void>();
-      run(phase[k], first);
-      if (other.valid()) other.get();
+  // A chain per g-sensitivity: the fit with the bias held, then the one that refines it from
+  // there. The chains run side by side, each refit as soon as its own first fit is done.
+  std::vector<std::vector<std::size_t>> chains;
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    if (sibling(i)) continue;
+    chains.push_back({i});
+    for (std::size_t k = 0; k < cands.size(); ++k)
+      if (sibling(k) == i) chains.back().push_back(k);
+  }
+  PLUMB_ENSURE(chains.size() <= 2, "at most two chains of gyroscope fits");
+  std::vector<GyroShare> shares(chains.size());
+  std::promise<std::shared_ptr<const GyroStart>> start;
+  if (chains.size() == 2) {
+    for (auto& sh : shares) sh.solver_threads = 1;
+    const std::size_t a = chains[0].front(), b = chains[1].front();
+    if (cands[a].first != cands[b].first) {
+      // The matrix fit's start, on the rates as read, is the g-sensitive fit's too.
+      const bool a_gives = !cands[a].first;
+      shares[a_gives ? 0 : 1].start_out = &start;
+      shares[a_gives ? 1 : 0].start_in = start.get_future().share();
     }
   }
+  auto run_chain = [&](std::size_t c) {
+    GyroShare share = shares[c];
+    for (const std::size_t i : chains[c]) {
+      run(i, share);
+      share = GyroShare();  // the refit's sibling is set by run; no start to give or take
+      share.solver_threads = shares[c].solver_threads;
+    }
+  };
+  auto other = chains.size() == 2 ? plumb::detail::run_async([&run_chain] { run_chain(1); })
+                                  : plumb::detail::AsyncResult<void>();
+  run_chain(0);
+  if (other.valid()) other.get();
   for (const auto& e : errors)
     if (e) std::rethrow_exception(e);
   GyroModelChoice choice;
