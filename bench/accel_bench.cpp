@@ -14,6 +14,7 @@
 #include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/io/log_reader.hpp"
 #include "plumb/sim/random.hpp"
 
 namespace {
@@ -79,6 +80,19 @@ void XsensCalibrate(benchmark::State& state, bool with_gyro) {
 }
 void XsensLoadAndCalibrateAccel(benchmark::State& state) { XsensCalibrate(state, false); }
 void XsensLoadAndCalibrateAccelGyro(benchmark::State& state) { XsensCalibrate(state, true); }
+// Opening one of those files: the layout decided from its first 256 lines (what each of the
+// split reads does before its rows).
+void XsensOpenLog(benchmark::State& state) {
+  if (!std::filesystem::exists(xsens("xsens_gyro.mat"))) {
+    state.SkipWithError("skipped: ../shared/data/imu_tk not found");
+    return;
+  }
+  for (auto _ : state) {
+    plumb::io::LogReader reader(xsens("xsens_gyro.mat"), {});
+    benchmark::DoNotOptimize(reader.layout().roles.size());
+  }
+}
+BENCHMARK(XsensOpenLog)->Unit(benchmark::kMicrosecond);
 BENCHMARK(XsensLoadAndCalibrateAccel)->Unit(benchmark::kMillisecond);
 BENCHMARK(XsensLoadAndCalibrateAccelGyro)->Unit(benchmark::kMillisecond);
 

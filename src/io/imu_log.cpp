@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/async.hpp"
 #include "plumb/core/error.hpp"
@@ -47,38 +48,41 @@ Only only_of(SensorFile f) {
   return f == SensorFile::kGyro ? Only::kGyro : f == SensorFile::kMag ? Only::kMag : Only::kAccel;
 }
 
-// A per-sensor file without a header is `t x y z` or `x y z`: peek at it with a plain reader
-// and map its columns to that sensor.
-ReadOptions map_sensor_columns(const std::string& path, ReadOptions options, Only only) {
-  if (only == Only::kAny || !options.columns.empty()) return options;
-  LogReader peek(path, options);
-  const Layout& l = peek.layout();
-  if (!l.has_header && (l.roles.size() == 3 || l.roles.size() == 4)) {
-    options.columns = sensor_columns(only, l.roles.size() == 4);
-  } else if (l.has_header && only != Only::kAccel) {
-    // Header names like "x,y,z" or "ax,ay,az" in a gyro/mag file: take xyz as that sensor.
+// The columns of a per-sensor file for `only`, or none to keep the layout's own: without a
+// header it is `t x y z` or `x y z`; with one, names like "x,y,z" or "ax,ay,az" in a gyro or
+// magnetometer file are that sensor's.
+std::optional<std::vector<Role>> sensor_roles(const Layout& l, Only only) {
+  if (only == Only::kAny) return std::nullopt;
+  if (!l.has_header && (l.roles.size() == 3 || l.roles.size() == 4))
+    return sensor_columns(only, l.roles.size() == 4);
+  if (l.has_header && only != Only::kAccel) {
     std::vector<Role> roles = l.roles;
     int k = 0;
     for (std::size_t i = 0; i < roles.size(); ++i)
       if (roles[i] >= Role::kAx && roles[i] <= Role::kMz && k < 3)
         roles[i] = sensor_columns(only, false)[k++];
-    if (k == 3) options.columns = roles;
+    if (k == 3) return roles;
   }
+  return std::nullopt;
+}
+
+// A per-sensor file's options with its columns named: from a look at its layout.
+ReadOptions map_sensor_columns(const std::string& path, ReadOptions options, Only only) {
+  if (only == Only::kAny || !options.columns.empty()) return options;
+  LogReader peek(path, options);
+  if (auto roles = sensor_roles(peek.layout(), only)) options.columns = std::move(*roles);
   return options;
 }
 
-Series read_series(const std::string& path, ReadOptions options, Only only) {
-  const std::vector<Role> explicit_columns = options.columns;
-  options = map_sensor_columns(path, options, only);
-  const bool mapped_here =
-      only != Only::kAny && !options.columns.empty() && explicit_columns.empty();
-  if (mapped_here) {
-    std::string names;
-    for (Role r : options.columns)
-      names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
-    options.columns_decision = "per-sensor file: columns read as " + names;
-  }
+Series read_series(const std::string& path, const ReadOptions& options, Only only) {
   LogReader reader(path, options);
+  // A per-sensor file's columns, unless given: the reader that has seen the layout reads them so.
+  if (options.columns.empty())
+    if (auto roles = sensor_roles(reader.layout(), only)) {
+      std::string names;
+      for (Role r : *roles) names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
+      reader.use_columns(std::move(*roles), "per-sensor file: columns read as " + names);
+    }
   const Layout& layout = reader.layout();
   Series s;
   s.layout = layout;

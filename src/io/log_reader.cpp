@@ -444,8 +444,8 @@ void roles_from_header(Layout& layout) {
 void LogReader::detect_layout() {
   std::vector<Line> sample = sample_lines();
   const std::size_t d = find_data(sample);
-  assign_roles();
-  decide_time_units(sample, d);
+  found_ = layout_;
+  decide_roles_and_time(sample, d);
 
   std::size_t sampled_bytes = 0;
   for (std::size_t i = d; i < sample.size(); ++i) sampled_bytes += sample[i].text.size() + 1;
@@ -454,8 +454,21 @@ void LogReader::detect_layout() {
   estimated_rows_ = static_cast<std::size_t>(1.05 * static_cast<double>(file_size_) / per_row) + 16;
   pending_.assign(std::make_move_iterator(sample.begin() + static_cast<std::ptrdiff_t>(d)),
                   std::make_move_iterator(sample.end()));
+}
+
+void LogReader::decide_roles_and_time(const std::vector<Line>& sample, std::size_t first_data) {
+  assign_roles();
+  decide_time_units(sample, first_data);
   plain_rows_ =
       std::find(layout_.roles.begin(), layout_.roles.end(), Role::kNone) == layout_.roles.end();
+}
+
+void LogReader::use_columns(std::vector<Role> roles, std::string decision) {
+  PLUMB_ENSURE(pending_pos_ == 0, "use_columns before the first row only");
+  options_.columns = std::move(roles);
+  options_.columns_decision = std::move(decision);
+  layout_ = found_;
+  decide_roles_and_time(pending_, 0);
 }
 
 // The first kSampleLines text lines (blanks, comments and binary noise left out), which the

@@ -1,5 +1,6 @@
 #include "plumb/io/log_reader.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -265,6 +266,38 @@ TEST(LogReader, StreamsRowsPastTheSampledLines) {
     ++n;
   }
   EXPECT_EQ(n, 5000);
+}
+
+// A reader told its columns after it has seen the layout (a per-sensor file) decides the
+// layout as one opened with them: the same roles, time units, decisions and rows, the sampled
+// rows included.
+TEST(LogReader, ColumnsGivenLateReadAsColumnsGivenAtOpen) {
+  TempDir d;
+  std::string text = "# gyro\n";
+  for (int i = 0; i < 600; ++i)
+    text += fmt::format("{} {} {} {}\n", 1000 + 10 * i, 0.5 * i, -0.25 * i, i % 7);  // ms
+  const auto p = d.write("gyro.txt", text);
+  const std::vector<Role> roles = {Role::kTime, Role::kGx, Role::kGy, Role::kGz};
+  ReadOptions given;
+  given.columns = roles;
+  given.columns_decision = "per-sensor file: columns read as t,gx,gy,gz";
+  LogReader at_open(p, given), late(p, {});
+  EXPECT_EQ(late.layout().roles[1], Role::kAx);  // a headerless 4-column file, read alone
+  late.use_columns(roles, given.columns_decision);
+  EXPECT_EQ(late.layout().roles, at_open.layout().roles);
+  EXPECT_EQ(late.layout().time_units, at_open.layout().time_units);
+  EXPECT_EQ(late.layout().decisions, at_open.layout().decisions);
+  EXPECT_TRUE(late.layout().columns_given);
+  Row a, b;
+  int rows = 0;
+  while (at_open.next(a)) {
+    ASSERT_TRUE(late.next(b));
+    ASSERT_EQ(a.line, b.line);
+    for (Role r : roles) ASSERT_EQ(a.value[static_cast<int>(r)], b.value[static_cast<int>(r)]);
+    ++rows;
+  }
+  EXPECT_FALSE(late.next(b));
+  EXPECT_EQ(rows, 600);
 }
 
 TEST(LogReader, ARefusedFileLeavesNoDescriptorOpen) {

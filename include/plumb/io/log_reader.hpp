@@ -136,6 +136,11 @@ class LogReader {
   [[nodiscard]] const Layout& layout() const { return layout_; }
   [[nodiscard]] const std::string& path() const { return path_; }
 
+  /// Reads the columns as `roles` from now on, the layout decided again as if they had been
+  /// given in ReadOptions::columns (with `decision` recorded): for a file whose columns are
+  /// known only once its layout is seen (a per-sensor file). Before the first next() only.
+  void use_columns(std::vector<Role> roles, std::string decision);
+
   /// Reads the next data row into `row`; false at the end of the file. A malformed row throws
   /// InputError (`file:line: column 'az': not a number: "1.2.3"`), or with skip_bad_rows is
   /// counted and skipped. Time is returned in the file's own units (see Layout::time_units).
@@ -162,6 +167,7 @@ class LogReader {
   std::size_t find_data(const std::vector<Line>& sample);
   void assign_roles();
   void decide_time_units(const std::vector<Line>& sample, std::size_t first_data);
+  void decide_roles_and_time(const std::vector<Line>& sample, std::size_t first_data);
   bool parse_row(std::string_view text, std::uint64_t number, Row& row, std::string& error) const;
   [[noreturn]] void fail(std::uint64_t line, const std::string& what,
                          Remedy remedy = Remedy::kNone) const;
@@ -169,6 +175,7 @@ class LogReader {
   std::string path_;
   ReadOptions options_;
   Layout layout_;
+  Layout found_;  // layout_ before the roles and the time units (what use_columns starts from)
   std::FILE* file_ = nullptr;
   void grow_buffer(std::size_t size);
   // Not zeroed (reads fill it); starts small, for the layout's sample, and grows to full
