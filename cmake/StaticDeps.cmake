@@ -3,9 +3,8 @@
 #
 # Loading the 31 shared objects of that chain (SuiteSparse, ATLAS, LAPACK, glog, gflags, the
 # decompressors, ...) cost a calibration's process about 5 ms of its 43 (the dynamic loader's
-# page faults and symbol binding), more than its gyroscope model choice saves by running two
-# fits at a time. Debian ships an archive of each, built position-independent, except METIS
-# and GCC's runtimes (libgfortran, libgomp), which stay shared.
+# page faults and symbol binding). Debian ships an archive of each, built position-
+# independent, except METIS and GCC's runtimes (libgfortran, libgomp), which stay shared.
 #
 # Sets PLUMB_STATIC_LINK_LIBRARIES to what replaces Ceres::ceres, yaml-cpp and the bag
 # libraries for a target whose PLUMB_STATIC_DEPS property is on, or to nothing (the shared

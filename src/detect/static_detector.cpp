@@ -210,7 +210,7 @@ void StaticDetector::compute_variances(double window_s) {
   window_ =
       std::max<std::size_t>(3, static_cast<std::size_t>(std::lround(window_s * log_.rate_hz)));
   // The two sensors' variances and floors are independent: the gyroscope's on a second thread
-  // when the log is long enough to pay for starting one (a live recording's detector runs
+  // when the log is long enough to pay for handing it over (a live recording's detector runs
   // often, on a few seconds).
   const bool gyro = log_.has_gyro() && (options_.use_gyro || !log_.has_accel());
   auto gyro_part = [this] {

@@ -444,8 +444,8 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
   // Streamed in batches: the reader fills one while the other is formatted and written.
   constexpr std::size_t kBatchRows = 1 << 14;
   RowBatch batches[2] = {RowBatch(l, corrections), RowBatch(l, corrections)};
-  plumb::detail::AsyncResult<void>
-      writing;  // declared after what it uses: waited for before they go
+  // Declared after what it uses: waited for before they go.
+  plumb::detail::AsyncResult<void> writing;
   int cur = 0;
   Row row;
   std::uint64_t next_progress = 0;

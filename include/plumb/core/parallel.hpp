@@ -2,9 +2,9 @@
 /// @file
 /// The threads plumb's stages hand work to. A stage that splits its work in two (two files read
 /// at once, two model fits side by side) gives one half to a kept thread that is idle rather
-/// than starting a thread for it: a calibration split its work a dozen times, and each new
-/// thread cost its start, its stack's first pages (a fault each, about 10 us in a virtual
-/// machine) and a place in the scheduler.
+/// than starting a thread for it: a calibration splits its work several times, and each new
+/// thread cost its start (about 0.3 ms in a virtual machine, where each of its stack's first
+/// pages is a fault of some 10 us) before it ran.
 
 namespace plumb {
 
