@@ -71,8 +71,9 @@ include(cmake/StaticDeps.cmake)
 set(PLUMB_SHARED_DEPS Ceres::ceres yaml-cpp ${PLUMB_BAG_LIBRARIES})
 if(PLUMB_STATIC_LINK_LIBRARIES)
   set(plumb_static "$<BOOL:$<TARGET_PROPERTY:PLUMB_STATIC_DEPS>>")
+  # The archives' paths are this machine's: kept out of the installed package's targets.
   target_link_libraries(plumb PRIVATE "$<$<NOT:${plumb_static}>:${PLUMB_SHARED_DEPS}>"
-    "$<${plumb_static}:${PLUMB_STATIC_LINK_LIBRARIES}>")
+    "$<BUILD_INTERFACE:$<${plumb_static}:${PLUMB_STATIC_LINK_LIBRARIES}>>")
 else()
   target_link_libraries(plumb PRIVATE ${PLUMB_SHARED_DEPS})
 endif()

@@ -28,6 +28,35 @@ set(_plumb_archives
 # libmetis-dev, which adds libmetis.so, is not needed otherwise), GCC's and the system's by -l.
 set(_plumb_archive_shared_deps gfortran gomp unwind Threads::Threads ${CMAKE_DL_LIBS} rt m)
 
+# A program that calls into Ceres (a solve: every linear solver's dependency) and into each of
+# the other libraries, linked with the archives: the list is used only if this links (a Ceres
+# built with other dependencies than Debian's gets the shared libraries, not a failed link).
+set(_plumb_static_probe [=[
+#include <bzlib.h>
+#include <ceres/ceres.h>
+#include <lz4frame.h>
+#include <sqlite3.h>
+#include <yaml-cpp/yaml.h>
+#include <zlib.h>
+#include <zstd.h>
+struct Residual {
+  template <class T> bool operator()(const T* x, T* r) const { r[0] = x[0] - T(1); return true; }
+};
+int main() {
+  double x = 0;
+  ceres::Problem problem;
+  problem.AddResidualBlock(new ceres::AutoDiffCostFunction<Residual, 1, 1>(new Residual),
+                           nullptr, &x);
+  ceres::Solver::Options options;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  const bool all = YAML::Load("1").as<int>() == 1 && sqlite3_libversion_number() > 0 &&
+                   BZ2_bzlibVersion() != nullptr && zlibVersion() != nullptr &&
+                   ZSTD_versionNumber() > 0 && LZ4F_getVersion() > 0;
+  return all ? 0 : 1;
+}
+]=])
+
 function(_plumb_find_static_deps)
   get_target_property(ceres_archive Ceres::ceres IMPORTED_LOCATION_RELEASE)
   if(NOT ceres_archive)
@@ -37,14 +66,16 @@ function(_plumb_find_static_deps)
     message(STATUS "plumb: Ceres is not a static archive here; linking its shared dependencies")
     return()
   endif()
-  find_library(metis NAMES metis libmetis.so.5 NO_CACHE)
+  # Beside Ceres's own archive first: the libraries it was built with.
+  get_filename_component(ceres_dir "${ceres_archive}" DIRECTORY)
+  find_library(metis NAMES metis libmetis.so.5 HINTS "${ceres_dir}" NO_CACHE)
   if(NOT metis)
     message(STATUS "plumb: no METIS library; linking the shared libraries")
     return()
   endif()
   set(paths "${ceres_archive}")
   foreach(name IN LISTS _plumb_archives)
-    find_library(archive NAMES lib${name}.a NO_CACHE)
+    find_library(archive NAMES lib${name}.a HINTS "${ceres_dir}" NO_CACHE)
     if(NOT archive)
       message(STATUS "plumb: no lib${name}.a; linking the shared libraries")
       return()
@@ -52,7 +83,27 @@ function(_plumb_find_static_deps)
     list(APPEND paths "${archive}")
     unset(archive)
   endforeach()
-  set(PLUMB_STATIC_LINK_LIBRARIES ${paths} ${metis} ${_plumb_archive_shared_deps} PARENT_SCOPE)
+  set(libraries ${paths} ${metis} ${_plumb_archive_shared_deps})
+  if(NOT DEFINED PLUMB_STATIC_DEPS_LINK OR NOT PLUMB_STATIC_DEPS_LINK_FOR STREQUAL "${libraries}")
+    set(dir "${CMAKE_BINARY_DIR}/CMakeFiles/plumb_static_deps")
+    file(WRITE "${dir}/probe.cpp" "${_plumb_static_probe}")
+    try_compile(links "${dir}/build" SOURCES "${dir}/probe.cpp"
+      LINK_LIBRARIES ${libraries} Eigen3::Eigen
+      CMAKE_FLAGS "-DINCLUDE_DIRECTORIES=${PLUMB_ZSTD_INCLUDE_DIR};${PLUMB_LZ4_INCLUDE_DIR}"
+      CXX_STANDARD 17
+      OUTPUT_VARIABLE output)
+    set(PLUMB_STATIC_DEPS_LINK ${links} CACHE INTERNAL "the static archives link a Ceres program")
+    set(PLUMB_STATIC_DEPS_LINK_FOR "${libraries}" CACHE INTERNAL "what that was checked for")
+    if(NOT links)
+      file(WRITE "${dir}/link.log" "${output}")
+    endif()
+  endif()
+  if(NOT PLUMB_STATIC_DEPS_LINK)
+    message(STATUS "plumb: the static archives do not link a Ceres program "
+      "(CMakeFiles/plumb_static_deps/link.log); linking the shared libraries")
+    return()
+  endif()
+  set(PLUMB_STATIC_LINK_LIBRARIES ${libraries} PARENT_SCOPE)
 endfunction()
 
 if(PLUMB_STATIC_DEPS)

@@ -30,8 +30,9 @@ struct GyroShare {
   /// corrected), as soon as it is found.
   std::promise<std::shared_ptr<const GyroStart>>* start_out = nullptr;
   std::shared_future<std::shared_ptr<const GyroStart>> start_in;  ///< another fit's start_out
-  /// Threads for each solve's evaluations: one when the fit runs beside another (each thread a
-  /// solve starts is a new one).
+  /// Threads for each solve's evaluations: one for every fit of a choice that runs two chains
+  /// (each thread a solve starts is a new one, and the chains mostly run side by side; a chain
+  /// that outlasts the other leaves a core idle meanwhile).
   int solver_threads = 2;
 };
 

@@ -122,22 +122,35 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
       if (cands[i].second && !cands[k].second && cands[k].first == cands[i].first) return k;
     return std::nullopt;
   };
+  // Whatever a fit throws is kept for it, and nothing escapes: the other chain may be waiting
+  // for this fit's start, which the fit gives as soon as it has it and which is given up (null)
+  // here if it never had it.
   auto run = [&](std::size_t i, GyroShare share) {
-    GyroCalibrationOptions o = options;
-    o.choose_model = false;
-    o.g_sensitive = cands[i].first;
-    o.fit_bias = cands[i].second;
+    struct GiveUpStart {
+      std::promise<std::shared_ptr<const GyroStart>>* promise;
+      ~GiveUpStart() {
+        if (promise == nullptr) return;
+        try {
+          promise->set_value(nullptr);
+        } catch (const std::future_error&) {  // given already
+        }
+      }
+    } give_up{share.start_out};
     auto& t = trials[i];
-    t.g_sensitive = o.g_sensitive;
-    t.fit_bias = o.fit_bias;
-    t.parameters = 12 + (o.g_sensitive ? 9 : 0) + (o.bias_temperature ? 3 : 0);
-    const auto sib = sibling(i);
-    bool has_sibling = false;  // some later fit starts from this one
-    for (std::size_t k = 0; k < cands.size(); ++k) has_sibling |= sibling(k) == i;
-    share.sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
-    share.sibling_motions = share.sibling ? made[*sib].get() : nullptr;
-    share.made = has_sibling ? &made[i] : nullptr;
     try {
+      GyroCalibrationOptions o = options;
+      o.choose_model = false;
+      o.g_sensitive = cands[i].first;
+      o.fit_bias = cands[i].second;
+      t.g_sensitive = o.g_sensitive;
+      t.fit_bias = o.fit_bias;
+      t.parameters = 12 + (o.g_sensitive ? 9 : 0) + (o.bias_temperature ? 3 : 0);
+      const auto sib = sibling(i);
+      bool has_sibling = false;  // some later fit starts from this one
+      for (std::size_t k = 0; k < cands.size(); ++k) has_sibling |= sibling(k) == i;
+      share.sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
+      share.sibling_motions = share.sibling ? made[*sib].get() : nullptr;
+      share.made = has_sibling ? &made[i] : nullptr;
       fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, share);
       t.model = fits[i].model;
       t.rms_fit_deg = fits[i].rms_after_deg;

@@ -66,23 +66,20 @@ std::optional<std::vector<Role>> sensor_roles(const Layout& l, Only only) {
   return std::nullopt;
 }
 
-// A per-sensor file's options with its columns named: from a look at its layout.
-ReadOptions map_sensor_columns(const std::string& path, ReadOptions options, Only only) {
-  if (only == Only::kAny || !options.columns.empty()) return options;
-  LogReader peek(path, options);
-  if (auto roles = sensor_roles(peek.layout(), only)) options.columns = std::move(*roles);
-  return options;
+// A per-sensor file's columns, unless `options` name them: the reader that has seen the layout
+// reads them as the sensor's.
+void name_sensor_columns(LogReader& reader, const ReadOptions& options, Only only) {
+  if (!options.columns.empty()) return;
+  if (auto roles = sensor_roles(reader.layout(), only)) {
+    std::string names;
+    for (Role r : *roles) names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
+    reader.use_columns(std::move(*roles), "per-sensor file: columns read as " + names);
+  }
 }
 
 Series read_series(const std::string& path, const ReadOptions& options, Only only) {
   LogReader reader(path, options);
-  // A per-sensor file's columns, unless given: the reader that has seen the layout reads them so.
-  if (options.columns.empty())
-    if (auto roles = sensor_roles(reader.layout(), only)) {
-      std::string names;
-      for (Role r : *roles) names += fmt::format("{}{}", names.empty() ? "" : ",", role_name(r));
-      reader.use_columns(std::move(*roles), "per-sensor file: columns read as " + names);
-    }
+  name_sensor_columns(reader, options, only);
   const Layout& layout = reader.layout();
   Series s;
   s.layout = layout;
@@ -219,9 +216,11 @@ void apply_unit_overrides(ImuLog& log, const ReadOptions& options) {
 
 }  // namespace
 
-ReadOptions sensor_file_options(const std::string& path, const ReadOptions& options,
-                                SensorFile sensor) {
-  return map_sensor_columns(path, options, only_of(sensor));
+std::unique_ptr<LogReader> open_sensor_file(const std::string& path, const ReadOptions& options,
+                                            SensorFile sensor) {
+  auto reader = std::make_unique<LogReader>(path, options);
+  name_sensor_columns(*reader, options, only_of(sensor));
+  return reader;
 }
 
 ImuLog read_log(const std::string& path, const ReadOptions& options) {

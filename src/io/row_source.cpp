@@ -38,12 +38,9 @@ class PairedRows : public RowSource {
       throw InputError(fmt::format(
           "{}: rows are read in step from an accelerometer and a gyroscope file only", p.mag));
     if (p.accel.empty() && p.gyro.empty()) throw InputError("no log given");
-    if (!p.accel.empty())
-      a_ =
-          std::make_unique<LogReader>(p.accel, sensor_file_options(p.accel, o, SensorFile::kAccel));
+    if (!p.accel.empty()) a_ = open_sensor_file(p.accel, o, SensorFile::kAccel);
     if (!p.gyro.empty()) {
-      auto g =
-          std::make_unique<LogReader>(p.gyro, sensor_file_options(p.gyro, o, SensorFile::kGyro));
+      auto g = open_sensor_file(p.gyro, o, SensorFile::kGyro);
       if (a_)
         g_ = std::move(g);
       else

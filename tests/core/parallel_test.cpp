@@ -63,6 +63,25 @@ TEST(RunAsync, DroppingTheResultWaitsForTheTask) {
   EXPECT_EQ(first.get(), 2);
 }
 
+// The task, and what it holds, is gone before its result is out: a caller woken by the result
+// may destroy what the task's captures refer to.
+TEST(RunAsync, TheTaskIsDestroyedBeforeItsResultIsReady) {
+  for (int i = 0; i < 200; ++i) {
+    auto released = std::make_shared<std::atomic<bool>>(false);
+    struct Holder {
+      std::shared_ptr<std::atomic<bool>> flag;
+      Holder(std::shared_ptr<std::atomic<bool>> f) : flag(std::move(f)) {}
+      Holder(Holder&& o) noexcept = default;
+      ~Holder() {
+        if (flag) *flag = true;
+      }
+    };
+    auto r = detail::run_async([h = Holder(released)] { return 1; });
+    ASSERT_EQ(r.get(), 1);
+    ASSERT_TRUE(*released) << "iteration " << i;
+  }
+}
+
 // Hundreds of short tasks one after another, as a streamed `apply` hands over its batches: each
 // runs once, on whichever thread takes it.
 TEST(RunAsync, EveryTaskRunsOnce) {

@@ -5,6 +5,7 @@
 /// read_split_logs() from one file per sensor (imu_tk's `t x y z` files).
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,11 +47,10 @@ ImuLog read_log(const std::string& path, const ReadOptions& options = {});
 
 /// Which sensor a per-sensor file holds.
 enum class SensorFile { kAccel, kGyro, kMag };
-/// Read options that map a per-sensor file's columns (`t x y z`, `x y z`, or a header such as
-/// `t,x,y,z`) to that sensor's roles, for streaming it with LogReader; `options` as given when
-/// it already names the columns.
-ReadOptions sensor_file_options(const std::string& path, const ReadOptions& options,
-                                SensorFile sensor);
+/// A reader of a per-sensor file, its columns (`t x y z`, `x y z`, or a header such as
+/// `t,x,y,z`) read as that sensor's roles; as `options` name them when they do.
+std::unique_ptr<LogReader> open_sensor_file(const std::string& path, const ReadOptions& options,
+                                            SensorFile sensor);
 
 /// Files of a recording kept one per sensor; any may be empty (not given).
 struct SplitPaths {
