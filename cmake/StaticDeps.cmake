@@ -24,9 +24,12 @@ set(_plumb_archives
   cholmod ccolamd camd colamd amd suitesparseconfig cxsparse
   lapack f77blas blas atlas
   yaml-cpp sqlite3 bz2 z zstd lz4)
-# What those archives call that is installed only shared: METIS by its runtime's name (Debian's
-# libmetis-dev, which adds libmetis.so, is not needed otherwise), GCC's and the system's by -l.
-set(_plumb_archive_shared_deps gfortran gomp unwind Threads::Threads ${CMAKE_DL_LIBS} rt m)
+# What those archives call that is installed only shared, by their runtimes' names: the
+# development links (libmetis-dev's libmetis.so, gfortran's libgfortran.so) come with packages
+# the README's commands do not install. Then the system's own, by -l.
+set(_plumb_shared_runtimes metis:libmetis.so.5 gfortran:libgfortran.so.5 gomp:libgomp.so.1
+  unwind:libunwind.so.8)
+set(_plumb_system_libs Threads::Threads ${CMAKE_DL_LIBS} rt m)
 
 # A program that calls into Ceres (a solve: every linear solver's dependency) and into each of
 # the other libraries, linked with the archives: the list is used only if this links (a Ceres
@@ -68,11 +71,6 @@ function(_plumb_find_static_deps)
   endif()
   # Beside Ceres's own archive first: the libraries it was built with.
   get_filename_component(ceres_dir "${ceres_archive}" DIRECTORY)
-  find_library(metis NAMES metis libmetis.so.5 HINTS "${ceres_dir}" NO_CACHE)
-  if(NOT metis)
-    message(STATUS "plumb: no METIS library; linking the shared libraries")
-    return()
-  endif()
   set(paths "${ceres_archive}")
   foreach(name IN LISTS _plumb_archives)
     find_library(archive NAMES lib${name}.a HINTS "${ceres_dir}" NO_CACHE)
@@ -83,7 +81,19 @@ function(_plumb_find_static_deps)
     list(APPEND paths "${archive}")
     unset(archive)
   endforeach()
-  set(libraries ${paths} ${metis} ${_plumb_archive_shared_deps})
+  foreach(pair IN LISTS _plumb_shared_runtimes)
+    string(REPLACE ":" ";" pair "${pair}")
+    list(GET pair 0 name)
+    list(GET pair 1 runtime)
+    find_library(shared NAMES ${runtime} ${name} HINTS "${ceres_dir}" NO_CACHE)
+    if(NOT shared)
+      message(STATUS "plumb: no ${runtime}; linking the shared libraries")
+      return()
+    endif()
+    list(APPEND paths "${shared}")
+    unset(shared)
+  endforeach()
+  set(libraries ${paths} ${_plumb_system_libs})
   if(NOT DEFINED PLUMB_STATIC_DEPS_LINK OR NOT PLUMB_STATIC_DEPS_LINK_FOR STREQUAL "${libraries}")
     set(dir "${CMAKE_BINARY_DIR}/CMakeFiles/plumb_static_deps")
     file(WRITE "${dir}/probe.cpp" "${_plumb_static_probe}")

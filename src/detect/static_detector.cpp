@@ -217,17 +217,19 @@ void StaticDetector::compute_variances(double window_s) {
     gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
     gyr_floor_ = floor_of(gyr_var_);
   };
-  const bool beside = gyro && log_.size() >= (1u << 14);
-  plumb::detail::AsyncResult<void> gyr =
-      beside ? plumb::detail::run_async(gyro_part) : plumb::detail::AsyncResult<void>();
-  if (!gyro) gyr_var_.clear();
+  plumb::detail::AsyncResult<void> gyr = gyro && log_.size() >= (1u << 14)
+                                             ? plumb::detail::run_async(gyro_part)
+                                             : plumb::detail::AsyncResult<void>();
   if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
   acc_floor_ = floor_of(acc_var_);
-  if (beside)
+  if (gyr.valid())
     gyr.get();
   else if (gyro)
     gyro_part();
-  if (gyr_var_.empty()) gyr_floor_ = 0.0;
+  else {
+    gyr_var_.clear();
+    gyr_floor_ = 0.0;
+  }
 }
 
 // Runs of still samples, each widened by `dilate` samples a side (a still window's centre
