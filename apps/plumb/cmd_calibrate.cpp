@@ -134,7 +134,8 @@ void fill_summary(RunSummary& summary, const io::ImuLog& log) {
 }
 
 void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
-  summary.warnings.insert(summary.warnings.end(), r.warnings.begin(), r.warnings.end());
+  for (auto& w : messages(r.diagnostics, Severity::kWarning)) summary.warnings.push_back(std::move(w));
+  summary.diagnostics = r.diagnostics;
   summary.calibration = r.calibration;
   if (r.accel && r.accel->model_choice) {
     const auto& choice = *r.accel->model_choice;
@@ -193,13 +194,13 @@ void run(const CalibrateArgs& args, RunSummary& summary) {
         log.has_mag() ? "--no-mag skips the magnetometer" : "the log has no magnetometer columns"));
 
   const calib::CalibrationResult r = calib::calibrate(log, options_of(args));
-  for (const auto& n : r.notes) note(quiet, n);
+  for (const auto& n : messages(r.diagnostics, Severity::kNote)) note(quiet, n);
   if (!args.json) {
     report::SummaryOptions so = args.summary;
     so.accel_given_by = args.accel_from;
     fmt::print("plumb {} calibrate\n{}", PLUMB_VERSION, report::calibration_summary(log, r, so));
   }
-  for (const auto& w : r.warnings) note(quiet, "warning: " + w);
+  for (const auto& w : messages(r.diagnostics, Severity::kWarning)) note(quiet, "warning: " + w);
   fill_summary(summary, r);
 
   if (!args.output.empty()) {

@@ -263,20 +263,22 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
       std::min(o.accel.detector.min_still_start_s, a.still_start_s);
   o.generator = std::string("plumb ") + PLUMB_VERSION + " record";
   const calib::CalibrationResult r = calib::calibrate(log, o);
-  for (const auto& n : r.notes) note(a.quiet, n);
+  for (const auto& n : messages(r.diagnostics, Severity::kNote)) note(a.quiet, n);
   const auto& fit = r.accel->fit;
   const std::string au(to_string(fit.model.output_units));
   fmt::print("accelerometer: {} poses, RMSE of |a| - g {:.6f} {} ({}) -> {:.6f} {}\n",
-             r.accel->poses.size(), fit.rmse_before, au, fit.before_model, fit.rmse_after, au);
+             r.accel->poses.size(), fit.rmse_before, au, calib::to_string(fit.before_model),
+             fit.rmse_after, au);
   if (r.gyro)
     fmt::print(
         "gyroscope:     {} motions, gravity-prediction error {:.4f} deg ({}) -> {:.4f} deg\n",
         r.gyro->motions_used, r.gyro->rms_before_deg, r.gyro->before_model, r.gyro->rms_after_deg);
   if (r.mag)
     fmt::print("magnetometer:  {} samples, RMS of |m| - r {:.3f} % ({}) -> {:.3f} %\n",
-               r.mag->samples, r.mag->rmse_before_percent, r.mag->before_model,
+               r.mag->samples, r.mag->rmse_before_percent, calib::to_string(r.mag->before_model),
                r.mag->rmse_after_percent);
-  for (const auto& w : r.warnings) note(a.quiet, "warning: " + w);
+  for (const auto& w : messages(r.diagnostics, Severity::kWarning))
+    note(a.quiet, "warning: " + w);
   io::write_calibration(r.calibration, cal_path, {a.output});
   fmt::print("wrote {}\n", cal_path);
   std::fflush(stdout);

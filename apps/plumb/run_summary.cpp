@@ -49,6 +49,25 @@ std::string trial_rows(const std::vector<RunSummary::ModelTrial>& trials, const 
   return rows + "\n  ]";
 }
 
+// The run's diagnostics as a JSON array, one object each: code, severity, sensor, message and
+// the figures it quotes.
+std::string diagnostic_rows(const Diagnostics& diagnostics) {
+  std::string rows = "[";
+  for (std::size_t i = 0; i < diagnostics.size(); ++i) {
+    const auto& d = diagnostics[i];
+    Object values(6);
+    for (const auto& [name, v] : d.values) values.add(name, num(v));
+    Object row(4);
+    row.add("code", str(to_string(d.code)))
+        .add("severity", str(d.severity == Severity::kWarning ? "warning" : "note"))
+        .add("sensor", str(to_string(d.sensor)))
+        .add("message", str(d.message))
+        .add("values", d.values.empty() ? std::string("{}") : values.text());
+    rows += fmt::format("{}\n    {}", i ? "," : "", row.text());
+  }
+  return rows + (diagnostics.empty() ? "]" : "\n  ]");
+}
+
 }  // namespace
 
 std::string_view status_name(ExitCode code) {
@@ -84,6 +103,7 @@ std::string summary_json(const RunSummary& s) {
   }
   root.add("warnings", formats::json::strings(s.warnings))
       .add("written", formats::json::strings(s.written));
+  if (!s.diagnostics.empty()) root.add("diagnostics", diagnostic_rows(s.diagnostics));
   if (s.calibration) {
     std::string cal = formats::to_json(*s.calibration);
     if (!cal.empty() && cal.back() == '\n') cal.pop_back();

@@ -10,6 +10,8 @@
 ///       "exit_code": 0, "status": "ok", "error": null,
 ///       "log": {"source": "rec.csv", "samples": 24000, "rate_hz": 100, "duration_s": 240},
 ///       "warnings": ["..."],
+///       "diagnostics": [{"code": "weak_pose_set", "severity": "warning",
+///                        "sensor": "accelerometer", "message": "...", "values": {...}}],
 ///       "written": ["calib.yaml"],
 ///       "calibration": { the calibration file as JSON (formats/json.hpp): parameters, sigma,
 ///                        fit.rmse_before / rmse_after, ... },
@@ -25,6 +27,7 @@
 #include <vector>
 
 #include "errors.hpp"
+#include "plumb/core/diagnostic.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/noise/noise_analysis.hpp"
 
@@ -41,6 +44,8 @@ struct RunSummary {
   double duration_s = 0;               ///< span of the log [s]
   std::vector<std::string> warnings;   ///< what the user should know, one line each
   std::vector<std::string> written;    ///< files written, in order
+  /// `calibrate`: every note and warning of the fits, with its code and figures.
+  Diagnostics diagnostics;
   std::optional<models::ImuCalibration> calibration;  ///< `calibrate`: the fitted calibration
   std::optional<noise::NoiseAnalysis> noise;          ///< `noise`: the analysis
   /// `calibrate --acc-model auto`: the table the accelerometer model was chosen from.

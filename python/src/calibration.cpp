@@ -324,10 +324,11 @@ void bind_calibration(py::module_& m) {
           "calibration", [](const Result& r) { return Calibration{r.result.calibration}; },
           "The calibration (plumb.Calibration).")
       .def_property_readonly(
-          "notes", [](const Result& r) { return r.result.notes; },
+          "notes", [](const Result& r) { return messages(r.result.diagnostics, Severity::kNote); },
           "Decisions taken on the way (units detected, threshold chosen), one line each.")
       .def_property_readonly(
-          "warnings", [](const Result& r) { return r.result.warnings; },
+          "warnings",
+          [](const Result& r) { return messages(r.result.diagnostics, Severity::kWarning); },
           "What the user should know about the fits, one line each.")
       .def_property_readonly(
           "log", [](const Result& r) { return Log{r.log}; }, "The log that was calibrated.")

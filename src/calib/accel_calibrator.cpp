@@ -56,17 +56,19 @@ AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::Acc
   out.threshold_factor = threshold_factor;
   out.poses = std::move(found.poses);
   out.fit.model = model;
-  out.fit.message = "given, not fitted";
+  out.fit.status = FitStatus::kGiven;
   out.fit.gravity = model.output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
   std::vector<double> r;
   for (const auto& p : out.poses)
     r.push_back(model.apply(p.accel_mean_raw, p.temp_mean_c).norm() - out.fit.gravity);
   out.fit.residual_after = r;
   out.fit.rmse_after = rms(r);
-  out.notes.push_back(
-      fmt::format("accelerometer: the given model, {} poses at {:g} x the still "
-                  "start's variance",
-                  out.poses.size(), threshold_factor));
+  detail::add_note(out, DiagnosticCode::kModelGiven,
+                   fmt::format("accelerometer: the given model, {} poses at {:g} x the still "
+                               "start's variance",
+                               out.poses.size(), threshold_factor),
+                   {{"poses", static_cast<double>(out.poses.size())},
+                    {"threshold_factor", threshold_factor}});
   return out;
 }
 
@@ -186,12 +188,14 @@ ThresholdTrial threshold_trial(const io::ImuLog& log, const detect::StaticDetect
     AccelFitOptions fit9 = fit;
     fit9.model = models::AccelModelKind::kLinear;
     sw.fits[k] = fit_accel(sw.poses[k], fit9);
+    t.status = sw.fits[k].status;
     t.rmse_after = sw.fits[k].rmse_after;
     const double dof = static_cast<double>(t.poses) - 9.0;
     double ss = 0;
     for (double r : sw.fits[k].residual_after) ss += r * r;
     t.sigma_hat = dof > 0 ? std::sqrt(ss / dof) : std::numeric_limits<double>::infinity();
   } catch (const DataError& e) {
+    t.status = FitStatus::kRefused;
     t.failure = e.what();
     if (!sw.saturation[k].empty()) t.failure += "; " + sw.saturation[k];
   }
@@ -247,10 +251,11 @@ void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
           ? cut_still_start(log, out.poses, out.still_start, options.temperature_piece_s)
           : out.poses;
   if (fit_poses.size() != out.poses.size())
-    out.notes.push_back(fmt::format(
-        "accelerometer: the still start cut into {} pieces of about {:g} s for the temperature "
-        "model",
-        fit_poses.size() + 1 - out.poses.size(), options.temperature_piece_s));
+    detail::add_note(out, DiagnosticCode::kOther,
+                     fmt::format("accelerometer: the still start cut into {} pieces of about "
+                                 "{:g} s for the temperature model",
+                                 fit_poses.size() + 1 - out.poses.size(),
+                                 options.temperature_piece_s));
   try {
     if (options.choose_model) {
       out.model_choice = choose_accel_model(fit_poses, fit, options.choice);
@@ -280,7 +285,8 @@ void refuse_unless_better(const io::ImuLog& log, const AccelFitSummary& fit) {
       "RMSE {:.4g} raw ({}), {:.4g} calibrated, {:.4g} on held-out poses; the poses' scatter "
       "is what limits it (hold each pose still, in more orientations), or the sensor needs no "
       "calibration",
-      log.source, fit.rmse_before, fit.before_model, fit.rmse_after, fit.rmse_held_out));
+      log.source, fit.rmse_before, to_string(fit.before_model), fit.rmse_after,
+      fit.rmse_held_out));
 }
 
 }  // namespace
@@ -292,7 +298,33 @@ AccelCalibration calibrate_accel(const io::ImuLog& log, const AccelCalibrationOp
   return detail::calibrate_accel_from_poses(log, options);
 }
 
+std::string describe(const AccelDataChoice& c, std::string_view units) {
+  const std::string figures = fmt::format(
+      "held-out RMSE over the {} still poses {:.4g} {} with the motion vs {:.4g} {} without "
+      "(gain {:.1f} standard errors)",
+      c.poses_compared, c.rmse_with_motion, units, c.rmse_without_motion, units, c.gain_t);
+  switch (c.reason) {
+    case AccelDataReason::kStillPoses: return "still poses";
+    case AccelDataReason::kAsked:
+      return c.poses_compared > 0 ? figures : "asked for: the quasi-static samples of the motion";
+    case AccelDataReason::kExtendedModelKept:
+      return "the motion is fitted with the linear model only; the model asked for kept";
+    case AccelDataReason::kNoUsablePoses: return "no usable still poses: " + c.detail;
+    case AccelDataReason::kMotionAddsNothing: return "the motion adds nothing: " + c.detail;
+    case AccelDataReason::kMotionPredictsBetter: return figures;
+    case AccelDataReason::kMotionNotBetter:
+      return "the motion does not predict the still poses better: " + figures;
+  }
+  return {};
+}
+
 namespace detail {
+
+void add_note(AccelCalibration& out, DiagnosticCode code, std::string message,
+              std::vector<std::pair<std::string, double>> values) {
+  out.diagnostics.push_back(
+      {code, Severity::kNote, Sensor::kAccel, std::move(message), std::move(values)});
+}
 
 AccelFitOptions fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
                             const std::function<double()>& reference_norm,
@@ -305,8 +337,10 @@ AccelFitOptions fit_options(const io::ImuLog& log, const AccelCalibrationOptions
   } else {
     const double norm = reference_norm();
     fit.input_units = detect_accel_units(norm);
-    out.notes.push_back(fmt::format("accelerometer units: {} ({} |a| = {:.6g})",
-                                    to_string(fit.input_units), reference, norm));
+    add_note(out, DiagnosticCode::kUnitsDetected,
+             fmt::format("accelerometer units: {} ({} |a| = {:.6g})", to_string(fit.input_units),
+                         reference, norm),
+             {{"norm", norm}});
   }
   fit.output_units = options.output_units                     ? *options.output_units
                      : fit.input_units == AccelUnits::kCounts ? AccelUnits::kG
@@ -321,7 +355,7 @@ AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,
   detect::StaticDetector detector(log, options.detector);
   out.still_start = detector.still_start();
   if (out.still_start.rule == detect::StillRule::kQuietestWindows)
-    out.notes.push_back("accelerometer: " + out.still_start.description);
+    add_note(out, DiagnosticCode::kStillStart, "accelerometer: " + out.still_start.description);
   const AccelFitOptions fit = fit_options(
       log, options,
       [&] {
@@ -345,7 +379,9 @@ AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,
   out.fit = std::move(sweep.fits[best]);
 
   fit_model(log, options, fit, out);
-  if (!sweep.saturation[best].empty()) out.fit.warnings.push_back(sweep.saturation[best]);
+  if (!sweep.saturation[best].empty())
+    out.fit.diagnostics.push_back({DiagnosticCode::kSaturation, Severity::kWarning,
+                                   Sensor::kAccel, sweep.saturation[best], {}});
   refuse_unless_better(log, out.fit);
   return out;
 }

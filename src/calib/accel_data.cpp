@@ -48,7 +48,7 @@ std::string motion_note(const QuasiStaticSummary& q, std::string_view units) {
 
 // The whole log's quasi-static windows alone (no still start, no poses).
 AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                             const std::string& reason) {
+                             AccelDataChoice choice) {
   AccelCalibration out;
   auto windows = find_quasi_static(log, {}, options.quasi_static, out.quasi_static_summary);
   const AccelFitOptions fo = tumble_fit_options(log, options, windows, out);
@@ -61,12 +61,14 @@ AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOption
         "readings: |a| - g RMSE over its {} quasi-static windows {:.4g} raw, {:.4g} calibrated",
         log.source, q.quasi_static - q.rejected, q.rmse_before, q.rmse_after));
   out.data = AccelData::kTumble;
-  out.data_reason = reason;
-  out.notes.push_back(
-      fmt::format("accelerometer data: tumble ({}); {}", reason,
-                  motion_note(out.quasi_static_summary, to_string(out.fit.model.output_units))));
+  out.data_choice = std::move(choice);
+  const std::string_view units = to_string(out.fit.model.output_units);
+  add_note(out, DiagnosticCode::kDataChoice,
+           fmt::format("accelerometer data: tumble ({}); {}", describe(out.data_choice, units),
+                       motion_note(out.quasi_static_summary, units)));
   if (options.fit.model != models::AccelModelKind::kLinear || options.choose_model)
-    out.notes.emplace_back("accelerometer: a tumble is fitted with the linear model only");
+    add_note(out, DiagnosticCode::kTumbleModel,
+             "accelerometer: a tumble is fitted with the linear model only");
   return out;
 }
 
@@ -136,20 +138,21 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
       "left to the motion",
       moving, cal.poses.size(), options.quasi_static.max_pose_spread);
   if (still.size() < fo.min_poses) {
-    cal.data_reason = note;
+    cal.data_choice.detail = note;
     return false;
   }
   try {
     cal.fit = fit_accel(still, fo);
   } catch (const DataError& e) {
-    cal.data_reason = note + "; the rest: " + e.what();
+    cal.data_choice.detail = note + "; the rest: " + e.what();
     return false;
   }
   cal.poses = std::move(still);
   cal.cross_validation = cross_validate_accel(cal.poses, fo, cal.fit);
   cal.fit.rmse_held_out = cal.cross_validation.rmse;
   cal.model_choice.reset();
-  cal.notes.push_back("accelerometer: " + note);
+  add_note(cal, DiagnosticCode::kDataChoice, "accelerometer: " + note,
+           {{"moving", static_cast<double>(moving)}});
   return true;
 }
 
@@ -159,50 +162,50 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
                             AccelCalibration cal,
                             plumb::detail::AsyncResult<Eigen::Vector3d> white_noise_of) {
   const AccelFitOptions fo = linear_options(cal, options);
-  if (!white_noise_of.valid()) {
+  const std::string units(to_string(cal.fit.model.output_units));
+  auto keep_poses = [&](AccelDataReason reason) {
     cal.data = AccelData::kPoses;
-    cal.data_reason = "the motion is fitted with the linear model only; the model asked for kept";
-    cal.notes.push_back(fmt::format("accelerometer data: poses ({})", cal.data_reason));
+    cal.data_choice.reason = reason;
+    add_note(cal, DiagnosticCode::kDataChoice,
+             fmt::format("accelerometer data: poses ({})", describe(cal.data_choice, units)),
+             {{"gain_t", cal.data_choice.gain_t}});
     return cal;
-  }
+  };
+  if (!white_noise_of.valid()) return keep_poses(AccelDataReason::kExtendedModelKept);
   const Eigen::Vector3d white_noise = white_noise_of.get();
   if (!drop_moving_poses(options, fo, white_noise.sum(), cal)) {
-    if (options.data == AccelData::kBoth) throw DataError(cal.data_reason);
-    return tumble_only(log, options, "no usable still poses: " + cal.data_reason);
+    if (options.data == AccelData::kBoth) throw DataError(cal.data_choice.detail);
+    return tumble_only(log, options, {AccelDataReason::kNoUsablePoses, cal.data_choice.detail});
   }
-  const std::string units(to_string(cal.fit.model.output_units));
   std::optional<BothTrial> both;
   try {
     both = fit_both(log, options, cal, fo, white_noise);
   } catch (const DataError& e) {
     if (options.data == AccelData::kBoth) throw;
-    cal.data_reason = fmt::format("the motion adds nothing: {}", e.what());
+    cal.data_choice.detail = e.what();
+    return keep_poses(AccelDataReason::kMotionAddsNothing);
   }
-  if (both) {
-    const AccelCrossValidation alone = poses_only_cv(cal, fo);
-    const double t = paired_gain_t(alone.residual, both->cv.residual);
-    const bool better =
-        t > options.choice.min_t && both->cv.rmse < (1.0 - options.choice.min_gain) * alone.rmse;
-    const std::string why = fmt::format(
-        "held-out RMSE over the {} still poses {:.4g} {} with the motion vs {:.4g} {} without "
-        "(gain {:.1f} standard errors)",
-        cal.poses.size(), both->cv.rmse, units, alone.rmse, units, t);
-    if (better || options.data == AccelData::kBoth) {
-      cal.data = AccelData::kBoth;
-      cal.data_reason = why;
-      cal.fit = std::move(both->fit);
-      cal.cross_validation = std::move(both->cv);
-      cal.quasi_static = std::move(both->kept);
-      cal.quasi_static_summary = both->summary;
-      cal.model_choice.reset();
-      cal.notes.push_back(fmt::format("accelerometer data: both ({}); the motion: {}", why,
-                                      motion_note(cal.quasi_static_summary, units)));
-      return cal;
-    }
-    cal.data_reason = "the motion does not predict the still poses better: " + why;
-  }
-  cal.data = AccelData::kPoses;
-  cal.notes.push_back(fmt::format("accelerometer data: poses ({})", cal.data_reason));
+  const AccelCrossValidation alone = poses_only_cv(cal, fo);
+  AccelDataChoice& c = cal.data_choice;
+  c.poses_compared = cal.poses.size();
+  c.rmse_with_motion = both->cv.rmse;
+  c.rmse_without_motion = alone.rmse;
+  c.gain_t = paired_gain_t(alone.residual, both->cv.residual);
+  const bool better =
+      c.gain_t > options.choice.min_t && both->cv.rmse < (1.0 - options.choice.min_gain) * alone.rmse;
+  if (!better && options.data != AccelData::kBoth)
+    return keep_poses(AccelDataReason::kMotionNotBetter);
+  c.reason = better ? AccelDataReason::kMotionPredictsBetter : AccelDataReason::kAsked;
+  cal.data = AccelData::kBoth;
+  cal.fit = std::move(both->fit);
+  cal.cross_validation = std::move(both->cv);
+  cal.quasi_static = std::move(both->kept);
+  cal.quasi_static_summary = both->summary;
+  cal.model_choice.reset();
+  add_note(cal, DiagnosticCode::kDataChoice,
+           fmt::format("accelerometer data: both ({}); the motion: {}", describe(c, units),
+                       motion_note(cal.quasi_static_summary, units)),
+           {{"gain_t", c.gain_t}});
   return cal;
 }
 
@@ -211,7 +214,7 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
 AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
                                              const AccelCalibrationOptions& options) {
   if (options.data == AccelData::kTumble)
-    return tumble_only(log, options, "asked for: the quasi-static samples of the motion");
+    return tumble_only(log, options, {AccelDataReason::kAsked, {}});
   // The white noise (three medians over the whole log) only needs the log: it is found on a
   // second thread while the poses are (whose own second thread is idle at first).
   plumb::detail::AsyncResult<Eigen::Vector3d> white_noise;
@@ -227,7 +230,7 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
         e.remedy() != Remedy::kNone)
       throw;
     try {
-      return tumble_only(log, options, fmt::format("no usable still poses: {}", e.what()));
+      return tumble_only(log, options, {AccelDataReason::kNoUsablePoses, e.what()});
     } catch (const DataError& t) {
       throw DataError(fmt::format("{}; nor can a tumble stand in: {}", e.what(), t.what()),
                       e.remedy());

@@ -4,7 +4,10 @@
 // (accel_data.cpp).
 
 #include <functional>
+#include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "plumb/calib/accel_calibrator.hpp"
 
@@ -16,6 +19,10 @@ namespace plumb::calib::detail {
 AccelFitOptions fit_options(const io::ImuLog& log, const AccelCalibrationOptions& options,
                             const std::function<double()>& reference_norm,
                             std::string_view reference, AccelCalibration& out);
+
+/// Adds a decision to `out`'s diagnostics (a note about the accelerometer).
+void add_note(AccelCalibration& out, DiagnosticCode code, std::string message,
+              std::vector<std::pair<std::string, double>> values = {});
 
 /// The still start, the threshold sweep and the fit on the still poses. Throws DataError.
 AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,

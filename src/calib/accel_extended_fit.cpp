@@ -297,8 +297,11 @@ void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFit
                     "determined: {}; noise amplified {:.3g}x); {}",
                     n, name, fmt::join(weak, ", "), worst, separation_advice(kind)));
   if (!weak.empty())
-    s.warnings.push_back(fmt::format("{} model: weakly determined: {} (noise amplified {:.3g}x)",
-                                     name, fmt::join(weak, ", "), worst));
+    s.diagnostics.push_back(
+        {DiagnosticCode::kWeaklyDetermined, Severity::kWarning, Sensor::kAccel,
+         fmt::format("{} model: weakly determined: {} (noise amplified {:.3g}x)", name,
+                     fmt::join(weak, ", "), worst),
+         {{"amplification", worst}}});
 
   const double dof = static_cast<double>(n) - params;
   s.chi2_per_dof = 2.0 * fit.cost / dof;
@@ -314,12 +317,14 @@ void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFit
     s.extra_sigma = Eigen::VectorXd::Zero(k);
   }
   s.model = fit.model;
-  s.converged = fit.converged;
+  s.status = fit.converged ? FitStatus::kConverged : FitStatus::kNoConvergence;
   s.iterations += fit.iterations;
-  s.message = fit.message;
+  s.solver_message = fit.message;
   score_poses(s, poses);
   if (!fit.converged)
-    s.warnings.push_back(fmt::format("the {} fit did not converge: {}", name, fit.message));
+    s.diagnostics.push_back({DiagnosticCode::kNoConvergence, Severity::kWarning, Sensor::kAccel,
+                             fmt::format("the {} fit did not converge: {}", name, fit.message),
+                             {{"iterations", static_cast<double>(s.iterations)}}});
 }
 
 }  // namespace plumb::calib::detail

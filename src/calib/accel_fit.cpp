@@ -107,11 +107,15 @@ double accel_norm_residual(const Params& p, const Eigen::Vector3d& a_raw, double
   return n - gravity;
 }
 
-std::string AccelFitSummary::BriefReport() const {
-  return fmt::format("{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
-                     residual_after.size(), rmse_before, before_model, rmse_after,
-                     converged ? "converged" : "NOT converged", iterations);
+std::string_view to_string(AccelStart s) {
+  switch (s) {
+    case AccelStart::kEllipsoid: return "ellipsoid";
+    case AccelStart::kAxisAlignedEllipsoid: return "axis-aligned ellipsoid";
+    case AccelStart::kSphere: return "sphere";
+  }
+  return "unknown";
 }
+
 
 namespace {
 
@@ -122,18 +126,18 @@ models::AccelModel closed_form_start(const std::vector<Eigen::Vector3d>& means, 
   std::optional<models::AccelModel> init;
   if (auto e = fit_ellipsoid_general(means)) {
     init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
-    s.initial_method = "ellipsoid";
+    s.initial_method = AccelStart::kEllipsoid;
   }
   if (!init) {
     if (auto e = fit_ellipsoid_axis_aligned(means)) {
       init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
-      s.initial_method = "axis-aligned ellipsoid";
+      s.initial_method = AccelStart::kAxisAlignedEllipsoid;
     }
   }
   if (!init) {
     if (auto e = fit_sphere(means)) {
       init = model_from_ellipsoid(*e, g, options.input_units, options.output_units);
-      s.initial_method = "sphere";
+      s.initial_method = AccelStart::kSphere;
     }
   }
   if (!init)
@@ -253,8 +257,9 @@ Params solve_linear(const std::vector<Eigen::Vector3d>& means, const std::vector
   ceres::Solver::Summary cs;
   ceres::Solve(so, &problem, &cs);
   s.iterations = static_cast<int>(cs.iterations.size());
-  s.converged = cs.termination_type == ceres::CONVERGENCE;
-  s.message = cs.message;
+  s.status = cs.termination_type == ceres::CONVERGENCE ? FitStatus::kConverged
+                                                       : FitStatus::kNoConvergence;
+  s.solver_message = cs.message;
   s.model = models::AccelModel::from_params(p, options.input_units, options.output_units);
   if (!p.allFinite() || !(s.model.scale.minCoeff() > 0))
     throw DataError("the accelerometer fit diverged; the poses do not determine the model");
@@ -269,13 +274,13 @@ models::AccelModel before_model(const std::vector<Eigen::Vector3d>& means, doubl
   before.input_units = options.input_units;
   before.output_units = options.output_units;
   if (options.input_units == AccelUnits::kCounts) {
-    s.before_model = "sphere fit";
+    s.before_model = BeforeModel::kSphereFit;
     if (auto e = fit_sphere(means)) {
       before.bias = e->center;
       before.scale.setConstant(g * std::sqrt(e->shape(0, 0)));
     }
   } else {
-    s.before_model = "identity";
+    s.before_model = BeforeModel::kIdentity;
     before.scale.setConstant(accel_factor(options.input_units, options.output_units));
   }
   return before;
@@ -347,22 +352,37 @@ bool check_amplification(const Params& p, const std::vector<Eigen::Vector3d>& me
 // The warnings on the fit: too few poses, orientations missing, weak parameters, no
 // convergence.
 void warn_accel_fit(std::size_t n, double dof, const AccelFitOptions& options, AccelFitSummary& s) {
+  auto warn = [&s](DiagnosticCode code, std::string message,
+                   std::vector<std::pair<std::string, double>> values = {}) {
+    s.diagnostics.push_back(
+        {code, Severity::kWarning, Sensor::kAccel, std::move(message), std::move(values)});
+  };
+  const double poses = static_cast<double>(n);
   if (dof <= 0)
-    s.warnings.push_back(fmt::format(
-        "{} poses for 9 parameters: the fit passes through every pose and has no residual to "
-        "judge it by; record 15 or more poses",
-        n));
+    warn(DiagnosticCode::kWeakPoseSet,
+         fmt::format("{} poses for 9 parameters: the fit passes through every pose and has no "
+                     "residual to judge it by; record 15 or more poses",
+                     n),
+         {{"poses", poses}});
   else if (n < 12)
-    s.warnings.push_back(fmt::format(
-        "only {} poses: the uncertainties rest on {} degrees of freedom; 20-40 poses are better", n,
-        n - 9));
+    warn(DiagnosticCode::kWeakPoseSet,
+         fmt::format("only {} poses: the uncertainties rest on {} degrees of freedom; 20-40 poses "
+                     "are better",
+                     n, n - 9),
+         {{"poses", poses}, {"dof", dof}});
   if (!s.missing_orientations.empty())
-    s.warnings.push_back(fmt::format("no pose with {}; add some for a firmer fit",
-                                     fmt::join(s.missing_orientations, ", ")));
+    warn(DiagnosticCode::kMissingDirection,
+         fmt::format("no pose with {}; add some for a firmer fit",
+                     fmt::join(s.missing_orientations, ", ")));
   if (s.worst_amplification > options.warn_amplification)
-    s.warnings.push_back(fmt::format("weakly determined: {} (noise amplified {:.3g}x)",
-                                     fmt::join(s.weak_parameters, ", "), s.worst_amplification));
-  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", s.message));
+    warn(DiagnosticCode::kWeaklyDetermined,
+         fmt::format("weakly determined: {} (noise amplified {:.3g}x)",
+                     fmt::join(s.weak_parameters, ", "), s.worst_amplification),
+         {{"amplification", s.worst_amplification}});
+  if (s.status != FitStatus::kConverged)
+    warn(DiagnosticCode::kNoConvergence,
+         fmt::format("the fit did not converge: {}", s.solver_message),
+         {{"iterations", static_cast<double>(s.iterations)}});
 }
 
 }  // namespace

@@ -87,6 +87,7 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
     if (kind == models::AccelModelKind::kTemperature &&
         std::any_of(poses.begin(), poses.end(),
                     [](const detect::StillPose& p) { return !std::isfinite(p.temp_mean_c); })) {
+      t.status = FitStatus::kRefused;
       t.failure = "no temperature column in the log";
       choice.trials.push_back(std::move(t));
       continue;
@@ -94,8 +95,10 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
     try {
       t.fit = fit_accel(poses, o);
       t.cv = cross_validate_accel(poses, o, *t.fit);
+      t.status = t.fit->status;
     } catch (const DataError& e) {
       if (kind == models::AccelModelKind::kLinear) throw;
+      t.status = FitStatus::kRefused;
       t.failure = e.what();
       t.fit.reset();
     }
@@ -112,45 +115,23 @@ AccelModelChoice choose_accel_model(const std::vector<detect::StillPose>& poses,
         t.t_vs_linear > options.min_t && t.cv.rmse < (1.0 - options.min_gain) * seed.rmse;
     if (passes && (!best || t.cv.rmse < choice.trials[*best].cv.rmse)) best = i;
   }
-  if (best) {
-    const auto& t = choice.trials[*best];
-    choice.chosen = *best;
-    choice.reason = fmt::format(
-        "{} predicts the held-out poses better than the linear model: RMSE {:.4g} vs {:.4g}, a "
-        "gain of {:.1f} "
-        "standard errors",
-        models::to_string(t.kind), t.cv.rmse, seed.rmse, t.t_vs_linear);
-  } else {
-    choice.chosen = 0;
-    choice.reason = fmt::format(
-        "linear: no extended model predicts the held-out poses better by {:g} standard errors and "
-        "{:g} %",
-        options.min_t, 100.0 * options.min_gain);
-  }
+  choice.chosen = best.value_or(0);
+  choice.min_t = options.min_t;
+  choice.min_gain = options.min_gain;
   return choice;
 }
 
-std::string AccelModelChoice::Table(std::string_view units) const {
-  std::string out = fmt::format(
-      "accelerometer model choice: leave-one-pose-out, each of {} poses predicted by the model "
-      "fitted without it [{}]\n",
-      trials.empty() ? 0 : trials.front().cv.residual.size(), units);
-  out += fmt::format("  {:<12} {:>6}  {:>11}  {:>11}  {:>7}\n", "model", "params", "RMSE fit",
-                     "RMSE held", "gain/se");
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    const auto& t = trials[i];
-    const std::string mark = i == chosen ? "  <- chosen" : "";
-    if (!t.fit) {
-      out += fmt::format("  {:<12} {:>6}  not fitted: {}\n", models::to_string(t.kind),
-                         t.parameters, t.failure);
-      continue;
-    }
-    out += fmt::format("  {:<12} {:>6}  {:>11.6g}  {:>11.6g}  {:>7}{}\n", models::to_string(t.kind),
-                       t.parameters, t.fit->rmse_after, t.cv.rmse,
-                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_linear), mark);
-  }
-  out += "  " + reason + "\n";
-  return out;
+std::string describe(const AccelModelChoice& choice) {
+  if (choice.chosen == 0)
+    return fmt::format(
+        "linear: no extended model predicts the held-out poses better by {:g} standard errors and "
+        "{:g} %",
+        choice.min_t, 100.0 * choice.min_gain);
+  const auto& t = choice.trials[choice.chosen];
+  return fmt::format(
+      "{} predicts the held-out poses better than the linear model: RMSE {:.4g} vs {:.4g}, a "
+      "gain of {:.1f} standard errors",
+      models::to_string(t.kind), t.cv.rmse, choice.trials.front().cv.rmse, t.t_vs_linear);
 }
 
 }  // namespace plumb::calib

@@ -206,21 +206,20 @@ std::vector<Eigen::Vector3d> icosphere(int subdivisions) {
   return v;
 }
 
-std::string MagCalibration::BriefReport() const {
-  std::string s = fmt::format(
-      "{} samples; RMS of |m| - r {:.3f} % ({}) -> {:.3f} %; {} spikes beyond {:.3g} %; coverage "
-      "{:.0f} %; cond(A) {:.3g}; {} after {} iterations",
-      samples, rmse_before_percent, before_model, rmse_after_percent, rejected,
-      robust_threshold_percent, 100 * coverage, condition,
-      converged ? "converged" : "NOT converged", iterations);
-  if (alignment)
-    s += fmt::format(
-        "; aligned to the accelerometer over {} samples: dip {:.2f} deg, spread {:.2f} "
-        "deg (unaligned {:.2f} deg)",
-        alignment->samples, alignment->dip_deg, alignment->dip_spread_deg,
-        alignment->dip_spread_before_deg);
-  return s;
+std::string describe(const MagAlignment& a) {
+  return a.selection == MagPairSelection::kStillIntervals
+             ? std::string("still intervals")
+             : fmt::format("|a| within {:g} % of g", 100 * a.gravity_tolerance);
 }
+
+namespace {
+
+void add(MagCalibration& s, DiagnosticCode code, Severity severity, std::string message,
+         std::vector<std::pair<std::string, double>> values = {}) {
+  s.diagnostics.push_back({code, severity, Sensor::kMag, std::move(message), std::move(values)});
+}
+
+}  // namespace
 
 namespace {
 
@@ -318,8 +317,9 @@ void solve_rescaled(ceres::Problem& problem, ceres::LossFunctionWrapper& loss,
     delta = next;
     loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
   }
-  s.converged = cs.termination_type == ceres::CONVERGENCE;
-  s.message = cs.message;
+  s.status = cs.termination_type == ceres::CONVERGENCE ? FitStatus::kConverged
+                                                       : FitStatus::kNoConvergence;
+  s.solver_message = cs.message;
   if (!nz.h.allFinite() ||
       !std::all_of(nz.a.begin(), nz.a.end(), [](double x) { return std::isfinite(x); }))
     throw DataError("the magnetometer fit diverged; the samples do not determine the ellipsoid");
@@ -455,23 +455,31 @@ void set_coverage(const std::vector<Eigen::Vector3d>& mag_raw, const Options& op
 // Warnings: coverage, weak determination, spikes, convergence.
 void warn_mag_fit(std::size_t n, const Options& options, MagCalibration& s) {
   if (s.coverage < options.warn_coverage || !s.missing_directions.empty())
-    s.warnings.push_back(fmt::format(
+    add(s, DiagnosticCode::kCoverage, Severity::kWarning,
+        fmt::format(
         "sphere coverage {:.0f} % of {} directions{}; tumble the sensor through the missing "
         "directions",
         100 * s.coverage, s.coverage_directions,
         s.missing_directions.empty() ? std::string()
                                      : fmt::format(": no samples with {} along the field",
-                                                   fmt::join(s.missing_directions, ", "))));
+                                                   fmt::join(s.missing_directions, ", "))),
+        {{"coverage", s.coverage}});
   if (s.worst_amplification > options.warn_amplification)
-    s.warnings.push_back(fmt::format(
-        "the ellipsoid is weakly determined (noise amplified {:.3g}x); cover more directions",
-        s.worst_amplification));
+    add(s, DiagnosticCode::kWeaklyDetermined, Severity::kWarning,
+        fmt::format(
+            "the ellipsoid is weakly determined (noise amplified {:.3g}x); cover more directions",
+            s.worst_amplification),
+        {{"amplification", s.worst_amplification}});
   if (s.rejected > n / 20)
-    s.warnings.push_back(fmt::format(
-        "{} of {} samples ({:.1f} %) lie beyond the robust threshold: interference, or a field "
-        "that changed during the recording",
-        s.rejected, n, 100.0 * static_cast<double>(s.rejected) / static_cast<double>(n)));
-  if (!s.converged) s.warnings.push_back(fmt::format("the fit did not converge: {}", s.message));
+    add(s, DiagnosticCode::kFieldDisturbed, Severity::kWarning,
+        fmt::format("{} of {} samples ({:.1f} %) lie beyond the robust threshold: interference, or "
+                    "a field that changed during the recording",
+                    s.rejected, n,
+                    100.0 * static_cast<double>(s.rejected) / static_cast<double>(n)),
+        {{"rejected", static_cast<double>(s.rejected)}, {"samples", static_cast<double>(n)}});
+  if (s.status != FitStatus::kConverged)
+    add(s, DiagnosticCode::kNoConvergence, Severity::kWarning,
+        fmt::format("the fit did not converge: {}", s.solver_message));
 }
 
 }  // namespace
@@ -766,22 +774,17 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
                              const MagAlignmentReference* reference) {
   if (!log.has_mag()) throw InputError(fmt::format("{}: no magnetometer columns", log.source));
   Options o = options;
-  std::vector<std::string> notes;
-  if (!o.input_units) {
-    if (log.mag_units) {
-      o.input_units = log.mag_units;
-    } else {
-      o.input_units = MagUnits::kCounts;
-      notes.push_back("magnetometer units: counts (not stated in the log)");
-    }
-  }
+  const bool units_assumed = !o.input_units && !log.mag_units;
+  if (!o.input_units) o.input_units = log.mag_units ? *log.mag_units : MagUnits::kCounts;
   MagCalibration s;
   try {
     s = fit_mag(log.mag_raw, o);
   } catch (const DataError& e) {
     throw about(log.source, e);
   }
-  s.notes = std::move(notes);
+  if (units_assumed)
+    add(s, DiagnosticCode::kUnitsNotStated, Severity::kNote,
+        "magnetometer units: counts (not stated in the log)");
   if (!reference || !log.has_accel()) return s;
 
   // Pairs: the calibrated accelerometer interpolated to each magnetometer timestamp.
@@ -850,19 +853,20 @@ MagCalibration calibrate_mag(const io::ImuLog& log, const Options& options,
       for (int c = 0; c < 3; ++c)
         s.model_matrix_sigma(i, c) = std::sqrt(std::max(0.0, var[3 * i + c]));
   }
-  al.selection = still.empty()
-                     ? fmt::format("|a| within {:g} % of g", 100 * o.align_gravity_tolerance)
-                     : std::string("still intervals");
-  s.notes.push_back(
+  al.selection = still.empty() ? MagPairSelection::kNearGravity : MagPairSelection::kStillIntervals;
+  al.gravity_tolerance = still.empty() ? o.align_gravity_tolerance : 0.0;
+  add(s, DiagnosticCode::kAlignment, Severity::kNote,
       fmt::format("alignment: {} magnetometer samples paired with the accelerometer ({})",
-                  al.samples, al.selection));
+                  al.samples, describe(al)),
+      {{"samples", static_cast<double>(al.samples)}});
   s.model.matrix = al.R_a_m * s.unaligned.matrix;
   s.model.aligned_to_accelerometer = true;
   if (al.dip_spread_deg > 5.0)
-    s.warnings.push_back(fmt::format(
-        "the dip angle varies by {:.1f} deg (1 sigma) over the paired samples: the sensor was "
-        "moving, or the field was disturbed; the alignment is uncertain",
-        al.dip_spread_deg));
+    add(s, DiagnosticCode::kFieldDisturbed, Severity::kWarning,
+        fmt::format("the dip angle varies by {:.1f} deg (1 sigma) over the paired samples: the "
+                    "sensor was moving, or the field was disturbed; the alignment is uncertain",
+                    al.dip_spread_deg),
+        {{"dip_spread_deg", al.dip_spread_deg}});
   s.alignment = al;
   return s;
 }

@@ -31,7 +31,7 @@ models::AccelBlock accel_block(const AccelCalibration& cal) {
   info.poses = cal.poses.size();
   info.rmse_before = fit.rmse_before;
   info.rmse_after = fit.rmse_after;
-  info.before_model = fit.before_model;
+  info.before_model = std::string(to_string(fit.before_model));
   info.gravity = fit.gravity;
   info.threshold_factor = cal.threshold_factor;
   info.units = fit.model.output_units;
@@ -73,8 +73,15 @@ models::MagBlock mag_block(const MagCalibration& cal) {
 
 namespace {
 
-void append(std::vector<std::string>& to, const std::vector<std::string>& from) {
-  to.insert(to.end(), from.begin(), from.end());
+void append(Diagnostics& to, const Diagnostics& from) { to.insert(to.end(), from.begin(), from.end()); }
+
+void append(Diagnostics& to, const std::vector<std::string>& from, Severity severity) {
+  for (const auto& m : from) to.push_back({DiagnosticCode::kOther, severity, Sensor::kGyro, m, {}});
+}
+
+void note_gyro_left_out(Diagnostics& d, const char* why) {
+  d.push_back({DiagnosticCode::kOther, Severity::kNote, Sensor::kGyro,
+               std::string("gyroscope: not calibrated (") + why + ")", {}});
 }
 
 // The accelerometer stage: a given model over this log's poses, or the fit. A refusal keeps
@@ -143,22 +150,24 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
   // whole calibration, so no partial result is ever written.
   CalibrationResult r;
   r.accel = accel_stage(log, options, r.accel_given);
-  if (r.accel) append(r.notes, r.accel->notes);
-  if (log.has_gyro() && options.calibrate_gyro && !options.calibrate_accel)
-    // emplace_back: push_back of a literal trips a false -Warray-bounds in GCC 12.
-    r.notes.emplace_back(
-        "gyroscope: not calibrated (its fit needs the accelerometer's gravity directions)");
+  if (r.accel) {
+    append(r.diagnostics, r.accel->diagnostics);
+    if (!r.accel_given) append(r.diagnostics, r.accel->fit.diagnostics);
+  }
+  const bool gyro_wanted = log.has_gyro() && options.calibrate_gyro;
   const bool tumble_only = r.accel && r.accel->data == AccelData::kTumble;
-  if (log.has_gyro() && options.calibrate_gyro && tumble_only)
-    r.notes.emplace_back(
-        "gyroscope: not calibrated (its fit needs still poses; the accelerometer came from a "
-        "tumble)");
-  if (log.has_gyro() && options.calibrate_gyro && r.accel && !tumble_only) {
+  if (gyro_wanted && !options.calibrate_accel)
+    note_gyro_left_out(r.diagnostics, "its fit needs the accelerometer's gravity directions");
+  if (gyro_wanted && tumble_only)
+    note_gyro_left_out(r.diagnostics,
+                       "its fit needs still poses; the accelerometer came from a tumble");
+  if (gyro_wanted && r.accel && !tumble_only) {
     r.gyro = calibrate_gyro(log, *r.accel, options.gyro);
-    append(r.notes, r.gyro->notes);
+    append(r.diagnostics, r.gyro->notes, Severity::kNote);
+    append(r.diagnostics, r.gyro->warnings, Severity::kWarning);
   }
   r.mag = mag_stage(log, options, r.accel ? &*r.accel : nullptr);
-  if (r.mag) append(r.notes, r.mag->notes);
+  if (r.mag) append(r.diagnostics, r.mag->diagnostics);
   refuse_unless_better(log, r);
 
   r.calibration.generator = options.generator;
@@ -168,16 +177,9 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
     r.calibration.accelerometer = given;
   } else if (r.accel) {
     r.calibration.accelerometer = accel_block(*r.accel);
-    append(r.warnings, r.accel->fit.warnings);
   }
-  if (r.gyro) {
-    r.calibration.gyroscope = gyro_block(*r.gyro);
-    append(r.warnings, r.gyro->warnings);
-  }
-  if (r.mag) {
-    r.calibration.magnetometer = mag_block(*r.mag);
-    append(r.warnings, r.mag->warnings);
-  }
+  if (r.gyro) r.calibration.gyroscope = gyro_block(*r.gyro);
+  if (r.mag) r.calibration.magnetometer = mag_block(*r.mag);
   return r;
 }
 

@@ -9,6 +9,7 @@
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "plumb/report/calibration_summary.hpp"
 
 namespace plumb::capture {
 namespace {
@@ -265,7 +266,7 @@ void LiveSession::maybe_fit() {
   try {
     fit_ = calib::fit_accel(poses_, options_.fit);
     fit_ok_ = true;
-    fit_message_ = fit_->BriefReport();
+    fit_message_ = report::brief_report(*fit_);
   } catch (const DataError& e) {
     fit_ok_ = false;
     fit_message_ = e.what();

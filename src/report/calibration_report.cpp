@@ -73,7 +73,7 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
     t.rows.push_back(row("reference temperature", m.reference_temp_c, 0, "degC", false));
   t.rows.push_back(row("|g|", fit.gravity, 0, out_u, false));
   t.rows.push_back(
-      row("RMSE of |a| − g before (" + fit.before_model + ")", fit.rmse_before, 0, out_u, false));
+      row("RMSE of |a| − g before (" + std::string(calib::to_string(fit.before_model)) + ")", fit.rmse_before, 0, out_u, false));
   t.rows.push_back(row("RMSE of |a| − g after", fit.rmse_after, 0, out_u, false));
   if (std::isfinite(fit.rmse_held_out))
     t.rows.push_back(row("RMSE held out (leave-one-pose-out)", fit.rmse_held_out, 0, out_u, false));
@@ -143,7 +143,7 @@ void add_mag_table(ReportData& r, const calib::MagCalibration& c) {
                            sig));
   t.rows.push_back(row("field norm", m.field_norm, 0, "", false));
   t.rows.push_back(
-      row("RMSE of |m| − r before (" + c.before_model + ")", c.rmse_before_percent, 0, "%", false));
+      row("RMSE of |m| − r before (" + std::string(calib::to_string(c.before_model)) + ")", c.rmse_before_percent, 0, "%", false));
   t.rows.push_back(row("RMSE of |m| − r after", c.rmse_after_percent, 0, "%", false));
   t.rows.push_back(
       row("spikes beyond the robust threshold", static_cast<double>(c.rejected), 0, "", false));
@@ -195,7 +195,7 @@ MagSection mag_section(const io::ImuLog& log, const calib::MagCalibration& cal,
                        const ReportOptions& o) {
   MagSection s;
   s.samples = log.mag_raw.size();
-  s.before_model = cal.before_model;
+  s.before_model = calib::to_string(cal.before_model);
   s.after_in_accel_frame = cal.model.aligned_to_accelerometer;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 1.0;
@@ -219,7 +219,7 @@ MagSection mag_section(const io::ImuLog& log, const calib::MagCalibration& cal,
     s.before.push_back(before[i]);
     s.after.push_back(after[i]);
   }
-  s.norm_before = nb.finish("before (" + cal.before_model + ")");
+  s.norm_before = nb.finish("before (" + std::string(calib::to_string(cal.before_model)) + ")");
   s.norm_after = na.finish("after");
   return s;
 }
@@ -227,6 +227,17 @@ MagSection mag_section(const io::ImuLog& log, const calib::MagCalibration& cal,
 void append(std::vector<std::string>& to, const std::vector<std::string>& from,
             const std::string& prefix = {}) {
   for (const auto& s : from) to.push_back(prefix + s);
+}
+
+void append(std::vector<std::string>& to, const Diagnostics& from, Severity severity,
+            const std::string& prefix) {
+  append(to, messages(from, severity), prefix);
+}
+
+// A report section's notes and warnings from a sensor's diagnostics.
+void append(ReportData& r, const Diagnostics& from, const std::string& prefix) {
+  append(r.warnings, from, Severity::kWarning, prefix);
+  append(r.notes, from, Severity::kNote, prefix);
 }
 
 }  // namespace
@@ -305,10 +316,10 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     r.summary.push_back(fmt::format(
         "accelerometer: {} poses, threshold {:g} × the still start's variance; RMSE of |a| − g "
         "{:.6g} {} ({}) → {:.6g} {}",
-        accel->poses.size(), accel->threshold_factor, fit.rmse_before, out_u, fit.before_model,
-        fit.rmse_after, out_u));
-    append(r.warnings, fit.warnings, "accelerometer: ");
-    append(r.notes, accel->notes, "accelerometer: ");
+        accel->poses.size(), accel->threshold_factor, fit.rmse_before, out_u,
+        calib::to_string(fit.before_model), fit.rmse_after, out_u));
+    append(r.warnings, fit.diagnostics, Severity::kWarning, "accelerometer: ");
+    append(r.notes, accel->diagnostics, Severity::kNote, "accelerometer: ");
     if (accel->model_choice)
       for (const auto& t : accel->model_choice->trials)
         r.notes.push_back(
@@ -320,7 +331,7 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     if (!fit.residual_after.empty()) {
       PoseResidualSection p;
       p.unit = out_u;
-      p.before_model = fit.before_model;
+      p.before_model = calib::to_string(fit.before_model);
       p.before = fit.residual_before;
       p.after = fit.residual_after;
       p.rmse_before = fit.rmse_before;
@@ -367,10 +378,9 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     r.summary.push_back(
         fmt::format("magnetometer: {} samples; RMSE of |m| − r {:.3g} % ({}) → "
                     "{:.3g} %; coverage {:.0f} %",
-                    mag->samples, mag->rmse_before_percent, mag->before_model,
+                    mag->samples, mag->rmse_before_percent, calib::to_string(mag->before_model),
                     mag->rmse_after_percent, 100.0 * mag->coverage));
-    append(r.warnings, mag->warnings, "magnetometer: ");
-    append(r.notes, mag->notes, "magnetometer: ");
+    append(r, mag->diagnostics, "magnetometer: ");
     r.mag = mag_section(log, *mag, o);
     add_mag_table(r, *mag);
   }

@@ -110,7 +110,7 @@ void print_accel(Out& out, const SummaryOptions& args, const io::ImuLog& log,
   const std::string in_u(to_string(m.input_units)), out_u(to_string(m.output_units));
   fmt::format_to(out, "accelerometer\n");
   fmt::format_to(out, "data:        {} ({})\n", calib::to_string(cal.data),
-                 cal.data_reason.empty() ? "still poses" : cal.data_reason);
+                 calib::describe(cal.data_choice, out_u));
   if (!cal.quasi_static.empty()) print_quasi_static(out, cal, out_u);
   if (cal.data == calib::AccelData::kTumble) {
     fmt::format_to(out, "units:       {} -> {}, |g| = {:.10g} {}\n", in_u, out_u, fit.gravity,
@@ -152,11 +152,12 @@ void print_accel(Out& out, const SummaryOptions& args, const io::ImuLog& log,
     if (!fit.missing_orientations.empty())
       fmt::format_to(out, "  add poses with {}\n", fmt::join(fit.missing_orientations, ", "));
   }
-  if (cal.model_choice) fmt::format_to(out, "{}", cal.model_choice->Table(out_u));
+  if (cal.model_choice) fmt::format_to(out, "{}", accel_model_table(*cal.model_choice, out_u));
   fmt::format_to(out, "model:       {}{}\n", models::to_string(m.kind),
                  cal.model_choice ? " (chosen by leave-one-pose-out cross-validation)" : "");
   fmt::format_to(out, "RMSE of |a| - g over {} poses: {:.6f} {} ({}) -> {:.6f} {}\n",
-                 cal.poses.size(), fit.rmse_before, out_u, fit.before_model, fit.rmse_after, out_u);
+                 cal.poses.size(), fit.rmse_before, out_u, calib::to_string(fit.before_model),
+                 fit.rmse_after, out_u);
   if (std::isfinite(fit.rmse_held_out))
     fmt::format_to(out,
                    "held out:    {:.6f} {} (leave-one-pose-out: each pose predicted by the fit "
@@ -273,7 +274,7 @@ void print_mag(Out& out, const calib::MagCalibration& cal) {
   fmt::format_to(out, "samples:     {} ({} spikes beyond {:.3g} % of the field)\n", cal.samples,
                  cal.rejected, cal.robust_threshold_percent);
   fmt::format_to(out, "RMS of |m| - r: {:.3f} % ({}) -> {:.3f} % ({:.3f} % without the spikes)\n",
-                 cal.rmse_before_percent, cal.before_model, cal.rmse_after_percent,
+                 cal.rmse_before_percent, calib::to_string(cal.before_model), cal.rmse_after_percent,
                  cal.rmse_after_inliers_percent);
   fmt::format_to(out, "coverage:    {:.0f} % of {} directions{}\n", 100 * cal.coverage,
                  cal.coverage_directions,
@@ -293,7 +294,7 @@ void print_mag(Out& out, const calib::MagCalibration& cal) {
         out,
         "alignment:   {} samples ({}): dip {:.2f} deg (1-sigma {:.2g}), spread {:.2f} deg ({:.2f} "
         "deg unaligned)\n",
-        a.samples, a.selection, a.dip_deg, a.dip_sigma_deg, a.dip_spread_deg,
+        a.samples, calib::describe(a), a.dip_deg, a.dip_sigma_deg, a.dip_spread_deg,
         a.dip_spread_before_deg);
     const Eigen::AngleAxisd aa(a.R_a_m);
     fmt::format_to(
@@ -340,6 +341,42 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
   if (r.gyro) print_gyro(out, options, *r.gyro, r.accel->fit.model.output_units);
   if (r.mag) print_mag(out, *r.mag);
   return text;
+}
+
+}  // namespace plumb::report
+
+namespace plumb::report {
+
+std::string accel_model_table(const calib::AccelModelChoice& choice, std::string_view units) {
+  const auto& trials = choice.trials;
+  std::string out = fmt::format(
+      "accelerometer model choice: leave-one-pose-out, each of {} poses predicted by the model "
+      "fitted without it [{}]\n",
+      trials.empty() ? 0 : trials.front().cv.residual.size(), units);
+  out += fmt::format("  {:<12} {:>6}  {:>11}  {:>11}  {:>7}\n", "model", "params", "RMSE fit",
+                     "RMSE held", "gain/se");
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    const auto& t = trials[i];
+    if (!t.fit) {
+      out += fmt::format("  {:<12} {:>6}  not fitted: {}\n", models::to_string(t.kind),
+                         t.parameters, t.failure);
+      continue;
+    }
+    out += fmt::format("  {:<12} {:>6}  {:>11.6g}  {:>11.6g}  {:>7}{}\n", models::to_string(t.kind),
+                       t.parameters, t.fit->rmse_after, t.cv.rmse,
+                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_linear),
+                       i == choice.chosen ? "  <- chosen" : "");
+  }
+  out += "  " + calib::describe(choice) + "\n";
+  return out;
+}
+
+std::string brief_report(const calib::AccelFitSummary& fit) {
+  return fmt::format("{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
+                     fit.residual_after.size(), fit.rmse_before, calib::to_string(fit.before_model),
+                     fit.rmse_after,
+                     fit.status == FitStatus::kConverged ? "converged" : "NOT converged",
+                     fit.iterations);
 }
 
 }  // namespace plumb::report

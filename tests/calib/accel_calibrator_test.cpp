@@ -141,7 +141,7 @@ TEST(AccelCalibration, PhysicalUnitsInAndOut) {
   EXPECT_EQ(cal.fit.model.output_units, AccelUnits::kMetersPerSecond2);
   EXPECT_DOUBLE_EQ(cal.fit.gravity, kStandardGravity);
   EXPECT_TRUE(test::near_vec(o.accel.params(), cal.fit.model.params(), 1e-8));
-  EXPECT_EQ(cal.fit.before_model, "identity");
+  EXPECT_EQ(cal.fit.before_model, BeforeModel::kIdentity);
 }
 
 TEST(AccelCalibration, TooFewPosesIsAnErrorThatSaysWhatToDo) {
@@ -199,7 +199,8 @@ TEST(AccelCalibration, ShortHoldsCalibrateFromTheQuietestWindows) {
     EXPECT_LT(std::abs(err[k]), 4 * cal.fit.sigma[k]) << "parameter " << k;
   }
   bool said = false;
-  for (const auto& n : cal.notes) said |= n.find("quietest") != std::string::npos;
+  for (const auto& n : messages(cal.diagnostics, Severity::kNote))
+    said |= n.find("quietest") != std::string::npos;
   EXPECT_TRUE(said);
 }
 
@@ -243,7 +244,7 @@ TEST(AccelCalibration, ASlowTumbleIsNotTakenForStillPoses) {
   // auto calibrates from the tumble's quasi-static samples instead, saying so.
   opt.data = AccelData::kAuto;
   const auto cal = calibrate_accel(log, opt);
-  EXPECT_EQ(cal.data, AccelData::kTumble) << cal.data_reason;
+  EXPECT_EQ(cal.data, AccelData::kTumble) << describe(cal.data_choice, "g");
 }
 
 // A sensor that needs no calibration: identity truth, only noise. The fit on the training

@@ -1,5 +1,5 @@
 // The extended accelerometer models (quadratic, asymmetric, temperature), their uncertainty
-// and the choice among them by leave-one-pose-out cross-validation (issue #10).
+// and the choice among them by leave-one-pose-out cross-validation.
 
 #include "plumb/calib/accel_model_choice.hpp"
 
@@ -10,6 +10,7 @@
 #include "calib/accel_fit_detail.hpp"
 #include "plumb/calib/accel_calibrator.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/report/calibration_summary.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 
 namespace plumb::calib {
@@ -180,10 +181,10 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
   automatic.choose_model = true;
   const auto chosen = calibrate_accel(rec.log, automatic);
   ASSERT_TRUE(chosen.model_choice);
-  EXPECT_EQ(chosen.fit.model.kind, kind) << chosen.model_choice->Table("g");
+  EXPECT_EQ(chosen.fit.model.kind, kind) << report::accel_model_table(*chosen.model_choice, "g");
   // linear cannot describe the effect: its held-out RMSE is far worse.
   EXPECT_GT(chosen.model_choice->trials.front().cv.rmse, 2 * chosen.fit.rmse_held_out)
-      << chosen.model_choice->Table("g");
+      << report::accel_model_table(*chosen.model_choice, "g");
 }
 
 INSTANTIATE_TEST_SUITE_P(AccelExtendedModels, ExtendedEffect,
@@ -208,7 +209,7 @@ TEST(AccelExtendedModels, AutoKeepsSeed9WithoutAnExtendedEffect) {
     if (cal.fit.model.kind == AccelModelKind::kLinear)
       ++kept;
     else
-      tables += cal.model_choice->Table("g");
+      tables += report::accel_model_table(*cal.model_choice, "g");
   }
   // The rule's false-choice rate is a few percent per recording: all ten, or nine, keep linear.
   EXPECT_GE(kept, 9) << tables;

@@ -62,7 +62,7 @@ TEST(AccelQuasiStatic, SlowTumbleWithoutPosesRecoversTheModelWithinItsSigma) {
     AccelCalibrationOptions o;
     o.data = AccelData::kAuto;  // the detector's "poses" turn: the tumble
     const auto cal = calibrate_accel(rec.log, o);
-    ASSERT_EQ(cal.data, AccelData::kTumble) << cal.data_reason;
+    ASSERT_EQ(cal.data, AccelData::kTumble) << describe(cal.data_choice, "g");
     EXPECT_TRUE(cal.poses.empty());
     ASSERT_TRUE(cal.fit.sigma.allFinite() && cal.fit.sigma.minCoeff() > 0);
     const auto z = z_scores(cal.fit, truth_mps2());
@@ -92,7 +92,7 @@ TEST(AccelQuasiStatic, SlowTumbleWithoutPosesRecoversTheModelWithinItsSigma) {
 }
 
 // 60 poses less those with x within 95 deg of up (x never reads above -0.09 g: about 28
-// poses remain, the session), then a slow 60 s tumble.
+// poses remain), then a slow 60 s tumble.
 sim::ProtocolOptions poses_missing_x(std::uint64_t seed) {
   sim::ProtocolOptions o = slow_tumble(seed);
   o.poses = 60;
@@ -133,7 +133,7 @@ TEST(AccelQuasiStatic, SlowTurnsPinTheBiasThePosesLeaveWeak) {
   // auto takes the motion too: it predicts the held-out poses better.
   o.data = AccelData::kAuto;
   const auto chosen = calibrate_accel(rec.log, o);
-  EXPECT_EQ(chosen.data, AccelData::kBoth) << chosen.data_reason;
+  EXPECT_EQ(chosen.data, AccelData::kBoth) << describe(chosen.data_choice, "g");
 }
 
 TEST(AccelQuasiStatic, AutoKeepsThePosesOfAProtocolRecording) {
@@ -149,7 +149,7 @@ TEST(AccelQuasiStatic, AutoKeepsThePosesOfAProtocolRecording) {
   const auto poses = calibrate_accel(rec.log, o);
   o.data = AccelData::kAuto;
   const auto chosen = calibrate_accel(rec.log, o);
-  EXPECT_EQ(chosen.data, AccelData::kPoses) << chosen.data_reason;
+  EXPECT_EQ(chosen.data, AccelData::kPoses) << describe(chosen.data_choice, "g");
   EXPECT_EQ(chosen.fit.model.params(), poses.fit.model.params());
   EXPECT_EQ(chosen.fit.sigma, poses.fit.sigma);
 }

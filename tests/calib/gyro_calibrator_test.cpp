@@ -443,7 +443,7 @@ TEST(GyroBiasTemperature, NeedsATemperatureThatChanges) {
 namespace plumb::calib {
 namespace {
 
-// Issue #10: the reported 1-sigma of the gyroscope's 9 matrix entries and 3 biases, over 50
+// The reported 1-sigma of the gyroscope's 9 matrix entries and 3 biases, over 50
 // seeded recordings: the fraction of errors within 2 sigma must be a normal error's (0.90-0.99).
 TEST(GyroUncertainty, TwoSigmaCoverageOverFiftySimulations) {
   int within_m = 0, total_m = 0, within_b = 0, total_b = 0;
@@ -521,7 +521,7 @@ TEST(GyroCalibration, GravityFollowsATemperatureAccelerometerModel) {
 namespace plumb::calib {
 namespace {
 
-// Issue #10, the gyroscope's extended terms: the reported 1-sigma of G (--gyro-model
+// The gyroscope's extended terms: the reported 1-sigma of G (--gyro-model
 // g-sensitive) and of the bias's temperature slope beta (--gyro-bias temperature), over 50
 // seeded recordings each: the fraction of errors within 2 sigma must be a normal error's.
 sim::ProtocolOptions coverage_protocol(std::uint64_t seed) {

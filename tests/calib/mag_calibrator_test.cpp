@@ -116,7 +116,7 @@ TEST(MagCalibrator, NoiselessRecoveryUnaligned) {
   EXPECT_NEAR(cal.condition, 1600.0 / 700.0, 1e-6);
   EXPECT_GT(cal.coverage, 0.85);  // the 120 s path misses a few of the 42 cells
   EXPECT_TRUE(cal.missing_directions.empty());
-  EXPECT_TRUE(cal.converged) << cal.message;
+  EXPECT_EQ(cal.status, FitStatus::kConverged) << cal.solver_message;
 }
 
 TEST(MagCalibrator, NoiselessRecoveryAlignedIsExact) {
@@ -238,9 +238,11 @@ TEST(MagCalibrator, MissingDirectionsAreNamed) {
   ASSERT_EQ(cal.missing_directions.size(), 1u);
   EXPECT_EQ(cal.missing_directions[0], "-z");
   EXPECT_LT(cal.coverage, 0.95);
-  ASSERT_FALSE(cal.warnings.empty());
-  EXPECT_NE(cal.warnings[0].find("no samples with -z along the field"), std::string::npos)
-      << cal.warnings[0];
+  const auto warnings = messages(cal.diagnostics, Severity::kWarning);
+  ASSERT_FALSE(warnings.empty());
+  EXPECT_EQ(cal.diagnostics[0].code, DiagnosticCode::kCoverage);
+  EXPECT_NE(warnings[0].find("no samples with -z along the field"), std::string::npos)
+      << warnings[0];
 }
 
 TEST(MagCalibrator, AlignmentWithoutTiltIsRefused) {

@@ -12,6 +12,7 @@
 #include "plumb/eval/compare.hpp"
 #include "plumb/formats/imu_tk.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/report/calibration_summary.hpp"
 #include "support/recordings.hpp"
 #include "support/test_support.hpp"
 
@@ -45,7 +46,8 @@ TEST(RealRecordings, XsensAccelFinds38PosesAndBeatsImuTkOnThePoseMeans) {
   }
   const double imu_tk_rmse = std::sqrt(ss / static_cast<double>(cal.poses.size()));
   std::printf("XSens: 38 pose means: imu_tk RMSE %.6f m/s^2, plumb %.6f m/s^2 (before: %.6f, %s)\n",
-              imu_tk_rmse, cal.fit.rmse_after, cal.fit.rmse_before, cal.fit.before_model.c_str());
+              imu_tk_rmse, cal.fit.rmse_after, cal.fit.rmse_before,
+              std::string(calib::to_string(cal.fit.before_model)).c_str());
   EXPECT_NEAR(imu_tk_rmse, 0.00113, 0.00005);  // the figure the issue quotes
   EXPECT_LE(cal.fit.rmse_after, imu_tk_rmse);
   // Scales agree with the factory's 415, 413, 415 counts per m/s^2 within 0.5 %.
@@ -54,7 +56,7 @@ TEST(RealRecordings, XsensAccelFinds38PosesAndBeatsImuTkOnThePoseMeans) {
     EXPECT_NEAR(1.0 / cal.fit.model.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
 }
 
-// Issue #10: the model choice on the XSens poses. The held-out RMSE of the chosen model next
+// The model choice on the XSens poses. The held-out RMSE of the chosen model next
 // to every candidate's and imu_tk's parameters' (fitted by imu_tk on all poses, so theirs is
 // an in-sample figure: a held-out one would be higher).
 TEST(RealRecordings, XsensModelChoiceKeepsSeed9OnHeldOutPoses) {
@@ -67,7 +69,7 @@ TEST(RealRecordings, XsensModelChoiceKeepsSeed9OnHeldOutPoses) {
   o.choose_model = true;
   const auto cal = calib::calibrate_accel(log, o);
   ASSERT_TRUE(cal.model_choice);
-  std::printf("%s", cal.model_choice->Table("m/s^2").c_str());
+  std::printf("%s", report::accel_model_table(*cal.model_choice, "m/s^2").c_str());
   double ss = 0;
   for (const auto& p : cal.poses) {
     const double r = imu_tk_accel(p.accel_mean_raw).norm() - 9.81744;
@@ -154,7 +156,7 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   for (int k = 0; k < 3; ++k)
     EXPECT_NEAR(1.0 / d.scale[k], factory[k], 0.005 * factory[k]) << "axis " << k;
   // The default chooses by held-out motions: a g-sensitive model, at least 20 % below imu_tk
-  // (the issue's bar: the user who does not know the flag gets the better answer).
+  // (the user who does not know the flag gets the better answer).
   const auto chosen = calib::calibrate_gyro(log, accel, {});
   ASSERT_TRUE(chosen.model_choice);
   std::printf("%s", chosen.model_choice->Table().c_str());
@@ -295,7 +297,9 @@ TEST(RealRecordings, Mpu6050HandHeldPosesAreRefusedWithAReason) {
   // does better than the raw readings over them.
   const auto cal = calib::calibrate_accel(log, {});
   EXPECT_EQ(cal.data, calib::AccelData::kTumble);
-  EXPECT_NE(cal.data_reason.find("static poses found"), std::string::npos) << cal.data_reason;
+  const std::string why = calib::describe(cal.data_choice, "g");
+  EXPECT_EQ(cal.data_choice.reason, calib::AccelDataReason::kNoUsablePoses) << why;
+  EXPECT_NE(why.find("static poses found"), std::string::npos) << why;
   std::printf("MPU-6050, auto: tumble, RMSE %.4f -> %.4f g over %zu windows\n",
               cal.quasi_static_summary.rmse_before, cal.quasi_static_summary.rmse_after,
               cal.quasi_static_summary.quasi_static);
@@ -350,7 +354,7 @@ TEST(RealRecordings, CkExplorerModelChoiceTable) {
   o.choose_model = true;
   const auto cal = calib::calibrate_accel(log, o);
   ASSERT_TRUE(cal.model_choice);
-  std::printf("%s", cal.model_choice->Table("g").c_str());
+  std::printf("%s", report::accel_model_table(*cal.model_choice, "g").c_str());
   const auto& trials = cal.model_choice->trials;
   ASSERT_GE(trials.size(), 3u);
   EXPECT_NEAR(trials[0].cv.rmse, 0.00116, 0.00005);

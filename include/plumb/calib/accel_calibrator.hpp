@@ -62,7 +62,32 @@ struct ThresholdTrial {
   /// count, so thresholds that keep fewer poses are not favoured (imu_tk compares raw
   /// costs, which are).
   double sigma_hat = 0.0;
-  std::string failure;  ///< why this threshold could not be used, if it could not
+  FitStatus status = FitStatus::kNotRun;  ///< kRefused: `failure` says why
+  std::string failure;                    ///< why this threshold could not be used
+};
+
+/// Why the accelerometer fit used the data it did (AccelCalibration::data).
+enum class AccelDataReason {
+  kStillPoses,            ///< the still poses, as asked (data: poses)
+  kAsked,                 ///< the motion's samples alone or with the poses, as asked
+  kExtendedModelKept,     ///< auto with an extended model: the motion fits the linear model only
+  kNoUsablePoses,         ///< no usable still poses: the tumble stands in (`detail` says why)
+  kMotionAddsNothing,     ///< the motion's samples could not be fitted (`detail` says why)
+  kMotionPredictsBetter,  ///< held-out poses predicted better with the motion
+  kMotionNotBetter,       ///< held-out poses not predicted better with the motion
+};
+
+/// The data choice and the figures it was made on.
+struct AccelDataChoice {
+  AccelDataReason reason = AccelDataReason::kStillPoses;
+  /// The refusal that decided it (kNoUsablePoses, kMotionAddsNothing), as the user reads it.
+  std::string detail;
+  /// With the held-out comparison: the still poses compared, the held-out RMSE of |a| − g
+  /// over them with and without the motion [out units], and the paired gain's t.
+  std::size_t poses_compared = 0;
+  double rmse_with_motion = std::numeric_limits<double>::quiet_NaN();
+  double rmse_without_motion = std::numeric_limits<double>::quiet_NaN();
+  double gain_t = 0.0;
 };
 
 struct AccelCalibration {
@@ -75,14 +100,20 @@ struct AccelCalibration {
   /// The leave-one-pose-out residuals of fit.model (fit.rmse_held_out is their RMS).
   AccelCrossValidation cross_validation;
   std::optional<AccelModelChoice> model_choice;  ///< with choose_model: the table
-  std::vector<std::string> notes;                ///< decisions (units detected, threshold chosen)
+  /// Decisions (units detected, threshold chosen, the data), in order; the fit's own warnings
+  /// are fit.diagnostics.
+  Diagnostics diagnostics;
   /// The data the fit used: kPoses, kTumble (no still start, no poses) or kBoth.
   AccelData data = AccelData::kPoses;
-  std::string data_reason;  ///< one sentence: why this data
+  AccelDataChoice data_choice;  ///< why this data
   /// The quasi-static windows fitted (kTumble, kBoth), in time order, and their figures.
   std::vector<detect::StillPose> quasi_static;
   QuasiStaticSummary quasi_static_summary;
 };
+
+/// The data choice in one sentence, figures in `units` (what the summary's `data:` line and
+/// the data note say).
+std::string describe(const AccelDataChoice& choice, std::string_view units);
 
 /// Units of an accelerometer whose still reading has norm `norm`: about 1 is g, about 9.8
 /// is m/s^2, anything else raw counts.

@@ -15,10 +15,21 @@
 #include <string>
 #include <vector>
 
+#include "plumb/calib/before_model.hpp"
+#include "plumb/core/diagnostic.hpp"
 #include "plumb/detect/still_pose.hpp"
 #include "plumb/models/accel_model.hpp"
 
 namespace plumb::calib {
+
+/// The closed-form start of the accelerometer fit.
+enum class AccelStart {
+  kEllipsoid,             ///< a general ellipsoid through the pose means
+  kAxisAlignedEllipsoid,  ///< an axis-aligned one (the general one was not an ellipsoid)
+  kSphere,                ///< a sphere (neither ellipsoid could be fitted)
+};
+/// "ellipsoid", "axis-aligned ellipsoid", "sphere".
+std::string_view to_string(AccelStart s);
 
 /// Options of the fit on pose means.
 struct AccelFitOptions {
@@ -47,18 +58,17 @@ struct AccelFitOptions {
 
 /// What the fit found and how far to trust it (Ceres Solver::Summary in spirit).
 struct AccelFitSummary {
-  std::string message = "not run";
-  bool converged = false;
+  FitStatus status = FitStatus::kNotRun;
+  std::string solver_message;  ///< the solver's own words on how it stopped
   int iterations = 0;
-  models::AccelModel model;             ///< the calibration
-  models::AccelModel initial;           ///< the closed-form start
-  std::string initial_method;           ///< "ellipsoid", "axis-aligned ellipsoid" or "sphere"
+  models::AccelModel model;    ///< the calibration
+  models::AccelModel initial;  ///< the closed-form start
+  AccelStart initial_method = AccelStart::kEllipsoid;
   std::vector<double> residual_before;  ///< |a| − g per pose before calibration [out units]
   std::vector<double> residual_after;   ///< |a| − g per pose after calibration [out units]
   double rmse_before = 0.0, rmse_after = 0.0;  ///< over the pose means [out units]
-  /// "identity" (raw already in physical units) or "sphere fit" (raw counts: offset and one
-  /// scale, the least a calibration must do to make counts physical).
-  std::string before_model;
+  /// What the residuals before are of: the identity (physical units) or a sphere fit (counts).
+  BeforeModel before_model = BeforeModel::kIdentity;
   double gravity = 0.0;       ///< the |g| fitted to [out units]
   double chi2_per_dof = 0.0;  ///< weighted cost per degree of freedom (1 if noise explains it)
   /// 1-sigma of each parameter (order of AccelModel::Params), from the inverse of the
@@ -81,10 +91,8 @@ struct AccelFitSummary {
   std::vector<std::string> weak_parameters;
   std::vector<std::string> missing_orientations;  ///< e.g. "z near -g"
   std::size_t distinct_orientations = 0;          ///< poses at least distinct_angle_deg apart
-  std::vector<std::string> warnings;
-
-  /// One paragraph: poses, RMSE before -> after, convergence.
-  [[nodiscard]] std::string BriefReport() const;
+  /// Few poses, missing orientations, weak parameters, no convergence (Sensor::kAccel).
+  Diagnostics diagnostics;
 };
 
 /// Fits T, S, b to the poses. Throws DataError when the poses cannot support the fit (too

@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// Choosing the accelerometer model by how well it predicts poses it has not seen
-/// (`--acc-model auto`, issue #10). Each pose is left out in turn, the model refitted on the
+/// (`--acc-model auto`). Each pose is left out in turn, the model refitted on the
 /// others (from the full fit, the weights kept), and the left-out pose's |a| − g predicted:
 /// the leave-one-pose-out (LOPO) residual. A model with more terms always fits the training
 /// poses better; only the held-out residual can show whether the terms are real.
@@ -44,9 +44,10 @@ struct AccelModelTrial {
   int parameters = 9;
   std::optional<AccelFitSummary> fit;  ///< unset when the model could not be fitted
   AccelCrossValidation cv;
-  double t_vs_linear =
-      0.0;              ///< the paired t statistic of the gain over the linear model (0 for it)
-  std::string failure;  ///< why it was not fitted, if it was not
+  /// The paired t statistic of the gain over the linear model (0 for it).
+  double t_vs_linear = 0.0;
+  FitStatus status = FitStatus::kNotRun;  ///< kRefused: `failure` says why
+  std::string failure;                    ///< why it was not fitted, if it was not
 };
 
 struct AccelModelChoiceOptions {
@@ -62,11 +63,12 @@ struct AccelModelChoiceOptions {
 
 struct AccelModelChoice {
   std::vector<AccelModelTrial> trials;  ///< the linear model first
-  std::size_t chosen = 0;               ///< index into trials
-  std::string reason;                   ///< one sentence: why this model
-  /// The table the choice was made from, one line per model, for the terminal.
-  [[nodiscard]] std::string Table(std::string_view units) const;
+  std::size_t chosen = 0;               ///< index into trials; 0: no extended model passed
+  double min_t = 0.0, min_gain = 0.0;   ///< the rule it was chosen by (the options')
 };
+
+/// Why the choice chose as it did, in one sentence (the model-choice table's last line).
+std::string describe(const AccelModelChoice& choice);
 
 /// Fits every candidate to `poses` (`base.model` is ignored), cross-validates each and
 /// chooses. linear must be fittable (its DataError propagates); an extended model that cannot

@@ -49,6 +49,8 @@
 #include <string>
 #include <vector>
 
+#include "plumb/calib/before_model.hpp"
+#include "plumb/core/diagnostic.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/detect/static_detector.hpp"
 #include "plumb/io/imu_log.hpp"
@@ -113,6 +115,12 @@ struct MagAlignmentReference {
   std::vector<detect::SampleRange> still;
 };
 
+/// Which accelerometer samples the alignment paired the magnetometer's with.
+enum class MagPairSelection {
+  kStillIntervals,  ///< the accelerometer's still intervals
+  kNearGravity,     ///< every sample whose |a| is within a tolerance of g
+};
+
 /// The rotation between the magnetometer and accelerometer frames and the dip found with it.
 struct MagAlignment {
   Eigen::Matrix3d R_a_m = Eigen::Matrix3d::Identity();  ///< mag frame -> accel frame
@@ -120,7 +128,8 @@ struct MagAlignment {
   double dip_spread_deg = 0.0;         ///< standard deviation of the per-sample dip [deg]
   double dip_spread_before_deg = 0.0;  ///< same with R_a_m = identity [deg]
   std::size_t samples = 0;             ///< sample pairs used
-  std::string selection;               ///< "still intervals" or "|a| within 2 % of g"
+  MagPairSelection selection = MagPairSelection::kStillIntervals;
+  double gravity_tolerance = 0.0;  ///< kNearGravity: |a| within this fraction of g [1]
   bool converged = false;
   /// Covariance of (δθ [rad], s [1]) from the pairs' residuals alone (align_mag_to_accel);
   /// calibrate_mag adds the soft-iron fit's part to the rotation block.
@@ -133,8 +142,8 @@ struct MagAlignment {
 
 /// What the magnetometer fit found and how far to trust it.
 struct MagCalibration {
-  std::string message = "not run";
-  bool converged = false;
+  FitStatus status = FitStatus::kNotRun;
+  std::string solver_message;  ///< the solver's own words on how it stopped
   int iterations = 0;
   models::MagModel model;                   ///< the calibration (aligned if `alignment`)
   models::MagModel initial;                 ///< the algebraic start
@@ -146,7 +155,7 @@ struct MagCalibration {
   double rmse_initial_percent = 0.0;        ///< under the algebraic start [%]
   double rmse_after_percent = 0.0;          ///< under the calibration, every sample [%]
   double rmse_after_inliers_percent = 0.0;  ///< under the calibration, spikes left out [%]
-  std::string before_model = "sphere fit";  ///< what "before" means: offset and one scale
+  BeforeModel before_model = BeforeModel::kSphereFit;  ///< "before": offset and one scale
   /// Fraction of the icosphere's directions (calibrated field, magnetometer frame) with at
   /// least one sample [1].
   double coverage = 0.0;
@@ -164,12 +173,13 @@ struct MagCalibration {
   /// rotation's and A's errors with their correlation) [field units per input unit].
   Eigen::Matrix3d model_matrix_sigma = Eigen::Matrix3d::Zero();
   std::optional<MagAlignment> alignment;
-  std::vector<std::string> warnings;
-  std::vector<std::string> notes;  ///< decisions (units, samples chosen for the alignment)
-
-  /// One paragraph: samples, RMSE before -> after, spikes, coverage, dip.
-  [[nodiscard]] std::string BriefReport() const;
+  /// Decisions (units, samples chosen for the alignment) and warnings (coverage, spikes,
+  /// weak determination, the dip's spread), in order (Sensor::kMag).
+  Diagnostics diagnostics;
 };
+
+/// "still intervals" or "|a| within 2 % of g".
+std::string describe(const MagAlignment& alignment);
 
 /// Fits h and A to raw readings (no alignment). Throws DataError when the samples cannot pin
 /// the ellipsoid: too few, in one plane (rotation about one axis only), or leaving a

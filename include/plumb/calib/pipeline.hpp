@@ -57,11 +57,10 @@ struct CalibrationResult {
   bool accel_given = false;  ///< accel holds a given model, not a fitted one
   std::optional<GyroCalibration> gyro;
   std::optional<MagCalibration> mag;
-  /// Decisions taken on the way (units detected, threshold chosen), in order, one line each.
-  std::vector<std::string> notes;
-  /// What the user should know about the fits (accelerometer, gyroscope, magnetometer), in
-  /// order, one line each.
-  std::vector<std::string> warnings;
+  /// Every sensor's decisions (Severity::kNote: units detected, threshold chosen) and what
+  /// the user should know about the fits (kWarning), accelerometer first, then gyroscope,
+  /// then magnetometer, in the order they were found.
+  Diagnostics diagnostics;
 };
 
 /// Calibrates every sensor of `log` that `options` asks for. Throws InputError when the log

@@ -30,4 +30,11 @@ std::string log_extent(const io::ImuLog& log);
 std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationResult& result,
                                 const SummaryOptions& options = {});
 
+/// The accelerometer's model-choice table, one line per candidate and the reason, figures in
+/// `units` (part of the summary).
+std::string accel_model_table(const calib::AccelModelChoice& choice, std::string_view units);
+
+/// One line on a pose fit: poses, RMSE before -> after, convergence (the live view's).
+std::string brief_report(const calib::AccelFitSummary& fit);
+
 }  // namespace plumb::report
