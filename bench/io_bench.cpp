@@ -1,4 +1,4 @@
-// Speed of the streamed I/O paths (issue #20).
+// Speed of the streamed I/O paths.
 //   ./build/bench/plumb_bench --benchmark_filter='Io|Allan|Apply'
 // IoParseCsv: LogReader over a simulated 10-minute, 200 Hz, 6-axis still log in m/s² and
 // rad/s (120 000 rows of `plumb simulate-still`'s CSV); bytes_per_second is the ingest rate.

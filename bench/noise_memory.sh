@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Peak memory of `plumb noise` against the length of the log (issue #17): a 1 h, a 10 h and a
+# Peak memory of `plumb noise` against the length of the log: a 1 h, a 10 h and a
 # 20 h, 400 Hz, 6-axis still log (simulate-still: 1.44, 14.4 and 28.8 million rows). With a
 # second binary (an older plumb, whose Allan deviation was in memory), its figures on the 1 h
 # log beside the streamed ones.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The numpy peer of `plumb noise` (issue #20's comparison; not a unit test: run by hand).
+"""The numpy peer of `plumb noise` (bench/noise_3h.sh times it beside plumb; not a test).
 
     python3 bench/noise_numpy.py /tmp/plumb-noise-bench/still_3h.csv
 

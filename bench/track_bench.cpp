@@ -1,4 +1,4 @@
-// The tracking filter: its speed (samples a second on one core, the issue asks for 2 M) and
+// The tracking filter: its speed (samples a second on one core) and
 // its gyroscope-bias error side by side with a plain Mahony-style complementary filter run on
 // the same simulations (tests/track/track_truth.hpp: hand motion between still poses, bias
 // random walk, calibration biases off by a draw from the prior).

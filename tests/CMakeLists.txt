@@ -38,6 +38,17 @@ if(Python3_Interpreter_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_length.py 120
             ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps)
 endif()
+# Documentation that is run: every output README.md and docs/ show is what its command prints
+# (tools/doc_outputs.py update rewrites them), and a figure edited by hand fails the check.
+if(Python3_Interpreter_FOUND)
+  add_test(NAME docs.ShownOutputsArePrinted
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/doc_outputs.py
+            --plumb $<TARGET_FILE:plumb_cli> check)
+  add_test(NAME docs.AHandEditedFigureFails
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/doc_outputs.py
+            --plumb $<TARGET_FILE:plumb_cli> self-test)
+  set_tests_properties(docs.ShownOutputsArePrinted docs.AHandEditedFigureFails PROPERTIES TIMEOUT 300)
+endif()
 add_test(NAME lint.AppsCallNoCalibrator
   COMMAND bash ${PROJECT_SOURCE_DIR}/tools/apps_call_no_calibrator.sh ${PROJECT_SOURCE_DIR})
 

@@ -23,7 +23,7 @@ struct SimulateArgs {
   double gyro_noise = 0.005;  // deg/s/sqrt(Hz)
   double acc_walk = 1e-5, gyro_walk = 1e-4;
   double jitter = 0;
-  std::string acc_effect = "none";  // an extended accelerometer effect (issue #10)
+  std::string acc_effect = "none";  // an extended accelerometer effect
   double gyro_temp = 0;             // gyro bias drift [deg/s per K]
   bool shuffle = false;
   bool quiet = false;

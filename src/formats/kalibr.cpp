@@ -106,6 +106,7 @@ KalibrIntrinsics kalibr_intrinsics(const models::ImuCalibration& file, const std
 }
 
 KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& source) {
+  io::detail::refuse_aliases(text, source);
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -625,6 +625,7 @@ std::string to_yaml(const models::ImuCalibration& file) {
 
 models::ImuCalibration parse_calibration(const std::string& text, const std::string& source) {
   check_shape(text, source);
+  detail::refuse_aliases(text, source);
   YAML::Node root;
   try {
     root = YAML::Load(text);

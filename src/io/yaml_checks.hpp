@@ -12,4 +12,10 @@ namespace plumb::io::detail {
 /// silently mean m/s². The message names both lines.
 void refuse_duplicate_keys(const YAML::Node& root, const std::string& source);
 
+/// Throws InputError naming the line when `text` has an anchor or an alias: a few hundred
+/// bytes of nested aliases expand to billions of nodes for anything that walks the document,
+/// and no file plumb reads needs them (its writers never write one). Reads the text's events
+/// only, before any document is built.
+void refuse_aliases(const std::string& text, const std::string& source);
+
 }  // namespace plumb::io::detail

@@ -1,4 +1,4 @@
-// Data safety, end to end, by class (issue #17): no input is written over (through links and
+// Data safety, end to end, by class: no input is written over (through links and
 // standard input too), two outputs never share a file, devices and pipes are written through
 // and never replaced, reads are bounded while reading, no option value aborts, duplicated
 // keys are refused, temporary files are unique and removed on interruption, careless values
@@ -6,6 +6,7 @@
 // only paths outside it are /dev/null, /dev/zero and /dev/full, read or written through.
 
 #include <gtest/gtest.h>
+#include <fmt/format.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -269,6 +270,40 @@ TEST_F(DataSafety, ADuplicatedKeyIsRefusedNamingBothLines) {
   const auto r = run_cli("apply " + c + " " + log_ + " -o " + d.path("out.csv"));
   expect_refused(r, 2, "given twice (first at line");
   EXPECT_FALSE(fs::exists(d.path("out.csv")));
+}
+
+// Nested aliases: a few hundred bytes that expand to 10^9 nodes for anything that walks the
+// document. Every YAML file plumb reads (a calibration for apply, export and track, a Kalibr
+// noise file for export and track) refuses anchors and aliases at once, naming the line.
+static std::string alias_bomb(const std::string& key) {
+  std::string t = key + ":\n  a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n";
+  for (int i = 1; i < 9; ++i) {
+    t += fmt::format("  a{}: &a{} [", i, i);
+    for (int k = 0; k < 10; ++k) t += fmt::format("{}*a{}", k ? ", " : "", i - 1);
+    t += "]\n";
+  }
+  return t;
+}
+
+TEST_F(DataSafety, YamlAliasesAreRefusedInEveryYamlFileRead) {
+  TempDir d;
+  const std::string cal = d.write("bomb.yaml", slurp(cal_) + alias_bomb("extra"));
+  const std::string noise = d.write("imu.yaml", alias_bomb("imu0") +
+                                                    "accelerometer_noise_density: 0.001\n");
+  const std::string plain = copy_cal(d);
+  const std::vector<std::string> commands = {
+      "apply " + cal + " " + log_ + " -o " + d.path("out.csv"),
+      "export " + cal + " -f json -o " + d.path("out.json"),
+      "track " + log_ + " -c " + cal + " -o " + d.path("track.csv"),
+      "export " + plain + " -f kalibr --noise " + noise + " -o " + d.path("kalibr.yaml"),
+      "track " + log_ + " -c " + plain + " --noise " + noise + " -o " + d.path("track.csv")};
+  for (const auto& c : commands) {
+    const auto r = run_cli(c, 20);
+    expect_refused(r, 2, "YAML anchors are not accepted");
+    EXPECT_NE(r.err.find("line "), std::string::npos) << c << ": " << r.err;
+  }
+  for (const char* out : {"out.csv", "out.json", "track.csv", "kalibr.yaml"})
+    EXPECT_FALSE(fs::exists(d.path(out))) << out;
 }
 
 // ---- concurrency and interruption ----

@@ -140,7 +140,7 @@ TEST(JsonSummary, NoiseHoldsEveryAxisAndTheKalibrFile) {
 namespace plumb {
 namespace {
 
-// Issue #10 end to end: a recording with a quadratic accelerometer, `--acc-model auto` picks
+// End to end: a recording with a quadratic accelerometer, `--acc-model auto` picks
 // the quadratic model, says so in the JSON table and the YAML, and `apply` uses it.
 TEST(JsonSummary, AutoModelChoiceIsInTheSummaryAndTheFile) {
   TempDir dir;

@@ -246,7 +246,7 @@ std::string tmux(const std::string& socket, const std::string& args) {
 
 TEST_F(RecordCli, LiveDisplayIsReadableAt80x24UnderTmux) {
   if (std::system("which tmux >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "skipped: tmux not installed (apt-get install tmux)";
+    PLUMB_SKIP_UNLESS_CI("skipped: tmux not installed (apt-get install tmux)");
   const std::string socket = "plumb-record-test-" + std::to_string(::getpid());
   const std::string saved = dir.path("session.csv"), cal = dir.path("cal.yaml");
   const std::string done = dir.path("done");

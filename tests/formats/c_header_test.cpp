@@ -178,7 +178,7 @@ void round_trip(const TempDir& dir, const std::string& header_text, CType t, con
       std::printf("[ %s ] C++11: max relative difference to the library %.3g\n", label.c_str(),
                   compare(*out, t, rows, cal, tol));
   }
-  if (!any) GTEST_SKIP() << "skipped: no C compiler (cc) or C++ compiler (c++) on the PATH";
+  if (!any) PLUMB_SKIP_UNLESS_CI("skipped: no C compiler (cc) or C++ compiler (c++) on the PATH");
 }
 
 TEST(CHeaderExport, RoundTripCalibrateExportCompileMatchesApplyToFloatPrecision) {
@@ -385,10 +385,10 @@ TEST(CHeaderExport, PrefixNamesEverythingAndMustBeAnIdentifier) {
 namespace plumb::formats {
 namespace {
 
-// Issue #10: the extended accelerometer models and a gyroscope bias that follows the
+// The extended accelerometer models and a gyroscope bias that follows the
 // temperature, compiled as C99 and C++11 with -Werror and compared with the library.
 TEST(CHeaderExport, ExtendedModelsAndTemperatureCompileAndMatch) {
-  if (!have_compiler("cc")) GTEST_SKIP() << "skipped: no C compiler (cc) on the PATH";
+  if (!have_compiler("cc")) PLUMB_SKIP_UNLESS_CI("skipped: no C compiler (cc) on the PATH");
   const Rows rows = some_rows(32);
   for (auto kind : {models::AccelModelKind::kQuadratic, models::AccelModelKind::kAsymmetric,
                     models::AccelModelKind::kTemperature}) {

@@ -175,8 +175,8 @@ PixelStats screenshot_stats(const std::string& exe, const test::TempDir& dir,
 #define PLUMB_REQUIRE_CHROMIUM(var)                                                     \
   const std::string var = find_chromium();                                              \
   if (var.empty())                                                                      \
-  GTEST_SKIP() << "skipped: chromium is not installed (apt-get install chromium); the " \
-                  "report is not checked in a browser"
+  PLUMB_SKIP_UNLESS_CI("skipped: chromium is not installed (apt-get install chromium); the " \
+                       "report is not checked in a browser")
 
 TEST(ReportInBrowser, CalibrationReportDrawsEveryPlotWithData) {
   PLUMB_REQUIRE_CHROMIUM(exe);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -28,6 +29,11 @@ std::string TempDir::write(const std::string& name, const std::string& content) 
   const std::string p = path(name);
   std::ofstream(p, std::ios::binary) << content;
   return p;
+}
+
+bool in_ci() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true";
 }
 
 std::string shared_data(const std::string& rel) {
