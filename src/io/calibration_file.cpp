@@ -23,7 +23,7 @@ namespace plumb::io {
 namespace {
 
 std::string vec(const Eigen::Vector3d& v) {
-  return fmt::format("[{:.10g}, {:.10g}, {:.10g}]", v[0], v[1], v[2]);
+  return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]);
 }
 std::string mat(const Eigen::Matrix3d& m) {
   return fmt::format("[{}, {}, {}]", vec(m.row(0).transpose()), vec(m.row(1).transpose()),
@@ -461,11 +461,11 @@ std::string accel_model_terms_yaml(const models::AccelModel& m) {
           "  asymmetry: {}    # alpha: scale S*(1+alpha) above zero, S*(1-alpha) below\n",
           vec(m.asymmetry));
       out +=
-          fmt::format("  asymmetry_width: {:.10g}    # output units: y*(1 + alpha*tanh(y/width))\n",
+          fmt::format("  asymmetry_width: {}    # output units: y*(1 + alpha*tanh(y/width))\n",
                       m.asymmetry_width());
       break;
     case models::AccelModelKind::kTemperature:
-      out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
+      out += fmt::format("  reference_temperature: {}    # degC\n", m.reference_temp_c);
       out +=
           fmt::format("  bias_temperature: {}    # input units per K: bias + this*(temp - ref)\n",
                       vec(m.bias_temp));
@@ -512,11 +512,11 @@ std::string accel_yaml(const models::AccelBlock& a) {
   if (a.fit) {
     const auto& f = *a.fit;
     out += fmt::format(
-        "  fit: {{poses: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, units: {}, before_model: "
-        "{}, gravity: {:.10g}, threshold_factor: {:g}{}{}}}\n",
+        "  fit: {{poses: {}, rmse_before: {}, rmse_after: {}, units: {}, before_model: "
+        "{}, gravity: {}, threshold_factor: {}{}{}}}\n",
         f.poses, f.rmse_before, f.rmse_after, to_string(f.units),
         f.before_model.empty() ? "identity" : f.before_model, f.gravity, f.threshold_factor,
-        f.rmse_held_out ? fmt::format(", rmse_held_out: {:.6g}", *f.rmse_held_out) : "",
+        f.rmse_held_out ? fmt::format(", rmse_held_out: {}", *f.rmse_held_out) : "",
         f.data.empty() ? std::string()
         : f.quasi_static > 0
             ? fmt::format(", data: {}, quasi_static_windows: {}", f.data, f.quasi_static)
@@ -545,7 +545,7 @@ std::string gyro_yaml(const models::GyroBlock& g) {
   if (m.g_sensitive())
     out += fmt::format("  g_sensitivity: {}    # output units per m/s^2\n", mat(m.g_sensitivity));
   if (m.temperature_compensated()) {
-    out += fmt::format("  reference_temperature: {:.10g}    # degC\n", m.reference_temp_c);
+    out += fmt::format("  reference_temperature: {}    # degC\n", m.reference_temp_c);
     out += fmt::format(
         "  bias_temperature: {}    # input units per K: the bias at T is bias + this*(T - ref)\n",
         vec(m.bias_temp));
@@ -571,7 +571,7 @@ std::string gyro_yaml(const models::GyroBlock& g) {
   }
   if (g.fit)
     out += fmt::format(
-        "  fit: {{motions: {}, residual_before_deg: {:.6g}, residual_after_deg: {:.6g}}}\n",
+        "  fit: {{motions: {}, residual_before_deg: {}, residual_after_deg: {}}}\n",
         g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
   return out;
 }
@@ -588,16 +588,16 @@ std::string mag_yaml(const models::MagBlock& g) {
                      m.aligned_to_accelerometer
                          ? "R_a_m*A: soft iron, then into the accelerometer frame"
                          : "A (soft iron), symmetric");
-  out += fmt::format("  field_norm: {:.10g}    # |calibrated field|\n", m.field_norm);
+  out += fmt::format("  field_norm: {}    # |calibrated field|\n", m.field_norm);
   out += fmt::format("  aligned_to_accelerometer: {}\n",
                      m.aligned_to_accelerometer ? "true" : "false");
   if (g.dip_deg)
-    out += fmt::format("  dip_deg: {:.6g}    # inclination below the horizon\n", *g.dip_deg);
+    out += fmt::format("  dip_deg: {}    # inclination below the horizon\n", *g.dip_deg);
   if (g.sigma) {
     const auto& s = *g.sigma;
     std::string extra;
     if (s.rotation_deg) extra += ", rotation_deg: " + vec(*s.rotation_deg);
-    if (s.dip_deg) extra += fmt::format(", dip_deg: {:.10g}", *s.dip_deg);
+    if (s.dip_deg) extra += fmt::format(", dip_deg: {}", *s.dip_deg);
     out +=
         fmt::format("  sigma: {{offset: {}, matrix: {}{}}}    # 1-sigma, same order and units{}\n",
                     vec(s.offset), mat(s.matrix), extra,
@@ -605,8 +605,8 @@ std::string mag_yaml(const models::MagBlock& g) {
   }
   if (g.fit)
     out += fmt::format(
-        "  fit: {{samples: {}, rejected: {}, rmse_before: {:.6g}, rmse_after: {:.6g}, coverage: "
-        "{:.4g}}}    # rmse in percent of the field\n",
+        "  fit: {{samples: {}, rejected: {}, rmse_before: {}, rmse_after: {}, coverage: "
+        "{}}}    # rmse in percent of the field\n",
         g.fit->samples, g.fit->rejected, g.fit->rmse_before, g.fit->rmse_after, g.fit->coverage);
   return out;
 }

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <random>
 #include <string>
 
 #include "plumb/core/error.hpp"
@@ -173,6 +175,93 @@ TEST(CalibrationFile, AnExtendedTermOfAnotherModelIsRefused) {
                     "  model: temperature\n  bias_temperature: [0, 0, 0]\n"
                     "  scale_temperature: [0, 0, 0]\n"),
             "c.yaml: accelerometer: missing key 'reference_temperature'");
+}
+
+}  // namespace
+}  // namespace plumb
+
+namespace plumb {
+namespace {
+
+// A value of any magnitude from 1e-9 to 1e5 and either sign, with all 53 bits of mantissa.
+double any_double(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> mantissa(1.0, 2.0), exponent(-30.0, 17.0);
+  const double v = mantissa(rng) * std::ldexp(1.0, static_cast<int>(exponent(rng)));
+  return rng() & 1 ? v : -v;
+}
+
+template <class M>
+void fill(M& m, std::mt19937_64& rng, bool positive = false) {
+  for (Eigen::Index i = 0; i < m.size(); ++i)
+    m.data()[i] = positive ? std::abs(any_double(rng)) : any_double(rng);
+}
+
+// Every number of a calibration read back from its file is the double that was written.
+TEST(CalibrationFile, EveryNumberReadsBackToTheSameDouble) {
+  std::mt19937_64 rng(20261223);
+  for (int trial = 0; trial < 50; ++trial) {
+    models::ImuCalibration f;
+    models::AccelBlock a;
+    a.model.kind = models::AccelModelKind::kTemperature;
+    fill(a.model.bias, rng);
+    fill(a.model.scale, rng, true);
+    fill(a.model.nonorthogonality, rng);
+    fill(a.model.bias_temp, rng);
+    fill(a.model.scale_temp, rng);
+    a.model.reference_temp_c = any_double(rng);
+    a.sigma = models::AccelModel::Params();
+    fill(*a.sigma, rng, true);
+    models::AccelFitInfo fi;
+    fi.poses = 24;
+    fi.rmse_before = std::abs(any_double(rng));
+    fi.rmse_after = std::abs(any_double(rng));
+    fi.gravity = std::abs(any_double(rng));
+    fi.threshold_factor = std::abs(any_double(rng));
+    fi.rmse_held_out = std::abs(any_double(rng));
+    a.fit = fi;
+    f.accelerometer = a;
+    models::GyroBlock g;
+    fill(g.model.bias, rng);
+    fill(g.model.matrix, rng);
+    g.sigma = models::GyroModel::Params();
+    fill(*g.sigma, rng, true);
+    g.fit = models::GyroFitInfo{37, std::abs(any_double(rng)), std::abs(any_double(rng))};
+    f.gyroscope = g;
+    models::MagBlock m;
+    fill(m.model.offset, rng);
+    fill(m.model.matrix, rng);
+    m.model.field_norm = std::abs(any_double(rng));
+    f.magnetometer = m;
+
+    const std::string text = io::to_yaml(f);
+    const auto back = io::parse_calibration(text, "c.yaml");
+    ASSERT_TRUE(back.accelerometer && back.gyroscope && back.magnetometer) << text;
+    const auto& ba = *back.accelerometer;
+    ASSERT_EQ(ba.model.bias, a.model.bias) << text;
+    ASSERT_EQ(ba.model.scale, a.model.scale) << text;
+    ASSERT_EQ(ba.model.nonorthogonality, a.model.nonorthogonality) << text;
+    ASSERT_EQ(ba.model.bias_temp, a.model.bias_temp) << text;
+    ASSERT_EQ(ba.model.scale_temp, a.model.scale_temp) << text;
+    ASSERT_EQ(ba.model.reference_temp_c, a.model.reference_temp_c) << text;
+    ASSERT_TRUE(ba.sigma && ba.fit) << text;
+    ASSERT_EQ(*ba.sigma, *a.sigma) << text;
+    ASSERT_EQ(ba.fit->rmse_before, fi.rmse_before) << text;
+    ASSERT_EQ(ba.fit->rmse_after, fi.rmse_after) << text;
+    ASSERT_EQ(ba.fit->gravity, fi.gravity) << text;
+    ASSERT_EQ(ba.fit->threshold_factor, fi.threshold_factor) << text;
+    ASSERT_EQ(ba.fit->rmse_held_out, fi.rmse_held_out) << text;
+    const auto& bg = *back.gyroscope;
+    ASSERT_EQ(bg.model.bias, g.model.bias) << text;
+    ASSERT_EQ(bg.model.matrix, g.model.matrix) << text;
+    ASSERT_TRUE(bg.sigma && bg.fit) << text;
+    ASSERT_EQ(*bg.sigma, *g.sigma) << text;
+    ASSERT_EQ(bg.fit->residual_before_deg, g.fit->residual_before_deg) << text;
+    ASSERT_EQ(bg.fit->residual_after_deg, g.fit->residual_after_deg) << text;
+    const auto& bm = *back.magnetometer;
+    ASSERT_EQ(bm.model.offset, m.model.offset) << text;
+    ASSERT_EQ(bm.model.matrix, m.model.matrix) << text;
+    ASSERT_EQ(bm.model.field_norm, m.model.field_norm) << text;
+  }
 }
 
 }  // namespace
