@@ -113,3 +113,38 @@ TEST(Pipeline, WithoutTheAccelerometerTheMagnetometerIsCalibratedAlone) {
 
 }  // namespace
 }  // namespace plumb::calib
+
+namespace plumb::calib {
+namespace {
+
+// The bundled example against the truth it was simulated from: every accelerometer and
+// gyroscope parameter within 3 of the sigma the calibration reports (a normal error's odds of
+// 3e-3 a parameter; 21 parameters).
+TEST(Pipeline, TheBundledExampleRecoversItsTruthWithinThreeSigma) {
+  const std::string dir = std::string(PLUMB_SOURCE_DIR) + "/examples/";
+  const auto truth = io::read_calibration(dir + "mems_protocol_truth.yaml");
+  const auto r = calibrate(io::read_log(dir + "mems_protocol.csv"));
+  const auto& a = *r.calibration.accelerometer;
+  const auto& ta = truth.accelerometer->model;
+  ASSERT_EQ(a.model.output_units, ta.output_units);
+  ASSERT_TRUE(a.sigma);
+  const auto p = a.model.params(), tp = ta.params();
+  for (int k = 0; k < 9; ++k)
+    EXPECT_LT(std::abs(p[k] - tp[k]), 3.0 * (*a.sigma)[k])
+        << "accelerometer parameter " << k << ": " << p[k] << " vs " << tp[k] << ", sigma "
+        << (*a.sigma)[k];
+  const auto& g = *r.calibration.gyroscope;
+  const auto& tg = truth.gyroscope->model;
+  ASSERT_TRUE(g.sigma);
+  const double to_out = gyro_factor(tg.output_units, g.model.output_units);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_LT(std::abs(g.model.bias[k] - tg.bias[k]), 3.0 * (*g.sigma)[k]) << "gyro bias " << k;
+  for (int i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT(std::abs(g.model.matrix(i, c) - to_out * tg.matrix(i, c)),
+                3.0 * (*g.sigma)[3 + 3 * i + c])
+          << "gyro matrix (" << i << ", " << c << ")";
+}
+
+}  // namespace
+}  // namespace plumb::calib

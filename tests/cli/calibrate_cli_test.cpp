@@ -33,10 +33,12 @@ TEST_F(CalibrateCli, SimulateThenCalibrateRecoversTheTruth) {
   ASSERT_TRUE(cal.accelerometer && t.accelerometer);
   const auto& m = cal.accelerometer->model;
   const auto& mt = t.accelerometer->model;
-  // Default simulation noise (150 ug/sqrt(Hz)) allows about 1e-4 on scale and angles.
-  EXPECT_TRUE(test::near_vec(Eigen::Vector3d::Ones(), m.scale.cwiseQuotient(mt.scale), 5e-4));
-  EXPECT_TRUE(test::near_vec(mt.nonorthogonality, m.nonorthogonality, 1e-3));
-  EXPECT_TRUE(test::near_vec(mt.bias, m.bias, 10.0));  // counts, at 16384 per g
+  // Every parameter within 3 of the 1-sigma the file reports (odds of 3e-3 a parameter).
+  ASSERT_TRUE(cal.accelerometer->sigma.has_value());
+  const auto p = m.params(), pt = mt.params(), sg = *cal.accelerometer->sigma;
+  for (int k = 0; k < 9; ++k)
+    EXPECT_LT(std::abs(p[k] - pt[k]), 3.0 * sg[k])
+        << "parameter " << k << ": " << p[k] << " vs " << pt[k] << ", sigma " << sg[k];
   ASSERT_TRUE(cal.accelerometer->fit.has_value());
   EXPECT_EQ(cal.accelerometer->fit->poses, 24u);
   EXPECT_LT(cal.accelerometer->fit->rmse_after, cal.accelerometer->fit->rmse_before);

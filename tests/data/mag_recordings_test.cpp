@@ -26,7 +26,7 @@ void print(const char* name, const calib::MagCalibration& c) {
       c.model.offset[1], c.model.offset[2]);
   if (c.alignment)
     std::printf("  aligned over %zu samples (%s): dip %.2f deg, spread %.2f deg (%.2f unaligned)\n",
-                c.alignment->samples, c.alignment->selection.c_str(), c.alignment->dip_deg,
+                c.alignment->samples, calib::describe(*c.alignment).c_str(), c.alignment->dip_deg,
                 c.alignment->dip_spread_deg, c.alignment->dip_spread_before_deg);
 }
 

@@ -43,7 +43,10 @@ TrackOptions mpu6050_options() {
 }
 
 struct Window {
-  double worst_dps = 0.0, rms_dps = 0.0, worst_sigmas = 0.0;
+  double worst_dps = 0.0, rms_dps = 0.0;
+  /// The differences in units of their combined sigma: the filter's bias sigma and the
+  /// window mean's white noise (noise density / sqrt(window)).
+  double worst_sigmas = 0.0, rms_sigmas = 0.0;
 };
 
 // Tracked bias at the end of each `window_s` against the calibrated gyro's mean over it.
@@ -66,15 +69,29 @@ Window compare_windows(const io::ImuLog& log, const models::ImuCalibration& cal,
     const Eigen::Vector3d d = (s.gyro_bias - sum / static_cast<double>(n)) * kDegPerRad;
     w.worst_dps = std::max(w.worst_dps, d.cwiseAbs().maxCoeff());
     w.rms_dps += d.squaredNorm() / 3.0;
-    w.worst_sigmas = std::max(
-        w.worst_sigmas, (d.cwiseQuotient(s.gyro_bias_sigma * kDegPerRad)).cwiseAbs().maxCoeff());
+    const double mean_sigma = o.gyro_noise_density / std::sqrt(window_s);
+    const Eigen::Vector3d z =
+        d.cwiseQuotient((s.gyro_bias_sigma.array().square() + mean_sigma * mean_sigma)
+                            .sqrt()
+                            .matrix() *
+                        kDegPerRad);
+    w.worst_sigmas = std::max(w.worst_sigmas, z.cwiseAbs().maxCoeff());
+    w.rms_sigmas += z.squaredNorm() / 3.0;
     ++windows;
     sum.setZero();
     n = 0;
     w0 = log.t_s[k];
   }
   w.rms_dps = std::sqrt(w.rms_dps / static_cast<double>(windows));
+  w.rms_sigmas = std::sqrt(w.rms_sigmas / static_cast<double>(windows));
   return w;
+}
+
+// A consistent filter's differences are standard normal in their combined sigma: RMS 1 (1.5
+// allows for a bias walk the figures understate), and none beyond 4 (odds 6e-5 a draw).
+void expect_within_sigma(const Window& w) {
+  EXPECT_LT(w.rms_sigmas, 1.5);
+  EXPECT_LT(w.worst_sigmas, 4.0);
 }
 
 TEST(TrackRecordings, SunsidedTenMinuteStillGyroBiasMatchesTheMeans) {
@@ -84,13 +101,10 @@ TEST(TrackRecordings, SunsidedTenMinuteStillGyroBiasMatchesTheMeans) {
   const auto cal = scale_only(4096.0, 131.0);
   const Window w = compare_windows(log, cal, mpu6050_options(), 60.0, 30.0);
   std::printf(
-      "sunsided 10 min: tracked vs 60 s means: rms %.4f deg/s, worst %.4f deg/s (%.2f sigma)\n",
-      w.rms_dps, w.worst_dps, w.worst_sigmas);
-  // The means of 60 s carry 0.01/√60 ≈ 0.0013 deg/s of white noise; the bias wanders by
-  // ~0.003 deg/s (the Allan minimum); the filter's memory is ~25 s (noise over walk).
-  // Measured: rms 0.0016, worst 0.0043 deg/s (1.5 sigma).
-  EXPECT_LT(w.rms_dps, 0.005);
-  EXPECT_LT(w.worst_dps, 0.01);
+      "sunsided 10 min: tracked vs 60 s means: rms %.4f deg/s, worst %.4f deg/s (rms %.2f, worst "
+      "%.2f sigma)\n",
+      w.rms_dps, w.worst_dps, w.rms_sigmas, w.worst_sigmas);
+  expect_within_sigma(w);
 }
 
 TEST(TrackRecordings, TedaldiStaticTestGyroBiasMatchesTheMeans) {
@@ -101,11 +115,10 @@ TEST(TrackRecordings, TedaldiStaticTestGyroBiasMatchesTheMeans) {
   o.gyro_noise_density = 3e-4;  // adev(1 s) 0.007..0.011 deg/s
   const Window w = compare_windows(log, cal, o, 30.0, 10.0);
   std::printf(
-      "tedaldi static: tracked vs 30 s means: rms %.4f deg/s, worst %.4f deg/s (%.2f sigma)\n",
-      w.rms_dps, w.worst_dps, w.worst_sigmas);
-  // Measured: rms 0.0011, worst 0.0018 deg/s (0.6 sigma).
-  EXPECT_LT(w.rms_dps, 0.005);
-  EXPECT_LT(w.worst_dps, 0.01);
+      "tedaldi static: tracked vs 30 s means: rms %.4f deg/s, worst %.4f deg/s (rms %.2f, worst "
+      "%.2f sigma)\n",
+      w.rms_dps, w.worst_dps, w.rms_sigmas, w.worst_sigmas);
+  expect_within_sigma(w);
 }
 
 }  // namespace

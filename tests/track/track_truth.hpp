@@ -25,6 +25,9 @@ struct TruthSetup {
   /// The simulated gyro bias walk when >= 0; else the filter's figure [rad/s²/√Hz].
   double sim_gyro_walk = -1.0;
   Eigen::Vector3d gyro_bias_temp = Eigen::Vector3d::Zero();  ///< truth [rad/s/K], T₀ = 35
+  /// The truth's noise figures are options'; the filter is given them times this (1: told
+  /// the truth; 0.5 or 2: noise misstated).
+  double filter_noise_scale = 1.0;
   track::TrackOptions options;
   std::size_t check_every = 10;  ///< samples between checks
 };
@@ -87,7 +90,12 @@ inline TruthRun run_truth(const TruthSetup& s) {
   run.calibration = identity_calibration();
   run.truth_gyro_bias = p.gyro.bias;
   run.converged_s = s.still_start_s + 3 * (s.hold_s + s.move_s);
-  track::Tracker tracker(run.calibration, s.options);
+  track::TrackOptions told = s.options;
+  told.gyro_noise_density *= s.filter_noise_scale;
+  told.gyro_random_walk *= s.filter_noise_scale;
+  told.accel_noise_density *= s.filter_noise_scale;
+  told.accel_random_walk *= s.filter_noise_scale;
+  track::Tracker tracker(run.calibration, told);
   const auto& log = rec.log;
   Eigen::Matrix3d R_align = Eigen::Matrix3d::Identity();
   auto truth_of = [&](std::size_t k) {

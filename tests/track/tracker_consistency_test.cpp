@@ -1,11 +1,13 @@
-// Consistency of the tracking filter over 50 seeded runs: the average normalised estimation
-// error squared (NEES) of tilt and both biases (8 dof) against the 95 % χ² bounds. A
-// statistical test: the sanitizer stage of .ci/run leaves it out (TrackerConsistency).
+// Consistency of the tracking filter over seeded runs: the average normalised estimation
+// error squared (NEES) of tilt and both biases (8 dof) against the 95 % χ² bounds, on the
+// grade its defaults were tuned on, on another grade and rate, and with its noise misstated.
+// Statistical tests: the sanitizer stage of .ci/run leaves them out (TrackerConsistency).
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <vector>
 
 #include "track_truth.hpp"
@@ -19,19 +21,20 @@ double chi2_quantile(double k, double z) {
   return k * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
 }
 
-TEST(TrackerConsistency, AverageNeesWithinChiSquareBounds) {
-  constexpr int kRuns = 50;
-  constexpr int kDof = 8;
+constexpr int kDof = 8;
+
+// The average NEES of tilt and both biases at each check over `runs` seeded runs of `base`.
+struct Nees {
+  double mean = 0.0;   ///< over the checks
+  double inside = 0.0;  ///< fraction of checks within the 95 % bounds
+  double lo = 0.0, hi = 0.0;
+};
+
+Nees average_nees(const test::TruthSetup& base, int runs, std::uint64_t first_seed) {
   std::vector<double> sum;  // Σ over runs of the NEES at each check
-  std::vector<double> times;
-  for (int run = 0; run < kRuns; ++run) {
-    test::TruthSetup s;
-    s.seed = 1000 + static_cast<std::uint64_t>(run);
-    s.poses = 8;
-    s.still_start_s = 10.0;
-    s.hold_s = 3.0;
-    s.move_s = 1.5;
-    s.check_every = 50;
+  for (int run = 0; run < runs; ++run) {
+    test::TruthSetup s = base;
+    s.seed = first_seed + static_cast<std::uint64_t>(run);
     const test::TruthRun r = test::run_truth(s);
     std::size_t j = 0;
     for (const auto& c : r.checks) {
@@ -44,31 +47,74 @@ TEST(TrackerConsistency, AverageNeesWithinChiSquareBounds) {
       const int idx[kDof] = {0, 1, 3, 4, 5, 6, 7, 8};
       for (int a = 0; a < kDof; ++a)
         for (int b = 0; b < kDof; ++b) P(a, b) = c.P(idx[a], idx[b]);
-      const double nees = e.dot(P.ldlt().solve(e));
-      if (run == 0) {
-        sum.push_back(0.0);
-        times.push_back(c.t_s);
-      }
-      ASSERT_LT(j, sum.size());
-      sum[j++] += nees;
+      if (run == 0) sum.push_back(0.0);
+      if (j >= sum.size()) break;  // a run with more checks than the first: its tail is not compared
+      sum[j++] += e.dot(P.ldlt().solve(e));
     }
   }
-  const double lo = chi2_quantile(kRuns * kDof, -1.959964) / kRuns;
-  const double hi = chi2_quantile(kRuns * kDof, 1.959964) / kRuns;
+  Nees n;
+  n.lo = chi2_quantile(runs * kDof, -1.959964) / runs;
+  n.hi = chi2_quantile(runs * kDof, 1.959964) / runs;
   std::size_t inside = 0;
-  double mean = 0.0;
   for (double v : sum) {
-    const double anees = v / kRuns;
-    mean += anees;
-    if (anees >= lo && anees <= hi) ++inside;
+    const double anees = v / runs;
+    n.mean += anees;
+    if (anees >= n.lo && anees <= n.hi) ++inside;
   }
-  mean /= static_cast<double>(sum.size());
-  std::printf("average NEES %.2f (8 dof; 95 %% bounds [%.2f, %.2f]); %zu of %zu checks inside\n",
-              mean, lo, hi, inside, sum.size());
-  EXPECT_GE(mean, lo);
-  EXPECT_LE(mean, hi);
+  n.mean /= static_cast<double>(sum.size());
+  n.inside = static_cast<double>(inside) / static_cast<double>(sum.size());
+  return n;
+}
+
+test::TruthSetup short_protocol() {
+  test::TruthSetup s;
+  s.poses = 8;
+  s.still_start_s = 10.0;
+  s.hold_s = 3.0;
+  s.move_s = 1.5;
+  s.check_every = 50;
+  return s;
+}
+
+void expect_consistent(const Nees& n, const char* what) {
+  std::printf("%s: average NEES %.2f (8 dof; 95 %% bounds [%.2f, %.2f]); %.0f %% of checks "
+              "inside\n",
+              what, n.mean, n.lo, n.hi, 100 * n.inside);
+  EXPECT_GE(n.mean, n.lo) << what;
+  EXPECT_LE(n.mean, n.hi) << what;
   // Bounds hold for 95 % of checks of a consistent filter; neighbouring checks are correlated.
-  EXPECT_GE(static_cast<double>(inside) / static_cast<double>(sum.size()), 0.8);
+  EXPECT_GE(n.inside, 0.8) << what;
+}
+
+TEST(TrackerConsistency, AverageNeesWithinChiSquareBounds) {
+  expect_consistent(average_nees(short_protocol(), 50, 1000), "the default grade, 100 Hz");
+}
+
+// The defaults were tuned on the grade above; a consumer-grade IMU (five times the noise and
+// bias walk) at 400 Hz, told its own figures, must be as consistent.
+TEST(TrackerConsistency, AnUntunedGradeAndRateAreConsistentToo) {
+  test::TruthSetup s = short_protocol();
+  s.rate_hz = 400.0;
+  s.check_every = 200;
+  s.options.gyro_noise_density *= 5.0;
+  s.options.gyro_random_walk *= 5.0;
+  s.options.accel_noise_density *= 5.0;
+  s.options.accel_random_walk *= 5.0;
+  expect_consistent(average_nees(s, 30, 3000), "5x the noise, 400 Hz");
+}
+
+// Told half its noise the filter trusts itself too much (NEES above the bounds); told twice
+// it, too little (below them).
+TEST(TrackerConsistency, MisstatedNoiseMovesTheNeesOutOfItsBounds) {
+  test::TruthSetup s = short_protocol();
+  s.filter_noise_scale = 0.5;
+  const Nees low = average_nees(s, 20, 5000);
+  s.filter_noise_scale = 2.0;
+  const Nees high = average_nees(s, 20, 5000);
+  std::printf("noise told x0.5: average NEES %.2f; x2: %.2f (95 %% bounds [%.2f, %.2f])\n",
+              low.mean, high.mean, low.lo, low.hi);
+  EXPECT_GT(low.mean, low.hi);
+  EXPECT_LT(high.mean, high.lo);
 }
 
 }  // namespace

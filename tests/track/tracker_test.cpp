@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "plumb/core/error.hpp"
@@ -45,30 +46,40 @@ TEST(Tracker, BiasesWithinTwoSigmaAfterConvergence) {
   }
 }
 
-TEST(Tracker, OrientationFollowsTheTruth) {
+// The tilt error against the filter's own tilt sigma (sqrt of its x-y covariance's trace):
+// a consistent filter's RMS error is its RMS sigma (ratio 1; 1.5 allows for the checks'
+// correlation), and an error beyond 4 sigma of a 2-dof normal has odds of 3e-4 a check.
+TEST(Tracker, OrientationFollowsTheTruthWithinItsSigma) {
   const TruthRun& r = standard_run();
-  double sum2 = 0.0, worst = 0.0;
+  double err2 = 0.0, var = 0.0, worst = 0.0;
   std::size_t n = 0;
   for (const auto& c : r.checks) {
     if (c.t_s < r.converged_s) continue;
-    const double tilt = std::hypot(c.error[0], c.error[1]);
-    sum2 += tilt * tilt;
-    worst = std::max(worst, tilt);
+    const double tilt2 = c.error[0] * c.error[0] + c.error[1] * c.error[1];
+    const double sigma2 = c.P(0, 0) + c.P(1, 1);
+    err2 += tilt2;
+    var += sigma2;
+    worst = std::max(worst, std::sqrt(tilt2 / sigma2));
     ++n;
   }
-  const double rms_deg = std::sqrt(sum2 / n) * kDegPerRad;
-  // While still, tilt to the accelerometer bias's sigma over g (~1e-3 rad); hand turns at
-  // ~1.5 rad/s add the gyro bias error's integral. Measured: 0.135 deg RMS (docs/track.md).
-  EXPECT_LT(rms_deg, 0.25);
-  EXPECT_LT(worst * kDegPerRad, 1.0);
+  ASSERT_GT(n, 100u);
+  std::printf("tilt: RMS error %.4f deg, RMS sigma %.4f deg, worst %.2f sigma\n",
+              std::sqrt(err2 / n) * kDegPerRad, std::sqrt(var / n) * kDegPerRad, worst);
+  EXPECT_LT(std::sqrt(err2 / var), 1.5);
+  EXPECT_LT(worst, 4.0);
 }
 
 TEST(Tracker, TrackedBiasErrorIsSmallAgainstThePrior) {
   const TruthRun& r = standard_run();
   const auto& c = r.checks.back();
+  // Within 3 of the filter's own sigma at the end, and that sigma far below the prior's.
+  const TrackOptions prior;
   for (int i = 0; i < 3; ++i) {
-    EXPECT_LT(std::abs(c.error[3 + i]), 1e-3) << "gyro " << i;   // prior 2e-2 rad/s
-    EXPECT_LT(std::abs(c.error[6 + i]), 1e-2) << "accel " << i;  // prior 1e-1 m/s²
+    const double sg = std::sqrt(c.P(3 + i, 3 + i)), sa = std::sqrt(c.P(6 + i, 6 + i));
+    EXPECT_LT(std::abs(c.error[3 + i]), 3.0 * sg) << "gyro " << i;
+    EXPECT_LT(std::abs(c.error[6 + i]), 3.0 * sa) << "accel " << i;
+    EXPECT_LT(sg, prior.gyro_bias_sigma / 20) << "gyro " << i;
+    EXPECT_LT(sa, prior.accel_bias_sigma / 10) << "accel " << i;
   }
   EXPECT_EQ(r.result.observed_ever, kObservedGyro | kObservedAccel);
 }
@@ -118,11 +129,10 @@ TEST(Tracker, LearnsTheGyroBiasTemperatureLine) {
   const TemperatureLine& l = *r.result.gyro_temperature;
   EXPECT_GT(l.temp_span_c, 9.0);
   for (int i = 0; i < 3; ++i) {
-    // The tracked bias scatters by ~5e-4 rad/s (the filter's sigma with a walk loose enough
-    // for the drift) over a 9.5 K span: the slope to ~5e-5 rad/s/K, a fifth of the largest.
-    EXPECT_NEAR(l.slope[i], s.gyro_bias_temp[i], 0.2 * s.gyro_bias_temp.cwiseAbs().maxCoeff())
-        << "axis " << i;
+    // Within 3 of the line's own sigma, and that sigma small enough to tell the slope.
     EXPECT_GT(l.slope_sigma[i], 0.0);
+    EXPECT_NEAR(l.slope[i], s.gyro_bias_temp[i], 3.0 * l.slope_sigma[i]) << "axis " << i;
+    EXPECT_LT(l.slope_sigma[i], 0.25 * std::abs(s.gyro_bias_temp[i])) << "axis " << i;
   }
   // The updated calibration takes the line: raw-side bias_temp and the bias at its reference.
   const models::ImuCalibration u = updated_calibration(r.calibration, r.result);
