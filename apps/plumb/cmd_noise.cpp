@@ -18,6 +18,7 @@
 #include "plumb/report/adev_plot.hpp"
 #include "plumb/report/calibration_report.hpp"
 #include "plumb/sim/still_simulator.hpp"
+#include "registry_flags.hpp"
 #include "report_output.hpp"
 
 namespace plumb::cli {
@@ -25,9 +26,11 @@ namespace {
 
 struct NoiseArgs {
   LogArgs log;
-  noise::NoiseAnalysisOptions options;  // the flags bind to it; its read options are log.read
-  std::string output, csv, plot, calibration;
-  std::string rostopic = formats::KalibrImuNoise{}.rostopic;
+  /// The registry's options (plumb/options/option_registry.hpp), shared with Python; the
+  /// analysis' read options are log.read.
+  options::NoiseSettings settings;
+  // Only the CLI has these: the files it writes, its progress bar, -q and the JSON summary.
+  std::string output, csv, plot;
   bool progress = false, quiet = false;
   bool json = false;  // the summary as JSON on stdout (run_summary.hpp), no text
   ReportOutput report;
@@ -86,9 +89,10 @@ void print_summary(const noise::NoiseAnalysis& r) {
 
 void run_noise(const NoiseArgs& a, RunSummary& summary) {
   check_sources(a.log);
-  noise::NoiseAnalysisOptions o = a.options;
+  noise::NoiseAnalysisOptions o = a.settings.analysis;
   o.read = a.log.read;
-  if (!a.calibration.empty()) o.calibration = io::read_calibration(a.calibration);
+  const std::string& calibration = a.settings.calibration;
+  if (!calibration.empty()) o.calibration = io::read_calibration(calibration);
   const bool show_progress = !a.quiet && (a.progress || isatty(STDERR_FILENO));
   const auto t0 = std::chrono::steady_clock::now();
   int last_pct = -1;
@@ -109,7 +113,7 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
       std::fflush(stderr);
     };
   std::vector<std::string> inputs = a.log.inputs();
-  if (!a.calibration.empty()) inputs.push_back(a.calibration);
+  if (!calibration.empty()) inputs.push_back(calibration);
   std::vector<io::OutputPath> outputs;
   for (const auto& [what, path] :
        {std::pair{"the noise file", &a.output}, std::pair{"the Allan deviation CSV", &a.csv},
@@ -137,7 +141,7 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
   if (!a.quiet && !a.json) print_summary(r);
   if (!a.output.empty()) {
     formats::KalibrImuNoise k = r.kalibr();
-    k.rostopic = a.rostopic;
+    k.rostopic = a.settings.rostopic;
     k.header_comments.push_back(
         fmt::format("written by plumb {} noise from {}", PLUMB_VERSION, r.source));
     k.header_comments.push_back(
@@ -211,30 +215,11 @@ void add_noise(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "noise", "Allan deviation and noise terms of a still recording; Kalibr's imu.yaml");
   a->log.add_to(*sub);
+  // -o, --csv, --plot, --progress, -q, --report and --json are the CLI's own.
   sub->add_option("-o,--output", a->output, "Kalibr imu.yaml to write");
   sub->add_option("--csv", a->csv, "Allan deviation per axis to write (CSV)");
   sub->add_option("--plot", a->plot, "Allan deviation plot to write (SVG)");
-  sub->add_option("--calibration", a->calibration,
-                  "Calibration file whose models turn raw counts into physical units");
-  sub->add_option("--acc-lsb-per-g", a->options.accel_counts_per_g,
-                  "Nominal accelerometer scale of raw counts [counts/g], e.g. 16384")
-      ->check(positive());
-  sub->add_option("--gyro-lsb-per-dps", a->options.gyro_counts_per_dps,
-                  "Nominal gyroscope scale of raw counts [counts/(deg/s)], e.g. 131")
-      ->check(positive());
-  sub->add_option("--rostopic", a->rostopic, "rostopic written to imu.yaml")->capture_default_str();
-  sub->add_flag("--split-gaps", a->options.split_gaps,
-                "Cut the log at gaps in the timestamps and pool the pieces (default: refuse)");
-  sub->add_option("--max-gap", a->options.max_gap_s,
-                  "A step longer than this is a gap [s] (default: 25 mean steps, at least 0.25 s)")
-      ->check(positive());
-  sub->add_option("--per-decade", a->options.allan.points_per_decade, "Averaging times per decade")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 1000));
-  sub->add_option("--max-tau", a->options.allan.max_tau_fraction,
-                  "Longest averaging time as a fraction of the record")
-      ->capture_default_str()
-      ->check(CLI::Range(0.001, 0.5));
+  add_registry_group(*sub, a->settings, options::noise_registry(), "noise");
   sub->add_flag("--progress", a->progress, "Show progress even when stderr is not a terminal");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing but errors");
   a->report.add_to(*sub);

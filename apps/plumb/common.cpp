@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "plumb/core/error.hpp"
+#include "registry_flags.hpp"
 
 namespace plumb::cli {
 
@@ -72,58 +73,27 @@ std::vector<std::string> calibration_spec_paths(const std::string& spec) {
 }
 
 void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate) {
-  app.add_option_function<std::string>(
-      "--columns",
-      [&read](const std::string& s) {
-        try {
-          read.columns = io::parse_columns(s);
-        } catch (const InputError& e) {
-          throw CLI::ValidationError("--columns", e.what());
-        }
-      },
-      "Column roles in file order, e.g. t,ax,ay,az,gx,gy,gz (- skips a column)");
+  const auto& reg = options::read_registry();
   if (with_rate)
-    app.add_option("--rate", read.rate_hz, "Sampling rate [Hz] when the log has no timestamps")
-        ->check(positive());
-  add_choice(app, "--time-units", read.time_units,
-             std::vector<std::pair<std::string, TimeUnits>>{{"s", TimeUnits::kSeconds},
-                                                            {"ms", TimeUnits::kMilliseconds},
-                                                            {"us", TimeUnits::kMicroseconds},
-                                                            {"ns", TimeUnits::kNanoseconds}},
-             "Timestamp units: s, ms, us, ns (default: detect)");
+    add_registry_group(app, read, reg, "layout");
+  else
+    add_registry_group(app, read, reg, "layout", {"rate"});
 }
 
 void add_bag_flags(CLI::App& app, io::ReadOptions& read) {
-  app.add_option("--topic", read.topic,
-                 "Bags: the sensor_msgs/Imu topic (default: the only one in the file)");
-  app.add_option("--mag-topic", read.mag_topic,
-                 "Bags: the sensor_msgs/MagneticField topic (default: the only one)");
-  app.add_option("--temp-topic", read.temp_topic,
-                 "Bags: the sensor_msgs/Temperature topic (default: the only one)");
-  add_choice(app, "--time", read.bag_time,
-             std::vector<std::pair<std::string, io::BagTime>>{{"header", io::BagTime::kHeader},
-                                                              {"receive", io::BagTime::kReceive}},
-             "Bags: time samples by their header stamps or by the recorder's receive time");
+  add_registry_group(app, read, options::read_registry(), "bag");
 }
 
 void LogArgs::add_to(CLI::App& app, bool positional_required) {
+  // The positional log is the CLI's own (Python's read_log takes it as its first argument).
   auto* opt = app.add_option(
       "log", log,
       "Log with all columns (CSV or whitespace text), or a bag: ROS 1 .bag, MCAP, ROS 2 bag "
       "folder or .db3");
   if (positional_required) opt->required();
-  app.add_option("--accel", split.accel,
-                 "Accelerometer file (imu_tk style 't x y z'), instead of LOG");
-  app.add_option("--gyro", split.gyro, "Gyroscope file (imu_tk style 't x y z'), instead of LOG");
-  app.add_option("--mag", split.mag, "Magnetometer file, with its own timestamps or rate");
+  add_registry_group(app, split, options::split_registry(), "split");
   add_layout_flags(app, read, true);
-  add_parsed(app, "--acc-units", read.accel_units, parse_accel_units, "g, m/s^2 or counts",
-             "Accelerometer units: g, m/s^2, counts (default: detect)");
-  add_parsed(app, "--gyro-units", read.gyro_units, parse_gyro_units, "rad/s, deg/s or counts",
-             "Gyroscope units: rad/s, deg/s, counts");
-  add_parsed(app, "--mag-units", read.mag_units, parse_mag_units, "gauss, uT, nT or counts",
-             "Magnetometer units: gauss, uT, nT, counts");
-  app.add_flag("--skip-bad-rows", read.skip_bad_rows, "Skip malformed rows with a counted warning");
+  add_registry_group(app, read, options::read_registry(), "units");
   add_bag_flags(app, read);
 }
 

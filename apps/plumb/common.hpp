@@ -37,10 +37,11 @@ void check_files(const std::vector<std::string>& inputs,
 /// The files a calibration spec names (`A.calib,G.calib` is two).
 std::vector<std::string> calibration_spec_paths(const std::string& spec);
 
-/// --columns, --time-units and (with `with_rate`) --rate, bound to `read`.
+/// --columns, --time-units and (with `with_rate`) --rate, bound to `read` (the registry's
+/// "layout" group, plumb/options/option_registry.hpp).
 void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate);
 
-/// --topic, --mag-topic, --temp-topic and --time (bags), bound to `read`.
+/// --topic, --mag-topic, --temp-topic and --time (bags), bound to `read` (group "bag").
 void add_bag_flags(CLI::App& app, io::ReadOptions& read);
 
 /// Flags that say how to read a log, as every subcommand that reads one accepts them; they
