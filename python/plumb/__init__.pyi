@@ -14,8 +14,22 @@ _F64 = npt.NDArray[np.float64]
 class InputError(ValueError):
     remedy: str
 
-class UnsupportedFit(RuntimeError):
+class DataError(RuntimeError):
     remedy: str
+
+UnsupportedFit = DataError
+
+class Diagnostic:
+    @property
+    def code(self) -> str: ...
+    @property
+    def severity(self) -> str: ...
+    @property
+    def sensor(self) -> str: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def values(self) -> dict[str, float]: ...
 
 class Log:
     def __init__(
@@ -98,9 +112,40 @@ class Calibration:
     def to_yaml(self) -> str: ...
     def _repr_html_(self) -> str: ...
 
+class AccelResult:
+    # numpy structured arrays: poses (t_begin_s, t_end_s, mean (3,), std (3,), samples,
+    # residual_before, residual_after, residual_held_out, used, left_out_because);
+    # model_choice (model, parameters, rmse_fit, rmse_held_out, t_vs_simplest, failure, chosen)
+    poses: np.ndarray
+    model_choice: Optional[np.ndarray]
+    data: str
+    input_units: str
+    output_units: str
+    threshold_factor: float
+    rmse_before: float
+    rmse_after: float
+    rmse_held_out: float
+    given: bool
+
+class GyroResult:
+    # motions (from_pose, to_pose, t_begin_s, t_end_s, angle_deg, residual_before_deg,
+    # residual_after_deg, residual_held_out_deg, used, left_out_because); model_choice as
+    # AccelResult's, in deg
+    motions: np.ndarray
+    model_choice: Optional[np.ndarray]
+    motions_used: int
+    rms_before_deg: float
+    rms_after_deg: float
+
 class CalibrationResult:
     @property
     def summary(self) -> str: ...
+    @property
+    def accel(self) -> Optional[AccelResult]: ...
+    @property
+    def gyro(self) -> Optional[GyroResult]: ...
+    @property
+    def diagnostics(self) -> list[Diagnostic]: ...
     @property
     def calibration(self) -> Calibration: ...
     @property
@@ -134,6 +179,10 @@ class NoiseAnalysis:
     def warnings(self) -> list[str]: ...
     def save(self, path: _Path) -> None: ...
 
+# read_log, calibrate and noise: the keywords are the option registry's
+# (plumb/options/option_registry.hpp); python/tests/test_registry.py checks these stubs
+# against it. Other names it accepts (accel_model for acc_model, rate_hz for rate, ...) are
+# left out here.
 def read_log(
     path: Optional[_Path] = ...,
     *,
@@ -147,47 +196,61 @@ def read_log(
     gyro_units: Optional[str] = ...,
     mag_units: Optional[str] = ...,
     skip_bad_rows: bool = ...,
+    topic: Optional[str] = ...,
+    mag_topic: Optional[str] = ...,
+    temp_topic: Optional[str] = ...,
+    time: str = ...,
 ) -> Log: ...
 def load_calibration(path: _Path) -> Calibration: ...
 def calibrate(
     log: Union[Log, _Path],
     *,
     output_units: Optional[str] = ...,
-    gravity: float = ...,
+    gravity: Optional[float] = ...,
     threshold: Optional[float] = ...,
     window: float = ...,
     min_pose: float = ...,
     min_still_start: float = ...,
     acc_model: str = ...,
     acc_data: str = ...,
+    poses: bool = ...,
+    quiet: bool = ...,
+    gyro_output_units: str = ...,
+    gyro_bias: str = ...,
+    gyro_model: str = ...,
+    motions: bool = ...,
     accel_from: Union[None, Calibration, _Path] = ...,
     no_accel: bool = ...,
-    gyro_output_units: str = ...,
-    gyro_model: str = ...,
-    gyro_bias: str = ...,
+    no_gyro: bool = ...,
     field_norm: float = ...,
     mag_robust: str = ...,
     mag_robust_threshold: float = ...,
     mag_align_tolerance: float = ...,
     mag_no_align: bool = ...,
-    no_gyro: bool = ...,
     no_mag: bool = ...,
-    poses: bool = ...,
-    motions: bool = ...,
-    quiet: bool = ...,
 ) -> CalibrationResult: ...
 def noise(
     log: Union[Log, _Path],
     *,
-    acc_lsb_per_g: float = ...,
-    gyro_lsb_per_dps: float = ...,
     calibration: Union[None, Calibration, _Path] = ...,
+    acc_lsb_per_g: Optional[float] = ...,
+    gyro_lsb_per_dps: Optional[float] = ...,
+    rostopic: str = ...,
     split_gaps: bool = ...,
-    max_gap: float = ...,
+    max_gap: Optional[float] = ...,
     per_decade: int = ...,
     max_tau: float = ...,
+    columns: Optional[str] = ...,
     rate: Optional[float] = ...,
-    rostopic: str = ...,
+    time_units: Optional[str] = ...,
+    acc_units: Optional[str] = ...,
+    gyro_units: Optional[str] = ...,
+    mag_units: Optional[str] = ...,
+    skip_bad_rows: bool = ...,
+    topic: Optional[str] = ...,
+    mag_topic: Optional[str] = ...,
+    temp_topic: Optional[str] = ...,
+    time: str = ...,
 ) -> NoiseAnalysis: ...
 def plan(
     *,

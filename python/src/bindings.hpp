@@ -1,7 +1,7 @@
 #pragma once
 // Shared pieces of the Python module plumb._plumb: the Log wrapper and the conversions between
 // numpy arrays and the library's vectors. The module holds no algorithm: every call goes to
-// the library, and errors come back as plumb.InputError / plumb.UnsupportedFit.
+// the library, and errors come back as plumb.InputError / plumb.DataError.
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -28,6 +28,17 @@ struct Log {
 /// plumb.Calibration: a models::ImuCalibration.
 struct Calibration {
   models::ImuCalibration cal;
+  /// {"accelerometer": SensorBlock or None, ...}, made on first access (calibration.cpp);
+  /// null until then, so a Calibration can be made without the GIL.
+  py::object blocks;
+};
+
+/// plumb.SensorBlock: one block of a calibration as the calibration file's keys.
+struct SensorBlock {
+  std::string name;  ///< "accelerometer", "gyroscope", "magnetometer"
+  py::object raw;    ///< the block as json.loads reads it (plain Python types)
+  py::dict values;   ///< the same with vectors and matrices as float64 arrays
+  [[nodiscard]] py::list keys() const { return py::list(values.attr("keys")()); }
 };
 
 /// A (N, 3) float64 view of `v` kept alive by `owner` (Eigen::Vector3d is three packed doubles).
@@ -42,12 +53,16 @@ std::vector<double> to_vec1(const py::handle& a, const char* what);
 py::array_t<double> to_array(const Eigen::MatrixXd& m);
 py::array_t<double> to_array(const Eigen::VectorXd& v);
 
-/// Registers plumb.InputError, plumb.UnsupportedFit and the translation of the library's
-/// exceptions into them.
+/// Registers plumb.InputError, plumb.DataError (also called plumb.UnsupportedFit) and the
+/// translation of the library's exceptions into them.
 void bind_errors(py::module_& m);
+void bind_diagnostics(py::module_& m);
 void bind_log(py::module_& m);
 void bind_calibration(py::module_& m);
 void bind_noise_plan(py::module_& m);
+
+/// os.fspath(p) as text.
+std::string fspath(const py::handle& p);
 
 /// The log a call takes: a plumb.Log, or a path read with default options.
 std::shared_ptr<io::ImuLog> log_of(const py::handle& log_or_path);

@@ -5,6 +5,8 @@
 #include <cstring>
 
 #include "bindings.hpp"
+#include "options.hpp"
+#include "plumb/core/diagnostic.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/io/log_reader.hpp"
@@ -15,7 +17,7 @@ namespace plumb::python {
 namespace {
 
 PyObject* g_input_error = nullptr;
-PyObject* g_unsupported_fit = nullptr;
+PyObject* g_data_error = nullptr;
 
 // What to pass from Python for a Remedy: the module's words for it, as the CLI has its flags.
 const char* remedy_hint(Remedy r) {
@@ -72,39 +74,18 @@ std::optional<Units> units_arg(const std::optional<std::string>& s,
   return u;
 }
 
-io::ReadOptions read_options(const std::optional<std::string>& columns, std::optional<double> rate,
-                             const std::optional<std::string>& time_units,
-                             const std::optional<std::string>& acc_units,
-                             const std::optional<std::string>& gyro_units,
-                             const std::optional<std::string>& mag_units, bool skip_bad_rows) {
+// read_log(path=None, **options): the registry's reading options (plumb/options), the
+// per-sensor files among them; the path is Python's positional argument.
+Log read_log(const py::object& path, const py::kwargs& kwargs) {
   io::ReadOptions o;
-  if (columns) o.columns = io::parse_columns(*columns);
-  o.rate_hz = rate;
-  o.time_units = units_arg(time_units, parse_time_units, "time_units", "s, ms, us or ns");
-  o.accel_units = units_arg(acc_units, parse_accel_units, "acc_units", "g, m/s^2 or counts");
-  o.gyro_units = units_arg(gyro_units, parse_gyro_units, "gyro_units", "rad/s, deg/s or counts");
-  o.mag_units = units_arg(mag_units, parse_mag_units, "mag_units", "gauss, uT, nT or counts");
-  o.skip_bad_rows = skip_bad_rows;
-  require_valid(o, "read options");
-  return o;
-}
-
-std::string fspath(const py::handle& p) {
-  return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
-}
-
-Log read_log(const py::object& path, const py::object& accel, const py::object& gyro,
-             const py::object& mag, const std::optional<std::string>& columns,
-             std::optional<double> rate, const std::optional<std::string>& time_units,
-             const std::optional<std::string>& acc_units,
-             const std::optional<std::string>& gyro_units,
-             const std::optional<std::string>& mag_units, bool skip_bad_rows) {
-  const io::ReadOptions o =
-      read_options(columns, rate, time_units, acc_units, gyro_units, mag_units, skip_bad_rows);
   io::SplitPaths split;
-  if (!accel.is_none()) split.accel = fspath(accel);
-  if (!gyro.is_none()) split.gyro = fspath(gyro);
-  if (!mag.is_none()) split.mag = fspath(mag);
+  for (const auto& item : kwargs) {
+    const std::string k = py::str(item.first).cast<std::string>();
+    if (!apply_keyword(options::read_registry(), o, k, item.second) &&
+        !apply_keyword(options::split_registry(), split, k, item.second))
+      unknown_keyword("read_log", k);
+  }
+  require_valid(o, "read options");
   const bool is_split = !split.accel.empty() || !split.gyro.empty() || !split.mag.empty();
   if (is_split == !path.is_none())
     throw InputError(is_split ? "give either a log or accel/gyro/mag files, not both"
@@ -151,22 +132,50 @@ void bind_errors(py::module_& m) {
       "of range. str(e) is the library's one line (naming the file, line and field); e.remedy "
       "says what to pass, when the library can tell.",
       value_error.ptr(), nullptr);
-  g_unsupported_fit = PyErr_NewExceptionWithDoc(
-      "plumb.UnsupportedFit",
+  // The library's DataError under its own name; UnsupportedFit, its name before, is kept.
+  g_data_error = PyErr_NewExceptionWithDoc(
+      "plumb.DataError",
       "The data cannot support the fit asked for (too few poses, an unexcited axis, no still "
-      "start): the CLI's exit code 3. str(e) is the library's one line; e.remedy what to pass.",
+      "start): the CLI's exit code 3. str(e) is the library's one line; e.remedy what to pass. "
+      "Also called plumb.UnsupportedFit.",
       PyExc_RuntimeError, nullptr);
   m.add_object("InputError", py::handle(g_input_error));
-  m.add_object("UnsupportedFit", py::handle(g_unsupported_fit));
+  m.add_object("DataError", py::handle(g_data_error));
+  m.add_object("UnsupportedFit", py::handle(g_data_error));
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
       raise(g_input_error, e);
     } catch (const DataError& e) {
-      raise(g_unsupported_fit, e);
+      raise(g_data_error, e);
     }
   });
+}
+
+void bind_diagnostics(py::module_& m) {
+  py::class_<Diagnostic>(m, "Diagnostic",
+                         "One note or warning of a run: code (a stable name, e.g. "
+                         "'weak_pose_set'), severity ('note' or 'warning'), sensor, message (the "
+                         "line the CLI prints) and values (the figures it quotes, by name).")
+      .def_property_readonly("code",
+                             [](const Diagnostic& d) { return std::string(to_string(d.code)); })
+      .def_property_readonly(
+          "severity",
+          [](const Diagnostic& d) { return d.severity == Severity::kWarning ? "warning" : "note"; })
+      .def_property_readonly("sensor",
+                             [](const Diagnostic& d) { return std::string(to_string(d.sensor)); })
+      .def_readonly("message", &Diagnostic::message)
+      .def_property_readonly("values",
+                             [](const Diagnostic& d) {
+                               py::dict v;
+                               for (const auto& [k, x] : d.values) v[py::str(k)] = x;
+                               return v;
+                             })
+      .def("__repr__", [](const Diagnostic& d) {
+        return fmt::format("<plumb.Diagnostic {} {}: {}>", to_string(d.code),
+                           d.severity == Severity::kWarning ? "warning" : "note", d.message);
+      });
 }
 
 void bind_log(py::module_& m) {
@@ -264,24 +273,14 @@ The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if 
                            g.size(), g.rate_hz, g.duration_s(), sensors);
       });
 
-  m.def(
-      "read_log", &read_log,
-      R"doc(Reads a log file (CSV or whitespace text), as the CLI does: the same options as its reading flags.
-
-read_log(path=None, *, accel=None, gyro=None, mag=None, columns=None, rate=None,
-         time_units=None, acc_units=None, gyro_units=None, mag_units=None,
-         skip_bad_rows=False) -> Log
-
-path: one file with every column; or accel=, gyro=, mag=: one file per sensor (imu_tk's
-'t x y z'). columns: roles in file order, e.g. "t,ax,ay,az,gx,gy,gz" ("-" skips a column).
-rate: sampling rate [Hz] when the log has no timestamps. time_units: "s", "ms", "us", "ns"
-(default: detected). acc_units / gyro_units / mag_units as in Log. skip_bad_rows: turn
-malformed rows into a counted warning. Raises InputError (file, line, field) on bad input.)doc",
-      py::arg("path") = py::none(), py::kw_only(), py::arg("accel") = py::none(),
-      py::arg("gyro") = py::none(), py::arg("mag") = py::none(), py::arg("columns") = py::none(),
-      py::arg("rate") = py::none(), py::arg("time_units") = py::none(),
-      py::arg("acc_units") = py::none(), py::arg("gyro_units") = py::none(),
-      py::arg("mag_units") = py::none(), py::arg("skip_bad_rows") = false);
+  m.def("read_log", &read_log, py::arg("path") = py::none(),
+        "Reads a log file (CSV or whitespace text, or a bag) as the CLI does: keyword options "
+        "as its reading flags. See plumb.read_log's docstring for the list.");
+  m.def("_read_options", [] {
+    py::list all = describe(options::split_registry());
+    for (const auto& o : describe(options::read_registry())) all.append(o);
+    return all;
+  });
 }
 
 py::object view3(const std::vector<Eigen::Vector3d>& v, py::handle owner) {
@@ -342,6 +341,41 @@ py::array_t<double> to_array(const Eigen::VectorXd& v) {
   return a;
 }
 
+std::string fspath(const py::handle& p) {
+  return py::str(py::module_::import("os").attr("fspath")(p)).cast<std::string>();
+}
+
+std::string expected_of(options::Kind k) {
+  switch (k) {
+    case options::Kind::kFlag:
+      return "True or False";
+    case options::Kind::kNumber:
+      return "a number";
+    case options::Kind::kInteger:
+      return "a whole number";
+    case options::Kind::kPath:
+      return "a path";
+    case options::Kind::kText:
+    case options::Kind::kChoice:
+    case options::Kind::kUnits:
+      break;
+  }
+  return "a string";
+}
+
+py::object to_python(const options::Value& v, options::Kind k) {
+  if (const auto* b = std::get_if<bool>(&v)) return py::bool_(*b);
+  if (const auto* d = std::get_if<double>(&v))
+    return k == options::Kind::kInteger ? py::object(py::int_(static_cast<long long>(*d)))
+                                        : py::object(py::float_(*d));
+  if (const auto* s = std::get_if<std::string>(&v)) return py::str(*s);
+  return py::none();
+}
+
+void unknown_keyword(const char* function, const std::string& key) {
+  throw py::type_error(fmt::format("{}() got an unexpected keyword argument '{}'", function, key));
+}
+
 std::shared_ptr<io::ImuLog> log_of(const py::handle& log_or_path) {
   if (py::isinstance<Log>(log_or_path)) return log_or_path.cast<Log&>().log;
   const std::string p = fspath(log_or_path);
@@ -355,6 +389,7 @@ PYBIND11_MODULE(_plumb, m) {
   m.doc() = "plumb's C++ library, bound for Python (use the plumb package, not this module).";
   m.attr("__version__") = PLUMB_VERSION;
   plumb::python::bind_errors(m);
+  plumb::python::bind_diagnostics(m);
   plumb::python::bind_log(m);
   plumb::python::bind_calibration(m);
   plumb::python::bind_noise_plan(m);

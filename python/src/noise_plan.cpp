@@ -14,11 +14,6 @@
 namespace plumb::python {
 namespace {
 
-struct NoiseOptions {
-  noise::NoiseAnalysisOptions analysis;
-  std::string rostopic = formats::KalibrImuNoise{}.rostopic;
-};
-
 struct Noise {
   noise::NoiseAnalysis r;
   std::string rostopic;
@@ -29,69 +24,29 @@ struct Noise {
   }
 };
 
-using NOpt = Option<NoiseOptions>;
-
 py::object f(double v) { return py::float_(v); }
 
-const std::vector<NOpt>& noise_options() {
-  static const std::vector<NOpt> all = {
-      {"acc_lsb_per_g",
-       "nominal accelerometer scale of raw counts [counts/g], e.g. 16384 (0: none)",
-       [](const NoiseOptions& o) { return f(o.analysis.accel_counts_per_g); },
-       [](NoiseOptions& o, const py::handle& v) {
-         o.analysis.accel_counts_per_g = v.cast<double>();
-       }},
-      {"gyro_lsb_per_dps",
-       "nominal gyroscope scale of raw counts [counts/(deg/s)], e.g. 131 (0: none)",
-       [](const NoiseOptions& o) { return f(o.analysis.gyro_counts_per_dps); },
-       [](NoiseOptions& o, const py::handle& v) {
-         o.analysis.gyro_counts_per_dps = v.cast<double>();
-       }},
-      {"calibration",
-       "a Calibration (or calibration file) whose models turn raw counts into physical units",
-       [](const NoiseOptions&) { return py::object(py::none()); },
-       [](NoiseOptions& o, const py::handle& v) {
-         if (v.is_none()) return o.analysis.calibration.reset();
-         if (py::isinstance<Calibration>(v))
-           o.analysis.calibration = v.cast<Calibration&>().cal;
-         else
-           o.analysis.calibration = formats::load_calibration(
-               py::str(py::module_::import("os").attr("fspath")(v)).cast<std::string>());
-       }},
-      {"split_gaps", "cut the log at gaps in the timestamps and pool the pieces (False: refuse)",
-       [](const NoiseOptions& o) { return py::object(py::bool_(o.analysis.split_gaps)); },
-       [](NoiseOptions& o, const py::handle& v) { o.analysis.split_gaps = v.cast<bool>(); }},
-      {"max_gap", "a step longer than this is a gap [s] (0: 25 mean steps, at least 0.25 s)",
-       [](const NoiseOptions& o) { return f(o.analysis.max_gap_s); },
-       [](NoiseOptions& o, const py::handle& v) { o.analysis.max_gap_s = v.cast<double>(); }},
-      {"per_decade", "averaging times per decade",
-       [](const NoiseOptions& o) {
-         return py::object(py::int_(o.analysis.allan.points_per_decade));
-       },
-       [](NoiseOptions& o, const py::handle& v) {
-         o.analysis.allan.points_per_decade = v.cast<int>();
-       }},
-      {"max_tau", "longest averaging time as a fraction of the record",
-       [](const NoiseOptions& o) { return f(o.analysis.allan.max_tau_fraction); },
-       [](NoiseOptions& o, const py::handle& v) {
-         o.analysis.allan.max_tau_fraction = v.cast<double>();
-       }},
-      {"rate",
-       "sampling rate [Hz], overriding the timestamps' (they are then only checked for gaps)",
-       [](const NoiseOptions&) { return py::object(py::none()); },
-       [](NoiseOptions& o, const py::handle& v) {
-         o.analysis.read.rate_hz =
-             v.is_none() ? std::nullopt : std::optional<double>(v.cast<double>());
-       }},
-      {"rostopic", "the IMU topic written to the Kalibr file",
-       [](const NoiseOptions& o) { return py::object(py::str(o.rostopic)); },
-       [](NoiseOptions& o, const py::handle& v) { o.rostopic = v.cast<std::string>(); }},
-  };
-  return all;
+// noise(log, **options): the registry's noise options and its reading options (into the
+// analysis' read options); `calibration` may be a Calibration object too (Python only).
+options::NoiseSettings noise_settings(const py::kwargs& kwargs) {
+  options::NoiseSettings o;
+  const auto& reg = options::noise_registry();
+  for (const auto& item : kwargs) {
+    const std::string k = py::str(item.first).cast<std::string>();
+    if (reg.find(k) == reg.find("calibration") && py::isinstance<Calibration>(item.second)) {
+      o.analysis.calibration = item.second.cast<Calibration&>().cal;
+      continue;
+    }
+    if (!apply_keyword(reg, o, k, item.second) &&
+        !apply_keyword(options::read_registry(), o.analysis.read, k, item.second))
+      unknown_keyword("noise", k);
+  }
+  if (!o.calibration.empty()) o.analysis.calibration = formats::load_calibration(o.calibration);
+  return o;
 }
 
 Noise run_noise(const py::object& log_or_path, const py::kwargs& kwargs) {
-  const NoiseOptions o = apply_kwargs(noise_options(), kwargs, "noise");
+  const options::NoiseSettings o = noise_settings(kwargs);
   Noise n;
   n.rostopic = o.rostopic;
   if (py::isinstance<Log>(log_or_path)) {
@@ -100,8 +55,7 @@ Noise run_noise(const py::object& log_or_path, const py::kwargs& kwargs) {
     const auto rows = io::rows_of(*log);
     n.r = noise::analyze_still_rows(*rows, o.analysis);
   } else {
-    const std::string p =
-        py::str(py::module_::import("os").attr("fspath")(log_or_path)).cast<std::string>();
+    const std::string p = fspath(log_or_path);
     py::gil_scoped_release release;
     n.r = noise::analyze_still_log(p, o.analysis);
   }
@@ -220,8 +174,16 @@ const std::vector<POpt>& plan_options() {
          return py::object(py::str(std::string(models::to_string(o.accel.model))));
        },
        [](PlanOptions& o, const py::handle& v) {
-         o.accel.model = *models::parse_accel_model_kind(
-             choice(v, "acc_model", {"linear", "seed9", "quadratic", "asymmetric", "temperature"}));
+         // calibrate's accelerometer models and their aliases, from the registry
+         const auto& model = *options::calibrate_registry().find("acc-model");
+         const std::string s = py::str(v).cast<std::string>();
+         const std::string c = options::resolve_choice(model, s);
+         if (c.empty() || c == "auto")
+           throw InputError(
+               fmt::format("acc_model: expected one of linear, quadratic, "
+                           "asymmetric, temperature, not '{}'",
+                           s));
+         o.accel.model = *models::parse_accel_model_kind(c);
        }},
       {"gyro_noise", "gyroscope white noise density [gyro_units/sqrt(Hz)] (0: no gyroscope part)",
        [](const PlanOptions& o) { return f(o.gyro_noise); },
@@ -333,15 +295,18 @@ void bind_noise_plan(py::module_& m) {
       .def(
           "save",
           [](const Noise& n, const py::object& path) {
-            const std::string p =
-                py::str(py::module_::import("os").attr("fspath")(path)).cast<std::string>();
+            const std::string p = fspath(path);
             formats::write_kalibr_yaml(p, n.kalibr(), {n.r.source});
           },
           py::arg("path"), "Writes Kalibr's imu.yaml to path atomically.");
   m.def("noise", &run_noise, py::arg("log"),
         "The noise analysis of a still recording (a plumb.Log or a path), streamed as `plumb "
         "noise` does. See plumb.noise's docstring for the options.");
-  m.def("_noise_options", [] { return describe(noise_options()); });
+  m.def("_noise_options", [] {
+    py::list all = describe(options::noise_registry());
+    for (const auto& o : describe(options::read_registry())) all.append(o);
+    return all;
+  });
   m.def("plan", &run_plan,
         "Expected 1-sigma of each accelerometer (and with gyro_noise, gyroscope) parameter for a "
         "protocol, before recording it. See plumb.plan's docstring for the options.");
