@@ -87,6 +87,27 @@ void print_summary(const noise::NoiseAnalysis& r) {
   }
 }
 
+// The reader's progress (bytes read of the file's size) as a bar on stderr, redrawn when the
+// percentage changes.
+std::function<void(std::uint64_t, std::uint64_t)> progress_bar() {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto last_pct = std::make_shared<int>(-1);
+  return [t0, last_pct](std::uint64_t done, std::uint64_t total) {
+    if (total == 0) return;
+    const int pct =
+        static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total));
+    if (pct == *last_pct) return;
+    *last_pct = pct;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const int bar = pct / 4;
+    std::fprintf(stderr, "\rreading [%-25s] %3d%% %.0f/%.0f MB %.1f s",
+                 std::string(bar, '#').c_str(), pct, static_cast<double>(done) / 1e6,
+                 static_cast<double>(total) / 1e6, el);
+    if (done >= total) std::fprintf(stderr, "\n");
+    std::fflush(stderr);
+  };
+}
+
 void run_noise(const NoiseArgs& a, RunSummary& summary) {
   check_sources(a.log);
   noise::NoiseAnalysisOptions o = a.settings.analysis;
@@ -94,24 +115,7 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
   const std::string& calibration = a.settings.calibration;
   if (!calibration.empty()) o.calibration = io::read_calibration(calibration);
   const bool show_progress = !a.quiet && (a.progress || isatty(STDERR_FILENO));
-  const auto t0 = std::chrono::steady_clock::now();
-  int last_pct = -1;
-  if (show_progress)
-    o.progress = [&](std::uint64_t done, std::uint64_t total) {
-      if (total == 0) return;
-      const int pct =
-          static_cast<int>(100.0 * static_cast<double>(done) / static_cast<double>(total));
-      if (pct == last_pct) return;
-      last_pct = pct;
-      const double el =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const int bar = pct / 4;
-      std::fprintf(stderr, "\rreading [%-25s] %3d%% %.0f/%.0f MB %.1f s",
-                   std::string(bar, '#').c_str(), pct, static_cast<double>(done) / 1e6,
-                   static_cast<double>(total) / 1e6, el);
-      if (done >= total) std::fprintf(stderr, "\n");
-      std::fflush(stderr);
-    };
+  if (show_progress) o.progress = progress_bar();
   std::vector<std::string> inputs = a.log.inputs();
   if (!calibration.empty()) inputs.push_back(calibration);
   std::vector<io::OutputPath> outputs;
