@@ -178,28 +178,11 @@ void bind_diagnostics(py::module_& m) {
       });
 }
 
-void bind_log(py::module_& m) {
-  py::class_<Log>(m, "Log",
-                  R"doc(An IMU recording: timestamps and the raw readings of each sensor present.
-
-Log(t=None, acc=None, gyro=None, mag=None, temp=None, mag_t=None, rate=None,
-    acc_units=None, gyro_units=None, mag_units=None, source="arrays")
-
-t: (N,) sample times [s], strictly increasing (or None with rate=HZ: t = i / rate).
-acc, gyro, mag: (N, 3) readings in their units (any real dtype and memory order; converted
-to float64 only when they are not already). mag may have its own times mag_t (M,).
-temp: (N,) temperature [degC]. *_units: "g", "m/s^2", "counts"; "rad/s", "deg/s", "counts";
-"gauss", "uT", "nT", "counts" (None: detected, as the CLI does).
-The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if absent.)doc")
-      .def(py::init(&make_log), py::kw_only(), py::arg("t") = py::none(),
-           py::arg("acc") = py::none(), py::arg("gyro") = py::none(), py::arg("mag") = py::none(),
-           py::arg("temp") = py::none(), py::arg("mag_t") = py::none(),
-           py::arg("rate") = py::none(), py::arg("acc_units") = py::none(),
-           py::arg("gyro_units") = py::none(), py::arg("mag_units") = py::none(),
-           py::arg("source") = "arrays")
-      .def_property_readonly(
-          "t", [](py::object self) { return view1(self.cast<Log&>().log->t_s, self); },
-          "Sample times (N,) [s].")
+// The arrays of a Log: read-only float64 views of its memory, kept alive by the Log.
+void bind_log_arrays(py::class_<Log>& cls) {
+  cls.def_property_readonly(
+         "t", [](py::object self) { return view1(self.cast<Log&>().log->t_s, self); },
+         "Sample times (N,) [s].")
       .def_property_readonly(
           "acc",
           [](py::object self) {
@@ -207,6 +190,13 @@ The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if 
             return l.has_accel() ? view3(l.accel_raw, self) : py::object(py::none());
           },
           "Accelerometer readings (N, 3) [acc_units], None if absent.")
+      .def_property_readonly(
+          "accel",
+          [](py::object self) {
+            const auto& l = *self.cast<Log&>().log;
+            return l.has_accel() ? view3(l.accel_raw, self) : py::object(py::none());
+          },
+          "The same as acc (the results' name for the accelerometer).")
       .def_property_readonly(
           "gyro",
           [](py::object self) {
@@ -234,10 +224,36 @@ The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if 
             const auto& l = *self.cast<Log&>().log;
             return l.has_temp() ? view1(l.temp_c, self) : py::object(py::none());
           },
-          "Temperature (N,) [degC], None if absent.")
+          "Temperature (N,) [degC], None if absent.");
+}
+
+void bind_log(py::module_& m) {
+  auto cls = py::class_<Log>(
+                 m, "Log",
+                 R"doc(An IMU recording: timestamps and the raw readings of each sensor present.
+
+Log(t=None, acc=None, gyro=None, mag=None, temp=None, mag_t=None, rate=None,
+    acc_units=None, gyro_units=None, mag_units=None, source="arrays")
+
+t: (N,) sample times [s], strictly increasing (or None with rate=HZ: t = i / rate).
+acc, gyro, mag: (N, 3) readings in their units (any real dtype and memory order; converted
+to float64 only when they are not already). mag may have its own times mag_t (M,).
+temp: (N,) temperature [degC]. *_units: "g", "m/s^2", "counts"; "rad/s", "deg/s", "counts";
+"gauss", "uT", "nT", "counts" (None: detected, as the CLI does).
+The arrays read back (log.t, log.acc, ...) are read-only float64 views, None if absent.)doc")
+                 .def(py::init(&make_log), py::kw_only(), py::arg("t") = py::none(),
+                      py::arg("acc") = py::none(), py::arg("gyro") = py::none(),
+                      py::arg("mag") = py::none(), py::arg("temp") = py::none(),
+                      py::arg("mag_t") = py::none(), py::arg("rate") = py::none(),
+                      py::arg("acc_units") = py::none(), py::arg("gyro_units") = py::none(),
+                      py::arg("mag_units") = py::none(), py::arg("source") = "arrays");
+  bind_log_arrays(cls);
+  cls.def_property_readonly(
+         "acc_units", [](const Log& l) { return units_or_none(l.log->accel_units); },
+         "Units of acc ('g', 'm/s^2', 'counts'), None: to be detected.")
       .def_property_readonly(
-          "acc_units", [](const Log& l) { return units_or_none(l.log->accel_units); },
-          "Units of acc ('g', 'm/s^2', 'counts'), None: to be detected.")
+          "accel_units", [](const Log& l) { return units_or_none(l.log->accel_units); },
+          "The same as acc_units.")
       .def_property_readonly(
           "gyro_units", [](const Log& l) { return units_or_none(l.log->gyro_units); },
           "Units of gyro ('rad/s', 'deg/s', 'counts'), None: to be detected.")

@@ -129,5 +129,6 @@ def test_blocks_are_made_once_and_names_agree(res):
     same = plumb.calibrate(EXAMPLE, accel_model="auto", accel_data="auto")  # the other names
     assert same.accel.rmse_after == res.accel.rmse_after
     log = plumb.read_log(EXAMPLE, rate_hz=None, accel_units="counts")
-    assert log.acc_units == "counts"
+    assert log.acc_units == log.accel_units == "counts" and log.accel is not None
+    assert np.array_equal(log.accel, log.acc)
     assert "seed9" in plumb.calibrate.__doc__ and "accel_model" in plumb.calibrate.__doc__
