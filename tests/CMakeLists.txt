@@ -31,12 +31,15 @@ if(PLUMB_MASTER_PROJECT)
   set_tests_properties(install.ConsumerProjectCalibratesLikeTheCli PROPERTIES TIMEOUT 300)
 endif()
 
-# Lint: functions a reader can hold in their head, and a CLI without algorithms.
+# Lint: functions a reader can hold in their head, a CLI without algorithms, one-way layers.
 find_package(Python3 COMPONENTS Interpreter QUIET)
 if(Python3_Interpreter_FOUND)
   add_test(NAME lint.FunctionLength
     COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/function_length.py 120
             ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/apps)
+  # Stages read only what lies upstream: no cycle among the folders' includes.
+  add_test(NAME lint.IncludeGraph
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tools/include_graph.py ${PROJECT_SOURCE_DIR})
 endif()
 add_test(NAME lint.AppsCallNoCalibrator
   COMMAND bash ${PROJECT_SOURCE_DIR}/tools/apps_call_no_calibrator.sh ${PROJECT_SOURCE_DIR})

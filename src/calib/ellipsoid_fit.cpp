@@ -6,28 +6,12 @@
 #include <cmath>
 #include <complex>
 
+#include "core/point_normaliser.hpp"
+
 namespace plumb::calib {
 namespace {
 
-// Points moved to their centroid and divided by their RMS spread: the fits below are solved
-// in these coordinates and mapped back.
-struct Normaliser {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  double scale = 1.0;
-  explicit Normaliser(const std::vector<Eigen::Vector3d>& p) {
-    for (const auto& x : p) mean += x;
-    mean /= static_cast<double>(p.size());
-    double ss = 0;
-    for (const auto& x : p) ss += (x - mean).squaredNorm();
-    scale = std::sqrt(ss / static_cast<double>(p.size()));
-    if (!(scale > 0)) scale = 1.0;
-  }
-  [[nodiscard]] Eigen::Vector3d to(const Eigen::Vector3d& x) const { return (x - mean) / scale; }
-  // An ellipsoid in normalised coordinates back in the original ones.
-  [[nodiscard]] Ellipsoid back(const Ellipsoid& e) const {
-    return {mean + scale * e.center, e.shape / (scale * scale)};
-  }
-};
+using detail::PointNormaliser;
 
 // From the quadric xᵀ·A3·x + 2·vᵀ·x = 1 to centre and shape, if it is an ellipsoid.
 std::optional<Ellipsoid> from_quadric(const Eigen::Matrix3d& A3, const Eigen::Vector3d& v) {
@@ -46,7 +30,7 @@ std::optional<Ellipsoid> from_quadric(const Eigen::Matrix3d& A3, const Eigen::Ve
 
 std::optional<Ellipsoid> fit_ellipsoid_general(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 9) return std::nullopt;
-  const Normaliser nrm(points);
+  const PointNormaliser nrm(points);
   Eigen::MatrixXd D(points.size(), 9);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d p = nrm.to(points[i]);
@@ -66,7 +50,7 @@ std::optional<Ellipsoid> fit_ellipsoid_general(const std::vector<Eigen::Vector3d
 
 std::optional<Ellipsoid> fit_ellipsoid_axis_aligned(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 6) return std::nullopt;
-  const Normaliser nrm(points);
+  const PointNormaliser nrm(points);
   Eigen::MatrixXd D(points.size(), 6);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d p = nrm.to(points[i]);
@@ -79,25 +63,6 @@ std::optional<Ellipsoid> fit_ellipsoid_axis_aligned(const std::vector<Eigen::Vec
   auto e = from_quadric(th.head<3>().asDiagonal(), th.tail<3>());
   if (!e) return std::nullopt;
   return nrm.back(*e);
-}
-
-std::optional<Ellipsoid> fit_sphere(const std::vector<Eigen::Vector3d>& points) {
-  if (points.size() < 4) return std::nullopt;
-  const Normaliser nrm(points);
-  // |p|² = 2·cᵀp + (r² − |c|²)
-  Eigen::MatrixXd D(points.size(), 4);
-  Eigen::VectorXd rhs(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d p = nrm.to(points[i]);
-    const auto r = static_cast<Eigen::Index>(i);
-    D.row(r) << 2 * p.x(), 2 * p.y(), 2 * p.z(), 1.0;
-    rhs[r] = p.squaredNorm();
-  }
-  const Eigen::Vector4d th = D.colPivHouseholderQr().solve(rhs);
-  const Eigen::Vector3d c = th.head<3>();
-  const double r2 = th[3] + c.squaredNorm();
-  if (!(r2 > 0) || !c.allFinite()) return std::nullopt;
-  return nrm.back({c, Eigen::Matrix3d::Identity() / r2});
 }
 
 namespace {
@@ -153,7 +118,7 @@ std::optional<Ellipsoid> specific_fit_for_k(const Eigen::Matrix<double, 6, 6>& M
 
 std::optional<Ellipsoid> fit_ellipsoid_specific(const std::vector<Eigen::Vector3d>& points) {
   if (points.size() < 10) return std::nullopt;
-  const Normaliser nrm(points);
+  const PointNormaliser nrm(points);
   // Scatter matrix of the design rows (x², y², z², 2yz, 2xz, 2xy, 2x, 2y, 2z, 1), accumulated
   // row by row so 10⁶ points need no N×10 matrix.
   Eigen::Matrix<double, 10, 10> S = Eigen::Matrix<double, 10, 10>::Zero();

@@ -10,12 +10,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <map>
 #include <memory>
 
 #include "calib/ceres_support.hpp"
 #include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/geometry.hpp"
 #include "plumb/core/stats.hpp"
 
 namespace plumb::calib {
@@ -168,42 +168,6 @@ bool MagCalibrationOptions::IsValid(std::string* error) const {
   if (min_align_samples < 4) return bad("min_align_samples must be at least 4");
   if (!(align_robust_sigmas > 0)) return bad("align_robust_sigmas must be positive");
   return true;
-}
-
-std::vector<Eigen::Vector3d> icosphere(int subdivisions) {
-  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-  for (auto& x : v) x.normalize();
-  std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
-                                       {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
-                                       {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
-                                       {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
-  for (int s = 0; s < subdivisions; ++s) {
-    std::map<std::pair<int, int>, int> mid;
-    auto midpoint = [&](int a, int b) {
-      const auto key = std::minmax(a, b);
-      auto it = mid.find(key);
-      if (it != mid.end()) return it->second;
-      v.push_back((v[static_cast<std::size_t>(a)] + v[static_cast<std::size_t>(b)]).normalized());
-      const int id = static_cast<int>(v.size()) - 1;
-      mid.emplace(key, id);
-      return id;
-    };
-    std::vector<std::array<int, 3>> next;
-    next.reserve(f.size() * 4);
-    for (const auto& tri : f) {
-      const int a = midpoint(tri[0], tri[1]), b = midpoint(tri[1], tri[2]),
-                c = midpoint(tri[2], tri[0]);
-      next.push_back({tri[0], a, c});
-      next.push_back({tri[1], b, a});
-      next.push_back({tri[2], c, b});
-      next.push_back({a, b, c});
-    }
-    f = std::move(next);
-  }
-  return v;
 }
 
 std::string MagCalibration::BriefReport() const {

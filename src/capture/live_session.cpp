@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/geometry.hpp"
 #include "plumb/core/stats.hpp"
 
 namespace plumb::capture {
@@ -251,7 +251,7 @@ void LiveSession::maybe_fit() {
     // logged with an offset; it is trusted only when the means lie on it.
     std::vector<Eigen::Vector3d> means;
     for (const auto& p : poses_) means.push_back(p.accel_mean_raw);
-    if (auto s = calib::fit_sphere(means)) {
+    if (auto s = fit_sphere(means)) {
       const double r = 1.0 / std::sqrt(s->shape(0, 0));
       double ss = 0;
       for (const auto& m : means) ss += std::pow((m - s->center).norm() - r, 2);

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <limits>
 
-#include "plumb/calib/ellipsoid_fit.hpp"
+#include "plumb/core/geometry.hpp"
 
 namespace plumb::detect {
 namespace {
@@ -64,11 +64,11 @@ std::vector<StillPose> summarize_poses(const io::ImuLog& log,
   std::vector<StillPose> out;
   if (ranges.empty()) return out;
   std::vector<std::vector<detect::SampleRange>> groups;
-  std::optional<calib::Ellipsoid> sphere;
+  std::optional<Ellipsoid> sphere;
   std::vector<Eigen::Vector3d> means;
   if (merge_angle_deg > 0 && log.has_accel() && ranges.size() >= 4) {
     for (const auto& r : ranges) means.push_back(mean_of(log.accel_raw, r));
-    sphere = calib::fit_sphere(means);
+    sphere = fit_sphere(means);
   }
   const double cos_max = std::cos(merge_angle_deg * kPi / 180.0);
   for (std::size_t i = 0; i < ranges.size(); ++i) {

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <numeric>
 
-#include "plumb/calib/ellipsoid_fit.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/geometry.hpp"
 #include "plumb/core/units.hpp"
 #include "plumb/formats/equations.hpp"
 #include "plumb/report/calibration_summary.hpp"
@@ -199,7 +199,7 @@ MagSection mag_section(const io::ImuLog& log, const calib::MagCalibration& cal,
   s.after_in_accel_frame = cal.model.aligned_to_accelerometer;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   double radius = 1.0;
-  if (const auto sphere = calib::fit_sphere(log.mag_raw)) {
+  if (const auto sphere = fit_sphere(log.mag_raw)) {
     centre = sphere->center;
     radius = 1.0 / std::sqrt(sphere->shape(0, 0));
   }
@@ -332,7 +332,7 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     c.radius_deg = o.coverage_radius_deg;
     for (const auto& pose : accel->poses)
       c.up.push_back(fit.model.apply(pose.accel_mean_raw, pose.temp_mean_c).normalized());
-    const auto grid = calib::icosphere(o.coverage_subdivisions);
+    const auto grid = icosphere(o.coverage_subdivisions);
     c.grid_directions = grid.size();
     c.missing = uncovered_directions(c.up, grid, o.coverage_radius_deg);
     c.missing_named = fit.missing_orientations;

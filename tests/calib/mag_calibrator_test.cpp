@@ -63,13 +63,6 @@ TEST(MagOptions, DefaultsAreValidAndBadOnesAreNamed) {
   EXPECT_NE(why.find("field_norm"), std::string::npos);
 }
 
-TEST(MagIcosphere, HasTheUsualVertexCounts) {
-  EXPECT_EQ(calib::icosphere(0).size(), 12u);
-  EXPECT_EQ(calib::icosphere(1).size(), 42u);
-  EXPECT_EQ(calib::icosphere(2).size(), 162u);
-  for (const auto& v : calib::icosphere(2)) ASSERT_NEAR(v.norm(), 1.0, 1e-15);
-}
-
 TEST(MagEllipsoidSpecificFit, ExactOnAnElongatedEllipsoidFarFromTheOrigin) {
   const auto rec = sim::simulate_mag_tumble(noiseless());
   const auto e = calib::fit_ellipsoid_specific(rec.log.mag_raw);

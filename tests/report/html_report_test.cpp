@@ -10,6 +10,7 @@
 
 #include "plumb/calib/mag_calibrator.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/core/geometry.hpp"
 #include "report/simulated_report.hpp"
 #include "support/test_support.hpp"
 
@@ -99,7 +100,7 @@ TEST(HtmlReport, WarningsAreEscapedAndShown) {
 TEST(HtmlReport, UncoveredDirectionsAreThoseFarFromEveryPose) {
   // Poses only around +z: the lower hemisphere is missing, the top is not.
   const std::vector<Eigen::Vector3d> up = {{0, 0, 1}, {0.5, 0, 0.866}, {-0.5, 0, 0.866}};
-  const auto grid = calib::icosphere(2);
+  const auto grid = icosphere(2);
   const auto missing = uncovered_directions(up, grid, 40);
   bool bottom = false;
   for (const auto& g : missing) {

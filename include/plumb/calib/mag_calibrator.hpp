@@ -210,7 +210,4 @@ DipResidualJacobian dip_residual_jacobian(const Eigen::Vector3d& down_a,
 Eigen::Matrix<double, 9, 9> aligned_matrix_jacobian(const Eigen::Matrix3d& R_a_m,
                                                     const Eigen::Matrix3d& A);
 
-/// Unit vectors of the icosahedron subdivided `subdivisions` times (12, 42, 162, ...).
-std::vector<Eigen::Vector3d> icosphere(int subdivisions);
-
 }  // namespace plumb::calib

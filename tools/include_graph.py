@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""The library's layering, read from its `#include "plumb/<folder>/..."` lines.
+
+    include_graph.py SOURCE_DIR   exit 1, naming each offending file and include, when
+                                  detect/ includes calib/ or stage folders include each other
+                                  in a cycle (of any length)
+
+Data flows one way (log -> samples -> still intervals -> poses -> fit -> model -> report): a
+stage reads only what lies upstream of it, so the folders' include graph must have no cycle.
+detect/ is named on its own because calib/ builds on it: a detect/ -> calib/ include is the
+first step of a cycle even before calib/ includes detect/ back (CTest: lint.IncludeGraph)."""
+import os
+import re
+import sys
+
+STAGES = ("core models io formats detect calib noise plan capture track eval sim report").split()
+INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]plumb/([A-Za-z0-9_]+)/[^">]+[">]')
+
+
+def edges_of(source_dir):
+    """{(from, to): [(file, line number, include text)]} between different stage folders."""
+    edges = {}
+    for top in ("include/plumb", "src"):
+        root = os.path.join(source_dir, top)
+        for dirpath, _, files in os.walk(root):
+            rel = os.path.relpath(dirpath, root).split(os.sep)
+            if rel[0] not in STAGES:
+                continue
+            for name in sorted(files):
+                if not name.endswith((".hpp", ".cpp", ".h")):
+                    continue
+                path = os.path.join(dirpath, name)
+                with open(path, encoding="utf-8", errors="replace") as f:
+                    for number, text in enumerate(f, 1):
+                        m = INCLUDE.match(text)
+                        if m and m.group(1) in STAGES and m.group(1) != rel[0]:
+                            shown = os.path.relpath(path, source_dir)
+                            edges.setdefault((rel[0], m.group(1)), []).append(
+                                (shown, number, text.strip()))
+    return edges
+
+
+def cycles(edges):
+    """The strongly connected components of more than one folder (Tarjan's algorithm)."""
+    graph = {s: sorted({b for (a, b) in edges if a == s}) for s in STAGES}
+    index, low, on_stack, stack, out = {}, {}, set(), [], []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                out.append(sorted(component, key=STAGES.index))
+
+    for v in STAGES:
+        if v not in index:
+            visit(v)
+    return out
+
+
+def report(edges, pairs):
+    for pair in pairs:
+        for path, number, text in edges[pair]:
+            print(f"  {path}:{number}: {text}   ({pair[0]}/ -> {pair[1]}/)")
+
+
+def main():
+    source_dir = sys.argv[1] if len(sys.argv) > 1 else "."
+    edges = edges_of(source_dir)
+    failed = False
+    if ("detect", "calib") in edges:
+        failed = True
+        print("detect/ includes calib/ (calib/ builds on detect/; move what detect/ needs "
+              "upstream, e.g. to core/):")
+        report(edges, [("detect", "calib")])
+    for component in cycles(edges):
+        failed = True
+        members = set(component)
+        print("stage folders include each other in a cycle: " + " <-> ".join(component))
+        report(edges, sorted(p for p in edges if p[0] in members and p[1] in members))
+    if failed:
+        return 1
+    print(f"include graph: {len(edges)} folder dependencies among {len(STAGES)} stages, no cycle")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
