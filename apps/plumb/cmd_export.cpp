@@ -41,7 +41,7 @@ std::vector<Output> render(const ExportArgs& a, const models::ImuCalibration& ca
   }
   if (a.format == "json") return {{a.output, "", formats::to_json(cal)}};
   if (a.format == "kalibr") {
-    std::optional<formats::KalibrNoiseKeys> noise;
+    std::optional<formats::KalibrNoiseFile> noise;
     if (!a.noise.empty()) noise = formats::read_kalibr_noise(a.noise);
     return {{a.output, "", formats::kalibr_yaml(cal, noise ? &*noise : nullptr, src)}};
   }

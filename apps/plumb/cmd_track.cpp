@@ -130,7 +130,7 @@ void run(const TrackArgs& a) {
   if (!live) a.log.check_one_source();
   track::TrackOptions o = a.options;
   if (a.no_mag) o.use_magnetometer = false;
-  if (!a.noise.empty()) o.set_noise(formats::read_kalibr_noise(a.noise));
+  if (!a.noise.empty()) o.set_noise(formats::read_kalibr_noise(a.noise).noise);
   if (a.gyro_walk) o.gyro_random_walk = *a.gyro_walk;
   const models::ImuCalibration cal = io::read_calibration(a.calibration);
   std::vector<std::string> inputs = a.log.inputs();

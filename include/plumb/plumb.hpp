@@ -21,6 +21,7 @@
 
 // core
 #include "plumb/core/error.hpp"
+#include "plumb/core/geometry.hpp"
 #include "plumb/core/linalg.hpp"
 #include "plumb/core/parallel.hpp"
 #include "plumb/core/stats.hpp"
@@ -30,6 +31,7 @@
 #include "plumb/models/gyro_model.hpp"
 #include "plumb/models/imu_calibration.hpp"
 #include "plumb/models/mag_model.hpp"
+#include "plumb/models/noise_model.hpp"
 // io
 #include "plumb/io/atomic_file.hpp"
 #include "plumb/io/calibration_file.hpp"

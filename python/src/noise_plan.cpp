@@ -22,11 +22,7 @@ struct NoiseOptions {
 struct Noise {
   noise::NoiseAnalysis r;
   std::string rostopic;
-  [[nodiscard]] formats::KalibrImuNoise kalibr() const {
-    formats::KalibrImuNoise k = r.kalibr();
-    k.rostopic = rostopic;
-    return k;
-  }
+  [[nodiscard]] formats::KalibrImuNoise kalibr() const { return {r.imu_noise(), rostopic}; }
 };
 
 using NOpt = Option<NoiseOptions>;
@@ -110,17 +106,18 @@ Noise run_noise(const py::object& log_or_path, const py::kwargs& kwargs) {
 
 py::dict kalibr_dict(const Noise& n) {
   const formats::KalibrImuNoise k = n.kalibr();
+  const models::ImuNoiseModel m = k.noise.model();
   py::dict d;
-  if (k.accel) {
-    d["accelerometer_noise_density"] = formats::kalibr_worst(*k.accel, false);
-    d["accelerometer_random_walk"] = formats::kalibr_worst(*k.accel, true);
+  if (k.noise.accel) {
+    d["accelerometer_noise_density"] = *m.accel_noise_density;
+    d["accelerometer_random_walk"] = *m.accel_random_walk;
   }
-  if (k.gyro) {
-    d["gyroscope_noise_density"] = formats::kalibr_worst(*k.gyro, false);
-    d["gyroscope_random_walk"] = formats::kalibr_worst(*k.gyro, true);
+  if (k.noise.gyro) {
+    d["gyroscope_noise_density"] = *m.gyro_noise_density;
+    d["gyroscope_random_walk"] = *m.gyro_random_walk;
   }
   d["rostopic"] = k.rostopic;
-  d["update_rate"] = k.update_rate_hz;
+  d["update_rate"] = k.noise.update_rate_hz;
   return d;
 }
 

@@ -105,7 +105,7 @@ KalibrIntrinsics kalibr_intrinsics(const models::ImuCalibration& file, const std
   return k;
 }
 
-KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& source) {
+KalibrNoiseFile parse_kalibr_noise(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -127,15 +127,14 @@ KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& s
           fmt::format("{}: {}: expected a number (line {})", source, key, n.Mark().line + 1));
     }
   };
-  KalibrNoiseKeys k;
-  k.accelerometer_noise_density = number("accelerometer_noise_density");
-  k.accelerometer_random_walk = number("accelerometer_random_walk");
-  k.gyroscope_noise_density = number("gyroscope_noise_density");
-  k.gyroscope_random_walk = number("gyroscope_random_walk");
-  k.update_rate_hz = number("update_rate");
+  KalibrNoiseFile k;
+  k.noise.accel_noise_density = number("accelerometer_noise_density");
+  k.noise.accel_random_walk = number("accelerometer_random_walk");
+  k.noise.gyro_noise_density = number("gyroscope_noise_density");
+  k.noise.gyro_random_walk = number("gyroscope_random_walk");
+  k.noise.update_rate_hz = number("update_rate");
   if (root["rostopic"]) k.rostopic = root["rostopic"].as<std::string>();
-  if (!k.accelerometer_noise_density && !k.accelerometer_random_walk &&
-      !k.gyroscope_noise_density && !k.gyroscope_random_walk)
+  if (!k.noise.has_noise_figure())
     throw InputError(fmt::format(
         "{}: no noise keys (accelerometer_noise_density, gyroscope_noise_density, ...): not a "
         "Kalibr IMU noise file; write one with `plumb noise STILL_LOG -o imu.yaml`",
@@ -143,12 +142,12 @@ KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& s
   return k;
 }
 
-KalibrNoiseKeys read_kalibr_noise(const std::string& path) {
+KalibrNoiseFile read_kalibr_noise(const std::string& path) {
   return parse_kalibr_noise(io::read_text_file(path, io::kMaxSmallFileBytes, "a Kalibr noise file"),
                             path);
 }
 
-std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseKeys* noise,
+std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseFile* noise,
                         const std::string& source) {
   const KalibrIntrinsics k = kalibr_intrinsics(file, source);
   const auto& acc = file.accelerometer->model;
@@ -170,18 +169,18 @@ std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseKey
     std::optional<double> value;
     const char* comment;
   };
-  const KalibrNoiseKeys none;
-  const KalibrNoiseKeys& n = noise ? *noise : none;
+  const KalibrNoiseFile none;
+  const KalibrNoiseFile& n = noise ? *noise : none;
   const Key keys[] = {
-      {"accelerometer_noise_density", n.accelerometer_noise_density,
+      {"accelerometer_noise_density", n.noise.accel_noise_density,
        "[m/s^2/sqrt(Hz)] continuous-time white noise"},
-      {"accelerometer_random_walk", n.accelerometer_random_walk,
+      {"accelerometer_random_walk", n.noise.accel_random_walk,
        "[m/s^3/sqrt(Hz)] continuous-time bias random walk"},
-      {"gyroscope_noise_density", n.gyroscope_noise_density,
+      {"gyroscope_noise_density", n.noise.gyro_noise_density,
        "[rad/s/sqrt(Hz)] continuous-time white noise"},
-      {"gyroscope_random_walk", n.gyroscope_random_walk,
+      {"gyroscope_random_walk", n.noise.gyro_random_walk,
        "[rad/s^2/sqrt(Hz)] continuous-time bias random walk"},
-      {"update_rate", n.update_rate_hz, "[Hz]"},
+      {"update_rate", n.noise.update_rate_hz, "[Hz]"},
   };
   bool missing = false;
   for (const auto& key : keys) missing = missing || !key.value;

@@ -8,20 +8,14 @@
 
 namespace plumb::formats {
 
-double kalibr_worst(const std::array<KalibrAxisNoise, 3>& axes, bool random_walk) {
-  double w = 0;
-  for (const auto& a : axes) w = std::max(w, random_walk ? a.random_walk : a.noise_density);
-  return w;
-}
-
 namespace {
 
 void sensor_block(std::string& out, const char* title, const char* key, const char* unit_density,
-                  const char* unit_walk, const char* unit, const std::array<KalibrAxisNoise, 3>& a,
+                  const char* unit_walk, const char* unit, const models::TriadNoise& a,
                   double rate) {
-  const double nd = kalibr_worst(a, false), rw = kalibr_worst(a, true);
+  const double nd = models::worst_noise_density(a), rw = models::worst_random_walk(a);
   const bool bound = std::any_of(a.begin(), a.end(),
-                                 [](const KalibrAxisNoise& x) { return x.random_walk_is_bound; });
+                                 [](const models::AxisNoise& x) { return x.random_walk_is_bound; });
   out += fmt::format("# {}: largest of the three axes (x, y, z below)\n", title);
   out += fmt::format("{}_noise_density: {:.6e}  # [{}] continuous-time white noise\n", key, nd,
                      unit_density);
@@ -44,9 +38,10 @@ void sensor_block(std::string& out, const char* title, const char* key, const ch
 
 }  // namespace
 
-std::string to_kalibr_yaml(const KalibrImuNoise& noise) {
+std::string to_kalibr_yaml(const KalibrImuNoise& file) {
+  const models::MeasuredImuNoise& noise = file.noise;
   std::string out;
-  for (const auto& line : noise.header_comments) out += "# " + line + "\n";
+  for (const auto& line : file.header_comments) out += "# " + line + "\n";
   out +=
       "# Kalibr IMU noise file (kalibr_calibrate_imu_camera --imu). Continuous-time figures;\n"
       "# discrete-time per-sample sigmas: sigma_d = noise_density * sqrt(update_rate),\n"
@@ -61,7 +56,7 @@ std::string to_kalibr_yaml(const KalibrImuNoise& noise) {
                  *noise.gyro, noise.update_rate_hz);
   else
     out += "# no gyroscope in the log: gyroscope_* keys left out\n\n";
-  out += fmt::format("rostopic: {}  # the IMU topic\n", noise.rostopic);
+  out += fmt::format("rostopic: {}  # the IMU topic\n", file.rostopic);
   out += fmt::format("update_rate: {:.4f}  # [Hz] for the discretization of the values above\n",
                      noise.update_rate_hz);
   return out;

@@ -512,13 +512,13 @@ NoiseAnalysis analyze_still_rows(io::RowSource& rows, const NoiseAnalysisOptions
   return analyze_rows(rows, options);
 }
 
-formats::KalibrImuNoise NoiseAnalysis::kalibr() const {
-  formats::KalibrImuNoise k;
+models::MeasuredImuNoise NoiseAnalysis::imu_noise() const {
+  models::MeasuredImuNoise k;
   k.update_rate_hz = rate_hz;
-  std::array<formats::KalibrAxisNoise, 3> acc{}, gyr{};
+  models::TriadNoise acc{}, gyr{};
   int na = 0, ng = 0;
   for (const auto& a : axes) {
-    formats::KalibrAxisNoise x;
+    models::AxisNoise x;
     x.noise_density = a.fit.fit.white > 0 ? a.fit.fit.white : a.fit.read_off.white;
     x.random_walk = a.fit.random_walk_reported;
     x.random_walk_is_bound = a.fit.random_walk_is_bound;

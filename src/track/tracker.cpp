@@ -16,11 +16,11 @@ constexpr double kInitialTiltSigma = 0.2;  // [rad], before the first gravity up
 
 }  // namespace
 
-void TrackOptions::set_noise(const formats::KalibrNoiseKeys& noise) {
-  if (noise.gyroscope_noise_density) gyro_noise_density = *noise.gyroscope_noise_density;
-  if (noise.gyroscope_random_walk) gyro_random_walk = *noise.gyroscope_random_walk;
-  if (noise.accelerometer_noise_density) accel_noise_density = *noise.accelerometer_noise_density;
-  if (noise.accelerometer_random_walk) accel_random_walk = *noise.accelerometer_random_walk;
+void TrackOptions::set_noise(const models::ImuNoiseModel& noise) {
+  if (noise.gyro_noise_density) gyro_noise_density = *noise.gyro_noise_density;
+  if (noise.gyro_random_walk) gyro_random_walk = *noise.gyro_random_walk;
+  if (noise.accel_noise_density) accel_noise_density = *noise.accel_noise_density;
+  if (noise.accel_random_walk) accel_random_walk = *noise.accel_random_walk;
 }
 
 bool TrackOptions::IsValid(std::string* error) const {

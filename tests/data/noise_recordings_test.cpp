@@ -26,7 +26,7 @@ void print(const noise::NoiseAnalysis& r) {
 }
 
 void expect_kalibr_loads(const noise::NoiseAnalysis& r) {
-  const YAML::Node y = YAML::Load(formats::to_kalibr_yaml(r.kalibr()));
+  const YAML::Node y = YAML::Load(formats::to_kalibr_yaml({r.imu_noise()}));
   for (const char* key : {"accelerometer_noise_density", "accelerometer_random_walk",
                           "gyroscope_noise_density", "gyroscope_random_walk", "update_rate"}) {
     ASSERT_TRUE(y[key]) << key;

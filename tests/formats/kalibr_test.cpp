@@ -171,9 +171,9 @@ TEST(KalibrExport, NoiseKeysComeFromPlumbNoisesFile) {
       "rostopic: /imu0  # the IMU topic\n"
       "update_rate: 200.0000  # [Hz]\n";
   const auto keys = formats::parse_kalibr_noise(noise, "imu.yaml");
-  ASSERT_TRUE(keys.accelerometer_noise_density && keys.gyroscope_random_walk);
-  EXPECT_EQ(*keys.accelerometer_noise_density, 1.47e-3);
-  EXPECT_EQ(*keys.update_rate_hz, 200.0);
+  ASSERT_TRUE(keys.noise.accel_noise_density && keys.noise.gyro_random_walk);
+  EXPECT_EQ(*keys.noise.accel_noise_density, 1.47e-3);
+  EXPECT_EQ(*keys.noise.update_rate_hz, 200.0);
   EXPECT_EQ(*keys.rostopic, "/imu0");
   const auto y = kalibr_yaml(
       physical(AccelUnits::kG, AccelUnits::kG, GyroUnits::kRadPerSecond, GyroUnits::kRadPerSecond),
@@ -185,13 +185,13 @@ TEST(KalibrExport, NoiseKeysComeFromPlumbNoisesFile) {
   EXPECT_EQ(y.find("run `plumb noise`"), std::string::npos) << y;
   // The output is itself a noise file Kalibr (and plumb) can read.
   const auto back = formats::parse_kalibr_noise(y, "out.yaml");
-  EXPECT_EQ(back.gyroscope_noise_density, keys.gyroscope_noise_density);
-  EXPECT_EQ(back.accelerometer_random_walk, keys.accelerometer_random_walk);
+  EXPECT_EQ(back.noise.gyro_noise_density, keys.noise.gyro_noise_density);
+  EXPECT_EQ(back.noise.accel_random_walk, keys.noise.accel_random_walk);
   // Kalibr's own result files nest the keys under imu0.
   const auto nested = formats::parse_kalibr_noise(
       "imu0:\n  gyroscope_noise_density: 0.004\n  update_rate: 100.0\n", "imu-results.yaml");
-  EXPECT_EQ(nested.gyroscope_noise_density, 0.004);
-  EXPECT_FALSE(nested.accelerometer_noise_density);
+  EXPECT_EQ(nested.noise.gyro_noise_density, 0.004);
+  EXPECT_FALSE(nested.noise.accel_noise_density);
   EXPECT_THROW(formats::parse_kalibr_noise("gyroscope_noise_density: fast\n", "x"), InputError);
 }
 

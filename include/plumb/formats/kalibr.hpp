@@ -53,27 +53,17 @@
 #include <vector>
 
 #include "plumb/models/imu_calibration.hpp"
+#include "plumb/models/noise_model.hpp"
 
 namespace plumb::formats {
 
-/// Noise of one axis, SI units.
-struct KalibrAxisNoise {
-  double noise_density = 0;           ///< white noise [m/s²/√Hz] or [rad/s/√Hz]
-  double random_walk = 0;             ///< bias random walk [m/s³/√Hz] or [rad/s²/√Hz]
-  bool random_walk_is_bound = false;  ///< the record was too short to see it: an upper bound
-  double bias_instability = 0;        ///< B [m/s²] or [rad/s], for the comments
-};
-
+/// A noise file's contents: the measured noise (its largest axis in Kalibr's keys, every axis
+/// in comments) and the keys Kalibr needs beside it.
 struct KalibrImuNoise {
-  std::optional<std::array<KalibrAxisNoise, 3>> accel;  ///< x, y, z
-  std::optional<std::array<KalibrAxisNoise, 3>> gyro;   ///< x, y, z
-  double update_rate_hz = 0;                            ///< [Hz]
-  std::string rostopic = "/imu0";
+  models::MeasuredImuNoise noise;            ///< continuous-time, SI units
+  std::string rostopic = "/imu0";            ///< the IMU topic Kalibr reads
   std::vector<std::string> header_comments;  ///< lines for the top of the file (no '#')
 };
-
-/// The largest of the three axes' figure (what Kalibr's single value is set to).
-double kalibr_worst(const std::array<KalibrAxisNoise, 3>& axes, bool random_walk);
 
 /// The file's text. A sensor that is absent is written as a comment, keys left out.
 std::string to_kalibr_yaml(const KalibrImuNoise& noise);
@@ -97,24 +87,22 @@ struct KalibrIntrinsics {
 /// names the calibration in the message.
 KalibrIntrinsics kalibr_intrinsics(const models::ImuCalibration& file, const std::string& source);
 
-/// The keys of a Kalibr noise file (`plumb noise -o imu.yaml`, or any Kalibr imu.yaml; keys at
-/// the top level or under `imu0:`). A key the file does not hold stays unset.
-struct KalibrNoiseKeys {
-  std::optional<double> accelerometer_noise_density;  ///< [m/s²/√Hz] continuous-time
-  std::optional<double> accelerometer_random_walk;    ///< [m/s³/√Hz]
-  std::optional<double> gyroscope_noise_density;      ///< [rad/s/√Hz]
-  std::optional<double> gyroscope_random_walk;        ///< [rad/s²/√Hz]
-  std::optional<double> update_rate_hz;               ///< [Hz]
-  std::optional<std::string> rostopic;
+/// What a Kalibr noise file holds (`plumb noise -o imu.yaml`, or any Kalibr imu.yaml; keys at
+/// the top level or under `imu0:`): its noise keys as the model, and its topic. A key the
+/// file does not hold stays unset.
+struct KalibrNoiseFile {
+  models::ImuNoiseModel noise;          ///< the four noise keys and update_rate
+  std::optional<std::string> rostopic;  ///< the IMU topic
 };
 
 /// Parses a noise file's text; `source` names it in errors (InputError).
-KalibrNoiseKeys parse_kalibr_noise(const std::string& text, const std::string& source);
-KalibrNoiseKeys read_kalibr_noise(const std::string& path);
+KalibrNoiseFile parse_kalibr_noise(const std::string& text, const std::string& source);
+/// Reads and parses a noise file (InputError naming `path`).
+KalibrNoiseFile read_kalibr_noise(const std::string& path);
 
 /// The imu.yaml text. Without `noise` (or for keys it lacks) the noise keys are written as
 /// comments telling the user to run `plumb noise`. `source` names the calibration.
-std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseKeys* noise,
+std::string kalibr_yaml(const models::ImuCalibration& file, const KalibrNoiseFile* noise,
                         const std::string& source);
 
 }  // namespace plumb::formats

@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
-#include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/io/row_source.hpp"
+#include "plumb/models/noise_model.hpp"
 #include "plumb/noise/allan.hpp"
 #include "plumb/noise/noise_fit.hpp"
 
@@ -85,8 +85,8 @@ struct NoiseAnalysis {
   std::vector<std::string> decisions;  ///< what was decided (units, rate, layout)
   std::vector<std::string> warnings;
 
-  /// Kalibr's figures from the fits (SI already), rostopic left at its default.
-  [[nodiscard]] formats::KalibrImuNoise kalibr() const;
+  /// The fits' figures per axis (SI already), for the sensors the log holds.
+  [[nodiscard]] models::MeasuredImuNoise imu_noise() const;
 };
 
 /// Reads `path` and characterises its noise. Throws InputError (malformed log, gap, unknown

@@ -25,9 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "plumb/formats/kalibr.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/models/imu_calibration.hpp"
+#include "plumb/models/noise_model.hpp"
 #include "plumb/track/filter_model.hpp"
 
 namespace plumb::track {
@@ -68,8 +68,8 @@ struct TrackOptions {
   /// Keep every `every`-th state in TrackResult::states (track() only; 0: none kept).
   std::size_t every = 0;
 
-  /// Take the noise figures a noise file holds (the others stay).
-  void set_noise(const formats::KalibrNoiseKeys& noise);
+  /// Take the noise figures the model holds (the others stay).
+  void set_noise(const models::ImuNoiseModel& noise);
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
 };
