@@ -8,7 +8,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/geometry.hpp"
-#include "plumb/core/stats.hpp"
+#include "plumb/detect/still_level.hpp"
 
 namespace plumb::capture {
 namespace {
@@ -308,57 +308,69 @@ void LiveSession::add(double t_s, const Eigen::Vector3d& accel_raw,
   const bool window_full = t_s - window_.front().t >= 0.8 * options_.window_s;
   const double floor = kAccelVarianceFloor * accel_raw.squaredNorm();
 
-  if (!still_start_done_) {
-    if (!window_full) {
-      hold_.add(s, index);
-      return;
-    }
-    double va, vg;
-    window_variance(va, vg);
-    if (ss_acc_var_.empty()) {  // the first full window: the countdown keeps its start
-      ss_acc_var_.assign(1, va);
-      ss_gyr_var_.assign(1, vg);
-      quietest_acc_ = ss_max_acc_ = va;
-      quietest_gyr_ = ss_max_gyr_ = vg;
-      hold_.add(s, index);
-      return;
-    }
-    quietest_acc_ = std::min(quietest_acc_, va);
-    quietest_gyr_ = std::min(quietest_gyr_, vg);
-    ss_max_acc_ = std::max(ss_max_acc_, va);
-    ss_max_gyr_ = std::max(ss_max_gyr_, vg);
-    ss_acc_var_.push_back(va);
-    ss_gyr_var_.push_back(vg);
-    // Every window of the countdown must be within still_factor of the quietest seen.
-    const bool loud =
-        ss_max_acc_ > options_.still_factor * std::max(quietest_acc_, floor) ||
-        (has_gyro_ && quietest_gyr_ > 0 && ss_max_gyr_ > options_.still_factor * quietest_gyr_);
-    if (loud) {
-      ++restarts_;
-      start_still_start(s, index, va, vg);
-      return;
-    }
+  if (!still_start_done_)
+    add_to_still_start(s, index, window_full, floor);
+  else
+    add_after_still_start(s, index, floor);
+}
+
+// The still start counting down: every window must be within still_factor of the quietest
+// seen, else the countdown restarts; once it has lasted still_start_s it sets the still level.
+void LiveSession::add_to_still_start(const Sample& s, std::size_t index, bool window_full,
+                                     double floor) {
+  if (!window_full) {
     hold_.add(s, index);
-    if (t_s - ss_begin_t_ < options_.still_start_s) return;
-    // Done: the still start's noise sets the thresholds, and it is the first pose.
-    noise_acc_ = std::max(median(ss_acc_var_), floor);
-    noise_gyr_ = has_gyro_ ? median(ss_gyr_var_) : 0.0;
-    still_start_done_ = true;
-    state_ = LiveState::kStill;
-    holding_ = true;
-    accums_.push_back(hold_);
-    poses_.push_back(pose_of(hold_));
-    hold_is_pose_ = true;
-    hold_merged_ = false;
-    maybe_fit();
-    refresh();
     return;
   }
-
   double va, vg;
   window_variance(va, vg);
-  const bool still = va <= options_.still_factor * std::max(noise_acc_, floor) &&
-                     (!has_gyro_ || noise_gyr_ <= 0 || vg <= options_.still_factor * noise_gyr_);
+  if (ss_acc_var_.empty()) {  // the first full window: the countdown keeps its start
+    ss_acc_var_.assign(1, va);
+    ss_gyr_var_.assign(1, vg);
+    quietest_acc_ = ss_max_acc_ = va;
+    quietest_gyr_ = ss_max_gyr_ = vg;
+    hold_.add(s, index);
+    return;
+  }
+  quietest_acc_ = std::min(quietest_acc_, va);
+  quietest_gyr_ = std::min(quietest_gyr_, vg);
+  ss_max_acc_ = std::max(ss_max_acc_, va);
+  ss_max_gyr_ = std::max(ss_max_gyr_, vg);
+  ss_acc_var_.push_back(va);
+  ss_gyr_var_.push_back(vg);
+  const double f = options_.still_factor;
+  const bool loud = !detect::within_still_level(ss_max_acc_, quietest_acc_, f, floor) ||
+                    (has_gyro_ && quietest_gyr_ > 0 &&
+                     !detect::within_still_level(ss_max_gyr_, quietest_gyr_, f));
+  if (loud) {
+    ++restarts_;
+    start_still_start(s, index, va, vg);
+    return;
+  }
+  hold_.add(s, index);
+  if (s.t - ss_begin_t_ < options_.still_start_s) return;
+  // Done: the still start's noise sets the thresholds, and it is the first pose.
+  noise_acc_ = detect::still_level(ss_acc_var_, floor);
+  noise_gyr_ = has_gyro_ ? detect::still_level(ss_gyr_var_, 0.0) : 0.0;
+  still_start_done_ = true;
+  state_ = LiveState::kStill;
+  holding_ = true;
+  accums_.push_back(hold_);
+  poses_.push_back(pose_of(hold_));
+  hold_is_pose_ = true;
+  hold_merged_ = false;
+  maybe_fit();
+  refresh();
+}
+
+// After the still start: still or moving against its level, and holds becoming poses.
+void LiveSession::add_after_still_start(const Sample& s, std::size_t index, double floor) {
+  double va, vg;
+  window_variance(va, vg);
+  const double f = options_.still_factor;
+  const bool still =
+      detect::within_still_level(va, noise_acc_, f, floor) &&
+      (!has_gyro_ || noise_gyr_ <= 0 || detect::within_still_level(vg, noise_gyr_, f));
   if (!still) {
     if (hold_is_pose_) poses_.back() = pose_of(accums_.back());  // the pose as held to the end
     state_ = LiveState::kMoving;

@@ -10,6 +10,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
+#include "plumb/detect/still_level.hpp"
 
 namespace plumb::detect {
 
@@ -257,10 +258,9 @@ std::vector<SampleRange> StaticDetector::runs(const std::vector<bool>& mask, std
 
 namespace {
 
-double median_over(const std::vector<double>& v, SampleRange r) {
-  if (r.size() == 0) return 0.0;
-  return median(std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(r.begin),
-                                    v.begin() + static_cast<std::ptrdiff_t>(r.end)));
+std::vector<double> slice(const std::vector<double>& v, SampleRange r) {
+  return {v.begin() + static_cast<std::ptrdiff_t>(r.begin),
+          v.begin() + static_cast<std::ptrdiff_t>(r.end)};
 }
 
 }  // namespace
@@ -301,8 +301,8 @@ std::optional<StillStart> StaticDetector::find_still_start(std::string* failure)
   StillStart s;
   s.range = *still;
   s.window_s = options_.window_s;
-  if (!acc_var_.empty()) s.accel_variance = std::max(median_over(acc_var_, s.range), floor_a);
-  if (!gyr_var_.empty()) s.gyro_variance = std::max(median_over(gyr_var_, s.range), floor_g);
+  if (!acc_var_.empty()) s.accel_variance = still_level(slice(acc_var_, s.range), floor_a);
+  if (!gyr_var_.empty()) s.gyro_variance = still_level(slice(gyr_var_, s.range), floor_g);
   s.description = fmt::format("still level from the still start ({:.1f} s, {:g} s window)",
                               static_cast<double>(s.range.size()) / log_.rate_hz, s.window_s);
   return s;
@@ -375,11 +375,12 @@ std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, doub
   const std::size_t n = log_.size();
   std::vector<bool> mask(n, true);
   // A tiny floor keeps perfectly quantised (zero-variance) still starts usable.
-  const double ta = factor * std::max(start.accel_variance, 1e-12);
-  const double tg = factor * std::max(start.gyro_variance, 1e-12);
+  constexpr double kFloor = 1e-12;
   for (std::size_t i = 0; i < n; ++i) {
-    if (!acc_var_.empty() && acc_var_[i] > ta) mask[i] = false;
-    if (!gyr_var_.empty() && gyr_var_[i] > tg) mask[i] = false;
+    if (!acc_var_.empty() && !within_still_level(acc_var_[i], start.accel_variance, factor, kFloor))
+      mask[i] = false;
+    if (!gyr_var_.empty() && !within_still_level(gyr_var_[i], start.gyro_variance, factor, kFloor))
+      mask[i] = false;
     if (turning(i)) mask[i] = false;
   }
   if (start.rule == StillRule::kQuietestWindows) {

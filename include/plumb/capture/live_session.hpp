@@ -7,7 +7,8 @@
 /// Still or moving: the per-axis variance of the accelerometer (and gyroscope) over the last
 /// `window_s`, against `still_factor` × its value over the still start; the still start itself
 /// is the first `still_start_s` during which that variance stays within `still_factor` of the
-/// quietest window seen (a twitch restarts the countdown). A still stretch becomes a pose once
+/// quietest window seen (a twitch restarts the countdown); the still level and the test against
+/// it are the batch detector's (detect/still_level.hpp). A still stretch becomes a pose once
 /// it has lasted `min_hold_s`; one held in the same direction as the pose before it (within
 /// `merge_angle_deg`, a twitch) extends that pose.
 ///
@@ -141,6 +142,8 @@ class LiveSession {
   };
   void window_variance(double& acc, double& gyr) const;
   void start_still_start(const Sample& s, std::size_t index, double va, double vg);
+  void add_to_still_start(const Sample& s, std::size_t index, bool window_full, double floor);
+  void add_after_still_start(const Sample& s, std::size_t index, double floor);
   void commit_hold();
   detect::StillPose pose_of(const Accum& a) const;
   void refresh();  // directions, cells, rotation, under the current mapping
