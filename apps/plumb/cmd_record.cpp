@@ -1,14 +1,12 @@
 // plumb record: guided live capture from a serial IMU (or standard input), a live terminal
 // display of the protocol's progress, then the calibration of what was recorded.
 
-#include <fcntl.h>
 #include <fmt/format.h>
 #include <poll.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <atomic>
-#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -18,8 +16,8 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/calib/pipeline.hpp"
-#include "plumb/capture/line_parser.hpp"
 #include "plumb/capture/live_session.hpp"
+#include "plumb/capture/recorder.hpp"
 #include "plumb/capture/serial_port.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/calibration_file.hpp"
@@ -68,24 +66,6 @@ double parse_duration_s(const std::string& s) {
   return v * f;
 }
 
-enum class End { kComplete, kClosed, kEnter, kTimeout, kInterrupted };
-
-std::string_view end_text(End e) {
-  switch (e) {
-    case End::kComplete:
-      return "the protocol is complete";
-    case End::kClosed:
-      return "end of input (the stream closed)";
-    case End::kEnter:
-      return "Enter pressed";
-    case End::kTimeout:
-      return "timeout";
-    case End::kInterrupted:
-      return "interrupted";
-  }
-  return "?";
-}
-
 // Writes every byte, retrying short writes; the saved stream must lose nothing.
 void write_all(int fd, const char* data, std::size_t n, const std::string& path) {
   while (n > 0) {
@@ -113,9 +93,9 @@ struct Frame {
   }
 };
 
-std::string cell_mark(const capture::LiveSession& s, int cell, int now, int next) {
-  if (cell == now) return "*";
-  const int n = s.cell_counts()[static_cast<std::size_t>(cell)];
+std::string cell_mark(const capture::RecorderState& s, int cell, int next) {
+  if (cell == s.current_cell) return "*";
+  const int n = s.cell_counts[static_cast<std::size_t>(cell)];
   if (n > 0) return n > 9 ? "9" : fmt::format("{}", n);
   if (cell == next) return "?";
   return ".";
@@ -140,87 +120,98 @@ std::vector<std::string> wrap(const std::string& text, std::size_t width) {
   return out;
 }
 
-Frame render(const RecordArgs& a, const std::string& source, const capture::LiveSession& s,
-             const capture::LineParser& p, double wall_s, bool enter_ends) {
-  Frame f;
-  f.add(fmt::format("plumb record  {} -> {}", source, a.output));
-  f.add(fmt::format("{:.1f} s recorded ({:.0f} s wall)  {} lines  {} bad  {} samples",
-                    s.elapsed_s(), wall_s, p.lines(), p.bad_lines(), p.samples()));
-  f.add("");
-  std::string state;
-  switch (s.state()) {
+std::string state_line(const capture::RecorderState& s) {
+  switch (s.state) {
     case capture::LiveState::kWaiting:
-      state = p.layout() ? "WAITING FOR DATA" : "WAITING FOR DATA (reading the layout)";
-      break;
+      return s.layout_known ? "WAITING FOR DATA" : "WAITING FOR DATA (reading the layout)";
     case capture::LiveState::kStillStart:
-      state = fmt::format("STILL START: keep it still {:.1f} s more", s.still_start_remaining_s());
-      break;
+      return fmt::format("STILL START: keep it still {:.1f} s more", s.still_start_remaining_s);
     case capture::LiveState::kStill:
-      state = s.still_for_s() < a.min_hold_s
-                  ? fmt::format("HOLD STILL  {:.1f} s (a pose after {:.1f} s)", s.still_for_s(),
-                                a.min_hold_s)
-                  : fmt::format("HOLD STILL  {:.1f} s  pose captured: turn to the next",
-                                s.still_for_s());
-      break;
+      return s.still_for_s < s.min_hold_s
+                 ? fmt::format("HOLD STILL  {:.1f} s (a pose after {:.1f} s)", s.still_for_s,
+                               s.min_hold_s)
+                 : fmt::format("HOLD STILL  {:.1f} s  pose captured: turn to the next",
+                               s.still_for_s);
     case capture::LiveState::kMoving:
-      state = "MOVING";
+      return "MOVING";
+  }
+  return "?";
+}
+
+std::string fit_line(const capture::RecorderState& s) {
+  switch (s.fit) {
+    case capture::LiveFitStatus::kExact:
+      return fmt::format("residual:  none yet: {} poses fit the 9 parameters exactly", s.fit_poses);
+    case capture::LiveFitStatus::kFitted:
+      return fmt::format("residual:  {:.6f} g RMS of |a| - g over {} poses (accelerometer fit)",
+                         s.fit_rmse, s.fit_poses);
+    case capture::LiveFitStatus::kFailed:
+      return "residual:  no fit yet: " + s.fit_message;
+    case capture::LiveFitStatus::kNotRun:
       break;
   }
-  f.add("state:     " + state);
-  f.add(fmt::format("poses:     {} of {}", s.poses().size(), a.min_poses));
-  const int need = static_cast<int>(std::ceil(a.min_coverage * capture::kCoverageCells - 1e-9));
-  f.add(fmt::format("coverage:  {} of {} direction cells (need {})", s.cells_covered(),
-                    capture::kCoverageCells, need));
-  if (s.has_gyro())
+  return fmt::format("residual:  the fit runs from {} poses", s.fit_min_poses);
+}
+
+// The progress: what the sensor is doing, the protocol's counts, what to do next.
+void add_progress(Frame& f, const capture::RecorderState& s) {
+  f.add(fmt::format("{:.1f} s recorded ({:.0f} s wall)  {} lines  {} bad  {} samples", s.recorded_s,
+                    s.wall_s, s.lines_saved, s.bad_lines, s.samples));
+  f.add("");
+  f.add("state:     " + state_line(s));
+  f.add(fmt::format("poses:     {} of {}", s.poses, s.min_poses));
+  f.add(fmt::format("coverage:  {} of {} direction cells (need {})", s.cells_covered,
+                    capture::kCoverageCells, s.cells_needed));
+  if (s.has_gyro)
     f.add(fmt::format("rotation:  about x {:.0f}  y {:.0f}  z {:.0f} deg (need {:.0f} each)",
-                      s.rotation_deg()[0], s.rotation_deg()[1], s.rotation_deg()[2],
-                      a.min_rotation_deg));
+                      s.rotation_deg[0], s.rotation_deg[1], s.rotation_deg[2], s.min_rotation_deg));
   else
     f.add("rotation:  no gyroscope columns");
-  if (s.fit() && s.fit_ok() && s.fit_poses() <= 9)
-    f.add(fmt::format("residual:  none yet: {} poses fit the 9 parameters exactly", s.fit_poses()));
-  else if (s.fit() && s.fit_ok())
-    f.add(fmt::format("residual:  {:.6f} g RMS of |a| - g over {} poses (accelerometer fit)",
-                      s.fit()->rmse_after, s.fit_poses()));
-  else if (!s.fit_message().empty())
-    f.add("residual:  no fit yet: " + s.fit_message());
-  else
-    f.add(fmt::format("residual:  the fit runs from {} poses", s.options().fit.min_poses));
-  const int next = s.suggested_cell();
-  const auto completion = s.completion();
-  if (completion.complete)
+  f.add(fit_line(s));
+  if (s.completion.complete)
     f.add("next:      COMPLETE");
-  else if (!s.still_start_done())
+  else if (!s.still_start_done)
     f.add("next:      keep the sensor still on the table");
-  else if (next >= 0)
-    f.add("next:      turn the sensor so that " + capture::coverage_cell_name(next) + " points up");
+  else if (s.suggested_cell >= 0)
+    f.add("next:      turn the sensor so that " + capture::coverage_cell_name(s.suggested_cell) +
+          " points up");
   else
     f.add("next:      any new orientation");
-  f.add("");
+}
+
+// The coverage map: one mark a direction cell, in rings from +Z down.
+void add_map(Frame& f, const capture::RecorderState& s) {
+  const int next = s.suggested_cell;
   f.add("gravity: body axes pointing up   N poses in the cell  * now  ? next  . none");
   static const char* kAz[] = {"+X", "+X+Y", "+Y", "-X+Y", "-X", "-X-Y", "-Y", "+X-Y"};
   std::string head = "             ";
   for (const char* az : kAz) head += fmt::format("{:<6}", az);
   f.add(head);
-  const int now = s.samples() > 0 ? capture::coverage_cell_of(s.current_direction()) : -1;
   auto ring = [&](const char* name, int first) {
     std::string row = fmt::format("  {:<11}", name);
-    for (int k = 0; k < 8; ++k) row += fmt::format("{:<6}", cell_mark(s, first + k, now, next));
+    for (int k = 0; k < 8; ++k) row += fmt::format("{:<6}", cell_mark(s, first + k, next));
     f.add(row);
   };
-  f.add(fmt::format("  {:<11}{:>24}{}", "+Z", "", cell_mark(s, 0, now, next)));
+  f.add(fmt::format("  {:<11}{:>24}{}", "+Z", "", cell_mark(s, 0, next)));
   ring("+Z, 45 up", 1);
   ring("level", 9);
   ring("-Z, 45 up", 17);
-  f.add(fmt::format("  {:<11}{:>24}{}", "-Z", "",
-                    cell_mark(s, capture::kCoverageCells - 1, now, next)));
+  f.add(fmt::format("  {:<11}{:>24}{}", "-Z", "", cell_mark(s, capture::kCoverageCells - 1, next)));
+}
+
+Frame render(const capture::RecorderState& s, bool enter_ends) {
+  Frame f;
+  f.add(fmt::format("plumb record  {} -> {}", s.source, s.output));
+  add_progress(f, s);
   f.add("");
-  if (completion.complete) {
+  add_map(f, s);
+  f.add("");
+  if (s.completion.complete) {
     f.add("COMPLETE: stopping to calibrate");
   } else {
     std::string missing = "missing: ";
-    for (std::size_t i = 0; i < completion.missing.size(); ++i)
-      missing += (i ? "; " : "") + completion.missing[i];
+    for (std::size_t i = 0; i < s.completion.missing.size(); ++i)
+      missing += (i ? "; " : "") + s.completion.missing[i];
     auto lines = wrap(missing, kWidth - 1);
     for (std::size_t i = 0; i < lines.size() && i < 2; ++i)
       f.add(i == 1 && lines.size() > 2 ? lines[i].substr(0, kWidth - 5) + " ..." : lines[i]);
@@ -356,203 +347,86 @@ bool enter_pressed() {
   return false;
 }
 
-// The longest line the capture holds while it arrives [bytes]: a sample line is under 200.
-constexpr std::size_t kMaxLineBytes = 1 << 16;
-
-// One live capture: the stream read, saved line by line and fed to the session, until it
-// ends; then its last line finished and the summary printed.
-class Capture {
+// The read loop: until the recorder meets a stop condition or Enter is pressed; the display
+// redrawn every 0.1 s, or without one, each new pose announced.
+class Front {
  public:
-  Capture(const RecordArgs& a, capture::FdReader& src, const std::string& source, int out,
-          const capture::LiveSessionOptions& so, const capture::LineParserOptions& po, bool show,
-          bool enter_ends)
-      : a_(a),
-        src_(src),
-        source_(source),
-        out_(out),
-        rate_given_(po.read.rate_hz.has_value()),
-        show_(show),
-        enter_ends_(enter_ends),
-        parser_(po),
-        session_(so),
-        buf_(1 << 16),
-        t0_(std::chrono::steady_clock::now()) {}
+  Front(capture::Recorder& rec, bool show, bool enter_ends, bool quiet)
+      : rec_(rec), show_(show), enter_ends_(enter_ends), quiet_(quiet) {}
 
-  // The read loop: until the protocol is complete, the stream closes, Ctrl-C, the timeout or
-  // Enter; the display redrawn every 0.1 s.
-  End read_until_end(double timeout_s) {
+  capture::RecordEnd read_until_end() {
+    double next_draw = 0;
     while (true) {
-      const capture::ReadResult r = src_.read_some(buf_.data(), buf_.size(), 100);
-      if (r.status == capture::ReadStatus::kData)
-        take_chunk(std::string_view(buf_.data(), r.bytes));
-      if (a_.until_complete && session_.complete()) return End::kComplete;
-      if (r.status == capture::ReadStatus::kClosed) return End::kClosed;
-      if (g_interrupted) return End::kInterrupted;
-      if (timeout_s > 0 && wall() >= timeout_s) return End::kTimeout;
-      if (enter_ends_ && enter_pressed()) return End::kEnter;
-      if (show_ && wall() >= next_draw_) {
-        draw(render(a_, source_, session_, parser_, wall(), enter_ends_));
-        next_draw_ = wall() + 0.1;
+      const auto end = rec_.poll();
+      announce();
+      if (end) return *end;
+      if (enter_ends_ && enter_pressed()) return capture::RecordEnd::kStopped;
+      if (show_ && rec_.wall_s() >= next_draw) {
+        draw(render(rec_.state(), enter_ends_));
+        next_draw = rec_.wall_s() + 0.1;
       }
     }
   }
 
-  // The saved session ends in a whole line: a line half received when plumb stopped reading
-  // is read to its end (it is arriving: a second at most), so a recalibration of the file
-  // sees what record saw. A line cut off by the end of the stream is data as it is.
-  void finish_last_line(End end) {
-    if (end != End::kClosed && !raw_tail_.empty()) {
-      const auto until = wall() + 1.0;
-      while (wall() < until) {
-        const capture::ReadResult r = src_.read_some(buf_.data(), buf_.size(), 100);
-        if (r.status == capture::ReadStatus::kClosed) break;
-        if (r.status != capture::ReadStatus::kData) continue;
-        const std::string_view chunk(buf_.data(), r.bytes);
-        const std::size_t nl = chunk.find('\n');
-        const std::string_view rest =
-            chunk.substr(0, nl == std::string_view::npos ? chunk.size() : nl + 1);
-        raw_tail_.append(rest);
-        parse(rest);
-        if (nl != std::string_view::npos) break;
-      }
-      if (raw_tail_.back() != '\n') dropped_tail_.swap(raw_tail_);
-    }
-    if (!raw_tail_.empty()) write_all(out_, raw_tail_.data(), raw_tail_.size(), a_.output);
-    if (auto last = splitter_.finish(); last && end == End::kClosed)
-      parser_.add_line(*last, samples_);
-    parser_.finish(samples_);
-    consume();
-    if (show_) draw(render(a_, source_, session_, parser_, wall(), enter_ends_));
+  void finish(capture::RecordEnd end) {
+    rec_.finish(end);
+    announce();
+    if (show_) draw(render(rec_.state(), enter_ends_));
   }
-
-  // What was received and saved, and what the protocol still misses; the completion returned.
-  capture::Completion print_summary(End end) const {
-    const auto completion = session_.completion();
-    std::string bad;
-    if (parser_.bad_lines() > 0)
-      bad = fmt::format(" ({} bad, first: {})", parser_.bad_lines(), parser_.first_bad_message());
-    if (show_) fmt::print("\x1b[?25h\n");
-    fmt::print("record: ended: {}\n", end_text(end));
-    fmt::print("record: {} lines{}, {} samples over {:.1f} s, saved to {}\n", parser_.lines(), bad,
-               parser_.samples(), session_.elapsed_s(), a_.output);
-    fmt::print("record: {} poses, coverage {} of {} cells{}\n", session_.poses().size(),
-               session_.cells_covered(), capture::kCoverageCells,
-               session_.has_gyro()
-                   ? fmt::format(", rotation about x/y/z {:.0f}/{:.0f}/{:.0f} deg",
-                                 session_.rotation_deg()[0], session_.rotation_deg()[1],
-                                 session_.rotation_deg()[2])
-                   : std::string());
-    if (!dropped_tail_.empty())
-      fmt::print(
-          "record: the last {} bytes, a line still arriving when recording stopped, are not "
-          "saved\n",
-          dropped_tail_.size());
-    if (completion.complete) {
-      fmt::print("record: protocol complete\n");
-    } else {
-      fmt::print("record: protocol incomplete; missing: {}\n", fmt::join(completion.missing, "; "));
-    }
-    std::fflush(stdout);
-    return completion;
-  }
-
-  [[nodiscard]] std::uint64_t lines() const { return parser_.lines(); }
 
  private:
-  double wall() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  void announce() {
+    const capture::LiveSession& s = rec_.session();
+    if (show_ || s.poses().size() <= announced_) return;
+    announced_ = s.poses().size();
+    note(quiet_, fmt::format("pose {} at {:.1f} s, coverage {} of {} cells", announced_,
+                             s.elapsed_s(), s.cells_covered(), capture::kCoverageCells));
   }
 
-  // One chunk read: saved, split into lines, parsed, fed to the session.
-  void take_chunk(std::string_view chunk) {
-    // Save through the last newline of the chunk: whole lines, each written as it ends.
-    const std::size_t nl = chunk.rfind('\n');
-    if (nl != std::string_view::npos) {
-      raw_tail_.append(chunk.substr(0, nl + 1));
-      write_all(out_, raw_tail_.data(), raw_tail_.size(), a_.output);
-      raw_tail_.assign(chunk.substr(nl + 1));
-    } else {
-      raw_tail_.append(chunk);
-    }
-    // The unfinished line is held until it ends: bounded, so a stream without newlines
-    // cannot fill memory; the whole lines before it stay saved.
-    if (raw_tail_.size() > kMaxLineBytes)
-      throw InputError(fmt::format(
-          "{}: more than {} bytes without a line end: not a text stream of samples (the {} "
-          "lines before are saved in {})",
-          source_, kMaxLineBytes, parser_.lines(), a_.output));
-    parse(chunk);
-    consume();
-  }
-
-  void parse(std::string_view bytes) {
-    splitter_.feed(bytes, lines_);
-    for (const auto& l : lines_) parser_.add_line(l, samples_);
-    lines_.clear();
-  }
-
-  // The parsed samples into the session; the stream's layout checked once it is known, and
-  // each new pose announced when there is no display.
-  void consume() {
-    for (const auto& s : samples_) {
-      const bool g = s.gyro_raw.allFinite();
-      session_.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
-    }
-    samples_.clear();
-    if (!parser_.layout_error().empty())
-      throw InputError(fmt::format("{}: {}", source_, parser_.layout_error()));
-    if (const auto& L = parser_.layout()) {
-      if (!L->has(io::Role::kAx))
-        throw InputError(fmt::format("{}: no accelerometer columns in the stream ({})", source_,
-                                     fmt::join(L->names, ",")));
-      if (!L->has(io::Role::kTime) && !rate_given_ && !L->preamble_rate_hz)
-        throw InputError(fmt::format("{}: the stream has no time column; pass --rate HZ", source_));
-    }
-    if (!show_ && session_.poses().size() > announced_) {
-      announced_ = session_.poses().size();
-      note(a_.quiet,
-           fmt::format("pose {} at {:.1f} s, coverage {} of {} cells", announced_,
-                       session_.elapsed_s(), session_.cells_covered(), capture::kCoverageCells));
-    }
-  }
-
-  const RecordArgs& a_;
-  capture::FdReader& src_;
-  const std::string& source_;
-  const int out_;
-  const bool rate_given_, show_, enter_ends_;
-  capture::LineSplitter splitter_;
-  capture::LineParser parser_;
-  capture::LiveSession session_;
-  std::vector<std::string> lines_;
-  std::vector<capture::LiveSample> samples_;
-  std::string raw_tail_;  // bytes after the last newline, saved when their line ends
-  std::string dropped_tail_;
-  std::vector<char> buf_;
-  const std::chrono::steady_clock::time_point t0_;
-  double next_draw_ = 0;
+  capture::Recorder& rec_;
+  const bool show_, enter_ends_, quiet_;
   std::size_t announced_ = 0;
 };
 
+// What was received and saved, and what the protocol still misses.
+void print_summary(const capture::RecorderState& s, capture::RecordEnd end, bool show) {
+  std::string bad;
+  if (s.bad_lines > 0) bad = fmt::format(" ({} bad, first: {})", s.bad_lines, s.first_bad_message);
+  if (show) fmt::print("\x1b[?25h\n");
+  fmt::print("record: ended: {}\n", capture::to_string(end));
+  fmt::print("record: {} lines{}, {} samples over {:.1f} s, saved to {}\n", s.lines_saved, bad,
+             s.samples, s.recorded_s, s.output);
+  fmt::print("record: {} poses, coverage {} of {} cells{}\n", s.poses, s.cells_covered,
+             capture::kCoverageCells,
+             s.has_gyro ? fmt::format(", rotation about x/y/z {:.0f}/{:.0f}/{:.0f} deg",
+                                      s.rotation_deg[0], s.rotation_deg[1], s.rotation_deg[2])
+                        : std::string());
+  if (s.dropped_tail_bytes > 0)
+    fmt::print(
+        "record: the last {} bytes, a line still arriving when recording stopped, are not "
+        "saved\n",
+        s.dropped_tail_bytes);
+  if (s.completion.complete)
+    fmt::print("record: protocol complete\n");
+  else
+    fmt::print("record: protocol incomplete; missing: {}\n", fmt::join(s.completion.missing, "; "));
+  std::fflush(stdout);
+}
+
 void run(const RecordArgs& a) {
   check_args(a);
-  const double timeout_s = parse_duration_s(a.timeout);
   const std::string cal_path =
       a.calibration.empty() ? default_calibration_path(a.output) : a.calibration;
-  const capture::LiveSessionOptions so = session_options(a);
-  capture::LineParserOptions po;
-  po.read = a.read;
+  capture::RecorderOptions ro;
+  ro.timeout_s = parse_duration_s(a.timeout);
+  ro.session = session_options(a);
+  ro.parser.read = a.read;
+  ro.stop_when_complete = a.until_complete;
+  ro.interrupt = &g_interrupted;
 
   capture::FdReader src =
       a.use_stdin ? capture::stdin_reader() : capture::open_serial_port(a.port, a.baud);
-  const std::string source = a.use_stdin ? std::string("stdin") : a.port;
-  const int out = ::open(a.output.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (out < 0)
-    throw InputError(fmt::format("{}: cannot create: {}", a.output, std::strerror(errno)));
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{out};
+  capture::Recorder rec(src, a.output, ro);
 
   const bool enter_ends = !a.until_complete && !a.use_stdin && ::isatty(STDIN_FILENO);
   const bool show = a.display == "always" ||
@@ -563,17 +437,17 @@ void run(const RecordArgs& a) {
     write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
   }
 
-  Capture cap(a, src, source, out, so, po, show, enter_ends);
-  const End end = cap.read_until_end(timeout_s);
-  cap.finish_last_line(end);
-  const capture::Completion completion = cap.print_summary(end);
-  ::fsync(out);
+  Front front(rec, show, enter_ends, a.quiet);
+  const capture::RecordEnd end = front.read_until_end();
+  front.finish(end);
+  const capture::RecorderState state = rec.state();
+  print_summary(state, end, show);
 
-  if (!completion.complete && end != End::kEnter)
+  if (!state.completion.complete && end != capture::RecordEnd::kStopped)
     throw DataError(fmt::format(
         "the recording ended before the protocol was complete (missing: {}); all {} lines "
         "received are in {}; `plumb calibrate {}` tries anyway",
-        fmt::join(completion.missing, "; "), cap.lines(), a.output, a.output));
+        fmt::join(state.completion.missing, "; "), state.lines_saved, a.output, a.output));
   calibrate_recording(a, cal_path);
 }
 

@@ -229,11 +229,21 @@ TEST_F(DataSafety, RecordRefusesALineWithoutEndAndKeepsWhatWasSaved) {
   TempDir d;
   std::string head = slurp(log_).substr(0, 20000);
   head.resize(head.rfind('\n') + 1);
-  const std::string in = d.write("in.csv", head + std::string(300000, '1'));
-  const std::string out = d.path("s.csv");
-  const auto r = shell("plumb record --stdin --until-complete -o " + out + " < " + in);
-  expect_refused(r, 2, "without a line end");
-  EXPECT_EQ(slurp(out), head);
+  // Nothing before the long run, the header alone, some hundred lines: the message counts the
+  // lines the saved file holds (not the long run's 4096-byte pieces the parser counted).
+  for (const std::string& before : {std::string(), head.substr(0, head.find('\n') + 1), head}) {
+    const auto lines = std::count(before.begin(), before.end(), '\n');
+    SCOPED_TRACE(lines);
+    const std::string in = d.write("in.csv", before + std::string(300000, '1'));
+    const std::string out = d.path("s.csv");
+    const auto r = shell("plumb record --stdin --until-complete -o " + out + " < " + in);
+    expect_refused(r, 2, "without a line end");
+    EXPECT_EQ(slurp(out), before);
+    const std::string said =
+        lines == 1 ? "(the 1 line before is saved in "
+                   : "(the " + std::to_string(lines) + " lines before are saved in ";
+    EXPECT_NE(r.err.find(said), std::string::npos) << r.err;
+  }
   expect_small_peak_memory();
 }
 
