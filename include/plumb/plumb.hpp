@@ -43,6 +43,7 @@
 // detect
 #include "plumb/detect/poses.hpp"
 #include "plumb/detect/static_detector.hpp"
+#include "plumb/detect/still_level.hpp"
 #include "plumb/detect/still_pose.hpp"
 // calib
 #include "plumb/calib/accel_calibrator.hpp"
@@ -69,6 +70,7 @@
 // capture, report, sim
 #include "plumb/capture/line_parser.hpp"
 #include "plumb/capture/live_session.hpp"
+#include "plumb/capture/recorder.hpp"
 #include "plumb/capture/serial_port.hpp"
 #include "plumb/report/adev_plot.hpp"
 #include "plumb/report/calibration_report.hpp"

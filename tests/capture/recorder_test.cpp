@@ -4,6 +4,7 @@
 #include "plumb/capture/recorder.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -239,9 +239,9 @@ TEST_F(DataSafety, RecordRefusesALineWithoutEndAndKeepsWhatWasSaved) {
     const auto r = shell("plumb record --stdin --until-complete -o " + out + " < " + in);
     expect_refused(r, 2, "without a line end");
     EXPECT_EQ(slurp(out), before);
-    const std::string said =
-        lines == 1 ? "(the 1 line before is saved in "
-                   : "(the " + std::to_string(lines) + " lines before are saved in ";
+    const std::string said = lines == 1
+                                 ? "(the 1 line before is saved in "
+                                 : "(the " + std::to_string(lines) + " lines before are saved in ";
     EXPECT_NE(r.err.find(said), std::string::npos) << r.err;
   }
   expect_small_peak_memory();
