@@ -72,6 +72,29 @@ def cycles(edges):
     return out
 
 
+def shortest_cycle(edges, component):
+    """The shortest cycle through the component's folders, as [a, b, ..., a]."""
+    members = set(component)
+    best = None
+    for start in component:
+        paths, frontier = {start: [start]}, [start]
+        while frontier and (best is None or len(paths[frontier[0]]) + 1 < len(best)):
+            nxt = []
+            for v in frontier:
+                for (a, b) in edges:
+                    if a != v or b not in members:
+                        continue
+                    if b == start:
+                        cycle = paths[v] + [start]
+                        if best is None or len(cycle) < len(best):
+                            best = cycle
+                    elif b not in paths:
+                        paths[b] = paths[v] + [b]
+                        nxt.append(b)
+            frontier = nxt
+    return best
+
+
 def report(edges, pairs):
     for pair in pairs:
         for path, number, text in edges[pair]:
@@ -89,9 +112,10 @@ def main():
         report(edges, [("detect", "calib")])
     for component in cycles(edges):
         failed = True
-        members = set(component)
-        print("stage folders include each other in a cycle: " + " <-> ".join(component))
-        report(edges, sorted(p for p in edges if p[0] in members and p[1] in members))
+        cycle = shortest_cycle(edges, component)
+        print("stage folders include each other in a cycle: " + " -> ".join(cycle) +
+              f" (the cycle joins {', '.join(component)})")
+        report(edges, list(zip(cycle, cycle[1:])))
     if failed:
         return 1
     print(f"include graph: {len(edges)} folder dependencies among {len(STAGES)} stages, no cycle")
