@@ -21,6 +21,7 @@
 
 // core
 #include "plumb/core/error.hpp"
+#include "plumb/core/geometry.hpp"
 #include "plumb/core/linalg.hpp"
 #include "plumb/core/parallel.hpp"
 #include "plumb/core/stats.hpp"
@@ -30,6 +31,7 @@
 #include "plumb/models/gyro_model.hpp"
 #include "plumb/models/imu_calibration.hpp"
 #include "plumb/models/mag_model.hpp"
+#include "plumb/models/noise_model.hpp"
 // io
 #include "plumb/io/atomic_file.hpp"
 #include "plumb/io/calibration_file.hpp"
@@ -41,6 +43,7 @@
 // detect
 #include "plumb/detect/poses.hpp"
 #include "plumb/detect/static_detector.hpp"
+#include "plumb/detect/still_level.hpp"
 #include "plumb/detect/still_pose.hpp"
 // calib
 #include "plumb/calib/accel_calibrator.hpp"
@@ -67,6 +70,7 @@
 // capture, report, sim
 #include "plumb/capture/line_parser.hpp"
 #include "plumb/capture/live_session.hpp"
+#include "plumb/capture/recorder.hpp"
 #include "plumb/capture/serial_port.hpp"
 #include "plumb/report/adev_plot.hpp"
 #include "plumb/report/calibration_report.hpp"

@@ -107,6 +107,14 @@ double accel_norm_residual(const Params& p, const Eigen::Vector3d& a_raw, double
   return n - gravity;
 }
 
+std::string describe(const AccelFitSummary& fit) {
+  return fmt::format("{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
+                     fit.residual_after.size(), fit.rmse_before, to_string(fit.before_model),
+                     fit.rmse_after,
+                     fit.status == FitStatus::kConverged ? "converged" : "NOT converged",
+                     fit.iterations);
+}
+
 std::string_view to_string(AccelStart s) {
   switch (s) {
     case AccelStart::kEllipsoid: return "ellipsoid";

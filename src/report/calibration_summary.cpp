@@ -342,7 +342,6 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
   if (r.mag) print_mag(out, *r.mag);
   return text;
 }
-
 }  // namespace plumb::report
 
 namespace plumb::report {
@@ -369,14 +368,6 @@ std::string accel_model_table(const calib::AccelModelChoice& choice, std::string
   }
   out += "  " + calib::describe(choice) + "\n";
   return out;
-}
-
-std::string brief_report(const calib::AccelFitSummary& fit) {
-  return fmt::format("{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
-                     fit.residual_after.size(), fit.rmse_before, calib::to_string(fit.before_model),
-                     fit.rmse_after,
-                     fit.status == FitStatus::kConverged ? "converged" : "NOT converged",
-                     fit.iterations);
 }
 
 }  // namespace plumb::report

@@ -95,6 +95,9 @@ struct AccelFitSummary {
   Diagnostics diagnostics;
 };
 
+/// One line on a fit: poses, RMSE before -> after, convergence (what a live session shows).
+std::string describe(const AccelFitSummary& fit);
+
 /// Fits T, S, b to the poses. Throws DataError when the poses cannot support the fit (too
 /// few, or leaving a parameter unpinned), naming the orientations to add.
 AccelFitSummary fit_accel(const std::vector<detect::StillPose>& poses,

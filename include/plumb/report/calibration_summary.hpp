@@ -34,7 +34,4 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
 /// `units` (part of the summary).
 std::string accel_model_table(const calib::AccelModelChoice& choice, std::string_view units);
 
-/// One line on a pose fit: poses, RMSE before -> after, convergence (the live view's).
-std::string brief_report(const calib::AccelFitSummary& fit);
-
 }  // namespace plumb::report
