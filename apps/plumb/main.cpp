@@ -15,7 +15,6 @@
 #include "common.hpp"
 #include "errors.hpp"
 #include "plumb/core/error.hpp"
-#include "plumb/core/parallel.hpp"
 #include "plumb/io/atomic_file.hpp"
 #include "report_output.hpp"
 
@@ -83,8 +82,6 @@ void add_commands(CLI::App& app, std::string_view first_arg) {
 
 int main(int argc, char** argv) {
   tune_allocator();
-  // The kept threads start while the command line is parsed, not when a stage first wants one.
-  plumb::start_worker_threads();
   CLI::App app{"plumb: calibrate accelerometers, gyroscopes and magnetometers without a turntable"};
   app.set_version_flag("--version", std::string("plumb ") + PLUMB_VERSION);
   app.require_subcommand(1);

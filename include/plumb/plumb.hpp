@@ -22,7 +22,6 @@
 // core
 #include "plumb/core/error.hpp"
 #include "plumb/core/linalg.hpp"
-#include "plumb/core/parallel.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/core/units.hpp"
 // models

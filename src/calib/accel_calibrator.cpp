@@ -6,9 +6,9 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <future>
 
 #include "calib/accel_data_detail.hpp"
-#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/detect/poses.hpp"
@@ -218,7 +218,7 @@ Sweep sweep_thresholds(const io::ImuLog& log, const detect::StaticDetector& dete
       trials[k] = threshold_trial(log, detector, out.still_start, extremes, factors[k], fit,
                                   merge_angle_deg, sw, k);
   };
-  auto other = plumb::detail::run_async(run);
+  auto other = std::async(std::launch::async, run);
   run();
   other.get();
   for (std::size_t k = 0; k < factors.size(); ++k) {

@@ -5,10 +5,10 @@
 
 #include <cmath>
 #include <limits>
+#include <future>
 #include <optional>
 
 #include "calib/accel_data_detail.hpp"
-#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
@@ -157,7 +157,7 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
 // `white_noise_of` gives accel_white_noise(log); not valid when the motion is not looked at.
 AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
                             AccelCalibration cal,
-                            plumb::detail::AsyncResult<Eigen::Vector3d> white_noise_of) {
+                            std::future<Eigen::Vector3d> white_noise_of) {
   const AccelFitOptions fo = linear_options(cal, options);
   if (!white_noise_of.valid()) {
     cal.data = AccelData::kPoses;
@@ -214,9 +214,9 @@ AccelCalibration calibrate_accel_with_motion(const io::ImuLog& log,
     return tumble_only(log, options, "asked for: the quasi-static samples of the motion");
   // The white noise (three medians over the whole log) only needs the log: it is found on a
   // second thread while the poses are (whose own second thread is idle at first).
-  plumb::detail::AsyncResult<Eigen::Vector3d> white_noise;
+  std::future<Eigen::Vector3d> white_noise;
   if (!(options.data == AccelData::kAuto && extended_asked(options)))
-    white_noise = plumb::detail::run_async([&log] { return accel_white_noise(log); });
+    white_noise = std::async(std::launch::async, [&log] { return accel_white_noise(log); });
   std::optional<AccelCalibration> cal;
   try {
     cal = calibrate_accel_from_poses(log, options);

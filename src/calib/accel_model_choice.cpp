@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 
 #include "calib/accel_fit_detail.hpp"
-#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
 
@@ -61,7 +61,7 @@ AccelCrossValidation cross_validate_accel(const std::vector<detect::StillPose>& 
           fit.model.apply(poses[j].accel_mean_raw, poses[j].temp_mean_c).norm() - full.gravity;
     }
   };
-  auto odd = plumb::detail::run_async([&run] { run(1); });
+  auto odd = std::async(std::launch::async, [&run] { run(1); });
   run(0);
   odd.get();
   AccelCrossValidation cv;

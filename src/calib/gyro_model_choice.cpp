@@ -10,7 +10,6 @@
 #include <optional>
 
 #include "calib/gyro_choice_detail.hpp"
-#include "core/async.hpp"
 #include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
@@ -191,8 +190,8 @@ GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCali
       share.solver_threads = shares[c].solver_threads;
     }
   };
-  auto other = chains.size() == 2 ? plumb::detail::run_async([&run_chain] { run_chain(1); })
-                                  : plumb::detail::AsyncResult<void>();
+  auto other = chains.size() == 2 ? std::async(std::launch::async, [&run_chain] { run_chain(1); })
+                                  : std::future<void>();
   run_chain(0);
   if (other.valid()) other.get();
   for (const auto& e : errors)

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <future>
 
-#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
@@ -217,9 +217,9 @@ void StaticDetector::compute_variances(double window_s) {
     gyr_var_ = windowed_variance_norm(log_.gyro_raw, window_);
     gyr_floor_ = floor_of(gyr_var_);
   };
-  plumb::detail::AsyncResult<void> gyr = gyro && log_.size() >= (1u << 14)
-                                             ? plumb::detail::run_async(gyro_part)
-                                             : plumb::detail::AsyncResult<void>();
+  std::future<void> gyr = gyro && log_.size() >= (1u << 14)
+                              ? std::async(std::launch::async, gyro_part)
+                              : std::future<void>();
   if (log_.has_accel()) acc_var_ = windowed_variance_norm(log_.accel_raw, window_);
   acc_floor_ = floor_of(acc_var_);
   if (gyr.valid())

@@ -6,9 +6,9 @@
 #include <cctype>
 #include <charconv>
 #include <limits>
+#include <future>
 #include <optional>
 
-#include "core/async.hpp"
 #include "io/bag/bag_sample.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/atomic_file.hpp"
@@ -445,7 +445,7 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
   constexpr std::size_t kBatchRows = 1 << 14;
   RowBatch batches[2] = {RowBatch(l, corrections), RowBatch(l, corrections)};
   // Declared after what it uses: waited for before they go.
-  plumb::detail::AsyncResult<void> writing;
+  std::future<void> writing;
   int cur = 0;
   Row row;
   std::uint64_t next_progress = 0;
@@ -454,8 +454,8 @@ ApplyStats apply_calibration(const models::ImuCalibration& cal, const std::strin
     ++stats.rows;
     if (batches[cur].rows() < kBatchRows) continue;
     if (writing.valid()) writing.get();  // the other batch is free once its write is done
-    writing = plumb::detail::run_async(
-        [&writer, b = &batches[cur]] { b->write(writer.file, writer.buf); });
+    writing = std::async(std::launch::async,
+                         [&writer, b = &batches[cur]] { b->write(writer.file, writer.buf); });
     cur ^= 1;
     batches[cur].clear();
     if (options.progress && reader.bytes_read() >= next_progress) {

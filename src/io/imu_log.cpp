@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <optional>
 
-#include "core/async.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
@@ -251,11 +251,12 @@ ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
   // read on threads of their own while the accelerometer's is read here. Errors are reported in
   // the order of the files (each future is waited for, and rethrows, in turn).
   auto later = [&](const std::string& path, Only only) {
-    return path.empty() ? plumb::detail::AsyncResult<Series>()
-                        : plumb::detail::run_async(
-                              [&path, &options, only] { return read_series(path, options, only); });
+    return path.empty() ? std::future<Series>()
+                        : std::async(std::launch::async, [&path, &options, only] {
+                            return read_series(path, options, only);
+                          });
   };
-  plumb::detail::AsyncResult<Series> gyro_file = later(paths.gyro, Only::kGyro),
+  std::future<Series> gyro_file = later(paths.gyro, Only::kGyro),
                                      mag_file = later(paths.mag, Only::kMag);
   Series acc, gyr;
   if (!paths.accel.empty()) {
