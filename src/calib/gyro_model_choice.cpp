@@ -3,13 +3,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 #include <future>
 #include <limits>
 #include <optional>
 
-#include "calib/gyro_choice_detail.hpp"
+#include "calib/gyro_problem_data.hpp"
 #include "plumb/calib/accel_model_choice.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
@@ -106,100 +108,69 @@ std::string GyroModelTrial::name() const {
                      fit_bias ? " + fitted bias" : "");
 }
 
-GyroCalibration detail::choose_gyro_model(const io::ImuLog& log, const AccelCalibration& accel,
-                                          const GyroCalibrationOptions& options) {
-  // Two fits at a time (the machine's cores): each with the bias held, then the one that
-  // refines it from its sibling's matrix and motions. Of the first two, the g-sensitive fit
-  // takes the other's start (found on the rates as read) as soon as it is found.
+namespace {
+
+// Runs task(0) ... task(n − 1), up to `threads` at once: on this thread and on threads of the
+// call's own that each take the next task not yet taken.
+template <typename Task>
+void run_tasks(std::size_t n, int threads, const Task& task) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t k; (k = next++) < n;) task(k);
+  };
+  std::vector<std::future<void>> others;
+  const auto extra = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(1, threads))) - 1;
+  for (std::size_t t = 0; t < extra; ++t) others.push_back(std::async(std::launch::async, worker));
+  worker();
+  for (auto& f : others) f.get();
+}
+
+}  // namespace
+
+GyroCalibration choose_gyro_model(const GyroProblem& problem,
+                                  const GyroCalibrationOptions& options) {
+  // One task per g-sensitivity: the fit with the bias held and the one that refines it from
+  // there (fit_candidates). The tasks share nothing but the problem.
   const auto cands = candidates(options);
+  std::vector<detail::CandidateRequest> tasks;
+  for (const auto& [g, fb] : cands) {
+    if (tasks.empty() || tasks.back().g_sensitive != g) tasks.push_back({g, false, false, true});
+    (fb ? tasks.back().fitted : tasks.back().held) = true;
+  }
+  const int threads = std::max(1, options.num_threads);
+  const int concurrent = std::min(threads, static_cast<int>(tasks.size()));
+  for (auto& t : tasks) t.solver_threads = std::max(1, threads / concurrent);
+  std::vector<std::vector<detail::CandidateFit>> done(tasks.size());
+  run_tasks(tasks.size(), concurrent, [&](std::size_t k) {
+    done[k] = detail::fit_candidates(problem, tasks[k], options);
+  });
+  std::vector<detail::CandidateFit> fits;
+  for (auto& d : done)
+    for (auto& f : d) fits.push_back(std::move(f));
   std::vector<GyroModelTrial> trials(cands.size());
-  std::vector<GyroCalibration> fits(cands.size());
-  std::vector<std::exception_ptr> errors(cands.size());
-  std::vector<std::shared_ptr<const GyroFitMotions>> made(cands.size());
-  auto sibling = [&](std::size_t i) -> std::optional<std::size_t> {
-    for (std::size_t k = 0; k < cands.size(); ++k)
-      if (cands[i].second && !cands[k].second && cands[k].first == cands[i].first) return k;
-    return std::nullopt;
-  };
-  // Whatever a fit throws is kept for it, and nothing escapes: the other chain may be waiting
-  // for this fit's start, which the fit gives as soon as it has it and which is given up (null)
-  // here if it never had it.
-  auto run = [&](std::size_t i, GyroShare share) {
-    struct GiveUpStart {
-      std::promise<std::shared_ptr<const GyroStart>>* promise;
-      ~GiveUpStart() {
-        if (promise == nullptr) return;
-        try {
-          promise->set_value(nullptr);
-        } catch (const std::future_error&) {  // given already
-        }
-      }
-    } give_up{share.start_out};
-    auto& t = trials[i];
-    try {
-      GyroCalibrationOptions o = options;
-      o.choose_model = false;
-      o.g_sensitive = cands[i].first;
-      o.fit_bias = cands[i].second;
-      t.g_sensitive = o.g_sensitive;
-      t.fit_bias = o.fit_bias;
-      t.parameters = 12 + (o.g_sensitive ? 9 : 0) + (o.bias_temperature ? 3 : 0);
-      const auto sib = sibling(i);
-      bool has_sibling = false;  // some later fit starts from this one
-      for (std::size_t k = 0; k < cands.size(); ++k) has_sibling |= sibling(k) == i;
-      share.sibling = sib && trials[*sib].model ? &fits[*sib] : nullptr;
-      share.sibling_motions = share.sibling ? made[*sib].get() : nullptr;
-      share.made = has_sibling ? &made[i] : nullptr;
-      fits[i] = calibrate_gyro_one(log, accel, o, &t.held_out_deg, share);
-      t.model = fits[i].model;
-      t.rms_fit_deg = fits[i].rms_after_deg;
-    } catch (const DataError& e) {
-      if (i == 0) errors[i] = std::current_exception();  // the simplest model must fit
-      t.failure = e.what();
-    } catch (...) {
-      errors[i] = std::current_exception();
-    }
-  };
-  // A chain per g-sensitivity: the fit with the bias held, then the one that refines it from
-  // there. The chains run side by side, each refit as soon as its own first fit is done.
-  std::vector<std::vector<std::size_t>> chains;
   for (std::size_t i = 0; i < cands.size(); ++i) {
-    if (sibling(i)) continue;
-    chains.push_back({i});
-    for (std::size_t k = 0; k < cands.size(); ++k)
-      if (sibling(k) == i) chains.back().push_back(k);
-  }
-  PLUMB_ENSURE(chains.size() <= 2, "at most two chains of gyroscope fits");
-  std::vector<GyroShare> shares(chains.size());
-  std::promise<std::shared_ptr<const GyroStart>> start;
-  if (chains.size() == 2) {
-    for (auto& sh : shares) sh.solver_threads = 1;
-    const std::size_t a = chains[0].front(), b = chains[1].front();
-    if (cands[a].first != cands[b].first) {
-      // The matrix fit's start, on the rates as read, is the g-sensitive fit's too.
-      const bool a_gives = !cands[a].first;
-      shares[a_gives ? 0 : 1].start_out = &start;
-      shares[a_gives ? 1 : 0].start_in = start.get_future().share();
+    auto& t = trials[i];
+    t.g_sensitive = cands[i].first;
+    t.fit_bias = cands[i].second;
+    t.parameters = 12 + (t.g_sensitive ? 9 : 0) + (options.bias_temperature ? 3 : 0);
+    if (!fits[i].error) {
+      t.model = fits[i].calibration.model;
+      t.rms_fit_deg = fits[i].calibration.rms_after_deg;
+      t.held_out_deg = std::move(fits[i].held_out_deg);
+      continue;
+    }
+    // A richer candidate the data cannot support is reported as not fitted; the simplest must fit.
+    try {
+      std::rethrow_exception(fits[i].error);
+    } catch (const DataError& e) {
+      if (i == 0) throw;
+      t.failure = e.what();
     }
   }
-  auto run_chain = [&](std::size_t c) {
-    GyroShare share = shares[c];
-    for (const std::size_t i : chains[c]) {
-      run(i, share);
-      share = GyroShare();  // the refit's sibling is set by run; no start to give or take
-      share.solver_threads = shares[c].solver_threads;
-    }
-  };
-  auto other = chains.size() == 2 ? std::async(std::launch::async, [&run_chain] { run_chain(1); })
-                                  : std::future<void>();
-  run_chain(0);
-  if (other.valid()) other.get();
-  for (const auto& e : errors)
-    if (e) std::rethrow_exception(e);
   GyroModelChoice choice;
   choice.trials = std::move(trials);
   decide(choice, options.choice);
-  GyroCalibration out = std::move(fits[choice.chosen]);
+  GyroCalibration out = std::move(fits[choice.chosen].calibration);
   out.model_choice = std::move(choice);
   return out;
 }

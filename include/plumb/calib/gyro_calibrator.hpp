@@ -70,6 +70,10 @@ struct GyroCalibrationOptions {
   /// false: the model the fields above say.
   bool choose_model = true;
   GyroModelChoiceOptions choice;
+  /// Threads the calibration may use: the model choice fits this many of its independent
+  /// candidate groups at once (one per g-sensitivity), each solve on the threads left over; a
+  /// single fit's solver evaluates its motions on all of them.
+  int num_threads = 2;
   bool IsValid(std::string* error) const;
 };
 
