@@ -165,7 +165,7 @@ void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
         row.rmse_held_out = t.rms_held_out_deg;
         if (i > 0) row.t_vs_linear = t.t_vs_simplest;
       }
-      row.failure = t.failure;
+      row.failure = t.refusal;
       row.chosen = i == choice.chosen;
       summary.gyro_model_choice.push_back(row);
     }

@@ -271,7 +271,8 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
   if (r.gyro)
     fmt::print(
         "gyroscope:     {} motions, gravity-prediction error {:.4f} deg ({}) -> {:.4f} deg\n",
-        r.gyro->motions_used, r.gyro->rms_before_deg, r.gyro->before_model, r.gyro->rms_after_deg);
+        r.gyro->motions_used, r.gyro->rms_before_deg, calib::to_string(r.gyro->before_model),
+        r.gyro->rms_after_deg);
   if (r.mag)
     fmt::print("magnetometer:  {} samples, RMS of |m| - r {:.3f} % ({}) -> {:.3f} %\n",
                r.mag->samples, r.mag->rmse_before_percent, r.mag->before_model,

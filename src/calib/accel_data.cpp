@@ -4,8 +4,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <limits>
 #include <future>
+#include <limits>
 #include <optional>
 
 #include "calib/accel_data_detail.hpp"
@@ -156,8 +156,7 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
 // Poses, or both when the motion helps predict the held-out poses (always with kBoth).
 // `white_noise_of` gives accel_white_noise(log); not valid when the motion is not looked at.
 AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
-                            AccelCalibration cal,
-                            std::future<Eigen::Vector3d> white_noise_of) {
+                            AccelCalibration cal, std::future<Eigen::Vector3d> white_noise_of) {
   const AccelFitOptions fo = linear_options(cal, options);
   if (!white_noise_of.valid()) {
     cal.data = AccelData::kPoses;

@@ -8,6 +8,10 @@
 
 namespace plumb::calib {
 
+std::string_view to_string(GyroBeforeModel m) {
+  return m == GyroBeforeModel::kIdentity ? "identity" : "scale only";
+}
+
 bool GyroCalibrationOptions::IsValid(std::string* error) const {
   if (choose_model && !choice.IsValid(error)) return false;
   if (output_units == GyroUnits::kCounts) {

@@ -15,6 +15,7 @@ namespace plumb::calib {
 namespace {
 
 using detail::CandidateFit;
+using detail::gyro_diagnostic;
 using detail::Matrix9;
 using detail::ModelOf;
 using detail::Motion;
@@ -60,7 +61,8 @@ void refuse_unsupported(const GyroProblem::Data& d, const GyroCalibrationOptions
                     line ? line->span_c : 0.0, o.min_temp_span_k)));
 }
 
-Setup setup_of(const GyroProblem& problem, bool g_sensitive, const GyroCalibrationOptions& options) {
+Setup setup_of(const GyroProblem& problem, bool g_sensitive,
+               const GyroCalibrationOptions& options) {
   const auto& d = problem.data();
   const auto& rates = d.rates[g_sensitive ? 1 : 0];
   GyroCalibrationOptions o = options;
@@ -68,12 +70,13 @@ Setup setup_of(const GyroProblem& problem, bool g_sensitive, const GyroCalibrati
   o.g_sensitive = g_sensitive;
   refuse_unsupported(d, o);
   if (!rates.prepared || o.bias_temperature != d.bias_temperature)
-    throw std::logic_error(fmt::format("the gyroscope problem of {} was built without the rates "
-                                       "of the {} model{}",
-                                       d.source, g_sensitive ? "g-sensitive" : "plain",
-                                       o.bias_temperature ? " with a bias that follows the "
-                                                            "temperature"
-                                                          : ""));
+    throw std::logic_error(
+        fmt::format("the gyroscope problem of {} was built without the rates "
+                    "of the {} model{}",
+                    d.source, g_sensitive ? "g-sensitive" : "plain",
+                    o.bias_temperature ? " with a bias that follows the "
+                                         "temperature"
+                                       : ""));
   const ModelOf model_of{o.output_units == GyroUnits::kDegPerSecond ? kDegPerRad : 1.0,
                          d.input_units, o.output_units};
   return {d, rates, o, model_of, rates.start ? *rates.start : d.start};
@@ -81,15 +84,15 @@ Setup setup_of(const GyroProblem& problem, bool g_sensitive, const GyroCalibrati
 
 // A warning for every motion left out before the fit; refused with fewer than 4 usable.
 void check_usable_motions(const std::vector<Motion>& motions, std::size_t poses,
-                          std::vector<std::string>& warnings) {
+                          Diagnostics& diagnostics) {
   for (const auto& m : motions)
-    if (!m.info.used) warnings.push_back(detail::left_out_warning(m.info));
+    if (!m.info.used) diagnostics.push_back(detail::left_out_warning(m.info));
   if (detail::used_count(motions) < 4) {
     std::string why;
     for (const auto& m : motions)
       if (!m.info.used)
         why += fmt::format("; motion {} -> {} left out: {}", m.info.from_pose + 1,
-                           m.info.to_pose + 1, m.info.left_out_because);
+                           m.info.to_pose + 1, left_out_reason(m.info));
     throw DataError(fmt::format(
         "only {} usable motions between {} still poses; need at least 4 (12 or more for a firm "
         "gyroscope fit): rotate the sensor between every pose, within the gyro's range{}",
@@ -103,18 +106,18 @@ GyroModel start_models(const ModelOf& model_of, const Matrix9& start, const Eige
                        GyroCalibration& out) {
   out.initial = model_of(start, bias);
   GyroModel before = out.initial;
-  out.before_model = "scale only";
+  out.before_model = GyroBeforeModel::kScaleOnly;
   if (model_of.input_units != GyroUnits::kCounts) {
     const double f = gyro_factor(model_of.input_units, GyroUnits::kRadPerSecond);
     before = model_of(detail::scaled_signs(f, Eigen::Vector3d::Ones()), bias);
-    out.before_model = "identity";
+    out.before_model = GyroBeforeModel::kIdentity;
   }
   return before;
 }
 
 // Excitation: how much the motions turn about each axis.
 void warn_weak_excitation(const std::vector<Motion>& motions, const Matrix9& start,
-                          const Eigen::Vector3d& bias, std::vector<std::string>& warnings) {
+                          const Eigen::Vector3d& bias, Diagnostics& diagnostics) {
   Eigen::Vector3d turned = Eigen::Vector3d::Zero();
   for (const auto& m : motions) {
     if (!m.info.used) continue;
@@ -123,19 +126,24 @@ void warn_weak_excitation(const std::vector<Motion>& motions, const Matrix9& sta
   }
   for (int k = 0; k < 3; ++k)
     if (turned[k] < 0.15 * turned.maxCoeff())
-      warnings.push_back(fmt::format(
-          "the motions turn little about the {} axis ({:.0f} deg in all, against {:.0f} deg about "
-          "the most turned axis): the gyroscope's {} column is weakly determined; add rotations "
-          "about {}",
-          "xyz"[k], turned[k] * kDegPerRad, turned.maxCoeff() * kDegPerRad, "xyz"[k], "xyz"[k]));
+      diagnostics.push_back(gyro_diagnostic(
+          DiagnosticCode::kWeaklyDetermined, Severity::kWarning,
+          fmt::format("the motions turn little about the {} axis ({:.0f} deg in all, against "
+                      "{:.0f} deg about the most turned axis): the gyroscope's {} column is weakly "
+                      "determined; add rotations about {}",
+                      "xyz"[k], turned[k] * kDegPerRad, turned.maxCoeff() * kDegPerRad, "xyz"[k],
+                      "xyz"[k]),
+          {{"axis", k},
+           {"turned_deg", turned[k] * kDegPerRad},
+           {"most_turned_deg", turned.maxCoeff() * kDegPerRad}}));
 }
 
 // The fitted model, with what was found outside the motion fit: the bias line's slope (and
 // its bias sigma when the bias was not refined) and the g-sensitivity G = M·H.
 void set_fitted_model(const MotionFit& fit, const Setup& s, const GyroCalibrationOptions& o,
                       GyroCalibration& out) {
-  out.converged = fit.converged;
-  out.message = fit.solver_message;
+  out.status = fit.converged ? FitStatus::kConverged : FitStatus::kNoConvergence;
+  out.solver_message = fit.solver_message;
   if (!fit.M.allFinite())
     throw DataError("the gyroscope fit diverged; the motions do not determine it");
   out.model = s.model_of(fit.M, fit.b);
@@ -167,12 +175,17 @@ void report_pose_rates(const detail::PoseRateFit& pr, const GyroCalibrationOptio
   out.pose_rates = p;
   if (!o.g_sensitive && pr.determined && p.f_statistic > 10 &&
       p.spread_linear < 0.5 * p.spread_constant)
-    out.warnings.push_back(fmt::format(
-        "the gyroscope's still-pose means vary with orientation ({:.3g} {} RMS across {} poses, "
-        "{:.3g} {} once a g-sensitivity is taken out): the gyro looks g-sensitive; the "
-        "g-sensitive model takes it out",
-        p.spread_constant, to_string(o.output_units), p.poses, p.spread_linear,
-        to_string(o.output_units)));
+    out.diagnostics.push_back(gyro_diagnostic(
+        DiagnosticCode::kGyroBias, Severity::kWarning,
+        fmt::format("the gyroscope's still-pose means vary with orientation ({:.3g} {} RMS across "
+                    "{} poses, {:.3g} {} once a g-sensitivity is taken out): the gyro looks "
+                    "g-sensitive; the g-sensitive model takes it out",
+                    p.spread_constant, to_string(o.output_units), p.poses, p.spread_linear,
+                    to_string(o.output_units)),
+        {{"spread_constant", p.spread_constant},
+         {"poses", static_cast<double>(p.poses)},
+         {"spread_linear", p.spread_linear},
+         {"f_statistic", p.f_statistic}}));
 }
 
 // Every motion's gravity-prediction error before (the "before" model on the rates as read,
@@ -200,6 +213,22 @@ void score_motions(const std::vector<Motion>& as_read, const GyroModel& before,
   out.rms_after_deg = rms(after_err);
 }
 
+// A fit that did not converge, or one on few motions, is warned about.
+void warn_weak_fit(GyroCalibration& out) {
+  if (out.status != FitStatus::kConverged)
+    out.diagnostics.push_back(
+        gyro_diagnostic(DiagnosticCode::kNoConvergence, Severity::kWarning,
+                        "the gyroscope fit did not converge: " + out.solver_message,
+                        {{"iterations", out.iterations}}));
+  if (out.motions_used < 12)
+    out.diagnostics.push_back(gyro_diagnostic(
+        DiagnosticCode::kWeaklyDetermined, Severity::kWarning,
+        fmt::format("only {} motions for 9 parameters; 20 or more rotations about varied axes "
+                    "are better",
+                    out.motions_used),
+        {{"motions", static_cast<double>(out.motions_used)}}));
+}
+
 // Where a fit ended, for the fit that refines its bias from there: its matrix, and its motions
 // as they were before it left any out, each with the Jacobian it last evaluated.
 struct FitEnd {
@@ -209,35 +238,32 @@ struct FitEnd {
 
 // One candidate: the bias held or refined (from `from`, the held fit's end, when given; else
 // from the start). `end`, when given, is set to where this fit ended.
-CandidateFit fit_one(const Setup& s, bool fit_bias, const FitEnd* from, bool held_out,
-                     int threads, FitEnd* end) {
+CandidateFit fit_one(const Setup& s, bool fit_bias, const FitEnd* from, bool held_out, int threads,
+                     FitEnd* end) {
   GyroCalibrationOptions o = s.options;
   o.fit_bias = fit_bias;
   CandidateFit c;
   GyroCalibration& out = c.calibration;
   if (s.d.units_assumed)
-    out.notes.emplace_back("gyroscope units: treated as counts (scale found from the data)");
+    out.diagnostics.push_back(
+        gyro_diagnostic(DiagnosticCode::kUnitsNotStated, Severity::kNote,
+                        "gyroscope units: treated as counts (scale found from the data)"));
   std::vector<Motion> motions = from ? from->motions : s.motions();
-  check_usable_motions(motions, s.d.poses, out.warnings);
+  check_usable_motions(motions, s.d.poses, out.diagnostics);
   std::vector<Motion> as_made = end ? motions : std::vector<Motion>{};
   const auto& bias = s.rates.bias;
   const GyroModel before = start_models(s.model_of, s.start, bias.value, out);
-  warn_weak_excitation(motions, s.start, bias.value, out.warnings);
+  warn_weak_excitation(motions, s.start, bias.value, out.diagnostics);
   // Levenberg–Marquardt, then once more without outlying motions.
   MotionFit fit(motions, o, bias.sigma, s.model_of.unit, from ? from->M : s.start, bias.value,
                 threads);
   fit.solve(out);
-  if (detail::drop_outlying_motions(motions, fit.residuals, o, out.warnings) > 0) fit.solve(out);
+  if (detail::drop_outlying_motions(motions, fit.residuals, o, out.diagnostics) > 0) fit.solve(out);
   set_fitted_model(fit, s, o, out);
   report_pose_rates(s.d.pose_rates, o, out);
   score_motions(s.d.motions, before, motions, out);
   if (held_out) c.held_out_deg = detail::held_out_errors(motions, fit, s.model_of);
-  if (!out.converged)
-    out.warnings.push_back("the gyroscope fit did not converge: " + fit.solver_message);
-  if (out.motions_used < 12)
-    out.warnings.push_back(fmt::format(
-        "only {} motions for 9 parameters; 20 or more rotations about varied axes are better",
-        out.motions_used));
+  warn_weak_fit(out);
   if (s.rates.line) out.bias_vs_temperature = *s.rates.line;
   if (end) {
     for (std::size_t i = 0; i < motions.size(); ++i) as_made[i].jacobian = motions[i].jacobian;

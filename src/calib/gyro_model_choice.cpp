@@ -57,7 +57,8 @@ double paired_t(const GyroModelTrial& base, const GyroModelTrial& t,
   return paired_gain_t(eb, et);
 }
 
-// Scores the fitted trials on the common motions and sets chosen and reason.
+// Scores the fitted trials on the common motions and sets chosen and reason (with the
+// thresholds it quotes).
 void decide(GyroModelChoice& c, const GyroModelChoiceOptions& o) {
   const auto idx = common_motions(c.trials);
   c.compared_motions = idx.size();
@@ -78,16 +79,9 @@ void decide(GyroModelChoice& c, const GyroModelChoiceOptions& o) {
     if (passes && (!best || t.rms_held_out_deg < c.trials[*best].rms_held_out_deg)) best = i;
   }
   c.chosen = best.value_or(0);
-  const auto& t = c.trials[c.chosen];
-  c.reason =
-      best ? fmt::format(
-                 "{} predicts the held-out motions better than {}: RMS {:.4f} vs {:.4f} "
-                 "deg, a gain of {:.1f} standard errors",
-                 t.name(), base.name(), t.rms_held_out_deg, base.rms_held_out_deg, t.t_vs_simplest)
-           : fmt::format(
-                 "{}: no richer model predicts the held-out motions better by {:g} "
-                 "standard errors and {:g} %",
-                 base.name(), o.min_t, 100.0 * o.min_gain);
+  c.reason = best ? GyroChoiceReason::kRicherPredictsBetter : GyroChoiceReason::kNoneBetter;
+  c.min_t = o.min_t;
+  c.min_gain = o.min_gain;
 }
 
 }  // namespace
@@ -141,9 +135,8 @@ GyroCalibration choose_gyro_model(const GyroProblem& problem,
   const int concurrent = std::min(threads, static_cast<int>(tasks.size()));
   for (auto& t : tasks) t.solver_threads = std::max(1, threads / concurrent);
   std::vector<std::vector<detail::CandidateFit>> done(tasks.size());
-  run_tasks(tasks.size(), concurrent, [&](std::size_t k) {
-    done[k] = detail::fit_candidates(problem, tasks[k], options);
-  });
+  run_tasks(tasks.size(), concurrent,
+            [&](std::size_t k) { done[k] = detail::fit_candidates(problem, tasks[k], options); });
   std::vector<detail::CandidateFit> fits;
   for (auto& d : done)
     for (auto& f : d) fits.push_back(std::move(f));
@@ -154,6 +147,7 @@ GyroCalibration choose_gyro_model(const GyroProblem& problem,
     t.fit_bias = cands[i].second;
     t.parameters = 12 + (t.g_sensitive ? 9 : 0) + (options.bias_temperature ? 3 : 0);
     if (!fits[i].error) {
+      t.status = fits[i].calibration.status;
       t.model = fits[i].calibration.model;
       t.rms_fit_deg = fits[i].calibration.rms_after_deg;
       t.held_out_deg = std::move(fits[i].held_out_deg);
@@ -164,7 +158,8 @@ GyroCalibration choose_gyro_model(const GyroProblem& problem,
       std::rethrow_exception(fits[i].error);
     } catch (const DataError& e) {
       if (i == 0) throw;
-      t.failure = e.what();
+      t.status = FitStatus::kRefused;
+      t.refusal = e.what();
     }
   }
   GyroModelChoice choice;
@@ -172,28 +167,6 @@ GyroCalibration choose_gyro_model(const GyroProblem& problem,
   decide(choice, options.choice);
   GyroCalibration out = std::move(fits[choice.chosen].calibration);
   out.model_choice = std::move(choice);
-  return out;
-}
-
-std::string GyroModelChoice::Table() const {
-  std::string out = fmt::format(
-      "gyroscope model choice: leave-one-motion-out, each of {} motions predicted by the fit "
-      "made without it [deg]\n",
-      compared_motions);
-  out += fmt::format("  {:<26} {:>6}  {:>9}  {:>9}  {:>7}\n", "model", "params", "RMS fit",
-                     "RMS held", "gain/se");
-  for (std::size_t i = 0; i < trials.size(); ++i) {
-    const auto& t = trials[i];
-    if (!t.model) {
-      out += fmt::format("  {:<26} {:>6}  not fitted: {}\n", t.name(), t.parameters, t.failure);
-      continue;
-    }
-    out += fmt::format("  {:<26} {:>6}  {:>9.4f}  {:>9.4f}  {:>7}{}\n", t.name(), t.parameters,
-                       t.rms_fit_deg, t.rms_held_out_deg,
-                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_simplest),
-                       i == chosen ? "  <- chosen" : "");
-  }
-  out += "  " + reason + "\n";
   return out;
 }
 

@@ -135,8 +135,7 @@ void MotionFit::set_sigma(GyroCalibration& out) {
 }
 
 std::size_t drop_outlying_motions(std::vector<Motion>& motions, const Eigen::VectorXd& residuals,
-                                  const GyroCalibrationOptions& options,
-                                  std::vector<std::string>& warnings) {
+                                  const GyroCalibrationOptions& options, Diagnostics& diagnostics) {
   // Each used motion's error from its residual at the fit, g_to − p for unit g_to and p:
   // |r| = 2·sin(θ/2), so no motion is integrated again.
   std::vector<double> errs;
@@ -149,9 +148,10 @@ std::size_t drop_outlying_motions(std::vector<Motion>& motions, const Eigen::Vec
     if (!m.info.used) continue;
     if (errs[k++] > limit && used_count(motions) > 6) {
       m.info.used = false;
-      m.info.left_out_because = fmt::format(
-          "residual {:.2f} deg, over {:.2f} deg (bumped, or too fast?)", errs[k - 1], limit);
-      warnings.push_back(left_out_warning(m.info));
+      m.info.left_out = MotionLeftOut::kOutlier;
+      m.info.left_out_figure = errs[k - 1];
+      m.info.outlier_limit_deg = limit;
+      diagnostics.push_back(left_out_warning(m.info));
       ++dropped;
     }
   }

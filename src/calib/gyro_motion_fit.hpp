@@ -58,7 +58,7 @@ struct MotionFit {
   const double unit;                  ///< output units per rad/s
   const int threads;                  ///< for each solve's evaluations
   Matrix9 M;
-  Eigen::Vector3d b;  ///< [raw units]
+  Eigen::Vector3d b;           ///< [raw units]
   bool converged = false;      ///< the last solve met its tolerance
   std::string solver_message;  ///< the last solve's own words
   /// At the last solve's M and b (bias columns last), 3 rows per used motion; and the residuals.
@@ -70,8 +70,7 @@ struct MotionFit {
 /// outlier_factor times the median (and 2 deg), while more than 6 remain, each with a warning;
 /// returns how many.
 std::size_t drop_outlying_motions(std::vector<Motion>& motions, const Eigen::VectorXd& residuals,
-                                  const GyroCalibrationOptions& options,
-                                  std::vector<std::string>& warnings);
+                                  const GyroCalibrationOptions& options, Diagnostics& diagnostics);
 
 /// Each used motion's error predicted by the fit without it, indexed like `motions` (NaN for
 /// the others).

@@ -74,8 +74,7 @@ std::vector<bool> saturated_samples(const std::vector<Eigen::Vector3d>& w) {
 
 }  // namespace
 
-std::optional<RateCorrection> RateCorrection::of(const models::GyroModel& model,
-                                                 AccelToFrameAt a) {
+std::optional<RateCorrection> RateCorrection::of(const models::GyroModel& model, AccelToFrameAt a) {
   if (!model.g_sensitive() && !model.temperature_compensated()) return std::nullopt;
   RateCorrection c;
   if (model.g_sensitive()) c.H = model.matrix.inverse() * model.g_sensitivity;
@@ -121,9 +120,36 @@ std::size_t used_count(const std::vector<Motion>& motions) {
       std::count_if(motions.begin(), motions.end(), [](const Motion& m) { return m.info.used; }));
 }
 
-std::string left_out_warning(const MotionResidual& info) {
-  return fmt::format("motion {} -> {} ({:.1f}-{:.1f} s) left out: {}", info.from_pose + 1,
-                     info.to_pose + 1, info.t_begin_s, info.t_end_s, info.left_out_because);
+Diagnostic gyro_diagnostic(DiagnosticCode code, Severity severity, std::string message,
+                           std::vector<std::pair<std::string, double>> values) {
+  return {code, severity, Sensor::kGyro, std::move(message), std::move(values)};
+}
+
+Diagnostic left_out_warning(const MotionResidual& info) {
+  std::vector<std::pair<std::string, double>> values{
+      {"from_pose", static_cast<double>(info.from_pose + 1)},
+      {"to_pose", static_cast<double>(info.to_pose + 1)},
+      {"t_begin_s", info.t_begin_s},
+      {"t_end_s", info.t_end_s}};
+  switch (info.left_out) {
+    case MotionLeftOut::kSaturated:
+      values.emplace_back("saturated_samples", info.left_out_figure);
+      break;
+    case MotionLeftOut::kTimestampGap:
+      values.emplace_back("gap_s", info.left_out_figure);
+      break;
+    case MotionLeftOut::kOutlier:
+      values.emplace_back("residual_deg", info.left_out_figure);
+      values.emplace_back("limit_deg", info.outlier_limit_deg);
+      break;
+    case MotionLeftOut::kNone:
+      break;
+  }
+  return gyro_diagnostic(
+      DiagnosticCode::kMotionLeftOut, Severity::kWarning,
+      fmt::format("motion {} -> {} ({:.1f}-{:.1f} s) left out: {}", info.from_pose + 1,
+                  info.to_pose + 1, info.t_begin_s, info.t_end_s, left_out_reason(info)),
+      std::move(values));
 }
 
 namespace {
@@ -145,8 +171,7 @@ Eigen::Vector3d accel_mean(const io::ImuLog& log, std::size_t a, std::size_t e,
 }  // namespace
 
 std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<detect::StillPose>& poses,
-                                 const AccelToFrameAt& to_frame,
-                                 const RateCorrection* correction) {
+                                 const AccelToFrameAt& to_frame, const RateCorrection* correction) {
   std::vector<Motion> motions;
   const auto second = static_cast<std::size_t>(std::max(1.0, log.rate_hz));
   const auto sat = saturated_samples(log.gyro_raw);
@@ -174,10 +199,12 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<detect
     }
     if (nsat > 0) {
       m.info.used = false;
-      m.info.left_out_because = fmt::format("{} saturated gyro samples", nsat);
+      m.info.left_out = MotionLeftOut::kSaturated;
+      m.info.left_out_figure = static_cast<double>(nsat);
     } else if (kMotionGap.is_gap(worst_gap, median_step)) {
       m.info.used = false;
-      m.info.left_out_because = fmt::format("a {:.3f} s gap in the timestamps", worst_gap);
+      m.info.left_out = MotionLeftOut::kTimestampGap;
+      m.info.left_out_figure = worst_gap;
     }
     m.data = prepare(log, b, e, correction);
     motions.push_back(std::move(m));
@@ -187,10 +214,25 @@ std::vector<Motion> make_motions(const io::ImuLog& log, const std::vector<detect
 
 }  // namespace detail
 
+std::string left_out_reason(const MotionResidual& m) {
+  switch (m.left_out) {
+    case MotionLeftOut::kNone:
+      return {};
+    case MotionLeftOut::kSaturated:
+      return fmt::format("{} saturated gyro samples", static_cast<std::size_t>(m.left_out_figure));
+    case MotionLeftOut::kTimestampGap:
+      return fmt::format("a {:.3f} s gap in the timestamps", m.left_out_figure);
+    case MotionLeftOut::kOutlier:
+      return fmt::format("residual {:.2f} deg, over {:.2f} deg (bumped, or too fast?)",
+                         m.left_out_figure, m.outlier_limit_deg);
+  }
+  return {};
+}
+
 using detail::make_motions;
+using detail::predict_error_deg;
 using detail::prepare_rates;
 using detail::rad_matrix;
-using detail::predict_error_deg;
 using detail::RateCorrection;
 
 Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, std::size_t end,
@@ -204,8 +246,8 @@ Eigen::Quaterniond integrate_rotation(const io::ImuLog& log, std::size_t begin, 
         "{}: the gyroscope's bias follows the temperature: the log needs its temperature column",
         log.source));
   const auto corr = RateCorrection::of(model, accel_mps2);
-  return integrate_motion(prepare_rates(log, begin, end, corr ? &*corr : nullptr), rad_matrix(model),
-                          model.bias);
+  return integrate_motion(prepare_rates(log, begin, end, corr ? &*corr : nullptr),
+                          rad_matrix(model), model.bias);
 }
 
 std::vector<double> gravity_prediction_errors_deg(const io::ImuLog& log,

@@ -93,7 +93,11 @@ double total_cost(const std::vector<Motion>& motions, const Matrix9& M, const Ei
 std::size_t used_count(const std::vector<Motion>& motions);
 
 /// The warning for a motion left out, before the fit or as an outlier.
-std::string left_out_warning(const MotionResidual& info);
+Diagnostic left_out_warning(const MotionResidual& info);
+
+/// A gyroscope diagnostic.
+Diagnostic gyro_diagnostic(DiagnosticCode code, Severity severity, std::string message,
+                           std::vector<std::pair<std::string, double>> values = {});
 
 /// The motions between consecutive `poses`, gravity through `to_frame`, the rates with
 /// `correction` taken out (none: as read); those with saturated samples or a timestamp gap are

@@ -25,8 +25,7 @@ struct PoseRateFit {
 };
 
 /// The fit above; `mps2`: raw accelerometer reading at its temperature -> m/s².
-PoseRateFit fit_pose_rates(const std::vector<detect::StillPose>& poses,
-                           const AccelToFrameAt& mps2);
+PoseRateFit fit_pose_rates(const std::vector<detect::StillPose>& poses, const AccelToFrameAt& mps2);
 
 /// The evidence on g-sensitivity in output units, `to_out` output units per raw unit.
 GyroCalibration::PoseRates pose_rate_evidence(const PoseRateFit& pr, double to_out);

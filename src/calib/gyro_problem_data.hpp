@@ -38,10 +38,10 @@ struct GyroRates {
 struct GyroProblem::Data {
   std::string source;
   GyroUnits input_units = GyroUnits::kCounts;
-  bool units_assumed = false;  ///< neither the options nor the log said (counts, noted)
-  bool has_temp = false;       ///< the log has a temperature column
-  bool bias_temperature = false;  ///< the rates' bias follows the temperature (the options')
-  std::size_t poses = 0;       ///< the accelerometer's still poses
+  bool units_assumed = false;       ///< neither the options nor the log said (counts, noted)
+  bool has_temp = false;            ///< the log has a temperature column
+  bool bias_temperature = false;    ///< the rates' bias follows the temperature (the options')
+  std::size_t poses = 0;            ///< the accelerometer's still poses
   detail::BiasEstimate still_bias;  ///< the mean of the still start
   detail::PoseRateFit pose_rates;
   std::vector<detail::Motion> motions;  ///< of the rates as read
@@ -72,7 +72,8 @@ struct CandidateRequest {
 
 /// The candidates `request` asks for, held first, each with what its fit threw if it threw
 /// (a fitted bias whose held fit was refused is refined from the start instead).
-std::vector<CandidateFit> fit_candidates(const GyroProblem& problem, const CandidateRequest& request,
+std::vector<CandidateFit> fit_candidates(const GyroProblem& problem,
+                                         const CandidateRequest& request,
                                          const GyroCalibrationOptions& options);
 
 }  // namespace detail

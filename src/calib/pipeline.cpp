@@ -117,7 +117,7 @@ void refuse_unless_better(const io::ImuLog& log, const CalibrationResult& r) {
                                 "rates: gravity predicted across {} motions to {:.3g} deg RMS raw "
                                 "({}), {:.3g} deg calibrated",
                                 log.source, r.gyro->motions_used, r.gyro->rms_before_deg,
-                                r.gyro->before_model, r.gyro->rms_after_deg),
+                                to_string(r.gyro->before_model), r.gyro->rms_after_deg),
                     Remedy::kLeaveGyroOut);
   if (r.mag && !(r.mag->rmse_after_percent < r.mag->rmse_before_percent))
     throw DataError(fmt::format("{}: the magnetometer calibration would not be better than the "
@@ -155,7 +155,7 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
         "tumble)");
   if (log.has_gyro() && options.calibrate_gyro && r.accel && !tumble_only) {
     r.gyro = calibrate_gyro(log, *r.accel, options.gyro);
-    append(r.notes, r.gyro->notes);
+    append(r.notes, messages(r.gyro->diagnostics, Severity::kNote));
   }
   r.mag = mag_stage(log, options, r.accel ? &*r.accel : nullptr);
   if (r.mag) append(r.notes, r.mag->notes);
@@ -172,7 +172,7 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
   }
   if (r.gyro) {
     r.calibration.gyroscope = gyro_block(*r.gyro);
-    append(r.warnings, r.gyro->warnings);
+    append(r.warnings, messages(r.gyro->diagnostics, Severity::kWarning));
   }
   if (r.mag) {
     r.calibration.magnetometer = mag_block(*r.mag);

@@ -5,8 +5,8 @@
 #include <array>
 #include <cctype>
 #include <charconv>
-#include <limits>
 #include <future>
+#include <limits>
 #include <optional>
 
 #include "io/bag/bag_sample.hpp"

@@ -257,7 +257,7 @@ ImuLog read_split_logs(const SplitPaths& paths, const ReadOptions& options) {
                           });
   };
   std::future<Series> gyro_file = later(paths.gyro, Only::kGyro),
-                                     mag_file = later(paths.mag, Only::kMag);
+                      mag_file = later(paths.mag, Only::kMag);
   Series acc, gyr;
   if (!paths.accel.empty()) {
     acc = read_series(paths.accel, options, Only::kAccel);

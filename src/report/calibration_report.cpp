@@ -115,8 +115,9 @@ void add_gyro_table(ReportData& r, const calib::GyroCalibration& g, double accel
     t.rows.push_back(row(fmt::format("misalignment {}", e[k]), d.euler_zyx_rad[k] * kDegPerRad, 0,
                          "deg", false));
   t.rows.push_back(row("motions used", static_cast<double>(g.motions_used), 0, "", false));
-  t.rows.push_back(row("RMS gravity-prediction error before (" + g.before_model + ")",
-                       g.rms_before_deg, 0, "deg", false));
+  t.rows.push_back(
+      row(fmt::format("RMS gravity-prediction error before ({})", calib::to_string(g.before_model)),
+          g.rms_before_deg, 0, "deg", false));
   t.rows.push_back(row("RMS gravity-prediction error after", g.rms_after_deg, 0, "deg", false));
   t.lines = formats::gyro_equations(m, -1, accel_to_mps2);
   r.parameters.push_back(std::move(t));
@@ -343,12 +344,12 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
     r.summary.push_back(fmt::format(
         "gyroscope: {} of {} motions used; RMS gravity-prediction error {:.4g} deg ({}) → "
         "{:.4g} deg",
-        gyro->motions_used, gyro->motions.size(), gyro->rms_before_deg, gyro->before_model,
-        gyro->rms_after_deg));
-    append(r.warnings, gyro->warnings, "gyroscope: ");
-    append(r.notes, gyro->notes, "gyroscope: ");
+        gyro->motions_used, gyro->motions.size(), gyro->rms_before_deg,
+        calib::to_string(gyro->before_model), gyro->rms_after_deg));
+    append(r.warnings, messages(gyro->diagnostics, Severity::kWarning), "gyroscope: ");
+    append(r.notes, messages(gyro->diagnostics, Severity::kNote), "gyroscope: ");
     MotionSection m;
-    m.before_model = gyro->before_model;
+    m.before_model = calib::to_string(gyro->before_model);
     m.rms_before_deg = gyro->rms_before_deg;
     m.rms_after_deg = gyro->rms_after_deg;
     for (const auto& mo : gyro->motions) {

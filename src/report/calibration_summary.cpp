@@ -184,19 +184,19 @@ void print_gyro(Out& out, const SummaryOptions& args, const calib::GyroCalibrati
                                : "mean of the still start",
                  fmt_vec(m.bias, decimals_for(std::min(1.0, m.bias.cwiseAbs().maxCoeff()))), in_u);
   fmt::format_to(out, "motions:     {} used of {}\n", g.motions_used, g.motions.size());
-  if (g.model_choice) fmt::format_to(out, "{}", g.model_choice->Table());
+  if (g.model_choice) fmt::format_to(out, "{}", gyro_model_choice_table(*g.model_choice));
   fmt::format_to(out, "model:       {}{}\n", gs ? "g-sensitive" : "matrix",
                  g.model_choice ? " (chosen by leave-one-motion-out cross-validation)" : "");
-  fmt::format_to(out,
-                 "gravity-prediction error (RMS over {} motions): {:.4f} deg ({}) -> {:.4f} deg\n",
-                 g.motions_used, g.rms_before_deg, g.before_model, g.rms_after_deg);
+  fmt::format_to(
+      out, "gravity-prediction error (RMS over {} motions): {:.4f} deg ({}) -> {:.4f} deg\n",
+      g.motions_used, g.rms_before_deg, calib::to_string(g.before_model), g.rms_after_deg);
   if (args.show_motions) {
     fmt::format_to(out, "  motion   t [s]          turned [deg]  before [deg]  after [deg]\n");
     for (const auto& mo : g.motions)
       fmt::format_to(out, "  {:>2}->{:<3} {:>6.1f}-{:<6.1f}  {:>12.1f}  {:>12.3f}  {:>11.3f}{}\n",
                      mo.from_pose + 1, mo.to_pose + 1, mo.t_begin_s, mo.t_end_s, mo.rotation_deg,
                      mo.residual_before_deg, mo.residual_after_deg,
-                     mo.used ? "" : "  (left out: " + mo.left_out_because + ")");
+                     mo.used ? "" : "  (left out: " + calib::left_out_reason(mo) + ")");
   }
   print_matrix(out, "M", m.matrix, decimals_for(m.matrix.cwiseAbs().maxCoeff()));
   const auto d = m.decompose();
@@ -340,6 +340,42 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
   if (r.gyro) print_gyro(out, options, *r.gyro, r.accel->fit.model.output_units);
   if (r.mag) print_mag(out, *r.mag);
   return text;
+}
+
+std::string gyro_model_choice_reason(const calib::GyroModelChoice& c) {
+  const auto& base = c.trials.front();
+  if (c.reason == calib::GyroChoiceReason::kNoneBetter)
+    return fmt::format(
+        "{}: no richer model predicts the held-out motions better by {:g} standard errors and "
+        "{:g} %",
+        base.name(), c.min_t, 100.0 * c.min_gain);
+  const auto& t = c.trials[c.chosen];
+  return fmt::format(
+      "{} predicts the held-out motions better than {}: RMS {:.4f} vs {:.4f} deg, a gain of "
+      "{:.1f} standard errors",
+      t.name(), base.name(), t.rms_held_out_deg, base.rms_held_out_deg, t.t_vs_simplest);
+}
+
+std::string gyro_model_choice_table(const calib::GyroModelChoice& c) {
+  std::string out = fmt::format(
+      "gyroscope model choice: leave-one-motion-out, each of {} motions predicted by the fit "
+      "made without it [deg]\n",
+      c.compared_motions);
+  out += fmt::format("  {:<26} {:>6}  {:>9}  {:>9}  {:>7}\n", "model", "params", "RMS fit",
+                     "RMS held", "gain/se");
+  for (std::size_t i = 0; i < c.trials.size(); ++i) {
+    const auto& t = c.trials[i];
+    if (!t.model) {
+      out += fmt::format("  {:<26} {:>6}  not fitted: {}\n", t.name(), t.parameters, t.refusal);
+      continue;
+    }
+    out += fmt::format("  {:<26} {:>6}  {:>9.4f}  {:>9.4f}  {:>7}{}\n", t.name(), t.parameters,
+                       t.rms_fit_deg, t.rms_held_out_deg,
+                       i == 0 ? std::string("-") : fmt::format("{:.2f}", t.t_vs_simplest),
+                       i == c.chosen ? "  <- chosen" : "");
+  }
+  out += "  " + gyro_model_choice_reason(c) + "\n";
+  return out;
 }
 
 }  // namespace plumb::report

@@ -101,7 +101,7 @@ TEST(GyroCalibration, ABumpedMotionIsLeftOutAndTheFitHolds) {
     if (!bumped.gyro.motions[i].used) left_out = static_cast<int>(i);
   EXPECT_EQ(left_out, 10);
   bool warned = false;
-  for (const auto& w : bumped.gyro.warnings)
+  for (const auto& w : messages(bumped.gyro.diagnostics, Severity::kWarning))
     warned |= w.find("motion 11 -> 12") != std::string::npos &&
               w.find("bumped, or too fast?") != std::string::npos;
   EXPECT_TRUE(warned);
@@ -149,7 +149,7 @@ TEST(GyroCalibration, ScaleOnlyStartFindsSignsAndScaleInClosedForm) {
   go.output_units = GyroUnits::kDegPerSecond;
   const auto f = fit(rec.log, go);
   const Eigen::Matrix3d start = f.gyro.initial.matrix * 131.0;
-  EXPECT_EQ(f.gyro.before_model, "scale only");
+  EXPECT_EQ(f.gyro.before_model, GyroBeforeModel::kScaleOnly);
   for (int k = 0; k < 3; ++k) {
     EXPECT_EQ(start(k, k) > 0, signs[k] > 0) << "axis " << k;
     // The truth's scales differ by up to a few percent per axis; one scale fits them all.
@@ -170,7 +170,7 @@ TEST(GyroCalibration, DegreesPerSecondInAndOut) {
   go.output_units = GyroUnits::kDegPerSecond;
   const auto f = fit(rec.log, go);
   EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_EQ(f.gyro.before_model, "identity");
+  EXPECT_EQ(f.gyro.before_model, GyroBeforeModel::kIdentity);
 }
 
 TEST(GyroCalibration, TimestampJitterDoesNotDegradeTheFitBeyondTheNoise) {
@@ -238,7 +238,7 @@ TEST(GyroCalibration, RotationsAboutOneAxisAreWarnedAbout) {
   go.input_units = GyroUnits::kRadPerSecond;
   const auto g = calibrate_gyro(log, accel, go);
   bool warned_x = false, warned_y = false;
-  for (const auto& w : g.warnings) {
+  for (const auto& w : messages(g.diagnostics, Severity::kWarning)) {
     warned_x |= w.find("about the x axis") != std::string::npos;
     warned_y |= w.find("about the y axis") != std::string::npos;
   }
@@ -281,7 +281,8 @@ TEST(GyroCalibration, GSensitiveModelRecoversGFromTheStillPoses) {
   // The plain model on the same data: a warning naming the cure, and a worse prediction.
   const auto plain = calibrate_gyro(rec.log, f.accel, fixed_model());
   bool warned = false;
-  for (const auto& w : plain.warnings) warned |= w.find("g-sensitive") != std::string::npos;
+  for (const auto& w : messages(plain.diagnostics, Severity::kWarning))
+    warned |= w.find("g-sensitive") != std::string::npos;
   EXPECT_TRUE(warned);
   EXPECT_LT(f.gyro.rms_after_deg, 0.5 * plain.rms_after_deg)
       << f.gyro.rms_after_deg << " vs " << plain.rms_after_deg;
@@ -303,7 +304,8 @@ TEST(GyroCalibration, NoGSensitivityIsNotInvented) {
     for (int c = 0; c < 3; ++c)
       EXPECT_LT(std::abs(f.gyro.model.g_sensitivity(r, c)), 4 * f.gyro.g_sensitivity_sigma(r, c));
   const auto plain = calibrate_gyro(rec.log, f.accel, fixed_model());
-  for (const auto& w : plain.warnings) EXPECT_EQ(w.find("g-sensitive"), std::string::npos) << w;
+  for (const auto& w : messages(plain.diagnostics, Severity::kWarning))
+    EXPECT_EQ(w.find("g-sensitive"), std::string::npos) << w;
   ASSERT_TRUE(plain.pose_rates.has_value());
   EXPECT_LT(plain.pose_rates->f_statistic, 10.0);
 }

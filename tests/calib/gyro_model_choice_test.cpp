@@ -7,6 +7,7 @@
 #include "plumb/calib/gyro_calibrator.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/report/calibration_summary.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 #include "support/protocol_options.hpp"
 
@@ -39,8 +40,8 @@ TEST(GyroModelChoice, AutoChoosesGSensitiveAndRecoversG) {
   const auto g = calibrate_gyro(rec.log, accel, {});
   ASSERT_TRUE(g.model_choice);
   const auto& c = *g.model_choice;
-  ASSERT_EQ(c.trials.size(), 4u) << c.Table();
-  EXPECT_TRUE(chosen_trial(g).g_sensitive) << c.Table();
+  ASSERT_EQ(c.trials.size(), 4u) << report::gyro_model_choice_table(c);
+  EXPECT_TRUE(chosen_trial(g).g_sensitive) << report::gyro_model_choice_table(c);
   EXPECT_TRUE(g.model.g_sensitive());
   // The chosen calibration is the one its trial describes.
   EXPECT_EQ(chosen_trial(g).model->g_sensitivity, g.model.g_sensitivity);
@@ -51,8 +52,9 @@ TEST(GyroModelChoice, AutoChoosesGSensitiveAndRecoversG) {
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) EXPECT_LT(std::abs(err(r, k)), 4 * g.g_sensitivity_sigma(r, k));
   // The plain model's held-out error is the G*a it cannot take out: several times the chosen.
-  EXPECT_GT(c.trials.front().rms_held_out_deg, 2 * chosen_trial(g).rms_held_out_deg) << c.Table();
-  EXPECT_NE(c.Table().find("<- chosen"), std::string::npos);
+  EXPECT_GT(c.trials.front().rms_held_out_deg, 2 * chosen_trial(g).rms_held_out_deg)
+      << report::gyro_model_choice_table(c);
+  EXPECT_NE(report::gyro_model_choice_table(c).find("<- chosen"), std::string::npos);
   // The file names the chosen model and reads back as it.
   models::ImuCalibration file;
   file.gyroscope = gyro_block(g);
@@ -70,7 +72,7 @@ TEST(GyroModelChoice, NoGSensitivityKeepsTheMatrixModel) {
   const auto g = calibrate_gyro(rec.log, accel, {});
   ASSERT_TRUE(g.model_choice);
   // No G and a constant bias the still start measures: nothing richer predicts better.
-  EXPECT_EQ(g.model_choice->chosen, 0u) << g.model_choice->Table();
+  EXPECT_EQ(g.model_choice->chosen, 0u) << report::gyro_model_choice_table(*g.model_choice);
   EXPECT_FALSE(g.model.g_sensitive());
   EXPECT_FALSE(g.bias_fitted);
 }

@@ -25,8 +25,8 @@ const Recording& recording() {
     auto o = test::physical_protocol(100, 24);
     o.accel_noise_density = 100e-6;
     o.gyro_noise_density = 0.005 / kDegPerRad;
-    o.gyro.g_sensitivity << 1.6e-5, 6.1e-5, 1.36e-4, -2.65e-4, 1.7e-5, 1.74e-4, -1.40e-4,
-        -1.67e-4, 4.9e-5;
+    o.gyro.g_sensitivity << 1.6e-5, 6.1e-5, 1.36e-4, -2.65e-4, 1.7e-5, 1.74e-4, -1.40e-4, -1.67e-4,
+        4.9e-5;
     Recording out{sim::simulate_protocol(o), {}};
     out.accel = calibrate_accel(out.rec.log, {});
     return out;
@@ -50,8 +50,13 @@ void expect_identical(const GyroCalibration& a, const GyroCalibration& b) {
     EXPECT_EQ(a.motions[i].residual_after_deg, b.motions[i].residual_after_deg) << i;
     EXPECT_EQ(a.motions[i].used, b.motions[i].used) << i;
   }
-  EXPECT_EQ(a.warnings, b.warnings);
-  EXPECT_EQ(a.notes, b.notes);
+  EXPECT_EQ(a.status, b.status);
+  ASSERT_EQ(a.diagnostics.size(), b.diagnostics.size());
+  for (std::size_t i = 0; i < a.diagnostics.size(); ++i) {
+    EXPECT_EQ(a.diagnostics[i].code, b.diagnostics[i].code);
+    EXPECT_EQ(a.diagnostics[i].message, b.diagnostics[i].message);
+    EXPECT_EQ(a.diagnostics[i].values, b.diagnostics[i].values);
+  }
 }
 
 // One thread per solve: Ceres sums the cost of blocks evaluated on several threads in the order
@@ -68,9 +73,9 @@ TEST(GyroProblem, FittingTheSameProblemTwiceGivesIdenticalResults) {
   const GyroProblem problem(r.rec.log, r.accel, o);
   EXPECT_EQ(problem.source(), r.rec.log.source);
   EXPECT_GT(problem.motions(), 20u);
-  for (const GyroModelSpec spec : {GyroModelSpec{}, GyroModelSpec{true, false, false},
-                                   GyroModelSpec{false, true, false},
-                                   GyroModelSpec{true, true, false}}) {
+  for (const GyroModelSpec spec :
+       {GyroModelSpec{}, GyroModelSpec{true, false, false}, GyroModelSpec{false, true, false},
+        GyroModelSpec{true, true, false}}) {
     SCOPED_TRACE(spec.name());
     expect_identical(fit_gyro(problem, spec, o), fit_gyro(problem, spec, o));
   }

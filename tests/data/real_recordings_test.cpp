@@ -12,6 +12,7 @@
 #include "plumb/eval/compare.hpp"
 #include "plumb/formats/imu_tk.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/report/calibration_summary.hpp"
 #include "support/recordings.hpp"
 #include "support/test_support.hpp"
 
@@ -122,7 +123,8 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   for (double e : e_imu_tk) ss += e * e;
   const double imu_tk_rms = std::sqrt(ss / static_cast<double>(e_imu_tk.size()));
   std::printf("XSens gyro: 37 motions: imu_tk RMS %.4f deg, plumb %.4f deg (before %.4f, %s)\n",
-              imu_tk_rms, gyro.rms_after_deg, gyro.rms_before_deg, gyro.before_model.c_str());
+              imu_tk_rms, gyro.rms_after_deg, gyro.rms_before_deg,
+              std::string(to_string(gyro.before_model)).c_str());
   EXPECT_EQ(gyro.motions_used, 37u);
   // plumb's plain model (bias = still-start mean, as imu_tk) lands within 1 % of imu_tk: 0.530
   // vs 0.528 deg; the difference comes from the accelerometer frames the gravity directions
@@ -137,7 +139,8 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   // gravity by 1.2e-3 rad/s RMS (0.07 deg/s), the plain run says so, and G fitted on the still
   // poses alone (it never sees the motions) cuts the motions' residual to a quarter.
   bool warned = false;
-  for (const auto& w : gyro.warnings) warned |= w.find("g-sensitive") != std::string::npos;
+  for (const auto& w : messages(gyro.diagnostics, Severity::kWarning))
+    warned |= w.find("g-sensitive") != std::string::npos;
   EXPECT_TRUE(warned);
   calib::GyroCalibrationOptions gs = plain;
   gs.g_sensitive = true;
@@ -157,7 +160,7 @@ TEST(RealRecordings, XsensGyroPredictsGravityAtLeastAsWellAsImuTk) {
   // (the bar: the user who does not know the flag gets the better answer).
   const auto chosen = calib::calibrate_gyro(log, accel, {});
   ASSERT_TRUE(chosen.model_choice);
-  std::printf("%s", chosen.model_choice->Table().c_str());
+  std::printf("%s", report::gyro_model_choice_table(*chosen.model_choice).c_str());
   EXPECT_TRUE(chosen.model.g_sensitive());
   EXPECT_LE(chosen.rms_after_deg, 0.8 * imu_tk_rms);
   // Held out, too: the chosen model predicts motions it was not fitted to at least 20 % better.

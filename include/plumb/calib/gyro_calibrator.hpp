@@ -21,9 +21,11 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/core/diagnostic.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/models/gyro_model.hpp"
 
@@ -77,16 +79,32 @@ struct GyroCalibrationOptions {
   bool IsValid(std::string* error) const;
 };
 
+/// Why a motion was not used in the gyroscope fit.
+enum class MotionLeftOut {
+  kNone,          ///< it was used
+  kSaturated,     ///< gyro samples pinned at the sensor's range
+  kTimestampGap,  ///< a gap in the timestamps inside it
+  kOutlier,       ///< its residual at the fit far beyond the others' (bumped, or too fast)
+};
+
 /// One motion between consecutive still poses.
 struct MotionResidual {
   std::size_t from_pose = 0, to_pose = 0;  ///< indices into the accelerometer's poses
-  double t_begin_s = 0.0, t_end_s = 0.0;
-  double rotation_deg = 0.0;         ///< angle turned, by the calibrated gyro
-  double residual_before_deg = 0.0;  ///< gravity-prediction error of the initial model
-  double residual_after_deg = 0.0;   ///< and of the calibration
+  double t_begin_s = 0.0, t_end_s = 0.0;   ///< [s]
+  double rotation_deg = 0.0;               ///< angle turned, by the calibrated gyro [deg]
+  double residual_before_deg = 0.0;        ///< gravity-prediction error of the initial model [deg]
+  double residual_after_deg = 0.0;         ///< and of the calibration [deg]
   bool used = true;
-  std::string left_out_because;  ///< why a motion was not used
+  MotionLeftOut left_out = MotionLeftOut::kNone;  ///< why it was not used
+  /// The figure the reason quotes: saturated samples [1], the gap [s] or the residual [deg].
+  double left_out_figure = 0.0;
+  double outlier_limit_deg = 0.0;  ///< an outlier's limit [deg]
 };
+
+/// Why `m` was left out in words, with its figures ("3 saturated gyro samples", "a 0.250 s gap
+/// in the timestamps", "residual 9.10 deg, over 2.00 deg (bumped, or too fast?)"); empty when it
+/// was used.
+std::string left_out_reason(const MotionResidual& m);
 
 /// Gyro bias against temperature, from the still intervals.
 struct BiasTemperatureLine {
@@ -109,21 +127,40 @@ struct GyroModelTrial {
   std::vector<double> held_out_deg;
   double rms_held_out_deg = 0.0;  ///< over the motions every candidate used
   double t_vs_simplest = 0.0;     ///< paired t of the gain over the first trial (0 for it)
-  std::string failure;            ///< why it was not fitted, if it was not
+  /// kConverged or kNoConvergence when fitted; kRefused when the data cannot support it.
+  FitStatus status = FitStatus::kNotRun;
+  std::string refusal;  ///< the refusal's words, when refused
   [[nodiscard]] std::string name() const;
 };
 
+/// Why the model choice kept the model it kept.
+enum class GyroChoiceReason {
+  kRicherPredictsBetter,  ///< a richer model passed the rule; the best of those passing kept
+  kNoneBetter,            ///< no richer model passed it; the simplest kept
+};
+
+/// The gyroscope model choice: every candidate, the one kept and why (report/ renders it).
 struct GyroModelChoice {
   std::vector<GyroModelTrial> trials;  ///< the simplest first
   std::size_t chosen = 0;
-  std::size_t compared_motions = 0;         ///< motions used by every candidate's fit
-  std::string reason;                       ///< one sentence: why this model
-  [[nodiscard]] std::string Table() const;  ///< one line per model, for the terminal
+  std::size_t compared_motions = 0;  ///< motions used by every candidate's fit
+  GyroChoiceReason reason = GyroChoiceReason::kNoneBetter;
+  /// The rule's thresholds, as the reason quotes them: standard errors [1] and fraction [1].
+  double min_t = 0.0, min_gain = 0.0;
 };
 
+/// The model the gravity-prediction error "before" the calibration is of.
+enum class GyroBeforeModel {
+  kIdentity,   ///< the raw rates as they are (physical units)
+  kScaleOnly,  ///< the scale-and-signs start (raw counts)
+};
+
+/// "identity", "scale only".
+std::string_view to_string(GyroBeforeModel m);
+
 struct GyroCalibration {
-  std::string message = "not run";
-  bool converged = false;
+  FitStatus status = FitStatus::kNotRun;  ///< kConverged, kNoConvergence, or kNotRun
+  std::string solver_message;             ///< the solver's own words on how it ended
   int iterations = 0;
   models::GyroModel model;
   models::GyroModel initial;  ///< the scale-and-signs start
@@ -132,7 +169,7 @@ struct GyroCalibration {
   std::size_t motions_used = 0;
   double rms_before_deg = 0.0;  ///< RMS gravity-prediction error of `initial` over used motions
   double rms_after_deg = 0.0;   ///< and of `model`
-  std::string before_model;     ///< "identity" (physical units) or "scale only"
+  GyroBeforeModel before_model = GyroBeforeModel::kScaleOnly;
   models::GyroModel::Params sigma = models::GyroModel::Params::Zero();  ///< 1-sigma
   /// Always computed with a temperature column (the line the bias follows); the model uses it
   /// with options.bias_temperature, then model.bias_temp = slope with 1-sigma below.
@@ -151,8 +188,9 @@ struct GyroCalibration {
   Eigen::Matrix3d g_sensitivity_sigma = Eigen::Matrix3d::Zero();
   /// With options.choose_model: the candidates and the choice (model above is the chosen).
   std::optional<GyroModelChoice> model_choice;
-  std::vector<std::string> warnings;
-  std::vector<std::string> notes;
+  /// What the fit found on the way (Sensor::kGyro): left-out motions, weak excitation, a
+  /// g-sensitivity left unmodelled, no convergence (warnings); the units assumed (a note).
+  Diagnostics diagnostics;
 };
 
 /// Calibrates the gyroscope of `log` against the accelerometer calibration `accel` (its

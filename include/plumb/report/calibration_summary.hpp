@@ -30,4 +30,12 @@ std::string log_extent(const io::ImuLog& log);
 std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationResult& result,
                                 const SummaryOptions& options = {});
 
+/// The gyroscope model choice for the terminal: a heading, one line per candidate (its
+/// parameters, RMS fitted and held out, gain over the simplest in standard errors, the chosen
+/// marked) and the reason, each line ending in a newline.
+std::string gyro_model_choice_table(const calib::GyroModelChoice& choice);
+
+/// Why the choice kept its model, in one sentence with its figures.
+std::string gyro_model_choice_reason(const calib::GyroModelChoice& choice);
+
 }  // namespace plumb::report
