@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include <future>
+
 #include "calib/gyro_problem_data.hpp"
 #include "calib/gyro_start.hpp"
 #include "plumb/core/error.hpp"
@@ -35,8 +37,8 @@ bool may_fit(const GyroCalibrationOptions& options, bool g_sensitive) {
 // left unprepared when the poses leave H undetermined, which the fit refuses), the bias line
 // with H·a out of its points, and with a bias linear in temperature its slope out too, the bias
 // the line's at its reference.
-GyroRates rates_of(const io::ImuLog& log, const AccelCalibration& accel,
-                   const GyroProblem::Data& d, bool g, bool bias_temperature) {
+GyroRates rates_of(const io::ImuLog& log, const AccelCalibration& accel, const GyroProblem::Data& d,
+                   bool g, bool bias_temperature) {
   const models::AccelModel& am = accel.fit.model;
   const AccelToFrameAt to_frame = [&am](const Eigen::Vector3d& raw, double temp_c) {
     return am.apply(raw, temp_c);
@@ -55,7 +57,8 @@ GyroRates rates_of(const io::ImuLog& log, const AccelCalibration& accel,
   }
   r.prepared = true;
   const auto& ss = accel.still_start.range;
-  r.line = detail::bias_temperature_line(log, ss, accel.poses, r.correction ? &*r.correction : nullptr);
+  r.line =
+      detail::bias_temperature_line(log, ss, accel.poses, r.correction ? &*r.correction : nullptr);
   if (bias_temperature && r.line) {
     if (!r.correction) r.correction = RateCorrection{Eigen::Matrix3d::Zero(), mps2};
     r.correction->beta = r.line->slope;
@@ -93,12 +96,20 @@ GyroProblem::GyroProblem(const io::ImuLog& log, const AccelCalibration& accel,
       accel.poses, [&am, frame_to_mps2](const Eigen::Vector3d& raw, double temp_c) {
         return Eigen::Vector3d(am.apply(raw, temp_c) * frame_to_mps2);
       });
+  // The g-sensitive rates (H·a out of every sample) on a second thread while the rates as read
+  // and their start are found here: they need only the bias and the pose rates found above.
+  std::future<GyroRates> g_rates;
+  if (may_fit(options, true))
+    g_rates = std::async(std::launch::async, [&log, &accel, &d, &options] {
+      return rates_of(log, accel, *d, true, options.bias_temperature);
+    });
   d->motions = detail::make_motions(log, accel.poses, to_frame);
   // Fewer usable motions are refused by every fit.
   if (detail::used_count(d->motions) >= 4)
     d->start = detail::initial_matrix(d->motions, d->still_bias.value);
-  for (const bool g : {false, true})
-    if (may_fit(options, g)) d->rates[g ? 1 : 0] = rates_of(log, accel, *d, g, options.bias_temperature);
+  if (may_fit(options, false))
+    d->rates[0] = rates_of(log, accel, *d, false, options.bias_temperature);
+  if (g_rates.valid()) d->rates[1] = g_rates.get();
   data_ = std::move(d);
 }
 
