@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <future>
 
 #include "plumb/core/error.hpp"
@@ -57,52 +56,6 @@ struct WindowSums {
   }
 };
 
-// Whether every value is an integer and a window's m·Σx² and (Σx)² stay below 2^53, so that
-// the sums slide exactly in 64-bit integers: raw counts, what most raw logs hold.
-bool window_sums_fit_integers(const std::vector<Eigen::Vector3d>& x, std::size_t window) {
-  double largest = 0.0;
-  for (const auto& v : x)
-    for (int k = 0; k < 3; ++k) {
-      if (v[k] != std::trunc(v[k])) return false;
-      largest = std::max(largest, std::abs(v[k]));
-    }
-  const double bound = static_cast<double>(window + 1) * largest;
-  return bound * bound < 0x1p53;
-}
-
-// The same as the general path below for such values, exactly: each variance is the exact
-// (m·Σx² − (Σx)²)/(m·(m − 1)) rounded once (the general path's long double steps cost five
-// times as much).
-std::vector<double> windowed_variance_norm_exact(const std::vector<Eigen::Vector3d>& x,
-                                                 std::size_t window) {
-  const std::size_t n = x.size();
-  std::vector<double> out(n, 0.0);
-  const std::size_t half = window / 2;
-  std::int64_t s[3] = {}, ss[3] = {};
-  auto slide = [&](const Eigen::Vector3d& v, std::int64_t sign) {
-    for (int k = 0; k < 3; ++k) {
-      const auto u = static_cast<std::int64_t>(v[k]);
-      s[k] += sign * u;
-      ss[k] += sign * u * u;
-    }
-  };
-  std::size_t a = 0, b = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (const std::size_t bi = std::min(n, i + half + 1); b < bi; ++b) slide(x[b], 1);
-    for (const std::size_t ai = i >= half ? i - half : 0; a < ai; ++a) slide(x[a], -1);
-    const auto m = static_cast<std::int64_t>(b - a);
-    const auto d = static_cast<double>(m * std::max<std::int64_t>(1, m - 1));
-    double norm2 = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      const double var =
-          static_cast<double>(std::max<std::int64_t>(0, m * ss[k] - s[k] * s[k])) / d;
-      norm2 += var * var;
-    }
-    out[i] = std::sqrt(norm2);
-  }
-  return out;
-}
-
 }  // namespace
 
 std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x,
@@ -110,7 +63,6 @@ std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x
   const std::size_t n = x.size();
   std::vector<double> out(n, 0.0);
   if (n == 0) return out;
-  if (window_sums_fit_integers(x, window)) return windowed_variance_norm_exact(x, window);
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (const auto& v : x) mean += v;
   mean /= static_cast<double>(n);

@@ -96,53 +96,5 @@ TEST(WindowedVariance, MatchesTheDirectVarianceOfEveryWindow) {
   EXPECT_LT(worst, 1e-9);
 }
 
-// Raw counts take the exact integer path: the sums slid along the log are each window's own
-// (every variance equal to the one formed from that window's sums alone, to the last bit) and
-// the variance is the window's (within 1e-12 of its two-pass form); a non-integer sample sends
-// the log down the general path, within 1e-9 of the exact one.
-TEST(WindowedVariance, RawCountsAreExact) {
-  std::mt19937 rng(5);
-  std::normal_distribution<double> noise(0.0, 4.0);
-  std::vector<Eigen::Vector3d> x;
-  for (int i = 0; i < 3000; ++i) {
-    const double level = 16384.0 * ((i / 500) % 3);
-    x.emplace_back(std::round(level + noise(rng)), std::round(-level + noise(rng)),
-                   std::round(32768 + noise(rng)));
-  }
-  const std::size_t window = 41, half = window / 2;
-  auto exact = [&](const std::vector<Eigen::Vector3d>& y, std::size_t i) {
-    const std::size_t a = i >= half ? i - half : 0, b = std::min(y.size(), i + half + 1);
-    const auto m = static_cast<long long>(b - a);
-    double norm2 = 0;
-    for (int k = 0; k < 3; ++k) {
-      long long s = 0, ss = 0;
-      for (std::size_t j = a; j < b; ++j) {
-        const auto u = static_cast<long long>(y[j][k]);
-        s += u;
-        ss += u * u;
-      }
-      const double var = static_cast<double>(m * ss - s * s) / static_cast<double>(m * (m - 1));
-      norm2 += var * var;
-    }
-    return std::sqrt(norm2);
-  };
-  const auto v = windowed_variance_norm(x, window);
-  int differ = 0;
-  double worst_direct = 0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    differ += v[i] == exact(x, i) ? 0 : 1;
-    const double direct = direct_variance_norm(x, i, half);
-    worst_direct = std::max(worst_direct, std::abs(v[i] - direct) / direct);
-  }
-  EXPECT_EQ(differ, 0);
-  EXPECT_LT(worst_direct, 1e-12);
-  x[1500][0] += 0.5;  // no longer all integers: the general path
-  const auto g = windowed_variance_norm(x, window);
-  double worst = 0;
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (i + half < 1500 || i > 1500 + half) worst = std::max(worst, std::abs(g[i] - v[i]) / v[i]);
-  EXPECT_LT(worst, 1e-9);
-}
-
 }  // namespace
 }  // namespace plumb::detect

@@ -112,9 +112,8 @@ class StaticDetector {
 };
 
 /// Norm of the per-axis variance over a centred window of `window` samples at every sample
-/// (the window is cut at the ends of the log). Integer values (raw counts) whose window sums
-/// fit 2^53 slide in exact integer sums; others accumulate in long double around the mean, so
-/// hours of data with large offsets (raw counts near 32768) lose no precision either way.
+/// (the window is cut at the ends of the log). Accumulates in long double around the mean,
+/// so hours of data with large offsets (raw counts near 32768) lose no precision.
 std::vector<double> windowed_variance_norm(const std::vector<Eigen::Vector3d>& x,
                                            std::size_t window);
 
