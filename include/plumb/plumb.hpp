@@ -23,7 +23,6 @@
 #include "plumb/core/error.hpp"
 #include "plumb/core/geometry.hpp"
 #include "plumb/core/linalg.hpp"
-#include "plumb/core/parallel.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/core/units.hpp"
 // models

@@ -159,7 +159,7 @@ py::object motions_table(const calib::GyroCalibration& g) {
     after[i] = m.residual_after_deg;
     if (held) out[i] = at_or_nan(*held, i);
     used[i] = m.used;
-    why[i] = m.left_out_because;
+    why[i] = calib::left_out_reason(m);
   }
   py::list fields;
   for (const char* f : {"from_pose", "to_pose"}) fields.append(field(f, "i8"));

@@ -75,10 +75,6 @@ namespace {
 
 void append(Diagnostics& to, const Diagnostics& from) { to.insert(to.end(), from.begin(), from.end()); }
 
-void append(Diagnostics& to, const std::vector<std::string>& from, Severity severity) {
-  for (const auto& m : from) to.push_back({DiagnosticCode::kOther, severity, Sensor::kGyro, m, {}});
-}
-
 void note_gyro_left_out(Diagnostics& d, const char* why) {
   d.push_back({DiagnosticCode::kOther, Severity::kNote, Sensor::kGyro,
                std::string("gyroscope: not calibrated (") + why + ")", {}});
@@ -124,7 +120,7 @@ void refuse_unless_better(const io::ImuLog& log, const CalibrationResult& r) {
                                 "rates: gravity predicted across {} motions to {:.3g} deg RMS raw "
                                 "({}), {:.3g} deg calibrated",
                                 log.source, r.gyro->motions_used, r.gyro->rms_before_deg,
-                                r.gyro->before_model, r.gyro->rms_after_deg),
+                                to_string(r.gyro->before_model), r.gyro->rms_after_deg),
                     Remedy::kLeaveGyroOut);
   if (r.mag && !(r.mag->rmse_after_percent < r.mag->rmse_before_percent))
     throw DataError(fmt::format("{}: the magnetometer calibration would not be better than the "
@@ -163,8 +159,7 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
                        "its fit needs still poses; the accelerometer came from a tumble");
   if (gyro_wanted && r.accel && !tumble_only) {
     r.gyro = calibrate_gyro(log, *r.accel, options.gyro);
-    append(r.diagnostics, r.gyro->notes, Severity::kNote);
-    append(r.diagnostics, r.gyro->warnings, Severity::kWarning);
+    append(r.diagnostics, r.gyro->diagnostics);
   }
   r.mag = mag_stage(log, options, r.accel ? &*r.accel : nullptr);
   if (r.mag) append(r.diagnostics, r.mag->diagnostics);

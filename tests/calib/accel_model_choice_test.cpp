@@ -181,10 +181,10 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
   automatic.choose_model = true;
   const auto chosen = calibrate_accel(rec.log, automatic);
   ASSERT_TRUE(chosen.model_choice);
-  EXPECT_EQ(chosen.fit.model.kind, kind) << report::accel_model_table(*chosen.model_choice, "g");
+  EXPECT_EQ(chosen.fit.model.kind, kind) << report::accel_model_choice_table(*chosen.model_choice, "g");
   // linear cannot describe the effect: its held-out RMSE is far worse.
   EXPECT_GT(chosen.model_choice->trials.front().cv.rmse, 2 * chosen.fit.rmse_held_out)
-      << report::accel_model_table(*chosen.model_choice, "g");
+      << report::accel_model_choice_table(*chosen.model_choice, "g");
 }
 
 INSTANTIATE_TEST_SUITE_P(AccelExtendedModels, ExtendedEffect,
@@ -209,7 +209,7 @@ TEST(AccelExtendedModels, AutoKeepsSeed9WithoutAnExtendedEffect) {
     if (cal.fit.model.kind == AccelModelKind::kLinear)
       ++kept;
     else
-      tables += report::accel_model_table(*cal.model_choice, "g");
+      tables += report::accel_model_choice_table(*cal.model_choice, "g");
   }
   // The rule's false-choice rate is a few percent per recording: all ten, or nine, keep linear.
   EXPECT_GE(kept, 9) << tables;

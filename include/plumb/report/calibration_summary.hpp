@@ -32,6 +32,14 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
 
 /// The accelerometer's model-choice table, one line per candidate and the reason, figures in
 /// `units` (part of the summary).
-std::string accel_model_table(const calib::AccelModelChoice& choice, std::string_view units);
+std::string accel_model_choice_table(const calib::AccelModelChoice& choice, std::string_view units);
+
+/// The gyroscope model choice for the terminal: a heading, one line per candidate (its
+/// parameters, RMS fitted and held out, gain over the simplest in standard errors, the chosen
+/// marked) and the reason, each line ending in a newline.
+std::string gyro_model_choice_table(const calib::GyroModelChoice& choice);
+
+/// Why the choice kept its model, in one sentence with its figures.
+std::string gyro_model_choice_reason(const calib::GyroModelChoice& choice);
 
 }  // namespace plumb::report
