@@ -18,14 +18,17 @@ HERE=$(dirname "$0")
 . "$HERE/machine.sh"
 REC=$(still_log "$PLUMB" "$WORK" 3)
 ls -l "$REC"
-python3 -c 'import numpy' 2>/dev/null || PEER=no
+# Debian's python3-numpy is under /usr/bin/python3 (a pyenv python3 first on PATH may lack it).
+PY=/usr/bin/python3
+[ -x "$PY" ] || PY=python3
+"$PY" -c 'import numpy' 2>/dev/null || PEER=no
 : > "$WORK/times.txt"
 : > "$WORK/numpy.txt"
 i=0
 while [ "$i" -lt "$RUNS" ]; do
   /usr/bin/time -f "%e %U %S %M" -a -o "$WORK/times.txt" "$PLUMB" noise "$REC" -o "$WORK/imu.yaml" -q
   if [ "$PEER" = yes ]; then
-    /usr/bin/time -f "%e %U %S %M" -a -o "$WORK/numpy.txt" python3 "$HERE/noise_numpy.py" "$REC" >/dev/null
+    /usr/bin/time -f "%e %U %S %M" -a -o "$WORK/numpy.txt" "$PY" "$HERE/noise_numpy.py" "$REC" >/dev/null
   fi
   i=$((i + 1))
 done

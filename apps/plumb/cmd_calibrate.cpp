@@ -51,7 +51,8 @@ void fill_summary(RunSummary& summary, const io::ImuLog& log) {
 }
 
 void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
-  for (auto& w : messages(r.diagnostics, Severity::kWarning)) summary.warnings.push_back(std::move(w));
+  for (auto& w : messages(r.diagnostics, Severity::kWarning))
+    summary.warnings.push_back(std::move(w));
   summary.diagnostics = r.diagnostics;
   summary.calibration = r.calibration;
   if (r.accel && r.accel->model_choice) {

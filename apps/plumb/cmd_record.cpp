@@ -269,8 +269,7 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
     fmt::print("magnetometer:  {} samples, RMS of |m| - r {:.3f} % ({}) -> {:.3f} %\n",
                r.mag->samples, r.mag->rmse_before_percent, calib::to_string(r.mag->before_model),
                r.mag->rmse_after_percent);
-  for (const auto& w : messages(r.diagnostics, Severity::kWarning))
-    note(a.quiet, "warning: " + w);
+  for (const auto& w : messages(r.diagnostics, Severity::kWarning)) note(a.quiet, "warning: " + w);
   io::write_calibration(r.calibration, cal_path, {a.output});
   fmt::print("wrote {}\n", cal_path);
   std::fflush(stdout);

@@ -63,21 +63,6 @@ struct LogArgs {
   [[nodiscard]] std::vector<std::string> inputs() const;
 };
 
-/// `--name TEXT` parsed by `parse` into `field` (std::optional or plain); a value `parse`
-/// does not know is a CLI::ValidationError saying `expected`.
-template <typename Field, typename Parse>
-CLI::Option* add_parsed(CLI::App& app, const std::string& name, Field& field, Parse parse,
-                        const std::string& expected, const std::string& description) {
-  return app.add_option_function<std::string>(
-      name,
-      [&field, parse, name, expected](const std::string& s) {
-        const auto v = parse(s);
-        if (!v) throw CLI::ValidationError(name, "expected " + expected);
-        field = *v;
-      },
-      description);
-}
-
 /// `--name CHOICE` from a fixed list of (name, value) into `field`, the current value shown
 /// as the default.
 template <typename Field, typename Value>

@@ -40,7 +40,7 @@ def test_poses_one_row_per_pose_and_rms_is_rmse_after(cli_run, res):
     fit = yaml_fit(cli_run["yaml"], "accelerometer")
     assert len(poses) == int(fit["poses"])
     rms = float(np.sqrt(np.mean(poses["residual_after"] ** 2)))
-    assert rms == pytest.approx(float(fit["rmse_after"]), rel=1e-5)  # the file's 6 digits
+    assert rms == float(fit["rmse_after"])  # the file's numbers read back to the same double
     full = cli_run["json"]["calibration"]["accelerometer"]["fit"]
     assert rms == pytest.approx(full["rmse_after"], rel=1e-12)
     assert float(np.sqrt(np.mean(poses["residual_before"] ** 2))) == pytest.approx(
@@ -117,8 +117,14 @@ def test_diagnostics_carry_codes_in_the_order_of_the_run(res):
         assert x.code in codes and x.severity in ("note", "warning")
         assert x.sensor in ("log", "accelerometer", "gyroscope", "magnetometer")
         assert isinstance(x.message, str) and isinstance(x.values, dict)
-    assert [x.message for x in d if x.severity == "note"] == res.notes
-    assert [x.message for x in d if x.severity == "warning"] == res.warnings
+    # The example is in raw counts: the first thing the run says is the units it found, with
+    # the |a| that told them, as the CLI's note prints it.
+    first = d[0]
+    assert (first.code, first.severity, first.sensor) == ("units_detected", "note",
+                                                         "accelerometer")
+    assert first.message.startswith("accelerometer units: counts")
+    assert f"{first.values['norm']:.6g}" in first.message
+    assert any(x.code == "data_choice" for x in d)
 
 
 def test_blocks_are_made_once_and_names_agree(res):

@@ -63,12 +63,12 @@ AccelCalibration accel_with_known_model(const io::ImuLog& log, const models::Acc
     r.push_back(model.apply(p.accel_mean_raw, p.temp_mean_c).norm() - out.fit.gravity);
   out.fit.residual_after = r;
   out.fit.rmse_after = rms(r);
-  detail::add_note(out, DiagnosticCode::kModelGiven,
-                   fmt::format("accelerometer: the given model, {} poses at {:g} x the still "
-                               "start's variance",
-                               out.poses.size(), threshold_factor),
-                   {{"poses", static_cast<double>(out.poses.size())},
-                    {"threshold_factor", threshold_factor}});
+  detail::add_note(
+      out, DiagnosticCode::kModelGiven,
+      fmt::format("accelerometer: the given model, {} poses at {:g} x the still "
+                  "start's variance",
+                  out.poses.size(), threshold_factor),
+      {{"poses", static_cast<double>(out.poses.size())}, {"threshold_factor", threshold_factor}});
   return out;
 }
 
@@ -251,11 +251,11 @@ void fit_model(const io::ImuLog& log, const AccelCalibrationOptions& options,
           ? cut_still_start(log, out.poses, out.still_start, options.temperature_piece_s)
           : out.poses;
   if (fit_poses.size() != out.poses.size())
-    detail::add_note(out, DiagnosticCode::kOther,
-                     fmt::format("accelerometer: the still start cut into {} pieces of about "
-                                 "{:g} s for the temperature model",
-                                 fit_poses.size() + 1 - out.poses.size(),
-                                 options.temperature_piece_s));
+    detail::add_note(
+        out, DiagnosticCode::kOther,
+        fmt::format("accelerometer: the still start cut into {} pieces of about "
+                    "{:g} s for the temperature model",
+                    fit_poses.size() + 1 - out.poses.size(), options.temperature_piece_s));
   try {
     if (options.choose_model) {
       out.model_choice = choose_accel_model(fit_poses, fit, options.choice);
@@ -285,8 +285,7 @@ void refuse_unless_better(const io::ImuLog& log, const AccelFitSummary& fit) {
       "RMSE {:.4g} raw ({}), {:.4g} calibrated, {:.4g} on held-out poses; the poses' scatter "
       "is what limits it (hold each pose still, in more orientations), or the sensor needs no "
       "calibration",
-      log.source, fit.rmse_before, to_string(fit.before_model), fit.rmse_after,
-      fit.rmse_held_out));
+      log.source, fit.rmse_before, to_string(fit.before_model), fit.rmse_after, fit.rmse_held_out));
 }
 
 }  // namespace
@@ -304,14 +303,18 @@ std::string describe(const AccelDataChoice& c, std::string_view units) {
       "(gain {:.1f} standard errors)",
       c.poses_compared, c.rmse_with_motion, units, c.rmse_without_motion, units, c.gain_t);
   switch (c.reason) {
-    case AccelDataReason::kStillPoses: return "still poses";
+    case AccelDataReason::kStillPoses:
+      return "still poses";
     case AccelDataReason::kAsked:
       return c.poses_compared > 0 ? figures : "asked for: the quasi-static samples of the motion";
     case AccelDataReason::kExtendedModelKept:
       return "the motion is fitted with the linear model only; the model asked for kept";
-    case AccelDataReason::kNoUsablePoses: return "no usable still poses: " + c.detail;
-    case AccelDataReason::kMotionAddsNothing: return "the motion adds nothing: " + c.detail;
-    case AccelDataReason::kMotionPredictsBetter: return figures;
+    case AccelDataReason::kNoUsablePoses:
+      return "no usable still poses: " + c.detail;
+    case AccelDataReason::kMotionAddsNothing:
+      return "the motion adds nothing: " + c.detail;
+    case AccelDataReason::kMotionPredictsBetter:
+      return figures;
     case AccelDataReason::kMotionNotBetter:
       return "the motion does not predict the still poses better: " + figures;
   }
@@ -380,8 +383,11 @@ AccelCalibration calibrate_accel_from_poses(const io::ImuLog& log,
 
   fit_model(log, options, fit, out);
   if (!sweep.saturation[best].empty())
-    out.fit.diagnostics.push_back({DiagnosticCode::kSaturation, Severity::kWarning,
-                                   Sensor::kAccel, sweep.saturation[best], {}});
+    out.fit.diagnostics.push_back({DiagnosticCode::kSaturation,
+                                   Severity::kWarning,
+                                   Sensor::kAccel,
+                                   sweep.saturation[best],
+                                   {}});
   refuse_unless_better(log, out.fit);
   return out;
 }

@@ -190,8 +190,8 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
   c.rmse_with_motion = both->cv.rmse;
   c.rmse_without_motion = alone.rmse;
   c.gain_t = paired_gain_t(alone.residual, both->cv.residual);
-  const bool better =
-      c.gain_t > options.choice.min_t && both->cv.rmse < (1.0 - options.choice.min_gain) * alone.rmse;
+  const bool better = c.gain_t > options.choice.min_t &&
+                      both->cv.rmse < (1.0 - options.choice.min_gain) * alone.rmse;
   if (!better && options.data != AccelData::kBoth)
     return keep_poses(AccelDataReason::kMotionNotBetter);
   c.reason = better ? AccelDataReason::kMotionPredictsBetter : AccelDataReason::kAsked;

@@ -298,7 +298,9 @@ void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFit
                     n, name, fmt::join(weak, ", "), worst, separation_advice(kind)));
   if (!weak.empty())
     s.diagnostics.push_back(
-        {DiagnosticCode::kWeaklyDetermined, Severity::kWarning, Sensor::kAccel,
+        {DiagnosticCode::kWeaklyDetermined,
+         Severity::kWarning,
+         Sensor::kAccel,
          fmt::format("{} model: weakly determined: {} (noise amplified {:.3g}x)", name,
                      fmt::join(weak, ", "), worst),
          {{"amplification", worst}}});
@@ -322,7 +324,9 @@ void refine_extended(const std::vector<detect::StillPose>& poses, const AccelFit
   s.solver_message = fit.message;
   score_poses(s, poses);
   if (!fit.converged)
-    s.diagnostics.push_back({DiagnosticCode::kNoConvergence, Severity::kWarning, Sensor::kAccel,
+    s.diagnostics.push_back({DiagnosticCode::kNoConvergence,
+                             Severity::kWarning,
+                             Sensor::kAccel,
                              fmt::format("the {} fit did not converge: {}", name, fit.message),
                              {{"iterations", static_cast<double>(s.iterations)}}});
 }

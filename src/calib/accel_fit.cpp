@@ -108,22 +108,23 @@ double accel_norm_residual(const Params& p, const Eigen::Vector3d& a_raw, double
 }
 
 std::string describe(const AccelFitSummary& fit) {
-  return fmt::format("{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
-                     fit.residual_after.size(), fit.rmse_before, to_string(fit.before_model),
-                     fit.rmse_after,
-                     fit.status == FitStatus::kConverged ? "converged" : "NOT converged",
-                     fit.iterations);
+  return fmt::format(
+      "{} poses; RMSE of |a| - g {:.6g} ({}) -> {:.6g}; {} after {} iterations",
+      fit.residual_after.size(), fit.rmse_before, to_string(fit.before_model), fit.rmse_after,
+      fit.status == FitStatus::kConverged ? "converged" : "NOT converged", fit.iterations);
 }
 
 std::string_view to_string(AccelStart s) {
   switch (s) {
-    case AccelStart::kEllipsoid: return "ellipsoid";
-    case AccelStart::kAxisAlignedEllipsoid: return "axis-aligned ellipsoid";
-    case AccelStart::kSphere: return "sphere";
+    case AccelStart::kEllipsoid:
+      return "ellipsoid";
+    case AccelStart::kAxisAlignedEllipsoid:
+      return "axis-aligned ellipsoid";
+    case AccelStart::kSphere:
+      return "sphere";
   }
   return "unknown";
 }
-
 
 namespace {
 
@@ -265,8 +266,8 @@ Params solve_linear(const std::vector<Eigen::Vector3d>& means, const std::vector
   ceres::Solver::Summary cs;
   ceres::Solve(so, &problem, &cs);
   s.iterations = static_cast<int>(cs.iterations.size());
-  s.status = cs.termination_type == ceres::CONVERGENCE ? FitStatus::kConverged
-                                                       : FitStatus::kNoConvergence;
+  s.status =
+      cs.termination_type == ceres::CONVERGENCE ? FitStatus::kConverged : FitStatus::kNoConvergence;
   s.solver_message = cs.message;
   s.model = models::AccelModel::from_params(p, options.input_units, options.output_units);
   if (!p.allFinite() || !(s.model.scale.minCoeff() > 0))

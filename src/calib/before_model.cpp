@@ -4,9 +4,12 @@ namespace plumb::calib {
 
 std::string_view to_string(BeforeModel b) {
   switch (b) {
-    case BeforeModel::kIdentity: return "identity";
-    case BeforeModel::kSphereFit: return "sphere fit";
-    case BeforeModel::kScaleOnly: return "scale only";
+    case BeforeModel::kIdentity:
+      return "identity";
+    case BeforeModel::kSphereFit:
+      return "sphere fit";
+    case BeforeModel::kScaleOnly:
+      return "scale only";
   }
   return "unknown";
 }

@@ -281,8 +281,8 @@ void solve_rescaled(ceres::Problem& problem, ceres::LossFunctionWrapper& loss,
     delta = next;
     loss.Reset(make_loss(options.loss, delta), ceres::TAKE_OWNERSHIP);
   }
-  s.status = cs.termination_type == ceres::CONVERGENCE ? FitStatus::kConverged
-                                                       : FitStatus::kNoConvergence;
+  s.status =
+      cs.termination_type == ceres::CONVERGENCE ? FitStatus::kConverged : FitStatus::kNoConvergence;
   s.solver_message = cs.message;
   if (!nz.h.allFinite() ||
       !std::all_of(nz.a.begin(), nz.a.end(), [](double x) { return std::isfinite(x); }))
@@ -421,12 +421,12 @@ void warn_mag_fit(std::size_t n, const Options& options, MagCalibration& s) {
   if (s.coverage < options.warn_coverage || !s.missing_directions.empty())
     add(s, DiagnosticCode::kCoverage, Severity::kWarning,
         fmt::format(
-        "sphere coverage {:.0f} % of {} directions{}; tumble the sensor through the missing "
-        "directions",
-        100 * s.coverage, s.coverage_directions,
-        s.missing_directions.empty() ? std::string()
-                                     : fmt::format(": no samples with {} along the field",
-                                                   fmt::join(s.missing_directions, ", "))),
+            "sphere coverage {:.0f} % of {} directions{}; tumble the sensor through the missing "
+            "directions",
+            100 * s.coverage, s.coverage_directions,
+            s.missing_directions.empty() ? std::string()
+                                         : fmt::format(": no samples with {} along the field",
+                                                       fmt::join(s.missing_directions, ", "))),
         {{"coverage", s.coverage}});
   if (s.worst_amplification > options.warn_amplification)
     add(s, DiagnosticCode::kWeaklyDetermined, Severity::kWarning,

@@ -73,11 +73,16 @@ models::MagBlock mag_block(const MagCalibration& cal) {
 
 namespace {
 
-void append(Diagnostics& to, const Diagnostics& from) { to.insert(to.end(), from.begin(), from.end()); }
+void append(Diagnostics& to, const Diagnostics& from) {
+  to.insert(to.end(), from.begin(), from.end());
+}
 
 void note_gyro_left_out(Diagnostics& d, const char* why) {
-  d.push_back({DiagnosticCode::kOther, Severity::kNote, Sensor::kGyro,
-               std::string("gyroscope: not calibrated (") + why + ")", {}});
+  d.push_back({DiagnosticCode::kOther,
+               Severity::kNote,
+               Sensor::kGyro,
+               std::string("gyroscope: not calibrated (") + why + ")",
+               {}});
 }
 
 // The accelerometer stage: a given model over this log's poses, or the fit. A refusal keeps

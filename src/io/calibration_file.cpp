@@ -22,9 +22,7 @@
 namespace plumb::io {
 namespace {
 
-std::string vec(const Eigen::Vector3d& v) {
-  return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]);
-}
+std::string vec(const Eigen::Vector3d& v) { return fmt::format("[{}, {}, {}]", v[0], v[1], v[2]); }
 std::string mat(const Eigen::Matrix3d& m) {
   return fmt::format("[{}, {}, {}]", vec(m.row(0).transpose()), vec(m.row(1).transpose()),
                      vec(m.row(2).transpose()));
@@ -460,9 +458,8 @@ std::string accel_model_terms_yaml(const models::AccelModel& m) {
       out += fmt::format(
           "  asymmetry: {}    # alpha: scale S*(1+alpha) above zero, S*(1-alpha) below\n",
           vec(m.asymmetry));
-      out +=
-          fmt::format("  asymmetry_width: {}    # output units: y*(1 + alpha*tanh(y/width))\n",
-                      m.asymmetry_width());
+      out += fmt::format("  asymmetry_width: {}    # output units: y*(1 + alpha*tanh(y/width))\n",
+                         m.asymmetry_width());
       break;
     case models::AccelModelKind::kTemperature:
       out += fmt::format("  reference_temperature: {}    # degC\n", m.reference_temp_c);
@@ -570,9 +567,8 @@ std::string gyro_yaml(const models::GyroBlock& g) {
                              : std::string()));
   }
   if (g.fit)
-    out += fmt::format(
-        "  fit: {{motions: {}, residual_before_deg: {}, residual_after_deg: {}}}\n",
-        g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
+    out += fmt::format("  fit: {{motions: {}, residual_before_deg: {}, residual_after_deg: {}}}\n",
+                       g.fit->motions, g.fit->residual_before_deg, g.fit->residual_after_deg);
   return out;
 }
 

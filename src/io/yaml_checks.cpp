@@ -84,9 +84,10 @@ void refuse_aliases(const std::string& text, const std::string& source) {
         fmt::format("{}: line {}: not valid YAML: {}", source, e.mark.line + 1, e.msg));
   }
   if (finder.line != 0)
-    throw InputError(fmt::format("{}: line {}: YAML {} not accepted (plumb's files never use "
-                                 "them; write the values out)",
-                                 source, finder.line, finder.alias ? "aliases are" : "anchors are"));
+    throw InputError(
+        fmt::format("{}: line {}: YAML {} not accepted (plumb's files never use "
+                    "them; write the values out)",
+                    source, finder.line, finder.alias ? "aliases are" : "anchors are"));
 }
 
 void refuse_duplicate_keys(const YAML::Node& root, const std::string& source) {

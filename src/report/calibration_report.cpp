@@ -73,7 +73,8 @@ void add_accel_tables(ReportData& r, const calib::AccelCalibration& cal) {
     t.rows.push_back(row("reference temperature", m.reference_temp_c, 0, "degC", false));
   t.rows.push_back(row("|g|", fit.gravity, 0, out_u, false));
   t.rows.push_back(
-      row("RMSE of |a| − g before (" + std::string(calib::to_string(fit.before_model)) + ")", fit.rmse_before, 0, out_u, false));
+      row("RMSE of |a| − g before (" + std::string(calib::to_string(fit.before_model)) + ")",
+          fit.rmse_before, 0, out_u, false));
   t.rows.push_back(row("RMSE of |a| − g after", fit.rmse_after, 0, out_u, false));
   if (std::isfinite(fit.rmse_held_out))
     t.rows.push_back(row("RMSE held out (leave-one-pose-out)", fit.rmse_held_out, 0, out_u, false));
@@ -144,7 +145,8 @@ void add_mag_table(ReportData& r, const calib::MagCalibration& c) {
                            sig));
   t.rows.push_back(row("field norm", m.field_norm, 0, "", false));
   t.rows.push_back(
-      row("RMSE of |m| − r before (" + std::string(calib::to_string(c.before_model)) + ")", c.rmse_before_percent, 0, "%", false));
+      row("RMSE of |m| − r before (" + std::string(calib::to_string(c.before_model)) + ")",
+          c.rmse_before_percent, 0, "%", false));
   t.rows.push_back(row("RMSE of |m| − r after", c.rmse_after_percent, 0, "%", false));
   t.rows.push_back(
       row("spikes beyond the robust threshold", static_cast<double>(c.rejected), 0, "", false));

@@ -152,7 +152,8 @@ void print_accel(Out& out, const SummaryOptions& args, const io::ImuLog& log,
     if (!fit.missing_orientations.empty())
       fmt::format_to(out, "  add poses with {}\n", fmt::join(fit.missing_orientations, ", "));
   }
-  if (cal.model_choice) fmt::format_to(out, "{}", accel_model_choice_table(*cal.model_choice, out_u));
+  if (cal.model_choice)
+    fmt::format_to(out, "{}", accel_model_choice_table(*cal.model_choice, out_u));
   fmt::format_to(out, "model:       {}{}\n", models::to_string(m.kind),
                  cal.model_choice ? " (chosen by leave-one-pose-out cross-validation)" : "");
   fmt::format_to(out, "RMSE of |a| - g over {} poses: {:.6f} {} ({}) -> {:.6f} {}\n",
@@ -274,8 +275,8 @@ void print_mag(Out& out, const calib::MagCalibration& cal) {
   fmt::format_to(out, "samples:     {} ({} spikes beyond {:.3g} % of the field)\n", cal.samples,
                  cal.rejected, cal.robust_threshold_percent);
   fmt::format_to(out, "RMS of |m| - r: {:.3f} % ({}) -> {:.3f} % ({:.3f} % without the spikes)\n",
-                 cal.rmse_before_percent, calib::to_string(cal.before_model), cal.rmse_after_percent,
-                 cal.rmse_after_inliers_percent);
+                 cal.rmse_before_percent, calib::to_string(cal.before_model),
+                 cal.rmse_after_percent, cal.rmse_after_inliers_percent);
   fmt::format_to(out, "coverage:    {:.0f} % of {} directions{}\n", 100 * cal.coverage,
                  cal.coverage_directions,
                  cal.missing_directions.empty()
@@ -346,7 +347,8 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
 
 namespace plumb::report {
 
-std::string accel_model_choice_table(const calib::AccelModelChoice& choice, std::string_view units) {
+std::string accel_model_choice_table(const calib::AccelModelChoice& choice,
+                                     std::string_view units) {
   const auto& trials = choice.trials;
   std::string out = fmt::format(
       "accelerometer model choice: leave-one-pose-out, each of {} poses predicted by the model "

@@ -33,10 +33,10 @@ std::string fixture(const std::string& name) {
   return std::string(PLUMB_BAG_FIXTURES) + "/" + name;
 }
 
-#define PLUMB_REQUIRE_FIXTURE(var, name)                                                      \
-  const std::string var = fixture(name);                                                      \
-  if (!fs::exists(var))                                                                       \
-  PLUMB_SKIP_UNLESS_CI("skipped: " + var +                                                    \
+#define PLUMB_REQUIRE_FIXTURE(var, name)                                                           \
+  const std::string var = fixture(name);                                                           \
+  if (!fs::exists(var))                                                                            \
+  PLUMB_SKIP_UNLESS_CI("skipped: " + var +                                                         \
                        " not generated (make_fixtures.sh needs node with tests/bags/node_modules " \
                        "and /usr/bin/python3 with python3-rosbag; see its output)")
 
@@ -348,7 +348,8 @@ TEST(BagCli, ApplyWritesAnMcapThatMcapCoreReads) {
   const std::string js = std::string(PLUMB_SOURCE_DIR) + "/tests/bags/read_mcap.js";
   if (std::system("node --version >/dev/null 2>&1") != 0 ||
       !fs::exists(std::string(PLUMB_SOURCE_DIR) + "/tests/bags/node_modules/@mcap/core"))
-    PLUMB_SKIP_UNLESS_CI("skipped: needs node and tests/bags/node_modules (npm ci --prefix tests/bags)");
+    PLUMB_SKIP_UNLESS_CI(
+        "skipped: needs node and tests/bags/node_modules (npm ci --prefix tests/bags)");
   plumb::test::TempDir dir;
   const std::string csv = std::string(PLUMB_SOURCE_DIR) + "/examples/mems_protocol.csv";
   write_calibration(calib::calibrate(csv_log()).calibration, dir.path("cal.yaml"));

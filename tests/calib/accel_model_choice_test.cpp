@@ -181,7 +181,8 @@ TEST_P(ExtendedEffect, MatchingModelRecoversItAndAutoChoosesIt) {
   automatic.choose_model = true;
   const auto chosen = calibrate_accel(rec.log, automatic);
   ASSERT_TRUE(chosen.model_choice);
-  EXPECT_EQ(chosen.fit.model.kind, kind) << report::accel_model_choice_table(*chosen.model_choice, "g");
+  EXPECT_EQ(chosen.fit.model.kind, kind)
+      << report::accel_model_choice_table(*chosen.model_choice, "g");
   // linear cannot describe the effect: its held-out RMSE is far worse.
   EXPECT_GT(chosen.model_choice->trials.front().cv.rmse, 2 * chosen.fit.rmse_held_out)
       << report::accel_model_choice_table(*chosen.model_choice, "g");

@@ -118,21 +118,29 @@ namespace plumb::calib {
 namespace {
 
 // The bundled example against the truth it was simulated from: every accelerometer and
-// gyroscope parameter within 3 of the sigma the calibration reports (a normal error's odds of
-// 3e-3 a parameter; 21 parameters).
+// gyroscope parameter within 3 of the sigma the calibration reports, with the bias walk the
+// simulation added (a normal error's odds of 3e-3 a parameter; 21 parameters).
 TEST(Pipeline, TheBundledExampleRecoversItsTruthWithinThreeSigma) {
   const std::string dir = std::string(PLUMB_SOURCE_DIR) + "/examples/";
   const auto truth = io::read_calibration(dir + "mems_protocol_truth.yaml");
-  const auto r = calibrate(io::read_log(dir + "mems_protocol.csv"));
+  const io::ImuLog log = io::read_log(dir + "mems_protocol.csv");
+  const auto r = calibrate(log);
   const auto& a = *r.calibration.accelerometer;
   const auto& ta = truth.accelerometer->model;
   ASSERT_EQ(a.model.output_units, ta.output_units);
   ASSERT_TRUE(a.sigma);
   const auto p = a.model.params(), tp = ta.params();
-  for (int k = 0; k < 9; ++k)
-    EXPECT_LT(std::abs(p[k] - tp[k]), 3.0 * (*a.sigma)[k])
+  // The truth's bias is the bias at the start; the simulation lets it walk (plumb simulate's
+  // 1e-5 g/s/sqrt(Hz), the example's generator), and the poses see its mean over the log,
+  // whose standard deviation is K*sqrt(T/3): that adds to the fit's own sigma.
+  const double walk_g = 1e-5 * std::sqrt(log.duration_s() / 3.0);
+  for (int k = 0; k < 9; ++k) {
+    const double walk = k < 3 ? walk_g / ta.scale[k] : 0.0;  // in counts
+    const double sigma = std::hypot((*a.sigma)[k], walk);
+    EXPECT_LT(std::abs(p[k] - tp[k]), 3.0 * sigma)
         << "accelerometer parameter " << k << ": " << p[k] << " vs " << tp[k] << ", sigma "
-        << (*a.sigma)[k];
+        << sigma;
+  }
   const auto& g = *r.calibration.gyroscope;
   const auto& tg = truth.gyroscope->model;
   ASSERT_TRUE(g.sigma);

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/io/imu_log.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb {
@@ -33,12 +35,17 @@ TEST_F(CalibrateCli, SimulateThenCalibrateRecoversTheTruth) {
   ASSERT_TRUE(cal.accelerometer && t.accelerometer);
   const auto& m = cal.accelerometer->model;
   const auto& mt = t.accelerometer->model;
-  // Every parameter within 3 of the 1-sigma the file reports (odds of 3e-3 a parameter).
+  // Every parameter within 3 of the 1-sigma the file reports (odds of 3e-3 a parameter); the
+  // truth's bias is the start's, and the simulation's walk (its default 1e-5 g/s/sqrt(Hz))
+  // moves the mean the poses see by K*sqrt(T/3), added to the bias sigma.
   ASSERT_TRUE(cal.accelerometer->sigma.has_value());
   const auto p = m.params(), pt = mt.params(), sg = *cal.accelerometer->sigma;
-  for (int k = 0; k < 9; ++k)
-    EXPECT_LT(std::abs(p[k] - pt[k]), 3.0 * sg[k])
-        << "parameter " << k << ": " << p[k] << " vs " << pt[k] << ", sigma " << sg[k];
+  const double walk_g = 1e-5 * std::sqrt(io::read_log(rec).duration_s() / 3.0);
+  for (int k = 0; k < 9; ++k) {
+    const double sigma = std::hypot(sg[k], k < 3 ? walk_g / mt.scale[k] : 0.0);
+    EXPECT_LT(std::abs(p[k] - pt[k]), 3.0 * sigma)
+        << "parameter " << k << ": " << p[k] << " vs " << pt[k] << ", sigma " << sigma;
+  }
   ASSERT_TRUE(cal.accelerometer->fit.has_value());
   EXPECT_EQ(cal.accelerometer->fit->poses, 24u);
   EXPECT_LT(cal.accelerometer->fit->rmse_after, cal.accelerometer->fit->rmse_before);

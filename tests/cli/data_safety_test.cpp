@@ -5,8 +5,8 @@
 // are refused, and the messages say what was seen. Every file is in a temporary folder; the
 // only paths outside it are /dev/null, /dev/zero and /dev/full, read or written through.
 
-#include <gtest/gtest.h>
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -298,8 +298,8 @@ static std::string alias_bomb(const std::string& key) {
 TEST_F(DataSafety, YamlAliasesAreRefusedInEveryYamlFileRead) {
   TempDir d;
   const std::string cal = d.write("bomb.yaml", slurp(cal_) + alias_bomb("extra"));
-  const std::string noise = d.write("imu.yaml", alias_bomb("imu0") +
-                                                    "accelerometer_noise_density: 0.001\n");
+  const std::string noise =
+      d.write("imu.yaml", alias_bomb("imu0") + "accelerometer_noise_density: 0.001\n");
   const std::string plain = copy_cal(d);
   const std::vector<std::string> commands = {
       "apply " + cal + " " + log_ + " -o " + d.path("out.csv"),

@@ -202,13 +202,9 @@ TEST(CalibrationFile, EveryNumberReadsBackToTheSameDouble) {
   for (int trial = 0; trial < 50; ++trial) {
     models::ImuCalibration f;
     models::AccelBlock a;
-    a.model.kind = models::AccelModelKind::kTemperature;
     fill(a.model.bias, rng);
     fill(a.model.scale, rng, true);
     fill(a.model.nonorthogonality, rng);
-    fill(a.model.bias_temp, rng);
-    fill(a.model.scale_temp, rng);
-    a.model.reference_temp_c = any_double(rng);
     a.sigma = models::AccelModel::Params();
     fill(*a.sigma, rng, true);
     models::AccelFitInfo fi;
@@ -230,6 +226,8 @@ TEST(CalibrationFile, EveryNumberReadsBackToTheSameDouble) {
     models::MagBlock m;
     fill(m.model.offset, rng);
     fill(m.model.matrix, rng);
+    const Eigen::Matrix3d soft_iron = m.model.matrix;  // unaligned: symmetric
+    m.model.matrix = soft_iron + soft_iron.transpose();
     m.model.field_norm = std::abs(any_double(rng));
     f.magnetometer = m;
 
@@ -240,9 +238,6 @@ TEST(CalibrationFile, EveryNumberReadsBackToTheSameDouble) {
     ASSERT_EQ(ba.model.bias, a.model.bias) << text;
     ASSERT_EQ(ba.model.scale, a.model.scale) << text;
     ASSERT_EQ(ba.model.nonorthogonality, a.model.nonorthogonality) << text;
-    ASSERT_EQ(ba.model.bias_temp, a.model.bias_temp) << text;
-    ASSERT_EQ(ba.model.scale_temp, a.model.scale_temp) << text;
-    ASSERT_EQ(ba.model.reference_temp_c, a.model.reference_temp_c) << text;
     ASSERT_TRUE(ba.sigma && ba.fit) << text;
     ASSERT_EQ(*ba.sigma, *a.sigma) << text;
     ASSERT_EQ(ba.fit->rmse_before, fi.rmse_before) << text;

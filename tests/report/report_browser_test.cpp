@@ -172,11 +172,12 @@ PixelStats screenshot_stats(const std::string& exe, const test::TempDir& dir,
   return s;
 }
 
-#define PLUMB_REQUIRE_CHROMIUM(var)                                                     \
-  const std::string var = find_chromium();                                              \
-  if (var.empty())                                                                      \
-  PLUMB_SKIP_UNLESS_CI("skipped: chromium is not installed (apt-get install chromium); the " \
-                       "report is not checked in a browser")
+#define PLUMB_REQUIRE_CHROMIUM(var)                                         \
+  const std::string var = find_chromium();                                  \
+  if (var.empty())                                                          \
+  PLUMB_SKIP_UNLESS_CI(                                                     \
+      "skipped: chromium is not installed (apt-get install chromium); the " \
+      "report is not checked in a browser")
 
 TEST(ReportInBrowser, CalibrationReportDrawsEveryPlotWithData) {
   PLUMB_REQUIRE_CHROMIUM(exe);

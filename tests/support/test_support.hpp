@@ -33,17 +33,17 @@ bool in_ci();
 
 /// Skips the test, saying why (a std::string); under CI=true fails it instead, since nothing
 /// a test needs may be missing there.
-#define PLUMB_SKIP_UNLESS_CI(why)                                                \
-  do {                                                                           \
-    const std::string plumb_why_ = (why);                                        \
+#define PLUMB_SKIP_UNLESS_CI(why)                                                       \
+  do {                                                                                  \
+    const std::string plumb_why_ = (why);                                               \
     if (::plumb::test::in_ci()) GTEST_FAIL() << "CI=true, not skipped: " << plumb_why_; \
-    GTEST_SKIP() << plumb_why_;                                                  \
+    GTEST_SKIP() << plumb_why_;                                                         \
   } while (false)
 
 /// Skips the test (saying so) when a public recording is absent; fails it under CI=true.
-#define PLUMB_REQUIRE_DATA(var, rel)                                                  \
-  const std::string var = ::plumb::test::shared_data(rel);                            \
-  if (var.empty())                                                                    \
+#define PLUMB_REQUIRE_DATA(var, rel)                       \
+  const std::string var = ::plumb::test::shared_data(rel); \
+  if (var.empty())                                         \
   PLUMB_SKIP_UNLESS_CI(std::string("skipped: ") + (rel) + " not found in " + PLUMB_SHARED_DATA)
 
 /// Result of running the plumb binary.

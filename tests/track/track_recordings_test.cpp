@@ -70,11 +70,9 @@ Window compare_windows(const io::ImuLog& log, const models::ImuCalibration& cal,
     w.worst_dps = std::max(w.worst_dps, d.cwiseAbs().maxCoeff());
     w.rms_dps += d.squaredNorm() / 3.0;
     const double mean_sigma = o.gyro_noise_density / std::sqrt(window_s);
-    const Eigen::Vector3d z =
-        d.cwiseQuotient((s.gyro_bias_sigma.array().square() + mean_sigma * mean_sigma)
-                            .sqrt()
-                            .matrix() *
-                        kDegPerRad);
+    const Eigen::Vector3d z = d.cwiseQuotient(
+        (s.gyro_bias_sigma.array().square() + mean_sigma * mean_sigma).sqrt().matrix() *
+        kDegPerRad);
     w.worst_sigmas = std::max(w.worst_sigmas, z.cwiseAbs().maxCoeff());
     w.rms_sigmas += z.squaredNorm() / 3.0;
     ++windows;

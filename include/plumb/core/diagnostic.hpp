@@ -37,25 +37,25 @@ std::string_view to_string(Sensor s);
 
 /// What a diagnostic is about; stable names (to_string) for programs and files.
 enum class DiagnosticCode {
-  kUnitsDetected,       ///< input units told from the data, with the figure that told them
-  kUnitsNotStated,      ///< input units assumed (raw counts): nothing said otherwise
-  kStillStart,          ///< where the still start was found, and how
-  kThresholdChosen,     ///< the still threshold the sweep chose
-  kModelGiven,          ///< a given model was used, not fitted
-  kDataChoice,          ///< the data the accelerometer fit used (poses, tumble, both) and why
-  kTumbleModel,         ///< a tumble is fitted with the linear model only
-  kSaturation,          ///< readings at the sensor's range were seen
-  kMissingDirection,    ///< no pose (or sample) covers a direction
-  kWeakPoseSet,         ///< the poses leave parameters weakly determined
-  kWeaklyDetermined,    ///< parameters weakly determined (noise amplified)
-  kNoConvergence,       ///< a fit stopped at its iteration limit
-  kMotionLeftOut,       ///< a motion was not used in the gyroscope fit
-  kGyroBias,            ///< about the gyroscope's bias (drift, temperature)
-  kModelChoice,         ///< how a model choice went
-  kAlignment,           ///< the magnetometer's alignment to the accelerometer
-  kFieldDisturbed,      ///< the magnetic field is not constant over the log
-  kCoverage,            ///< a sensor's samples cover directions unevenly
-  kOther,               ///< anything else
+  kUnitsDetected,     ///< input units told from the data, with the figure that told them
+  kUnitsNotStated,    ///< input units assumed (raw counts): nothing said otherwise
+  kStillStart,        ///< where the still start was found, and how
+  kThresholdChosen,   ///< the still threshold the sweep chose
+  kModelGiven,        ///< a given model was used, not fitted
+  kDataChoice,        ///< the data the accelerometer fit used (poses, tumble, both) and why
+  kTumbleModel,       ///< a tumble is fitted with the linear model only
+  kSaturation,        ///< readings at the sensor's range were seen
+  kMissingDirection,  ///< no pose (or sample) covers a direction
+  kWeakPoseSet,       ///< the poses leave parameters weakly determined
+  kWeaklyDetermined,  ///< parameters weakly determined (noise amplified)
+  kNoConvergence,     ///< a fit stopped at its iteration limit
+  kMotionLeftOut,     ///< a motion was not used in the gyroscope fit
+  kGyroBias,          ///< about the gyroscope's bias (drift, temperature)
+  kModelChoice,       ///< how a model choice went
+  kAlignment,         ///< the magnetometer's alignment to the accelerometer
+  kFieldDisturbed,    ///< the magnetic field is not constant over the log
+  kCoverage,          ///< a sensor's samples cover directions unevenly
+  kOther,             ///< anything else
 };
 
 /// The code's stable name, e.g. "weak_pose_set".

@@ -17,7 +17,7 @@
 /// Parameter vector order (used by the fit, the covariance and the YAML `sigma` block):
 /// [b_x, b_y, b_z, s_x, s_y, s_z, t_yx, t_zx, t_zy].
 ///
-/// Extended models (`--acc-model`, issue #10) keep those nine and add a per-axis term between
+/// Extended models (`--acc-model`) keep those nine and add a per-axis term between
 /// the scale and T. With u = raw − b and y_k = s_k·u_k (the scaled reading of axis k, in output
 /// units), calibrated = T·y' where
 ///

@@ -12,7 +12,9 @@
 #include <map>
 
 #include "io/bag/bag_stream.hpp"
+#include "io/yaml_checks.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/io/text_file.hpp"
 
 namespace plumb::io::bag {
 namespace {
@@ -250,9 +252,13 @@ long split_index(const fs::path& p) {
 
 std::vector<std::string> files_from_metadata(const fs::path& dir) {
   const std::string meta = (dir / "metadata.yaml").string();
+  // A bag's metadata is a few kB; its aliases are refused before anything walks it.
+  const std::string text =
+      io::read_text_file(meta, io::kMaxSmallFileBytes, "a rosbag2 metadata file");
+  io::detail::refuse_aliases(text, meta);
   YAML::Node info;
   try {
-    info = YAML::LoadFile(meta)["rosbag2_bagfile_information"];
+    info = YAML::Load(text)["rosbag2_bagfile_information"];
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}: not YAML: {}", meta, e.what()));
   }
