@@ -20,6 +20,11 @@ if(NOT Python3_FOUND OR NOT pybind11_FOUND OR NOT plumb_numpy_rc EQUAL 0)
     list(APPEND missing "NumPy for ${Python3_EXECUTABLE} (python3-numpy)")
   endif()
   list(JOIN missing ", " missing)
+  # Under CI=true the Python tests are part of the run: a missing package fails it, named.
+  if("$ENV{CI}" STREQUAL "true")
+    message(FATAL_ERROR "plumb: CI=true: the Python module cannot be built: ${missing} not "
+      "found")
+  endif()
   message(STATUS "plumb: Python module not built: ${missing} not found (-DPLUMB_PYTHON=OFF "
     "silences this)")
   return()
@@ -68,7 +73,10 @@ endif()
 if(PLUMB_TESTS)
   execute_process(COMMAND ${Python3_EXECUTABLE} -c "import pytest" RESULT_VARIABLE plumb_pytest_rc
     OUTPUT_QUIET ERROR_QUIET)
-  if(NOT plumb_pytest_rc EQUAL 0)
+  if(NOT plumb_pytest_rc EQUAL 0 AND "$ENV{CI}" STREQUAL "true")
+    message(FATAL_ERROR "plumb: CI=true: pytest not found for ${Python3_EXECUTABLE} "
+      "(python3-pytest)")
+  elseif(NOT plumb_pytest_rc EQUAL 0)
     message(STATUS "plumb: Python tests not registered: pytest not found (python3-pytest)")
     return()
   endif()

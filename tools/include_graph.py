@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""The library's layering, read from its `#include "plumb/<folder>/..."` lines.
+"""The library's layering, read from its `#include "plumb/<folder>/..."` lines and its private
+`#include "<folder>/..."` ones (src/'s internal headers).
 
     include_graph.py SOURCE_DIR   exit 1, naming each offending file and include, when
                                   detect/ includes calib/ or stage folders include each other
@@ -14,7 +15,7 @@ import re
 import sys
 
 STAGES = ("core models io formats detect calib noise plan capture track eval sim report options").split()
-INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]plumb/([A-Za-z0-9_]+)/[^">]+[">]')
+INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](?:plumb/)?([A-Za-z0-9_]+)/[^">]+[">]')
 
 
 def edges_of(source_dir):

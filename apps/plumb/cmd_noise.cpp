@@ -144,7 +144,7 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
     for (const auto& n : ax.fit.notes) note(a.quiet, fmt::format("{}: {}", ax.name, n));
   if (!a.quiet && !a.json) print_summary(r);
   if (!a.output.empty()) {
-    formats::KalibrImuNoise k{r.imu_noise()};
+    formats::KalibrImuNoise k{r.imu_noise(), {}, {}};
     k.rostopic = a.settings.rostopic;
     k.header_comments.push_back(
         fmt::format("written by plumb {} noise from {}", PLUMB_VERSION, r.source));

@@ -229,7 +229,9 @@ py::object accel_choice(const calib::AccelModelChoice& c) {
   std::vector<ChoiceRow> rows;
   for (std::size_t i = 0; i < c.trials.size(); ++i) {
     const auto& t = c.trials[i];
-    ChoiceRow r{std::string(models::to_string(t.kind)), t.parameters};
+    ChoiceRow r;
+    r.model = models::to_string(t.kind);
+    r.parameters = t.parameters;
     if (t.fit) {
       r.rmse_fit = t.fit->rmse_after;
       r.rmse_held_out = t.cv.rmse;
@@ -246,7 +248,9 @@ py::object gyro_choice(const calib::GyroModelChoice& c) {
   std::vector<ChoiceRow> rows;
   for (std::size_t i = 0; i < c.trials.size(); ++i) {
     const auto& t = c.trials[i];
-    ChoiceRow r{t.name(), t.parameters};
+    ChoiceRow r;
+    r.model = t.name();
+    r.parameters = t.parameters;
     if (t.model) {
       r.rmse_fit = t.rms_fit_deg;
       r.rmse_held_out = t.rms_held_out_deg;
@@ -533,8 +537,9 @@ void bind_result(py::module_& m) {
       .def_property_readonly(
           "calibration",
           [](Result& r) {
-            return cached(r.calibration,
-                          [&] { return py::cast(Calibration{r.result.calibration}); });
+            return cached(r.calibration, [&] {
+              return py::cast(Calibration{r.result.calibration, {}});
+            });
           },
           "The calibration (plumb.Calibration).")
       .def_property_readonly(
@@ -600,7 +605,7 @@ void bind_calibration(py::module_& m) {
       [](const py::object& spec) {
         const std::string s = fspath(spec);
         py::gil_scoped_release release;
-        return Calibration{formats::load_calibration(s)};
+        return Calibration{formats::load_calibration(s), {}};
       },
       py::arg("path"),
       "Reads a calibration: a plumb YAML file, or imu_tk's 'ACC.calib' / 'ACC.calib,GYRO.calib' "

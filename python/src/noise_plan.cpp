@@ -17,7 +17,7 @@ namespace {
 struct Noise {
   noise::NoiseAnalysis r;
   std::string rostopic;
-  [[nodiscard]] formats::KalibrImuNoise kalibr() const { return {r.imu_noise(), rostopic}; }
+  [[nodiscard]] formats::KalibrImuNoise kalibr() const { return {r.imu_noise(), rostopic, {}}; }
 };
 
 py::object f(double v) { return py::float_(v); }

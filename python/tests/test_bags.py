@@ -11,8 +11,12 @@ import plumb
 
 FIXTURES = pathlib.Path(os.environ.get("PLUMB_BAG_FIXTURES", ""))
 SIM = FIXTURES / "sim.mcap"
-pytestmark = pytest.mark.skipif(
-    not SIM.exists(), reason=f"no {SIM}: run the ctest fixture bags.MakeFixtures (npm ci first)")
+if not SIM.exists():
+    # Under CI=true nothing a test needs may be missing: a failure, naming what to run.
+    why = f"no {SIM}: run the ctest fixture bags.MakeFixtures (npm ci first)"
+    if os.environ.get("CI") == "true":
+        raise RuntimeError("CI=true, not skipped: " + why)
+    pytestmark = pytest.mark.skip(reason=why)
 
 
 def test_bag_topics_are_read_as_the_cli_reads_them(cli):

@@ -97,10 +97,7 @@ bool GyroModelChoiceOptions::IsValid(std::string* error) const {
   return true;
 }
 
-std::string GyroModelTrial::name() const {
-  return fmt::format("{}{}", g_sensitive ? "g-sensitive" : "matrix",
-                     fit_bias ? " + fitted bias" : "");
-}
+std::string GyroModelTrial::name() const { return GyroModelSpec{g_sensitive, fit_bias}.name(); }
 
 namespace {
 

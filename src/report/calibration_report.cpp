@@ -359,8 +359,7 @@ ReportData calibration_report(const io::ImuLog& log, const calib::AccelCalibrati
         "{:.4g} deg",
         gyro->motions_used, gyro->motions.size(), gyro->rms_before_deg,
         calib::to_string(gyro->before_model), gyro->rms_after_deg));
-    append(r.warnings, messages(gyro->diagnostics, Severity::kWarning), "gyroscope: ");
-    append(r.notes, messages(gyro->diagnostics, Severity::kNote), "gyroscope: ");
+    append(r, gyro->diagnostics, "gyroscope: ");
     MotionSection m;
     m.before_model = calib::to_string(gyro->before_model);
     m.rms_before_deg = gyro->rms_before_deg;

@@ -343,9 +343,6 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
   if (r.mag) print_mag(out, *r.mag);
   return text;
 }
-}  // namespace plumb::report
-
-namespace plumb::report {
 
 std::string accel_model_choice_table(const calib::AccelModelChoice& choice,
                                      std::string_view units) {

@@ -1,10 +1,14 @@
 // The plumb command line, end to end: exit codes, messages, and files written or not.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <sstream>
+#include <vector>
 
+#include "plumb/core/units.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "support/test_support.hpp"
@@ -93,6 +97,41 @@ TEST_F(CalibrateCli, InspectListsTheStillIntervals) {
   EXPECT_NE(r.out.find("still start: "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("still intervals at 6 x the still start's variance: 12"), std::string::npos)
       << r.out;
+}
+
+// A headerless log of six columns in m/s^2 and rad/s: nothing states the units. The
+// accelerometer's are told from |a| (printed with the figure); the gyroscope, fitted as counts,
+// comes out within a few percent of the identity to rad/s, so it is written and printed as
+// rad/s with that reason, never as counts.
+TEST(CalibrateUnits, AHeaderlessRadPerSecondLogIsWrittenAsRadPerSecondWithTheReason) {
+  test::TempDir dir;
+  const std::string sim = dir.path("sim.csv"), log = dir.path("log.txt");
+  ASSERT_EQ(test::run_cli("simulate -q --units physical --seed 3 -o " + sim).exit_code, 0);
+  std::istringstream in(test::slurp(sim));
+  std::ostringstream out;
+  std::string line;
+  std::getline(in, line);  // the header (t, ax, ...): dropped, as the time column is
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string cell;
+    std::vector<double> v;
+    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 7u) << line;
+    out << fmt::format("{} {} {} {} {} {}\n", v[1] * kStandardGravity, v[2] * kStandardGravity,
+                       v[3] * kStandardGravity, v[4] / kDegPerRad, v[5] / kDegPerRad,
+                       v[6] / kDegPerRad);
+  }
+  dir.write("log.txt", out.str());
+  const std::string cal = dir.path("cal.yaml");
+  const auto r = test::run_cli("calibrate --rate 100 " + log + " -o " + cal);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("gyroscope units: rad/s (not stated; the matrix fitted"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("treated as counts"), std::string::npos) << r.err;
+  const auto c = io::read_calibration(cal);
+  ASSERT_TRUE(c.gyroscope);
+  EXPECT_EQ(c.gyroscope->model.input_units, GyroUnits::kRadPerSecond);
+  EXPECT_EQ(r.out.find("counts"), std::string::npos) << r.out;
 }
 
 }  // namespace

@@ -27,7 +27,7 @@ struct GyroModelSpec {
   bool bias_temperature = false;  ///< the bias linear in temperature
   /// The model `options` name (its choose_model ignored).
   static GyroModelSpec of(const GyroCalibrationOptions& options);
-  /// "matrix", "g-sensitive + fitted bias", ... (GyroModelTrial::name's words).
+  /// "matrix", "g-sensitive + fitted bias", ... (what the model-choice table names it).
   [[nodiscard]] std::string name() const;
 };
 
