@@ -87,7 +87,7 @@ if(PLUMB_TESTS)
     add_test(NAME python.${name}
       COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
     set_tests_properties(python.${name} PROPERTIES TIMEOUT 120 ENVIRONMENT
-      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PLUMB_CLI=$<TARGET_FILE:plumb_cli>;PLUMB_SOURCE_DIR=${PROJECT_SOURCE_DIR};PLUMB_BAG_FIXTURES=${PLUMB_BAG_FIXTURES};PYTHONDONTWRITEBYTECODE=1")
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PLUMB_CLI=$<TARGET_FILE:plumb_cli>;PLUMB_SOURCE_DIR=${PROJECT_SOURCE_DIR};PLUMB_BAG_FIXTURES=${PROJECT_BINARY_DIR}/tests/bag_fixtures;PYTHONDONTWRITEBYTECODE=1")
   endforeach()
   # read_log's bag options are tested on the bag fixtures (tests/CMakeLists.txt).
   if(TEST python.bags AND TEST bags.MakeFixtures)

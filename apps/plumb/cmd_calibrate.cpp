@@ -55,40 +55,10 @@ void fill_summary(RunSummary& summary, const calib::CalibrationResult& r) {
     summary.warnings.push_back(std::move(w));
   summary.diagnostics = r.diagnostics;
   summary.calibration = r.calibration;
-  if (r.accel && r.accel->model_choice) {
-    const auto& choice = *r.accel->model_choice;
-    for (std::size_t i = 0; i < choice.trials.size(); ++i) {
-      const auto& t = choice.trials[i];
-      RunSummary::ModelTrial row;
-      row.model = std::string(models::to_string(t.kind));
-      row.parameters = t.parameters;
-      if (t.fit) {
-        row.rmse_fit = t.fit->rmse_after;
-        row.rmse_held_out = t.cv.rmse;
-        if (i > 0) row.t_vs_linear = t.t_vs_linear;
-      }
-      row.failure = t.failure;
-      row.chosen = i == choice.chosen;
-      summary.accel_model_choice.push_back(row);
-    }
-  }
-  if (r.gyro && r.gyro->model_choice) {
-    const auto& choice = *r.gyro->model_choice;
-    for (std::size_t i = 0; i < choice.trials.size(); ++i) {
-      const auto& t = choice.trials[i];
-      RunSummary::ModelTrial row;
-      row.model = t.name();
-      row.parameters = t.parameters;
-      if (t.model) {
-        row.rmse_fit = t.rms_fit_deg;
-        row.rmse_held_out = t.rms_held_out_deg;
-        if (i > 0) row.t_vs_linear = t.t_vs_simplest;
-      }
-      row.failure = t.failure;
-      row.chosen = i == choice.chosen;
-      summary.gyro_model_choice.push_back(row);
-    }
-  }
+  if (r.accel && r.accel->model_choice)
+    summary.accel_model_choice = report::model_choice_rows(*r.accel->model_choice);
+  if (r.gyro && r.gyro->model_choice)
+    summary.gyro_model_choice = report::model_choice_rows(*r.gyro->model_choice);
 }
 
 void run(const CalibrateArgs& args, RunSummary& summary) {

@@ -66,19 +66,6 @@ double parse_duration_s(const std::string& s) {
   return v * f;
 }
 
-// Writes every byte, retrying short writes; the saved stream must lose nothing.
-void write_all(int fd, const char* data, std::size_t n, const std::string& path) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      throw InputError(fmt::format("{}: write: {}", path, std::strerror(errno)));
-    }
-    data += w;
-    n -= static_cast<std::size_t>(w);
-  }
-}
-
 // ---------------------------------------------------------------------------------------
 // The live display: 80x24, ASCII, redrawn in place (cursor home, each line cleared to its
 // end), so it reads the same on a local terminal, over SSH and under tmux.
@@ -230,7 +217,7 @@ void draw(const Frame& f) {
     if (i + 1 < f.lines.size()) out += "\r\n";
   }
   out += "\x1b[J";
-  write_all(STDOUT_FILENO, out.data(), out.size(), "stdout");
+  capture::write_all(STDOUT_FILENO, out.data(), out.size(), "stdout");
 }
 
 // ---------------------------------------------------------------------------------------
@@ -436,7 +423,7 @@ void run(const RecordArgs& a) {
   const TerminalGuard terminal(show, enter_ends);
   if (show) {
     const char* s = "\x1b[?25l\x1b[2J";
-    write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
+    capture::write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
   }
 
   Front front(rec, show, enter_ends, a.quiet);

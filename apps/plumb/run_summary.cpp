@@ -41,7 +41,7 @@ std::string trial_rows(const std::vector<RunSummary::ModelTrial>& trials, const 
         .add("parameters", std::to_string(t.parameters))
         .add("rmse_fit", opt(t.rmse_fit))
         .add("rmse_held_out", opt(t.rmse_held_out))
-        .add(t_key, opt(t.t_vs_linear))
+        .add(t_key, opt(t.t_vs_simplest))
         .add("failure", t.failure.empty() ? "null" : str(t.failure))
         .add("chosen", t.chosen ? "true" : "false");
     rows += fmt::format("{}\n    {}", i ? "," : "", row.text());

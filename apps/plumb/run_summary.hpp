@@ -30,6 +30,7 @@
 #include "plumb/core/diagnostic.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/noise/noise_analysis.hpp"
+#include "plumb/report/calibration_summary.hpp"
 
 namespace plumb::cli {
 
@@ -49,18 +50,9 @@ struct RunSummary {
   std::optional<models::ImuCalibration> calibration;  ///< `calibrate`: the fitted calibration
   std::optional<noise::NoiseAnalysis> noise;          ///< `noise`: the analysis
   /// `calibrate --acc-model auto`: the table the accelerometer model was chosen from.
-  struct ModelTrial {
-    std::string model;  ///< "linear", "quadratic", ...
-    int parameters = 0;
-    std::optional<double> rmse_fit;       ///< over the poses fitted [accel output units]
-    std::optional<double> rmse_held_out;  ///< leave-one-pose-out
-    std::optional<double> t_vs_linear;    ///< gain over the linear model in standard errors
-    std::string failure;                  ///< why it was not fitted
-    bool chosen = false;
-  };
+  using ModelTrial = report::ModelChoiceRow;
   std::vector<ModelTrial> accel_model_choice;
-  /// The gyroscope's (rmse in deg, held out by motion; t_vs_linear is the gain over the
-  /// simplest candidate, written as t_vs_simplest).
+  /// The gyroscope's (rmse in deg, held out by motion).
   std::vector<ModelTrial> gyro_model_choice;
 };
 

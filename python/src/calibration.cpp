@@ -183,15 +183,7 @@ py::object motions_table(const calib::GyroCalibration& g) {
 }
 
 // A model choice's table as the CLI prints it (and --json lists it): one row per candidate.
-struct ChoiceRow {
-  std::string model;
-  std::int64_t parameters = 0;
-  double rmse_fit = kNaN, rmse_held_out = kNaN, t_vs_simplest = kNaN;
-  std::string failure;
-  bool chosen = false;
-};
-
-py::object choice_table(const std::vector<ChoiceRow>& rows) {
+py::object choice_table(const std::vector<report::ModelChoiceRow>& rows) {
   std::vector<std::string> names, failures;
   for (const auto& r : rows) {
     names.push_back(r.model);
@@ -210,9 +202,9 @@ py::object choice_table(const std::vector<ChoiceRow>& rows) {
   std::vector<bool> chosen;
   for (const auto& r : rows) {
     params.push_back(r.parameters);
-    fit.push_back(r.rmse_fit);
-    held.push_back(r.rmse_held_out);
-    tt.push_back(r.t_vs_simplest);
+    fit.push_back(r.rmse_fit.value_or(kNaN));
+    held.push_back(r.rmse_held_out.value_or(kNaN));
+    tt.push_back(r.t_vs_simplest.value_or(kNaN));
     chosen.push_back(r.chosen);
   }
   t["model"] = py::cast(names);
@@ -225,42 +217,9 @@ py::object choice_table(const std::vector<ChoiceRow>& rows) {
   return t;
 }
 
-py::object accel_choice(const calib::AccelModelChoice& c) {
-  std::vector<ChoiceRow> rows;
-  for (std::size_t i = 0; i < c.trials.size(); ++i) {
-    const auto& t = c.trials[i];
-    ChoiceRow r;
-    r.model = models::to_string(t.kind);
-    r.parameters = t.parameters;
-    if (t.fit) {
-      r.rmse_fit = t.fit->rmse_after;
-      r.rmse_held_out = t.cv.rmse;
-      if (i > 0) r.t_vs_simplest = t.t_vs_linear;
-    }
-    r.failure = t.failure;
-    r.chosen = i == c.chosen;
-    rows.push_back(r);
-  }
-  return choice_table(rows);
-}
-
-py::object gyro_choice(const calib::GyroModelChoice& c) {
-  std::vector<ChoiceRow> rows;
-  for (std::size_t i = 0; i < c.trials.size(); ++i) {
-    const auto& t = c.trials[i];
-    ChoiceRow r;
-    r.model = t.name();
-    r.parameters = t.parameters;
-    if (t.model) {
-      r.rmse_fit = t.rms_fit_deg;
-      r.rmse_held_out = t.rms_held_out_deg;
-      if (i > 0) r.t_vs_simplest = t.t_vs_simplest;
-    }
-    r.failure = t.failure;
-    r.chosen = i == c.chosen;
-    rows.push_back(r);
-  }
-  return choice_table(rows);
+template <typename Choice>
+py::object choice_of(const Choice& c) {
+  return choice_table(report::model_choice_rows(c));
 }
 
 py::object accel_view(const calib::CalibrationResult& r) {
@@ -268,7 +227,7 @@ py::object accel_view(const calib::CalibrationResult& r) {
   const auto& a = *r.accel;
   AccelView v;
   v.poses = poses_table(a);
-  v.model_choice = a.model_choice ? accel_choice(*a.model_choice) : py::object(py::none());
+  v.model_choice = a.model_choice ? choice_of(*a.model_choice) : py::object(py::none());
   v.data = std::string(calib::to_string(a.data));
   v.input_units = std::string(to_string(a.fit.model.input_units));
   v.output_units = std::string(to_string(a.fit.model.output_units));
@@ -285,7 +244,7 @@ py::object gyro_view(const calib::CalibrationResult& r) {
   const auto& g = *r.gyro;
   GyroView v;
   v.motions = motions_table(g);
-  v.model_choice = g.model_choice ? gyro_choice(*g.model_choice) : py::object(py::none());
+  v.model_choice = g.model_choice ? choice_of(*g.model_choice) : py::object(py::none());
   v.motions_used = g.motions_used;
   v.rms_before_deg = g.rms_before_deg;
   v.rms_after_deg = g.rms_after_deg;

@@ -50,12 +50,10 @@ def test_save_writes_the_cli_file_and_loads_back(cli_run, from_file, tmp_path):
     path = tmp_path / "py.yaml"
     from_file.calibration.save(path)
     assert path.read_text() == cli_run["yaml"].read_text()
-    # The file holds 10 significant digits of the parameters, fewer of the fit's figures.
+    # The CLI's file read back gives the numbers of the same fit made here (to the 1e-12 the
+    # two runs agree to; the file itself is lossless, see the next test).
     loaded = plumb.load_calibration(cli_run["yaml"])
-    assert_close(loaded.to_dict(), from_file.calibration.to_dict(), 1e-5, atol=1e-15)
-    for key in ("bias", "scale", "nonorthogonality", "matrix"):
-        np.testing.assert_allclose(getattr(loaded.accelerometer, key),
-                                   getattr(from_file.calibration.accelerometer, key), rtol=1e-9)
+    assert_close(loaded.to_dict(), from_file.calibration.to_dict(), 1e-12, atol=1e-15)
 
 
 def test_blocks_are_arrays(from_file):
@@ -93,3 +91,23 @@ def test_notebook_display(from_file):
     assert "accelerometer" in from_file.calibration._repr_html_()
     html = from_file._repr_html_()
     assert html.startswith("<iframe") and "&lt;svg" in html
+
+
+def _numbers(v):
+    """Every number of a block, flattened in order (lists, dicts and arrays walked)."""
+    if isinstance(v, dict):
+        return [x for k in sorted(v) for x in _numbers(v[k])]
+    if isinstance(v, (list, tuple, np.ndarray)):
+        return [x for item in v for x in _numbers(item)]
+    return [v] if isinstance(v, float) else []
+
+
+def test_save_then_load_is_the_same_numbers(from_file, tmp_path):
+    # Every number written reads back to the same double: the calibration file is lossless.
+    cal = from_file.calibration
+    path = tmp_path / "c.yaml"
+    cal.save(path)
+    back = plumb.load_calibration(path)
+    for name in ("accelerometer", "gyroscope"):
+        a, b = getattr(cal, name).to_dict(), getattr(back, name).to_dict()
+        assert _numbers(a) and _numbers(a) == _numbers(b), name

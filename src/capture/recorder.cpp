@@ -13,9 +13,7 @@
 #include "plumb/core/error.hpp"
 
 namespace plumb::capture {
-namespace {
 
-// Writes every byte, retrying short writes; the saved stream must lose nothing.
 void write_all(int fd, const char* data, std::size_t n, const std::string& path) {
   while (n > 0) {
     const ssize_t w = ::write(fd, data, n);
@@ -27,6 +25,8 @@ void write_all(int fd, const char* data, std::size_t n, const std::string& path)
     n -= static_cast<std::size_t>(w);
   }
 }
+
+namespace {
 
 std::string lines_phrase(std::uint64_t n) {
   return n == 1 ? std::string("the 1 line before is") : fmt::format("the {} lines before are", n);

@@ -344,6 +344,42 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
   return text;
 }
 
+std::vector<ModelChoiceRow> model_choice_rows(const calib::AccelModelChoice& choice) {
+  std::vector<ModelChoiceRow> rows;
+  for (std::size_t i = 0; i < choice.trials.size(); ++i) {
+    const auto& t = choice.trials[i];
+    ModelChoiceRow row{std::string(models::to_string(t.kind)),
+                       t.parameters,
+                       {},
+                       {},
+                       {},
+                       t.failure,
+                       i == choice.chosen};
+    if (t.fit) {
+      row.rmse_fit = t.fit->rmse_after;
+      row.rmse_held_out = t.cv.rmse;
+      if (i > 0) row.t_vs_simplest = t.t_vs_linear;
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+std::vector<ModelChoiceRow> model_choice_rows(const calib::GyroModelChoice& choice) {
+  std::vector<ModelChoiceRow> rows;
+  for (std::size_t i = 0; i < choice.trials.size(); ++i) {
+    const auto& t = choice.trials[i];
+    ModelChoiceRow row{t.name(), t.parameters, {}, {}, {}, t.failure, i == choice.chosen};
+    if (t.model) {
+      row.rmse_fit = t.rms_fit_deg;
+      row.rmse_held_out = t.rms_held_out_deg;
+      if (i > 0) row.t_vs_simplest = t.t_vs_simplest;
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
 std::string accel_model_choice_table(const calib::AccelModelChoice& choice,
                                      std::string_view units) {
   const auto& trials = choice.trials;

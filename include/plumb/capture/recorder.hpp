@@ -31,6 +31,10 @@
 
 namespace plumb::capture {
 
+/// Writes all `n` bytes of `data` to `fd`, retrying short and interrupted writes (a saved
+/// stream must lose nothing); throws InputError naming `path` on a write error.
+void write_all(int fd, const char* data, std::size_t n, const std::string& path);
+
 /// How a recording is run and when it stops by itself.
 struct RecorderOptions {
   LiveSessionOptions session;  ///< the protocol: still start, poses, coverage, rotation

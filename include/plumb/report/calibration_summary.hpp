@@ -4,7 +4,9 @@
 /// data it used (still start, threshold, poses, motions, samples), the residual before and
 /// after, the parameters with their 1-sigma, and the compensation equations.
 
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/io/imu_log.hpp"
@@ -29,6 +31,23 @@ std::string log_extent(const io::ImuLog& log);
 
 std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationResult& result,
                                 const SummaryOptions& options = {});
+
+/// One candidate of a model choice as its table shows it (the summary, --json, Python).
+struct ModelChoiceRow {
+  std::string model;  ///< "linear", "quadratic", ..., "g-sensitive + fitted bias"
+  int parameters = 0;
+  /// Over the poses (motions) its fit used: RMSE of |a| − g [accel output units], or the
+  /// gravity-prediction RMS [deg]; unset when it was not fitted.
+  std::optional<double> rmse_fit;
+  std::optional<double> rmse_held_out;  ///< each pose (motion) predicted by the fit without it
+  std::optional<double> t_vs_simplest;  ///< gain over the first candidate [standard errors]
+  std::string failure;                  ///< why it was not fitted
+  bool chosen = false;
+};
+
+/// The rows of a model choice, the simplest candidate first.
+std::vector<ModelChoiceRow> model_choice_rows(const calib::AccelModelChoice& choice);
+std::vector<ModelChoiceRow> model_choice_rows(const calib::GyroModelChoice& choice);
 
 /// The accelerometer's model-choice table, one line per candidate and the reason, figures in
 /// `units` (part of the summary).
