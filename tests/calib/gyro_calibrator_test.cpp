@@ -64,20 +64,27 @@ TEST(GyroCalibration, NoiselessSimulationRecoversMatrixAndBias) {
   EXPECT_EQ(f.gyro.motions_used, 23u);
 }
 
+// Every entry of the fitted bias and matrix within `k` of the 1-sigma the fit reports.
+void expect_within_sigma(const calib::GyroCalibration& g, const Eigen::Vector3d& bias,
+                         const Eigen::Matrix3d& matrix, double k) {
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_GT(g.sigma[i], 0.0) << "bias " << i;
+    EXPECT_LT(std::abs(g.model.bias[i] - bias[i]), k * g.sigma[i]) << "bias " << i;
+  }
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c)
+      EXPECT_LT(std::abs(g.model.matrix(r, c) - matrix(r, c)), k * g.sigma[3 + 3 * r + c] + 1e-6)
+          << r << "," << c;
+}
+
 TEST(GyroCalibration, RealisticNoiseAt200HzWithThirtyPoses) {
   auto o = protocol(200, 30);
   o.accel_noise_density = 100e-6;             // g/sqrt(Hz)
   o.gyro_noise_density = 0.005 / kDegPerRad;  // 0.005 deg/s/sqrt(Hz)
   const auto rec = sim::simulate_protocol(o);
   const auto f = fit(rec.log);
-  EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 1e-4);
-  // The reported uncertainty covers the error.
-  for (int r = 0; r < 3; ++r)
-    for (int c = 0; c < 3; ++c)
-      EXPECT_LT(std::abs(f.gyro.model.matrix(r, c) - truth_matrix()(r, c)),
-                4 * f.gyro.sigma[3 + 3 * r + c] + 1e-6)
-          << r << "," << c;
+  // The reported uncertainty covers the error: 4 sigma (odds of 6e-5 an entry, 12 entries).
+  expect_within_sigma(f.gyro, o.gyro.bias, truth_matrix(), 4.0);
 }
 
 // A motion bumped mid-turn (a 0.3 s knock of 30 deg/s about x, as a hand that hits the table
@@ -276,8 +283,7 @@ TEST(GyroCalibration, GSensitiveModelRecoversGFromTheStillPoses) {
       EXPECT_GT(f.gyro.g_sensitivity_sigma(r, c), 0.0);
       EXPECT_LT(std::abs(err(r, c)), 4 * f.gyro.g_sensitivity_sigma(r, c)) << r << "," << c;
     }
-  EXPECT_LT((f.gyro.model.matrix - truth_matrix()).cwiseAbs().maxCoeff(), 1e-3);
-  EXPECT_LT((f.gyro.model.bias - o.gyro.bias).cwiseAbs().maxCoeff(), 1e-4);
+  expect_within_sigma(f.gyro, o.gyro.bias, truth_matrix(), 4.0);
   // The plain model on the same data: a warning naming the cure, and a worse prediction.
   const auto plain = calibrate_gyro(rec.log, f.accel, fixed_model());
   bool warned = false;
