@@ -72,6 +72,15 @@ AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOption
   return out;
 }
 
+// The figures a data note quotes: the held-out comparison's, when one was made.
+std::vector<std::pair<std::string, double>> compared_figures(const AccelDataChoice& c) {
+  if (c.poses_compared == 0) return {};
+  return {{"poses", static_cast<double>(c.poses_compared)},
+          {"rmse_with_motion", c.rmse_with_motion},
+          {"rmse_without_motion", c.rmse_without_motion},
+          {"gain_t", c.gain_t}};
+}
+
 // The held-out residuals of the still poses under a linear fit of them alone.
 AccelCrossValidation poses_only_cv(const AccelCalibration& cal, const AccelFitOptions& fo) {
   if (cal.fit.model.kind == models::AccelModelKind::kLinear &&
@@ -167,7 +176,7 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
     cal.data_choice.reason = reason;
     add_note(cal, DiagnosticCode::kDataChoice,
              fmt::format("accelerometer data: poses ({})", describe(cal.data_choice, units)),
-             {{"gain_t", cal.data_choice.gain_t}});
+             compared_figures(cal.data_choice));
     return cal;
   };
   if (!white_noise_of.valid()) return keep_poses(AccelDataReason::kExtendedModelKept);
@@ -204,7 +213,7 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
   add_note(cal, DiagnosticCode::kDataChoice,
            fmt::format("accelerometer data: both ({}); the motion: {}", describe(c, units),
                        motion_note(cal.quasi_static_summary, units)),
-           {{"gain_t", c.gain_t}});
+           compared_figures(c));
   return cal;
 }
 
