@@ -54,6 +54,14 @@ if(Python3_Interpreter_FOUND)
 endif()
 add_test(NAME lint.AppsCallNoCalibrator
   COMMAND bash ${PROJECT_SOURCE_DIR}/tools/apps_call_no_calibrator.sh ${PROJECT_SOURCE_DIR})
+# Every output through io::AtomicFile; the check refuses a tree that writes a file directly.
+add_test(NAME lint.OutputsThroughAtomicFile
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/outputs_through_atomic_file.sh ${PROJECT_SOURCE_DIR})
+add_test(NAME lint.AWriteOutsideAtomicFileFails
+  COMMAND bash ${PROJECT_SOURCE_DIR}/tools/outputs_through_atomic_file.sh
+          ${CMAKE_CURRENT_SOURCE_DIR}/lint/writes_directly)
+set_tests_properties(lint.AWriteOutsideAtomicFileFails PROPERTIES
+  PASS_REGULAR_EXPRESSION "outside io::AtomicFile.*src/writes_directly.cpp:5:")
 
 # Bags (tests/bags/): fixtures written at test time by the real tools (python3-rosbag,
 # @mcap/core and the ROS serialisation libraries from npm, sql.js), then read back. The

@@ -406,8 +406,8 @@ TEST(GyroBiasTemperature, TheDriftIsRecoveredAndTheMotionsPredictBetter) {
   // The bias at the reference temperature is the truth's there.
   const Eigen::Vector3d b_ref =
       o.gyro.bias + o.gyro.bias_temp * (temp.model.reference_temp_c - o.gyro.reference_temp_c);
-  EXPECT_LT((temp.model.bias - b_ref).cwiseAbs().maxCoeff(), 2e-4);
-  EXPECT_LT((temp.model.matrix - o.gyro.matrix).cwiseAbs().maxCoeff(), 3e-3);
+  // It and the matrix within 4 of their reported sigma (odds of 6e-5 an entry, 12 entries).
+  expect_within_sigma(temp, b_ref, o.gyro.matrix, 4.0);
   std::printf(
       "[ gyro temperature ] beta error (%.2g, %.2g, %.2g) rad/s/K, sigma (%.2g, %.2g, %.2g); "
       "RMS %.4f deg with, %.4f deg without\n",
