@@ -26,8 +26,23 @@ struct SimulateArgs {
   std::string acc_effect = "none";  // an extended accelerometer effect
   double gyro_temp = 0;             // gyro bias drift [deg/s per K]
   bool shuffle = false;
+  double hold_spread_s = 0;
+  int slow_turns = 0;
+  std::string slow_turn_up = "-z", avoid_up, turn_via;
+  double slow_turn_dps = 15;
   bool quiet = false;
 };
+
+// "+x", "-z", "x": a body axis, signed.
+Eigen::Vector3d body_axis(const std::string& s) {
+  const bool minus = !s.empty() && s[0] == '-';
+  const char c = s.empty() ? ' ' : s.back();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  v[c - 'x'] = minus ? -1.0 : 1.0;
+  return v;
+}
+
+const std::vector<std::string> kAxes = {"+x", "-x", "+y", "-y", "+z", "-z", "x", "y", "z"};
 
 void run(const SimulateArgs& a) {
   std::vector<io::OutputPath> outputs = {{"the recording", a.output}};
@@ -88,6 +103,12 @@ void run(const SimulateArgs& a) {
     o.temp_tau_s = 60.0;
   }
   o.shuffle_poses = a.shuffle;
+  o.hold_spread_s = a.hold_spread_s;
+  o.slow_turn_poses = a.slow_turns;
+  o.slow_turn_up = body_axis(a.slow_turn_up);
+  o.slow_turn_dps = a.slow_turn_dps;
+  if (!a.avoid_up.empty()) o.avoid_up = body_axis(a.avoid_up);
+  if (!a.turn_via.empty()) o.turn_via_up = body_axis(a.turn_via);
   o.accel_noise_density = a.acc_noise;
   o.accel_bias_walk = a.acc_walk;
   o.gyro_noise_density = a.gyro_noise;
@@ -95,7 +116,7 @@ void run(const SimulateArgs& a) {
   const auto rec = sim::simulate_protocol(o);
   sim::write_log_csv(rec.log, a.output);
   note(a.quiet, fmt::format("wrote {} ({} samples, {} poses, {:.1f} s)", a.output, rec.log.size(),
-                            a.poses, rec.log.duration_s()));
+                            rec.holds.size(), rec.log.duration_s()));
   if (!a.truth.empty()) {
     models::ImuCalibration truth;
     truth.generator = fmt::format("plumb {} simulate --seed {}", PLUMB_VERSION, a.seed);
@@ -160,6 +181,26 @@ void add_simulate(CLI::App& app) {
   sub->add_flag("--shuffle", a->shuffle,
                 "Visit the poses in a random order (default: a spiral, whose direction drifts "
                 "steadily)");
+  sub->add_option("--hold-spread", a->hold_spread_s,
+                  "Each hold lasts --hold plus or minus this, drawn uniformly [s]")
+      ->capture_default_str()
+      ->check(non_negative());
+  sub->add_option("--slow-turns", a->slow_turns,
+                  "The last N poses (those nearest --slow-turn-up) are reached by slow turns")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
+  sub->add_option("--slow-turn-up", a->slow_turn_up, "The up axis the slow-turn poses are near")
+      ->capture_default_str()
+      ->check(CLI::IsMember(kAxes));
+  sub->add_option("--slow-turn-rate", a->slow_turn_dps, "Peak body rate of a slow turn [deg/s]")
+      ->capture_default_str()
+      ->check(positive());
+  sub->add_option("--avoid-up", a->avoid_up,
+                  "Leave out the poses with this axis within 60 deg of up (e.g. +x)")
+      ->check(CLI::IsMember(kAxes));
+  sub->add_option("--turn-via", a->turn_via,
+                  "Every move turns slowly through this axis up, never held there (e.g. +x)")
+      ->check(CLI::IsMember(kAxes));
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing");
   sub->callback([a] { run(*a); });
 }

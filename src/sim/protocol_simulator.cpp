@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "plumb/core/error.hpp"
@@ -72,7 +73,10 @@ bool ProtocolOptions::IsValid(std::string* error) const {
   if (!(still_start_s >= 0) || !(hold_s > 0) || !(move_s > 0))
     return bad("the still start must be >= 0 s, holds and moves > 0 s");
   // The recording is held in memory: a few hundred bytes a sample.
-  const double samples = rate_hz * (still_start_s + poses * (hold_s + move_s) + tumble_s);
+  const double slow_s = slow_turn_dps > 0 ? 2 * 1.875 * 180.0 / slow_turn_dps : 0.0;
+  const double samples =
+      rate_hz * (still_start_s + poses * (hold_s + hold_spread_s + move_s) +
+                 (turn_via_up.norm() > 0 ? poses : slow_turn_poses) * slow_s + tumble_s);
   if (!(samples <= 5e7))
     return bad(
         fmt::format("{:.3g} samples are more than the 5e7 a simulation holds in memory", samples));
@@ -82,6 +86,15 @@ bool ProtocolOptions::IsValid(std::string* error) const {
   if (!(timestamp_jitter >= 0 && timestamp_jitter < 0.5))
     return bad("the timestamp jitter must be in [0, 0.5) of a period");
   if (!(temp_tau_s > 0)) return bad("the warm-up time constant must be positive");
+  if (!(hold_spread_s >= 0 && hold_spread_s < hold_s))
+    return bad("the hold's spread must be >= 0 s and less than the hold");
+  if (slow_turn_poses < 0 || slow_turn_poses >= std::max(poses, 1))
+    return bad("the slow-turn poses must be fewer than the poses");
+  if ((slow_turn_poses > 0 || turn_via_up.norm() > 0) &&
+      !(slow_turn_dps > 0.1 && slow_turn_dps <= 1000))
+    return bad("the slow turns' rate must be in (0.1, 1000] deg/s");
+  if ((slow_turn_poses > 0 && !(slow_turn_up.norm() > 0)) || !turn_via_up.allFinite())
+    return bad("the slow turns' directions must be finite, the poses' nonzero");
   return true;
 }
 
@@ -100,6 +113,17 @@ std::vector<Eigen::Vector3d> pose_directions(const ProtocolOptions& o) {
   if (o.shuffle_poses && dirs.size() > 2) {
     std::mt19937_64 rng_order(o.seed * 7 + 7);
     std::shuffle(dirs.begin() + 1, dirs.end(), rng_order);  // the still start stays first
+  }
+  if (o.slow_turn_poses > 0 && dirs.size() > 2) {
+    // The poses nearest slow_turn_up last, in their order; the still start stays first.
+    const Eigen::Vector3d up = o.slow_turn_up.normalized();
+    std::vector<double> closeness;
+    for (std::size_t i = 1; i < dirs.size(); ++i) closeness.push_back(dirs[i].dot(up));
+    std::sort(closeness.begin(), closeness.end(), std::greater<>());
+    const std::size_t n = std::min<std::size_t>(o.slow_turn_poses, closeness.size());
+    const double cut = closeness[n - 1];
+    std::stable_partition(dirs.begin() + 1, dirs.end(),
+                          [&](const Eigen::Vector3d& u) { return u.dot(up) < cut; });
   }
   return dirs;
 }
@@ -126,33 +150,67 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
   // Segments: hold 0 (still start), then move, hold, move, hold ...
   struct Segment {
     double t0, t1;
-    int pose;  // hold: pose index; move: target pose index
+    Eigen::Quaterniond from;  // R_w_b at the start (a hold's throughout)
     bool moving;
-    Eigen::Vector3d phi;  // rotation vector of a move, in the start pose's body frame
+    Eigen::Vector3d phi;  // rotation vector of a move, in the start's body frame
     bool tumble = false;
+    // A move through a waypoint: phi to it, then via_phi (in its body frame), one profile.
+    Eigen::Quaterniond via = Eigen::Quaterniond::Identity();
+    Eigen::Vector3d via_phi = Eigen::Vector3d::Zero();
   };
   std::vector<Segment> segs;
   double t = 0;
   const int poses = static_cast<int>(dirs.size());
   if (poses > 0) {
-    segs.push_back({t, t + o.still_start_s, 0, false, Eigen::Vector3d::Zero()});
+    segs.push_back({t, t + o.still_start_s, rec.orientations[0], false, Eigen::Vector3d::Zero()});
     t += o.still_start_s;
   }
+  // A minimum-jerk turn peaks at 1.875 times its mean rate.
+  auto slow_move_s = [&](const Eigen::Vector3d& phi) {
+    return std::max(0.2, 1.875 * phi.norm() * kDegPerRad / o.slow_turn_dps);
+  };
+  auto move = [&](const Eigen::Quaterniond& a, const Eigen::Quaterniond& b, bool slow) {
+    const Eigen::Vector3d phi = log_so3(a.conjugate() * b);
+    const double d = slow ? slow_move_s(phi) : o.move_s;
+    segs.push_back({t, t + d, a, true, phi});
+    t += d;
+  };
+  // One slow turn from a to b through `via`, without stopping there.
+  auto move_via = [&](const Eigen::Quaterniond& a, const Eigen::Quaterniond& via,
+                      const Eigen::Quaterniond& b) {
+    Segment sg{t, t, a, true, log_so3(a.conjugate() * via)};
+    sg.via = via;
+    sg.via_phi = log_so3(via.conjugate() * b);
+    sg.t1 = t + slow_move_s(Eigen::Vector3d(sg.phi.norm() + sg.via_phi.norm(), 0, 0));
+    t = sg.t1;
+    segs.push_back(sg);
+  };
+  std::uniform_real_distribution<double> hold_draw(o.hold_s - o.hold_spread_s,
+                                                   o.hold_s + o.hold_spread_s);
+  std::mt19937_64 rng_hold(o.seed * 7 + 8);
   for (int i = 1; i < poses; ++i) {
-    const Eigen::Quaterniond dq = rec.orientations[i - 1].conjugate() * rec.orientations[i];
-    segs.push_back({t, t + o.move_s, i, true, log_so3(dq)});
-    t += o.move_s;
-    segs.push_back({t, t + o.hold_s, i, false, Eigen::Vector3d::Zero()});
-    t += o.hold_s;
+    const Eigen::Quaterniond& prev = rec.orientations[i - 1];
+    const Eigen::Quaterniond& next = rec.orientations[i];
+    if (o.turn_via_up.norm() > 0) {
+      // The smallest turn that brings turn_via_up up: prev·R with R·turn_via_up = prev's up.
+      const Eigen::Quaterniond via =
+          (prev * Eigen::Quaterniond::FromTwoVectors(o.turn_via_up, dirs[i - 1])).normalized();
+      move_via(prev, via, next);
+    } else {
+      move(prev, next, i >= poses - o.slow_turn_poses);
+    }
+    const double hold = o.hold_spread_s > 0 ? hold_draw(rng_hold) : o.hold_s;
+    segs.push_back({t, t + hold, next, false, Eigen::Vector3d::Zero()});
+    t += hold;
   }
   for (const auto& s : segs)
     if (!s.moving) rec.holds.emplace_back(s.t0, s.t1);
-  if (o.tumble_s > 0) {
-    segs.push_back({t, t + o.tumble_s, poses - 1, true, Eigen::Vector3d::Zero(), true});
-    t += o.tumble_s;
-  }
   const Eigen::Quaterniond tumble_start =
       rec.orientations.empty() ? Eigen::Quaterniond::Identity() : rec.orientations.back();
+  if (o.tumble_s > 0) {
+    segs.push_back({t, t + o.tumble_s, tumble_start, true, Eigen::Vector3d::Zero(), true});
+    t += o.tumble_s;
+  }
   HandMotion hand(o.seed);
 
   const double dt = 1.0 / o.rate_hz;
@@ -186,10 +244,22 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
       a_w = o.hand_accel * hand.step(dt);
     } else if (s.moving) {
       const double tau = std::clamp((tk - s.t0) / (s.t1 - s.t0), 0.0, 1.0);
-      q = rec.orientations[s.pose - 1] * exp_so3_quaternion(smooth(tau) * s.phi);
-      w_b = smooth_dot(tau) / (s.t1 - s.t0) * s.phi;
+      // The angle along the path (both legs), at the minimum-jerk profile's pace.
+      const double l1 = s.phi.norm(), l2 = s.via_phi.norm();
+      const double along = smooth(tau) * (l1 + l2);
+      const double pace = smooth_dot(tau) / (s.t1 - s.t0) * (l1 + l2);
+      if (l2 == 0) {
+        q = s.from * exp_so3_quaternion(smooth(tau) * s.phi);
+        w_b = smooth_dot(tau) / (s.t1 - s.t0) * s.phi;
+      } else if (along < l1) {
+        q = s.from * exp_so3_quaternion(along / l1 * s.phi);
+        w_b = pace / l1 * s.phi;
+      } else {
+        q = s.via * exp_so3_quaternion((along - l1) / l2 * s.via_phi);
+        w_b = pace / l2 * s.via_phi;
+      }
     } else {
-      q = rec.orientations[s.pose];
+      q = s.from;
     }
     const Eigen::Vector3d f_b = q.conjugate() * (g_w + a_w);
     if (o.record_truth) {

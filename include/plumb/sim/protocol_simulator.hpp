@@ -65,6 +65,19 @@ struct ProtocolOptions {
   /// (poses that miss a direction); zero: none.
   Eigen::Vector3d avoid_up = Eigen::Vector3d::Zero();
   double avoid_deg = 60.0;
+  /// Each later hold lasts hold_s ± hold_spread_s, drawn uniformly: people hold for 1-3 s,
+  /// not for exactly 2 [s].
+  double hold_spread_s = 0.0;
+  /// Slow turns: the last slow_turn_poses poses are those whose up direction is nearest
+  /// slow_turn_up, each reached from the one before by a turn whose peak body rate is
+  /// slow_turn_dps (lasting as long as that takes) instead of a move of move_s.
+  int slow_turn_poses = 0;
+  Eigen::Vector3d slow_turn_up = -Eigen::Vector3d::UnitZ();
+  double slow_turn_dps = 15.0;
+  /// Every move passes, turning at slow_turn_dps at its peak, through an orientation with
+  /// this body direction up (never held there): turns that cover a direction the holds
+  /// avoid. Zero: moves go straight from pose to pose.
+  Eigen::Vector3d turn_via_up = Eigen::Vector3d::Zero();
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
