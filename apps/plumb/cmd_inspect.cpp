@@ -1,6 +1,7 @@
 // plumb inspect: what plumb reads in a log, and the still intervals it finds.
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <memory>
 
@@ -73,6 +74,12 @@ void run(const InspectArgs& args) {
         i + 1, p.t_begin_s, p.t_end_s, p.duration_s(), p.accel_mean_raw[0], p.accel_mean_raw[1],
         p.accel_mean_raw[2], sd[0], sd[1], sd[2]);
   }
+  if (found.turns.empty()) return;
+  std::vector<std::string> spans;
+  for (const auto& r : found.turns)
+    spans.push_back(fmt::format("{:.2f} - {:.2f} s", log.t_s[r.begin], log.t_s[r.end - 1]));
+  fmt::print("cut at turns: {} stretch{} of still intervals turned: {}\n", found.turns.size(),
+             found.turns.size() == 1 ? "" : "es", fmt::join(spans, ", "));
 }
 
 }  // namespace

@@ -30,6 +30,7 @@ struct SimulateArgs {
   int slow_turns = 0;
   std::string slow_turn_up = "-z", avoid_up, turn_via;
   double slow_turn_dps = 15;
+  double avoid_deg = 60;
   bool quiet = false;
 };
 
@@ -108,6 +109,7 @@ void run(const SimulateArgs& a) {
   o.slow_turn_up = body_axis(a.slow_turn_up);
   o.slow_turn_dps = a.slow_turn_dps;
   if (!a.avoid_up.empty()) o.avoid_up = body_axis(a.avoid_up);
+  o.avoid_deg = a.avoid_deg;
   if (!a.turn_via.empty()) o.turn_via_up = body_axis(a.turn_via);
   o.accel_noise_density = a.acc_noise;
   o.accel_bias_walk = a.acc_walk;
@@ -196,8 +198,11 @@ void add_simulate(CLI::App& app) {
       ->capture_default_str()
       ->check(positive());
   sub->add_option("--avoid-up", a->avoid_up,
-                  "Leave out the poses with this axis within 60 deg of up (e.g. +x)")
+                  "Leave out the poses with this axis within --avoid-deg of up (e.g. +x)")
       ->check(CLI::IsMember(kAxes));
+  sub->add_option("--avoid-deg", a->avoid_deg, "See --avoid-up [deg]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 180.0));
   sub->add_option("--turn-via", a->turn_via,
                   "Every move turns slowly through this axis up, never held there (e.g. +x)")
       ->check(CLI::IsMember(kAxes));

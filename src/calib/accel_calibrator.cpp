@@ -1,6 +1,7 @@
 #include "plumb/calib/accel_calibrator.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <atomic>
@@ -24,6 +25,7 @@ bool AccelCalibrationOptions::IsValid(std::string* error) const {
   if (threshold_factor && !(*threshold_factor > 0 && std::isfinite(*threshold_factor)))
     return bad("the still threshold must be a positive factor");
   if (sweep_factors.empty()) return bad("the threshold sweep needs at least one factor");
+  if (!(weak_sigma_ratio > 1)) return bad("weak_sigma_ratio must exceed 1");
   for (double f : sweep_factors)
     if (!(f > 0 && std::isfinite(f))) return bad("the threshold sweep's factors must be positive");
   if (!(merge_angle_deg >= 0 && merge_angle_deg < 90))
@@ -317,6 +319,13 @@ std::string describe(const AccelDataChoice& c, std::string_view units) {
       return figures;
     case AccelDataReason::kMotionNotBetter:
       return "the motion does not predict the still poses better: " + figures;
+    case AccelDataReason::kMotionDeterminesWeak:
+      return fmt::format(
+          "the poses leave {} weakly determined (noise amplified up to {:.3g}x); with the "
+          "motion their sigma is {:.1f}x smaller or more (amplified up to {:.3g}x), and it "
+          "predicts the held-out poses no worse: {}",
+          fmt::join(c.weak_parameters, ", "), c.amplification_without_motion, c.weak_sigma_ratio,
+          c.amplification_with_motion, figures);
   }
   return {};
 }

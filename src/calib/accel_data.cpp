@@ -75,10 +75,16 @@ AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOption
 // The figures a data note quotes: the held-out comparison's, when one was made.
 std::vector<std::pair<std::string, double>> compared_figures(const AccelDataChoice& c) {
   if (c.poses_compared == 0) return {};
-  return {{"poses", static_cast<double>(c.poses_compared)},
-          {"rmse_with_motion", c.rmse_with_motion},
-          {"rmse_without_motion", c.rmse_without_motion},
-          {"gain_t", c.gain_t}};
+  std::vector<std::pair<std::string, double>> v = {
+      {"poses", static_cast<double>(c.poses_compared)},
+      {"rmse_with_motion", c.rmse_with_motion},
+      {"rmse_without_motion", c.rmse_without_motion},
+      {"gain_t", c.gain_t}};
+  if (std::isfinite(c.weak_sigma_ratio))
+    v.insert(v.end(), {{"weak_sigma_ratio", c.weak_sigma_ratio},
+                       {"amplification_without_motion", c.amplification_without_motion},
+                       {"amplification_with_motion", c.amplification_with_motion}});
+  return v;
 }
 
 // The held-out residuals of the still poses under a linear fit of them alone.
@@ -165,7 +171,36 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
   return true;
 }
 
-// Poses, or both when the motion helps predict the held-out poses (always with kBoth).
+// A held-out comparison cannot see a direction no held-out pose lies in: when the poses leave
+// parameters weakly determined, the motion is judged by what it determines there. True when
+// the joined fit is no longer weak, shrinks every weak parameter's sigma by
+// options.weak_sigma_ratio or more, and predicts the held-out poses no worse (its gain's t
+// above −min_t); records the figures in `c`.
+bool determines_weak(const AccelFitSummary& poses, const AccelFitSummary& both,
+                     const AccelFitOptions& fo, const AccelCalibrationOptions& options,
+                     AccelDataChoice& c) {
+  const bool amplified = poses.worst_amplification > fo.warn_amplification;
+  if (!amplified && poses.missing_orientations.empty()) return false;
+  // The weak parameters: amplified beyond the warning, or (a set weak for the orientations
+  // it lacks) those within a factor 2 of the worst.
+  const double weak_from = amplified ? fo.warn_amplification : 0.5 * poses.worst_amplification;
+  double ratio = std::numeric_limits<double>::infinity();
+  c.weak_parameters.clear();
+  for (int k = 0; k < models::AccelModel::kNumParams; ++k)
+    if (poses.amplification[k] > weak_from) {
+      c.weak_parameters.emplace_back(accel_param_name(k));
+      ratio = std::min(ratio, both.sigma[k] > 0 ? poses.sigma[k] / both.sigma[k] : 0.0);
+    }
+  if (!std::isfinite(ratio)) return false;
+  c.weak_sigma_ratio = ratio;
+  c.amplification_without_motion = poses.worst_amplification;
+  c.amplification_with_motion = both.worst_amplification;
+  return both.worst_amplification <= fo.warn_amplification && ratio >= options.weak_sigma_ratio &&
+         c.gain_t > -options.choice.min_t;
+}
+
+// Poses, or both when the motion helps predict the held-out poses or determines what the
+// poses leave weak (always with kBoth).
 // `white_noise_of` gives accel_white_noise(log); not valid when the motion is not looked at.
 AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions& options,
                             AccelCalibration cal, std::future<Eigen::Vector3d> white_noise_of) {
@@ -201,9 +236,12 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
   c.gain_t = paired_gain_t(alone.residual, both->cv.residual);
   const bool better = c.gain_t > options.choice.min_t &&
                       both->cv.rmse < (1.0 - options.choice.min_gain) * alone.rmse;
-  if (!better && options.data != AccelData::kBoth)
+  const bool determines = !better && determines_weak(cal.fit, both->fit, fo, options, c);
+  if (!better && !determines && options.data != AccelData::kBoth)
     return keep_poses(AccelDataReason::kMotionNotBetter);
-  c.reason = better ? AccelDataReason::kMotionPredictsBetter : AccelDataReason::kAsked;
+  c.reason = better       ? AccelDataReason::kMotionPredictsBetter
+             : determines ? AccelDataReason::kMotionDeterminesWeak
+                          : AccelDataReason::kAsked;
   cal.data = AccelData::kBoth;
   cal.fit = std::move(both->fit);
   cal.cross_validation = std::move(both->cv);

@@ -70,6 +70,8 @@ std::string axis_dir(int axis, int sign) {
 
 }  // namespace
 
+std::string_view accel_param_name(int k) { return k >= 0 && k < 9 ? kParamNames[k] : "?"; }
+
 double AccelFitOptions::gravity_or_default() const {
   if (gravity > 0) return gravity;
   return output_units == AccelUnits::kMetersPerSecond2 ? kStandardGravity : 1.0;
@@ -342,6 +344,7 @@ bool check_amplification(const Params& p, const std::vector<Eigen::Vector3d>& me
   for (int k = 0; k < 9; ++k) {
     const double amp = smin > 1e-12 * sv[0] ? std::sqrt(info_q_inv(k, k))
                                             : std::numeric_limits<double>::infinity();
+    s.amplification[k] = amp;
     if (amp > options.warn_amplification) s.weak_parameters.push_back(kParamNames[k]);
   }
   if (s.weak_parameters.empty() && s.worst_amplification > options.warn_amplification)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "plumb/core/error.hpp"
@@ -29,8 +30,11 @@ PoseDetection detect_poses(const io::ImuLog& log, const PoseDetectionOptions& op
   const StaticDetector detector(log, options.detector);
   out.still_start = detector.still_start();
   out.threshold_factor = options.threshold_factor;
-  out.poses = summarize_poses(log, detector.intervals(out.still_start, options.threshold_factor),
-                              options.merge_angle_deg);
+  out.poses = summarize_poses(
+      log, detector.intervals(out.still_start, options.threshold_factor, &out.turns),
+      options.merge_angle_deg);
+  std::sort(out.turns.begin(), out.turns.end(),
+            [](const SampleRange& a, const SampleRange& b) { return a.begin < b.begin; });
   return out;
 }
 

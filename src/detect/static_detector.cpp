@@ -10,6 +10,7 @@
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/detect/still_level.hpp"
+#include "plumb/detect/turn_cut.hpp"
 
 namespace plumb::detect {
 
@@ -26,6 +27,8 @@ bool StaticDetectorOptions::IsValid(std::string* error) const {
   if (!(short_window_s > 0)) return bad("short_window_s must be positive");
   if (!(short_min_pose_s > 0)) return bad("short_min_pose_s must be positive");
   if (!(rate_tolerance > 0)) return bad("rate_tolerance must be positive");
+  if (!(turn_window_s > 0)) return bad("turn_window_s must be positive");
+  if (!(turn_step_factor > 0)) return bad("turn_step_factor must be positive");
   return true;
 }
 
@@ -230,7 +233,8 @@ std::optional<StillStart> StaticDetector::find_still_start(std::string* failure)
   }
   const auto min_len =
       static_cast<std::size_t>(std::ceil(options_.min_still_start_s * log_.rate_hz));
-  const auto found = runs(mask, min_len);
+  // Holds joined by slow turns can be as quiet as a still start: cut where it turns.
+  const auto found = cut_turns(runs(mask, min_len), floor_a, floor_g, min_len, nullptr);
   if (found.empty()) {
     double best = 0;
     for (const auto& r : runs(mask, 1))
@@ -323,7 +327,32 @@ StillStart StaticDetector::still_start() const {
   return *start_;
 }
 
-std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, double factor) const {
+// Each range cut where the accelerometer, then the gyroscope, turns (against their still
+// levels [in²]); the parts of min_len samples or more.
+std::vector<SampleRange> StaticDetector::cut_turns(std::vector<SampleRange> ranges,
+                                                   double accel_level, double gyro_level,
+                                                   std::size_t min_len,
+                                                   std::vector<SampleRange>* turns) const {
+  if (!options_.cut_at_turns) return ranges;
+  TurnCutOptions o;
+  o.window = std::max<std::size_t>(2, static_cast<std::size_t>(
+                                          std::lround(options_.turn_window_s * log_.rate_hz)));
+  o.step_factor = options_.turn_step_factor;
+  o.min_len = min_len;
+  auto cut_by = [&](const std::vector<Eigen::Vector3d>& x, double level) {
+    if (x.empty() || !(level > 0)) return;
+    std::vector<SampleRange> parts;
+    for (const auto& r : ranges)
+      for (const auto& p : cut_at_turns(x, r, level, o, turns)) parts.push_back(p);
+    ranges = std::move(parts);
+  };
+  cut_by(log_.accel_raw, accel_level);
+  if (options_.use_gyro) cut_by(log_.gyro_raw, gyro_level);
+  return ranges;
+}
+
+std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, double factor,
+                                                   std::vector<SampleRange>* turns) const {
   const std::size_t n = log_.size();
   std::vector<bool> mask(n, true);
   // A tiny floor keeps perfectly quantised (zero-variance) still starts usable.
@@ -338,10 +367,14 @@ std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, doub
   if (start.rule == StillRule::kQuietestWindows) {
     const auto min_len =
         static_cast<std::size_t>(std::ceil(options_.short_min_pose_s * log_.rate_hz));
-    return runs(mask, min_len, window_ / 2);
+    return cut_turns(runs(mask, min_len, window_ / 2), start.accel_variance, start.gyro_variance,
+                     min_len, turns);
   }
   const auto min_len = static_cast<std::size_t>(std::ceil(options_.min_pose_s * log_.rate_hz));
-  return runs(mask, min_len);
+  const auto min_part =
+      static_cast<std::size_t>(std::ceil(options_.short_min_pose_s * log_.rate_hz));
+  return cut_turns(runs(mask, min_len), start.accel_variance, start.gyro_variance, min_part,
+                   turns);
 }
 
 }  // namespace plumb::detect

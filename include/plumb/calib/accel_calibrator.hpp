@@ -45,9 +45,12 @@ struct AccelCalibrationOptions {
   /// The data fitted: still poses, the quasi-static samples of a slow motion, both, or
   /// chosen (docs/accel_tumble.md). The motion's samples are fitted with the linear model.
   /// auto (the default): the poses, joined by the motion when it predicts held-out poses
-  /// better, the tumble when the poses are refused for want of still poses.
+  /// better, or when the poses leave parameters weakly determined and the motion shrinks
+  /// each one's sigma by weak_sigma_ratio or more (predicting the held-out poses no worse);
+  /// the tumble when the poses are refused for want of still poses.
   AccelData data = AccelData::kAuto;
   QuasiStaticOptions quasi_static;
+  double weak_sigma_ratio = 2.0;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
@@ -75,6 +78,9 @@ enum class AccelDataReason {
   kMotionAddsNothing,     ///< the motion's samples could not be fitted (`detail` says why)
   kMotionPredictsBetter,  ///< held-out poses predicted better with the motion
   kMotionNotBetter,       ///< held-out poses not predicted better with the motion
+  /// The poses leave parameters weakly determined and the motion determines them: their
+  /// sigma falls by min_sigma_ratio or more, and the held-out poses are predicted no worse.
+  kMotionDeterminesWeak,
 };
 
 /// The data choice and the figures it was made on.
@@ -88,6 +94,13 @@ struct AccelDataChoice {
   double rmse_with_motion = std::numeric_limits<double>::quiet_NaN();
   double rmse_without_motion = std::numeric_limits<double>::quiet_NaN();
   double gain_t = 0.0;
+  /// With a weak pose set: the weakly determined parameters, their smallest shrink of
+  /// sigma with the motion (poses alone / both) [1], and the worst noise amplification
+  /// without and with it (AccelFitSummary::worst_amplification) [1].
+  std::vector<std::string> weak_parameters{};
+  double weak_sigma_ratio = std::numeric_limits<double>::quiet_NaN();
+  double amplification_without_motion = std::numeric_limits<double>::quiet_NaN();
+  double amplification_with_motion = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct AccelCalibration {

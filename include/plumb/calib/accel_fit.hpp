@@ -89,11 +89,16 @@ struct AccelFitSummary {
   /// a parameter. Named parameters in `weak_parameters`.
   double worst_amplification = 0.0;
   std::vector<std::string> weak_parameters;
+  /// Each parameter's amplification (AccelModel::Params order); weak above the warn level.
+  models::AccelModel::Params amplification = models::AccelModel::Params::Zero();
   std::vector<std::string> missing_orientations;  ///< e.g. "z near -g"
   std::size_t distinct_orientations = 0;          ///< poses at least distinct_angle_deg apart
   /// Few poses, missing orientations, weak parameters, no convergence (Sensor::kAccel).
   Diagnostics diagnostics;
 };
+
+/// The name of parameter k of AccelModel::Params ("b_x", ..., "s_z", "t_yx", "t_zx", "t_zy").
+std::string_view accel_param_name(int k);
 
 /// One line on a fit: poses, RMSE before -> after, convergence (what a live session shows).
 std::string describe(const AccelFitSummary& fit);

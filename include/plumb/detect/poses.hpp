@@ -27,6 +27,8 @@ struct PoseDetection {
   StillStart still_start;
   double threshold_factor = 0.0;  ///< the threshold used [1]
   std::vector<StillPose> poses;   ///< in time order, the still start's among them
+  /// Turning stretches cut out of still intervals (detect/turn_cut.hpp), in time order.
+  std::vector<SampleRange> turns;
 };
 
 /// Finds the still start and the poses. Throws DataError when the log has no still start, and

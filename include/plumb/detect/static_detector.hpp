@@ -39,6 +39,12 @@ struct StaticDetectorOptions {
   /// is farther from the quiet windows' median rate than this many times the quiet level's
   /// standard deviation is turning (a slow steady turn has a quiet variance).
   double rate_tolerance = 4.0;
+  /// Cut a still interval where its accelerometer's (or gyroscope's) mean steps between
+  /// neighbouring windows of turn_window_s by more than noise allows (a slow turn the variance
+  /// let through, detect/turn_cut.hpp); the parts of short_min_pose_s or more are kept.
+  bool cut_at_turns = true;
+  double turn_window_s = 0.25;
+  double turn_step_factor = 50.0;
 
   /// True if the options are consistent; otherwise says why in `error`.
   bool IsValid(std::string* error) const;
@@ -82,7 +88,9 @@ class StaticDetector {
 
   /// Still intervals at `factor` × the still start's variance, trimmed and at least
   /// `min_pose_s` long, in time order. The still start is among them.
-  [[nodiscard]] std::vector<SampleRange> intervals(const StillStart& start, double factor) const;
+  /// The turning stretches cut out of them are added to `turns` when it is not null.
+  [[nodiscard]] std::vector<SampleRange> intervals(const StillStart& start, double factor,
+                                                   std::vector<SampleRange>* turns = nullptr) const;
 
   [[nodiscard]] const std::vector<double>& accel_variance() const { return acc_var_; }
   [[nodiscard]] const std::vector<double>& gyro_variance() const { return gyr_var_; }
@@ -95,6 +103,9 @@ class StaticDetector {
   std::optional<StillStart> find_still_start(std::string* failure) const;
   std::optional<StillStart> find_quietest_windows(std::string* failure);
   [[nodiscard]] bool turning(std::size_t i) const;
+  std::vector<SampleRange> cut_turns(std::vector<SampleRange> ranges, double accel_level,
+                                     double gyro_level, std::size_t min_len,
+                                     std::vector<SampleRange>* turns) const;
   [[nodiscard]] std::optional<SampleRange> first_not_moving(
       const std::vector<SampleRange>& ranges) const;
 
