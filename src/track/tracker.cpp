@@ -39,8 +39,8 @@ bool TrackOptions::IsValid(std::string* error) const {
   if (!positive(still_sigmas)) return bad("the still gate's sigmas must be positive");
   if (!(still_hold_s >= 0 && std::isfinite(still_hold_s)))
     return bad("the still hold must be >= 0 s");
-  for (double v : {still_accel_excess, motion_accel_sigma, zero_rate_sigma})
-    if (!(v >= 0 && std::isfinite(v))) return bad("unmodelled-motion figures must be >= 0");
+  for (double v : {still_accel_sigma, motion_accel_sigma, zero_rate_sigma})
+    if (!(v >= 0 && std::isfinite(v))) return bad("unmodelled-motion sigmas must be >= 0");
   if (!positive(innovation_gate)) return bad("the innovation gate must be positive");
   if (!(observed_fraction > 0 && observed_fraction < 1))
     return bad("the observed fraction must be in (0, 1)");
@@ -149,10 +149,7 @@ bool Tracker::add(double t_s, const Eigen::Vector3d& accel_raw, const Eigen::Vec
     const Eigen::Vector3d w0 = w_last_ - x_.gyro_bias, w1 = w - x_.gyro_bias;
     const Eigen::Vector3d wm = 0.5 * (w0 + w1);
     x_.q_w_b = rk4_step(x_.q_w_b, w0, wm, w1, h);
-    const Eigen::Matrix3d step = -theta_gyro_bias_jacobian(x_.q_w_b, wm, h);
-    gamma_ += step;
-    // The step's noise is half the last sample's and half this one's (the trapezoid).
-    gamma_own_ += (block_n_ == 0 ? 0.5 : 1.0) * step;
+    gamma_ -= theta_gyro_bias_jacobian(x_.q_w_b, wm, h);
     block_h_ += h;
     rate_hz_ = rate_hz_ > 0 ? 0.99 * rate_hz_ + 0.01 / h : 1.0 / h;
   }
@@ -212,42 +209,31 @@ bool Tracker::still_gate() const {
   const double pa = P_.block<3, 3>(kAccelBias, kAccelBias).trace() / 3.0;
   if ((w_mean - x_.gyro_bias).norm() > k * std::sqrt(3.0 * (sg2 / n + pg))) return false;
   const double a_mean = accel_norm_sum_ / n;
-  const double still_force = options_.still_accel_excess * std::sqrt(sa2 / n);
-  if (std::abs(a_mean - gravity_) > k * std::sqrt(sa2 / n + pa) + still_force) return false;
+  if (std::abs(a_mean - gravity_) > k * std::sqrt(sa2 / n + pa) + options_.still_accel_sigma)
+    return false;
   const double chi = 1.0 + k * std::sqrt(2.0 / (n - 1));
   const double var_a = std::max(0.0, accel_norm_sq_ - n * a_mean * a_mean) / (n - 1);
   const double var_w = std::max(0.0, gyro_sq_ - n * w_mean.squaredNorm()) / (n - 1);
-  return var_a <= chi * (sa2 + still_force * still_force) && var_w <= chi * 3.0 * sg2;
+  return var_a <= chi * (sa2 + options_.still_accel_sigma * options_.still_accel_sigma) &&
+         var_w <= chi * 3.0 * sg2;
 }
 
 void Tracker::update(const Eigen::Vector3d& residual, const Eigen::Matrix<double, 3, kStateSize>& H,
-                     const Eigen::Matrix3d& R_in, bool robust, bool correlated) {
-  // E[δx·yᵀ] of the innovation y = H·δx + v: P·Hᵀ, plus E[δx·vᵀ] when v is in δx already.
-  Eigen::Matrix<double, kStateSize, 3> PHt = P_ * H.transpose();
-  Eigen::Matrix3d HPHt = H * PHt;
-  if (correlated) {
-    const Eigen::Matrix3d HX = H * rate_noise_cross_;
-    HPHt += HX + HX.transpose();
-    PHt += rate_noise_cross_;
-  }
+                     const Eigen::Matrix3d& R_in, bool robust) {
+  const Eigen::Matrix<double, kStateSize, 3> PHt = P_ * H.transpose();
   Eigen::Matrix3d R = R_in;
-  Eigen::Matrix3d S = HPHt + R;
+  Eigen::Matrix3d S = H * PHt + R;
   const double d2 = residual.dot(S.ldlt().solve(residual));
   if (robust && d2 > options_.innovation_gate) {
     // Huber-like: the innovation's weight falls as 1/d² beyond the gate.
     R *= d2 / options_.innovation_gate;
-    S = HPHt + R;
+    S = H * PHt + R;
     ++result_.downweighted;
   }
   const Eigen::Matrix<double, kStateSize, 3> K = PHt * S.inverse();
   x_ = inject(x_, K * residual);
   P_ -= K * PHt.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
-  // δx⁺ = δx − K·y: its correlation with the block's gyro noise, used up by its own update.
-  if (correlated)
-    rate_noise_cross_.setZero();
-  else
-    rate_noise_cross_ -= K * (H * rate_noise_cross_);
 }
 
 void Tracker::start_mag(const Eigen::Vector3d& m_w_est) {
@@ -292,29 +278,21 @@ void Tracker::update_mag() {
 void Tracker::end_block() {
   const double n = block_n_;
   if (block_h_ > 0) propagate_covariance();
-  // The block's steps put its mean gyro noise v (per-sample variance σ_g²·rate, n samples)
-  // into δθ as −Γ_own·v: E[δθ·vᵀ] = −Γ_own·σ_g²·rate/n.
-  const double rate = rate_hz_ > 0 ? rate_hz_ : 1.0 / options_.block_s;
-  rate_noise_cross_.setZero();
-  rate_noise_cross_.block<3, 3>(kTheta, 0) =
-      -gamma_own_ * (options_.gyro_noise_density * options_.gyro_noise_density * rate / n);
   still_ = still_gate();
   if (!still_)
     still_since_ = -1.0;
   else if (still_since_ < 0)
     still_since_ = block_t0_;
   const bool held = still_ && t_last_ - still_since_ >= options_.still_hold_s;
+  const double rate = rate_hz_ > 0 ? rate_hz_ : 1.0 / options_.block_s;
   // Gravity: the block's mean specific force, each sample rotated into the block's last frame.
   {
     const Eigen::Vector3d z = x_.q_w_b.conjugate() * (accel_w_sum_ / n);
     Eigen::Matrix<double, 3, kStateSize> H;
     const Eigen::Vector3d pred = predict_accel(x_, gravity_, &H);
-    // Still: the unmodelled force follows the noise, so the block weighs as n/(1 + excess²)
-    // samples; moving: the hand's dynamic acceleration, whatever the sensor.
-    const double white = options_.accel_noise_density * options_.accel_noise_density * rate / n;
-    const double r = still_
-                         ? white * (1.0 + options_.still_accel_excess * options_.still_accel_excess)
-                         : white + options_.motion_accel_sigma * options_.motion_accel_sigma;
+    const double extra = still_ ? options_.still_accel_sigma : options_.motion_accel_sigma;
+    const double r =
+        options_.accel_noise_density * options_.accel_noise_density * rate / n + extra * extra;
     update(z - pred, H, Eigen::Matrix3d::Identity() * r, true);
   }
   if (held) {
@@ -322,7 +300,7 @@ void Tracker::end_block() {
     const Eigen::Vector3d pred = predict_zero_rate(x_, &H);
     const double r = options_.gyro_noise_density * options_.gyro_noise_density * rate / n +
                      options_.zero_rate_sigma * options_.zero_rate_sigma;
-    update(gyro_sum_ / n - pred, H, Eigen::Matrix3d::Identity() * r, true, true);
+    update(gyro_sum_ / n - pred, H, Eigen::Matrix3d::Identity() * r, true);
   }
   if (mag_n_ > 0) {
     update_mag();
@@ -356,7 +334,6 @@ void Tracker::end_block() {
   block_h_ = 0.0;
   block_t0_ = t_last_;
   gamma_.setZero();
-  gamma_own_.setZero();
   accel_w_sum_.setZero();
   gyro_sum_.setZero();
   mag_sum_.setZero();
