@@ -26,13 +26,18 @@ constexpr int kDof = 8;
 
 // The average NEES of tilt and both biases at each check over `runs` seeded runs of `base`.
 struct Nees {
-  double mean = 0.0;    ///< over the checks
+  double mean = 0.0;  ///< over the checks
+  /// Of tilt (2 dof), gyroscope bias (3), accelerometer bias (3), each against its own block
+  /// of the covariance: which states are overconfident.
+  double tilt = 0.0, gyro_bias = 0.0, accel_bias = 0.0;
   double inside = 0.0;  ///< fraction of checks within the 95 % bounds
   double lo = 0.0, hi = 0.0;
 };
 
 Nees average_nees(const test::TruthSetup& base, int runs, std::uint64_t first_seed) {
   std::vector<double> sum;  // Σ over runs of the NEES at each check
+  Nees n;
+  std::size_t parts = 0;
   for (int run = 0; run < runs; ++run) {
     test::TruthSetup s = base;
     s.seed = first_seed + static_cast<std::uint64_t>(run);
@@ -51,11 +56,17 @@ Nees average_nees(const test::TruthSetup& base, int runs, std::uint64_t first_se
       if (run == 0) sum.push_back(0.0);
       if (j >= sum.size()) break;  // counted below
       sum[j++] += e.dot(P.ldlt().solve(e));
+      n.tilt += e.head<2>().dot(P.topLeftCorner<2, 2>().ldlt().solve(e.head<2>()));
+      n.gyro_bias += e.segment<3>(2).dot(P.block<3, 3>(2, 2).ldlt().solve(e.segment<3>(2)));
+      n.accel_bias += e.tail<3>().dot(P.bottomRightCorner<3, 3>().ldlt().solve(e.tail<3>()));
+      ++parts;
     }
     // Every run has the first one's checks: the average at a check is over all runs.
     EXPECT_EQ(j, sum.size()) << "run " << run;
   }
-  Nees n;
+  n.tilt /= static_cast<double>(parts);
+  n.gyro_bias /= static_cast<double>(parts);
+  n.accel_bias /= static_cast<double>(parts);
   n.lo = chi2_quantile(runs * kDof, -1.959964) / runs;
   n.hi = chi2_quantile(runs * kDof, 1.959964) / runs;
   std::size_t inside = 0;
@@ -97,9 +108,10 @@ TEST(TrackerConsistency, AverageNeesWithinChiSquareBounds) {
 // The defaults were tuned on the grade above; a consumer-grade IMU (five times the noise and
 // bias walk) at 400 Hz, told its own figures, must be as consistent.
 // Not a pass or fail but a table (run with --gtest_also_run_disabled_tests): the average NEES
-// over grades (the default noise and walks times 1, 2, 5) and rates. At 2x and 5x the noise
-// the filter grows overconfident (above the bounds), more so at higher rates, and at 200 Hz
-// with the default noise it is at the bounds' edge: docs/track.md, "Consistency".
+// over grades (the default noise and walks times 1, 2, 5) and rates, and of tilt and each
+// bias alone. At 2x and 5x the noise the filter grows overconfident (above the bounds), more
+// so at higher rates; the gyroscope bias is overconfident at every grade and rate:
+// docs/track.md, "Consistency off the tuned grade".
 TEST(TrackerConsistency, DISABLED_NeesAcrossGradesAndRates) {
   for (double rate : {100.0, 200.0, 400.0})
     for (double k : {1.0, 2.0, 5.0}) {
@@ -111,8 +123,10 @@ TEST(TrackerConsistency, DISABLED_NeesAcrossGradesAndRates) {
       s.options.accel_noise_density *= k;
       s.options.accel_random_walk *= k;
       const Nees n = average_nees(s, 20, 3000);
-      std::printf("%g Hz, %gx the noise: average NEES %.2f (bounds [%.2f, %.2f]), %.0f %% inside\n",
-                  rate, k, n.mean, n.lo, n.hi, 100 * n.inside);
+      std::printf(
+          "%g Hz, %gx the noise: average NEES %.2f (bounds [%.2f, %.2f]), %.0f %% inside; "
+          "tilt %.2f of 2, gyro bias %.2f of 3, accel bias %.2f of 3\n",
+          rate, k, n.mean, n.lo, n.hi, 100 * n.inside, n.tilt, n.gyro_bias, n.accel_bias);
     }
 }
 
