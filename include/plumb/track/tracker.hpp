@@ -158,10 +158,8 @@ class Tracker {
   void end_block();
   void propagate_covariance();
   [[nodiscard]] bool still_gate() const;
-  /// `correlated`: the measurement's noise is the block's mean gyro noise, whose
-  /// cross-covariance with the error state rate_noise_cross_ holds.
   void update(const Eigen::Vector3d& residual, const Eigen::Matrix<double, 3, kStateSize>& H,
-              const Eigen::Matrix3d& R, bool robust, bool correlated = false);
+              const Eigen::Matrix3d& R, bool robust);
   void update_mag();
 
   models::ImuCalibration calibration_;
@@ -179,13 +177,6 @@ class Tracker {
   int block_n_ = 0;
   double block_h_ = 0.0;                             // time propagated in the block [s]
   Eigen::Matrix3d gamma_ = Eigen::Matrix3d::Zero();  // Σ R̂·J_r·h (the δθ–δb_g transition)
-  // Σ c·R̂·J_r, c the share of the step's gyro noise that is the block's own samples' (½ for
-  // the step from the last block's last sample): how the block's mean gyro noise entered δθ,
-  // each sample counted once whatever its interval.
-  Eigen::Matrix3d gamma_own_ = Eigen::Matrix3d::Zero();
-  // E[δx·vᵀ], v the block's mean gyro noise: the zero-rate update's noise is in δθ already.
-  Eigen::Matrix<double, kStateSize, 3> rate_noise_cross_ =
-      Eigen::Matrix<double, kStateSize, 3>::Zero();
   Eigen::Vector3d accel_w_sum_ = Eigen::Vector3d::Zero();  // Σ R̂·a (world frame)
   Eigen::Vector3d gyro_sum_ = Eigen::Vector3d::Zero();     // Σ w (calibrated, bias kept)
   double gyro_sq_ = 0.0, accel_norm_sum_ = 0.0, accel_norm_sq_ = 0.0, temp_sum_ = 0.0;
