@@ -10,7 +10,9 @@ add_executable(plumb_tests ${PLUMB_TEST_SOURCES} support/test_support.cpp)
 target_include_directories(plumb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/src)  # a few internal solvers are checked against their Ceres versions
 target_link_libraries(plumb_tests PRIVATE plumb::plumb GTest::gtest GTest::gtest_main fmt::fmt
-  yaml-cpp)  # yaml-cpp reads back the --json summaries
+  yaml-cpp  # yaml-cpp reads back the --json summaries
+  ${SQLite3_LIBRARIES})  # the calibration store's tests alter stores as another program would
+target_include_directories(plumb_tests PRIVATE ${SQLite3_INCLUDE_DIRS})
 target_compile_definitions(plumb_tests PRIVATE
   PLUMB_SHARED_DATA="${PLUMB_SHARED_DATA}"
   PLUMB_CLI="$<TARGET_FILE:plumb_cli>"

@@ -4,7 +4,8 @@
 
     include_graph.py SOURCE_DIR   exit 1, naming each offending file and include, when
                                   detect/ includes calib/ or stage folders include each other
-                                  in a cycle (of any length)
+                                  in a cycle (of any length), or a stage with a fixed
+                                  upstream (ALLOWED) includes another folder
 
 Data flows one way (log -> samples -> still intervals -> poses -> fit -> model -> report): a
 stage reads only what lies upstream of it, so the folders' include graph must have no cycle.
@@ -14,7 +15,11 @@ import os
 import re
 import sys
 
-STAGES = ("core models io formats detect calib noise plan capture track eval sim report options").split()
+STAGES = ("core models io formats detect calib noise plan capture track eval sim report options "
+          "history").split()
+# Stages whose upstream is fixed: the only folders each may include. history/ keeps the
+# calibrations that calib/ produces, so it reads calib/'s results and what they are made of.
+ALLOWED = {"history": ("core", "models", "io", "calib")}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"](?:plumb/)?([A-Za-z0-9_]+)/[^">]+[">]')
 
 
@@ -111,6 +116,12 @@ def main():
         print("detect/ includes calib/ (calib/ builds on detect/; move what detect/ needs "
               "upstream, e.g. to core/):")
         report(edges, [("detect", "calib")])
+    for stage, allowed in ALLOWED.items():
+        extra = sorted(pair for pair in edges if pair[0] == stage and pair[1] not in allowed)
+        if extra:
+            failed = True
+            print(f"{stage}/ includes what lies outside its upstream ({', '.join(allowed)}):")
+            report(edges, extra)
     for component in cycles(edges):
         failed = True
         cycle = shortest_cycle(edges, component)

@@ -4,11 +4,14 @@
 #include <unistd.h>
 
 #include <memory>
+#include <utility>
 
 #include "commands.hpp"
 #include "common.hpp"
+#include "plumb/history/store.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/corrected_log.hpp"
+#include "stored_calibration.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -17,11 +20,23 @@ struct ApplyArgs {
   std::string calibration, log, output;
   io::ApplyOptions options;
   bool quiet = false;
+  StoreChoice store;  // --store/--device/--session instead of a calibration file
 };
 
-void run(const ApplyArgs& a) {
-  check_files({a.calibration, a.log}, {{"the corrected log", a.output}});
-  const auto cal = io::read_calibration(a.calibration);
+void run(ApplyArgs a) {
+  // With --store the one positional is the log.
+  if (!a.store.path.empty()) {
+    if (!a.log.empty())
+      throw CLI::ValidationError("--store",
+                                 "takes the calibration from the store: give the log only");
+    a.log = std::exchange(a.calibration, std::string());
+  } else if (a.calibration.empty() || a.log.empty()) {
+    throw CLI::RequiredError("log (or --store with the log alone)");
+  }
+  check_files({a.calibration, a.log, a.store.path}, {{"the corrected log", a.output}});
+  const auto cal = a.store.path.empty()
+                       ? io::read_calibration(a.calibration)
+                       : a.store.calibration_for_log(a.log, a.options.read, a.quiet);
   io::ApplyOptions o = a.options;
   const bool tty = isatty(STDERR_FILENO) != 0;
   if (!a.quiet && tty)
@@ -42,8 +57,9 @@ void run(const ApplyArgs& a) {
 void add_apply(CLI::App& app) {
   auto a = std::make_shared<ApplyArgs>();
   auto* sub = app.add_subcommand("apply", "Write a log with its sensors run through a calibration");
-  sub->add_option("calibration", a->calibration, "Calibration file (YAML)")->required();
-  sub->add_option("log", a->log, "Log to correct (any layout plumb reads)")->required();
+  sub->add_option("calibration", a->calibration, "Calibration file (YAML); with --store, none");
+  sub->add_option("log", a->log, "Log to correct (any layout plumb reads)");
+  a->store.add_to(*sub, "the latest session recorded before the log");
   sub->add_option("-o,--output", a->output,
                   "Corrected log to write (CSV; from a bag, .mcap writes a corrected MCAP)")
       ->required();

@@ -10,6 +10,7 @@
 #include "common.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/history/store.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/report/calibration_report.hpp"
 #include "plumb/report/calibration_summary.hpp"
@@ -28,6 +29,9 @@ struct CalibrateArgs {
   std::string compare;
   bool json = false;  // the summary as JSON on stdout (run_summary.hpp), no text
   ReportOutput report;
+  // The calibration store the session is added to (plumb/history/store.hpp).
+  std::string store, device;
+  bool keep_refused = false;
 };
 
 // The settings as the pipeline takes them, the accelerometer of --accel-from loaded.
@@ -40,6 +44,29 @@ calib::CalibrationOptions options_of(const CalibrateArgs& args) {
     o.accel_model_given = given.accelerometer->model;
   }
   return o;
+}
+
+// The store, opened (and checked) before the calibration runs, so a store that cannot take
+// the session refuses before any work.
+std::optional<history::Store> open_store(const CalibrateArgs& args) {
+  if (args.store.empty()) return std::nullopt;
+  return history::Store(args.store, history::Store::Access::kReadWrite);
+}
+
+// Runs the calibration; a refusal is kept in the store, with its reason, when asked.
+calib::CalibrationResult calibrate_or_keep_refusal(const CalibrateArgs& args, const io::ImuLog& log,
+                                                   std::optional<history::Store>& store) {
+  try {
+    return calib::calibrate(log, options_of(args));
+  } catch (const DataError& e) {
+    if (store && args.keep_refused) {
+      const auto id =
+          store->add_refused(history::recording_of(log, args.log.inputs(), args.device), e.what());
+      note(args.settings.summary.quiet,
+           fmt::format("kept the refusal in {} as session {} of {}", args.store, id, args.device));
+    }
+    throw;
+  }
 }
 
 void fill_summary(RunSummary& summary, const io::ImuLog& log) {
@@ -71,7 +98,9 @@ void run(const CalibrateArgs& args, RunSummary& summary) {
   std::vector<io::OutputPath> outputs;
   if (!args.output.empty()) outputs.push_back({"the calibration", args.output});
   if (args.report.wanted()) outputs.push_back({"the report", args.report.path()});
+  if (!args.store.empty()) outputs.push_back({"the calibration store", args.store});
   check_files(inputs, outputs);
+  auto store = open_store(args);
   auto report_file = args.report.open(inputs);
   const io::ImuLog log = args.log.read_log();
   fill_summary(summary, log);
@@ -82,7 +111,7 @@ void run(const CalibrateArgs& args, RunSummary& summary) {
         "{}: --no-accel leaves nothing to calibrate ({})", log.source,
         log.has_mag() ? "--no-mag skips the magnetometer" : "the log has no magnetometer columns"));
 
-  const calib::CalibrationResult r = calib::calibrate(log, options_of(args));
+  const calib::CalibrationResult r = calibrate_or_keep_refusal(args, log, store);
   for (const auto& n : messages(r.diagnostics, Severity::kNote)) note(quiet, n);
   if (!args.json) {
     report::SummaryOptions so = args.settings.summary;
@@ -96,6 +125,11 @@ void run(const CalibrateArgs& args, RunSummary& summary) {
     io::write_calibration(r.calibration, args.output, inputs);
     summary.written.push_back(args.output);
     note(quiet, fmt::format("wrote {}", args.output));
+  }
+  if (store) {
+    const auto id = store->add(r, history::recording_of(log, args.log.inputs(), args.device));
+    summary.written.push_back(args.store);
+    note(quiet, fmt::format("added session {} of {} to {}", id, args.device, args.store));
   }
   if (report_file) {
     report::ReportOptions ro;
@@ -130,8 +164,19 @@ void add_calibrate(CLI::App& app) {
                   "ACC.calib[,GYRO.calib] (output units m/s^2 and rad/s)")
       ->excludes(json);
   add_mag_flags(*sub, args->settings);
+  // CLI only: the store the session is added to (the library's history::Store::add).
+  auto* store = sub->add_option("--store", args->store,
+                                "Add the session to this calibration store (SQLite; created "
+                                "when absent; see plumb history)");
+  sub->add_option("--device", args->device, "The device the session is of (with --store)")
+      ->needs(store);
+  sub->add_flag("--keep-refused", args->keep_refused,
+                "Keep a refused calibration in the store, with its reason (with --store)")
+      ->needs(store);
   args->report.add_to(*sub);
   sub->callback([args] {
+    if (!args->store.empty() && args->device.empty())
+      throw CLI::RequiredError("--device (the device the session is of, with --store)");
     RunSummary summary;
     summary.command = "calibrate";
     run_with_summary(args->json, summary, [&] { run(*args, summary); });

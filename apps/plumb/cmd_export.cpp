@@ -17,6 +17,7 @@
 #include "plumb/formats/json.hpp"
 #include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "stored_calibration.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -26,6 +27,7 @@ struct ExportArgs {
   std::string type = "float";
   std::string prefix = "plumb";
   bool quiet = false;
+  StoreChoice store;  // --store/--device/--session instead of a calibration file
 };
 
 /// A file to write (path) or to print (path empty) with a title for the printed form.
@@ -34,7 +36,7 @@ struct Output {
 };
 
 std::vector<Output> render(const ExportArgs& a, const models::ImuCalibration& cal) {
-  const std::string& src = a.calibration;
+  const std::string src = a.calibration.empty() ? a.store.path : a.calibration;
   if (a.format == "c") {
     const auto type = a.type == "double" ? formats::CType::kDouble : formats::CType::kFloat;
     return {{a.output, "", formats::c_header(cal, type, a.prefix, src)}};
@@ -73,10 +75,13 @@ void run(const ExportArgs& a) {
     throw CLI::ValidationError("--noise", "applies to --format kalibr only");
   if (a.format != "c" && (a.type != "float" || a.prefix != "plumb"))
     throw CLI::ValidationError("--type/--prefix", "apply to --format c only");
-  const models::ImuCalibration cal = io::read_calibration(a.calibration);
+  if (a.calibration.empty() == a.store.path.empty())
+    throw CLI::ValidationError("CALIBRATION", "give a calibration file or --store, one of them");
+  const models::ImuCalibration cal =
+      a.store.path.empty() ? io::read_calibration(a.calibration) : a.store.latest(a.quiet);
   // Everything is rendered before anything is written: an error leaves no file behind.
   const std::vector<Output> outputs = render(a, cal);
-  const std::vector<std::string> inputs = {a.calibration, a.noise};
+  const std::vector<std::string> inputs = {a.calibration, a.noise, a.store.path};
   std::vector<io::OutputPath> files;
   for (const auto& o : outputs)
     if (!o.path.empty()) files.push_back({o.title, o.path});
@@ -100,8 +105,9 @@ void add_export(CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
   auto* sub = app.add_subcommand(
       "export", "Write a calibration as a C header, Kalibr imu.yaml, imu_tk .calib files or JSON");
-  sub->add_option("CALIBRATION", args->calibration, "calibration file (plumb calibrate -o)")
-      ->required();
+  sub->add_option("CALIBRATION", args->calibration,
+                  "calibration file (plumb calibrate -o); with --store, none");
+  args->store.add_to(*sub, "the device's latest");
   sub->add_option("--format,-f", args->format, "c | kalibr | imu_tk | json")
       ->required()
       ->check(CLI::IsMember({"c", "kalibr", "imu_tk", "json"}));

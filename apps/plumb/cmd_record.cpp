@@ -20,6 +20,7 @@
 #include "plumb/capture/recorder.hpp"
 #include "plumb/capture/serial_port.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/history/store.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
 
@@ -41,6 +42,7 @@ struct RecordArgs {
   io::ReadOptions read;  // --columns, --time-units, --rate
   std::string display = "auto";
   bool quiet = false;
+  std::string store, device;  // the calibration store the session is added to
 };
 
 std::atomic<bool> g_interrupted{false};
@@ -259,6 +261,11 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
   for (const auto& w : messages(r.diagnostics, Severity::kWarning)) note(a.quiet, "warning: " + w);
   io::write_calibration(r.calibration, cal_path, {a.output});
   fmt::print("wrote {}\n", cal_path);
+  if (!a.store.empty()) {
+    history::Store store(a.store, history::Store::Access::kReadWrite);
+    const auto id = store.add(r, history::recording_of(log, {a.output}, a.device));
+    fmt::print("added session {} of {} to {}\n", id, a.device, a.store);
+  }
   std::fflush(stdout);
 }
 
@@ -273,6 +280,11 @@ void check_args(const RecordArgs& a) {
                 a.calibration.empty() ? default_calibration_path(a.output) : a.calibration}});
   if (!capture::is_supported_baud(a.baud))
     throw CLI::ValidationError("--baud", fmt::format("{} is not a supported baud rate", a.baud));
+  if (!a.store.empty()) {
+    if (a.device.empty()) throw CLI::RequiredError("--device (with --store)");
+    // Opened now, so a store that cannot take the session refuses before the recording.
+    history::Store(a.store, history::Store::Access::kReadWrite);
+  }
 }
 
 capture::LiveSessionOptions session_options(const RecordArgs& a) {
@@ -482,6 +494,10 @@ void add_record(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::IsMember({"auto", "always", "never"}));
   sub->add_flag("-q,--quiet", a->quiet, "Print only the summary");
+  auto* store =
+      sub->add_option("--store", a->store, "Add the calibrated session to this calibration store");
+  sub->add_option("--device", a->device, "The device the session is of (with --store)")
+      ->needs(store);
   sub->callback([a] { run(*a); });
 }
 

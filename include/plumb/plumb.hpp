@@ -14,7 +14,8 @@
 /// The library is a folder per stage of the data flow: io (logs in, files out) → detect
 /// (still intervals, poses) → calib (the fits and their pipeline) → models (the calibration
 /// as values) → formats, report, eval; beside them noise (Allan deviation), plan (expected
-/// uncertainty), capture (live recording) and sim (simulated recordings). Frames and units
+/// uncertainty), capture (live recording), sim (simulated recordings) and history (every
+/// calibration of a device kept in a store, their repeatability and drift). Frames and units
 /// are written into names: a `*_raw` vector is a reading as logged (input units, possibly
 /// counts), the same name without `_raw` is calibrated (output units); `_s`, `_hz`, `_deg`
 /// suffixes give the unit where it is not the SI one or is easy to mix up.
@@ -60,6 +61,11 @@
 #include "plumb/formats/json_writer.hpp"
 #include "plumb/formats/kalibr.hpp"
 #include "plumb/formats/load_calibration.hpp"
+// history
+#include "plumb/history/chi_square.hpp"
+#include "plumb/history/parameters.hpp"
+#include "plumb/history/repeatability.hpp"
+#include "plumb/history/store.hpp"
 // noise, plan, eval
 #include "plumb/eval/compare.hpp"
 #include "plumb/noise/allan.hpp"

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "plumb/calib/pipeline.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/models/imu_calibration.hpp"
 
@@ -60,6 +61,12 @@ void bind_diagnostics(py::module_& m);
 void bind_log(py::module_& m);
 void bind_calibration(py::module_& m);
 void bind_noise_plan(py::module_& m);
+void bind_history(py::module_& m);
+
+/// The library's result inside a plumb.CalibrationResult, nullptr when `h` is none; `log`
+/// gets the log it calibrated.
+const calib::CalibrationResult* calibration_result_of(const py::handle& h,
+                                                      std::shared_ptr<io::ImuLog>* log);
 
 /// os.fspath(p) as text.
 std::string fspath(const py::handle& p);

@@ -554,6 +554,14 @@ void bind_result(py::module_& m) {
 
 }  // namespace
 
+const calib::CalibrationResult* calibration_result_of(const py::handle& h,
+                                                      std::shared_ptr<io::ImuLog>* log) {
+  if (!py::isinstance<Result>(h)) return nullptr;
+  const Result& r = h.cast<const Result&>();
+  if (log) *log = r.log;
+  return &r.result;
+}
+
 void bind_calibration(py::module_& m) {
   bind_sensor_block(m);
   bind_calibration_class(m);

@@ -409,4 +409,5 @@ PYBIND11_MODULE(_plumb, m) {
   plumb::python::bind_log(m);
   plumb::python::bind_calibration(m);
   plumb::python::bind_noise_plan(m);
+  plumb::python::bind_history(m);
 }

@@ -19,7 +19,9 @@ REG = {
 }
 # Flags only the CLI has: the files it writes, its summary formats, its positional log.
 CLI_ONLY = {"-h", "--help", "-o", "--output", "--report", "--json", "--compare", "--csv",
-            "--plot", "--progress"}
+            "--plot", "--progress",
+            # the calibration store the CLI adds the session to (Python: plumb.Store.add)
+            "--store", "--device", "--keep-refused"}
 # noise's -q,--quiet is the CLI's own (calibrate's quiet is the registry's).
 NOISE_CLI_ONLY = CLI_ONLY | {"-q", "--quiet"}
 
@@ -110,3 +112,17 @@ def test_readme_option_tables_are_the_registry(heading, option):
     assert f"(default" in table.split(f"`{o['default']}`", 1)[1].split("|", 1)[0]
     for alias in o["aliases"]:
         assert f"`{alias}`" in table
+
+
+def test_store_keywords_are_the_history_registry(cli):
+    names = [o["name"] for o in plumb._plumb._history_options()]
+    assert names == ["alpha", "drift_alpha", "drift_z"]
+    tree = ast.parse((SOURCE_DIR / "python" / "plumb" / "__init__.pyi").read_text())
+    store = next(c for c in tree.body if isinstance(c, ast.ClassDef) and c.name == "Store")
+    for f in store.body:
+        if isinstance(f, ast.FunctionDef) and f.name in ("repeatability", "drift"):
+            assert [a.arg for a in f.args.kwonlyargs] == names, f.name
+    flags = help_flags(cli, "history")
+    assert registry_flags(plumb._plumb._history_options()) <= flags
+    assert flags - registry_flags(plumb._plumb._history_options()) == {
+        "-h", "--help", "--device", "--all", "--report"}

@@ -115,6 +115,7 @@ void MotionFit::set_sigma(GyroCalibration& out) {
   const Eigen::MatrixXd J_b = J_all.rightCols(3);
   const double dof = 2.0 * static_cast<double>(J_all.rows() / 3) - static_cast<double>(J.cols());
   out.sigma.setZero();
+  out.matrix_covariance.setZero();
   out.sigma.head<3>() = bias_sigma;
   if (dof > 0) {
     const double s2 = 2 * cost / dof;
@@ -128,6 +129,7 @@ void MotionFit::set_sigma(GyroCalibration& out) {
         cov += A * bias_sigma.cwiseAbs2().asDiagonal() * A.transpose();
       }
       for (int k = 0; k < 9; ++k) out.sigma[3 + k] = std::sqrt(std::max(0.0, cov(k, k))) * unit;
+      out.matrix_covariance = cov.topLeftCorner(9, 9) * (unit * unit);
       if (options.fit_bias)
         for (int k = 0; k < 3; ++k) out.sigma[k] = std::sqrt(std::max(0.0, cov(9 + k, 9 + k)));
     }

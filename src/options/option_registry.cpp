@@ -586,6 +586,9 @@ template std::string default_text(const Option<CalibrateSettings>&);
 template std::string default_text(const Option<io::ReadOptions>&);
 template std::string default_text(const Option<io::SplitPaths>&);
 template std::string default_text(const Option<NoiseSettings>&);
+template void set_text(history::HistoryOptions&, const Option<history::HistoryOptions>&,
+                       const std::string&);
+template std::string default_text(const Option<history::HistoryOptions>&);
 
 calib::CalibrationOptions resolved(const CalibrateSettings& s) {
   calib::CalibrationOptions o = s.calib;
@@ -627,6 +630,34 @@ const Registry<io::SplitPaths>& split_registry() {
 
 const Registry<NoiseSettings>& noise_registry() {
   static const Registry<NS> r = joined<NS>({noise_options()});
+  return r;
+}
+
+namespace {
+
+using HO = history::HistoryOptions;
+
+std::vector<Option<HO>> history_options() {
+  std::vector<Option<HO>> v;
+  v.push_back(number<HO>(
+      "alpha", "history", "1",
+      "A group's sessions are inconsistent below this chi-square p-value [1]",
+      [](auto& s) -> auto& { return s.alpha; }, Check::kPositive));
+  v.push_back(number<HO>(
+      "drift-alpha", "history", "1",
+      "A session has drifted below this p-value of its Mahalanobis distance [1]",
+      [](auto& s) -> auto& { return s.drift_alpha; }, Check::kPositive));
+  v.push_back(number<HO>(
+      "drift-z", "history", "sigma",
+      "... or when a parameter moved by at least this many combined sigma [sigma]",
+      [](auto& s) -> auto& { return s.drift_z; }, Check::kPositive));
+  return v;
+}
+
+}  // namespace
+
+const Registry<HO>& history_registry() {
+  static const Registry<HO> r = joined<HO>({history_options()});
   return r;
 }
 

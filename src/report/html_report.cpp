@@ -93,7 +93,7 @@ std::string time_plots(const LogSection& s) {
     svg::Panel panel(doc.out(), left, y, kWidth - left - 60, ph);
     const double t1 = s.t_end_s > s.t_begin_s ? s.t_end_s : s.t_begin_s + 1;
     panel.x_range(s.t_begin_s, t1).y_range(lo, hi);
-    panel.frame(p.title, i + 1 == s.plots.size() ? "time [s]" : "", "[" + p.unit + "]");
+    panel.frame(p.title, i + 1 == s.plots.size() ? s.time_label : "", "[" + p.unit + "]");
     for (const auto& st : s.still)
       panel.band(st.t_begin_s, st.t_end_s, "#2ca02c", 0.13, "",
                  fmt::format("pose {}: {:.2f} – {:.2f} s", st.pose, st.t_begin_s, st.t_end_s));

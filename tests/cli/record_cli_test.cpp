@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "plumb/core/units.hpp"
+#include "plumb/history/store.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "support/test_support.hpp"
 
@@ -230,6 +231,24 @@ TEST_F(RecordCli, WritesTheBlocksCalibrateWritesOfTheSavedFile) {
   // Without --until-complete, standard input is read to its end (the README's rule), not
   // cut where the protocol became complete.
   EXPECT_EQ(test::slurp(saved), csv);
+}
+
+// --store adds the calibrated session to the store, as calibrate --store does.
+TEST_F(RecordCli, StoreAddsTheCalibratedSession) {
+  const std::string saved = dir.path("session.csv"), out = dir.path("out");
+  const std::string db = dir.path("cal.db");
+  const int status = std::system((std::string(PLUMB_CLI) + " record --stdin -q -o " + saved +
+                                  " --store " + db + " --device imu-3 < " + rec + " > " + out +
+                                  " 2>&1")
+                                     .c_str());
+  ASSERT_EQ(WEXITSTATUS(status), 0) << test::slurp(out);
+  EXPECT_NE(test::slurp(out).find("added session 1 of imu-3 to " + db), std::string::npos);
+  const history::Store store(db, history::Store::Access::kRead);
+  const auto sessions = store.sessions("imu-3");
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_EQ(sessions[0].recording.log_name, saved);
+  EXPECT_EQ(io::to_yaml(*sessions[0].calibration),
+            io::to_yaml(io::read_calibration(dir.path("session.calib.yaml"))));
 }
 
 std::string tmux(const std::string& socket, const std::string& args) {

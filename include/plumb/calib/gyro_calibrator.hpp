@@ -165,6 +165,10 @@ struct GyroCalibration {
   /// scale-and-signs start).
   BeforeModel before_model = BeforeModel::kScaleOnly;
   models::GyroModel::Params sigma = models::GyroModel::Params::Zero();  ///< 1-sigma
+  /// Covariance of the matrix M's entries (row-major, GyroModel::Params order after the bias)
+  /// [(output/input units)²], whose diagonal is sigma's tail; zero when not computed. The
+  /// bias's own covariance is diagonal (sigma's head): its error is the still start's mean.
+  Eigen::Matrix<double, 9, 9> matrix_covariance = Eigen::Matrix<double, 9, 9>::Zero();
   /// Always computed with a temperature column (the line the bias follows); the model uses it
   /// with options.bias_temperature, then model.bias_temp = slope with 1-sigma below.
   std::optional<BiasTemperatureLine> bias_vs_temperature;

@@ -21,6 +21,7 @@
 
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/formats/kalibr.hpp"
+#include "plumb/history/repeatability.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/noise/noise_analysis.hpp"
@@ -188,5 +189,11 @@ struct NoiseSettings {
 
 /// Group "noise".
 const Registry<NoiseSettings>& noise_registry();
+
+// ---- plumb history ----
+
+/// Group "history": the repeatability and drift thresholds of `plumb history` and
+/// plumb.Store's repeatability and drift.
+const Registry<history::HistoryOptions>& history_registry();
 
 }  // namespace plumb::options

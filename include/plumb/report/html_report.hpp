@@ -39,6 +39,8 @@ struct LogSection {
   std::vector<StillSpan> still;
   double t_begin_s = 0, t_end_s = 0;  ///< span of the log [s]
   std::size_t samples = 0;            ///< samples in the log (before decimation)
+  /// The time axis's label: t_s in another unit or from another origin (days of a history).
+  std::string time_label = "time [s]";
 };
 
 /// |a| − g of every pose before and after the calibration (the seed's Figure 5.38).

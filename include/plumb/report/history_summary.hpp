@@ -1,0 +1,25 @@
+#pragma once
+/// @file
+/// The calibration history as text (what `plumb history` prints): each device's sessions,
+/// each parameter group's values with their sigmas, the repeatability and the drift, and
+/// across devices the spread of each parameter over units.
+
+#include <string>
+#include <vector>
+
+#include "plumb/history/repeatability.hpp"
+
+namespace plumb::report {
+
+/// One device: its sessions, its parameters by session, repeatability and drift.
+std::string device_history_text(const history::DeviceHistory& device,
+                                const history::HistoryOptions& options);
+
+/// The spread of each parameter over units (history::unit_spread).
+std::string unit_spread_text(const std::vector<history::ParameterSpread>& spread,
+                             std::size_t devices);
+
+/// "2026-03-01 14:05:09" (UTC) of a Unix time [s].
+std::string utc_text(double unix_s);
+
+}  // namespace plumb::report
