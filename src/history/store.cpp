@@ -63,8 +63,12 @@ void check_store(const Db& db, bool writable) {
   const int app = pragma_int(db, "application_id");
   const int version = pragma_int(db, "user_version");
   if (app == 0 && version == 0) {
-    Stmt tables(db, "SELECT count(*) FROM sqlite_master");
-    const bool empty = tables.step("not a plumb calibration store") && tables.integer(0) == 0;
+    // The statement is finished before creating: an open read would make the write lock
+    // fail at once (SQLite's deadlock rule) instead of waiting for another writer.
+    const bool empty = [&] {
+      Stmt tables(db, "SELECT count(*) FROM sqlite_master");
+      return tables.step("not a plumb calibration store") && tables.integer(0) == 0;
+    }();
     if (!empty)
       throw InputError(fmt::format(
           "{}: not a plumb calibration store (an SQLite database of another program)", db.path()));
@@ -115,6 +119,8 @@ Store::Store(const std::string& path, Access access) {
   const bool writable = access == Access::kReadWrite;
   if (writable && sqlite3_db_readonly(db.get(), "main") == 1)
     throw InputError(fmt::format("{}: the store is read-only: a session cannot be added", path));
+  // A file that is not an SQLite database is told as such before the journal is touched.
+  (void)pragma_int(db, "schema_version");
   if (writable) use_wal(db);
   check_store(db, writable);
   if (writable) db.exec("PRAGMA foreign_keys=ON", "cannot turn on foreign keys");

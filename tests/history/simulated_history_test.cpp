@@ -4,6 +4,7 @@
 // with their sigmas understated twice are flagged as inconsistent. Through the store, so
 // what is stored is what is judged.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "plumb/calib/pipeline.hpp"
@@ -56,29 +57,34 @@ TEST_F(SimulatedHistory, EightSessionsOfOneTruthAreConsistent) {
 }
 
 TEST_F(SimulatedHistory, ABiasMovedByFiveSigmaIsFlaggedAndNamed) {
-  Store store(dir_.path("cal.db"), Store::Access::kReadWrite);
   double sigma_bx = 0;
-  for (int k = 0; k < 8; ++k) {
-    store.add((*results_)[k], day(k));
-    sigma_bx += (*(*results_)[k].calibration.accelerometer->sigma)[0] / 8;
+  for (int k = 0; k < 8; ++k) sigma_bx += (*(*results_)[k].calibration.accelerometer->sigma)[0] / 8;
+  // A 9th session whose true x bias moved by 5 of its sigma, recorded 5 times (seeds 9-13),
+  // each against the same 8. Its z is about N(4.7, 1) (5 sigma against sqrt(1 + 1/8) of the
+  // combined sigma): past drift_z = 3 with probability 0.96, so at least 3 of the 5 are
+  // flagged (fewer has odds below 1e-3), each naming b_x first with z > 3.
+  int flagged = 0;
+  for (std::uint64_t seed = 9; seed <= 13; ++seed) {
+    Store store(dir_.path(fmt::format("cal{}.db", seed)), Store::Access::kReadWrite);
+    for (int k = 0; k < 8; ++k) store.add((*results_)[k], day(k));
+    auto moved = protocol(seed);
+    moved.accel.bias[0] += 5 * sigma_bx;
+    const auto id = store.add(calib::calibrate(sim::simulate_protocol(moved).log), day(8));
+    const DeviceHistory h = device_history(store, "imu-sim");
+    const SessionDrift& last = h.drift.back();
+    ASSERT_EQ(last.session_id, id);
+    ASSERT_EQ(last.earlier, 8u);
+    const GroupDrift* bias = nullptr;
+    for (const auto& g : last.groups)
+      if (g.group == "accel.bias") bias = &g;
+    ASSERT_TRUE(bias);
+    if (!bias->drifted) continue;
+    ++flagged;
+    ASSERT_FALSE(bias->moved.empty());
+    EXPECT_EQ(bias->moved[0].name, "b_x") << "seed " << seed;
+    EXPECT_GT(bias->moved[0].z, 3.0) << "seed " << seed;
   }
-  auto moved = protocol(9);
-  moved.accel.bias[0] += 5 * sigma_bx;
-  const auto id = store.add(calib::calibrate(sim::simulate_protocol(moved).log), day(8));
-  const DeviceHistory h = device_history(store, "imu-sim");
-  const SessionDrift& last = h.drift.back();
-  ASSERT_EQ(last.session_id, id);
-  EXPECT_EQ(last.earlier, 8u);
-  // z is about N(4.7, 1) (5 sigma against sqrt(1 + 1/8) of the combined sigma): past
-  // drift_z = 3 with probability 0.96.
-  const GroupDrift* bias = nullptr;
-  for (const auto& g : last.groups)
-    if (g.group == "accel.bias") bias = &g;
-  ASSERT_TRUE(bias);
-  EXPECT_TRUE(bias->drifted);
-  ASSERT_FALSE(bias->moved.empty());
-  EXPECT_EQ(bias->moved[0].name, "b_x");
-  EXPECT_GT(bias->moved[0].z, 3.0);
+  EXPECT_GE(flagged, 3);
 }
 
 TEST_F(SimulatedHistory, SigmasUnderstatedTwiceAreFlagged) {
