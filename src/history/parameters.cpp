@@ -68,13 +68,28 @@ void gyro_groups(const models::GyroBlock& g, std::vector<ParameterGroup>& out) {
       group("gyro.matrix", per(o, in), matrix_names("m"), row_major(m.matrix), g.sigma->tail<9>()));
 }
 
+// An unaligned magnetometer's matrix is symmetric: its six upper-triangle entries are the
+// parameters (nine would count each off-diagonal one twice in a chi-square).
 void mag_groups(const models::MagBlock& b, std::vector<ParameterGroup>& out) {
   if (!b.sigma) return;
   const auto& m = b.model;
-  const std::string in(to_string(m.input_units));
+  const std::string in(to_string(m.input_units)), unit = fmt::format("field/{}", in);
   out.push_back(group("mag.offset", in, axis_names("h"), m.offset, b.sigma->offset));
-  out.push_back(group("mag.matrix", fmt::format("field/{}", in), matrix_names("a"),
-                      row_major(m.matrix), row_major(b.sigma->matrix)));
+  if (b.dip_deg) {
+    out.push_back(group("mag.matrix", unit, matrix_names("a"), row_major(m.matrix),
+                        row_major(b.sigma->matrix)));
+    return;
+  }
+  std::vector<std::string> names;
+  Eigen::VectorXd value(6), sigma(6);
+  int k = 0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = r; c < 3; ++c, ++k) {
+      names.push_back(fmt::format("a_{}{}", kAxes[r], kAxes[c]));
+      value[k] = m.matrix(r, c);
+      sigma[k] = b.sigma->matrix(r, c);
+    }
+  out.push_back(group("mag.matrix", unit, std::move(names), value, sigma));
 }
 
 ParameterGroup* find(std::vector<ParameterGroup>& groups, std::string_view name) {
@@ -103,9 +118,13 @@ std::vector<ParameterGroup> parameter_groups(const calib::CalibrationResult& r) 
   }
   if (r.gyro)
     if (auto* g = find(out, "gyro.matrix")) take_correlations(*g, r.gyro->matrix_covariance);
-  if (r.mag)
+  if (r.mag) {
     if (auto* g = find(out, "mag.offset"))
       take_correlations(*g, r.mag->covariance.topLeftCorner(3, 3));
+    // Unaligned: the fit's covariance of the upper triangle, in the group's order.
+    if (auto* g = find(out, "mag.matrix"); g && g->value.size() == 6)
+      take_correlations(*g, r.mag->covariance.bottomRightCorner(6, 6));
+  }
   return out;
 }
 

@@ -57,6 +57,17 @@ std::vector<ParameterSpread> unit_spread(const std::vector<DeviceHistory>& devic
       }
     }
   }
+  // A group's units together, in the order the groups first appear.
+  std::vector<std::string> groups;
+  for (const auto& key : order)
+    if (std::find(groups.begin(), groups.end(), std::get<0>(key)) == groups.end())
+      groups.push_back(std::get<0>(key));
+  std::stable_sort(order.begin(), order.end(), [&](const Key& a, const Key& b) {
+    const auto rank = [&](const Key& k) {
+      return std::find(groups.begin(), groups.end(), std::get<0>(k)) - groups.begin();
+    };
+    return rank(a) < rank(b);
+  });
   std::vector<ParameterSpread> out;
   for (const auto& key : order) out.push_back(spread_of(key, values.at(key)));
   return out;

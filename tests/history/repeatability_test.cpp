@@ -139,6 +139,34 @@ TEST(Drift, FalseAlarmsStayNearTheirRate) {
   EXPECT_LE(b, 700 * (0.001 + 9 * 0.0027) + 3 * std::sqrt(700 * 0.0253));
 }
 
+TEST(UnitSpread, EachParameterOverTheDevicesLatestSessions) {
+  // Three devices; each one's latest calibrated session counts (a refused later one not).
+  auto session = [](std::int64_t id, double v, double sigma, bool refused = false) {
+    Session s;
+    s.id = id;
+    s.refused = refused;
+    if (!refused)
+      s.groups.push_back({"a",
+                          "u",
+                          {"p0"},
+                          Eigen::VectorXd::Constant(1, v),
+                          Eigen::MatrixXd::Constant(1, 1, sigma * sigma)});
+    return s;
+  };
+  std::vector<DeviceHistory> d(3);
+  d[0].sessions = {session(1, 100, 1), session(2, 1, 0.1)};
+  d[1].sessions = {session(3, 2, 0.2), session(4, 0, 0, true)};
+  d[2].sessions = {session(5, 6, 0.3)};
+  const auto spread = unit_spread(d);
+  ASSERT_EQ(spread.size(), 1u);
+  EXPECT_EQ(spread[0].devices, 3u);
+  EXPECT_DOUBLE_EQ(spread[0].mean, 3.0);
+  EXPECT_DOUBLE_EQ(spread[0].sd, std::sqrt(7.0));  // (4 + 1 + 9) / 2
+  EXPECT_EQ(spread[0].min, 1.0);
+  EXPECT_EQ(spread[0].max, 6.0);
+  EXPECT_DOUBLE_EQ(spread[0].median_sigma, 0.2);
+}
+
 TEST(Repeatability, OptionsOutOfRangeAreAnInputError) {
   HistoryOptions o;
   o.alpha = 1.5;

@@ -212,6 +212,24 @@ TEST(Store, AnEmptyStoreSaysSo) {
   EXPECT_TRUE(created.sessions().empty());
 }
 
+TEST(Parameters, AnUnalignedMagnetometerMatrixIsItsUpperTriangle) {
+  models::ImuCalibration c;
+  models::MagBlock m;
+  m.model.matrix << 1.0, 0.1, 0.2, 0.1, 1.1, 0.3, 0.2, 0.3, 0.9;  // symmetric: unaligned
+  m.sigma = models::MagSigma{};
+  m.sigma->offset << 1, 2, 3;
+  m.sigma->matrix.setConstant(1e-3);
+  c.magnetometer = m;
+  auto groups = parameter_groups(c);
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[1].names,
+            (std::vector<std::string>{"a_xx", "a_xy", "a_xz", "a_yy", "a_yz", "a_zz"}));
+  EXPECT_EQ(groups[1].value, (Eigen::VectorXd(6) << 1.0, 0.1, 0.2, 1.1, 0.3, 0.9).finished());
+  c.magnetometer->dip_deg = 60;  // aligned: the nine entries
+  groups = parameter_groups(c);
+  EXPECT_EQ(groups[1].names.size(), 9u);
+}
+
 std::string squeezed(const std::string& s) {
   return std::regex_replace(s, std::regex("\\s+"), " ");
 }

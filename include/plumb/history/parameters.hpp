@@ -9,12 +9,14 @@
 ///     gyro.bias    b_x b_y b_z              [gyroscope input units]
 ///     gyro.matrix  m_xx m_xy .. m_zz        [output per input unit], row-major
 ///     mag.offset   h_x h_y h_z              [magnetometer input units]
-///     mag.matrix   a_xx a_xy .. a_zz        [field units per input unit], row-major
+///     mag.matrix   a_xx a_xy .. a_zz        [field units per input unit], row-major when
+///                  aligned to the accelerometer; unaligned (symmetric) its upper triangle
+///                  a_xx a_xy a_xz a_yy a_yz a_zz
 ///
 /// A group is present when its sensor was calibrated with a 1-sigma (a given accelerometer
 /// model has none). Covariances come from the fits where they keep one (the accelerometer's
-/// nine, the gyroscope's matrix, the magnetometer's offset), scaled to the sigmas the
-/// calibration file holds; elsewhere they are the sigmas squared on the diagonal.
+/// nine, the gyroscope's matrix, the magnetometer's offset and unaligned matrix), scaled to the
+/// sigmas the calibration file holds; elsewhere they are the sigmas squared on the diagonal.
 
 #include <Eigen/Core>
 #include <string>
