@@ -237,10 +237,10 @@ TEST_F(RecordCli, WritesTheBlocksCalibrateWritesOfTheSavedFile) {
 TEST_F(RecordCli, StoreAddsTheCalibratedSession) {
   const std::string saved = dir.path("session.csv"), out = dir.path("out");
   const std::string db = dir.path("cal.db");
-  const int status = std::system((std::string(PLUMB_CLI) + " record --stdin -q -o " + saved +
-                                  " --store " + db + " --device imu-3 < " + rec + " > " + out +
-                                  " 2>&1")
-                                     .c_str());
+  const int status =
+      std::system((std::string(PLUMB_CLI) + " record --stdin -q -o " + saved + " --store " + db +
+                   " --device imu-3 < " + rec + " > " + out + " 2>&1")
+                      .c_str());
   ASSERT_EQ(WEXITSTATUS(status), 0) << test::slurp(out);
   EXPECT_NE(test::slurp(out).find("added session 1 of imu-3 to " + db), std::string::npos);
   const history::Store store(db, history::Store::Access::kRead);
