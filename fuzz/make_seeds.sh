@@ -8,7 +8,7 @@
 set -euo pipefail
 out=$1 plumb=$2 src=$3 shared=${4:-}
 rm -rf "$out/seeds"
-mkdir -p "$out"/seeds/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2} "$out"/corpus/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2}
+mkdir -p "$out"/seeds/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2,ulog} "$out"/corpus/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2,ulog}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -65,6 +65,14 @@ if [ -n "$shared" ] && [ -d "$shared/ros_bags" ]; then
         { printf '\x01'; head -c $(( $(stat -c %s "$f") / 2 )) "$f"; } > "$out/seeds/mcap/${name}_cut"
         ;;
     esac
+  done
+fi
+# ULog: the first 64 KiB (the fuzz inputs' limit) of the public ULogs, and their first 20 KiB.
+if [ -n "$shared" ] && [ -d "$shared/px4_ulog" ]; then
+  for f in "$shared"/px4_ulog/*.ulg; do
+    name=$(basename "$f" .ulg)
+    { printf '\x00'; head -c 65535 "$f"; } > "$out/seeds/ulog/$name"
+    { printf '\x01'; head -c 20000 "$f"; } > "$out/seeds/ulog/${name}_cut"
   done
 fi
 zeros() { head -c "$1" /dev/zero; }

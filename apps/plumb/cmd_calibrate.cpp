@@ -47,6 +47,8 @@ void fill_summary(RunSummary& summary, const io::ImuLog& log) {
   summary.samples = log.size();
   summary.rate_hz = log.rate_hz;
   summary.duration_s = log.duration_s();
+  summary.imu_source = log.imu_source;
+  summary.mag_source = log.mag_source;
   summary.warnings = log.warnings;
 }
 

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <memory>
 
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/detect/poses.hpp"
 #include "plumb/io/bag.hpp"
+#include "plumb/io/ulog.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -29,9 +31,50 @@ void print_topics(const io::BagContents& c) {
   if (!c.damage.empty()) fmt::print("  warning: {}\n", c.damage);
 }
 
+std::string temp_range(const io::UlogTopic& t) {
+  if (std::isnan(t.temp_min_c)) return "-";
+  return fmt::format("{:.1f} - {:.1f}", t.temp_min_c, t.temp_max_c);
+}
+
+// A ULog's sensor subscriptions (and how many others): instance, device id, messages, rate,
+// time span, temperature range and the stage against PX4's calibration.
+void print_ulog(const io::UlogContents& c) {
+  fmt::print("ulog: {}\n", c.format);
+  for (const char* key : {"sys_name", "ver_hw", "ver_sw_release", "sys_uuid"})
+    if (auto it = c.info.find(key); it != c.info.end()) fmt::print("  {}: {}\n", key, it->second);
+  fmt::print("  {:<22} {:>4} {:>10} {:>9} {:>10} {:>22} {:>14}  {}\n", "message", "inst",
+             "device id", "messages", "rate [Hz]", "time span [s]", "temp [degC]",
+             "against PX4's calibration");
+  std::size_t others = 0;
+  for (const auto& t : c.topics) {
+    if (t.stage == io::AutopilotStage::kNotAutopilot) {
+      ++others;
+      continue;
+    }
+    fmt::print(
+        "  {:<22} {:>4} {:>10} {:>9} {:>10.2f} {:>22} {:>14}  {}\n", t.name, t.instance,
+        t.device_id == 0 ? std::string("-") : fmt::format("{}", t.device_id), t.messages, t.rate_hz,
+        t.messages == 0 ? std::string("-") : fmt::format("{:.3f} - {:.3f}", t.first_s, t.last_s),
+        temp_range(t), t.stage == io::AutopilotStage::kRaw ? "before" : "after");
+  }
+  fmt::print(
+      "  {} other subscriptions; {} parameters ({} defaults), {} logged strings ({} "
+      "tagged), {} dropouts ({} ms)\n",
+      others, c.parameters, c.default_parameters, c.logged_strings + c.tagged_strings,
+      c.tagged_strings, c.dropouts, c.dropout_ms);
+  if (!c.damage.empty()) fmt::print("  warning: {}\n", c.damage);
+}
+
 void run(const InspectArgs& args) {
   check_files(args.log.inputs(), {});
-  if (!args.log.is_split() && io::is_bag(args.log.log)) {
+  if (!args.log.is_split() && io::is_ulog(args.log.log)) {
+    const io::UlogContents contents = io::list_ulog(args.log.log);
+    print_ulog(contents);
+    if (!contents.has_sensor_data()) {
+      fmt::print("no IMU or magnetometer messages: nothing more to read\n");
+      return;
+    }
+  } else if (!args.log.is_split() && io::is_bag(args.log.log)) {
     const io::BagContents contents = io::list_bag_topics(args.log.log);
     print_topics(contents);
     if (!contents.has_sensor_data()) {
@@ -43,6 +86,11 @@ void run(const InspectArgs& args) {
   fmt::print("log: {}\n", log.source);
   for (const auto& d : log.decisions) fmt::print("  {}\n", d);
   for (const auto& w : log.warnings) fmt::print("  warning: {}\n", w);
+  if (log.imu_source.stage != io::AutopilotStage::kNotAutopilot)
+    fmt::print("IMU read from {}: {}\n", log.imu_source.message, to_string(log.imu_source.stage));
+  if (log.mag_source.stage != io::AutopilotStage::kNotAutopilot)
+    fmt::print("magnetometer read from {}: {}\n", log.mag_source.message,
+               to_string(log.mag_source.stage));
   fmt::print("samples: {}, {:.3f} - {:.3f} s ({:.1f} s), {:.2f} Hz{}\n", log.size(),
              log.t_s.empty() ? 0.0 : log.t_s.front(), log.t_s.empty() ? 0.0 : log.t_s.back(),
              log.duration_s(), log.rate_hz, log.timestamps_synthesised ? " (from the rate)" : "");

@@ -99,6 +99,15 @@ std::string summary_json(const RunSummary& s) {
         .add("samples", std::to_string(s.samples))
         .add("rate_hz", num(s.rate_hz))
         .add("duration_s", num(s.duration_s));
+    for (const auto& [key, src] :
+         {std::pair{"imu_source", &s.imu_source}, std::pair{"mag_source", &s.mag_source}}) {
+      if (src->stage == io::AutopilotStage::kNotAutopilot) continue;
+      Object o(4);
+      o.add("message", str(src->message))
+          .add("stage", str(src->stage == io::AutopilotStage::kRaw ? "raw" : "corrected"))
+          .add("device_id", std::to_string(src->device_id));
+      log.add(key, o.text());
+    }
     root.add("log", log.text());
   }
   root.add("warnings", formats::json::strings(s.warnings))

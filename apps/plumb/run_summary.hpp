@@ -29,6 +29,7 @@
 #include "errors.hpp"
 #include "plumb/core/diagnostic.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/io/imu_log.hpp"
 #include "plumb/noise/noise_analysis.hpp"
 #include "plumb/report/calibration_summary.hpp"
 
@@ -43,8 +44,10 @@ struct RunSummary {
   std::size_t samples = 0;             ///< samples read
   double rate_hz = 0;                  ///< mean sampling rate [Hz]
   double duration_s = 0;               ///< span of the log [s]
-  std::vector<std::string> warnings;   ///< what the user should know, one line each
-  std::vector<std::string> written;    ///< files written, in order
+  /// An autopilot log's messages read, and their stage against its calibration.
+  io::AutopilotSource imu_source, mag_source;
+  std::vector<std::string> warnings;  ///< what the user should know, one line each
+  std::vector<std::string> written;   ///< files written, in order
   /// `calibrate`: every note and warning of the fits, with its code and figures.
   Diagnostics diagnostics;
   std::optional<models::ImuCalibration> calibration;  ///< `calibrate`: the fitted calibration

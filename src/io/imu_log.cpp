@@ -11,6 +11,7 @@
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/io/bag.hpp"
+#include "plumb/io/ulog.hpp"
 
 namespace plumb::io {
 namespace {
@@ -223,7 +224,24 @@ std::unique_ptr<LogReader> open_sensor_file(const std::string& path, const ReadO
   return reader;
 }
 
+std::string_view to_string(AutopilotStage s) {
+  switch (s) {
+    case AutopilotStage::kRaw:
+      return "before the autopilot's calibration";
+    case AutopilotStage::kCorrected:
+      return "after the autopilot's calibration";
+    case AutopilotStage::kNotAutopilot:
+      break;
+  }
+  return "not an autopilot's log";
+}
+
 ImuLog read_log(const std::string& path, const ReadOptions& options) {
+  if (is_ulog(path)) {
+    ImuLog log = read_ulog(path, options);
+    check_gaps(log.t_s, path, log);
+    return log;
+  }
   if (is_bag(path)) return read_bag(path, options);
   Series s = read_series(path, options, Only::kAny);
   ImuLog log;

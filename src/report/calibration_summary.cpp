@@ -332,6 +332,9 @@ std::string calibration_summary(const io::ImuLog& log, const calib::CalibrationR
   std::string text;
   Out out(text);
   fmt::format_to(out, "log:         {}\n", log_extent(log));
+  for (const auto* src : {&log.imu_source, &log.mag_source})
+    if (src->stage != io::AutopilotStage::kNotAutopilot)
+      fmt::format_to(out, "read from:   {} ({})\n", src->message, to_string(src->stage));
   if (r.accel && r.accel_given)
     fmt::format_to(out,
                    "accelerometer: given by {} (not fitted); {} poses; RMSE of |a| - g {:.6f} {}\n",

@@ -5,6 +5,7 @@
 /// read_split_logs() from one file per sensor (imu_tk's `t x y z` files).
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -14,6 +15,19 @@
 #include "plumb/io/log_reader.hpp"
 
 namespace plumb::io {
+
+/// Where an autopilot's readings stand against the autopilot's own calibration: raw (as the
+/// driver published them, before the autopilot's offsets, scales and thermal correction) or
+/// corrected (after them). kNotAutopilot for every log that is not an autopilot's.
+enum class AutopilotStage { kNotAutopilot, kRaw, kCorrected };
+std::string_view to_string(AutopilotStage s);
+
+/// The message of an autopilot log a sensor's readings were read from.
+struct AutopilotSource {
+  std::string message;  ///< "sensor_combined", "sensor_accel:1 + sensor_gyro:1", "IMU[0]"
+  AutopilotStage stage = AutopilotStage::kNotAutopilot;
+  std::uint32_t device_id = 0;  ///< the sensor's device id where the log names one; 0: none
+};
 
 /// One recording. Accelerometer, gyroscope and temperature share the time base `t_s`; the
 /// magnetometer has its own (`mag_t_s`), since it often runs at another rate or comes from
@@ -31,6 +45,8 @@ struct ImuLog {
   std::optional<AccelUnits> accel_units;   ///< as given or hinted by a column name; unset: detect
   std::optional<GyroUnits> gyro_units;
   std::optional<MagUnits> mag_units;
+  AutopilotSource imu_source;          ///< autopilot logs: accelerometer and gyroscope message
+  AutopilotSource mag_source;          ///< autopilot logs: magnetometer message
   std::vector<std::string> decisions;  ///< what the reader decided, for the user
   std::vector<std::string> warnings;   ///< what the user should know (skipped rows, gaps)
 
