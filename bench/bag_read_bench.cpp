@@ -18,7 +18,9 @@ const char* path_of(const char* var) { return std::getenv(var); }
 void read_whole(benchmark::State& state, const char* var) {
   const char* path = path_of(var);
   if (!path)
-    return state.SkipWithError("set PLUMB_BENCH_CSV and PLUMB_BENCH_MCAP (bench/bag_read.sh)");
+    return state.SkipWithError(
+        "set PLUMB_BENCH_CSV and PLUMB_BENCH_MCAP (bench/bag_read.sh) or PLUMB_BENCH_ULOG and "
+        "PLUMB_BENCH_ULOG_CSV (bench/ulog_read.sh)");
   std::size_t n = 0;
   for (auto _ : state) {
     const plumb::io::ImuLog log = plumb::io::read_log(path);
@@ -31,7 +33,9 @@ void read_whole(benchmark::State& state, const char* var) {
 void read_rows(benchmark::State& state, const char* var) {
   const char* path = path_of(var);
   if (!path)
-    return state.SkipWithError("set PLUMB_BENCH_CSV and PLUMB_BENCH_MCAP (bench/bag_read.sh)");
+    return state.SkipWithError(
+        "set PLUMB_BENCH_CSV and PLUMB_BENCH_MCAP (bench/bag_read.sh) or PLUMB_BENCH_ULOG and "
+        "PLUMB_BENCH_ULOG_CSV (bench/ulog_read.sh)");
   std::size_t n = 0;
   for (auto _ : state) {
     const auto rows = plumb::io::open_rows(path, {});
@@ -55,5 +59,19 @@ BENCHMARK_CAPTURE(read_rows, Csv, "PLUMB_BENCH_CSV")->Unit(benchmark::kMilliseco
 BENCHMARK_CAPTURE(read_rows, McapZstd, "PLUMB_BENCH_MCAP")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
+
+// A PX4 ULog against the same samples as CSV (bench/ulog_read.sh).
+BENCHMARK_CAPTURE(read_whole, UlogCsv, "PLUMB_BENCH_ULOG_CSV")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(read_whole, Ulog, "PLUMB_BENCH_ULOG")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(read_rows, UlogCsv, "PLUMB_BENCH_ULOG_CSV")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(read_rows, Ulog, "PLUMB_BENCH_ULOG")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
 
 }  // namespace

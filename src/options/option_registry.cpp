@@ -413,11 +413,14 @@ std::vector<Option<RO>> bag_options() {
   std::vector<Option<RO>> v;
   v.push_back(text<RO>(
       "topic", "bag", Kind::kText,
-      "Bags: the sensor_msgs/Imu topic (default: the only one in the file)",
+      "Bags: the sensor_msgs/Imu topic (default: the only one in the file); ULog: "
+      "sensor_accel:N (with sensor_gyro:N), sensor_combined or vehicle_imu:N (default: the "
+      "densest, raw on a tie)",
       [](auto& r) -> auto& { return r.topic; }));
   v.push_back(text<RO>(
       "mag-topic", "bag", Kind::kText,
-      "Bags: the sensor_msgs/MagneticField topic (default: the only one)",
+      "Bags: the sensor_msgs/MagneticField topic (default: the only one); ULog: sensor_mag:N "
+      "or vehicle_magnetometer:N",
       [](auto& r) -> auto& { return r.mag_topic; }));
   v.push_back(text<RO>(
       "temp-topic", "bag", Kind::kText,

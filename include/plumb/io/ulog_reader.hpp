@@ -166,7 +166,7 @@ class UlogReader {
   std::uint64_t size_ = 0, pos_ = 0, msg_offset_ = 0;
   int version_ = 0;
   std::uint64_t start_us_ = 0;
-  std::string body_;  // the current message's body
+  std::string_view body_;  // the current message's body, in buf_ until the next read
   std::vector<char> buf_;
   std::size_t buf_begin_ = 0, buf_end_ = 0;
   std::map<std::string, std::unique_ptr<UlogFormat>> formats_;

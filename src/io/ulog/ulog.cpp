@@ -35,7 +35,7 @@ AutopilotStage stage_of(const std::string& name) {
 struct Tally {
   std::uint64_t n = 0, first = 0, last = 0;
   double tmin = kNaN, tmax = kNaN;
-  const UlogField *temp = nullptr, *device = nullptr;
+  const UlogField *temp = nullptr, *device = nullptr, *stamp = nullptr;
   bool looked = false;
 };
 
@@ -51,31 +51,42 @@ bool is_ulog(const std::string& path) {
   return ok && std::memcmp(head, kMagic, 7) == 0;
 }
 
-UlogContents list_ulog(const std::string& path) {
+namespace {
+
+// Every subscription's messages counted; with `spans`, also their times and temperatures
+// (inspect), without only the counts and device ids the choice of messages needs.
+UlogContents scan(const std::string& path, bool spans) {
   UlogReader reader(path);
-  std::map<std::uint16_t, Tally> tallies;
-  std::map<std::uint16_t, UlogTopic> topics;
+  std::vector<Tally> tallies;  // by msg_id
+  std::vector<UlogTopic> topics;
   std::vector<std::uint16_t> order;
   UlogData d;
   while (reader.next(d)) {
     const UlogSubscription& s = *d.subscription;
+    if (tallies.size() <= s.msg_id) {
+      tallies.resize(s.msg_id + 1u);
+      topics.resize(s.msg_id + 1u);
+    }
     Tally& t = tallies[s.msg_id];
     UlogTopic& topic = topics[s.msg_id];
-    if (!t.looked) {
+    if (!t.looked || topic.name != s.name || topic.instance != s.multi_id) {
+      if (!t.looked) order.push_back(s.msg_id);
+      t = Tally{};
       t.looked = true;
       t.temp = s.format->find("temperature");
+      t.stamp = s.format->find("timestamp");
       t.device = s.format->find("device_id");
       if (!t.device) t.device = s.format->find("accel_device_id");
       topic.name = s.name;
       topic.instance = s.multi_id;
       topic.stage = stage_of(s.name);
       topic.device_id = t.device ? static_cast<std::uint32_t>(d.integer(*t.device)) : 0;
-      order.push_back(s.msg_id);
     }
-    const std::uint64_t ts = d.timestamp_us();
-    if (t.n == 0 || ts < t.first) t.first = ts;
-    if (t.n == 0 || ts > t.last) t.last = ts;
     ++t.n;
+    if (!spans) continue;
+    const std::uint64_t ts = t.stamp ? d.integer(*t.stamp) : 0;
+    if (t.n == 1 || ts < t.first) t.first = ts;
+    if (t.n == 1 || ts > t.last) t.last = ts;
     if (t.temp) {
       const double c = d.number(*t.temp);
       if (std::isfinite(c)) {
@@ -88,13 +99,6 @@ UlogContents list_ulog(const std::string& path) {
   out.format = fmt::format("ULog version {}", reader.version());
   if (!reader.appended_offsets().empty())
     out.format += fmt::format(", data appended at {} points", reader.appended_offsets().size());
-  // Subscriptions without a message are listed too.
-  for (const auto& [id, s] : reader.subscriptions())
-    if (!topics.count(id)) {
-      topics[id] = UlogTopic{s.name, s.multi_id};
-      topics[id].stage = stage_of(s.name);
-      order.push_back(id);
-    }
   for (auto id : order) {
     UlogTopic t = topics[id];
     const Tally& c = tallies[id];
@@ -107,6 +111,14 @@ UlogContents list_ulog(const std::string& path) {
     t.temp_max_c = c.tmax;
     out.topics.push_back(t);
   }
+  // Subscriptions without a message are listed too.
+  for (const auto& [id, s] : reader.subscriptions())
+    if (id >= tallies.size() || !tallies[id].looked) {
+      UlogTopic t{s.name, s.multi_id};
+      t.stage = stage_of(s.name);
+      t.temp_min_c = t.temp_max_c = kNaN;
+      out.topics.push_back(t);
+    }
   out.info = reader.info();
   out.parameters = reader.parameters().size();
   out.default_parameters = reader.default_parameters().size();
@@ -118,6 +130,14 @@ UlogContents list_ulog(const std::string& path) {
   out.damage = reader.damage();
   return out;
 }
+
+}  // namespace
+
+UlogContents list_ulog(const std::string& path) { return scan(path, true); }
+
+namespace ulog {
+UlogContents count_topics(const std::string& path) { return scan(path, false); }
+}  // namespace ulog
 
 bool UlogContents::has_sensor_data() const {
   return std::any_of(topics.begin(), topics.end(), [](const UlogTopic& t) {
@@ -145,7 +165,7 @@ void describe(ImuLog& log, const ulog::SampleStream& s, const UlogContents& c) {
 
 ImuLog read_ulog(const std::string& path, const ReadOptions& options) {
   require_valid(options, "read options");
-  const UlogContents contents = list_ulog(path);
+  const UlogContents contents = scan(path, false);
   ulog::SampleStream stream(path, ulog::choose(contents, options, path));
   const ulog::Choice& ch = stream.choice();
   ImuLog log;
@@ -157,6 +177,16 @@ ImuLog read_ulog(const std::string& path, const ReadOptions& options) {
   std::uint64_t origin = 0, last = 0, mag_last = 0, out_of_order = 0;
   bool started = false, mag_started = false, temps = true;
   std::vector<std::uint64_t> mag_us;
+  // Room for the chosen topic's messages, from the count (a raw pair holds at most as many).
+  for (const auto& t : contents.topics)
+    if (t.stage != AutopilotStage::kNotAutopilot && t.instance == ch.imu_instance &&
+        ch.imu_source.message.rfind(t.name, 0) == 0) {
+      log.t_s.reserve(t.messages);
+      log.accel_raw.reserve(t.messages);
+      log.gyro_raw.reserve(t.messages);
+      log.temp_c.reserve(t.messages);
+      break;
+    }
   for (;;) {
     const auto got = stream.next(imu, mag);
     if (got == ulog::SampleStream::Got::kEnd) break;

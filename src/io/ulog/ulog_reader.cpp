@@ -282,7 +282,7 @@ bool UlogReader::read_message(Header& h) {
                        std::isprint(static_cast<unsigned char>(h.type)) ? h.type : '?', h.size));
       return false;
     }
-    body_.assign(buf_.data() + buf_begin_ + 3, h.size);
+    body_ = std::string_view(buf_.data() + buf_begin_ + 3, h.size);
     buf_begin_ += 3 + h.size;
     pos_ = end;
     return true;
@@ -466,7 +466,7 @@ bool UlogReader::next(UlogData& d) {
           return false;
         }
         d.subscription = &it->second;
-        d.bytes = std::string_view(body_).substr(2);
+        d.bytes = body_.substr(2);
         d.file_offset = msg_offset_;
         d.index = data_count_++;
         return true;

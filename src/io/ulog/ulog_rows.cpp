@@ -17,7 +17,7 @@ class UlogRows : public RowSource {
  public:
   UlogRows(const std::string& path, const ReadOptions& options)
       : path_(path),
-        contents_(list_ulog(path)),
+        contents_(ulog::count_topics(path)),
         stream_(path, ulog::choose(contents_, options, path)) {
     const ulog::Choice& ch = stream_.choice();
     if (ch.imu == ulog::ImuKind::kNone)

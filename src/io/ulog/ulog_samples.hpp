@@ -29,6 +29,10 @@ struct Choice {
   std::vector<std::string> decisions;
 };
 
+/// Every subscription's message count and device id (list_ulog without the time spans and
+/// temperatures): what choose() needs, in a quicker pass.
+UlogContents count_topics(const std::string& path);
+
 /// The messages to read, from `contents` (list_ulog) and the topics `options` names. Throws
 /// InputError naming the file when a named topic is absent or there is nothing to read.
 Choice choose(const UlogContents& contents, const ReadOptions& options, const std::string& path);
