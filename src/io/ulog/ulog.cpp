@@ -224,7 +224,7 @@ ImuLog read_ulog(const std::string& path, const ReadOptions& options) {
     log.mag_t_s.push_back((static_cast<double>(t) - static_cast<double>(origin)) * 1e-6);
   describe(log, stream, contents);
   if (started)
-    log.decisions.push_back(fmt::format("time: sample times, from {:.6f} s after boot",
+    log.decisions.push_back(fmt::format("time: sample times, from {:.6f} s on the log's clock",
                                         static_cast<double>(origin) * 1e-6));
   if (out_of_order > 0)
     log.warnings.push_back(
