@@ -233,7 +233,8 @@ std::optional<StillStart> StaticDetector::find_still_start(std::string* failure)
   }
   const auto min_len =
       static_cast<std::size_t>(std::ceil(options_.min_still_start_s * log_.rate_hz));
-  // Holds joined by slow turns can be as quiet as a still start: cut where it turns.
+  // Holds joined by slow turns can be as quiet as a still start: cut where it turns beyond
+  // the quietest windows' own noise (a still start is held truly still).
   const auto found = cut_turns(runs(mask, min_len), floor_a, floor_g, min_len, nullptr);
   if (found.empty()) {
     double best = 0;
@@ -327,8 +328,9 @@ StillStart StaticDetector::still_start() const {
   return *start_;
 }
 
-// Each range cut where the accelerometer, then the gyroscope, turns (against their still
-// levels [in²]); the parts of min_len samples or more.
+// Each range cut where the accelerometer, then the gyroscope, turns (against the variance
+// norms taken as still [in²]: a threshold that takes a wider spread for still takes larger
+// steps too); the parts of min_len samples or more.
 std::vector<SampleRange> StaticDetector::cut_turns(std::vector<SampleRange> ranges,
                                                    double accel_level, double gyro_level,
                                                    std::size_t min_len,
@@ -367,14 +369,14 @@ std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, doub
   if (start.rule == StillRule::kQuietestWindows) {
     const auto min_len =
         static_cast<std::size_t>(std::ceil(options_.short_min_pose_s * log_.rate_hz));
-    return cut_turns(runs(mask, min_len, window_ / 2), start.accel_variance, start.gyro_variance,
-                     min_len, turns);
+    return cut_turns(runs(mask, min_len, window_ / 2), factor * start.accel_variance,
+                     factor * start.gyro_variance, min_len, turns);
   }
   const auto min_len = static_cast<std::size_t>(std::ceil(options_.min_pose_s * log_.rate_hz));
   const auto min_part =
       static_cast<std::size_t>(std::ceil(options_.short_min_pose_s * log_.rate_hz));
-  return cut_turns(runs(mask, min_len), start.accel_variance, start.gyro_variance, min_part,
-                   turns);
+  return cut_turns(runs(mask, min_len), factor * start.accel_variance,
+                   factor * start.gyro_variance, min_part, turns);
 }
 
 }  // namespace plumb::detect

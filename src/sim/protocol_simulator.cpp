@@ -128,38 +128,24 @@ std::vector<Eigen::Vector3d> pose_directions(const ProtocolOptions& o) {
   return dirs;
 }
 
-}  // namespace
+// A stretch of the recording: a hold, a move (straight or through a waypoint) or the tumble.
+struct Segment {
+  double t0, t1;
+  Eigen::Quaterniond from;  // R_w_b at the start (a hold's throughout)
+  bool moving;
+  Eigen::Vector3d phi;  // rotation vector of a move, in the start's body frame
+  bool tumble = false;
+  // A move through a waypoint: phi to it, then via_phi (in its body frame), one profile.
+  Eigen::Quaterniond via = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d via_phi = Eigen::Vector3d::Zero();
+};
 
-ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
-  require_valid(o, "simulation options");
-  ProtocolRecording rec;
-  std::mt19937_64 rng_yaw(o.seed * 7 + 1), rng_an(o.seed * 7 + 2), rng_ab(o.seed * 7 + 3),
-      rng_gn(o.seed * 7 + 4), rng_gb(o.seed * 7 + 5), rng_jit(o.seed * 7 + 6);
-  std::normal_distribution<double> nd;
-  std::uniform_real_distribution<double> ud(-1.0, 1.0);
-
-  // Orientation of each pose: the body direction u points up, with a random yaw.
-  const auto dirs = pose_directions(o);
-  for (const auto& u : dirs) {
-    // R_w_b such that R_w_bᵀ·e_z = u, i.e. R_w_b·u = e_z.
-    const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(u, Eigen::Vector3d::UnitZ());
-    const Eigen::Quaterniond yaw(Eigen::AngleAxisd(kPi * ud(rng_yaw), Eigen::Vector3d::UnitZ()));
-    rec.orientations.push_back((yaw * tilt).normalized());
-  }
-
-  // Segments: hold 0 (still start), then move, hold, move, hold ...
-  struct Segment {
-    double t0, t1;
-    Eigen::Quaterniond from;  // R_w_b at the start (a hold's throughout)
-    bool moving;
-    Eigen::Vector3d phi;  // rotation vector of a move, in the start's body frame
-    bool tumble = false;
-    // A move through a waypoint: phi to it, then via_phi (in its body frame), one profile.
-    Eigen::Quaterniond via = Eigen::Quaterniond::Identity();
-    Eigen::Vector3d via_phi = Eigen::Vector3d::Zero();
-  };
+// Hold 0 (the still start), then move, hold, move, hold ..., then the tumble; the holds'
+// times into rec.holds. Returns the segments and the recording's length in `t`.
+std::vector<Segment> segments(const ProtocolOptions& o, const std::vector<Eigen::Vector3d>& dirs,
+                              ProtocolRecording& rec, double& t) {
   std::vector<Segment> segs;
-  double t = 0;
+  t = 0;
   const int poses = static_cast<int>(dirs.size());
   if (poses > 0) {
     segs.push_back({t, t + o.still_start_s, rec.orientations[0], false, Eigen::Vector3d::Zero()});
@@ -205,12 +191,38 @@ ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
   }
   for (const auto& s : segs)
     if (!s.moving) rec.holds.emplace_back(s.t0, s.t1);
-  const Eigen::Quaterniond tumble_start =
-      rec.orientations.empty() ? Eigen::Quaterniond::Identity() : rec.orientations.back();
   if (o.tumble_s > 0) {
+    const Eigen::Quaterniond tumble_start =
+        rec.orientations.empty() ? Eigen::Quaterniond::Identity() : rec.orientations.back();
     segs.push_back({t, t + o.tumble_s, tumble_start, true, Eigen::Vector3d::Zero(), true});
     t += o.tumble_s;
   }
+  return segs;
+}
+
+}  // namespace
+
+ProtocolRecording simulate_protocol(const ProtocolOptions& o) {
+  require_valid(o, "simulation options");
+  ProtocolRecording rec;
+  std::mt19937_64 rng_yaw(o.seed * 7 + 1), rng_an(o.seed * 7 + 2), rng_ab(o.seed * 7 + 3),
+      rng_gn(o.seed * 7 + 4), rng_gb(o.seed * 7 + 5), rng_jit(o.seed * 7 + 6);
+  std::normal_distribution<double> nd;
+  std::uniform_real_distribution<double> ud(-1.0, 1.0);
+
+  // Orientation of each pose: the body direction u points up, with a random yaw.
+  const auto dirs = pose_directions(o);
+  for (const auto& u : dirs) {
+    // R_w_b such that R_w_bᵀ·e_z = u, i.e. R_w_b·u = e_z.
+    const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(u, Eigen::Vector3d::UnitZ());
+    const Eigen::Quaterniond yaw(Eigen::AngleAxisd(kPi * ud(rng_yaw), Eigen::Vector3d::UnitZ()));
+    rec.orientations.push_back((yaw * tilt).normalized());
+  }
+
+  double t = 0;
+  const std::vector<Segment> segs = segments(o, dirs, rec, t);
+  const Eigen::Quaterniond tumble_start =
+      rec.orientations.empty() ? Eigen::Quaterniond::Identity() : rec.orientations.back();
   HandMotion hand(o.seed);
 
   const double dt = 1.0 / o.rate_hz;

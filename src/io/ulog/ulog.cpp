@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 
 #include "io/ulog/ulog_samples.hpp"
@@ -42,6 +43,10 @@ struct Tally {
 }  // namespace
 
 bool is_ulog(const std::string& path) {
+  // Only a regular file is sniffed: the first bytes of a pipe or FIFO, once read, are gone
+  // from the text reader that comes next.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) return false;
   unsigned char head[7] = {};
