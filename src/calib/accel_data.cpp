@@ -75,11 +75,10 @@ AccelCalibration tumble_only(const io::ImuLog& log, const AccelCalibrationOption
 // The figures a data note quotes: the held-out comparison's, when one was made.
 std::vector<std::pair<std::string, double>> compared_figures(const AccelDataChoice& c) {
   if (c.poses_compared == 0) return {};
-  std::vector<std::pair<std::string, double>> v = {
-      {"poses", static_cast<double>(c.poses_compared)},
-      {"rmse_with_motion", c.rmse_with_motion},
-      {"rmse_without_motion", c.rmse_without_motion},
-      {"gain_t", c.gain_t}};
+  std::vector<std::pair<std::string, double>> v = {{"poses", static_cast<double>(c.poses_compared)},
+                                                   {"rmse_with_motion", c.rmse_with_motion},
+                                                   {"rmse_without_motion", c.rmse_without_motion},
+                                                   {"gain_t", c.gain_t}};
   if (std::isfinite(c.weak_sigma_ratio))
     v.insert(v.end(), {{"weak_sigma_ratio", c.weak_sigma_ratio},
                        {"amplification_without_motion", c.amplification_without_motion},

@@ -337,8 +337,8 @@ std::vector<SampleRange> StaticDetector::cut_turns(std::vector<SampleRange> rang
                                                    std::vector<SampleRange>* turns) const {
   if (!options_.cut_at_turns) return ranges;
   TurnCutOptions o;
-  o.window = std::max<std::size_t>(2, static_cast<std::size_t>(
-                                          std::lround(options_.turn_window_s * log_.rate_hz)));
+  o.window = std::max<std::size_t>(
+      2, static_cast<std::size_t>(std::lround(options_.turn_window_s * log_.rate_hz)));
   o.step_factor = options_.turn_step_factor;
   o.min_len = min_len;
   auto cut_by = [&](const std::vector<Eigen::Vector3d>& x, double level) {
@@ -375,8 +375,8 @@ std::vector<SampleRange> StaticDetector::intervals(const StillStart& start, doub
   const auto min_len = static_cast<std::size_t>(std::ceil(options_.min_pose_s * log_.rate_hz));
   const auto min_part =
       static_cast<std::size_t>(std::ceil(options_.short_min_pose_s * log_.rate_hz));
-  return cut_turns(runs(mask, min_len), factor * start.accel_variance,
-                   factor * start.gyro_variance, min_part, turns);
+  return cut_turns(runs(mask, min_len), factor * start.accel_variance, factor * start.gyro_variance,
+                   min_part, turns);
 }
 
 }  // namespace plumb::detect

@@ -69,10 +69,11 @@ TEST(HardSessions, HoldsJoinedBySlowTurnsAreEachAPose) {
     o.slow_turn_dps = 10;
     const auto rec = sim::simulate_protocol(o);
     const AccelCalibration c = calibrate_accel(rec.log, {});
-    std::printf("[ slow turns ] seed %d: %zu poses, data %s, worst |error|/sigma %.2f, "
-                "amplification %.3g\n",
-                static_cast<int>(seed), c.poses.size(), std::string(to_string(c.data)).c_str(),
-                worst_z(c, o.accel, kAll), c.fit.worst_amplification);
+    std::printf(
+        "[ slow turns ] seed %d: %zu poses, data %s, worst |error|/sigma %.2f, "
+        "amplification %.3g\n",
+        static_cast<int>(seed), c.poses.size(), std::string(to_string(c.data)).c_str(),
+        worst_z(c, o.accel, kAll), c.fit.worst_amplification);
     EXPECT_GE(c.poses.size(), 24u) << seed;
     EXPECT_FALSE(weak_pose_set(c.fit)) << seed;
     // 27 parameters over the three seeds at 3 sigma: a normal error's odds 7 % in all.
@@ -101,13 +102,14 @@ TEST(HardSessions, TurnsThroughADirectionNoHoldCoversDetermineItsParameters) {
     AccelCalibrationOptions poses_only;
     poses_only.data = AccelData::kPoses;
     const AccelCalibration p = calibrate_accel(rec.log, poses_only);
-    std::printf("[ turns via +x ] seed %d: data %s (%s), worst |error|/sigma %.2f; sigma of "
-                "b_x, s_x, t_yx, t_zx %.1fx, %.1fx, %.1fx, %.1fx smaller than the poses'\n",
-                static_cast<int>(seed), std::string(to_string(c.data)).c_str(),
-                describe(c.data_choice, "g").substr(0, 40).c_str(),
-                worst_z(c, never_x_up(seed, true).accel, kWeak), p.fit.sigma[0] / c.fit.sigma[0],
-                p.fit.sigma[3] / c.fit.sigma[3], p.fit.sigma[6] / c.fit.sigma[6],
-                p.fit.sigma[7] / c.fit.sigma[7]);
+    std::printf(
+        "[ turns via +x ] seed %d: data %s (%s), worst |error|/sigma %.2f; sigma of "
+        "b_x, s_x, t_yx, t_zx %.1fx, %.1fx, %.1fx, %.1fx smaller than the poses'\n",
+        static_cast<int>(seed), std::string(to_string(c.data)).c_str(),
+        describe(c.data_choice, "g").substr(0, 40).c_str(),
+        worst_z(c, never_x_up(seed, true).accel, kWeak), p.fit.sigma[0] / c.fit.sigma[0],
+        p.fit.sigma[3] / c.fit.sigma[3], p.fit.sigma[6] / c.fit.sigma[6],
+        p.fit.sigma[7] / c.fit.sigma[7]);
     EXPECT_TRUE(weak_pose_set(p.fit)) << seed;  // the poses alone are weak
     EXPECT_EQ(c.data, AccelData::kBoth) << seed;
     EXPECT_FALSE(weak_pose_set(c.fit)) << seed;
