@@ -14,7 +14,7 @@ namespace {
 
 std::string which(const history::Session& s) {
   return fmt::format("calibration: session {} of {} (recorded {} UTC, {})", s.id,
-                     s.recording.device, report::utc_text(s.recording.recorded_unix_s),
+                     s.recording.device, history::utc_text(s.recording.recorded_unix_s),
                      s.recording.log_name);
 }
 
@@ -45,7 +45,7 @@ models::ImuCalibration StoreChoice::calibration_for_log(const std::string& log,
   const auto s = history::calibration_for(store, device, t, session_of(*this));
   note(quiet, session_of(*this) ? which(s)
                                 : fmt::format("{}: the latest before the log's time, {} UTC ({})",
-                                              which(s), report::utc_text(t), source));
+                                              which(s), history::utc_text(t), source));
   return *s.calibration;
 }
 

@@ -11,19 +11,8 @@
 namespace plumb::history {
 namespace {
 
-std::string utc(double unix_s) {
-  const auto t = static_cast<std::time_t>(std::floor(unix_s));
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S UTC", &tm);
-  return buf;
-}
-
-std::vector<std::string> device_list(const Store& store) { return store.devices(); }
-
 void require_device(const Store& store, const std::string& device) {
-  const auto devices = device_list(store);
+  const auto devices = store.devices();
   if (devices.empty()) throw InputError(store.path() + ": the store holds no sessions");
   if (std::find(devices.begin(), devices.end(), device) == devices.end())
     throw InputError(fmt::format("{}: no device '{}' (the store holds {})", store.path(), device,
@@ -31,6 +20,15 @@ void require_device(const Store& store, const std::string& device) {
 }
 
 }  // namespace
+
+std::string utc_text(double unix_s) {
+  const auto t = static_cast<std::time_t>(std::floor(unix_s));
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
+  return buf;
+}
 
 Session calibration_for(const Store& store, const std::string& device, double unix_s,
                         std::optional<std::int64_t> id) {
@@ -49,7 +47,7 @@ Session calibration_for(const Store& store, const std::string& device, double un
   throw InputError(fmt::format(
       "{}: device '{}' has no calibration recorded at or before {} (the recording's time); "
       "name one with its session number",
-      store.path(), device, utc(unix_s)));
+      store.path(), device, utc_text(unix_s) + " UTC"));
 }
 
 double log_time(const std::string& path, const io::ReadOptions& read, std::string* source) {

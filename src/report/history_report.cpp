@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "plumb/history/store.hpp"
 #include "plumb/report/history_summary.hpp"
 
 namespace plumb::report {
@@ -87,11 +88,12 @@ ReportData history_report(const std::vector<history::DeviceHistory>& devices,
     }
   r.summary.push_back(fmt::format("{} device{}, {} session{}, recorded {} to {} UTC",
                                   devices.size(), devices.size() == 1 ? "" : "s", sessions,
-                                  sessions == 1 ? "" : "s", utc_text(t0), utc_text(t1)));
+                                  sessions == 1 ? "" : "s", history::utc_text(t0),
+                                  history::utc_text(t1)));
   LogSection section;
   section.t_begin_s = 0;
   section.t_end_s = std::max((t1 - t0) / kDay, 1.0);
-  section.time_label = fmt::format("days since {} UTC", utc_text(t0));
+  section.time_label = fmt::format("days since {} UTC", history::utc_text(t0));
   for (const auto& h : devices) {
     parameter_plots(h, t0, section);
     r.parameters.push_back(repeatability_table(h, options));

@@ -4,7 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <ctime>
+
+#include "plumb/history/store.hpp"
 
 namespace plumb::report {
 namespace {
@@ -21,7 +22,7 @@ std::string temperature_text(const history::Recording& r) {
 std::string session_line(const history::Session& s) {
   const auto& r = s.recording;
   std::string line = fmt::format(
-      "  {:>7}  {}  {:<28} {:<11}", s.id, utc_text(r.recorded_unix_s),
+      "  {:>7}  {}  {:<28} {:<11}", s.id, history::utc_text(r.recorded_unix_s),
       r.log_name.size() > 28 ? "…" + r.log_name.substr(r.log_name.size() - 27) : r.log_name,
       temperature_text(r));
   if (s.refused) return line + " refused: " + s.reason;
@@ -95,15 +96,6 @@ std::string drift_text(const std::vector<history::SessionDrift>& drift) {
 }
 
 }  // namespace
-
-std::string utc_text(double unix_s) {
-  const auto t = static_cast<std::time_t>(std::floor(unix_s));
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
-  return buf;
-}
 
 std::string device_history_text(const history::DeviceHistory& h,
                                 const history::HistoryOptions& options) {

@@ -127,6 +127,9 @@ namespace plumb::history {
 /// The session whose calibration applies to a recording of `device` made at `unix_s`: the
 /// latest calibrated one recorded at or before it, or session `id` when given (which must be
 /// a calibrated session of `device`). Throws InputError naming the store when there is none.
+/// "2026-03-01 14:05:09" (UTC) of a Unix time [s].
+std::string utc_text(double unix_s);
+
 Session calibration_for(const Store& store, const std::string& device, double unix_s,
                         std::optional<std::int64_t> id = std::nullopt);
 

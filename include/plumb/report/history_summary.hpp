@@ -19,7 +19,4 @@ std::string device_history_text(const history::DeviceHistory& device,
 std::string unit_spread_text(const std::vector<history::ParameterSpread>& spread,
                              std::size_t devices);
 
-/// "2026-03-01 14:05:09" (UTC) of a Unix time [s].
-std::string utc_text(double unix_s);
-
 }  // namespace plumb::report
