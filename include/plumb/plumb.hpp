@@ -54,6 +54,7 @@
 #include "plumb/calib/mag_calibrator.hpp"
 #include "plumb/calib/pipeline.hpp"
 // formats
+#include "plumb/formats/autopilot_params.hpp"
 #include "plumb/formats/c_header.hpp"
 #include "plumb/formats/equations.hpp"
 #include "plumb/formats/imu_tk.hpp"
