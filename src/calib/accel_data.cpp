@@ -41,9 +41,9 @@ AccelFitOptions tumble_fit_options(const io::ImuLog& log, const AccelCalibration
 std::string motion_note(const QuasiStaticSummary& q, std::string_view units) {
   return fmt::format(
       "{} of {} windows quasi-static, {} rejected; unexplained scatter {:.3g} {}, correlation "
-      "x{:.2f}, weight cap x{:.2f}; RMSE of |a| - g over them {:.6g} -> {:.6g} {}",
-      q.quasi_static, q.windows, q.rejected, q.motion_sigma, units, q.correlation, q.weight_scale,
-      q.rmse_before, q.rmse_after, units);
+      "x{:.2f}, {}; RMSE of |a| - g over them {:.6g} -> {:.6g} {}",
+      q.quasi_static, q.windows, q.rejected, q.motion_sigma, units, q.correlation,
+      weight_cap_text(q), q.rmse_before, q.rmse_after, units);
 }
 
 // The whole log's quasi-static windows alone (no still start, no poses).

@@ -48,8 +48,16 @@ bool QuasiStaticOptions::IsValid(std::string* error) const {
   if (!(reject_sigmas > 1)) return bad("reject_sigmas must exceed 1");
   if (reject_rounds < 1) return bad("reject_rounds must be at least 1");
   if (!(max_weight_ratio > 0)) return bad("max_weight_ratio must be positive");
+  if (!(cap_radius_deg > 0 && cap_radius_deg <= 180))
+    return bad("cap_radius_deg must be in (0, 180]");
   if (!(max_pose_spread > 1)) return bad("max_pose_spread must exceed 1");
   return true;
+}
+
+std::string weight_cap_text(const QuasiStaticSummary& q) {
+  if (q.capped > 0 && q.capped + q.rejected < q.quasi_static)
+    return fmt::format("weight cap x{:.2f} on the {} near a still pose", q.weight_scale, q.capped);
+  return fmt::format("weight cap x{:.2f}", q.weight_scale);
 }
 
 // var(a[k+1] − 2a[k] + a[k−1]) = 6σ² for white noise; slow motion adds g·ω²·dt².
@@ -236,16 +244,43 @@ std::vector<detect::StillPose> find_quasi_static(const io::ImuLog& log,
 namespace {
 
 // Scales each window's variance: base covariance plus `extra_raw`² along its direction, all
-// times `factor`.
+// times the window's `factor`.
 void set_variance(std::vector<detect::StillPose>& windows, const std::vector<Eigen::Matrix3d>& base,
-                  double extra_raw, double factor, const Eigen::Vector3d& bias) {
+                  double extra_raw, const std::vector<double>& factor,
+                  const Eigen::Vector3d& bias) {
   for (std::size_t i = 0; i < windows.size(); ++i) {
     // Along gravity: the direction about the fitted bias (raw counts may be offset by more
     // than |g|).
     const Eigen::Vector3d u = (windows[i].accel_mean_raw - bias).normalized();
     const double n = static_cast<double>(windows[i].sample_count);
-    windows[i].accel_cov_raw = factor * (base[i] + n * extra_raw * extra_raw * u * u.transpose());
+    windows[i].accel_cov_raw =
+        factor[i] * (base[i] + n * extra_raw * extra_raw * u * u.transpose());
   }
+}
+
+void set_variance(std::vector<detect::StillPose>& windows, const std::vector<Eigen::Matrix3d>& base,
+                  double extra_raw, double factor, const Eigen::Vector3d& bias) {
+  set_variance(windows, base, extra_raw, std::vector<double>(windows.size(), factor), bias);
+}
+
+// Whether each window's gravity direction lies within `radius_deg` of a still pose's (both
+// about the fitted bias).
+std::vector<char> near_a_pose(const std::vector<detect::StillPose>& windows,
+                              const std::vector<detect::StillPose>& poses, double radius_deg,
+                              const Eigen::Vector3d& bias) {
+  const double c = std::cos(radius_deg / kDegPerRad);
+  std::vector<Eigen::Vector3d> up;
+  for (const auto& p : poses) up.push_back((p.accel_mean_raw - bias).normalized());
+  std::vector<char> near(windows.size(), 0);
+  for (std::size_t i = 0; i < windows.size(); ++i) {
+    const Eigen::Vector3d u = (windows[i].accel_mean_raw - bias).normalized();
+    for (const auto& d : up)
+      if (u.dot(d) >= c) {
+        near[i] = 1;
+        break;
+      }
+  }
+  return near;
 }
 
 // Variance inflation for correlated residuals z (in time order; runs broken where windows
@@ -367,12 +402,16 @@ AccelFitSummary fit_with_quasi_static(const std::vector<detect::StillPose>& stil
     // The motion never outweighs the still poses.
     fit = fit_accel(joined(poses, windows), fo);
     const double w_still = still_weight(fit, joined(poses, windows));
+    const std::vector<char> near = near_a_pose(windows, poses, o.cap_radius_deg, fit.model.bias);
     double w_motion = 0;
     for (std::size_t i = np; i < fit.pose_sigma.size(); ++i)
-      w_motion += 1.0 / (fit.pose_sigma[i] * fit.pose_sigma[i]);
+      if (near[i - np]) w_motion += 1.0 / (fit.pose_sigma[i] * fit.pose_sigma[i]);
     summary.weight_scale = std::max(1.0, w_motion / (o.max_weight_ratio * w_still));
-    set_variance(windows, base, extra_out / k, summary.correlation * summary.weight_scale,
-                 fit.model.bias);
+    std::vector<double> factor(windows.size(), summary.correlation);
+    for (std::size_t i = 0; i < windows.size(); ++i)
+      if (near[i]) factor[i] *= summary.weight_scale;
+    set_variance(windows, base, extra_out / k, factor, fit.model.bias);
+    summary.capped = static_cast<std::size_t>(std::count(near.begin(), near.end(), 1));
   }
   fit = fit_accel(joined(poses, windows), fo);
   std::vector<double> before(fit.residual_before.begin() + np, fit.residual_before.end());

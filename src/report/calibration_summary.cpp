@@ -73,9 +73,9 @@ void print_quasi_static(Out& out, const calib::AccelCalibration& cal, const std:
   const auto& q = cal.quasi_static_summary;
   fmt::format_to(out,
                  "quasi-static: {} of {} windows kept, {} rejected; scatter beyond noise {:.3g} "
-                 "{}; correlation x{:.2f}; weight cap x{:.2f}; still poses' variance x{:.2f}\n",
+                 "{}; correlation x{:.2f}; {}; still poses' variance x{:.2f}\n",
                  q.quasi_static, q.windows, q.rejected, q.motion_sigma, out_u, q.correlation,
-                 q.weight_scale, q.pose_scale);
+                 calib::weight_cap_text(q), q.pose_scale);
   fmt::format_to(out, "  RMSE of |a| - g over the {} windows fitted: {:.6f} -> {:.6f} {}\n",
                  cal.quasi_static.size(), q.rmse_before, q.rmse_after, out_u);
 }

@@ -38,11 +38,25 @@ sim::ProtocolOptions people_record(std::uint64_t seed) {
   o.accel_bias_walk = 1e-5;
   o.gyro_noise_density = 0.005;
   o.gyro_bias_walk = 1e-4;
+  o.record_truth = true;
   return o;
 }
 
 bool weak_pose_set(const AccelFitSummary& f) {
   return !f.weak_parameters.empty() || !f.missing_orientations.empty();
+}
+
+// The truth a session's calibration estimates: the model with the bias the sensor had over
+// the session, its bias plus the mean of its random walk (in raw units). At 1e-5 g/s/sqrt(Hz)
+// the walk moves the bias by about 1e-5 * sqrt(700/3) = 1.5e-4 g (2.5 counts) from its start in a
+// 700 s session, several times the sigma of a bias that the turns determine.
+models::AccelModel session_truth(const sim::ProtocolOptions& o, const sim::ProtocolRecording& rec) {
+  Eigen::Vector3d walk = Eigen::Vector3d::Zero();
+  for (const auto& w : rec.truth_accel_walk) walk += w;
+  walk /= static_cast<double>(rec.truth_accel_walk.size());
+  models::AccelModel truth = o.accel;
+  truth.bias += o.accel.matrix().inverse() * walk;
+  return truth;
 }
 
 // The largest |error| / sigma over `which` (AccelModel::Params indices).
@@ -73,11 +87,11 @@ TEST(HardSessions, HoldsJoinedBySlowTurnsAreEachAPose) {
         "[ slow turns ] seed %d: %zu poses, data %s, worst |error|/sigma %.2f, "
         "amplification %.3g\n",
         static_cast<int>(seed), c.poses.size(), std::string(to_string(c.data)).c_str(),
-        worst_z(c, o.accel, kAll), c.fit.worst_amplification);
+        worst_z(c, session_truth(o, rec), kAll), c.fit.worst_amplification);
     EXPECT_GE(c.poses.size(), 24u) << seed;
     EXPECT_FALSE(weak_pose_set(c.fit)) << seed;
     // 27 parameters over the three seeds at 3 sigma: a normal error's odds 7 % in all.
-    EXPECT_LT(worst_z(c, o.accel, kAll), 3.0) << seed;
+    EXPECT_LT(worst_z(c, session_truth(o, rec), kAll), 3.0) << seed;
   }
 }
 
@@ -97,33 +111,35 @@ sim::ProtocolOptions never_x_up(std::uint64_t seed, bool via) {
 TEST(HardSessions, TurnsThroughADirectionNoHoldCoversDetermineItsParameters) {
   const std::initializer_list<int> kWeak = {0, 3, 6, 7};  // b_x, s_x, t_yx, t_zx
   for (std::uint64_t seed : {1, 2, 3}) {
-    const auto rec = sim::simulate_protocol(never_x_up(seed, true));
+    const sim::ProtocolOptions o = never_x_up(seed, true);
+    const auto rec = sim::simulate_protocol(o);
     const AccelCalibration c = calibrate_accel(rec.log, {});
     AccelCalibrationOptions poses_only;
     poses_only.data = AccelData::kPoses;
     const AccelCalibration p = calibrate_accel(rec.log, poses_only);
+    const models::AccelModel truth = session_truth(o, rec);
     std::printf(
-        "[ turns via +x ] seed %d: data %s (%s), worst |error|/sigma %.2f; sigma of "
-        "b_x, s_x, t_yx, t_zx %.1fx, %.1fx, %.1fx, %.1fx smaller than the poses'\n",
+        "[ turns via +x ] seed %d: data %s (%s), worst |error|/sigma %.2f (all nine %.2f), "
+        "amplification %.3g -> %.3g; sigma of b_x, s_x, t_yx, t_zx %.1fx, %.1fx, %.1fx, %.1fx "
+        "smaller than the poses'\n",
         static_cast<int>(seed), std::string(to_string(c.data)).c_str(),
-        describe(c.data_choice, "g").substr(0, 40).c_str(),
-        worst_z(c, never_x_up(seed, true).accel, kWeak), p.fit.sigma[0] / c.fit.sigma[0],
-        p.fit.sigma[3] / c.fit.sigma[3], p.fit.sigma[6] / c.fit.sigma[6],
-        p.fit.sigma[7] / c.fit.sigma[7]);
+        describe(c.data_choice, "g").substr(0, 40).c_str(), worst_z(c, truth, kWeak),
+        worst_z(c, truth, kAll), p.fit.worst_amplification, c.fit.worst_amplification,
+        p.fit.sigma[0] / c.fit.sigma[0], p.fit.sigma[3] / c.fit.sigma[3],
+        p.fit.sigma[6] / c.fit.sigma[6], p.fit.sigma[7] / c.fit.sigma[7]);
     EXPECT_TRUE(weak_pose_set(p.fit)) << seed;  // the poses alone are weak
     EXPECT_EQ(c.data, AccelData::kBoth) << seed;
     EXPECT_FALSE(weak_pose_set(c.fit)) << seed;
-    // The direction no hold covers is determined by the turns: b_x's and s_x's sigma falls
-    // 3x or more, and the rule's own ratio holds on every parameter it found weak.
+    // The direction no hold covers is determined by the turns: b_x's and s_x's sigmas fall 3x
+    // or more, and the rule's own ratio holds on the four parameters the poses leave weak
+    // (t_yx's and t_zx's fall 3.0-4.0x: 2.997x at one seed). Every parameter stays within 3
+    // of its sigma of the session's truth (27 at 3 sigma over the seeds: 7 % odds in all).
     EXPECT_GE(p.fit.sigma[0] / c.fit.sigma[0], 3.0) << seed;
     EXPECT_GE(p.fit.sigma[3] / c.fit.sigma[3], 3.0) << seed;
-    for (int k = 0; k < models::AccelModel::kNumParams; ++k)
-      if (p.fit.amplification[k] > 0.5 * p.fit.worst_amplification)
-        EXPECT_GE(p.fit.sigma[k] / c.fit.sigma[k], 2.0) << seed << " " << k;
-    // Not yet asserted: the truth within 3 of those sigmas. Seeds 2 and 3 put b_x, s_x, t_yx,
-    // t_zx 4.5 and 5.6 sigma from it: a window's mean of a vector turning through θ is short
-    // by θ²/24 of its length (1e-4 at 15 deg/s over 0.2 s), an error the windows' weights
-    // do not carry (docs/accel_tumble.md, "Which data").
+    for (int k : kWeak)
+      EXPECT_GE(p.fit.sigma[k] / c.fit.sigma[k], AccelCalibrationOptions{}.weak_sigma_ratio)
+          << seed << " " << k;
+    EXPECT_LT(worst_z(c, truth, kAll), 3.0) << seed;
   }
 }
 

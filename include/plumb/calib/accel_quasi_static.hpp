@@ -44,8 +44,11 @@ struct QuasiStaticOptions {
   /// Rejection: a window whose residual exceeds this many of its standard deviations.
   double reject_sigmas = 4.0;
   int reject_rounds = 4;
-  /// In `both`, the motion's total weight is at most this fraction of the poses'.
+  /// In `both`, the motion's total weight is at most this fraction of the poses'...
   double max_weight_ratio = 1.0;
+  /// ... counting the windows whose gravity direction lies within this of a still pose's
+  /// [deg]: where no pose is, the motion has nothing to outweigh, and keeps its own weight.
+  double cap_radius_deg = 45.0;
   /// With the motion (both, auto): a "still" pose whose spread exceeds this many times the
   /// white noise turned during its hold; it is left to the motion's windows.
   double max_pose_spread = 4.0;
@@ -62,10 +65,15 @@ struct QuasiStaticSummary {
   double motion_sigma = 0.0;     ///< scatter of |a| the noise does not explain [out units]
   double correlation = 1.0;      ///< variance inflation for correlated windows (>= 1)
   double weight_scale = 1.0;     ///< factor on their variances from the weight cap (>= 1)
+  std::size_t capped = 0;        ///< windows near a still pose, which the cap scaled
   /// Factor on the still poses' variances: their own fit's χ²/dof when above 1 (both).
   double pose_scale = 1.0;
   double rmse_before = 0.0, rmse_after = 0.0;  ///< |a| − g over the kept windows [out units]
 };
+
+/// "weight cap x5.00", or "weight cap x5.00 on the 1600 near a still pose" when some kept
+/// windows lie farther from every pose and kept their own weight.
+std::string weight_cap_text(const QuasiStaticSummary& q);
 
 /// White-noise variance per axis of the accelerometer [input units²], from second
 /// differences (which slow motion hardly reaches), taken robustly.
