@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/core/error.hpp"
+#include "plumb/formats/ekf_noise.hpp"
 #include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/noise/noise_analysis.hpp"
@@ -31,6 +32,7 @@ struct NoiseArgs {
   options::NoiseSettings settings;
   // Only the CLI has these: the files it writes, its progress bar, -q and the JSON summary.
   std::string output, csv, plot;
+  std::string px4, ardupilot;  // EKF noise parameter files
   bool progress = false, quiet = false;
   bool json = false;  // the summary as JSON on stdout (run_summary.hpp), no text
   ReportOutput report;
@@ -121,7 +123,8 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
   std::vector<io::OutputPath> outputs;
   for (const auto& [what, path] :
        {std::pair{"the noise file", &a.output}, std::pair{"the Allan deviation CSV", &a.csv},
-        std::pair{"the plot", &a.plot}})
+        std::pair{"the plot", &a.plot}, std::pair{"the PX4 parameter file", &a.px4},
+        std::pair{"the ArduPilot parameter file", &a.ardupilot}})
     if (!path->empty()) outputs.push_back({what, *path});
   if (a.report.wanted()) outputs.push_back({"the report", a.report.path()});
   check_files(inputs, outputs);
@@ -155,6 +158,29 @@ void run_noise(const NoiseArgs& a, RunSummary& summary) {
     formats::write_kalibr_yaml(a.output, k, inputs);
     summary.written.push_back(a.output);
     note(a.quiet, fmt::format("wrote {} (Kalibr imu.yaml)", a.output));
+  }
+  for (const bool px4 : {true, false}) {
+    const std::string& path = px4 ? a.px4 : a.ardupilot;
+    if (path.empty()) continue;
+    const formats::EkfNoise e =
+        px4 ? formats::px4_ekf2_noise(r.imu_noise()) : formats::ardupilot_ekf3_noise(r.imu_noise());
+    std::vector<std::string> header = {
+        fmt::format("written by plumb {} noise from {} ({} samples at {:.6g} Hz, {:.1f} s)",
+                    PLUMB_VERSION, r.source, r.samples, r.rate_hz, r.duration_s)};
+    for (auto& line : formats::ekf_noise_notes(e)) header.push_back(std::move(line));
+    const auto params = formats::params_of(e);
+    io::write_file_atomic(path,
+                          px4 ? formats::px4_params_text(params, header)
+                              : formats::ardupilot_param_text(params, header),
+                          inputs);
+    summary.written.push_back(path);
+    for (const auto& p : e.params)
+      note(a.quiet,
+           fmt::format("{}: {} = {:.4g} {} (default {}){}", e.filter, p.name, p.value, p.unit,
+                       p.default_value,
+                       p.clamped ? fmt::format(", clamped from {:.4g}", p.converted) : ""));
+    note(a.quiet, fmt::format("wrote {} ({} IMU noise; bench figures: a lower bound for flight)",
+                              path, e.filter));
   }
   if (!a.csv.empty()) {
     io::write_file_atomic(a.csv, report::adev_csv(r), inputs);
@@ -219,10 +245,17 @@ void add_noise(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "noise", "Allan deviation and noise terms of a still recording; Kalibr's imu.yaml");
   a->log.add_to(*sub);
-  // -o, --csv, --plot, --progress, -q, --report and --json are the CLI's own.
+  // -o, --csv, --plot, --px4, --ardupilot, --progress, -q, --report and --json are the CLI's
+  // own (files it writes, its output).
   sub->add_option("-o,--output", a->output, "Kalibr imu.yaml to write");
   sub->add_option("--csv", a->csv, "Allan deviation per axis to write (CSV)");
   sub->add_option("--plot", a->plot, "Allan deviation plot to write (SVG)");
+  sub->add_option("--px4", a->px4,
+                  "PX4 .params file to write: EKF2_GYR_NOISE, EKF2_ACC_NOISE, EKF2_GYR_B_NOISE, "
+                  "EKF2_ACC_B_NOISE");
+  sub->add_option("--ardupilot", a->ardupilot,
+                  "ArduPilot .param file to write: EK3_GYRO_P_NSE, EK3_ACC_P_NSE, "
+                  "EK3_GBIAS_P_NSE, EK3_ABIAS_P_NSE");
   add_registry_group(*sub, a->settings, options::noise_registry(), "noise");
   sub->add_flag("--progress", a->progress, "Show progress even when stderr is not a terminal");
   sub->add_flag("-q,--quiet", a->quiet, "Print nothing but errors");

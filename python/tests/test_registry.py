@@ -19,7 +19,7 @@ REG = {
 }
 # Flags only the CLI has: the files it writes, its summary formats, its positional log.
 CLI_ONLY = {"-h", "--help", "-o", "--output", "--report", "--json", "--compare", "--csv",
-            "--plot", "--progress",
+            "--plot", "--progress", "--px4", "--ardupilot",
             # the calibration store the CLI adds the session to (Python: plumb.Store.add)
             "--store", "--device", "--keep-refused"}
 # noise's -q,--quiet is the CLI's own (calibrate's quiet is the registry's).

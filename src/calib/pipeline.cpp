@@ -171,6 +171,14 @@ CalibrationResult calibrate(const io::ImuLog& log, const CalibrationOptions& opt
   refuse_unless_better(log, r);
 
   r.calibration.generator = options.generator;
+  // An autopilot log's messages: what a parameter export needs (device ids, and whether the
+  // readings were already corrected by the autopilot).
+  auto log_source = [](const io::AutopilotSource& s) -> std::optional<models::LogSource> {
+    if (s.stage == io::AutopilotStage::kNotAutopilot) return std::nullopt;
+    return models::LogSource{s.message, s.stage == io::AutopilotStage::kCorrected, s.device_id};
+  };
+  if (r.accel || r.gyro) r.calibration.imu_source = log_source(log.imu_source);
+  if (r.mag) r.calibration.mag_source = log_source(log.mag_source);
   if (r.accel && r.accel_given) {
     models::AccelBlock given;
     given.model = r.accel->fit.model;

@@ -607,6 +607,22 @@ std::string mag_yaml(const models::MagBlock& g) {
   return out;
 }
 
+models::LogSource parse_log_source(const YAML::Node& n, const std::string& where,
+                                   const std::string& source) {
+  check_keys(n, where, {"message", "stage", "device_id"}, source);
+  models::LogSource s;
+  s.message = text_of(need(n, "message", where, source), where + ".message", source);
+  const auto stage = text_of(need(n, "stage", where, source), where + ".stage", source);
+  if (stage != "raw" && stage != "corrected")
+    bad(source, fmt::format("{}.stage: expected raw or corrected, not '{}'", where, stage));
+  s.corrected = stage == "corrected";
+  const std::size_t id = count(need(n, "device_id", where, source), where + ".device_id", source);
+  if (id > 0xffffffffu)
+    bad(source, fmt::format("{}.device_id: {} does not fit 32 bits", where, id));
+  s.device_id = static_cast<std::uint32_t>(id);
+  return s;
+}
+
 }  // namespace
 
 std::string to_yaml(const models::ImuCalibration& file) {
@@ -616,6 +632,17 @@ std::string to_yaml(const models::ImuCalibration& file) {
   if (file.accelerometer) out += accel_yaml(*file.accelerometer);
   if (file.gyroscope) out += gyro_yaml(*file.gyroscope);
   if (file.magnetometer) out += mag_yaml(*file.magnetometer);
+  if (file.imu_source || file.mag_source) {
+    out +=
+        "log:    # the autopilot log's messages read; corrected: after the autopilot's own "
+        "calibration\n";
+    for (const auto& [key, src] :
+         {std::pair{"imu", &file.imu_source}, std::pair{"mag", &file.mag_source}})
+      if (*src)
+        out += fmt::format("  {}: {{message: \"{}\", stage: {}, device_id: {}}}\n", key,
+                           (*src)->message, (*src)->corrected ? "corrected" : "raw",
+                           (*src)->device_id);
+  }
   return out;
 }
 
@@ -640,9 +667,17 @@ models::ImuCalibration parse_calibration(const std::string& text, const std::str
     if (version != kCalibrationFormat)
       bad(source,
           fmt::format("format '{}' is not supported (expected '{}')", version, kCalibrationFormat));
-    check_keys(root, "top level",
-               {"format", "generator", "accelerometer", "gyroscope", "magnetometer", "noise"},
-               source);
+    check_keys(
+        root, "top level",
+        {"format", "generator", "accelerometer", "gyroscope", "magnetometer", "noise", "log"},
+        source);
+    if (root["log"]) {
+      check_keys(root["log"], "log", {"imu", "mag"}, source);
+      if (root["log"]["imu"])
+        f.imu_source = parse_log_source(root["log"]["imu"], "log.imu", source);
+      if (root["log"]["mag"])
+        f.mag_source = parse_log_source(root["log"]["mag"], "log.mag", source);
+    }
     if (root["generator"]) f.generator = text_of(root["generator"], "generator", source);
     if (root["accelerometer"]) f.accelerometer = parse_accel(root["accelerometer"], source);
     if (root["gyroscope"]) f.gyroscope = parse_gyro(root["gyroscope"], source);

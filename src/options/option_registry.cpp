@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <sstream>
 
 #include "plumb/core/error.hpp"
@@ -592,6 +593,8 @@ template std::string default_text(const Option<NoiseSettings>&);
 template void set_text(history::HistoryOptions&, const Option<history::HistoryOptions>&,
                        const std::string&);
 template std::string default_text(const Option<history::HistoryOptions>&);
+template void set_text(ExportSettings&, const Option<ExportSettings>&, const std::string&);
+template std::string default_text(const Option<ExportSettings>&);
 
 calib::CalibrationOptions resolved(const CalibrateSettings& s) {
   calib::CalibrationOptions o = s.calib;
@@ -633,6 +636,64 @@ const Registry<io::SplitPaths>& split_registry() {
 
 const Registry<NoiseSettings>& noise_registry() {
   static const Registry<NS> r = joined<NS>({noise_options()});
+  return r;
+}
+
+namespace {
+
+using ES = ExportSettings;
+
+Option<ES> device_id_option(std::string name, std::string help, double ES::*field) {
+  // A number, not kInteger: ids use all 32 bits, beyond an int.
+  auto o = base<ES>(std::move(name), "autopilot", Kind::kNumber, std::move(help));
+  o.check = Check::kRange;
+  o.lo = 1;
+  o.hi = 4294967295.0;
+  o.get = [field](const ES& s) -> Value { return s.*field == 0 ? Value{} : Value{s.*field}; };
+  o.set = [field](ES& s, const Value& v) {
+    if (std::holds_alternative<std::monostate>(v)) return void(s.*field = 0.0);
+    const double id = number_of(v);
+    if (id != std::floor(id)) throw InputError("expected a whole number");
+    s.*field = id;
+  };
+  return o;
+}
+
+std::vector<Option<ES>> export_options() {
+  std::vector<Option<ES>> v;
+  auto instance = base<ES>("instance", "autopilot", Kind::kInteger,
+                           "Calibration slot to write: PX4 0..3 (CAL_ACC0..3), ArduPilot 0..2 "
+                           "(INS_ACC, INS_ACC2, INS_ACC3)");
+  instance.check = Check::kRange;
+  instance.lo = 0;
+  instance.hi = 3;
+  instance.get = [](const ES& s) -> Value { return static_cast<double>(s.instance); };
+  instance.set = [](ES& s, const Value& v) {
+    s.instance = std::holds_alternative<std::monostate>(v) ? 0 : static_cast<int>(number_of(v));
+  };
+  v.push_back(std::move(instance));
+  v.push_back(device_id_option(
+      "device-id",
+      "Device id of the accelerometer (and gyroscope) when the calibration file records none",
+      &ES::device_id));
+  v.push_back(device_id_option("gyro-device-id",
+                               "Device id of the gyroscope when it is not the accelerometer's",
+                               &ES::gyro_device_id));
+  v.push_back(device_id_option(
+      "mag-device-id", "Device id of the magnetometer when the calibration file records none",
+      &ES::mag_device_id));
+  v.push_back(text<ES>(
+      "log", "autopilot", Kind::kPath,
+      "The ULog calibrated, when it held PX4-corrected readings: its CAL_* parameters are "
+      "composed in",
+      [](auto& s) -> auto& { return s.log; }));
+  return v;
+}
+
+}  // namespace
+
+const Registry<ES>& export_registry() {
+  static const Registry<ES> r = joined<ES>({export_options()});
   return r;
 }
 

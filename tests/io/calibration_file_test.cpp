@@ -32,6 +32,27 @@ std::string refusal(const std::string& text) {
 
 TEST(CalibrationFile, AWellFormedBlockIsAccepted) { EXPECT_EQ(refusal(kHead + kGyro), "accepted"); }
 
+// The log block (an autopilot log's messages and device ids) reads back as written.
+TEST(CalibrationFile, TheLogBlockRoundTrips) {
+  auto cal = io::parse_calibration(kHead + kGyro, "c.yaml");
+  cal.imu_source = models::LogSource{"sensor_accel:1 + sensor_gyro:1", false, 4294967295u};
+  cal.mag_source = models::LogSource{"vehicle_magnetometer:0", true, 396297};
+  const auto back = io::parse_calibration(io::to_yaml(cal), "c.yaml");
+  ASSERT_TRUE(back.imu_source && back.mag_source);
+  EXPECT_EQ(back.imu_source->message, "sensor_accel:1 + sensor_gyro:1");
+  EXPECT_FALSE(back.imu_source->corrected);
+  EXPECT_EQ(back.imu_source->device_id, 4294967295u);
+  EXPECT_EQ(back.mag_source->message, "vehicle_magnetometer:0");
+  EXPECT_TRUE(back.mag_source->corrected);
+  EXPECT_EQ(back.mag_source->device_id, 396297u);
+  EXPECT_NE(refusal(kHead + kGyro + "log:\n  imu: {message: x, stage: cooked, device_id: 1}\n")
+                .find("log.imu.stage: expected raw or corrected"),
+            std::string::npos);
+  EXPECT_NE(refusal(kHead + kGyro + "log:\n  imu: {message: x, stage: raw, device_id: 5e9}\n")
+                .find("does not fit 32 bits"),
+            std::string::npos);
+}
+
 TEST(CalibrationFile, AListOrMappingWhereTextBelongsIsAnInputError) {
   // Found by fuzzing: yaml-cpp's conversion exception escaped as an internal error.
   EXPECT_EQ(refusal("format: {a: 1}\n" + kGyro),

@@ -58,6 +58,10 @@ struct UlogContents {
 /// Reads the whole file and counts each subscription's messages.
 UlogContents list_ulog(const std::string& path);
 
+/// The parameters a ULog records, name → value (int32 ones as their integer), as they stood
+/// when logging began (the definitions section; a change logged later is not applied).
+std::map<std::string, double> ulog_parameters(const std::string& path);
+
 /// Reads the chosen IMU (and magnetometer) messages as an ImuLog: times in seconds from the
 /// first IMU sample (sample times where the message has them), the units PX4 logs (m/s^2,
 /// rad/s, gauss, degC). Throws InputError naming the file when a named topic is missing or

@@ -6,6 +6,7 @@
 /// over a log by io/corrected_log.hpp, exported by formats/.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -93,6 +94,20 @@ struct MagBlock {
   std::optional<MagSigma> sigma;  ///< 1-sigma of the parameters
 };
 
+/// Where an autopilot log's readings of a sensor were read from (the file's `log:` block):
+///
+///     log:
+///       imu: {message: "sensor_accel:0 + sensor_gyro:0", stage: raw, device_id: 2490378}
+///       mag: {message: "sensor_mag:0", stage: raw, device_id: 396297}
+///
+/// `stage` is raw (before the autopilot's calibration) or corrected (after it: the
+/// calibration is then relative to the autopilot's own, formats/autopilot_export.hpp).
+struct LogSource {
+  std::string message;
+  bool corrected = false;
+  std::uint32_t device_id = 0;  ///< 0: the message names none
+};
+
 /// A calibration of an IMU: one block per sensor present, each with its model, the 1-sigma
 /// of its parameters and the figures of the fit that produced it (what the calibration file
 /// holds, io/calibration_file.hpp; JSON, formats/json.hpp).
@@ -100,7 +115,9 @@ struct ImuCalibration {
   std::optional<AccelBlock> accelerometer;
   std::optional<GyroBlock> gyroscope;
   std::optional<MagBlock> magnetometer;
-  std::string generator;  ///< "plumb 0.2.0", informational
+  std::string generator;                ///< "plumb 0.2.0", informational
+  std::optional<LogSource> imu_source;  ///< accelerometer and gyroscope, autopilot logs only
+  std::optional<LogSource> mag_source;  ///< magnetometer, autopilot logs only
 };
 
 }  // namespace plumb::models

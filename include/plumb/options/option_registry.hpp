@@ -190,6 +190,20 @@ struct NoiseSettings {
 /// Group "noise".
 const Registry<NoiseSettings>& noise_registry();
 
+// ---- plumb export (autopilot parameters) ----
+
+/// What `plumb export -f px4 | ardupilot` takes besides the calibration.
+struct ExportSettings {
+  int instance = 0;  ///< the autopilot's calibration slot (PX4 CAL_ACC0..3, ArduPilot 1..3)
+  /// Device ids when the calibration file records none (0: not given).
+  double device_id = 0, gyro_device_id = 0, mag_device_id = 0;
+  /// --log: the ULog whose parameters hold the calibration PX4 applied to corrected readings.
+  std::string log;
+};
+
+/// Group "autopilot".
+const Registry<ExportSettings>& export_registry();
+
 // ---- plumb history ----
 
 /// Group "history": the repeatability and drift thresholds of `plumb history` and

@@ -138,6 +138,13 @@ UlogContents scan(const std::string& path, bool spans) {
 
 }  // namespace
 
+std::map<std::string, double> ulog_parameters(const std::string& path) {
+  const UlogReader reader(path);
+  std::map<std::string, double> out;
+  for (const auto& [name, p] : reader.parameters()) out[name] = p.value;
+  return out;
+}
+
 UlogContents list_ulog(const std::string& path) { return scan(path, true); }
 
 namespace ulog {
