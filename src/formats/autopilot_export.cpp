@@ -144,7 +144,7 @@ void accel_block(const models::AccelBlock& blk, const AutopilotExportOptions& o,
   out.dropped.push_back({"accelerometer", term, std::sqrt(sum_vec / nd), "m/s^2",
                          "RMS vector error of a over the same directions"});
   out.dropped.push_back({"accelerometer", term, worst_deg, "deg",
-                         "largest tilt error (angle between the two readings of g)"});
+                         "largest tilt error: the angle between the two readings of g"});
   if (m.needs_temperature())
     out.dropped.push_back(
         {"accelerometer",
