@@ -54,12 +54,14 @@ void refuse_rotation(const Params& p, const std::string& prefix, const std::stri
   double trims = 0;
   for (const char* a : {"X", "Y", "Z"})
     trims += std::fabs(value_or(p, fmt::format("SENS_BOARD_{}_OFF", a), 0.0));
-  if (rot > 0 || (rot < 0 && (board != 0 || trims != 0)))
-    throw InputError(
-        fmt::format("{}: PX4 rotated these corrected readings into the body frame ({}ROT = {}, "
-                    "SENS_BOARD_ROT = {}, board trims {} deg): calibrate the raw sensor messages "
-                    "(--topic sensor_accel:N) instead",
-                    source, prefix, rot, board, trims));
+  // Trims below a thousandth of a degree (logs hold 1e-6 deg, a float's rounding of zero) turn
+  // a reading of g by less than 2e-4 m/s^2: nothing a calibration resolves.
+  if (rot > 0 || (rot < 0 && (board != 0 || trims > 1e-3)))
+    throw InputError(fmt::format(
+        "{}: PX4 rotated these corrected readings into the body frame ({}ROT = {}, "
+        "SENS_BOARD_ROT = {}, board trims {:.3g} deg): calibrate the raw sensor messages "
+        "(--topic sensor_accel:N) instead",
+        source, prefix, rot, board, trims));
 }
 
 void refuse_thermal(const Params& p, const char* enable, const char* sensor,

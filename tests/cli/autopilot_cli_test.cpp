@@ -102,6 +102,38 @@ TEST_F(AutopilotCli, RefusalsAreOneLineExitTwoAndWriteNothing) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
 }
 
+// A calibration of PX4-corrected readings composed with the CAL_* parameters a real ULog
+// records. The log's values (CAL_ACC0_ID 1310988, CAL_ACC0_XOFF -0.025364171713590622,
+// CAL_ACC0_XSCALE 1, SENS_BOARD_ROT 0) were read independently of plumb, from the 'P'
+// messages' bytes with Python's struct module.
+TEST_F(AutopilotCli, CorrectedReadingsAreComposedWithTheLogsParameters) {
+  PLUMB_REQUIRE_DATA(ulog, "px4_ulog/sample_logging_tagged_and_default_params.ulg");
+  const auto cal = calibration(
+      "log:\n  imu: {message: sensor_combined, stage: corrected, device_id: 1310988}\n");
+  const auto out = dir.path("x.params");
+  const auto r = run_cli("export " + cal + " -f px4 -o " + out + " --log " + ulog);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string text = slurp(out);
+  EXPECT_NE(text.find("# composed with the log's CAL_ACC0_XOFF"), std::string::npos) << text;
+  // o0 + b / s0 = -0.025364171713590622 + 0.12 / 1
+  const auto at = text.find("\tCAL_ACC0_XOFF\t");
+  ASSERT_NE(at, std::string::npos);
+  EXPECT_NEAR(std::stod(text.substr(at + 15)), -0.025364171713590622 + 0.12, 1e-7) << text;
+  EXPECT_NE(text.find("1\t1\tCAL_ACC0_ID\t1310988\t6\n"), std::string::npos);
+}
+
+TEST_F(AutopilotCli, ALogThatRotatedTheCorrectedReadingsIsRefused) {
+  PLUMB_REQUIRE_DATA(ulog, "px4_ulog/sample_log_small.ulg");  // SENS_BOARD_ROT 4
+  const auto cal = calibration(
+      "log:\n  imu: {message: sensor_combined, stage: corrected, device_id: 2424842}\n");
+  const auto out = dir.path("x.params");
+  const auto r = run_cli("export " + cal + " -f px4 -o " + out + " --log " + ulog);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("SENS_BOARD_ROT = 4"), std::string::npos) << r.err;
+  EXPECT_EQ(count_of(r.err, "\n"), 1u) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST_F(AutopilotCli, NoiseWritesBothEkfFilesWithTheDefaults) {
   const auto rec = dir.path("still.csv");
   ASSERT_EQ(run_cli("simulate-still -q -o " + rec + " --hours 0.1 --rate 100 --seed 5").exit_code,
