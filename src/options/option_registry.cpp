@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <sstream>
+#include <type_traits>
 
 #include "plumb/core/error.hpp"
 #include "plumb/core/units.hpp"
@@ -485,6 +486,48 @@ std::vector<Option<NS>> noise_options() {
   return v;
 }
 
+/// A whole number in a field of any integer type, within [lo, hi].
+template <typename S, typename F>
+Option<S> integer(std::string name, std::string group, std::string help, F field, double lo,
+                  double hi) {
+  auto o = base<S>(std::move(name), std::move(group), Kind::kInteger, std::move(help));
+  o.check = Check::kRange;
+  o.lo = lo;
+  o.hi = hi;
+  o.get = [field](const S& s) -> Value { return static_cast<double>(field(s)); };
+  o.set = [field](S& s, const Value& v) {
+    using T = std::remove_reference_t<decltype(field(s))>;
+    field(s) = std::holds_alternative<std::monostate>(v) ? field(defaults<S>())
+                                                         : static_cast<T>(number_of(v));
+  };
+  return o;
+}
+
+using TS = ThermalSettings;
+
+std::vector<Option<TS>> thermal_options() {
+  std::vector<Option<TS>> v;
+  v.push_back(integer<TS>(
+      "order", "thermal", "Order of the bias-versus-temperature polynomials (1..3)",
+      [](auto& s) -> auto& { return s.fit.order; }, 1, 3));
+  v.push_back(number<TS>(
+      "window", "thermal", "s", "Shortest averaging window [s] (longer for logs over 150 windows)",
+      [](auto& s) -> auto& { return s.fit.window_s; }, Check::kPositive));
+  v.push_back(number<TS>(
+      "min-span", "thermal", "K", "Narrowest temperature sweep fitted [K]",
+      [](auto& s) -> auto& { return s.fit.min_span_k; }, Check::kPositive));
+  v.push_back(integer<TS>(
+      "accel-id", "thermal", "PX4's TC_A*_ID: the accelerometer's device id (0: the log's)",
+      [](auto& s) -> auto& { return s.ids.accel_device_id; }, 0, 2147483647));
+  v.push_back(integer<TS>(
+      "gyro-id", "thermal", "PX4's TC_G*_ID: the gyroscope's device id (0: the log's)",
+      [](auto& s) -> auto& { return s.ids.gyro_device_id; }, 0, 2147483647));
+  v.push_back(integer<TS>(
+      "instance", "thermal", "The autopilot's sensor index: PX4's TC_A<i>, ArduPilot's TCAL<i+1>",
+      [](auto& s) -> auto& { return s.ids.instance; }, 0, 2));
+  return v;
+}
+
 template <typename S>
 Registry<S> joined(std::initializer_list<std::vector<Option<S>>> parts) {
   Registry<S> r;
@@ -592,6 +635,8 @@ template std::string default_text(const Option<NoiseSettings>&);
 template void set_text(history::HistoryOptions&, const Option<history::HistoryOptions>&,
                        const std::string&);
 template std::string default_text(const Option<history::HistoryOptions>&);
+template void set_text(ThermalSettings&, const Option<ThermalSettings>&, const std::string&);
+template std::string default_text(const Option<ThermalSettings>&);
 
 calib::CalibrationOptions resolved(const CalibrateSettings& s) {
   calib::CalibrationOptions o = s.calib;
@@ -661,6 +706,11 @@ std::vector<Option<HO>> history_options() {
 
 const Registry<HO>& history_registry() {
   static const Registry<HO> r = joined<HO>({history_options()});
+  return r;
+}
+
+const Registry<ThermalSettings>& thermal_registry() {
+  static const Registry<TS> r = joined<TS>({thermal_options()});
   return r;
 }
 

@@ -20,7 +20,9 @@
 #include <vector>
 
 #include "plumb/calib/pipeline.hpp"
+#include "plumb/calib/thermal_fit.hpp"
 #include "plumb/formats/kalibr.hpp"
+#include "plumb/formats/thermal_params.hpp"
 #include "plumb/history/repeatability.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
@@ -195,5 +197,18 @@ const Registry<NoiseSettings>& noise_registry();
 /// Group "history": the repeatability and drift thresholds of `plumb history` and
 /// plumb.Store's repeatability and drift.
 const Registry<history::HistoryOptions>& history_registry();
+
+// ---- plumb thermal ----
+
+/// What `plumb thermal` takes besides the log, its reading options and its output files.
+struct ThermalSettings {
+  calib::ThermalFitOptions fit;
+  /// The sensors' device ids for PX4's TC_*_ID; 0: the log's (a ULog's sensor_accel and
+  /// sensor_gyro), else refused when PX4's file is asked for.
+  formats::ThermalExportOptions ids;
+};
+
+/// Group "thermal".
+const Registry<ThermalSettings>& thermal_registry();
 
 }  // namespace plumb::options
