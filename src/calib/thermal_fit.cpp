@@ -120,21 +120,31 @@ std::vector<Window> make_windows(const io::ImuLog& log, double length, double ac
 }
 
 // The generalised least-squares fit of y = A·beta + walk + white, the white noise's variances
-// w known, the bias random walk's intensity q chosen by restricted maximum likelihood.
+// w known, the bias random walk's intensity q unknown. One q (its restricted maximum
+// likelihood) understates the sigma: over one sweep the walk's slow wander is hard to tell
+// from the polynomial, and q is as often far too small as too large. So the fit is averaged
+// over q on a grid of quarter decades, each point weighted by its restricted likelihood and a
+// prior flat in the walk's standard deviation sqrt(q) (the usual weakly informative choice for
+// a variance component; flat in log q would favour "no walk" where the data cannot tell): the
+// coefficients' covariance is the weighted mean of each q's plus the spread of their estimates.
 struct GlsFit {
   Eigen::VectorXd beta, residual;
   Eigen::MatrixXd covariance;
   double q = 0, reduced_chi2 = 0;
 };
 
-GlsFit gls_reml(const Eigen::VectorXd& y, const Eigen::VectorXd& w, const Eigen::MatrixXd& a,
-                const Eigen::MatrixXd& walk, double window_s) {
+GlsFit gls_averaged(const Eigen::VectorXd& y, const Eigen::VectorXd& w, const Eigen::MatrixXd& a,
+                    const Eigen::MatrixXd& walk, double window_s) {
   const Eigen::Index n = y.size(), p = a.cols();
   const double q0 = w.mean() / window_s;
-  std::vector<double> grid{0.0};
+  std::vector<double> grid;
   for (int k = -20; k <= 16; ++k) grid.push_back(q0 * std::pow(10.0, k / 4.0));
-  GlsFit best;
-  double best_ll = -std::numeric_limits<double>::infinity();
+  struct Point {
+    double q, ll, chi2;  // ll: log of likelihood times prior mass
+    Eigen::VectorXd beta;
+    Eigen::MatrixXd covariance;
+  };
+  std::vector<Point> points;
   for (const double q : grid) {
     Eigen::MatrixXd c = q * walk;
     c.diagonal() += w;
@@ -142,25 +152,44 @@ GlsFit gls_reml(const Eigen::VectorXd& y, const Eigen::VectorXd& w, const Eigen:
     if (llt.info() != Eigen::Success) continue;
     const Eigen::MatrixXd at = llt.matrixL().solve(a);
     const Eigen::VectorXd yt = llt.matrixL().solve(y);
-    const Eigen::MatrixXd normal = at.transpose() * at;
-    const Eigen::LDLT<Eigen::MatrixXd> nl(normal);
-    const Eigen::VectorXd beta = nl.solve(at.transpose() * yt);
-    const Eigen::VectorXd rt = yt - at * beta;
-    const double logdet_c = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
-    const double logdet_n = nl.vectorD().array().abs().log().sum();
-    const double ll = -0.5 * (logdet_c + logdet_n + rt.squaredNorm());
-    if (!(ll > best_ll)) continue;
-    best_ll = ll;
-    best.beta = beta;
-    best.q = q;
-    best.residual = y - a * beta;
-    best.reduced_chi2 = rt.squaredNorm() / static_cast<double>(std::max<Eigen::Index>(1, n - p));
-    // Windows' noise taken from their own scatter may be too small (a filtered sensor's
-    // samples are correlated): a misfit larger than the noise explains widens the sigma.
-    best.covariance = nl.solve(Eigen::MatrixXd::Identity(p, p)) * std::max(1.0, best.reduced_chi2);
+    const Eigen::LDLT<Eigen::MatrixXd> nl(at.transpose() * at);
+    Point pt;
+    pt.q = q;
+    pt.beta = nl.solve(at.transpose() * yt);
+    const double rss = (yt - at * pt.beta).squaredNorm();
+    pt.chi2 = rss / static_cast<double>(std::max<Eigen::Index>(1, n - p));
+    // The restricted log-likelihood, plus the log of the prior's mass at this grid point:
+    // density q^(-1/2) times the point's width (proportional to q on a logarithmic grid).
+    pt.ll = -0.5 * (2.0 * llt.matrixLLT().diagonal().array().log().sum() +
+                    nl.vectorD().array().abs().log().sum() + rss) +
+            0.5 * std::log(q);
+    pt.covariance = nl.solve(Eigen::MatrixXd::Identity(p, p));
+    points.push_back(std::move(pt));
   }
-  PLUMB_ENSURE(best.beta.size() == p, "no noise level gave a positive-definite covariance");
-  return best;
+  PLUMB_ENSURE(!points.empty(), "no noise level gave a positive-definite covariance");
+  double top = -std::numeric_limits<double>::infinity();
+  for (const auto& pt : points) top = std::max(top, pt.ll);
+  double total = 0;
+  GlsFit f;
+  f.beta = Eigen::VectorXd::Zero(p);
+  for (const auto& pt : points) total += std::exp(pt.ll - top);
+  for (const auto& pt : points) {
+    const double wt = std::exp(pt.ll - top) / total;
+    f.beta += wt * pt.beta;
+    f.q += wt * pt.q;
+    f.reduced_chi2 += wt * pt.chi2;
+  }
+  f.covariance = Eigen::MatrixXd::Zero(p, p);
+  for (const auto& pt : points) {
+    const double wt = std::exp(pt.ll - top) / total;
+    const Eigen::VectorXd d = pt.beta - f.beta;
+    f.covariance += wt * (pt.covariance + d * d.transpose());
+  }
+  // Windows' noise taken from their own scatter may be too small (a filtered sensor's
+  // samples are correlated): a misfit larger than the noise explains widens the sigma.
+  f.covariance *= std::max(1.0, f.reduced_chi2);
+  f.residual = y - a * f.beta;
+  return f;
 }
 
 // The random walk's covariance between window means, the walk zero at the log's first sample:
@@ -216,7 +245,7 @@ ThermalSensor fit_sensor(Sensor sensor, const std::vector<const Window*>& ws, in
     // weigh by: a floor keeps its weight finite.
     const double floor = std::max(1e-12 * w.maxCoeff(), 1e-30);
     for (Eigen::Index i = 0; i < n; ++i) w[i] = std::max(w[i], floor);
-    const GlsFit f = gls_reml(y, w, a, walk, window_s);
+    const GlsFit f = gls_averaged(y, w, a, walk, window_s);
     ThermalAxis& ax = s.axes[axis];
     ax.coeffs = Eigen::VectorXd::Zero(order + 1);
     ax.covariance = Eigen::MatrixXd::Zero(order + 1, order + 1);

@@ -47,8 +47,8 @@ void sensor(std::string& out, const char* name, const calib::ThermalSensor& s) {
 
 std::string thermal_yaml(const calib::ThermalCalibration& cal) {
   std::string out = "# plumb thermal calibration: bias(T) = sum_k c_k (T - t_ref)^k\n";
-  out += fmt::format("format: plumb_thermal\nversion: 1\nsource: {}\norder: {}\n", quoted(cal.source),
-                     cal.order);
+  out += fmt::format("format: plumb_thermal\nversion: 1\nsource: {}\norder: {}\n",
+                     quoted(cal.source), cal.order);
   out += fmt::format("t_ref_c: {}\nt_min_c: {}\nt_max_c: {}\nwindow_s: {}\n", num(cal.t_ref_c),
                      num(cal.t_min_c), num(cal.t_max_c), num(cal.window_s));
   out += fmt::format("windows: {}\nstill_windows: {}\n", cal.windows, cal.still_windows);

@@ -523,7 +523,8 @@ std::vector<Option<TS>> thermal_options() {
       "gyro-id", "thermal", "PX4's TC_G*_ID: the gyroscope's device id (0: the log's)",
       [](auto& s) -> auto& { return s.ids.gyro_device_id; }, 0, 2147483647));
   v.push_back(integer<TS>(
-      "instance", "thermal", "The autopilot's sensor index: PX4's TC_A<i>, ArduPilot's TCAL<i+1>",
+      "sensor-index", "thermal",
+      "The parameters' sensor index i: PX4's TC_A<i>, ArduPilot's TCAL<i+1>",
       [](auto& s) -> auto& { return s.ids.instance; }, 0, 2));
   return v;
 }

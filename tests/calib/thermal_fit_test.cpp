@@ -60,7 +60,7 @@ TEST(ThermalFit, RecoversTheTruthWithinThreeSigma) {
 
 // Over 60 seeds the truth falls within 2 sigma about 95 % of the time at each temperature: 360
 // independent trials (3 axes, 2 sensors, independent noise), so the fraction's standard error
-// is 1.1 %; the bound is 3 of them either side (0.917 .. 0.983).
+// is 1.15 %; the bound is 3 of them either side (0.916 .. 0.984).
 TEST(ThermalFitUncertainty, TwoSigma) {
   const int seeds = 60;
   std::vector<int> inside(3, 0);
@@ -109,9 +109,8 @@ TEST(ThermalFit, RefusesANarrowSweepWithItsReason) {
 
 TEST(ThermalFit, RefusesTooFewTemperatureBinsForTheOrder) {
   sim::WarmupOptions o;
-  o.temp_start_c = 30.2;
-  o.temp_end_c = 33.0;
-  o.duration_s = 900;
+  o.temp_start_c = 30.5;  // to 34.0 degC: the 1-K bins 30, 31, 32 and 33
+  o.temp_end_c = 34.5;
   ThermalFitOptions f;
   f.min_span_k = 2;  // the span passes; four 1-K bins do not hold a cubic (needs 5)
   try {

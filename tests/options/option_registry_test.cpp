@@ -30,6 +30,7 @@ TEST(OptionRegistry, NoNameDeclaredTwice) {
   const auto reading = names_of(split_registry(), names_of(read_registry()));
   names_of(calibrate_registry(), reading);
   names_of(noise_registry(), reading);
+  names_of(thermal_registry(), reading);
 }
 
 // Every option: its default read back, set to it and read again, leaves it as it was; an
@@ -58,6 +59,7 @@ TEST(OptionRegistry, DefaultsRoundTrip) {
   check_options(read_registry());
   check_options(split_registry());
   check_options(noise_registry());
+  check_options(thermal_registry());
 }
 
 TEST(OptionRegistry, DefaultsAreTheStructs) {
@@ -76,6 +78,13 @@ TEST(OptionRegistry, DefaultsAreTheStructs) {
             Value{static_cast<double>(noise::NoiseAnalysisOptions{}.allan.points_per_decade)});
   EXPECT_EQ(n.find("rostopic")->get({}), Value{formats::KalibrImuNoise{}.rostopic});
   EXPECT_EQ(read_registry().find("time")->get({}), Value{std::string("header")});
+  const auto& t = thermal_registry();
+  EXPECT_EQ(t.find("order")->get({}), Value{static_cast<double>(calib::ThermalFitOptions{}.order)});
+  EXPECT_EQ(t.find("window")->get({}), Value{calib::ThermalFitOptions{}.window_s});
+  ThermalSettings ts;
+  set_text(ts, *t.find("gyro-id"), "2359308");
+  EXPECT_EQ(ts.ids.gyro_device_id, 2359308u);
+  EXPECT_THROW(set_text(ts, *t.find("order"), "4"), InputError);
 }
 
 TEST(OptionRegistry, SettersReachTheirFields) {

@@ -4,7 +4,7 @@
 /// axis, the bias as a polynomial of order 1..3 in (T − T_ref), with its covariance, as PX4's
 /// TC_* and ArduPilot's INS_TCAL* parameters hold it. The log is cut into windows whose means
 /// are fitted by generalised least squares, the windows' white noise from their own scatter
-/// and the bias random walk between them estimated by restricted maximum likelihood, so the
+/// and the bias random walk between them averaged over its restricted likelihood, so the
 /// sigma counts both. See docs/thermal.md.
 
 #include <Eigen/Core>
@@ -36,8 +36,8 @@ struct ThermalAxis {
   Eigen::MatrixXd covariance;  ///< of coeffs; row and column 0 zero when the fit is relative
   double rmse_before = 0.0;    ///< window means about their (interval) mean [sensor units]
   double rmse_after = 0.0;     ///< window means about the fitted curve [sensor units]
-  double bias_walk = 0.0;      ///< estimated bias random walk [sensor units/sqrt(s)]
-  double reduced_chi2 = 0.0;   ///< of the fit with the estimated noise (sigma inflated if > 1)
+  double bias_walk = 0.0;      ///< sqrt of the walk intensity's weighted mean [units/sqrt(s)]
+  double reduced_chi2 = 0.0;   ///< weighted mean over the walk's grid (sigma inflated if > 1)
 
   /// The curve at `t_c` [degC] (relative fits: the change from T_ref).
   [[nodiscard]] double value_at(double t_c, double t_ref_c) const;
