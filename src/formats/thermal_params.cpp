@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/ulog.hpp"
