@@ -402,26 +402,18 @@ ThermalCalibration fit_thermal(const io::ImuLog& log, const ThermalFitOptions& o
         "deg/s); the sensor moved, and a thermal calibration needs it still",
         log.source, still.size(), ws.size(), cal.window_s, o.still_accel_g, o.still_gyro_dps));
   check_sweep(still, cal, o);
-  int intervals = 0;
-  for (const Window* w : still) intervals = std::max(intervals, w->interval + 1);
-  // Renumber the intervals that hold still windows 0.. in order.
-  std::vector<int> renumber(static_cast<std::size_t>(intervals), -1);
-  int next = 0;
-  for (const Window* w : still)
-    if (renumber[static_cast<std::size_t>(w->interval)] < 0)
-      renumber[static_cast<std::size_t>(w->interval)] = next++;
-  for (auto& w : ws)
-    if (w.still) w.interval = renumber[static_cast<std::size_t>(w.interval)];
+  // Runs of still windows, numbered 0.. in order by mark_still.
+  const int intervals = still.back()->interval + 1;
 
   cal.gyro.sensor = Sensor::kGyro;
   cal.accel.sensor = Sensor::kAccel;
   cal.accel.relative = true;
   if (kg)
-    cal.gyro = fit_sensor(Sensor::kGyro, still, next, cal, cal.window_s);
+    cal.gyro = fit_sensor(Sensor::kGyro, still, intervals, cal, cal.window_s);
   else
     cal.gyro.refusal = gyro_why;
   if (ka)
-    cal.accel = fit_sensor(Sensor::kAccel, still, next, cal, cal.window_s);
+    cal.accel = fit_sensor(Sensor::kAccel, still, intervals, cal, cal.window_s);
   else
     cal.accel.refusal = accel_why;
   if (!cal.gyro.fitted && !cal.accel.fitted)
@@ -435,7 +427,7 @@ ThermalCalibration fit_thermal(const io::ImuLog& log, const ThermalFitOptions& o
          Severity::kNote,
          Sensor::kLog,
          fmt::format("{} of {} windows moved and were left out; {} still interval(s)",
-                     ws.size() - still.size(), ws.size(), next),
+                     ws.size() - still.size(), ws.size(), intervals),
          {{"moving_windows", static_cast<double>(ws.size() - still.size())}}});
   if (cal.gyro.fitted)
     cal.diagnostics.push_back(
