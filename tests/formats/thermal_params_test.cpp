@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "plumb/core/error.hpp"
+#include "plumb/io/ulog.hpp"
 #include "plumb/sim/warmup_simulator.hpp"
 #include "support/test_support.hpp"
 
@@ -228,6 +229,19 @@ TEST(ThermalParams, ArduPilotRefusesASweepItWouldNotApply) {
     EXPECT_NE(std::string(e.what()).find("at or below 0 degC"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(px4_thermal_params(cal, ids()).empty());  // PX4 has no such limit
+}
+
+// A ULog read from its raw topics names the devices PX4 matches TC_A0_ID and TC_G0_ID against
+// (here as `plumb inspect` and @foxglove/ulog list them); other logs name none.
+TEST(ThermalParams, TheDeviceIdsComeFromTheUlogsRawTopics) {
+  PLUMB_REQUIRE_DATA(path, "px4_ulog/sample_log_small.ulg");
+  io::ReadOptions r;
+  r.topic = "sensor_accel:0";
+  const auto ids = thermal_ids_of(path, io::read_ulog(path, r));
+  EXPECT_EQ(ids.accel_device_id, 2424842u);
+  EXPECT_EQ(ids.gyro_device_id, 2424842u);
+  const auto none = thermal_ids_of(path, io::read_ulog(path));  // sensor_combined: no device
+  EXPECT_EQ(none.accel_device_id, 0u);
 }
 
 }  // namespace
