@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <string_view>
 #include <utility>
 
 #include "plumb/core/error.hpp"
@@ -64,6 +65,16 @@ struct Builder {
           name, value, r->first, r->second));
     out.params.push_back({std::move(name), value, integer});
   }
+  // One parameter per axis, named by PX4's pattern (instance, axis) or ArduPilot's (suffix,
+  // axis): ArduPilot numbers its second and third sensor 2 and 3, its first not at all.
+  void axes(const AutopilotExportOptions& o, std::string_view px4, std::string_view ardupilot,
+            const Eigen::Vector3d& v) {
+    const std::string sfx = o.instance == 0 ? "" : std::to_string(o.instance + 1);
+    for (int i = 0; i < 3; ++i)
+      add(o.target == Autopilot::kPx4 ? fmt::format(fmt::runtime(px4), o.instance, kAxes[i])
+                                      : fmt::format(fmt::runtime(ardupilot), sfx, kAxes[i]),
+          v[i]);
+  }
 };
 
 [[noreturn]] void refuse_units(const std::string& source, const char* sensor, const char* units,
@@ -88,22 +99,8 @@ void accel_block(const models::AccelBlock& blk, const AutopilotExportOptions& o,
   const Eigen::Vector3d offset = k_in * m.bias;
   const Eigen::Vector3d scale = (k_out / k_in) * m.scale;
   Builder b{out};
-  const int n = o.instance;
-  for (int i = 0; i < 3; ++i) {
-    if (o.target == Autopilot::kPx4) {
-      b.add(fmt::format("CAL_ACC{}_{}OFF", n, kAxes[i]), offset[i]);
-    } else {
-      b.add(fmt::format("INS_ACC{}OFFS_{}", n == 0 ? "" : std::to_string(n + 1), kAxes[i]),
-            offset[i]);
-    }
-  }
-  for (int i = 0; i < 3; ++i) {
-    if (o.target == Autopilot::kPx4)
-      b.add(fmt::format("CAL_ACC{}_{}SCALE", n, kAxes[i]), scale[i]);
-    else
-      b.add(fmt::format("INS_ACC{}SCAL_{}", n == 0 ? "" : std::to_string(n + 1), kAxes[i]),
-            scale[i]);
-  }
+  b.axes(o, "CAL_ACC{}_{}OFF", "INS_ACC{}OFFS_{}", offset);
+  b.axes(o, "CAL_ACC{}_{}SCALE", "INS_ACC{}SCAL_{}", scale);
   out.decisions.push_back(
       "accelerometer: offsets b and scales diag(S) of a = T*S*(raw - b) kept (the projection: the "
       "calibration file keeps no pose means to refit the restricted model on)");
@@ -163,14 +160,7 @@ void gyro_block(const models::GyroBlock& blk, const AutopilotExportOptions& o, A
   const double k_out = gyro_factor(m.output_units, GyroUnits::kRadPerSecond);
   const Eigen::Vector3d offset = k_in * m.bias;
   Builder b{out};
-  const int n = o.instance;
-  for (int i = 0; i < 3; ++i) {
-    if (o.target == Autopilot::kPx4)
-      b.add(fmt::format("CAL_GYRO{}_{}OFF", n, kAxes[i]), offset[i]);
-    else
-      b.add(fmt::format("INS_GYR{}OFFS_{}", n == 0 ? "" : std::to_string(n + 1), kAxes[i]),
-            offset[i]);
-  }
+  b.axes(o, "CAL_GYRO{}_{}OFF", "INS_GYR{}OFFS_{}", offset);
   out.decisions.push_back(
       "gyroscope: the bias b of w = M*(raw - b) kept; neither autopilot holds a gyroscope "
       "scale, non-orthogonality or misalignment");
@@ -250,28 +240,11 @@ void mag_block(const models::MagBlock& blk, const AutopilotExportOptions& o, Aut
   const double unit = o.target == Autopilot::kPx4 ? kg : 1000.0 * kg;  // gauss or mGauss
   const Eigen::Vector3d offset = unit * m.offset;
   Builder b{out};
-  const int n = o.instance;
-  const std::string sfx = n == 0 ? "" : std::to_string(n + 1);
-  const std::array<std::pair<int, int>, 3> off_diag{{{0, 1}, {0, 2}, {1, 2}}};
-  for (int i = 0; i < 3; ++i) {
-    if (o.target == Autopilot::kPx4)
-      b.add(fmt::format("CAL_MAG{}_{}OFF", n, kAxes[i]), offset[i]);
-    else
-      b.add(fmt::format("COMPASS_OFS{}_{}", sfx, kAxes[i]), -offset[i]);  // m = S·(raw + ofs)
-  }
-  for (int i = 0; i < 3; ++i) {
-    if (o.target == Autopilot::kPx4)
-      b.add(fmt::format("CAL_MAG{}_{}SCALE", n, kAxes[i]), S(i, i));
-    else
-      b.add(fmt::format("COMPASS_DIA{}_{}", sfx, kAxes[i]), S(i, i));
-  }
-  for (int i = 0; i < 3; ++i) {
-    const auto [r, c] = off_diag[static_cast<std::size_t>(i)];
-    if (o.target == Autopilot::kPx4)
-      b.add(fmt::format("CAL_MAG{}_{}ODIAG", n, kAxes[i]), S(r, c));
-    else
-      b.add(fmt::format("COMPASS_ODI{}_{}", sfx, kAxes[i]), S(r, c));
-  }
+  // ArduPilot's correction adds its offset: m = S·(raw + ofs).
+  b.axes(o, "CAL_MAG{}_{}OFF", "COMPASS_OFS{}_{}", o.target == Autopilot::kPx4 ? offset : -offset);
+  b.axes(o, "CAL_MAG{}_{}SCALE", "COMPASS_DIA{}_{}", S.diagonal());
+  b.axes(o, "CAL_MAG{}_{}ODIAG", "COMPASS_ODI{}_{}", Eigen::Vector3d(S(0, 1), S(0, 2), S(1, 2)));
+  const std::string sfx = o.instance == 0 ? "" : std::to_string(o.instance + 1);
   if (o.target == Autopilot::kArduPilot) b.add("COMPASS_SCALE" + sfx, 1.0);
   out.decisions.push_back(fmt::format(
       "magnetometer: hard iron h kept; the soft iron A's symmetric part S (A = R*S) scaled to "
