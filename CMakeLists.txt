@@ -55,15 +55,37 @@ set(PLUMB_BAG_LIBRARIES ${SQLite3_LIBRARIES} ${BZIP2_LIBRARIES} ${ZLIB_LIBRARIES
 set(PLUMB_BAG_INCLUDE_DIRS ${SQLite3_INCLUDE_DIRS} ${BZIP2_INCLUDE_DIR} ${ZLIB_INCLUDE_DIRS}
   ${PLUMB_ZSTD_INCLUDE_DIR} ${PLUMB_LZ4_INCLUDE_DIR})
 
+# The live page's server (src/view/): cpp-httplib, compiled with the definitions its library
+# was built with (pkg-config's), linked by path like the bag libraries.
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PLUMB_HTTPLIB REQUIRED cpp-httplib)
+find_library(PLUMB_HTTPLIB_LIBRARY cpp-httplib HINTS ${PLUMB_HTTPLIB_LIBRARY_DIRS} REQUIRED)
+
+# The live page's static files (web/live/), built into the library as one generated source.
+set(PLUMB_PAGE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/web/live/index.html
+  ${CMAKE_CURRENT_SOURCE_DIR}/web/live/live.js ${CMAKE_CURRENT_SOURCE_DIR}/web/live/live.css)
+set(PLUMB_PAGE_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/page_files.cpp)
+string(REPLACE ";" "|" plumb_page_list "${PLUMB_PAGE_FILES}")
+add_custom_command(OUTPUT ${PLUMB_PAGE_SOURCE}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${PLUMB_PAGE_SOURCE} -DFILES=${plumb_page_list}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  DEPENDS ${PLUMB_PAGE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedFiles.cmake
+  COMMENT "Embedding the live page (web/live/)" VERBATIM)
+
 # The library: every algorithm lives here. One folder per area (see README "Layout").
 file(GLOB_RECURSE PLUMB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-add_library(plumb ${PLUMB_SOURCES})
+add_library(plumb ${PLUMB_SOURCES} ${PLUMB_PAGE_SOURCE})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/view/live_server.cpp PROPERTIES
+  COMPILE_OPTIONS "${PLUMB_HTTPLIB_CFLAGS_OTHER}" SKIP_PRECOMPILE_HEADERS ON)
+set_source_files_properties(${PLUMB_PAGE_SOURCE} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 add_library(plumb::plumb ALIAS plumb)
 target_compile_features(plumb PUBLIC cxx_std_20)
 target_include_directories(plumb
   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${FAST_FLOAT_INCLUDE_DIR} ${PLUMB_BAG_INCLUDE_DIRS})
 target_link_libraries(plumb PUBLIC Eigen3::Eigen PRIVATE fmt::fmt)
+target_link_libraries(plumb PRIVATE ${PLUMB_HTTPLIB_LIBRARY} Threads::Threads)
 # Ceres, yaml-cpp and the bag libraries: shared, or their archives for an executable that asks
 # (plumb_link_static_deps, cmake/StaticDeps.cmake). The property is read from the target being
 # linked; compiling plumb itself always sees the shared targets' include paths.

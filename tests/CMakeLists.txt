@@ -6,7 +6,8 @@ include(GoogleTest)
 set(PLUMB_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Public recordings")
 
 file(GLOB_RECURSE PLUMB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
-add_executable(plumb_tests ${PLUMB_TEST_SOURCES} support/test_support.cpp)
+add_executable(plumb_tests ${PLUMB_TEST_SOURCES} support/test_support.cpp
+  view/view_support.cpp)
 target_include_directories(plumb_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/src)  # a few internal solvers are checked against their Ceres versions
 target_link_libraries(plumb_tests PRIVATE plumb::plumb GTest::gtest GTest::gtest_main fmt::fmt

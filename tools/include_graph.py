@@ -15,7 +15,7 @@ import os
 import re
 import sys
 
-STAGES = ("core models io formats detect calib noise plan capture track eval sim report options "
+STAGES = ("core models io formats detect calib noise plan capture track eval sim report options view "
           "history").split()
 # Stages whose upstream is fixed: the only folders each may include. history/ keeps the
 # calibrations that calib/ produces, so it reads calib/'s results and what they are made of.

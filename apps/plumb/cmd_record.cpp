@@ -23,6 +23,10 @@
 #include "plumb/history/store.hpp"
 #include "plumb/io/calibration_file.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/report/calibration_report.hpp"
+#include "plumb/report/html_report.hpp"
+#include "plumb/view/state_json.hpp"
+#include "view_server.hpp"
 
 namespace plumb::cli {
 namespace {
@@ -42,7 +46,8 @@ struct RecordArgs {
   io::ReadOptions read;  // --columns, --time-units, --rate
   std::string display = "auto";
   bool quiet = false;
-  std::string store, device;  // the calibration store the session is added to
+  std::string store, device;   // the calibration store the session is added to
+  options::ViewSettings view;  // --view, --view-any
 };
 
 std::atomic<bool> g_interrupted{false};
@@ -188,9 +193,10 @@ void add_map(Frame& f, const capture::RecorderState& s) {
   f.add(fmt::format("  {:<11}{:>24}{}", "-Z", "", cell_mark(s, capture::kCoverageCells - 1, next)));
 }
 
-Frame render(const capture::RecorderState& s, bool enter_ends) {
+Frame render(const capture::RecorderState& s, bool enter_ends, const std::string& view_url) {
   Frame f;
-  f.add(fmt::format("plumb record  {} -> {}", s.source, s.output));
+  f.add(fmt::format("plumb record  {} -> {}", s.source, s.output) +
+        (view_url.empty() ? "" : "  view: " + view_url));
   add_progress(f, s);
   f.add("");
   add_map(f, s);
@@ -230,8 +236,13 @@ std::string default_calibration_path(const std::string& output) {
 }
 
 // The recording calibrated as `plumb calibrate` would (one pipeline, one file layout), and
-// its brief summary printed.
-void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
+// its brief summary printed; the log and the result kept for the live page.
+struct Calibrated {
+  io::ImuLog log;
+  calib::CalibrationResult result;
+};
+
+Calibrated calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
   io::ReadOptions ro = a.read;
   ro.skip_bad_rows = true;  // the stream's bad lines were counted already
   const io::ImuLog log = io::read_log(a.output, ro);
@@ -267,6 +278,7 @@ void calibrate_recording(const RecordArgs& a, const std::string& cal_path) {
     fmt::print("added session {} of {} to {}\n", id, a.device, a.store);
   }
   std::fflush(stdout);
+  return {log, r};
 }
 
 // The arguments checked before anything is opened.
@@ -352,8 +364,10 @@ bool enter_pressed() {
 // redrawn every 0.1 s, or without one, each new pose announced.
 class Front {
  public:
-  Front(capture::Recorder& rec, bool show, bool enter_ends, bool quiet)
-      : rec_(rec), show_(show), enter_ends_(enter_ends), quiet_(quiet) {}
+  Front(capture::Recorder& rec, bool show, bool enter_ends, bool quiet, view::LiveServer* server)
+      : rec_(rec), show_(show), enter_ends_(enter_ends), quiet_(quiet), server_(server) {
+    if (server_) url_ = server_->url();
+  }
 
   capture::RecordEnd read_until_end() {
     double next_draw = 0;
@@ -362,8 +376,10 @@ class Front {
       announce();
       if (end) return *end;
       if (enter_ends_ && enter_pressed()) return capture::RecordEnd::kStopped;
-      if (show_ && rec_.wall_s() >= next_draw) {
-        draw(render(rec_.state(), enter_ends_));
+      if ((show_ || server_) && rec_.wall_s() >= next_draw) {
+        const capture::RecorderState st = rec_.state();
+        if (show_) draw(render(st, enter_ends_, url_));
+        if (server_) server_->publish(view::to_json(view::ViewState(st)));
         next_draw = rec_.wall_s() + 0.1;
       }
     }
@@ -372,7 +388,7 @@ class Front {
   void finish(capture::RecordEnd end) {
     rec_.finish(end);
     announce();
-    if (show_) draw(render(rec_.state(), enter_ends_));
+    if (show_) draw(render(rec_.state(), enter_ends_, url_));
   }
 
  private:
@@ -386,6 +402,8 @@ class Front {
 
   capture::Recorder& rec_;
   const bool show_, enter_ends_, quiet_;
+  view::LiveServer* server_;
+  std::string url_;
   std::size_t announced_ = 0;
 };
 
@@ -414,6 +432,19 @@ void print_summary(const capture::RecorderState& s, capture::RecordEnd end, bool
   std::fflush(stdout);
 }
 
+// The page's last states: the recording's end, then the calibration and its report; the page
+// then stays until Ctrl-C.
+void show_end(view::LiveServer& server, view::ViewState v, const std::string& cal_path,
+              const Calibrated& c) {
+  v.calibration_path = cal_path;
+  v.calibration = c.result.calibration;
+  server.set_report(report::render_html(report::calibration_report(c.log, c.result, {})));
+  v.report = true;
+  server.publish(view::to_json(v));
+  g_interrupted = false;
+  serve_until(server, g_interrupted);
+}
+
 void run(const RecordArgs& a) {
   check_args(a);
   const std::string cal_path =
@@ -425,6 +456,8 @@ void run(const RecordArgs& a) {
   ro.stop_when_complete = a.until_complete;
   ro.interrupt = &g_interrupted;
 
+  // Before the port and the file: an address refused or in use leaves nothing behind.
+  const std::unique_ptr<view::LiveServer> server = start_view(a.view);
   capture::FdReader src =
       a.use_stdin ? capture::stdin_reader() : capture::open_serial_port(a.port, a.baud);
   capture::Recorder rec(src, a.output, ro);
@@ -438,18 +471,21 @@ void run(const RecordArgs& a) {
     capture::write_all(STDOUT_FILENO, s, std::strlen(s), "stdout");
   }
 
-  Front front(rec, show, enter_ends, a.quiet);
+  Front front(rec, show, enter_ends, a.quiet, server.get());
   const capture::RecordEnd end = front.read_until_end();
   front.finish(end);
   const capture::RecorderState state = rec.state();
   print_summary(state, end, show);
+  view::ViewState ended(state, true, std::string(capture::to_string(end)));
+  if (server) server->publish(view::to_json(ended));
 
   if (!state.completion.complete && end != capture::RecordEnd::kStopped)
     throw DataError(fmt::format(
         "the recording ended before the protocol was complete (missing: {}); all {} lines "
         "received are in {}; `plumb calibrate {}` tries anyway",
         fmt::join(state.completion.missing, "; "), state.lines_saved, a.output, a.output));
-  calibrate_recording(a, cal_path);
+  const Calibrated c = calibrate_recording(a, cal_path);
+  if (server) show_end(*server, ended, cal_path, c);
 }
 
 }  // namespace
@@ -498,6 +534,7 @@ void add_record(CLI::App& app) {
       sub->add_option("--store", a->store, "Add the calibrated session to this calibration store");
   sub->add_option("--device", a->device, "The device the session is of (with --store)")
       ->needs(store);
+  add_view_flags(*sub, a->view);
   sub->callback([a] { run(*a); });
 }
 

@@ -50,7 +50,7 @@ void tune_allocator() {
 }
 
 // The subcommands: only the one named first on the command line when it is one of them (each
-// builds dozens of options and their checks, about a millisecond for all twelve), else all of
+// builds dozens of options and their checks, about a millisecond for all thirteen), else all of
 // them, for the overview help and for CLI11's errors about an unknown command.
 void add_commands(CLI::App& app, std::string_view first_arg) {
   struct Command {
@@ -70,6 +70,7 @@ void add_commands(CLI::App& app, std::string_view first_arg) {
       {"plan", plumb::cli::add_plan},
       {"track", plumb::cli::add_track},
       {"history", plumb::cli::add_history},
+      {"view", plumb::cli::add_view},
   };
   for (const Command& c : kCommands)
     if (c.name == first_arg) {

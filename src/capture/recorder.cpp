@@ -32,10 +32,6 @@ std::string lines_phrase(std::uint64_t n) {
   return n == 1 ? std::string("the 1 line before is") : fmt::format("the {} lines before are", n);
 }
 
-// The 9-parameter live fit: up to this many poses it passes through them exactly, so its
-// residual says nothing yet.
-constexpr std::size_t kExactFitPoses = 9;
-
 }  // namespace
 
 bool RecorderOptions::IsValid(std::string* error) const {
@@ -181,7 +177,7 @@ void Recorder::finish(RecordEnd end) {
 }
 
 RecorderState Recorder::state() const {
-  RecorderState st;
+  RecorderState st = snapshot(session_);
   st.source = src_.name();
   st.output = output_;
   st.wall_s = wall_s();
@@ -192,37 +188,6 @@ RecorderState Recorder::state() const {
   st.samples = parser_.samples();
   st.layout_known = parser_.layout().has_value();
   st.dropped_tail_bytes = dropped_tail_.size();
-
-  const LiveSession& s = session_;
-  const LiveSessionOptions& o = s.options();
-  st.state = s.state();
-  st.recorded_s = s.elapsed_s();
-  st.still_start_remaining_s = s.still_start_remaining_s();
-  st.still_start_done = s.still_start_done();
-  st.still_for_s = s.still_for_s();
-  st.min_hold_s = o.min_hold_s;
-  st.current_cell = s.samples() > 0 ? coverage_cell_of(s.current_direction()) : -1;
-
-  st.poses = s.poses().size();
-  st.min_poses = o.min_poses;
-  st.cell_counts = s.cell_counts();
-  st.cells_covered = s.cells_covered();
-  st.cells_needed = static_cast<int>(std::ceil(o.min_coverage * kCoverageCells - 1e-9));
-  st.suggested_cell = s.suggested_cell();
-  st.has_gyro = s.has_gyro();
-  st.rotation_deg = s.rotation_deg();
-  st.min_rotation_deg = o.min_rotation_deg;
-
-  st.fit_poses = s.fit_poses();
-  st.fit_min_poses = o.fit.min_poses;
-  if (s.fit() && s.fit_ok()) {
-    st.fit = s.fit_poses() <= kExactFitPoses ? LiveFitStatus::kExact : LiveFitStatus::kFitted;
-    st.fit_rmse = s.fit()->rmse_after;
-  } else if (!s.fit_message().empty()) {
-    st.fit = LiveFitStatus::kFailed;
-    st.fit_message = s.fit_message();
-  }
-  st.completion = s.completion();
   return st;
 }
 

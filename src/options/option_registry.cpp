@@ -589,6 +589,8 @@ template std::string default_text(const Option<CalibrateSettings>&);
 template std::string default_text(const Option<io::ReadOptions>&);
 template std::string default_text(const Option<io::SplitPaths>&);
 template std::string default_text(const Option<NoiseSettings>&);
+template void set_text(ViewSettings&, const Option<ViewSettings>&, const std::string&);
+template std::string default_text(const Option<ViewSettings>&);
 template void set_text(history::HistoryOptions&, const Option<history::HistoryOptions>&,
                        const std::string&);
 template std::string default_text(const Option<history::HistoryOptions>&);
@@ -661,6 +663,27 @@ std::vector<Option<HO>> history_options() {
 
 const Registry<HO>& history_registry() {
   static const Registry<HO> r = joined<HO>({history_options()});
+  return r;
+}
+
+const Registry<ViewSettings>& view_registry() {
+  using VS = ViewSettings;
+  static const Registry<VS> r = [] {
+    // --view's value is optional: given at all, the view is on; its text, when there is one,
+    // the address.
+    auto view = base<VS>("view", "view", Kind::kText,
+                         "Serve a live page at ADDR:PORT (default 127.0.0.1 and a free port)");
+    view.get = [](const VS& s) { return s.enabled ? Value{s.address} : Value{}; };
+    view.set = [](VS& s, const Value& v) {
+      s.enabled = !std::holds_alternative<std::monostate>(v);
+      s.address = s.enabled ? text_of(v) : std::string();
+    };
+    return joined<VS>({{view, flag<VS>(
+                                  "view-any", "view",
+                                  "Allow --view an address that is not loopback (other "
+                                  "machines can then see the page)",
+                                  [](auto& s) -> auto& { return s.any; })}});
+  }();
   return r;
 }
 

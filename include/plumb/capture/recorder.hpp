@@ -27,6 +27,7 @@
 
 #include "plumb/capture/line_parser.hpp"
 #include "plumb/capture/live_session.hpp"
+#include "plumb/capture/live_snapshot.hpp"
 #include "plumb/capture/serial_port.hpp"
 
 namespace plumb::capture {
@@ -68,58 +69,6 @@ enum class RecordEnd {
 };
 /// A phrase for messages: "the protocol is complete", "timeout", ...
 std::string_view to_string(RecordEnd end);
-
-/// The accelerometer fit of the live session, as a front end shows it.
-enum class LiveFitStatus {
-  kNotRun,  ///< fewer poses than the fit needs
-  kExact,   ///< fitted, but the poses are so few that they fit the 9 parameters exactly
-  kFitted,  ///< fitted: `fit_rmse` holds the residual
-  kFailed,  ///< the last attempt failed: `fit_message` says why
-};
-
-/// Everything a front end shows at one moment, as data.
-struct RecorderState {
-  // The stream and the file.
-  std::string source;             ///< the port's path, or "stdin"
-  std::string output;             ///< the file the stream is saved in
-  double wall_s = 0.0;            ///< since the recorder started [s]
-  std::uint64_t lines_saved = 0;  ///< lines in the saved file [1]
-  std::uint64_t lines_read = 0;   ///< lines the parser read (a line over 4096 bytes is cut) [1]
-  std::uint64_t bad_lines = 0;    ///< lines that did not fit the layout [1]
-  std::string first_bad_message;  ///< "line 17: expected 7 fields, found 4", or empty
-  std::uint64_t samples = 0;      ///< samples parsed [1]
-  bool layout_known = false;      ///< the stream's columns are decided
-  std::size_t dropped_tail_bytes = 0;  ///< bytes of a line still arriving at the stop, unsaved
-
-  // The sensor now.
-  LiveState state = LiveState::kWaiting;  ///< waiting, still start, still or moving
-  double recorded_s = 0.0;                ///< time span of the samples [s]
-  double still_start_remaining_s = 0.0;   ///< still start still to hold [s], 0 once done
-  bool still_start_done = false;          ///< the still start has been held
-  double still_for_s = 0.0;               ///< length of the current still hold [s], 0 moving
-  double min_hold_s = 0.0;                ///< a hold this long is a pose [s]
-  int current_cell = -1;                  ///< coverage cell pointing up now, -1 before data
-
-  // The protocol so far.
-  std::size_t poses = 0;                          ///< poses captured, the still start included [1]
-  std::size_t min_poses = 0;                      ///< poses the protocol needs [1]
-  std::array<int, kCoverageCells> cell_counts{};  ///< poses in each coverage cell [1]
-  int cells_covered = 0;                          ///< cells holding a pose [1]
-  int cells_needed = 0;                           ///< cells the protocol needs [1]
-  int suggested_cell = -1;  ///< the cell to fill next, -1 when every cell is covered
-  bool has_gyro = false;    ///< the stream has gyroscope columns
-  Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();  ///< about body x, y, z [deg]
-  double min_rotation_deg = 0.0;  ///< rotation the protocol needs about each axis [deg]
-
-  // The live accelerometer fit.
-  LiveFitStatus fit = LiveFitStatus::kNotRun;  ///< see LiveFitStatus
-  double fit_rmse = 0.0;                       ///< RMS of |a| − g [g] when kFitted
-  std::size_t fit_poses = 0;                   ///< poses of the last fit [1]
-  std::size_t fit_min_poses = 0;               ///< the fit runs from this many poses [1]
-  std::string fit_message;                     ///< why the last attempt failed, when kFailed
-
-  Completion completion;  ///< complete, or what the protocol still misses
-};
 
 /// One live recording into one file.
 class Recorder {

@@ -167,6 +167,16 @@ calib::CalibrationOptions resolved(const CalibrateSettings& s);
 /// Groups: "accel", "summary", "gyro", "mag" (the CLI puts its own flags between them).
 const Registry<CalibrateSettings>& calibrate_registry();
 
+// ---- the live view ----
+/// What `plumb record --view` and `plumb view` take for the page's server.
+struct ViewSettings {
+  bool enabled = false;  ///< --view was given
+  std::string address;   ///< its ADDR:PORT; empty: 127.0.0.1 and a free port
+  bool any = false;      ///< --view-any: an address other machines reach is allowed
+};
+/// Group "view": view (ADDR:PORT, the value optional), view-any.
+const Registry<ViewSettings>& view_registry();
+
 // ---- reading a log ----
 
 /// Groups: "layout" (columns, rate, time units), "units" (sensor units, bad rows), "bag".
