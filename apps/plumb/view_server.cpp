@@ -5,6 +5,7 @@
 #include <chrono>
 #include <thread>
 
+#include "plumb/core/error.hpp"
 #include "registry_flags.hpp"
 
 namespace plumb::cli {
@@ -19,7 +20,7 @@ void add_view_flags(CLI::App& app, options::ViewSettings& settings) {
 std::unique_ptr<view::LiveServer> start_view(const options::ViewSettings& settings,
                                              std::function<std::string(double)> state_at) {
   if (!settings.enabled) {
-    if (settings.any) throw CLI::ValidationError("--view-any", "needs --view");
+    if (settings.any) throw InputError("--view-any: needs --view (the address it allows)");
     return nullptr;
   }
   view::ServerOptions so;

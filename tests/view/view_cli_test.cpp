@@ -52,7 +52,7 @@ class ViewCli : public ::testing::Test {
 
 TEST_F(ViewCli, SavedStreamIsByteIdenticalWithAndWithoutTheView) {
   const std::string plain = dir.path("plain.csv");
-  const auto p = run_cli("record --stdin -q -o " + plain + " < " + sim);
+  const auto p = test::run_cli_from("record --stdin -q -o " + plain, sim);
   ASSERT_EQ(p.exit_code, 0) << p.err;
   ASSERT_EQ(test::slurp(plain), csv);
 
@@ -107,7 +107,7 @@ TEST_F(ViewCli, SavedStreamIsByteIdenticalWithAndWithoutTheView) {
 
 TEST_F(ViewCli, AnAddressNotLoopbackAndAPortInUseAreRefusedInOneLine) {
   const std::string out = dir.path("x.csv");
-  const auto any = run_cli("record --stdin -o " + out + " --view 0.0.0.0:0 < " + sim);
+  const auto any = test::run_cli_from("record --stdin -o " + out + " --view 0.0.0.0:0", sim);
   EXPECT_EQ(any.exit_code, 2);
   EXPECT_NE(any.err.find("--view 0.0.0.0:0: not a loopback address"), std::string::npos) << any.err;
   EXPECT_EQ(test::count_of(any.err, "\n"), 1u) << any.err;
@@ -122,7 +122,7 @@ TEST_F(ViewCli, AnAddressNotLoopbackAndAPortInUseAreRefusedInOneLine) {
   socklen_t len = sizeof a;
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
   const std::string where = "127.0.0.1:" + std::to_string(ntohs(a.sin_port));
-  const auto used = run_cli("record --stdin -o " + out + " --view " + where + " < " + sim);
+  const auto used = test::run_cli_from("record --stdin -o " + out + " --view " + where, sim);
   EXPECT_EQ(used.exit_code, 2);
   EXPECT_NE(used.err.find("--view " + where + ": is in use"), std::string::npos) << used.err;
   EXPECT_EQ(test::count_of(used.err, "\n"), 1u) << used.err;
@@ -132,7 +132,7 @@ TEST_F(ViewCli, AnAddressNotLoopbackAndAPortInUseAreRefusedInOneLine) {
   EXPECT_NE(view.err.find(where + ": is in use"), std::string::npos) << view.err;
   ::close(fd);
 
-  const auto lone = run_cli("record --stdin -o " + out + " --view-any < " + sim);
+  const auto lone = test::run_cli_from("record --stdin -o " + out + " --view-any", sim);
   EXPECT_EQ(lone.exit_code, 2);
   EXPECT_NE(lone.err.find("--view-any"), std::string::npos) << lone.err;
   EXPECT_FALSE(std::filesystem::exists(out));

@@ -12,6 +12,7 @@
 
 #include <cctype>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <regex>
 #include <sstream>
@@ -148,6 +149,19 @@ int Background::wait(double timeout_s) {
 
 std::string Background::out() const { return slurp(out_path_); }
 std::string Background::err() const { return slurp(err_path_); }
+
+CliResult run_cli_from(const std::string& args, const std::string& stdin_path) {
+  TempDir tmp;
+  const std::string out = tmp.path("stdout"), err = tmp.path("stderr");
+  const std::string cmd =
+      std::string(PLUMB_CLI) + " " + args + " >" + out + " 2>" + err + " <" + stdin_path;
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
 
 HttpReply http_get(int port, const std::string& path, double timeout_s) {
   HttpReply r;

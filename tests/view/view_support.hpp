@@ -42,6 +42,9 @@ class Background {
   std::string out_path_, err_path_;
 };
 
+/// `plumb <args>` with its standard input from `stdin_path` (run_cli's is /dev/null).
+CliResult run_cli_from(const std::string& args, const std::string& stdin_path);
+
 /// A response: status, headers and body as received (chunked bodies left as sent).
 struct HttpReply {
   int status = 0;

@@ -182,9 +182,10 @@ function drawFinal(s) {
   $("final").hidden = !s.done;
   if (!s.done) return;
   const c = s.calibration;
-  $("final-text").textContent = c
-    ? `Recording ended (${s.end}); calibration written to ${c.path}.`
-    : `Recording ended (${s.end}); no calibration: ${s.calibration_error || "not calibrated"}.`;
+  const where = c && c.path ? `calibration written to ${c.path}`
+    : "calibrated as plumb calibrate would (nothing written)";
+  $("final-text").textContent = c ? `${s.replay ? "Replayed" : "Recording ended"} (${s.end}); ${where}.`
+    : `Ended (${s.end}); no calibration: ${s.calibration_error || "not calibrated"}.`;
   const box = $("figures");
   box.textContent = "";
   if (c && c.accelerometer) {
@@ -245,7 +246,8 @@ function render(s) {
   missing.textContent = "";
   for (const m of s.completion.missing) missing.appendChild(document.createElement("li")).textContent = m;
   if (s.completion.complete) missing.appendChild(document.createElement("li")).textContent = "nothing: complete";
-  $("summary").textContent = s.done ? "Done." + (s.calibration ? " Calibration written." : "")
+  $("summary").textContent = s.done
+    ? (s.replay ? "The log's end." : "Done.") + (s.calibration ? " Calibrated: the figures below." : "")
     : `${holdWords(s)} ${cov.poses} poses, ${cov.cells_covered} cells; next: ${next}.`;
   if (s.replay) {
     const r = $("replay-t");
