@@ -110,7 +110,10 @@ class ViewInBrowser : public ::testing::Test {
     const std::string url = fmt::format("http://127.0.0.1:{}/?once", port);
     const std::string dom = chromium(exe, dir, "--dump-dom --virtual-time-budget=5000", url);
     const std::string png = (artefacts() / (name + ".png")).string();
-    chromium(exe, dir, fmt::format("--screenshot='{}' --window-size=1000,1500", png), url);
+    chromium(
+        exe, dir,
+        fmt::format("--screenshot='{}' --window-size=1000,1500 --virtual-time-budget=5000", png),
+        url);
     EXPECT_GT(std::filesystem::file_size(png), 10000u) << png;
     SCOPED_TRACE(name);
     EXPECT_EQ(by_id(dom, "pose-count"), test::json_field(json, "coverage.poses"));
@@ -169,6 +172,13 @@ TEST_F(ViewInBrowser, PageAtThreeMomentsIsTheStateAndTheTerminal) {
   const std::string done = test::http_get(port, "/state").body;
   EXPECT_EQ(test::json_field(done, "done"), "true");
   const std::string dom = check_moment(port, done, rec, "done");
+  // At phone width (the one-column layout), kept beside the others.
+  const std::string phone = (artefacts() / "done-phone.png").string();
+  chromium(
+      exe, dir,
+      fmt::format("--screenshot='{}' --window-size=390,2400 --virtual-time-budget=5000", phone),
+      fmt::format("http://127.0.0.1:{}/?once", port));
+  EXPECT_GT(std::filesystem::file_size(phone), 10000u) << phone;
 
   // The calibration's figures on the page against the file record wrote: toPrecision(6) is
   // within half a unit of the sixth significant digit, 5e-6 of the value.
