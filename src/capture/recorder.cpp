@@ -132,6 +132,7 @@ void Recorder::consume() {
   for (const auto& s : samples_) {
     const bool g = s.gyro_raw.allFinite();
     session_.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
+    mag_.add(s.mag_raw);
   }
   samples_.clear();
   if (!parser_.layout_error().empty())
@@ -188,6 +189,8 @@ RecorderState Recorder::state() const {
   st.samples = parser_.samples();
   st.layout_known = parser_.layout().has_value();
   st.dropped_tail_bytes = dropped_tail_.size();
+  st.mag_points = mag_.points();
+  st.mag_samples = mag_.seen();
   return st;
 }
 

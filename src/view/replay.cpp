@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plumb/capture/mag_cloud.hpp"
 #include "plumb/core/error.hpp"
 
 namespace plumb::view {
@@ -27,8 +28,15 @@ Replay replay(const io::ImuLog& log, const capture::LiveSessionOptions& options,
   if (n == 0) return r;
   const double t0 = log.t_s.front();
   r.end_s = log.t_s.back() - t0;
+  // The magnetometer has its own times: its readings up to each state's time join the cloud.
+  capture::MagCloud mag;
+  std::size_t next_mag = 0;
   auto keep = [&](double t, std::size_t samples) {
+    for (; next_mag < log.mag_raw.size() && log.mag_t_s[next_mag] - t0 <= t; ++next_mag)
+      mag.add(log.mag_raw[next_mag]);
     capture::RecorderState st = capture::snapshot(session);
+    st.mag_points = mag.points();
+    st.mag_samples = mag.seen();
     st.source = source;
     st.samples = samples;
     st.layout_known = true;

@@ -157,6 +157,15 @@ std::string calibration_json(const ViewState& v) {
   return o.text();
 }
 
+std::string mag_cloud_json(const capture::RecorderState& s) {
+  json::Object o(4);
+  o.add("samples", integer(static_cast<long long>(s.mag_samples)));
+  std::vector<std::string> points;
+  for (const Eigen::Vector3d& p : s.mag_points) points.push_back(vec(p));
+  o.add("points", array(points));
+  return o.text();
+}
+
 std::string replay_json(const ReplayPosition& r) {
   json::Object o(4);
   o.add("t_s", num(r.t_s)).add("end_s", num(r.end_s)).add("step_s", num(r.step_s));
@@ -172,6 +181,7 @@ std::string to_json(const ViewState& v) {
   o.add("stream", stream_json(s)).add("hold", hold_json(s)).add("coverage", coverage_json(s));
   o.add("rotation", rotation_json(s)).add("fit", fit_json(s));
   o.add("completion", completion_json(s.completion));
+  o.add("mag", mag_cloud_json(s));
   o.add("done", boolean(v.done)).add("end", str(v.end));
   o.add("calibration", v.calibration ? calibration_json(v) : "null");
   o.add("calibration_error", str(v.calibration_error));

@@ -73,6 +73,8 @@ TEST(ViewRecordings, PageIsTheLiveReplayOfEveryRecordingThatCalibrates) {
     EXPECT_EQ(std::stoul(test::json_field(end, "coverage.poses")), last.poses);
     EXPECT_EQ(std::stoi(test::json_field(end, "coverage.cells_covered")), last.cells_covered);
     EXPECT_EQ(test::json_field(end, "calibration_error"), "");
+    // The magnetometer's readings, all counted (ck_explorer's acc_mag_log has them).
+    EXPECT_EQ(std::stoul(test::json_field(end, "mag.samples")), log.mag_raw.size());
     EXPECT_NE(test::json_field(end, "calibration.accelerometer"), "~");
 
     const std::string log_args =

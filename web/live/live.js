@@ -166,6 +166,31 @@ function rotationWords(s) {
     `(${fmt(r.min_deg, 0)}° needed about each).`;
 }
 
+// ---- the magnetometer: its readings in three projections about their centre, one scale, so
+// a well-turned sensor draws three filled ellipses (the hard iron the centre's offset).
+function drawMag(s) {
+  const m = s.mag, box = $("mag");
+  box.hidden = m.samples === 0;
+  if (m.samples === 0) return;
+  const svg = $("mag-cloud");
+  while (svg.childNodes.length > 1) svg.removeChild(svg.lastChild);
+  const lo = [0, 1, 2].map((k) => Math.min(...m.points.map((p) => p[k])));
+  const hi = [0, 1, 2].map((k) => Math.max(...m.points.map((p) => p[k])));
+  const mid = lo.map((l, k) => (l + hi[k]) / 2);
+  const half = Math.max(1e-12, ...hi.map((h, k) => (h - lo[k]) / 2));
+  [[0, 1, "x–y"], [0, 2, "x–z"], [1, 2, "y–z"]].forEach(([a, b, name], i) => {
+    const cx = 55 + i * 110, cy = 58;
+    el("rect", { class: "disc", x: cx - 50, y: cy - 50, width: 100, height: 100 }, svg);
+    el("text", { x: cx, y: 118, "text-anchor": "middle" }, svg).textContent = name;
+    for (const p of m.points)
+      el("circle", { class: "pose", cx: cx + ((p[a] - mid[a]) / half) * 46,
+        cy: cy - ((p[b] - mid[b]) / half) * 46, r: 1.2 }, svg);
+  });
+  $("mag-text").textContent = `${m.samples} readings (${m.points.length} drawn); centre of ` +
+    `their span x ${sig(mid[0])}, y ${sig(mid[1])}, z ${sig(mid[2])}; span ` +
+    `${sig(hi[0] - lo[0])} × ${sig(hi[1] - lo[1])} × ${sig(hi[2] - lo[2])} (raw units).`;
+}
+
 // ---- the end: the calibration's figures as written to its file.
 function figureRow(table, name, values, key) {
   const tr = table.insertRow();
@@ -225,6 +250,7 @@ function render(s) {
   drawRing(s);
   drawAmp(s);
   drawRotation(s);
+  drawMag(s);
   drawFinal(s);
   $("hold-state").textContent = s.hold.state;
   $("hold-text").textContent = holdWords(s);

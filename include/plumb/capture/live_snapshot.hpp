@@ -95,6 +95,10 @@ struct RecorderState {
   std::vector<std::string> weak_parameters;
 
   Completion completion;  ///< complete, or what the protocol still misses
+
+  // The magnetometer (the recorder's; empty without magnetometer columns).
+  std::vector<Eigen::Vector3d> mag_points;  ///< readings thinned evenly (MagCloud) [raw]
+  std::size_t mag_samples = 0;              ///< readings received [1]
 };
 
 /// The session's part of the state (every field from `state` on); the stream's fields are

@@ -28,6 +28,7 @@
 #include "plumb/capture/line_parser.hpp"
 #include "plumb/capture/live_session.hpp"
 #include "plumb/capture/live_snapshot.hpp"
+#include "plumb/capture/mag_cloud.hpp"
 #include "plumb/capture/serial_port.hpp"
 
 namespace plumb::capture {
@@ -118,6 +119,7 @@ class Recorder {
   LineSplitter splitter_;
   LineParser parser_;
   LiveSession session_;
+  MagCloud mag_;
   std::vector<std::string> lines_;
   std::vector<LiveSample> samples_;
   std::string raw_tail_;  // bytes after the last newline, saved when their line ends
