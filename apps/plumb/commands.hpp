@@ -18,5 +18,6 @@ void add_plan(CLI::App& app);
 void add_track(CLI::App& app);
 void add_history(CLI::App& app);
 void add_thermal(CLI::App& app);
+void add_view(CLI::App& app);
 
 }  // namespace plumb::cli

@@ -71,6 +71,7 @@ void add_commands(CLI::App& app, std::string_view first_arg) {
       {"track", plumb::cli::add_track},
       {"history", plumb::cli::add_history},
       {"thermal", plumb::cli::add_thermal},
+      {"view", plumb::cli::add_view},
   };
   for (const Command& c : kCommands)
     if (c.name == first_arg) {
