@@ -366,11 +366,11 @@ ThermalCalibration fit_thermal(const io::ImuLog& log, const ThermalFitOptions& o
   // An autopilot's corrected messages (PX4's sensor_combined) carry no temperature; its raw
   // ones do, and the reader takes those when asked.
   if (!log.has_temp() && !log.imu_source.message.empty())
-    throw InputError(
-        fmt::format("{}: {} holds no temperature; a thermal calibration needs the "
-                    "sensor's temperature beside its readings (PX4 logs it in "
-                    "sensor_accel and sensor_gyro)",
-                    log.source, log.imu_source.message));
+    throw InputError(fmt::format(
+        "{}: {} holds no temperature; a thermal calibration needs the "
+        "sensor's temperature beside its readings (PX4 logs it in "
+        "sensor_accel and sensor_gyro: read the topic sensor_accel:0 or another instance)",
+        log.source, log.imu_source.message));
   if (!log.has_temp())
     throw InputError(log.source +
                          ": no temperature column; a thermal calibration needs the sensor's "
