@@ -16,42 +16,16 @@
 
 #include "plumb/report/html_report.hpp"
 #include "report/simulated_report.hpp"
+#include "support/chromium.hpp"
 #include "support/test_support.hpp"
 
 namespace plumb::report {
 namespace {
 
-std::string find_chromium() {
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':'))
-    for (const char* name : {"chromium", "chromium-browser"}) {
-      const auto p = std::filesystem::path(dir) / name;
-      if (std::filesystem::exists(p)) return p.string();
-    }
-  return {};
-}
-
-// Runs chromium headless on `file` with `flags`; returns stdout (and fails the test on a
-// non-zero exit).
+// Chromium headless on the report file `file`, nothing but the file reachable.
 std::string chromium(const std::string& exe, const test::TempDir& dir, const std::string& flags,
                      const std::string& file) {
-  static int run = 0;
-  const std::string profile = dir.path(fmt::format("profile-{}", run++));
-  std::filesystem::create_directory(profile);
-  const std::string out = dir.path("chromium.out"), err = dir.path("chromium.err");
-  // The proxy is a closed local port: any request to the network fails at once.
-  const std::string cmd = fmt::format(
-      "timeout 120 '{}' --headless --no-sandbox --disable-gpu --user-data-dir='{}' "
-      "--proxy-server=127.0.0.1:9 --proxy-bypass-list='<-loopback>' --no-first-run "
-      "--disable-extensions --disable-background-networking --hide-scrollbars {} "
-      "'file://{}' >'{}' 2>'{}' </dev/null",
-      exe, profile, flags, file, out, err);
-  const int status = std::system(cmd.c_str());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n"
-                                                             << test::slurp(err).substr(0, 2000);
-  return test::slurp(out);
+  return test::run_chromium(exe, dir, flags, "file://" + file, test::PageNetwork::kNone);
 }
 
 // Appended to a copy of the report: one line per plot, "name polylines circles rects paths
@@ -173,7 +147,7 @@ PixelStats screenshot_stats(const std::string& exe, const test::TempDir& dir,
 }
 
 #define PLUMB_REQUIRE_CHROMIUM(var)                                         \
-  const std::string var = find_chromium();                                  \
+  const std::string var = test::find_chromium();                            \
   if (var.empty())                                                          \
   PLUMB_SKIP_UNLESS_CI(                                                     \
       "skipped: chromium is not installed (apt-get install chromium); the " \

@@ -21,41 +21,17 @@
 #include <thread>
 
 #include "plumb/io/calibration_file.hpp"
+#include "support/chromium.hpp"
 #include "support/test_support.hpp"
 #include "view/view_support.hpp"
 
 namespace plumb {
 namespace {
 
-std::string find_chromium() {
-  const char* path = std::getenv("PATH");
-  std::stringstream ss(path ? path : "/usr/bin:/bin");
-  std::string dir;
-  while (std::getline(ss, dir, ':'))
-    for (const char* name : {"chromium", "chromium-browser"}) {
-      const auto p = std::filesystem::path(dir) / name;
-      if (std::filesystem::exists(p)) return p.string();
-    }
-  return {};
-}
-
-// Chromium headless on `url`; stdout returned. The proxy is a closed port: only loopback
-// (Chromium's implicit bypass) is reached.
+// Chromium headless on `url`, served from loopback.
 std::string chromium(const std::string& exe, const test::TempDir& dir, const std::string& flags,
                      const std::string& url) {
-  static int run = 0;
-  const std::string profile = dir.path(fmt::format("profile-{}", run++));
-  std::filesystem::create_directory(profile);
-  const std::string out = dir.path("chromium.out"), err = dir.path("chromium.err");
-  const std::string cmd = fmt::format(
-      "timeout 120 '{}' --headless --no-sandbox --disable-gpu --user-data-dir='{}' "
-      "--proxy-server=127.0.0.1:9 --no-first-run --disable-extensions "
-      "--disable-background-networking --hide-scrollbars {} '{}' >'{}' 2>'{}' </dev/null",
-      exe, profile, flags, url, out, err);
-  const int status = std::system(cmd.c_str());
-  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << cmd << "\n"
-                                                             << test::slurp(err).substr(0, 2000);
-  return test::slurp(out);
+  return test::run_chromium(exe, dir, flags, url, test::PageNetwork::kLoopback);
 }
 
 // The text of the element with id `id` in a dumped DOM.
@@ -84,7 +60,7 @@ std::filesystem::path artefacts() {
 class ViewInBrowser : public ::testing::Test {
  protected:
   void SetUp() override {
-    exe = find_chromium();
+    exe = test::find_chromium();
     if (exe.empty()) PLUMB_SKIP_UNLESS_CI("skipped: chromium not found on PATH");
     sim = dir.path("sim.csv");
     ASSERT_EQ(test::run_cli("simulate -q -o " + sim + " --seed 5").exit_code, 0);
