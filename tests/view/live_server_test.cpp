@@ -123,15 +123,9 @@ TEST(LiveServer, EndpointsParse) {
 }
 
 TEST(LiveServer, APortInUseIsNamed) {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  ASSERT_EQ(::listen(fd, 1), 0);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  const int port = ntohs(a.sin_port);
+  const test::HeldPort held;
+  ASSERT_GT(held.port(), 0);
+  const int port = held.port();
   ServerOptions o;
   o.endpoint.port = port;
   try {
@@ -140,7 +134,6 @@ TEST(LiveServer, APortInUseIsNamed) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()), "--view 127.0.0.1:" + std::to_string(port) + ": is in use");
   }
-  ::close(fd);
 }
 
 TEST(LiveServer, TwentyClientsAtOnceEachServed) {

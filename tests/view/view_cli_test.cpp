@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -113,15 +114,9 @@ TEST_F(ViewCli, AnAddressNotLoopbackAndAPortInUseAreRefusedInOneLine) {
   EXPECT_EQ(test::count_of(any.err, "\n"), 1u) << any.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  ASSERT_EQ(::listen(fd, 1), 0);
-  socklen_t len = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  const std::string where = "127.0.0.1:" + std::to_string(ntohs(a.sin_port));
+  auto held = std::make_unique<test::HeldPort>();
+  ASSERT_GT(held->port(), 0);
+  const std::string where = "127.0.0.1:" + std::to_string(held->port());
   const auto used = test::run_cli_from("record --stdin -o " + out + " --view " + where, sim);
   EXPECT_EQ(used.exit_code, 2);
   EXPECT_NE(used.err.find("--view " + where + ": is in use"), std::string::npos) << used.err;
@@ -130,7 +125,7 @@ TEST_F(ViewCli, AnAddressNotLoopbackAndAPortInUseAreRefusedInOneLine) {
   const auto view = run_cli("view " + sim + " --view " + where);
   EXPECT_EQ(view.exit_code, 2);
   EXPECT_NE(view.err.find(where + ": is in use"), std::string::npos) << view.err;
-  ::close(fd);
+  held.reset();  // the port free again for what follows
 
   const auto lone = test::run_cli_from("record --stdin -o " + out + " --view-any", sim);
   EXPECT_EQ(lone.exit_code, 2);

@@ -213,4 +213,19 @@ std::string json_field(const std::string& json, const std::string& dotted) {
   return n.IsScalar() ? n.as<std::string>() : YAML::Dump(n);
 }
 
+HeldPort::HeldPort() : fd_(::socket(AF_INET, SOCK_STREAM, 0)) {
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (fd_ < 0 || ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      ::listen(fd_, 1) != 0)
+    return;  // port_ stays -1: the caller's check fails
+  socklen_t len = sizeof a;
+  if (::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len) == 0) port_ = ntohs(a.sin_port);
+}
+
+HeldPort::~HeldPort() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
 }  // namespace plumb::test

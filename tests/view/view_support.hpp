@@ -71,4 +71,19 @@ class StalledClient {
 /// The JSON text of a /state reply parsed (JSON is YAML) and a field read by a dotted path.
 std::string json_field(const std::string& json, const std::string& dotted);
 
+/// A loopback TCP port held by a listening socket (so a server asked for it finds it in use),
+/// released when this goes out of scope.
+class HeldPort {
+ public:
+  HeldPort();
+  ~HeldPort();
+  HeldPort(const HeldPort&) = delete;
+  HeldPort& operator=(const HeldPort&) = delete;
+  [[nodiscard]] int port() const { return port_; }
+
+ private:
+  int fd_ = -1;
+  int port_ = -1;
+};
+
 }  // namespace plumb::test
