@@ -11,6 +11,7 @@
 #include "calib/accel_data_detail.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/core/stats.hpp"
+#include "plumb/detect/turn_cut.hpp"
 
 namespace plumb::calib::detail {
 namespace {
@@ -133,24 +134,39 @@ bool extended_asked(const AccelCalibrationOptions& o) {
   return o.choose_model || o.fit.model != models::AccelModelKind::kLinear;
 }
 
-// Leaves out the "still" poses that turned during their hold (their spread many times the
-// white noise: a slow tumble the detector took for poses), refitting the rest (noted).
-// Returns false when too few still poses remain.
-bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOptions& fo,
-                       double noise, AccelCalibration& cal) {
+// The "still" poses that turned during their hold (their spread many times the white noise:
+// the slow tails of the turns into and out of a hold, or a slow tumble the detector took for
+// poses) are trimmed to their still core of at least half a second; what has none is left to
+// the motion. The rest is refitted (noted). Returns false when too few still poses remain.
+bool drop_moving_poses(const io::ImuLog& log, const AccelCalibrationOptions& options,
+                       const AccelFitOptions& fo, double noise, AccelCalibration& cal) {
   // Noiseless input (a simulation): nothing to judge the spread by.
   if (!(noise > 0) || cal.poses.empty() ||
       !(noise > 1e-18 * cal.poses.front().accel_mean_raw.squaredNorm()))
     return true;
+  const double limit = options.quasi_static.max_pose_spread * noise;
+  const auto min_len = static_cast<std::size_t>(std::ceil(0.5 * log.rate_hz));
+  const auto step = static_cast<std::size_t>(std::ceil(0.02 * log.rate_hz));
   std::vector<detect::StillPose> still;
-  for (const auto& p : cal.poses)
-    if (p.accel_cov_raw.trace() <= options.quasi_static.max_pose_spread * noise) still.push_back(p);
+  std::size_t trimmed = 0;
+  for (const auto& p : cal.poses) {
+    if (p.accel_cov_raw.trace() <= limit) {
+      still.push_back(p);
+      continue;
+    }
+    if (p.parts.size() != 1) continue;
+    const auto core = detect::still_core(log.accel_raw, p.range, limit, min_len, step);
+    if (!core) continue;
+    still.push_back(detect::summarize_poses(log, {*core}).front());
+    ++trimmed;
+  }
   const std::size_t moving = cal.poses.size() - still.size();
-  if (moving == 0) return true;
-  const std::string note = fmt::format(
-      "{} of the {} still poses turned during their hold (spread over {:g} x the white noise); "
-      "left to the motion",
-      moving, cal.poses.size(), options.quasi_static.max_pose_spread);
+  if (moving + trimmed == 0) return true;
+  std::string note = fmt::format(
+      "{} of the {} still poses turned during their hold (spread over {:g} x the white noise)",
+      moving + trimmed, cal.poses.size(), options.quasi_static.max_pose_spread);
+  if (trimmed > 0) note += fmt::format("; {} trimmed to their still part", trimmed);
+  if (moving > 0) note += fmt::format("; {} left to the motion", moving);
   if (still.size() < fo.min_poses) {
     cal.data_choice.detail = note;
     return false;
@@ -166,7 +182,7 @@ bool drop_moving_poses(const AccelCalibrationOptions& options, const AccelFitOpt
   cal.fit.rmse_held_out = cal.cross_validation.rmse;
   cal.model_choice.reset();
   add_note(cal, DiagnosticCode::kDataChoice, "accelerometer: " + note,
-           {{"moving", static_cast<double>(moving)}});
+           {{"moving", static_cast<double>(moving)}, {"trimmed", static_cast<double>(trimmed)}});
   return true;
 }
 
@@ -215,7 +231,7 @@ AccelCalibration add_motion(const io::ImuLog& log, const AccelCalibrationOptions
   };
   if (!white_noise_of.valid()) return keep_poses(AccelDataReason::kExtendedModelKept);
   const Eigen::Vector3d white_noise = white_noise_of.get();
-  if (!drop_moving_poses(options, fo, white_noise.sum(), cal)) {
+  if (!drop_moving_poses(log, options, fo, white_noise.sum(), cal)) {
     if (options.data == AccelData::kBoth) throw DataError(cal.data_choice.detail);
     return tumble_only(log, options, {AccelDataReason::kNoUsablePoses, cal.data_choice.detail});
   }

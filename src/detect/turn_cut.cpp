@@ -33,7 +33,45 @@ std::vector<SampleRange> still_runs(const std::vector<bool>& turning, std::size_
   return out;
 }
 
+// Sums of x − origin and of |x − origin|² over a range, from prefix sums.
+struct SpreadSums {
+  std::vector<Eigen::Matrix<long double, 3, 1>> s;
+  std::vector<long double> s2;
+  // Trace of the sample covariance of [b, e) (offsets into the range).
+  [[nodiscard]] long double trace(std::size_t b, std::size_t e) const {
+    const auto n = static_cast<long double>(e - b);
+    const auto sum = s[e] - s[b];
+    return (s2[e] - s2[b] - sum.squaredNorm() / n) / (n - 1);
+  }
+};
+
+SpreadSums spread_sums(const std::vector<Eigen::Vector3d>& x, SampleRange r) {
+  SpreadSums out{prefix_sums(x, r), std::vector<long double>(r.size() + 1, 0.0L)};
+  const Eigen::Vector3d origin = x[r.begin];
+  for (std::size_t i = r.begin; i < r.end; ++i)
+    out.s2[i - r.begin + 1] =
+        out.s2[i - r.begin] + (x[i] - origin).cast<long double>().squaredNorm();
+  return out;
+}
+
 }  // namespace
+
+std::optional<SampleRange> still_core(const std::vector<Eigen::Vector3d>& x, SampleRange range,
+                                      double max_spread, std::size_t min_len, std::size_t step) {
+  const std::size_t floor = std::max<std::size_t>(min_len, 2);
+  if (range.size() < floor) return std::nullopt;
+  step = std::max<std::size_t>(step, 1);
+  const SpreadSums sums = spread_sums(x, range);
+  std::size_t b = 0, e = range.size();
+  while (sums.trace(b, e) > max_spread) {
+    if (e - b < floor + step) return std::nullopt;
+    if (sums.trace(b + step, e) <= sums.trace(b, e - step))
+      b += step;
+    else
+      e -= step;
+  }
+  return SampleRange{range.begin + b, range.begin + e};
+}
 
 std::vector<SampleRange> cut_at_turns(const std::vector<Eigen::Vector3d>& x, SampleRange range,
                                       double still_variance_norm, const TurnCutOptions& options,

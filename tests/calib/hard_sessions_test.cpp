@@ -130,15 +130,10 @@ TEST(HardSessions, TurnsThroughADirectionNoHoldCoversDetermineItsParameters) {
     EXPECT_TRUE(weak_pose_set(p.fit)) << seed;  // the poses alone are weak
     EXPECT_EQ(c.data, AccelData::kBoth) << seed;
     EXPECT_FALSE(weak_pose_set(c.fit)) << seed;
-    // The direction no hold covers is determined by the turns: b_x's and s_x's sigmas fall 3x
-    // or more, and the rule's own ratio holds on the four parameters the poses leave weak
-    // (t_yx's and t_zx's fall 3.0-4.0x: 2.997x at one seed). Every parameter stays within 3
-    // of its sigma of the session's truth (27 at 3 sigma over the seeds: 7 % odds in all).
-    EXPECT_GE(p.fit.sigma[0] / c.fit.sigma[0], 3.0) << seed;
-    EXPECT_GE(p.fit.sigma[3] / c.fit.sigma[3], 3.0) << seed;
-    for (int k : kWeak)
-      EXPECT_GE(p.fit.sigma[k] / c.fit.sigma[k], AccelCalibrationOptions{}.weak_sigma_ratio)
-          << seed << " " << k;
+    // The direction no hold covers is determined by the turns: the sigmas of the four
+    // parameters the poses leave weak fall 3x or more. Every parameter stays within 3 of its
+    // sigma of the session's truth (27 at 3 sigma over the seeds: 7 % odds in all).
+    for (int k : kWeak) EXPECT_GE(p.fit.sigma[k] / c.fit.sigma[k], 3.0) << seed << " " << k;
     EXPECT_LT(worst_z(c, truth, kAll), 3.0) << seed;
   }
 }

@@ -1,5 +1,5 @@
 // Cutting a still interval where it turns: a turn between two holds is cut out, white noise
-// alone is never cut.
+// alone is never cut; a hold's still core leaves out the slow tails of its turns.
 
 #include "plumb/detect/turn_cut.hpp"
 
@@ -65,6 +65,46 @@ TEST(TurnCut, ADriftOfAFifthOfADegreeASecondPasses) {
     x[i] += Eigen::Vector3d(0, 16384.0 * std::sin(angle), 16384.0 * (std::cos(angle) - 1));
   }
   EXPECT_EQ(cut_at_turns(x, {0, x.size()}, level(), {}).size(), 1u);
+}
+
+// The slow ends of the turns into and out of a hold: 0.5 s at each end easing from 0.8 deg
+// (3 deg/s at most), too gentle for the step test at the still threshold 10 (a step of 130
+// counts against its limit of 158), lift the spread to 2.4 times the noise's. The core
+// drops them and keeps the whole hold between.
+TEST(StillCore, TrimsTheSlowTailsOfTheTurnsAndKeepsTheHold) {
+  auto x = noisy(400, 11);
+  auto tilt = [&](std::size_t i, double deg) {
+    const double a = deg * M_PI / 180.0;
+    x[i] += Eigen::Vector3d(0, 16384.0 * std::sin(a), 16384.0 * (std::cos(a) - 1));
+  };
+  for (std::size_t i = 0; i < 50; ++i) tilt(i, 0.016 * std::pow(50.0 - i, 2) / 50.0);
+  for (std::size_t i = 350; i < 400; ++i) tilt(i, -0.016 * std::pow(i - 349.0, 2) / 50.0);
+  const double noise = 3 * kSigma * kSigma;  // the trace of the noise's covariance
+  ASSERT_EQ(cut_at_turns(x, {0, 400}, 10 * level(), {}).size(), 1u);  // no turn seen
+  const auto core = still_core(x, {0, 400}, 2 * noise, 50, 2);
+  ASSERT_TRUE(core.has_value());
+  EXPECT_LE(core->begin, 50u);
+  EXPECT_GE(core->end, 350u);
+  EXPECT_GT(core->begin + (400 - core->end), 0u);
+}
+
+// A slow tumble has no still core: every stretch of half a second turns too far.
+TEST(StillCore, ASlowTumbleHasNone) {
+  auto x = noisy(400, 13);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double a = static_cast<double>(i) * 0.05 * M_PI / 180.0;  // 5 deg/s at 100 Hz
+    x[i] += Eigen::Vector3d(0, 16384.0 * std::sin(a), 16384.0 * (std::cos(a) - 1));
+  }
+  EXPECT_FALSE(still_core(x, {0, 400}, 4 * 3 * kSigma * kSigma, 50, 2).has_value());
+}
+
+// A hold within the limit comes back whole.
+TEST(StillCore, AStillHoldIsKeptWhole) {
+  const auto x = noisy(300, 17);
+  const auto core = still_core(x, {0, 300}, 4 * 3 * kSigma * kSigma, 50, 2);
+  ASSERT_TRUE(core.has_value());
+  EXPECT_EQ(core->begin, 0u);
+  EXPECT_EQ(core->end, 300u);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "plumb/detect/static_detector.hpp"
@@ -31,5 +32,13 @@ struct TurnCutOptions {
 std::vector<SampleRange> cut_at_turns(const std::vector<Eigen::Vector3d>& x, SampleRange range,
                                       double still_variance_norm, const TurnCutOptions& options,
                                       std::vector<SampleRange>* turns = nullptr);
+
+/// The still core of `range` of `x`: its ends trimmed, `step` samples at a time from the end
+/// whose removal lowers the spread more, until the trace of the sample covariance is at most
+/// `max_spread` [in²]. A hold reached and left by slow turns keeps the turns' slow tails,
+/// which a step test cannot see; they raise the spread. Empty when the core would be shorter
+/// than `min_len` samples.
+std::optional<SampleRange> still_core(const std::vector<Eigen::Vector3d>& x, SampleRange range,
+                                      double max_spread, std::size_t min_len, std::size_t step);
 
 }  // namespace plumb::detect
