@@ -10,10 +10,8 @@
 #include <fstream>
 #include <set>
 
-#include "plumb/noise/allan.hpp"
-#include "plumb/noise/noise_analysis.hpp"
+#include "noise/still_noise.hpp"
 #include "plumb/noise/noise_fit.hpp"
-#include "plumb/sim/still_simulator.hpp"
 
 namespace plumb::formats {
 namespace {
@@ -43,22 +41,9 @@ sim::StillOptions still() {
 }
 
 noise::NoiseAnalysis analyze(const sim::StillOptions& o) {
-  sim::StillSimulator sim(o);
-  noise::AllanAccumulator acc(6);
-  sim::StillSample s;
-  double v[6];
-  while (sim.next(s)) {
-    for (int i = 0; i < 3; ++i) {
-      v[i] = s.accel[i];
-      v[3 + i] = s.gyro[i];
-    }
-    acc.add(v);
-  }
   noise::NoiseAnalysis r;
   r.rate_hz = o.rate_hz;
-  r.axes = noise::analyze_channels(acc, o.rate_hz,
-                                   {"accel x", "accel y", "accel z", "gyro x", "gyro y", "gyro z"},
-                                   {false, false, false, true, true, true});
+  r.axes = test::analyze_still(o);
   return r;
 }
 

@@ -7,9 +7,9 @@
 
 #include <cmath>
 
+#include "noise/still_noise.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/noise/noise_analysis.hpp"
-#include "plumb/sim/still_simulator.hpp"
 
 namespace plumb::noise {
 namespace {
@@ -118,24 +118,6 @@ sim::StillOptions two_hours(std::uint64_t seed) {
   return o;
 }
 
-std::vector<AxisNoise> analyze(const sim::StillOptions& o) {
-  sim::StillSimulator sim(o);
-  AllanAccumulator acc(6);
-  sim::StillSample s;
-  double v[6];
-  while (sim.next(s)) {
-    for (int i = 0; i < 3; ++i) {
-      v[i] = s.accel[i];
-      v[3 + i] = s.gyro[i];
-    }
-    acc.add(v);
-  }
-  EXPECT_EQ(acc.size(), static_cast<std::size_t>(o.duration_s * o.rate_hz));
-  return analyze_channels(acc, o.rate_hz,
-                          {"accel x", "accel y", "accel z", "gyro x", "gyro y", "gyro z"},
-                          {false, false, false, true, true, true});
-}
-
 // The random walk is not biased by terms the curve does not have: over eight records the mean
 // error of the 48 K's is within 6 % (each K scatters by ~12 %, so the mean by ~2 %). Before the
 // significance test on the extra terms, a spurious bias-instability or drift term took up to
@@ -145,7 +127,7 @@ TEST(NoiseFit, RandomWalkIsUnbiasedOverSeeds) {
   int n = 0;
   for (std::uint64_t seed = 11; seed <= 18; ++seed) {
     const auto o = two_hours(seed);
-    const auto axes = analyze(o);
+    const auto axes = test::analyze_still(o);
     for (int i = 0; i < 6; ++i) {
       const double k_true = i < 3 ? o.accel_bias_walk[i] : o.gyro_bias_walk[i - 3];
       const double e = axes[i].fit.random_walk_reported / k_true - 1;
@@ -162,7 +144,7 @@ TEST(NoiseFit, RandomWalkIsUnbiasedOverSeeds) {
 
 TEST(NoiseFit, TwoHourSimulationRecoversDensityAndRandomWalk) {
   const auto o = two_hours(4);
-  const auto axes = analyze(o);
+  const auto axes = test::analyze_still(o);
   ASSERT_EQ(axes.size(), 6u);
   for (int i = 0; i < 6; ++i) {
     const double n_true = i < 3 ? o.accel_noise_density[i] : o.gyro_noise_density[i - 3];
