@@ -93,11 +93,55 @@ namespace {
 
 using Points = std::vector<const noise::AllanPoint*>;
 
+// The model's one-sided rate spectrum at f, each term scaled so that the Allan filter below
+// gives it the variance of basis(): white 2N², random walk K²/(2π²f²), bias instability
+// (flicker) B²/(πf), quantization 4π²Q²f²/f_h up to f_h = rate/2; the rate ramp is a
+// deterministic trend and adds nothing random.
+double model_spectrum(const std::array<double, kNumNoiseTerms>& c, double f, double rate_hz) {
+  const double f_h = rate_hz / 2;
+  return 4 * kPi * kPi * c[0] * f * f / f_h + 2 * c[1] + c[2] / (kPi * f) +
+         c[3] / (2 * kPi * kPi * f * f);
+}
+
+// The correlation of the Allan variances at the points' averaging times. Over a long record
+// the covariance of the means of two squared filter outputs of one Gaussian process is
+// proportional to ∫ |H_i|²|H_j|² S² df, with |H_τ(f)|² ∝ sin⁴(πfτ)/(πfτ)² the Allan filter
+// and S the model's spectrum. Neighbouring points of the curve share most of their band, so
+// the curve's 40-odd points carry the information of far fewer.
+Eigen::MatrixXd allan_correlation(const Points& pts, const std::array<double, kNumNoiseTerms>& c,
+                                  double rate_hz) {
+  const auto rows = static_cast<Eigen::Index>(pts.size());
+  if (!(rate_hz > 0)) rate_hz = 1.0 / pts.front()->tau_s;
+  constexpr int kGrid = 3000;
+  const double lo = std::log(0.01 / pts.back()->tau_s), hi = std::log(rate_hz / 2);
+  const double step = (hi - lo) / (kGrid - 1);
+  Eigen::MatrixXd h(rows, kGrid);
+  Eigen::VectorXd w(kGrid);
+  for (int k = 0; k < kGrid; ++k) {
+    const double f = std::exp(lo + step * k);
+    const double spectrum = model_spectrum(c, f, rate_hz);
+    w[k] = spectrum * spectrum * f * step;  // df = f dln f
+    for (Eigen::Index i = 0; i < rows; ++i) {
+      const double x = kPi * f * pts[i]->tau_s;
+      // sin⁴ by its mean 3/8 where it oscillates faster than the grid resolves.
+      const double s4 = x > 30 ? 0.375 : std::pow(std::sin(x), 4);
+      h(i, k) = s4 / (x * x);
+    }
+  }
+  const Eigen::MatrixXd cov = h * w.asDiagonal() * h.transpose();
+  const Eigen::VectorXd sd = cov.diagonal().cwiseSqrt();
+  if (!(sd.minCoeff() > 0) || !sd.allFinite())  // no random term: nothing to correlate
+    return Eigen::MatrixXd::Identity(rows, rows);
+  return cov.cwiseQuotient(sd * sd.transpose());
+}
+
 // Misfit and covariance on the support, with the final weights: s.chi2_per_dof and s.sigma
-// from the weighted, column-scaled system (Aw, bw) solved by x, c = x / colnorm on `cols`.
+// from the weighted, column-scaled system (Aw, bw) solved by x, c = x / colnorm on `cols`,
+// the rows' errors correlated by `correlation`.
 void set_fit_sigma(const Eigen::MatrixXd& Aw, const Eigen::VectorXd& bw, const Eigen::VectorXd& x,
                    const Eigen::VectorXd& colnorm, const std::vector<int>& cols,
-                   const std::array<double, kNumNoiseTerms>& c, NoiseFitSummary& s) {
+                   const Eigen::MatrixXd& correlation, const std::array<double, kNumNoiseTerms>& c,
+                   NoiseFitSummary& s) {
   const Eigen::Index rows = Aw.rows(), ncols = Aw.cols();
   double chi2 = 0;
   for (Eigen::Index i = 0; i < rows; ++i) {
@@ -115,7 +159,10 @@ void set_fit_sigma(const Eigen::MatrixXd& Aw, const Eigen::VectorXd& bw, const E
     Eigen::MatrixXd As(rows, static_cast<Eigen::Index>(support.size()));
     for (std::size_t q = 0; q < support.size(); ++q)
       As.col(static_cast<Eigen::Index>(q)) = Aw.col(support[q]);
-    const Eigen::MatrixXd cov = (As.transpose() * As).inverse() * std::max(1.0, s.chi2_per_dof);
+    // Each row's error has unit variance; their correlation enters as a sandwich.
+    const Eigen::MatrixXd h = (As.transpose() * As).inverse();
+    const Eigen::MatrixXd cov =
+        h * As.transpose() * correlation * As * h * std::max(1.0, s.chi2_per_dof);
     for (std::size_t q = 0; q < support.size(); ++q) {
       const int j = cols[support[q]];
       const double sd_c =
@@ -163,7 +210,8 @@ std::array<double, kNumNoiseTerms> fit_coefficients(const Points& pts,
     // otherwise give a point infinite weight).
     for (Eigen::Index i = 0; i < rows; ++i)
       sigma2_ref[i] = std::max(model_avar(c, pts[i]->tau_s), 0.1 * pts[i]->adev * pts[i]->adev);
-    if (it == options.iterations) set_fit_sigma(Aw, bw, x, colnorm, cols, c, s);
+    if (it == options.iterations)
+      set_fit_sigma(Aw, bw, x, colnorm, cols, allan_correlation(pts, c, s.rate_hz), c, s);
   }
   return c;
 }
@@ -249,19 +297,13 @@ NoiseFitSummary fit_noise_once(const noise::AllanCurve& curve, const NoiseFitOpt
 }  // namespace
 
 NoiseFitSummary fit_noise(const noise::AllanCurve& curve, const NoiseFitOptions& options) {
-  // The points of an overlapping Allan curve are far from independent: neighbours on a grid
-  // of 10 per decade share most of their clusters, and about one point per octave carries new
-  // information. The weighted χ² treats them as independent and so is over-confident by the
-  // number of points per octave; a term must stand out by `significance` standard deviations
-  // with its covariance inflated by that factor. Otherwise it is dropped (the least
+  // A term must stand out by `significance` standard deviations (its covariance with the
+  // correlation of the curve's points, allan_correlation). Otherwise it is dropped (the least
   // significant first) and the rest refitted: over a short record a spurious bias-instability
   // or drift term otherwise soaks up a third of the random walk at the few long-τ points.
   NoiseFitOptions o = options;
   NoiseFitSummary s = fit_noise_once(curve, o);
   if (s.points < 3 || options.significance <= 0) return s;
-  const double tau_min = curve.points.front().tau_s;
-  const double octaves = std::log2(std::max(2.0, s.tau_max_s / tau_min));
-  const double inflation = std::sqrt(std::max(1.0, static_cast<double>(s.points) / octaves));
   for (;;) {
     const auto c = s.fit.as_array(), sd = s.sigma.as_array();
     int worst = -1;
@@ -269,7 +311,7 @@ NoiseFitSummary fit_noise(const noise::AllanCurve& curve, const NoiseFitOptions&
     for (int j = 0; j < kNumNoiseTerms; ++j) {
       if (j == static_cast<int>(NoiseTerm::kWhite) || !s.active[j]) continue;
       // z of the coefficient c_j = x_j² (x the reported root): σ(c) = 2x·σ(x).
-      const double z = sd[j] > 0 ? c[j] / (2.0 * sd[j] * inflation) : 0.0;
+      const double z = sd[j] > 0 ? c[j] / (2.0 * sd[j]) : 0.0;
       if (z < worst_z) {
         worst_z = z;
         worst = j;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "noise/still_noise.hpp"
 #include "plumb/core/error.hpp"
@@ -140,6 +141,50 @@ TEST(NoiseFit, RandomWalkIsUnbiasedOverSeeds) {
               100 * sum / n, 100 * worst);
   EXPECT_LT(std::abs(sum / n), 0.06);
   EXPECT_LT(worst, 0.40);
+}
+
+// The reported sigmas are true: over 16 simulated hours at 100 Hz (96 axes, the white noise
+// and the walk of each clearly on the curve) N and K each lie within 2 of their sigma of the
+// truth for 95.4 % of the axes (binomial: 91.6 of 96, SD 2.05; bound at 3 SD, 86) and their
+// mean z² is 1 (chi-square over 96: SD 0.144; bounds at 3 SD). Taken as independent points,
+// the fit's sigmas held N within 2 sigma for 55 axes and K for 31.
+TEST(NoiseFit, SigmasCoverTheTruth) {
+  int within[2] = {0, 0}, n = 0;
+  double z2[2] = {0, 0};
+  for (std::uint64_t seed = 21; seed <= 36; ++seed) {
+    sim::StillOptions o;
+    o.seed = seed;
+    o.rate_hz = 100;
+    o.duration_s = 3600;
+    o.accel_noise_density << 2e-3, 0.7e-3, 0.7e-3;  // m/s^2/sqrt(Hz)
+    o.accel_bias_walk << 8e-4, 3e-4, 3e-4;          // m/s^3/sqrt(Hz)
+    o.gyro_noise_density << 2e-4, 0.7e-4, 0.7e-4;   // rad/s/sqrt(Hz)
+    o.gyro_bias_walk << 4e-5, 1.5e-5, 1.5e-5;       // rad/s^2/sqrt(Hz)
+    const auto axes = test::analyze_still(o);
+    for (int i = 0; i < 6; ++i) {
+      const auto& f = axes[static_cast<std::size_t>(i)].fit;
+      ASSERT_FALSE(f.random_walk_is_bound) << seed << " " << i;
+      const double truth[2] = {i < 3 ? o.accel_noise_density[i] : o.gyro_noise_density[i - 3],
+                               i < 3 ? o.accel_bias_walk[i] : o.gyro_bias_walk[i - 3]};
+      const double fit[2] = {f.fit.white, f.fit.rate_random_walk};
+      const double sigma[2] = {f.sigma.white, f.sigma.rate_random_walk};
+      for (int k = 0; k < 2; ++k) {
+        ASSERT_GT(sigma[k], 0) << seed << " " << i;
+        const double z = (fit[k] - truth[k]) / sigma[k];
+        within[k] += std::abs(z) < 2;
+        z2[k] += z * z;
+      }
+      ++n;
+    }
+  }
+  std::printf(
+      "over %d axes: N within 2 sigma %d, mean z^2 %.2f; K within 2 sigma %d, mean z^2 %.2f\n", n,
+      within[0], z2[0] / n, within[1], z2[1] / n);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GE(within[k], 86) << "NK"[k];
+    EXPECT_GT(z2[k] / n, 1 - 3 * 0.144) << "NK"[k];
+    EXPECT_LT(z2[k] / n, 1 + 3 * 0.144) << "NK"[k];
+  }
 }
 
 TEST(NoiseFit, TwoHourSimulationRecoversDensityAndRandomWalk) {

@@ -20,7 +20,8 @@
 /// The fit is a weighted non-negative least-squares fit of σ² over the whole curve, each point
 /// weighted by its equivalent degrees of freedom (var σ̂² ≈ 2σ⁴/edf), iterated so the weights
 /// use the model's σ⁴ rather than the noisy data's, with a term kept only when it pays for
-/// itself (Akaike's criterion on the weighted χ²).
+/// itself (Akaike's criterion on the weighted χ²). The coefficients' covariance carries the
+/// correlation of neighbouring points (docs/noise.md, "The fitted terms' sigma").
 
 #include <Eigen/Core>
 #include <array>
@@ -80,8 +81,8 @@ struct NoiseFitOptions {
   /// points, and the criterion keeps the terms the curve actually shows [1].
   double penalty_per_term = 2.0;
   /// A term other than the white noise is kept only if its coefficient (Q², B², K², R²) is
-  /// this many standard deviations from zero, the covariance inflated for the correlation of
-  /// neighbouring points (see fit_noise); 0 keeps every term the criterion above keeps [1].
+  /// this many standard deviations from zero, with the correlation of the curve's points in
+  /// its covariance; 0 keeps every term the criterion above keeps [1].
   double significance = 3.0;
 
   /// True if the options are consistent; otherwise says why in `error`.
