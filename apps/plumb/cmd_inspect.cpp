@@ -136,20 +136,7 @@ void add_inspect(CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   auto* sub = app.add_subcommand("inspect", "Show how a log is read and its still intervals");
   args->log.add_to(*sub);
-  auto& d = args->detection;
-  sub->add_option("--threshold", d.threshold_factor,
-                  "Still threshold, x the still start's variance")
-      ->capture_default_str()
-      ->check(positive());
-  sub->add_option("--window", d.detector.window_s, "Variance window [s]")
-      ->capture_default_str()
-      ->check(positive());
-  sub->add_option("--min-pose", d.detector.min_pose_s, "Shortest still pose kept [s]")
-      ->capture_default_str()
-      ->check(positive());
-  sub->add_option("--min-still-start", d.detector.min_still_start_s, "Shortest still start [s]")
-      ->capture_default_str()
-      ->check(positive());
+  add_detection_flags(*sub, args->detection);
   sub->callback([args] { run(*args); });
 }
 

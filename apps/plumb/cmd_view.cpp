@@ -1,5 +1,6 @@
-// plumb view LOG: the live page for a finished log, the log replayed through the live session
-// as `plumb record` would have seen it, with a time slider over the states kept.
+// plumb view LOG: the live page for a finished log, its still intervals and poses found as
+// `plumb inspect` finds them and replayed along the log's time, with a time slider over the
+// states kept.
 
 #include <fmt/format.h>
 
@@ -22,8 +23,7 @@ namespace {
 
 struct ViewArgs {
   LogArgs log;
-  double still_start_s = 10;
-  double min_hold_s = 2;
+  detect::PoseDetectionOptions detection;
   options::ViewSettings view;
   bool quiet = false;
 };
@@ -53,15 +53,15 @@ void run(ViewArgs& a) {
   check_files(a.log.inputs(), {});
   a.view.enabled = true;  // `plumb view` is the page
   const io::ImuLog log = a.log.read_log();
-  if (!log.has_accel())
-    throw InputError(fmt::format("{}: no accelerometer columns to replay", log.source));
-  capture::LiveSessionOptions so;
-  so.still_start_s = a.still_start_s;
-  so.min_hold_s = a.min_hold_s;
+  if (!log.has_accel() && !log.has_mag())
+    throw InputError(
+        fmt::format("{}: no accelerometer or magnetometer columns to replay", log.source));
+  view::ReplayOptions ro;
+  ro.detection = a.detection;
   std::string why;
-  if (!so.IsValid(&why)) throw CLI::ValidationError("view", why);
+  if (!ro.detection.IsValid(&why)) throw CLI::ValidationError("view", why);
   const view::Replay replay =
-      view::replay(log, so, view::replay_step(log.duration_s()), log.source);
+      view::replay(log, ro, view::replay_step(view::replay_span_s(log)), log.source);
 
   view::ViewState end(replay.states.back(), true, "the log's end");
   end.replay = view::ReplayPosition{replay.t_s.back(), replay.end_s, replay.step_s};
@@ -82,6 +82,8 @@ void run(ViewArgs& a) {
                             "every {:g} s",
                             log.source, last.poses, last.cells_covered, capture::kCoverageCells,
                             replay.states.size(), replay.step_s));
+  if (!replay.detection_error.empty())
+    note(a.quiet, "view: no still intervals: " + replay.detection_error);
   if (!end.calibration_error.empty())
     note(a.quiet, "view: not calibrated: " + end.calibration_error);
 
@@ -102,14 +104,9 @@ void run(ViewArgs& a) {
 void add_view(CLI::App& app) {
   auto a = std::make_shared<ViewArgs>();
   auto* sub = app.add_subcommand(
-      "view", "Serve the live page for a finished log, replayed as record would have seen it");
+      "view", "Serve the live page for a finished log, its poses as inspect finds them");
   a->log.add_to(*sub);
-  sub->add_option("--still-start", a->still_start_s, "Still start to count down [s]")
-      ->capture_default_str()
-      ->check(positive());
-  sub->add_option("--hold", a->min_hold_s, "A still stretch becomes a pose after this long [s]")
-      ->capture_default_str()
-      ->check(positive());
+  add_detection_flags(*sub, a->detection);
   add_view_flags(*sub, a->view);
   sub->add_flag("-q,--quiet", a->quiet, "Print only the address");
   sub->callback([a] { run(*a); });

@@ -145,4 +145,19 @@ void note(bool quiet, const std::string& line) {
 
 std::string seconds(double s) { return fmt::format("{:.1f} s", s); }
 
+void add_detection_flags(CLI::App& app, detect::PoseDetectionOptions& d) {
+  app.add_option("--threshold", d.threshold_factor, "Still threshold, x the still start's variance")
+      ->capture_default_str()
+      ->check(positive());
+  app.add_option("--window", d.detector.window_s, "Variance window [s]")
+      ->capture_default_str()
+      ->check(positive());
+  app.add_option("--min-pose", d.detector.min_pose_s, "Shortest still pose kept [s]")
+      ->capture_default_str()
+      ->check(positive());
+  app.add_option("--min-still-start", d.detector.min_still_start_s, "Shortest still start [s]")
+      ->capture_default_str()
+      ->check(positive());
+}
+
 }  // namespace plumb::cli

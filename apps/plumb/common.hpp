@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "plumb/detect/poses.hpp"
 #include "plumb/io/file_plan.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
@@ -43,6 +44,10 @@ void add_layout_flags(CLI::App& app, io::ReadOptions& read, bool with_rate);
 
 /// --topic, --mag-topic, --temp-topic and --time (bags), bound to `read` (group "bag").
 void add_bag_flags(CLI::App& app, io::ReadOptions& read);
+
+/// The still detection's flags of `plumb inspect` and `plumb view` (--threshold, --window,
+/// --min-pose, --min-still-start).
+void add_detection_flags(CLI::App& app, detect::PoseDetectionOptions& d);
 
 /// Flags that say how to read a log, as every subcommand that reads one accepts them; they
 /// bind to `read`, whose defaults are the library's.

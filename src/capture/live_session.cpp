@@ -25,23 +25,6 @@ double angle_deg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 
 }  // namespace
 
-bool LiveSessionOptions::IsValid(std::string* error) const {
-  auto bad = [&](const char* why) {
-    if (error != nullptr) *error = why;
-    return false;
-  };
-  if (!(still_start_s > 0)) return bad("still_start_s must be positive");
-  if (!(window_s > 0)) return bad("window_s must be positive");
-  if (!(still_factor > 1)) return bad("still_factor must exceed 1");
-  if (!(min_hold_s > window_s / 2)) return bad("min_hold_s must exceed half the window");
-  if (!(merge_angle_deg >= 0)) return bad("merge_angle_deg must not be negative");
-  if (min_poses < 1) return bad("min_poses must be at least 1");
-  if (!(min_coverage >= 0 && min_coverage <= 1)) return bad("min_coverage must be in [0, 1]");
-  if (!(min_rotation_deg >= 0)) return bad("min_rotation_deg must not be negative");
-  if (fit_every < 1) return bad("fit_every must be at least 1");
-  return fit.IsValid(error);
-}
-
 std::string_view to_string(LiveState s) {
   switch (s) {
     case LiveState::kWaiting:
@@ -54,45 +37,6 @@ std::string_view to_string(LiveState s) {
       return "moving";
   }
   return "?";
-}
-
-const std::array<Eigen::Vector3d, kCoverageCells>& coverage_directions() {
-  static const std::array<Eigen::Vector3d, kCoverageCells> kDirs = [] {
-    std::array<Eigen::Vector3d, kCoverageCells> d;
-    // Azimuth order from +x counter-clockwise: +X, +X+Y, +Y, -X+Y, -X, -X-Y, -Y, +X-Y.
-    const int ring[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
-    int k = 0;
-    d[k++] = Eigen::Vector3d::UnitZ();
-    for (int z : {1, 0, -1})
-      for (const auto& xy : ring) d[k++] = Eigen::Vector3d(xy[0], xy[1], z).normalized();
-    d[k++] = -Eigen::Vector3d::UnitZ();
-    return d;
-  }();
-  return kDirs;
-}
-
-std::string coverage_cell_name(int cell) {
-  PLUMB_ENSURE(cell >= 0 && cell < kCoverageCells, "coverage_cell_name: no such cell");
-  const Eigen::Vector3d& d = coverage_directions()[static_cast<std::size_t>(cell)];
-  std::string out;
-  const char axes[] = {'X', 'Y', 'Z'};
-  for (int i = 0; i < 3; ++i)
-    if (std::abs(d[i]) > 0.1) out += fmt::format("{}{}", d[i] > 0 ? '+' : '-', axes[i]);
-  return out;
-}
-
-int coverage_cell_of(const Eigen::Vector3d& direction) {
-  int best = 0;
-  double best_dot = -2;
-  const auto& dirs = coverage_directions();
-  for (int i = 0; i < kCoverageCells; ++i) {
-    const double d = dirs[static_cast<std::size_t>(i)].dot(direction);
-    if (d > best_dot) {
-      best_dot = d;
-      best = i;
-    }
-  }
-  return best;
 }
 
 void LiveSession::Accum::add(const Sample& s, std::size_t index) {
@@ -127,7 +71,8 @@ void LiveSession::Accum::merge(const Accum& o) {
   n += o.n;
 }
 
-LiveSession::LiveSession(LiveSessionOptions options) : options_(std::move(options)) {
+LiveSession::LiveSession(LiveSessionOptions options)
+    : options_(std::move(options)), progress_(options_) {
   require_valid(options_, "live session options");
 }
 
@@ -145,42 +90,7 @@ double LiveSession::still_for_s() const {
 
 Eigen::Vector3d LiveSession::current_direction() const {
   if (samples_ == 0) return Eigen::Vector3d::Zero();
-  return direction_of(last_accel_);
-}
-
-int LiveSession::cells_covered() const {
-  return static_cast<int>(std::count_if(cells_.begin(), cells_.end(), [](int c) { return c > 0; }));
-}
-
-int LiveSession::suggested_cell() const {
-  const auto& dirs = coverage_directions();
-  int best = -1;
-  double best_score = -1;
-  for (int i = 0; i < kCoverageCells; ++i) {
-    if (cells_[static_cast<std::size_t>(i)] > 0) continue;
-    double nearest = 180.0;
-    for (const auto& d : dirs_)
-      nearest = std::min(nearest, angle_deg(d, dirs[static_cast<std::size_t>(i)]));
-    // The six axis cells first: the fit needs every axis up and down.
-    const bool axis = i == 0 || i == kCoverageCells - 1 || (i >= 9 && i <= 16 && i % 2 == 1);
-    const double score = nearest + (axis ? 360.0 : 0.0);
-    if (score > best_score) {
-      best_score = score;
-      best = i;
-    }
-  }
-  return best;
-}
-
-Eigen::Vector3d LiveSession::direction_of(const Eigen::Vector3d& accel_raw) const {
-  Eigen::Vector3d v = accel_raw;
-  if (fit_) {
-    v = fit_->model.apply(accel_raw, kNoTemperature);  // the live fit is the 9-parameter model
-  } else if (center_) {
-    v = accel_raw - *center_;
-  }
-  const double n = v.norm();
-  return n > 0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::Zero();
+  return progress_.direction_of(last_accel_);
 }
 
 void LiveSession::window_variance(double& acc, double& gyr) const {
@@ -230,63 +140,17 @@ void LiveSession::commit_hold() {
   hold_is_pose_ = true;
   hold_merged_ = false;
   if (!accums_.empty() && options_.merge_angle_deg > 0 &&
-      angle_deg(direction_of(accums_.back().mean), direction_of(hold_.mean)) <
+      angle_deg(progress_.direction_of(accums_.back().mean), progress_.direction_of(hold_.mean)) <
           options_.merge_angle_deg) {
     hold_merged_ = true;
     merged_base_ = accums_.back();
     Accum m = merged_base_;
     m.merge(hold_);
     accums_.back() = m;
-    poses_.back() = pose_of(m);
+    progress_.merge_into_last(pose_of(m));
   } else {
     accums_.push_back(hold_);
-    poses_.push_back(pose_of(hold_));
-  }
-  maybe_fit();
-  refresh();
-}
-
-void LiveSession::maybe_fit() {
-  const std::size_t n = poses_.size();
-  if (!fit_ && n >= 5) {
-    // Before the fit can run, a sphere through the pose means finds the centre of raw counts
-    // logged with an offset; it is trusted only when the means lie on it.
-    std::vector<Eigen::Vector3d> means;
-    for (const auto& p : poses_) means.push_back(p.accel_mean_raw);
-    if (auto s = fit_sphere(means)) {
-      const double r = 1.0 / std::sqrt(s->shape(0, 0));
-      double ss = 0;
-      for (const auto& m : means) ss += std::pow((m - s->center).norm() - r, 2);
-      if (std::isfinite(r) && std::sqrt(ss / static_cast<double>(n)) < 0.03 * r)
-        center_ = s->center;
-    }
-  }
-  if (n < options_.fit.min_poses) return;
-  if (fit_poses_ != 0 && n < fit_poses_ + options_.fit_every) return;
-  fit_poses_ = n;
-  try {
-    fit_ = calib::fit_accel(poses_, options_.fit);
-    fit_ok_ = true;
-    fit_message_ = calib::describe(*fit_);
-  } catch (const DataError& e) {
-    fit_ok_ = false;
-    fit_message_ = e.what();
-  }
-}
-
-void LiveSession::refresh() {
-  dirs_.clear();
-  cells_.fill(0);
-  for (const auto& p : poses_) {
-    dirs_.push_back(direction_of(p.accel_mean_raw));
-    ++cells_[static_cast<std::size_t>(coverage_cell_of(dirs_.back()))];
-  }
-  rotation_deg_.setZero();
-  for (std::size_t i = 1; i < dirs_.size(); ++i) {
-    const Eigen::Vector3d c = dirs_[i - 1].cross(dirs_[i]);
-    const double s = c.norm();
-    if (s < 1e-12) continue;
-    rotation_deg_ += c.cwiseAbs() / s * angle_deg(dirs_[i - 1], dirs_[i]);
+    progress_.add(pose_of(hold_));
   }
 }
 
@@ -358,11 +222,9 @@ void LiveSession::add_to_still_start(const Sample& s, std::size_t index, bool wi
   state_ = LiveState::kStill;
   holding_ = true;
   accums_.push_back(hold_);
-  poses_.push_back(pose_of(hold_));
+  progress_.add(pose_of(hold_));
   hold_is_pose_ = true;
   hold_merged_ = false;
-  maybe_fit();
-  refresh();
 }
 
 // After the still start: still or moving against its level, and holds becoming poses.
@@ -374,7 +236,7 @@ void LiveSession::add_after_still_start(const Sample& s, std::size_t index, doub
       detect::within_still_level(va, noise_acc_, f, floor) &&
       (!has_gyro_ || noise_gyr_ <= 0 || detect::within_still_level(vg, noise_gyr_, f));
   if (!still) {
-    if (hold_is_pose_) poses_.back() = pose_of(accums_.back());  // the pose as held to the end
+    if (hold_is_pose_) progress_.update_last(pose_of(accums_.back()));  // as held to the end
     state_ = LiveState::kMoving;
     holding_ = false;
     hold_is_pose_ = false;
@@ -401,7 +263,7 @@ void LiveSession::add_after_still_start(const Sample& s, std::size_t index, doub
   } else {
     accums_.back() = hold_;
   }
-  if (hold_.n % 32 == 0) poses_.back() = pose_of(accums_.back());
+  if (hold_.n % 32 == 0) progress_.update_last(pose_of(accums_.back()));
 }
 
 Completion LiveSession::completion() const {
@@ -409,25 +271,7 @@ Completion LiveSession::completion() const {
   if (!still_start_done_)
     c.missing.push_back(
         fmt::format("the still start (keep still {:.1f} s more)", still_start_remaining_s()));
-  if (poses_.size() < options_.min_poses)
-    c.missing.push_back(fmt::format("{} more poses ({} of {})", options_.min_poses - poses_.size(),
-                                    poses_.size(), options_.min_poses));
-  const int need = static_cast<int>(std::ceil(options_.min_coverage * kCoverageCells - 1e-9));
-  if (cells_covered() < need) {
-    const int next = suggested_cell();
-    c.missing.push_back(fmt::format(
-        "coverage {} of {} direction cells, need {}{}", cells_covered(), kCoverageCells, need,
-        next >= 0 ? " (next: " + coverage_cell_name(next) + " up)" : std::string()));
-  }
-  if (has_gyro_) {
-    const char axes[] = {'x', 'y', 'z'};
-    for (int i = 0; i < 3; ++i)
-      if (rotation_deg_[i] < options_.min_rotation_deg)
-        c.missing.push_back(fmt::format("rotation about {} {:.0f} of {:.0f} deg", axes[i],
-                                        rotation_deg_[i], options_.min_rotation_deg));
-  }
-  if (poses_.size() >= options_.fit.min_poses && !fit_ok_)
-    c.missing.push_back("an accelerometer fit the poses support: " + fit_message_);
+  for (std::string& m : progress_.missing(has_gyro_)) c.missing.push_back(std::move(m));
   c.complete = c.missing.empty();
   return c;
 }

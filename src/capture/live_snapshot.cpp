@@ -22,7 +22,7 @@ LivePose live_pose(const detect::StillPose& p, const Eigen::Vector3d& direction)
   return lp;
 }
 
-void add_fit(RecorderState& st, const LiveSession& s) {
+void add_fit(RecorderState& st, const PoseProgress& s) {
   st.fit_poses = s.fit_poses();
   st.fit_min_poses = s.options().fit.min_poses;
   if (s.fit() && s.fit_ok()) {
@@ -71,20 +71,29 @@ RecorderState snapshot(const LiveSession& s) {
     st.current_cell = coverage_cell_of(st.current_direction);
   }
 
-  st.poses = s.poses().size();
-  st.min_poses = o.min_poses;
-  for (std::size_t i = 0; i < s.poses().size() && i < s.pose_directions().size(); ++i)
-    st.pose_list.push_back(live_pose(s.poses()[i], s.pose_directions()[i]));
-  st.cell_counts = s.cell_counts();
-  st.cells_covered = s.cells_covered();
-  st.cells_needed = static_cast<int>(std::ceil(o.min_coverage * kCoverageCells - 1e-9));
-  st.suggested_cell = s.suggested_cell();
-  st.has_gyro = s.has_gyro();
-  st.rotation_deg = s.rotation_deg();
-  st.min_rotation_deg = o.min_rotation_deg;
-  add_fit(st, s);
+  add_progress(st, s.progress(), s.has_gyro());
   st.completion = s.completion();
   return st;
+}
+
+void add_progress(RecorderState& st, const PoseProgress& p, bool has_gyro) {
+  const LiveSessionOptions& o = p.options();
+  st.poses = p.poses().size();
+  st.min_poses = o.min_poses;
+  st.pose_list.clear();
+  for (std::size_t i = 0; i < p.poses().size() && i < p.directions().size(); ++i)
+    st.pose_list.push_back(live_pose(p.poses()[i], p.directions()[i]));
+  st.cell_counts = p.cell_counts();
+  st.cells_covered = p.cells_covered();
+  st.cells_needed = static_cast<int>(std::ceil(o.min_coverage * kCoverageCells - 1e-9));
+  st.suggested_cell = p.suggested_cell();
+  st.has_gyro = has_gyro;
+  st.rotation_deg = p.rotation_deg();
+  st.min_rotation_deg = o.min_rotation_deg;
+  st.motions.clear();
+  for (const PoseMotion& m : p.motions())
+    st.motions.push_back({m.t_begin_s, m.t_end_s, m.axis, m.angle_deg});
+  add_fit(st, p);
 }
 
 }  // namespace plumb::capture

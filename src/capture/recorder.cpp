@@ -134,6 +134,7 @@ void Recorder::consume() {
     session_.add(s.t_s, s.accel_raw, g ? &s.gyro_raw : nullptr);
     mag_.add(s.mag_raw);
   }
+  mag_fit_.update(mag_);  // by a ratio of readings: a few dozen fits in a long recording
   samples_.clear();
   if (!parser_.layout_error().empty())
     throw InputError(fmt::format("{}: {}", src_.name(), parser_.layout_error()));
@@ -191,6 +192,8 @@ RecorderState Recorder::state() const {
   st.dropped_tail_bytes = dropped_tail_.size();
   st.mag_points = mag_.points();
   st.mag_samples = mag_.seen();
+  st.mag_ellipsoid = mag_fit_.ellipsoid();
+  st.mag_fit_message = mag_fit_.message();
   return st;
 }
 

@@ -89,6 +89,13 @@ std::string rotation_json(const capture::RecorderState& s) {
   json::Object o(4);
   o.add("has_gyro", boolean(s.has_gyro)).add("deg", vec(s.rotation_deg));
   o.add("min_deg", num(s.min_rotation_deg));
+  o.add("motions", integer(static_cast<long long>(s.motions.size())));
+  std::vector<std::string> motions;
+  for (const capture::LiveMotion& m : s.motions)
+    motions.push_back(
+        fmt::format("{{\"t_begin_s\": {}, \"t_end_s\": {}, \"axis\": {}, \"angle_deg\": {}}}",
+                    num(m.t_begin_s), num(m.t_end_s), vec(m.axis), num(m.angle_deg)));
+  o.add("motion_list", array(motions));
   return o.text();
 }
 
@@ -157,12 +164,33 @@ std::string calibration_json(const ViewState& v) {
   return o.text();
 }
 
+std::string ellipsoid_json(const capture::MagEllipsoid& e) {
+  json::Object o(6);
+  o.add("center", vec(e.center)).add("center_sigma", vec(e.center_sigma));
+  o.add("radii", vec(e.radii));
+  o.add("axes", array({vec(e.axes.col(0)), vec(e.axes.col(1)), vec(e.axes.col(2))}));
+  o.add("shape", json::mat(e.shape)).add("matrix", json::mat(e.matrix));
+  o.add("rmse_percent", num(e.rmse_percent));
+  o.add("points", integer(static_cast<long long>(e.points)));
+  std::vector<std::string> outlines;
+  for (const auto& outline : e.outlines) {
+    std::vector<std::string> pts;
+    for (const Eigen::Vector2d& p : outline)
+      pts.push_back(fmt::format("[{}, {}]", num(p[0]), num(p[1])));
+    outlines.push_back(array(pts));
+  }
+  o.add("outlines", array(outlines));
+  return o.text();
+}
+
 std::string mag_cloud_json(const capture::RecorderState& s) {
   json::Object o(4);
   o.add("samples", integer(static_cast<long long>(s.mag_samples)));
   std::vector<std::string> points;
   for (const Eigen::Vector3d& p : s.mag_points) points.push_back(vec(p));
   o.add("points", array(points));
+  o.add("ellipsoid", s.mag_ellipsoid ? ellipsoid_json(*s.mag_ellipsoid) : "null");
+  o.add("fit_message", str(s.mag_fit_message));
   return o.text();
 }
 

@@ -16,11 +16,13 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <sstream>
 #include <thread>
 
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/sim/mag_simulator.hpp"
 #include "support/chromium.hpp"
 #include "support/test_support.hpp"
 #include "view/view_support.hpp"
@@ -184,6 +186,60 @@ TEST_F(ViewInBrowser, PageAtThreeMomentsIsTheStateAndTheTerminal) {
   EXPECT_EQ(dom.find("id=\"report-link\" hidden"), std::string::npos);  // shown
   EXPECT_EQ(rec.stop(SIGINT), 0) << rec.err();
   EXPECT_EQ(test::slurp(saved), csv);
+}
+
+// `plumb view` of a finished log: a simulated magnetometer tumble's page outlines the fitted
+// ellipsoid in each projection and says its figures, those of /state; the simulated
+// protocol's page counts its motions and lists each one.
+TEST_F(ViewInBrowser, ReplayDrawsTheEllipsoidAndTheMotions) {
+  sim::MagTumbleOptions mo;
+  mo.noise = 0.005;
+  const auto tumble = sim::simulate_mag_tumble(mo);
+  ASSERT_EQ(tumble.log.mag_raw.size(), tumble.log.t_s.size());
+  std::string text = "t,ax,ay,az,mx,my,mz\n";
+  for (std::size_t i = 0; i < tumble.log.t_s.size(); ++i) {
+    const auto& a = tumble.log.accel_raw[i];
+    const auto& m = tumble.log.mag_raw[i];
+    text += fmt::format("{:.4f},{:.6f},{:.6f},{:.6f},{:.3f},{:.3f},{:.3f}\n", tumble.log.t_s[i],
+                        a[0], a[1], a[2], m[0], m[1], m[2]);
+  }
+  const std::string mag_csv = dir.path("tumble.csv");
+  std::ofstream(mag_csv) << text;
+  {
+    test::Background v(dir, {"view", mag_csv});
+    const int port = v.wait_for_port(120);
+    ASSERT_GT(port, 0) << v.err();
+    const std::string json = test::http_get(port, "/state").body;
+    const std::string url = fmt::format("http://127.0.0.1:{}/?once", port);
+    const std::string dom = chromium(exe, dir, "--dump-dom --virtual-time-budget=5000", url);
+    chromium(exe, dir,
+             fmt::format("--screenshot='{}' --window-size=1000,1500 --virtual-time-budget=5000",
+                         (artefacts() / "tumble.png").string()),
+             url);
+    EXPECT_EQ(test::count_of(dom, "class=\"ellipsoid\""), 3u);
+    const std::string words = by_id(dom, "mag-fit-text");
+    EXPECT_EQ(words.rfind("Fitted ellipsoid", 0), 0u) << words;
+    // Six significant digits of the centre's x, as the page rounds it (toPrecision(6) and
+    // {:.6g} agree for a number of 1 to 6 digits before the point, as this centre, ~6000).
+    const double cx = std::stod(test::json_field(json, "mag.ellipsoid.center.0"));
+    EXPECT_NE(words.find(fmt::format("centre x {:.6g}", cx)), std::string::npos) << words;
+    EXPECT_EQ(v.stop(SIGTERM), 0) << v.err();
+  }
+  test::Background v(dir, {"view", sim});
+  const int port = v.wait_for_port(120);
+  ASSERT_GT(port, 0) << v.err();
+  const std::string json = test::http_get(port, "/state").body;
+  const std::string dom = chromium(exe, dir, "--dump-dom --virtual-time-budget=5000",
+                                   fmt::format("http://127.0.0.1:{}/?once", port));
+  const std::string motions = test::json_field(json, "rotation.motions");
+  EXPECT_GT(std::stoi(motions), 10);
+  EXPECT_EQ(by_id(dom, "rotation-text").rfind(motions + " motions between holds", 0), 0u)
+      << by_id(dom, "rotation-text");
+  const auto table = dom.find("id=\"motion-table\"");
+  ASSERT_NE(table, std::string::npos);
+  const std::string rows = dom.substr(table, dom.find("</table>", table) - table);
+  EXPECT_EQ(test::count_of(rows, "<tr><td>"), std::stoul(motions));
+  EXPECT_EQ(v.stop(SIGTERM), 0) << v.err();
 }
 
 }  // namespace

@@ -161,9 +161,27 @@ function drawRotation(s) {
 
 function rotationWords(s) {
   const r = s.rotation;
-  if (!r.has_gyro) return "No gyroscope columns.";
-  return `About x ${fmt(r.deg[0], 0)}°, y ${fmt(r.deg[1], 0)}°, z ${fmt(r.deg[2], 0)}° ` +
+  if (!r.has_gyro) return `No gyroscope columns (${r.motions} motions between holds).`;
+  return `${r.motions} motion${r.motions === 1 ? "" : "s"} between holds; about x ` +
+    `${fmt(r.deg[0], 0)}°, y ${fmt(r.deg[1], 0)}°, z ${fmt(r.deg[2], 0)}° ` +
     `(${fmt(r.min_deg, 0)}° needed about each).`;
+}
+
+// Each motion's axis (body frame, the turn the gravity directions show) and angle, last first.
+function motionTable(s) {
+  const body = $("motion-table").tBodies[0];
+  body.textContent = "";
+  const list = s.rotation.motion_list.slice().reverse();
+  list.forEach((m, i) => {
+    const tr = body.insertRow();
+    tr.insertCell().textContent = list.length - i;
+    tr.insertCell().textContent = `${fmt(m.t_begin_s, 1)} – ${fmt(m.t_end_s, 1)} s`;
+    tr.insertCell().textContent = m.angle_deg > 0
+      ? `${fmt(m.axis[0], 2)}, ${fmt(m.axis[1], 2)}, ${fmt(m.axis[2], 2)}` : "–";
+    const td = tr.insertCell();
+    td.className = "num";
+    td.textContent = fmt(m.angle_deg, 1);
+  });
 }
 
 // ---- the magnetometer: its readings in three projections about their centre, one scale, so
@@ -185,10 +203,24 @@ function drawMag(s) {
     for (const p of m.points)
       el("circle", { class: "pose", cx: cx + ((p[a] - mid[a]) / half) * 46,
         cy: cy - ((p[b] - mid[b]) / half) * 46, r: 1.2 }, svg);
+    // The fitted ellipsoid's outline in this projection (computed by the server).
+    if (m.ellipsoid) {
+      const pts = m.ellipsoid.outlines[i].map((q) =>
+        `${(cx + ((q[0] - mid[a]) / half) * 46).toFixed(1)},${(cy - ((q[1] - mid[b]) / half) * 46).toFixed(1)}`);
+      el("polygon", { class: "ellipsoid", points: pts.join(" "), "data-projection": name }, svg);
+    }
   });
+  const e = m.ellipsoid;
   $("mag-text").textContent = `${m.samples} readings (${m.points.length} drawn); centre of ` +
     `their span x ${sig(mid[0])}, y ${sig(mid[1])}, z ${sig(mid[2])}; span ` +
     `${sig(hi[0] - lo[0])} × ${sig(hi[1] - lo[1])} × ${sig(hi[2] - lo[2])} (raw units).`;
+  $("mag-fit-text").textContent = e
+    ? `Fitted ellipsoid (outlined): centre x ${sig(e.center[0])}, y ${sig(e.center[1])}, ` +
+      `z ${sig(e.center[2])} (± ${sig(e.center_sigma[0])}, ${sig(e.center_sigma[1])}, ` +
+      `${sig(e.center_sigma[2])}); radii ${sig(e.radii[0])}, ${sig(e.radii[1])}, ` +
+      `${sig(e.radii[2])}; RMS off it ${fmt(e.rmse_percent, 2)} % of its radius, over ` +
+      `${e.points} readings.`
+    : `No ellipsoid fitted yet${m.fit_message ? `: ${m.fit_message}` : "."}`;
 }
 
 // ---- the end: the calibration's figures as written to its file.
@@ -268,6 +300,7 @@ function render(s) {
   $("fit-text").textContent = fitWords(s);
   $("weak").textContent = s.fit.weak_parameters.length ? s.fit.weak_parameters.join(", ") : "none";
   $("rotation-text").textContent = rotationWords(s);
+  motionTable(s);
   const missing = $("missing");
   missing.textContent = "";
   for (const m of s.completion.missing) missing.appendChild(document.createElement("li")).textContent = m;

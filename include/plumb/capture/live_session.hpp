@@ -12,13 +12,8 @@
 /// it has lasted `min_hold_s`; one held in the same direction as the pose before it (within
 /// `merge_angle_deg`, a twitch) extends that pose.
 ///
-/// Directions: a pose's gravity direction is the body axis pointing up, the direction of its
-/// mean accelerometer reading; raw counts with an offset are taken about the centre of a
-/// sphere through the pose means, and once the accelerometer fit runs, through its model.
-/// Coverage counts the cells of 26 directions (the faces, edges and corners of a cube seen
-/// from its centre) holding a pose. Rotation about each body axis sums, over consecutive
-/// poses, the components of the rotation that carries one gravity direction onto the next,
-/// which is the rotation the gyroscope fit can see (none about gravity).
+/// Directions, coverage, the motions between poses and the running fit are PoseProgress's
+/// (pose_progress.hpp), fed each hold as it becomes a pose.
 ///
 /// The session needs no units: raw counts, g or m/s^2 alike.
 
@@ -30,26 +25,12 @@
 #include <vector>
 
 #include "plumb/calib/accel_calibrator.hpp"
+#include "plumb/capture/coverage_cells.hpp"
+#include "plumb/capture/live_session_options.hpp"
+#include "plumb/capture/pose_progress.hpp"
 #include "plumb/detect/still_pose.hpp"
 
 namespace plumb::capture {
-
-struct LiveSessionOptions {
-  double still_start_s = 10.0;      ///< still start to count down [s]
-  double window_s = 0.5;            ///< sliding variance window [s]
-  double still_factor = 10.0;       ///< still: variance below this × the still start's [1]
-  double min_hold_s = 2.0;          ///< a still stretch becomes a pose after this long [s]
-  double merge_angle_deg = 2.0;     ///< a pose this close to the one before extends it [deg]
-  std::size_t min_poses = 20;       ///< complete: at least this many poses, still start included
-  double min_coverage = 0.5;        ///< complete: fraction of the 26 direction cells covered [1]
-  double min_rotation_deg = 180.0;  ///< complete: rotation about every body axis [deg]
-  std::size_t fit_every = 3;        ///< rerun the accelerometer fit every this many new poses
-  /// The fit run on the poses (min_poses, units; gravity 1 g by default so the residual is
-  /// in g whatever the raw units).
-  calib::AccelFitOptions fit;
-
-  bool IsValid(std::string* error) const;
-};
 
 /// What the sensor is doing now.
 enum class LiveState {
@@ -59,16 +40,6 @@ enum class LiveState {
   kMoving,      ///< being turned
 };
 std::string_view to_string(LiveState s);
-
-/// Direction cells of the coverage map: 26 unit vectors, in rings from +z down: +z; the
-/// eight at 45 deg above the xy plane, by azimuth from +x counter-clockwise; the eight in
-/// the xy plane; the eight 45 deg below; -z.
-inline constexpr int kCoverageCells = 26;
-const std::array<Eigen::Vector3d, kCoverageCells>& coverage_directions();
-/// Name of a cell by the body axes that point up: "+Z", "+X+Y", "-X+Y-Z", ...
-std::string coverage_cell_name(int cell);
-/// The cell nearest to a unit direction.
-int coverage_cell_of(const Eigen::Vector3d& direction);
 
 /// Whether the protocol is complete, and what it still lacks.
 struct Completion {
@@ -97,29 +68,35 @@ class LiveSession {
   [[nodiscard]] double elapsed_s() const { return samples_ ? t_last_ - t_first_ : 0.0; }
 
   /// Poses captured so far (the still start first), as the calibrators take them.
-  [[nodiscard]] const std::vector<detect::StillPose>& poses() const { return poses_; }
+  [[nodiscard]] const std::vector<detect::StillPose>& poses() const { return progress_.poses(); }
   /// Gravity direction (unit, body axis up) of each pose, under the current mapping.
-  [[nodiscard]] const std::vector<Eigen::Vector3d>& pose_directions() const { return dirs_; }
+  [[nodiscard]] const std::vector<Eigen::Vector3d>& pose_directions() const {
+    return progress_.directions();
+  }
   /// Gravity direction of the latest sample (unit), or zero before any.
   [[nodiscard]] Eigen::Vector3d current_direction() const;
   /// Poses in each coverage cell.
-  [[nodiscard]] const std::array<int, kCoverageCells>& cell_counts() const { return cells_; }
-  [[nodiscard]] int cells_covered() const;
+  [[nodiscard]] const std::array<int, kCoverageCells>& cell_counts() const {
+    return progress_.cell_counts();
+  }
+  [[nodiscard]] int cells_covered() const { return progress_.cells_covered(); }
   [[nodiscard]] double coverage() const { return cells_covered() / double(kCoverageCells); }
   /// The cell to fill next: uncovered, farthest from every pose, an axis first while one of
   /// the six axis cells is empty; -1 when every cell is covered.
-  [[nodiscard]] int suggested_cell() const;
+  [[nodiscard]] int suggested_cell() const { return progress_.suggested_cell(); }
   /// Rotation about the body x, y, z axes [deg] (see the file comment).
-  [[nodiscard]] const Eigen::Vector3d& rotation_deg() const { return rotation_deg_; }
+  [[nodiscard]] const Eigen::Vector3d& rotation_deg() const { return progress_.rotation_deg(); }
   [[nodiscard]] bool has_gyro() const { return has_gyro_; }
 
   /// The last accelerometer fit, if one succeeded, and the message of the last attempt
   /// (the DataError's text when it failed; empty before the first).
-  [[nodiscard]] const std::optional<calib::AccelFitSummary>& fit() const { return fit_; }
+  [[nodiscard]] const std::optional<calib::AccelFitSummary>& fit() const { return progress_.fit(); }
   /// True when the latest fit attempt succeeded.
-  [[nodiscard]] bool fit_ok() const { return fit_ok_; }
-  [[nodiscard]] const std::string& fit_message() const { return fit_message_; }
-  [[nodiscard]] std::size_t fit_poses() const { return fit_poses_; }
+  [[nodiscard]] bool fit_ok() const { return progress_.fit_ok(); }
+  [[nodiscard]] const std::string& fit_message() const { return progress_.fit_message(); }
+  [[nodiscard]] std::size_t fit_poses() const { return progress_.fit_poses(); }
+  /// The poses' progress: directions, cells, motions, the fit.
+  [[nodiscard]] const PoseProgress& progress() const { return progress_; }
 
   /// Completion against the options' thresholds.
   [[nodiscard]] Completion completion() const;
@@ -146,9 +123,6 @@ class LiveSession {
   void add_after_still_start(const Sample& s, std::size_t index, double floor);
   void commit_hold();
   detect::StillPose pose_of(const Accum& a) const;
-  void refresh();  // directions, cells, rotation, under the current mapping
-  void maybe_fit();
-  [[nodiscard]] Eigen::Vector3d direction_of(const Eigen::Vector3d& accel_raw) const;
 
   LiveSessionOptions options_;
   LiveState state_ = LiveState::kWaiting;
@@ -173,16 +147,8 @@ class LiveSession {
   bool hold_merged_ = false;  // counted as an extension of the pose before
   Accum merged_base_;         // that pose as it was before the extension
 
-  std::vector<Accum> accums_;
-  std::vector<detect::StillPose> poses_;
-  std::vector<Eigen::Vector3d> dirs_;
-  std::array<int, kCoverageCells> cells_{};
-  Eigen::Vector3d rotation_deg_ = Eigen::Vector3d::Zero();
-  std::optional<Eigen::Vector3d> center_;  // sphere centre of the pose means [raw]
-  std::optional<calib::AccelFitSummary> fit_;
-  bool fit_ok_ = false;  // the last attempt succeeded
-  std::string fit_message_;
-  std::size_t fit_poses_ = 0;
+  std::vector<Accum> accums_;  // each pose's running statistics
+  PoseProgress progress_;
 };
 
 }  // namespace plumb::capture

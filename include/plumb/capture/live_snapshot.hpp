@@ -9,11 +9,14 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "plumb/capture/live_session.hpp"
+#include "plumb/capture/mag_ellipsoid.hpp"
+#include "plumb/capture/pose_progress.hpp"
 
 namespace plumb::capture {
 
@@ -36,6 +39,13 @@ struct LivePose {
   /// RMS over the axes of the accelerometer's standard deviation in the hold [raw units]:
   /// the hold's quality (a steadier hold, a better-determined mean).
   double accel_sd = 0.0;
+};
+
+/// One motion between consecutive poses, as a front end shows it (capture::PoseMotion).
+struct LiveMotion {
+  double t_begin_s = 0.0, t_end_s = 0.0;           ///< end of a hold, start of the next [s]
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();  ///< unit, body frame; zero if no turn seen
+  double angle_deg = 0.0;                          ///< [deg]
 };
 
 /// One accelerometer parameter's noise amplification in the live fit.
@@ -80,7 +90,8 @@ struct RecorderState {
   int suggested_cell = -1;  ///< the cell to fill next, -1 when every cell is covered
   bool has_gyro = false;    ///< the stream has gyroscope columns
   Eigen::Vector3d rotation_deg = Eigen::Vector3d::Zero();  ///< about body x, y, z [deg]
-  double min_rotation_deg = 0.0;  ///< rotation the protocol needs about each axis [deg]
+  std::vector<LiveMotion> motions;  ///< one between each pair of consecutive poses
+  double min_rotation_deg = 0.0;    ///< rotation the protocol needs about each axis [deg]
 
   // The live accelerometer fit.
   LiveFitStatus fit = LiveFitStatus::kNotRun;  ///< see LiveFitStatus
@@ -99,10 +110,18 @@ struct RecorderState {
   // The magnetometer (the recorder's; empty without magnetometer columns).
   std::vector<Eigen::Vector3d> mag_points;  ///< readings thinned evenly (MagCloud) [raw]
   std::size_t mag_samples = 0;              ///< readings received [1]
+  /// The ellipsoid fitted to `mag_points`, once they pin one (MagEllipsoidTracker).
+  std::optional<MagEllipsoid> mag_ellipsoid;
+  std::string mag_fit_message;  ///< why there is none yet, once a fit was tried
 };
 
 /// The session's part of the state (every field from `state` on); the stream's fields are
 /// left as default-constructed for the caller to fill.
 RecorderState snapshot(const LiveSession& session);
+
+/// The poses' part of the state (poses, directions, cells, motions, rotation, the fit) from
+/// `progress`; `snapshot` and a finished log's replay share it. Completion is left to the
+/// caller (the live session adds its still start).
+void add_progress(RecorderState& state, const PoseProgress& progress, bool has_gyro);
 
 }  // namespace plumb::capture

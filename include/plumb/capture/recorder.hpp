@@ -29,6 +29,7 @@
 #include "plumb/capture/live_session.hpp"
 #include "plumb/capture/live_snapshot.hpp"
 #include "plumb/capture/mag_cloud.hpp"
+#include "plumb/capture/mag_ellipsoid.hpp"
 #include "plumb/capture/serial_port.hpp"
 
 namespace plumb::capture {
@@ -120,6 +121,7 @@ class Recorder {
   LineParser parser_;
   LiveSession session_;
   MagCloud mag_;
+  MagEllipsoidTracker mag_fit_;
   std::vector<std::string> lines_;
   std::vector<LiveSample> samples_;
   std::string raw_tail_;  // bytes after the last newline, saved when their line ends
