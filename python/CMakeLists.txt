@@ -38,7 +38,7 @@ set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/plumb)
 # NO_EXTRAS: no link-time optimisation (minutes of linking on two cores for nothing the
 # bindings' speed needs: the work happens in the library).
 pybind11_add_module(_plumb MODULE NO_EXTRAS src/module.cpp src/calibration.cpp
-  src/noise_plan.cpp src/history.cpp)
+  src/noise_plan.cpp src/history.cpp src/replay.cpp)
 target_link_libraries(_plumb PRIVATE plumb::plumb fmt::fmt)
 # -O1: the module is glue (the work is the library's, built as usual); pybind11 code at -O3
 # would double the module's compile time for nothing.

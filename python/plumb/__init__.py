@@ -37,11 +37,13 @@ from ._plumb import (
     InputError,
     Log,
     NoiseAnalysis,
+    Replay,
     SensorBlock,
     Store,
     UnsupportedFit,
     __version__,
     load_calibration,
+    replay,
 )
 
 __all__ = [
@@ -54,6 +56,7 @@ __all__ = [
     "InputError",
     "Log",
     "NoiseAnalysis",
+    "Replay",
     "SensorBlock",
     "Store",
     "UnsupportedFit",
@@ -63,6 +66,7 @@ __all__ = [
     "noise",
     "plan",
     "read_log",
+    "replay",
 ]
 
 

@@ -62,6 +62,7 @@ void bind_log(py::module_& m);
 void bind_calibration(py::module_& m);
 void bind_noise_plan(py::module_& m);
 void bind_history(py::module_& m);
+void bind_replay(py::module_& m);
 
 /// The library's result inside a plumb.CalibrationResult, nullptr when `h` is none; `log`
 /// gets the log it calibrated.

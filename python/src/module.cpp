@@ -410,4 +410,5 @@ PYBIND11_MODULE(_plumb, m) {
   plumb::python::bind_calibration(m);
   plumb::python::bind_noise_plan(m);
   plumb::python::bind_history(m);
+  plumb::python::bind_replay(m);
 }
