@@ -14,6 +14,19 @@ namespace {
 
 constexpr double kInitialTiltSigma = 0.2;  // [rad], before the first gravity update
 
+// The calibration's own 1-sigma of its accelerometer bias, carried to the calibrated side
+// (a = T·S·(raw − b): δa = −T·S·δb) in m/s²; none unless every axis's is positive and finite.
+std::optional<Eigen::Vector3d> accel_bias_prior(const models::AccelBlock& block, double to_si) {
+  if (!block.sigma) return std::nullopt;
+  const Eigen::Vector3d sb = block.sigma->head<3>();
+  if (!sb.allFinite() || !(sb.minCoeff() > 0)) return std::nullopt;
+  const Eigen::Matrix3d A = block.model.matrix();
+  const Eigen::Matrix3d C = A * sb.cwiseAbs2().asDiagonal() * A.transpose();
+  const Eigen::Vector3d s = C.diagonal().cwiseSqrt() * to_si;
+  if (!s.allFinite() || !(s.minCoeff() > 0)) return std::nullopt;
+  return s;
+}
+
 }  // namespace
 
 void TrackOptions::set_noise(const models::ImuNoiseModel& noise) {
@@ -39,7 +52,7 @@ bool TrackOptions::IsValid(std::string* error) const {
   if (!positive(still_sigmas)) return bad("the still gate's sigmas must be positive");
   if (!(still_hold_s >= 0 && std::isfinite(still_hold_s)))
     return bad("the still hold must be >= 0 s");
-  for (double v : {still_accel_sigma, motion_accel_sigma, zero_rate_sigma})
+  for (double v : {still_accel_sigma, still_gate_slack, motion_accel_sigma, zero_rate_sigma})
     if (!(v >= 0 && std::isfinite(v))) return bad("unmodelled-motion sigmas must be >= 0");
   if (!positive(innovation_gate)) return bad("the innovation gate must be positive");
   if (!(observed_fraction > 0 && observed_fraction < 1))
@@ -117,6 +130,9 @@ Tracker::Tracker(const models::ImuCalibration& calibration, const TrackOptions& 
         "the magnetometer is not aligned to the accelerometer: its readings are not used");
   prior_sigma_g_.setConstant(options.gyro_bias_sigma);
   prior_sigma_a_.setConstant(options.accel_bias_sigma);
+  if (options.accel_bias_prior_from_calibration)
+    prior_sigma_a_ =
+        accel_bias_prior(*calibration.accelerometer, accel_to_si_).value_or(prior_sigma_a_);
 }
 
 void Tracker::start(const Eigen::Vector3d& accel) {
@@ -149,7 +165,10 @@ bool Tracker::add(double t_s, const Eigen::Vector3d& accel_raw, const Eigen::Vec
     const Eigen::Vector3d w0 = w_last_ - x_.gyro_bias, w1 = w - x_.gyro_bias;
     const Eigen::Vector3d wm = 0.5 * (w0 + w1);
     x_.q_w_b = rk4_step(x_.q_w_b, w0, wm, w1, h);
-    gamma_ -= theta_gyro_bias_jacobian(x_.q_w_b, wm, h);
+    const Eigen::Matrix3d step = -theta_gyro_bias_jacobian(x_.q_w_b, wm, h);
+    gamma_ += step;
+    // The step's noise is half the last sample's and half this one's (the trapezoid).
+    gamma_own_ += (block_n_ == 0 ? 0.5 : 1.0) / h * step;
     block_h_ += h;
     rate_hz_ = rate_hz_ > 0 ? 0.99 * rate_hz_ + 0.01 / h : 1.0 / h;
   }
@@ -209,31 +228,42 @@ bool Tracker::still_gate() const {
   const double pa = P_.block<3, 3>(kAccelBias, kAccelBias).trace() / 3.0;
   if ((w_mean - x_.gyro_bias).norm() > k * std::sqrt(3.0 * (sg2 / n + pg))) return false;
   const double a_mean = accel_norm_sum_ / n;
-  if (std::abs(a_mean - gravity_) > k * std::sqrt(sa2 / n + pa) + options_.still_accel_sigma)
-    return false;
+  const double slack = options_.still_gate_slack;
+  if (std::abs(a_mean - gravity_) > k * std::sqrt(sa2 / n + pa) + slack) return false;
   const double chi = 1.0 + k * std::sqrt(2.0 / (n - 1));
   const double var_a = std::max(0.0, accel_norm_sq_ - n * a_mean * a_mean) / (n - 1);
   const double var_w = std::max(0.0, gyro_sq_ - n * w_mean.squaredNorm()) / (n - 1);
-  return var_a <= chi * (sa2 + options_.still_accel_sigma * options_.still_accel_sigma) &&
-         var_w <= chi * 3.0 * sg2;
+  return var_a <= chi * (sa2 + slack * slack) && var_w <= chi * 3.0 * sg2;
 }
 
 void Tracker::update(const Eigen::Vector3d& residual, const Eigen::Matrix<double, 3, kStateSize>& H,
-                     const Eigen::Matrix3d& R_in, bool robust) {
-  const Eigen::Matrix<double, kStateSize, 3> PHt = P_ * H.transpose();
+                     const Eigen::Matrix3d& R_in, bool robust, bool correlated) {
+  // E[δx·yᵀ] of the innovation y = H·δx + v: P·Hᵀ, plus E[δx·vᵀ] when v is in δx already.
+  Eigen::Matrix<double, kStateSize, 3> PHt = P_ * H.transpose();
+  Eigen::Matrix3d HPHt = H * PHt;
+  if (correlated) {
+    const Eigen::Matrix3d HX = H * rate_noise_cross_;
+    HPHt += HX + HX.transpose();
+    PHt += rate_noise_cross_;
+  }
   Eigen::Matrix3d R = R_in;
-  Eigen::Matrix3d S = H * PHt + R;
+  Eigen::Matrix3d S = HPHt + R;
   const double d2 = residual.dot(S.ldlt().solve(residual));
   if (robust && d2 > options_.innovation_gate) {
     // Huber-like: the innovation's weight falls as 1/d² beyond the gate.
     R *= d2 / options_.innovation_gate;
-    S = H * PHt + R;
+    S = HPHt + R;
     ++result_.downweighted;
   }
   const Eigen::Matrix<double, kStateSize, 3> K = PHt * S.inverse();
   x_ = inject(x_, K * residual);
   P_ -= K * PHt.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
+  // δx⁺ = δx − K·y: its correlation with the block's gyro noise, used up by its own update.
+  if (correlated)
+    rate_noise_cross_.setZero();
+  else
+    rate_noise_cross_ -= K * (H * rate_noise_cross_);
 }
 
 void Tracker::start_mag(const Eigen::Vector3d& m_w_est) {
@@ -278,13 +308,20 @@ void Tracker::update_mag() {
 void Tracker::end_block() {
   const double n = block_n_;
   if (block_h_ > 0) propagate_covariance();
+  // Each sample i of the block stands for its interval h_i: noise of variance σ_g²/h_i that
+  // enters δθ as −R̂·h_i·n_i, so E[δθ·vᵀ] = −Σ R̂·σ_g²/n for v the block's mean, one term a
+  // sample whatever its interval. (Γ_own·σ_g²·rate/n, rate a running mean of 1/h, claims more
+  // correlation than the variances allow once the intervals vary: mean(h)·mean(1/h) > 1.)
+  const double rate = rate_hz_ > 0 ? rate_hz_ : 1.0 / options_.block_s;
+  rate_noise_cross_.setZero();
+  rate_noise_cross_.block<3, 3>(kTheta, 0) =
+      -gamma_own_ * (options_.gyro_noise_density * options_.gyro_noise_density / n);
   still_ = still_gate();
   if (!still_)
     still_since_ = -1.0;
   else if (still_since_ < 0)
     still_since_ = block_t0_;
   const bool held = still_ && t_last_ - still_since_ >= options_.still_hold_s;
-  const double rate = rate_hz_ > 0 ? rate_hz_ : 1.0 / options_.block_s;
   // Gravity: the block's mean specific force, each sample rotated into the block's last frame.
   {
     const Eigen::Vector3d z = x_.q_w_b.conjugate() * (accel_w_sum_ / n);
@@ -300,7 +337,7 @@ void Tracker::end_block() {
     const Eigen::Vector3d pred = predict_zero_rate(x_, &H);
     const double r = options_.gyro_noise_density * options_.gyro_noise_density * rate / n +
                      options_.zero_rate_sigma * options_.zero_rate_sigma;
-    update(gyro_sum_ / n - pred, H, Eigen::Matrix3d::Identity() * r, true);
+    update(gyro_sum_ / n - pred, H, Eigen::Matrix3d::Identity() * r, true, true);
   }
   if (mag_n_ > 0) {
     update_mag();
@@ -334,6 +371,7 @@ void Tracker::end_block() {
   block_h_ = 0.0;
   block_t0_ = t_last_;
   gamma_.setZero();
+  gamma_own_.setZero();
   accel_w_sum_.setZero();
   gyro_sum_.setZero();
   mag_sum_.setZero();

@@ -1,7 +1,8 @@
 #pragma once
 // A simulated recording with its truth and the tracking filter run over it, shared by the
-// tracking tests: the calibration handed to the filter is the identity, the truth's biases a
-// draw from the filter's prior, the noise at the filter's figures.
+// tracking tests: the calibration handed to the filter is the identity (optionally reporting
+// its accelerometer bias's sigma), the truth's biases a draw from the filter's prior, the noise
+// at the filter's figures.
 
 #include <Eigen/Core>
 #include <cmath>
@@ -29,6 +30,11 @@ struct TruthSetup {
   /// the truth; 0.5 or 2: noise misstated).
   double filter_noise_scale = 1.0;
   track::TrackOptions options;
+  /// When > 0, the calibration handed to the filter reports this accelerometer-bias 1-sigma
+  /// [m/s²] (the filter's prior then) and the truth's bias is drawn from it; else the truth is
+  /// drawn from options.accel_bias_sigma, the prior without one (0.1 m/s² by default, where the
+  /// accelerometer bias is overconfident: docs/track.md, "Consistency off the tuned grade").
+  double calibration_accel_bias_sigma = 0.0;
   std::size_t check_every = 10;  ///< samples between checks
 };
 
@@ -76,7 +82,9 @@ inline sim::ProtocolOptions protocol_of(const TruthSetup& s) {
   p.gyro_bias_walk = s.sim_gyro_walk >= 0 ? s.sim_gyro_walk : s.options.gyro_random_walk;
   std::mt19937_64 rng(s.seed * 101 + 7);
   std::normal_distribution<double> nd;
-  p.accel.bias = sim::draw3(nd, rng) * (s.options.accel_bias_sigma / g0);
+  const double accel_prior = s.calibration_accel_bias_sigma > 0 ? s.calibration_accel_bias_sigma
+                                                                : s.options.accel_bias_sigma;
+  p.accel.bias = sim::draw3(nd, rng) * (accel_prior / g0);
   p.gyro.bias = sim::draw3(nd, rng) * s.options.gyro_bias_sigma;
   p.gyro.bias_temp = s.gyro_bias_temp;
   p.gyro.reference_temp_c = 35.0;
@@ -88,6 +96,11 @@ inline TruthRun run_truth(const TruthSetup& s) {
   const sim::ProtocolRecording rec = sim::simulate_protocol(p);
   TruthRun run;
   run.calibration = identity_calibration();
+  if (s.calibration_accel_bias_sigma > 0) {
+    models::AccelModel::Params sigma = models::AccelModel::Params::Zero();
+    sigma.head<3>().setConstant(s.calibration_accel_bias_sigma / kStandardGravity);  // [g]
+    run.calibration.accelerometer->sigma = sigma;
+  }
   run.truth_gyro_bias = p.gyro.bias;
   run.converged_s = s.still_start_s + 3 * (s.hold_s + s.move_s);
   track::TrackOptions told = s.options;

@@ -1,7 +1,7 @@
 // Consistency of the tracking filter over seeded runs: the average normalised estimation
-// error squared (NEES) of tilt and both biases (8 dof) against the 95 % χ² bounds, on the
-// grade and rate its defaults were tuned on and with its noise misstated; a table over other
-// grades and rates.
+// error squared (NEES) of tilt and both biases (8 dof), and of each alone, against the 95 %
+// χ² bounds, on the grade and rate its defaults were tuned on, on two they were not, and with
+// its noise misstated; a table over grades, rates and accelerometer-bias priors.
 // Statistical tests: the sanitizer stage of .ci/run leaves them out (TrackerConsistency).
 
 #include <gtest/gtest.h>
@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "track_truth.hpp"
@@ -32,6 +34,12 @@ struct Nees {
   double tilt = 0.0, gyro_bias = 0.0, accel_bias = 0.0;
   double inside = 0.0;  ///< fraction of checks within the 95 % bounds
   double lo = 0.0, hi = 0.0;
+  int runs = 0;
+  /// The 95 % bounds of an average over `runs` of a `dof`-dof NEES.
+  [[nodiscard]] std::pair<double, double> bounds(int dof) const {
+    return {chi2_quantile(runs * dof, -1.959964) / runs,
+            chi2_quantile(runs * dof, 1.959964) / runs};
+  }
 };
 
 Nees average_nees(const test::TruthSetup& base, int runs, std::uint64_t first_seed) {
@@ -67,8 +75,8 @@ Nees average_nees(const test::TruthSetup& base, int runs, std::uint64_t first_se
   n.tilt /= static_cast<double>(parts);
   n.gyro_bias /= static_cast<double>(parts);
   n.accel_bias /= static_cast<double>(parts);
-  n.lo = chi2_quantile(runs * kDof, -1.959964) / runs;
-  n.hi = chi2_quantile(runs * kDof, 1.959964) / runs;
+  n.runs = runs;
+  std::tie(n.lo, n.hi) = n.bounds(kDof);
   std::size_t inside = 0;
   for (double v : sum) {
     const double anees = v / runs;
@@ -80,6 +88,10 @@ Nees average_nees(const test::TruthSetup& base, int runs, std::uint64_t first_se
   return n;
 }
 
+// The accelerometer-bias sigma the simulated calibrations report [m/s²]: the filter's prior
+// then, and the truth is drawn from it (test::TruthSetup).
+constexpr double kCalibratedAccelBiasSigma = 0.01;
+
 test::TruthSetup short_protocol() {
   test::TruthSetup s;
   s.poses = 8;
@@ -87,6 +99,9 @@ test::TruthSetup short_protocol() {
   s.hold_s = 3.0;
   s.move_s = 1.5;
   s.check_every = 50;
+  // The calibration reports its accelerometer bias's sigma (the filter's prior; the truth is
+  // drawn from it): without one the 0.1 m/s² default prior leaves the bias overconfident.
+  s.calibration_accel_bias_sigma = kCalibratedAccelBiasSigma;
   return s;
 }
 
@@ -99,35 +114,63 @@ void expect_consistent(const Nees& n, const char* what) {
   EXPECT_LE(n.mean, n.hi) << what;
   // Bounds hold for 95 % of checks of a consistent filter; neighbouring checks are correlated.
   EXPECT_GE(n.inside, 0.8) << what;
+  // And each block alone, so one overconfident state cannot hide behind another's caution.
+  const auto [lo2, hi2] = n.bounds(2);
+  const auto [lo3, hi3] = n.bounds(3);
+  std::printf("  tilt %.2f [%.2f, %.2f], gyro bias %.2f and accel bias %.2f [%.2f, %.2f]\n", n.tilt,
+              lo2, hi2, n.gyro_bias, n.accel_bias, lo3, hi3);
+  EXPECT_GE(n.tilt, lo2) << what;
+  EXPECT_LE(n.tilt, hi2) << what;
+  EXPECT_GE(n.gyro_bias, lo3) << what;
+  EXPECT_LE(n.gyro_bias, hi3) << what;
+  EXPECT_GE(n.accel_bias, lo3) << what;
+  EXPECT_LE(n.accel_bias, hi3) << what;
 }
 
 TEST(TrackerConsistency, AverageNeesWithinChiSquareBounds) {
   expect_consistent(average_nees(short_protocol(), 50, 1000), "the default grade, 100 Hz");
 }
 
-// The defaults were tuned on the grade above; a consumer-grade IMU (five times the noise and
-// bias walk) at 400 Hz, told its own figures, must be as consistent.
-// Not a pass or fail but a table (run with --gtest_also_run_disabled_tests): the average NEES
-// over grades (the default noise and walks times 1, 2, 5) and rates, and of tilt and each
-// bias alone. At 2x and 5x the noise the filter grows overconfident (above the bounds), more
-// so at higher rates; the gyroscope bias is overconfident at every grade and rate:
-// docs/track.md, "Consistency off the tuned grade".
+// A grade and rate the defaults were not tuned on: the default noise and walks times `k`.
+test::TruthSetup off_grade(double rate_hz, double k, double calibration_accel_sigma) {
+  test::TruthSetup s = short_protocol();
+  s.rate_hz = rate_hz;
+  s.check_every = static_cast<std::size_t>(rate_hz / 2);  // every 0.5 s, as at 100 Hz
+  s.options.gyro_noise_density *= k;
+  s.options.gyro_random_walk *= k;
+  s.options.accel_noise_density *= k;
+  s.options.accel_random_walk *= k;
+  s.calibration_accel_bias_sigma = calibration_accel_sigma;
+  return s;
+}
+
+// Told its own figures and given a calibration that reports its accelerometer bias's sigma,
+// the filter is as consistent off the grade its defaults were tuned on: both 95 % bounds.
+TEST(TrackerConsistency, ConsistentAtTwiceTheNoiseAnd200Hz) {
+  expect_consistent(average_nees(off_grade(200.0, 2.0, kCalibratedAccelBiasSigma), 30, 7000),
+                    "2x the noise, 200 Hz, calibrated accelerometer bias");
+}
+
+TEST(TrackerConsistency, ConsistentAtFiveTimesTheNoiseAnd100Hz) {
+  expect_consistent(average_nees(off_grade(100.0, 5.0, kCalibratedAccelBiasSigma), 30, 8000),
+                    "5x the noise, 100 Hz, calibrated accelerometer bias");
+}
+
+// Not a pass or fail but the tables of docs/track.md, "Consistency off the tuned grade" (run
+// with --gtest_also_run_disabled_tests): the average NEES over grades (the default noise and
+// walks times 1, 2, 5) and rates, and of tilt and each bias alone, 20 seeds; with the default
+// accelerometer-bias prior (no sigma in the calibration) and with a calibration's 0.01 m/s².
 TEST(TrackerConsistency, DISABLED_NeesAcrossGradesAndRates) {
-  for (double rate : {100.0, 200.0, 400.0})
-    for (double k : {1.0, 2.0, 5.0}) {
-      test::TruthSetup s = short_protocol();
-      s.rate_hz = rate;
-      s.check_every = static_cast<std::size_t>(rate / 2);
-      s.options.gyro_noise_density *= k;
-      s.options.gyro_random_walk *= k;
-      s.options.accel_noise_density *= k;
-      s.options.accel_random_walk *= k;
-      const Nees n = average_nees(s, 20, 3000);
-      std::printf(
-          "%g Hz, %gx the noise: average NEES %.2f (bounds [%.2f, %.2f]), %.0f %% inside; "
-          "tilt %.2f of 2, gyro bias %.2f of 3, accel bias %.2f of 3\n",
-          rate, k, n.mean, n.lo, n.hi, 100 * n.inside, n.tilt, n.gyro_bias, n.accel_bias);
-    }
+  for (double cal_sigma : {0.0, kCalibratedAccelBiasSigma})
+    for (double rate : {100.0, 200.0, 400.0})
+      for (double k : {1.0, 2.0, 5.0}) {
+        const Nees n = average_nees(off_grade(rate, k, cal_sigma), 20, 3000);
+        std::printf(
+            "accel bias prior %s, %g Hz, %gx the noise: average NEES %.2f (bounds [%.2f, "
+            "%.2f]), %.0f %% inside; tilt %.2f of 2, gyro bias %.2f of 3, accel bias %.2f of 3\n",
+            cal_sigma > 0 ? "0.01 (calibration)" : "0.1 (default)", rate, k, n.mean, n.lo, n.hi,
+            100 * n.inside, n.tilt, n.gyro_bias, n.accel_bias);
+      }
 }
 
 // Told half its noise the filter trusts itself too much (NEES above the bounds); told twice

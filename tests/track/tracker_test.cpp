@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <random>
 
@@ -32,18 +33,27 @@ const TruthRun& standard_run() {
   return run;
 }
 
+// Pooled over 20 seeds with the truth's accelerometer bias drawn from the sigma the calibration
+// reports (the filter's prior then): a consistent filter has 95.4 % of its errors within 2
+// sigma. One seed is not enough: the errors are correlated over the run, so one component of a
+// consistent filter can sit beyond 2 sigma for most of it (seed 11's accelerometer x at 2.6).
 TEST(Tracker, BiasesWithinTwoSigmaAfterConvergence) {
-  const TruthRun& r = standard_run();
-  for (int i = 0; i < 6; ++i) {
-    std::size_t in = 0, n = 0;
+  std::size_t in[6] = {}, n = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    test::TruthSetup s;
+    s.seed = seed;
+    s.calibration_accel_bias_sigma = 0.01;
+    const TruthRun r = test::run_truth(s);
     for (const auto& c : r.checks) {
       if (c.t_s < r.converged_s) continue;
       ++n;
-      if (std::abs(c.error[3 + i]) <= 2.0 * std::sqrt(c.P(3 + i, 3 + i))) ++in;
+      for (int i = 0; i < 6; ++i)
+        if (std::abs(c.error[3 + i]) <= 2.0 * std::sqrt(c.P(3 + i, 3 + i))) ++in[i];
     }
-    ASSERT_GT(n, 100u);
-    EXPECT_GE(static_cast<double>(in) / n, 0.9) << "bias component " << i;
   }
+  ASSERT_GT(n, 2000u);
+  for (int i = 0; i < 6; ++i)
+    EXPECT_GE(static_cast<double>(in[i]) / n, 0.9) << "bias component " << i;
 }
 
 // The tilt error against the filter's own tilt sigma (sqrt of its x-y covariance's trace):
@@ -154,6 +164,39 @@ TEST(Tracker, UpdatedCalibrationCarriesTheFinalBiases) {
     EXPECT_LT(std::abs(ba[i] * kStandardGravity - r.final_truth[6 + i]),
               3.0 * sa[i] * kStandardGravity + 1e-6);
   }
+}
+
+// A calibration that reports its accelerometer bias's 1-sigma sets the filter's prior: that
+// sigma carried to the calibrated side through T·S, in m/s². Without one, or told not to use
+// it, the option's.
+TEST(Tracker, AccelBiasPriorIsTheCalibrationsOwnSigma) {
+  models::ImuCalibration c = test::identity_calibration();
+  auto& m = c.accelerometer->model;
+  m.scale = Eigen::Vector3d(1.0, 2.0, 0.5);
+  m.nonorthogonality = Eigen::Vector3d(0.01, 0.0, 0.0);  // t_yx
+  models::AccelModel::Params sigma = models::AccelModel::Params::Zero();
+  sigma.head<3>() = Eigen::Vector3d(1e-3, 2e-3, 4e-3);  // [g], raw side
+  auto prior_of = [](const models::ImuCalibration& cal, const TrackOptions& o = {}) {
+    Tracker t(cal, o);
+    t.add(0.0, Eigen::Vector3d(0, 0, 2), Eigen::Vector3d::Zero(), kNoTemperature);
+    return Eigen::Vector3d(
+        t.covariance().block<3, 3>(kAccelBias, kAccelBias).diagonal().cwiseSqrt());
+  };
+  const Eigen::Vector3d without = prior_of(c);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(without[i], TrackOptions{}.accel_bias_sigma);
+  c.accelerometer->sigma = sigma;
+  const Eigen::Vector3d with = prior_of(c);
+  const double g0 = kStandardGravity;
+  EXPECT_NEAR(with[0], 1e-3 * g0, 1e-12);
+  EXPECT_NEAR(with[1], std::hypot(0.01 * 1e-3, 2.0 * 2e-3) * g0, 1e-12);
+  EXPECT_NEAR(with[2], 0.5 * 4e-3 * g0, 1e-12);
+  TrackOptions own;
+  own.accel_bias_prior_from_calibration = false;
+  EXPECT_DOUBLE_EQ(prior_of(c, own)[2], own.accel_bias_sigma);
+  // A sigma of zero (a file that could not say) is no prior: the option's again.
+  sigma[1] = 0.0;
+  c.accelerometer->sigma = sigma;
+  EXPECT_DOUBLE_EQ(prior_of(c)[1], TrackOptions{}.accel_bias_sigma);
 }
 
 TEST(Tracker, RefusesBadInputAndOptions) {

@@ -43,8 +43,13 @@ struct TrackOptions {
   double mag_offset_walk = 1.0e-4;      ///< offset random walk [fraction of the field/√s]
 
   // The prior: how far the calibration's biases may be from the truth (1-sigma).
-  double gyro_bias_sigma = 0.02;   ///< [rad/s]
-  double accel_bias_sigma = 0.1;   ///< [m/s²]
+  double gyro_bias_sigma = 0.02;  ///< [rad/s]
+  /// Used when the calibration reports no accelerometer-bias sigma (or
+  /// accel_bias_prior_from_calibration is false); docs/track.md says what it costs.
+  double accel_bias_sigma = 0.1;  ///< [m/s²]
+  /// With a calibration that reports its accelerometer bias's 1-sigma, the prior is that sigma
+  /// carried to the calibrated side: the bias is taken to be what the calibration says.
+  bool accel_bias_prior_from_calibration = true;
   double mag_offset_sigma = 0.05;  ///< [fraction of the field]
   double yaw_sigma = 3.0;          ///< initial heading without a magnetometer [rad]
 
@@ -53,9 +58,13 @@ struct TrackOptions {
   double block_s = 0.1;  ///< block length [s] (at least one sample)
 
   // Gating and robust weighting of the accelerometer's gravity direction.
-  double still_sigmas = 4.0;        ///< still gate: block means within this many sigma [1]
-  double still_hold_s = 0.5;        ///< still this long before zero-rate updates [s]
-  double still_accel_sigma = 0.02;  ///< unmodelled specific force while still [m/s²]
+  double still_sigmas = 4.0;  ///< still gate: block means within this many sigma [1]
+  double still_hold_s = 0.5;  ///< still this long before zero-rate updates [s]
+  /// Unmodelled specific force while still, added to the gravity update's white noise
+  /// [m/s²]; 0: none (a still block weighs as its n samples).
+  double still_accel_sigma = 0.0;
+  /// Slack of the still gate's |a| tests for what the calibration leaves in |a| [m/s²].
+  double still_gate_slack = 0.02;
   double motion_accel_sigma = 0.5;  ///< dynamic acceleration while moving [m/s²]
   double zero_rate_sigma = 2.0e-4;  ///< residual rotation while still [rad/s]
   /// Innovations beyond this squared Mahalanobis distance (3 dof) are down-weighted by
@@ -158,8 +167,10 @@ class Tracker {
   void end_block();
   void propagate_covariance();
   [[nodiscard]] bool still_gate() const;
+  /// `correlated`: the measurement's noise is the block's mean gyro noise, whose
+  /// cross-covariance with the error state rate_noise_cross_ holds.
   void update(const Eigen::Vector3d& residual, const Eigen::Matrix<double, 3, kStateSize>& H,
-              const Eigen::Matrix3d& R, bool robust);
+              const Eigen::Matrix3d& R, bool robust, bool correlated = false);
   void update_mag();
 
   models::ImuCalibration calibration_;
@@ -177,6 +188,13 @@ class Tracker {
   int block_n_ = 0;
   double block_h_ = 0.0;                             // time propagated in the block [s]
   Eigen::Matrix3d gamma_ = Eigen::Matrix3d::Zero();  // Σ R̂·J_r·h (the δθ–δb_g transition)
+  // Σ c·R̂·J_r, c the share of the step's gyro noise that is the block's own samples' (½ for
+  // the step from the last block's last sample): how the block's mean gyro noise entered δθ,
+  // each sample counted once whatever its interval.
+  Eigen::Matrix3d gamma_own_ = Eigen::Matrix3d::Zero();
+  // E[δx·vᵀ], v the block's mean gyro noise: the zero-rate update's noise is in δθ already.
+  Eigen::Matrix<double, kStateSize, 3> rate_noise_cross_ =
+      Eigen::Matrix<double, kStateSize, 3>::Zero();
   Eigen::Vector3d accel_w_sum_ = Eigen::Vector3d::Zero();  // Σ R̂·a (world frame)
   Eigen::Vector3d gyro_sum_ = Eigen::Vector3d::Zero();     // Σ w (calibrated, bias kept)
   double gyro_sq_ = 0.0, accel_norm_sum_ = 0.0, accel_norm_sq_ = 0.0, temp_sum_ = 0.0;
