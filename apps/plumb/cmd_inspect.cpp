@@ -10,6 +10,7 @@
 #include "common.hpp"
 #include "plumb/detect/poses.hpp"
 #include "plumb/io/bag.hpp"
+#include "plumb/io/dataflash.hpp"
 #include "plumb/io/ulog.hpp"
 
 namespace plumb::cli {
@@ -66,6 +67,38 @@ void print_ulog(const io::UlogContents& c) {
   if (!c.damage.empty()) fmt::print("  warning: {}\n", c.damage);
 }
 
+std::string temp_range(const io::DataflashTopic& t) {
+  if (std::isnan(t.temp_min_c)) return "-";
+  return fmt::format("{:.1f} - {:.1f}", t.temp_min_c, t.temp_max_c);
+}
+
+// A DataFlash log's sensor messages (and how many other types): instance, the name logged,
+// messages, rate, time span, temperature range, units and the stage against ArduPilot's
+// calibration.
+void print_dataflash(const io::DataflashContents& c) {
+  fmt::print("dataflash: {}\n", c.format);
+  if (!c.firmware.empty()) fmt::print("  firmware: {}\n", c.firmware);
+  fmt::print("  {:<8} {:>4} {:>9} {:>10} {:>10} {:>22} {:>14}  {:<28} {}\n", "message", "inst",
+             "logged as", "messages", "rate [Hz]", "time span [s]", "temp [degC]", "units (FMTU)",
+             "against ArduPilot's calibration");
+  std::size_t others = 0;
+  for (const auto& t : c.topics) {
+    if (t.stage == io::AutopilotStage::kNotAutopilot) {
+      ++others;
+      continue;
+    }
+    fmt::print("  {:<8} {:>4} {:>9} {:>10} {:>10.2f} {:>22} {:>14}  {:<28} {}\n", t.name,
+               t.instance, t.logged_as, t.messages, t.rate_hz,
+               fmt::format("{:.3f} - {:.3f}", t.first_s, t.last_s), temp_range(t),
+               t.units.empty() ? "-" : t.units,
+               t.stage == io::AutopilotStage::kRaw ? "before" : "after");
+  }
+  fmt::print("  {} other message types; {} parameters; {} FMTU messages\n", others, c.parameters,
+             c.unit_messages);
+  if (!c.skipped.empty()) fmt::print("  warning: {}\n", c.skipped);
+  if (!c.damage.empty()) fmt::print("  warning: {}\n", c.damage);
+}
+
 void run(const InspectArgs& args) {
   check_files(args.log.inputs(), {});
   if (!args.log.is_split() && io::is_ulog(args.log.log)) {
@@ -73,6 +106,13 @@ void run(const InspectArgs& args) {
     print_ulog(contents);
     if (!contents.has_sensor_data()) {
       fmt::print("no IMU or magnetometer messages: nothing more to read\n");
+      return;
+    }
+  } else if (!args.log.is_split() && io::is_dataflash(args.log.log)) {
+    const io::DataflashContents contents = io::list_dataflash(args.log.log);
+    print_dataflash(contents);
+    if (!contents.has_sensor_data()) {
+      fmt::print("no IMU, ACC, GYR or MAG messages: nothing more to read\n");
       return;
     }
   } else if (!args.log.is_split() && io::is_bag(args.log.log)) {

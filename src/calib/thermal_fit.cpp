@@ -363,13 +363,14 @@ ThermalCalibration fit_thermal(const io::ImuLog& log, const ThermalFitOptions& o
   ThermalCalibration cal;
   cal.source = log.source;
   cal.order = o.order;
-  // An autopilot's corrected messages (PX4's sensor_combined) carry no temperature; its raw
-  // ones do, and the reader takes those when asked.
+  // Some autopilot messages (PX4's sensor_combined, ArduPilot's ACC/GYR) carry no temperature;
+  // others of the same log do, and the reader takes those when asked.
   if (!log.has_temp() && !log.imu_source.message.empty())
     throw InputError(fmt::format(
         "{}: {} holds no temperature; a thermal calibration needs the "
         "sensor's temperature beside its readings (PX4 logs it in "
-        "sensor_accel and sensor_gyro: read the topic sensor_accel:0 or another instance)",
+        "sensor_accel and sensor_gyro: read the topic sensor_accel:0 or another instance; "
+        "ArduPilot in IMU: read IMU:0 or another instance)",
         log.source, log.imu_source.message));
   if (!log.has_temp())
     throw InputError(log.source +

@@ -13,6 +13,7 @@
 #include "plumb/core/error.hpp"
 #include "plumb/io/atomic_file.hpp"
 #include "plumb/io/bag.hpp"
+#include "plumb/io/dataflash.hpp"
 #include "plumb/io/number_text.hpp"
 #include "plumb/io/row_source.hpp"
 #include "plumb/io/ulog.hpp"
@@ -376,7 +377,9 @@ ApplyStats apply_to_mcap(const models::ImuCalibration& cal, const std::string& l
   if (!is_bag(log_path))
     throw InputError(fmt::format(
         "{}: an MCAP file is written from a bag (ROS 1, ROS 2 or MCAP) only; this is {}", log_path,
-        is_ulog(log_path) ? "a PX4 ULog (write CSV instead)" : "a text log"));
+        is_ulog(log_path)        ? "a PX4 ULog (write CSV instead)"
+        : is_dataflash(log_path) ? "an ArduPilot DataFlash log (write CSV instead)"
+                                 : "a text log"));
   bag::McapCorrection fix;
   fix.accel_to_mps2 = cal.accelerometer && cal.accelerometer->model.output_units == AccelUnits::kG
                           ? kStandardGravity

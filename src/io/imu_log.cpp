@@ -11,6 +11,7 @@
 #include "plumb/core/gaps.hpp"
 #include "plumb/core/stats.hpp"
 #include "plumb/io/bag.hpp"
+#include "plumb/io/dataflash.hpp"
 #include "plumb/io/ulog.hpp"
 
 namespace plumb::io {
@@ -239,6 +240,11 @@ std::string_view to_string(AutopilotStage s) {
 ImuLog read_log(const std::string& path, const ReadOptions& options) {
   if (is_ulog(path)) {
     ImuLog log = read_ulog(path, options);
+    check_gaps(log.t_s, path, log);
+    return log;
+  }
+  if (is_dataflash(path)) {
+    ImuLog log = read_dataflash(path, options);
     check_gaps(log.t_s, path, log);
     return log;
   }

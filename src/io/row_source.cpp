@@ -6,6 +6,7 @@
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/bag.hpp"
+#include "plumb/io/dataflash.hpp"
 #include "plumb/io/ulog.hpp"
 
 namespace plumb::io {
@@ -121,6 +122,7 @@ class PairedRows : public RowSource {
 
 std::unique_ptr<RowSource> open_rows(const std::string& path, const ReadOptions& options) {
   if (is_ulog(path)) return open_ulog_rows(path, options);
+  if (is_dataflash(path)) return open_dataflash_rows(path, options);
   if (is_bag(path)) return open_bag_rows(path, options);
   return std::make_unique<TextRows>(path, options);
 }

@@ -417,12 +417,13 @@ std::vector<Option<RO>> bag_options() {
       "topic", "bag", Kind::kText,
       "Bags: the sensor_msgs/Imu topic (default: the only one in the file); ULog: "
       "sensor_accel:N (with sensor_gyro:N), sensor_combined or vehicle_imu:N (default: the "
-      "densest, raw on a tie)",
+      "densest, raw on a tie); DataFlash: IMU:N or ACC:N (with GYR:N) (default: the densest, "
+      "ACC/GYR on a tie)",
       [](auto& r) -> auto& { return r.topic; }));
   v.push_back(text<RO>(
       "mag-topic", "bag", Kind::kText,
       "Bags: the sensor_msgs/MagneticField topic (default: the only one); ULog: sensor_mag:N "
-      "or vehicle_magnetometer:N",
+      "or vehicle_magnetometer:N; DataFlash: MAG:N",
       [](auto& r) -> auto& { return r.mag_topic; }));
   v.push_back(text<RO>(
       "temp-topic", "bag", Kind::kText,
@@ -732,8 +733,8 @@ std::vector<Option<ES>> export_options() {
       &ES::mag_device_id));
   v.push_back(text<ES>(
       "log", "autopilot", Kind::kPath,
-      "The ULog calibrated, when it held PX4-corrected readings: its CAL_* parameters are "
-      "composed in",
+      "The autopilot log calibrated, when it held corrected readings (PX4's sensor_combined, "
+      "any ArduPilot IMU): its CAL_* or INS_*/COMPASS_* parameters are composed in",
       [](auto& s) -> auto& { return s.log; }));
   return v;
 }

@@ -1,0 +1,377 @@
+// Which of a DataFlash log's messages carry the IMU, and their samples (see docs/drone_logs.md
+// for why every one of them stands after ArduPilot's calibration).
+
+#include "io/dataflash/dataflash_samples.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "plumb/core/error.hpp"
+
+namespace plumb::io::dataflash {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Samples held for a partner before the oldest is given up (bounded memory when ACC and GYR
+// run at different rates).
+constexpr std::size_t kMaxWaiting = 4096;
+
+// "IMU2" -> {"IMU", 1}; "ACC1" -> {"ACC", 0}; "IMU" -> {"IMU", 0}. Older logs number the
+// instances in the name: IMU, IMU2, IMU3 and MAG, MAG2, MAG3 from 1; ACC1..3 and GYR1..3.
+Role role_of(const std::string& name, std::string& base, int& instance) {
+  base = name;
+  instance = 0;
+  for (const auto& [prefix, role] : {std::pair{"IMU", Role::kImu}, std::pair{"ACC", Role::kAcc},
+                                     std::pair{"GYR", Role::kGyr}, std::pair{"MAG", Role::kMag}}) {
+    const std::string p = prefix;
+    if (name.rfind(p, 0) != 0) continue;
+    if (name.size() == p.size()) {
+      base = p;
+      return role;
+    }
+    if (name.size() != p.size() + 1 || name.back() < '1' || name.back() > '9') continue;
+    base = p;
+    // ACC1 and GYR1 are the first instance; IMU2 and MAG2 the second.
+    instance = name.back() - '1';
+    return role;
+  }
+  return Role::kOther;
+}
+
+// The magnetometer field's factor to gauss: FMTU's multiplier where it states the unit as
+// Gauss, else the milligauss ArduPilot has always logged.
+double to_gauss(const DataflashField& f) {
+  if (f.unit == "Gauss" && std::isfinite(f.multiplier))
+    return f.multiplier == 0.0 ? 1.0 : f.multiplier;
+  return 1e-3;
+}
+
+struct Named {
+  std::string name;
+  int instance = -1;  // -1: not given
+};
+
+// "IMU:1" -> {IMU, 1}; "ACC" -> {ACC, -1}.
+Named parse_named(const std::string& text, const std::string& path) {
+  Named n;
+  const auto colon = text.find(':');
+  n.name = text.substr(0, colon);
+  if (colon != std::string::npos) {
+    const std::string tail = text.substr(colon + 1);
+    int v = -1;
+    auto [p, ec] = std::from_chars(tail.data(), tail.data() + tail.size(), v);
+    if (ec != std::errc() || p != tail.data() + tail.size() || v < 0 || v > 255)
+      throw InputError(fmt::format(
+          "{}: message '{}': the instance after ':' must be a number 0-255", path, text));
+    n.instance = v;
+  }
+  return n;
+}
+
+const DataflashTopic* find(const DataflashContents& c, const std::string& name, int instance) {
+  for (const auto& t : c.topics)
+    if (t.name == name && (instance < 0 || t.instance == instance)) return &t;
+  return nullptr;
+}
+
+std::uint64_t count(const DataflashContents& c, const std::string& name, int instance) {
+  const DataflashTopic* t = find(c, name, instance);
+  return t ? t->messages : 0;
+}
+
+std::string topic_list(const DataflashContents& c) {
+  std::vector<std::string> items;
+  for (const auto& t : c.topics)
+    if (t.stage != AutopilotStage::kNotAutopilot)
+      items.push_back(fmt::format("{}:{} ({})", t.name, t.instance, t.messages));
+  return items.empty() ? "none" : fmt::format("{}", fmt::join(items, ", "));
+}
+
+int densest(const DataflashContents& c, const std::string& name, std::uint64_t& n,
+            bool paired = false) {
+  int best = -1;
+  n = 0;
+  for (const auto& t : c.topics) {
+    if (t.name != name) continue;
+    const std::uint64_t k = paired ? std::min(t.messages, count(c, "GYR", t.instance)) : t.messages;
+    if (k > n || (k == n && k > 0 && t.instance < best)) {
+      n = k;
+      best = t.instance;
+    }
+  }
+  return best;
+}
+
+void set_source(AutopilotSource& s, std::string message) {
+  s.message = std::move(message);
+  s.stage = AutopilotStage::kCorrected;
+  s.device_id = 0;
+}
+
+void choose_named_imu(Choice& ch, const DataflashContents& c, const Named& n,
+                      const std::string& path, const std::string& asked) {
+  if (n.name != "IMU" && n.name != "ACC" && n.name != "GYR")
+    throw InputError(fmt::format(
+        "{}: message '{}' is not one plumb reads the IMU from (IMU, ACC, GYR; an instance as "
+        "':1')",
+        path, asked));
+  const DataflashTopic* t = find(c, n.name, n.instance < 0 ? 0 : n.instance);
+  if (!t && n.instance < 0) t = find(c, n.name, -1);
+  if (!t)
+    throw InputError(
+        fmt::format("{}: no message '{}'; its sensor messages: {}", path, asked, topic_list(c)));
+  ch.imu_instance = t->instance;
+  if (n.name == "IMU") {
+    ch.imu = ImuKind::kImu;
+    set_source(ch.imu_source, fmt::format("IMU:{}", t->instance));
+  } else {
+    ch.imu = ImuKind::kPair;
+    ch.acc = n.name == "ACC" || find(c, "ACC", t->instance);
+    ch.gyr = n.name == "GYR" || find(c, "GYR", t->instance);
+    set_source(ch.imu_source, ch.acc && ch.gyr ? fmt::format("ACC:{0} + GYR:{0}", t->instance)
+                                               : fmt::format("{}:{}", n.name, t->instance));
+  }
+  ch.decisions.push_back(
+      fmt::format("IMU: {} as asked ({} messages)", ch.imu_source.message, t->messages));
+}
+
+// ACC/GYR when they are at least as dense as IMU: they are the samples before ArduPilot's
+// low-pass filter, at the sensor's rate.
+void choose_default_imu(Choice& ch, const DataflashContents& c) {
+  std::uint64_t n_pair = 0, n_imu = 0;
+  const int pair = densest(c, "ACC", n_pair, true);
+  const int imu = densest(c, "IMU", n_imu);
+  if (pair >= 0 && n_pair > 0 && n_pair >= n_imu) {
+    ch.imu = ImuKind::kPair;
+    ch.imu_instance = pair;
+    ch.acc = ch.gyr = true;
+    set_source(ch.imu_source, fmt::format("ACC:{0} + GYR:{0}", pair));
+  } else if (imu >= 0 && n_imu > 0) {
+    ch.imu = ImuKind::kImu;
+    ch.imu_instance = imu;
+    set_source(ch.imu_source, fmt::format("IMU:{}", imu));
+  } else {
+    return;
+  }
+  std::string why = fmt::format("IMU: {} ({} messages, the densest", ch.imu_source.message,
+                                ch.imu == ImuKind::kPair ? n_pair : n_imu);
+  if (ch.imu == ImuKind::kImu && n_pair > 0)
+    why += fmt::format("; the ACC/GYR pairs hold {}: name them with --topic ACC:N", n_pair);
+  ch.decisions.push_back(why + ")");
+}
+
+void choose_mag(Choice& ch, const DataflashContents& c, const ReadOptions& o,
+                const std::string& path) {
+  std::uint64_t n = 0;
+  int inst = densest(c, "MAG", n);
+  if (!o.mag_topic.empty()) {
+    const Named named = parse_named(o.mag_topic, path);
+    const DataflashTopic* t = named.name == "MAG" ? find(c, "MAG", named.instance) : nullptr;
+    if (named.name != "MAG")
+      throw InputError(
+          fmt::format("{}: magnetometer message '{}' is not MAG (MAG:N)", path, o.mag_topic));
+    if (!t)
+      throw InputError(fmt::format("{}: no message '{}'; its sensor messages: {}", path,
+                                   o.mag_topic, topic_list(c)));
+    inst = t->instance;
+    n = t->messages;
+  }
+  if (n == 0) return;
+  ch.mag = true;
+  ch.mag_instance = inst;
+  set_source(ch.mag_source, fmt::format("MAG:{}", inst));
+  ch.decisions.push_back(
+      fmt::format("magnetometer: {} ({} messages, {}; milligauss as ArduPilot "
+                  "logs it, read as gauss)",
+                  ch.mag_source.message, n, o.mag_topic.empty() ? "the densest" : "as asked"));
+}
+
+}  // namespace
+
+int Fields::instance(const DataflashMessage& m) const {
+  return inst ? static_cast<int>(m.number(*inst)) : name_instance;
+}
+
+bool Fields::time(const DataflashMessage& m, std::uint64_t& us) const {
+  if (sample_us) {
+    us = m.integer(*sample_us);
+    if (us != 0) return true;
+  }
+  if (time_us) {
+    us = m.integer(*time_us);
+    return true;
+  }
+  if (time_ms) {
+    us = m.integer(*time_ms) * 1000;
+    return true;
+  }
+  return false;
+}
+
+const Fields& FieldCache::of(const DataflashMessage& m) {
+  auto& slot = by_type_[m.format->type];
+  if (slot && slot->format == m.format) return *slot;
+  slot = std::make_unique<Fields>();
+  Fields& f = *slot;
+  const DataflashFormat& fmt = *m.format;
+  f.format = &fmt;
+  f.role = role_of(fmt.name, f.base, f.name_instance);
+  f.inst = fmt.find("I");
+  if (f.role == Role::kOther) f.inst = nullptr;
+  f.time_us = fmt.find("TimeUS");
+  f.time_ms = fmt.find("TimeMS");
+  f.sample_us = fmt.find("SampleUS");
+  f.temp = fmt.find("T");
+  if (!f.temp) f.temp = fmt.find("Temp");
+  for (int k = 0; k < 3; ++k) {
+    const char axis = static_cast<char>('X' + k);
+    f.acc[k] = fmt.find(std::string("Acc") + axis);
+    f.gyr[k] = fmt.find(std::string("Gyr") + axis);
+    f.mag[k] = fmt.find(std::string("Mag") + axis);
+  }
+  // A time stored as something other than an unsigned integer is no time plumb can use.
+  for (auto* t : {&f.time_us, &f.time_ms, &f.sample_us})
+    if (*t && std::string_view("BHIQiq").find((*t)->code) == std::string_view::npos) *t = nullptr;
+  return f;
+}
+
+Choice choose(const DataflashContents& c, const ReadOptions& o, const std::string& path) {
+  Choice ch;
+  if (!o.topic.empty())
+    choose_named_imu(ch, c, parse_named(o.topic, path), path, o.topic);
+  else
+    choose_default_imu(ch, c);
+  choose_mag(ch, c, o, path);
+  if (ch.imu == ImuKind::kNone && !ch.mag)
+    throw InputError(fmt::format(
+        "{}: no IMU or magnetometer messages (IMU, ACC, GYR, MAG); its sensor messages: {}", path,
+        topic_list(c)));
+  if (ch.imu != ImuKind::kNone)
+    ch.decisions.push_back(fmt::format("IMU readings {}", to_string(ch.imu_source.stage)));
+  return ch;
+}
+
+SampleStream::SampleStream(const std::string& path, Choice choice)
+    : reader_(path), choice_(std::move(choice)) {}
+
+void SampleStream::note_units(const Fields& f) {
+  if (std::find(units_noted_.begin(), units_noted_.end(), f.format) != units_noted_.end()) return;
+  units_noted_.push_back(f.format);
+  const auto& v = f.role == Role::kMag ? f.mag : f.role == Role::kAcc ? f.acc : f.gyr;
+  std::vector<std::string> parts;
+  auto add = [&](const DataflashField* x) {
+    if (x && !x->unit.empty()) parts.push_back(fmt::format("{} {}", x->name, x->unit));
+  };
+  if (f.role == Role::kImu) {
+    add(f.gyr[0]);
+    add(f.acc[0]);
+  } else {
+    add(v[0]);
+  }
+  if (f.role == Role::kMag && !parts.empty() && v[0] && std::isfinite(v[0]->multiplier) &&
+      v[0]->multiplier != 0 && v[0]->multiplier != 1)
+    parts.back() += fmt::format(" x {:g}", v[0]->multiplier);
+  if (f.temp) add(f.temp);
+  if (!parts.empty())
+    units_.push_back(fmt::format("{} units (FMTU): {}", f.format->name, fmt::join(parts, ", ")));
+}
+
+bool SampleStream::take(const DataflashMessage& m, const Fields& f, ImuSample& imu, MagSample& mag,
+                        Got& got) {
+  if (f.role == Role::kOther) return false;
+  const int inst = f.instance(m);
+  const bool imu_msg = f.role == Role::kImu && choice_.imu == ImuKind::kImu;
+  const bool pair_msg = choice_.imu == ImuKind::kPair && ((f.role == Role::kAcc && choice_.acc) ||
+                                                          (f.role == Role::kGyr && choice_.gyr));
+  const bool mag_msg = f.role == Role::kMag && choice_.mag && inst == choice_.mag_instance;
+  if (!mag_msg && (!(imu_msg || pair_msg) || inst != choice_.imu_instance)) return false;
+  note_units(f);
+  std::uint64_t t = 0;
+  if (!f.time(m, t)) {
+    ++untimed_;
+    return false;
+  }
+  auto v3 = [&](const std::array<const DataflashField*, 3>& x, double k) {
+    return Eigen::Vector3d(x[0] ? m.number(*x[0]) * k : kNaN, x[1] ? m.number(*x[1]) * k : kNaN,
+                           x[2] ? m.number(*x[2]) * k : kNaN);
+  };
+  if (mag_msg) {
+    mag.t_us = t;
+    mag.m = v3(f.mag, f.mag[0] ? to_gauss(*f.mag[0]) : 1e-3);
+    got = Got::kMag;
+    return true;
+  }
+  ImuSample s;
+  s.t_us = t;
+  s.index = m.index;
+  s.temp_c = f.temp ? m.number(*f.temp) : kNaN;
+  if (f.role == Role::kImu) {
+    s.a = v3(f.acc, 1.0);
+    s.w = v3(f.gyr, 1.0);
+    imu = s;
+    got = Got::kImu;
+    return true;
+  }
+  (f.role == Role::kAcc ? s.a : s.w) = v3(f.role == Role::kAcc ? f.acc : f.gyr, 1.0);
+  if (!(choice_.acc && choice_.gyr)) {
+    imu = s;
+    got = Got::kImu;
+    return true;
+  }
+  auto& q = f.role == Role::kAcc ? acc_ : gyr_;
+  q.push_back(s);
+  if (q.size() > kMaxWaiting) {
+    q.pop_front();
+    ++unpaired_;
+  }
+  if (!pair(imu)) return false;
+  got = Got::kImu;
+  return true;
+}
+
+// The oldest ACC and GYR samples of the same sample time, as one; samples with no partner
+// (older than the other's oldest) are given up.
+bool SampleStream::pair(ImuSample& out) {
+  while (!acc_.empty() && !gyr_.empty()) {
+    const ImuSample &a = acc_.front(), &g = gyr_.front();
+    if (a.t_us == g.t_us) {
+      out = a;
+      out.w = g.w;
+      out.index = std::min(a.index, g.index);
+      acc_.pop_front();
+      gyr_.pop_front();
+      return true;
+    }
+    ++unpaired_;
+    (a.t_us < g.t_us ? acc_ : gyr_).pop_front();
+  }
+  return false;
+}
+
+SampleStream::Got SampleStream::next(ImuSample& imu, MagSample& mag) {
+  DataflashMessage m;
+  Got got = Got::kEnd;
+  while (reader_.next(m))
+    if (take(m, cache_.of(m), imu, mag, got)) return got;
+  unpaired_ += acc_.size() + gyr_.size();
+  acc_.clear();
+  gyr_.clear();
+  return Got::kEnd;
+}
+
+std::vector<std::string> SampleStream::notes() const {
+  std::vector<std::string> out = units_;
+  if (unpaired_ > 0)
+    out.push_back(fmt::format(
+        "{} ACC/GYR samples had no partner of the same sample time and were left out", unpaired_));
+  if (untimed_ > 0)
+    out.push_back(
+        fmt::format("{} sensor messages without a TimeUS or TimeMS were left out", untimed_));
+  return out;
+}
+
+}  // namespace plumb::io::dataflash
