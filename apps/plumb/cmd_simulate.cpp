@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "plumb/io/calibration_file.hpp"
+#include "plumb/sim/dataflash_writer.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 
 namespace plumb::cli {
@@ -116,7 +117,10 @@ void run(const SimulateArgs& a) {
   o.gyro_noise_density = a.gyro_noise;
   o.gyro_bias_walk = a.gyro_walk;
   const auto rec = sim::simulate_protocol(o);
-  sim::write_log_csv(rec.log, a.output);
+  if (sim::is_dataflash_name(a.output))
+    sim::write_log_dataflash(rec.log, a.output);
+  else
+    sim::write_log_csv(rec.log, a.output);
   note(a.quiet, fmt::format("wrote {} ({} samples, {} poses, {:.1f} s)", a.output, rec.log.size(),
                             rec.holds.size(), rec.log.duration_s()));
   if (!a.truth.empty()) {
@@ -134,7 +138,10 @@ void run(const SimulateArgs& a) {
 void add_simulate(CLI::App& app) {
   auto a = std::make_shared<SimulateArgs>();
   auto* sub = app.add_subcommand("simulate", "Simulate a calibration recording from known models");
-  sub->add_option("-o,--output", a->output, "Recording to write (CSV)")->required();
+  sub->add_option(
+         "-o,--output", a->output,
+         "Recording to write (CSV; a .bin name: an ArduPilot DataFlash log in m/s^2 and rad/s)")
+      ->required();
   sub->add_option("--truth", a->truth, "Write the true models as a calibration file");
   sub->add_option("--seed", a->seed, "Random seed")->capture_default_str();
   sub->add_option("--poses", a->poses, "Still poses, the still start included")
