@@ -19,7 +19,6 @@
 #include "plumb/formats/json.hpp"
 #include "plumb/formats/kalibr.hpp"
 #include "plumb/io/calibration_file.hpp"
-#include "plumb/io/ulog.hpp"
 #include "plumb/options/option_registry.hpp"
 #include "registry_flags.hpp"
 #include "stored_calibration.hpp"
@@ -80,20 +79,24 @@ Output render_autopilot(const ExportArgs& a, models::ImuCalibration cal, const s
   const bool mag_corrected = cal.mag_source && cal.mag_source->corrected;
   if ((imu_corrected || mag_corrected) && s.log.empty())
     throw InputError(fmt::format(
-        "{}: calibrated on readings PX4 had corrected already ({}): give --log with the ULog "
-        "it came from, whose CAL_* parameters are composed in so the parameters written are "
-        "absolute",
+        "{}: calibrated on readings the autopilot had corrected already ({}): give --log with "
+        "the log it came from (a PX4 ULog's CAL_* or an ArduPilot DataFlash log's INS_*/COMPASS_* "
+        "parameters), which are composed in so the parameters written are absolute",
         src, imu_corrected ? cal.imu_source->message : cal.mag_source->message));
   if (!s.log.empty()) {
     if (!imu_corrected && !mag_corrected)
-      throw CLI::ValidationError("--log",
-                                 "applies to a calibration of PX4-corrected readings; this one "
-                                 "was fitted to raw readings");
-    const auto rec = formats::px4_recorded_calibration(
-        io::ulog_parameters(s.log), s.log,
-        imu_corrected && cal.accelerometer ? o.accel_device_id : std::nullopt,
-        imu_corrected && cal.gyroscope ? o.gyro_device_id : std::nullopt,
-        mag_corrected && cal.magnetometer ? o.mag_device_id : std::nullopt);
+      throw CLI::ValidationError(
+          "--log",
+          "applies to a calibration of autopilot-corrected readings; this one "
+          "was fitted to raw readings");
+    formats::CorrectedSensors corrected;
+    corrected.accel = imu_corrected && cal.accelerometer;
+    corrected.gyro = imu_corrected && cal.gyroscope;
+    corrected.mag = mag_corrected && cal.magnetometer;
+    corrected.accel_id = o.accel_device_id;
+    corrected.gyro_id = o.gyro_device_id;
+    corrected.mag_id = o.mag_device_id;
+    const auto rec = formats::recorded_calibration_of_log(s.log, cal, corrected);
     cal = formats::compose_with_recorded(cal, rec, src);
     for (const auto& n : rec.notes) {
       header.push_back("composed with the log's " + n);

@@ -118,7 +118,7 @@ models::ImuCalibration compose_with_recorded(const models::ImuCalibration& relat
     auto& m = out.accelerometer->model;
     if (m.input_units == AccelUnits::kCounts || !m.linear())
       throw InputError(fmt::format(
-          "{}: composing with PX4's calibration needs the linear accelerometer model on "
+          "{}: composing with the autopilot's calibration needs the linear accelerometer model on "
           "readings in physical units (this one: {} on {})",
           source, to_string(m.kind), to_string(m.input_units)));
     // a = T·S·(c/k − b), c = s0 ⊙ (r − o0)  =>  a = T·diag(s ⊙ s0 / k)·(r − o0 − k·b / s0).

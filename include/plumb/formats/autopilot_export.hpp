@@ -68,6 +68,36 @@ RecordedCalibration px4_recorded_calibration(const std::map<std::string, double>
                                              std::optional<std::uint32_t> gyro_id,
                                              std::optional<std::uint32_t> mag_id);
 
+/// The calibration ArduPilot applied, from the parameters a DataFlash log records
+/// (io::dataflash_parameters()), in the form above: for each sensor given, the instance's
+/// INS_ACC[n]OFFS_* and INS_ACC[n]SCAL_* (a = s ⊙ (raw − o)), INS_GYR[n]OFFS_* (w = raw − o),
+/// COMPASS_OFS[n]_*, COMPASS_DIA[n]_*, COMPASS_ODI[n]_* and COMPASS_SCALE[n]
+/// (m = k·S·(raw + ofs) in milligauss: o = −ofs/1000 gauss, the matrix k·S). Throws InputError
+/// (naming `source`) when the offsets are not in the log, or the correction involves what the
+/// composition cannot undo (AHRS_ORIENTATION or COMPASS_ORIENT[n] other than none,
+/// INS_TCAL[n]_ENABLE on).
+RecordedCalibration ardupilot_recorded_calibration(const std::map<std::string, double>& parameters,
+                                                   const std::string& source,
+                                                   std::optional<int> accel_instance,
+                                                   std::optional<int> gyro_instance,
+                                                   std::optional<int> mag_instance);
+
+/// Which of a calibration's sensors were fitted to the autopilot's corrected readings, and
+/// their PX4 device ids (PX4 finds its CAL_* slot by them; ArduPilot's follow the instance in
+/// the message read, ImuCalibration::imu_source).
+struct CorrectedSensors {
+  bool accel = false, gyro = false, mag = false;
+  std::optional<std::uint32_t> accel_id, gyro_id, mag_id;
+};
+
+/// The calibration the autopilot applied, from the log `log_path` the calibration was fitted
+/// to: a ULog's CAL_* (px4_recorded_calibration) or a DataFlash log's INS_*/COMPASS_*
+/// (ardupilot_recorded_calibration), by the file's first bytes. Throws InputError naming the
+/// file when it is neither.
+RecordedCalibration recorded_calibration_of_log(const std::string& log_path,
+                                                const models::ImuCalibration& calibration,
+                                                const CorrectedSensors& sensors);
+
 /// `relative` (fitted to readings the autopilot had corrected with `recorded`) as the
 /// calibration of the uncorrected readings: each model composed with the recorded correction
 /// so that the parameters written are absolute. Units: the model's inputs must be SI (what
