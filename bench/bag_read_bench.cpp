@@ -20,7 +20,8 @@ void read_whole(benchmark::State& state, const char* var) {
   if (!path)
     return state.SkipWithError(
         "set PLUMB_BENCH_CSV and PLUMB_BENCH_MCAP (bench/bag_read.sh) or PLUMB_BENCH_ULOG and "
-        "PLUMB_BENCH_ULOG_CSV (bench/ulog_read.sh)");
+        "PLUMB_BENCH_ULOG_CSV (bench/ulog_read.sh) or PLUMB_BENCH_DATAFLASH and "
+        "PLUMB_BENCH_DATAFLASH_CSV (bench/dataflash_read.sh)");
   std::size_t n = 0;
   for (auto _ : state) {
     const plumb::io::ImuLog log = plumb::io::read_log(path);
@@ -35,7 +36,8 @@ void read_rows(benchmark::State& state, const char* var) {
   if (!path)
     return state.SkipWithError(
         "set PLUMB_BENCH_CSV and PLUMB_BENCH_MCAP (bench/bag_read.sh) or PLUMB_BENCH_ULOG and "
-        "PLUMB_BENCH_ULOG_CSV (bench/ulog_read.sh)");
+        "PLUMB_BENCH_ULOG_CSV (bench/ulog_read.sh) or PLUMB_BENCH_DATAFLASH and "
+        "PLUMB_BENCH_DATAFLASH_CSV (bench/dataflash_read.sh)");
   std::size_t n = 0;
   for (auto _ : state) {
     const auto rows = plumb::io::open_rows(path, {});
@@ -71,6 +73,20 @@ BENCHMARK_CAPTURE(read_rows, UlogCsv, "PLUMB_BENCH_ULOG_CSV")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 BENCHMARK_CAPTURE(read_rows, Ulog, "PLUMB_BENCH_ULOG")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+
+// An ArduPilot DataFlash log against the same samples as CSV (bench/dataflash_read.sh).
+BENCHMARK_CAPTURE(read_whole, DataflashCsv, "PLUMB_BENCH_DATAFLASH_CSV")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(read_whole, Dataflash, "PLUMB_BENCH_DATAFLASH")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(read_rows, DataflashCsv, "PLUMB_BENCH_DATAFLASH_CSV")
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(5);
+BENCHMARK_CAPTURE(read_rows, Dataflash, "PLUMB_BENCH_DATAFLASH")
     ->Unit(benchmark::kMillisecond)
     ->Iterations(5);
 

@@ -32,6 +32,7 @@ endif()
 file(GLOB PLUMB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/core/*.cpp ${PROJECT_SOURCE_DIR}/src/io/*.cpp
   ${PROJECT_SOURCE_DIR}/src/io/bag/*.cpp ${PROJECT_SOURCE_DIR}/src/io/ulog/*.cpp
+  ${PROJECT_SOURCE_DIR}/src/io/dataflash/*.cpp
   ${PROJECT_SOURCE_DIR}/src/models/*.cpp ${PROJECT_SOURCE_DIR}/src/formats/imu_tk.cpp
   ${PROJECT_SOURCE_DIR}/src/capture/line_parser.cpp)
 add_library(plumb_fuzz_readers STATIC ${PLUMB_FUZZ_LIB_SOURCES})
@@ -56,7 +57,8 @@ add_test(NAME fuzz.seeds
 set_tests_properties(fuzz.seeds PROPERTIES FIXTURES_SETUP plumb_fuzz_seeds TIMEOUT 300)
 
 math(EXPR plumb_fuzz_timeout "${PLUMB_FUZZ_SECONDS} + 120")
-foreach(name log_reader calibration_file imu_tk_calib line_parser mcap cdr rosbag2 ulog)
+foreach(name log_reader calibration_file imu_tk_calib line_parser mcap cdr rosbag2 ulog
+    dataflash)
   add_executable(fuzz_${name} ${name}_fuzz.cpp)
   target_link_libraries(fuzz_${name} PRIVATE plumb_fuzz_readers)
   target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)  # cdr: internal

@@ -8,7 +8,7 @@
 set -euo pipefail
 out=$1 plumb=$2 src=$3 shared=${4:-}
 rm -rf "$out/seeds"
-mkdir -p "$out"/seeds/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2,ulog} "$out"/corpus/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2,ulog}
+mkdir -p "$out"/seeds/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2,ulog,dataflash} "$out"/corpus/{log_reader,line_parser,calibration_file,imu_tk_calib,mcap,cdr,rosbag2,ulog,dataflash}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -75,6 +75,14 @@ if [ -n "$shared" ] && [ -d "$shared/px4_ulog" ]; then
     { printf '\x01'; head -c 20000 "$f"; } > "$out/seeds/ulog/${name}_cut"
   done
 fi
+# DataFlash: a short simulated log written by plumb's writer (FMT, UNIT/MULT/FMTU, IMU), its
+# first 64 KiB with every control byte, and its first 4 KiB (cut inside the samples).
+"$plumb" simulate -q -o "$work/sim.bin" --seed 5 --poses 6 --units physical --rate 50 \
+  --still-start 5 --hold 2
+for c in '\x00' '\x01' '\x02' '\x04'; do
+  { printf "$c"; head -c 65535 "$work/sim.bin"; } > "$out/seeds/dataflash/simulated_$(printf '%s' "$c" | tr -d '\\')"
+done
+{ printf '\x00'; head -c 4096 "$work/sim.bin"; } > "$out/seeds/dataflash/simulated_cut"
 zeros() { head -c "$1" /dev/zero; }
 # CDR: encapsulation 00 01 00 00, stamp, frame_id "" (length 1, NUL), padding to 8, then the body.
 { printf '\x00\x00\x01\x00\x00'; zeros 8; printf '\x01\x00\x00\x00\x00'; zeros 3; zeros 296; } > "$out/seeds/cdr/imu_cdr"
