@@ -11,12 +11,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
 #include "plumb/core/error.hpp"
 #include "plumb/io/dataflash.hpp"
 #include "plumb/io/imu_log.hpp"
+#include "plumb/io/row_source.hpp"
 #include "plumb/sim/dataflash_writer.hpp"
 #include "support/test_support.hpp"
 
@@ -161,6 +163,50 @@ TEST(DataflashReader, AMalformedFmtIsOneLineNamingTheFileTheByteAndTheField) {
   bad_code[89 + 3 + 2 + 4] = 'x';  // PARM's first format character
   const std::string path = dir.write("code.bin", bad_code);
   EXPECT_THROW(read_log(path), InputError);
+}
+
+// Random damage (fixed seed): bytes overwritten, a run deleted, the file cut, in 300 copies of
+// a small log. Each is read whole and as rows; either it reads, with times that increase and
+// as many readings as times, or it is refused as bad input. Anything else (a crash, another
+// exception, a sanitizer's finding) fails.
+TEST(DataflashReader, RandomlyDamagedFilesAreReadOrRefusedNeverMisread) {
+  sim::DataflashWriteOptions o;
+  o.parameters = {{"INS_ACCOFFS_X", 0.1}};
+  ImuLog log = small_log();
+  log.t_s.resize(120);
+  log.accel_raw.resize(120);
+  log.gyro_raw.resize(120);
+  log.temp_c.resize(120);
+  log.mag_t_s.resize(12);
+  log.mag_raw.resize(12);
+  const std::string whole = bytes_of(log, o);
+  test::TempDir dir;
+  std::mt19937 rng(11);
+  std::size_t read = 0, refused = 0;
+  for (int copy = 0; copy < 300; ++copy) {
+    std::string b = whole;
+    for (int k = 0; k < 1 + copy % 8; ++k) b[rng() % b.size()] = static_cast<char>(rng());
+    if (copy % 3 == 0) b.erase(rng() % b.size(), rng() % 200);
+    if (copy % 5 == 0) b.resize(3 + rng() % (b.size() - 3));
+    const std::string path = dir.write("damaged.bin", b);
+    try {
+      const ImuLog r = read_log(path);
+      for (std::size_t i = 1; i < r.size(); ++i) ASSERT_GT(r.t_s[i], r.t_s[i - 1]) << copy;
+      ASSERT_EQ(r.accel_raw.size(), r.size()) << copy;
+      ASSERT_EQ(r.mag_raw.size(), r.mag_t_s.size()) << copy;
+      const auto rows = open_rows(path, {});
+      Row row;
+      while (rows->next(row)) {
+      }
+      ++read;
+    } catch (const InputError&) {
+      ++refused;
+    } catch (const DataError&) {
+      ++refused;
+    }
+  }
+  EXPECT_EQ(read + refused, 300u);
+  EXPECT_GT(read, 0u);
 }
 
 TEST(DataflashReader, AFileThatIsNotDataflashIsNotTakenForOne) {

@@ -68,8 +68,12 @@ TEST(DataflashRealLog, InspectListsBothInstancesAfterArduPilotsCalibration) {
   EXPECT_NEAR(log.mag_raw[0][2], 0.454, 1e-12);  // MagZ 454 mGauss
   ASSERT_EQ(log.warnings.size(), 1u);
   EXPECT_NE(log.warnings[0].find("cut short"), std::string::npos);
+  // 0.4 s of samples hold no still interval: inspect lists the file, then says so (exit 3).
   const auto r = test::run_cli("inspect " + kLog);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("no still interval"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("firmware: ArduCopter V4.6.2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("MagX Gauss x 0.001"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("IMU read from IMU:0: after the autopilot's calibration"), std::string::npos)
       << r.out;
 }

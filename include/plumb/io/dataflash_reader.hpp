@@ -106,6 +106,7 @@ class DataflashReader {
   void take_unit(const DataflashMessage& m);
   void take_mult(const DataflashMessage& m);
   void apply_units(DataflashFormat& f);
+  void reapply_units();
 
   struct Units {  // one FMTU: the unit and multiplier ids, per field
     std::string units, mults;

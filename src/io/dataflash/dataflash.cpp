@@ -22,27 +22,13 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct Tally {
-  std::size_t topic = 0;  // into the topics list
+  std::size_t topic = 0;                    // into the topics list
+  const DataflashFormat* format = nullptr;  // its first message's (kept by the reader)
+  dataflash::Role role = dataflash::Role::kOther;
   std::uint64_t first = 0, last = 0;
   double tmin = kNaN, tmax = kNaN;
   bool timed = false;
 };
-
-// "MagX mGauss": the first sensor field's unit as FMTU states it.
-std::string units_of(const dataflash::Fields& f) {
-  std::vector<std::string> parts;
-  auto add = [&](const DataflashField* x) {
-    if (!x || x->unit.empty()) return;
-    const double m = x->multiplier;
-    parts.push_back(std::isfinite(m) && m != 0 && m != 1
-                        ? fmt::format("{} {} x {:g}", x->name, x->unit, m)
-                        : fmt::format("{} {}", x->name, x->unit));
-  };
-  if (f.role == dataflash::Role::kImu || f.role == dataflash::Role::kGyr) add(f.gyr[0]);
-  if (f.role == dataflash::Role::kImu || f.role == dataflash::Role::kAcc) add(f.acc[0]);
-  if (f.role == dataflash::Role::kMag) add(f.mag[0]);
-  return fmt::format("{}", fmt::join(parts, ", "));
-}
 
 // The firmware a MSG or VER message names ("ArduCopter V4.5.1 (...)").
 std::string firmware_of(const DataflashMessage& m) {
@@ -70,14 +56,13 @@ DataflashContents scan(const std::string& path, bool spans) {
     auto it = index.find(key);
     if (it == index.end()) {
       it = index.emplace(key, tallies.size()).first;
-      tallies.push_back({out.topics.size()});
+      tallies.push_back({out.topics.size(), m.format, f.role});
       DataflashTopic t;
       t.name = f.base;
       t.instance = inst;
       t.logged_as = m.format->name;
       t.stage = f.role == dataflash::Role::kOther ? AutopilotStage::kNotAutopilot
                                                   : AutopilotStage::kCorrected;
-      t.units = units_of(f);
       out.topics.push_back(t);
     }
     Tally& tally = tallies[it->second];
@@ -113,6 +98,8 @@ DataflashContents scan(const std::string& path, bool spans) {
           static_cast<double>(topic.messages - 1) * 1e6 / static_cast<double>(t.last - t.first);
     topic.temp_min_c = t.tmin;
     topic.temp_max_c = t.tmax;
+    if (t.role != dataflash::Role::kOther)
+      topic.units = dataflash::units_text(*t.format, t.role, false);
   }
   out.format = "ArduPilot DataFlash";
   if (time_us || time_ms)

@@ -381,17 +381,35 @@ void DataflashReader::take_fmtu(const DataflashMessage& m) {
   if (formats_[t]) apply_units(*formats_[t]);
 }
 
+namespace {
+// A UNIT or MULT id: the field's first byte, a character.
+int id_of(const DataflashMessage& m, const DataflashField* id) {
+  if (!id || id->bytes < 1 || id->offset >= m.payload.size()) return -1;
+  return static_cast<unsigned char>(m.payload[id->offset]);
+}
+}  // namespace
+
+// ArduPilot writes the FMTU messages before the UNIT and MULT tables they refer to, so every
+// format's units are resolved again as each table entry arrives.
 void DataflashReader::take_unit(const DataflashMessage& m) {
-  const DataflashField* id = m.format->find("Id");
+  const int id = id_of(m, m.format->find("Id"));
   const DataflashField* label = m.format->find("Label");
-  if (id && label)
-    unit_names_[static_cast<unsigned char>(m.number(*id))] = std::string(m.text(*label));
+  if (id < 0 || !label) return;
+  unit_names_[static_cast<std::size_t>(id)] = std::string(m.text(*label));
+  reapply_units();
 }
 
 void DataflashReader::take_mult(const DataflashMessage& m) {
-  const DataflashField* id = m.format->find("Id");
+  const int id = id_of(m, m.format->find("Id"));
   const DataflashField* mult = m.format->find("Mult");
-  if (id && mult) mult_values_[static_cast<unsigned char>(m.number(*id))] = m.number(*mult);
+  if (id < 0 || !mult) return;
+  mult_values_[static_cast<std::size_t>(id)] = m.number(*mult);
+  reapply_units();
+}
+
+void DataflashReader::reapply_units() {
+  for (auto& f : formats_)
+    if (f) apply_units(*f);
 }
 
 void DataflashReader::apply_units(DataflashFormat& f) {

@@ -193,7 +193,9 @@ void choose_mag(Choice& ch, const DataflashContents& c, const ReadOptions& o,
 }  // namespace
 
 int Fields::instance(const DataflashMessage& m) const {
-  return inst ? static_cast<int>(m.number(*inst)) : name_instance;
+  if (!inst) return name_instance;
+  const double v = m.number(*inst);
+  return v >= 0 && v < 256 ? static_cast<int>(v) : -1;  // -1: no instance plumb reads
 }
 
 bool Fields::time(const DataflashMessage& m, std::uint64_t& us) const {
@@ -258,26 +260,24 @@ Choice choose(const DataflashContents& c, const ReadOptions& o, const std::strin
 SampleStream::SampleStream(const std::string& path, Choice choice)
     : reader_(path), choice_(std::move(choice)) {}
 
-void SampleStream::note_units(const Fields& f) {
-  if (std::find(units_noted_.begin(), units_noted_.end(), f.format) != units_noted_.end()) return;
-  units_noted_.push_back(f.format);
-  const auto& v = f.role == Role::kMag ? f.mag : f.role == Role::kAcc ? f.acc : f.gyr;
+std::string units_text(const DataflashFormat& f, Role role, bool with_temp) {
   std::vector<std::string> parts;
-  auto add = [&](const DataflashField* x) {
-    if (x && !x->unit.empty()) parts.push_back(fmt::format("{} {}", x->name, x->unit));
+  auto add = [&](const char* name) {
+    const DataflashField* x = f.find(name);
+    if (!x || x->unit.empty()) return;
+    const double m = x->multiplier;
+    parts.push_back(std::isfinite(m) && m != 0 && m != 1
+                        ? fmt::format("{} {} x {:g}", x->name, x->unit, m)
+                        : fmt::format("{} {}", x->name, x->unit));
   };
-  if (f.role == Role::kImu) {
-    add(f.gyr[0]);
-    add(f.acc[0]);
-  } else {
-    add(v[0]);
+  if (role == Role::kImu || role == Role::kGyr) add("GyrX");
+  if (role == Role::kImu || role == Role::kAcc) add("AccX");
+  if (role == Role::kMag) add("MagX");
+  if (with_temp) {
+    add("T");
+    add("Temp");
   }
-  if (f.role == Role::kMag && !parts.empty() && v[0] && std::isfinite(v[0]->multiplier) &&
-      v[0]->multiplier != 0 && v[0]->multiplier != 1)
-    parts.back() += fmt::format(" x {:g}", v[0]->multiplier);
-  if (f.temp) add(f.temp);
-  if (!parts.empty())
-    units_.push_back(fmt::format("{} units (FMTU): {}", f.format->name, fmt::join(parts, ", ")));
+  return fmt::format("{}", fmt::join(parts, ", "));
 }
 
 bool SampleStream::take(const DataflashMessage& m, const Fields& f, ImuSample& imu, MagSample& mag,
@@ -289,7 +289,8 @@ bool SampleStream::take(const DataflashMessage& m, const Fields& f, ImuSample& i
                                                           (f.role == Role::kGyr && choice_.gyr));
   const bool mag_msg = f.role == Role::kMag && choice_.mag && inst == choice_.mag_instance;
   if (!mag_msg && (!(imu_msg || pair_msg) || inst != choice_.imu_instance)) return false;
-  note_units(f);
+  if (std::find(read_.begin(), read_.end(), std::pair{f.format, f.role}) == read_.end())
+    note_units(f);
   std::uint64_t t = 0;
   if (!f.time(m, t)) {
     ++untimed_;
@@ -364,7 +365,11 @@ SampleStream::Got SampleStream::next(ImuSample& imu, MagSample& mag) {
 }
 
 std::vector<std::string> SampleStream::notes() const {
-  std::vector<std::string> out = units_;
+  std::vector<std::string> out;
+  for (const auto& [format, role] : read_) {
+    const std::string u = units_text(*format, role, true);
+    if (!u.empty()) out.push_back(fmt::format("{} units (FMTU): {}", format->name, u));
+  }
   if (unpaired_ > 0)
     out.push_back(fmt::format(
         "{} ACC/GYR samples had no partner of the same sample time and were left out", unpaired_));

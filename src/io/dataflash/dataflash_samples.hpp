@@ -35,6 +35,11 @@ struct Fields {
   bool time(const DataflashMessage& m, std::uint64_t& us) const;
 };
 
+// The units FMTU states for a sensor format's fields ("GyrX rad/s, AccX m/s/s", "MagX Gauss x
+// 0.001"; the temperature's too with `with_temp`); empty when it states none. Read at the end
+// of a pass: ArduPilot writes the UNIT and MULT tables after the messages that use them begin.
+std::string units_text(const DataflashFormat& format, Role role, bool with_temp);
+
 // The fields of each format, made when its first message is seen.
 class FieldCache {
  public:
@@ -91,15 +96,14 @@ class SampleStream {
  private:
   bool take(const DataflashMessage& m, const Fields& f, ImuSample& imu, MagSample& mag, Got& got);
   bool pair(ImuSample& out);
-  void note_units(const Fields& f);
+  void note_units(const Fields& f) { read_.emplace_back(f.format, f.role); }
 
   DataflashReader reader_;
   Choice choice_;
   FieldCache cache_;
   std::deque<ImuSample> acc_, gyr_;  // samples waiting for their partner
   std::uint64_t unpaired_ = 0, untimed_ = 0;
-  std::vector<std::string> units_;  // FMTU's units of the fields read, once per format
-  std::vector<const DataflashFormat*> units_noted_;
+  std::vector<std::pair<const DataflashFormat*, Role>> read_;  // formats read, once each
 };
 
 }  // namespace plumb::io::dataflash
