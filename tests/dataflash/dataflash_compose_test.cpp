@@ -21,6 +21,8 @@
 namespace plumb::io {
 namespace {
 
+using namespace dataflash_test;
+
 // What ArduPilot applied before logging: a = s ⊙ (raw − o), w = raw − g.
 const Eigen::Vector3d kOffs(0.21, -0.12, 0.33), kScale(1.004, 0.997, 1.002),
     kGyrOffs(0.01, -0.004, 0.002);

@@ -16,12 +16,14 @@
 namespace plumb::io {
 namespace {
 
+using namespace python_decoder;
+
 const std::string kLog =
     std::string(PLUMB_SOURCE_DIR) + "/tests/data/dataflash/backend_log_80k.bin";
 
 TEST(DataflashRealLog, EverySensorAndParameterFieldIsWhatTheIndependentDecoderReads) {
   std::string why;
-  const std::vector<Dumped> theirs = dump(kLog, why);
+  const std::vector<Decoded> theirs = decode_with_python(kLog, why);
   if (!why.empty()) PLUMB_SKIP_UNLESS_CI("skipped: " + why);
   DataflashReader reader(kLog);
   DataflashMessage m;
@@ -30,7 +32,7 @@ TEST(DataflashRealLog, EverySensorAndParameterFieldIsWhatTheIndependentDecoderRe
     const std::string& n = m.format->name;
     if (n != "IMU" && n != "MAG" && n != "PARM") continue;
     ASSERT_LT(i, theirs.size());
-    const Dumped& d = theirs[i++];
+    const Decoded& d = theirs[i++];
     ASSERT_EQ(d.name, n);
     for (const auto& f : m.format->fields) {
       ++fields;

@@ -30,6 +30,9 @@
 namespace plumb::io {
 namespace {
 
+using namespace python_decoder;
+using namespace dataflash_test;
+
 std::string write_bin(const test::TempDir& dir, const std::string& name, const ImuLog& log,
                       const sim::DataflashWriteOptions& o = {}) {
   const std::string path = dir.path(name);
@@ -44,7 +47,7 @@ TEST(DataflashRoundTrip, TheIndependentDecoderReadsEveryMessageAsWrittenAndAsPlu
   o.parameters = {{"INS_ACCOFFS_X", 0.125}, {"COMPASS_OFS_Y", -37.0}, {"AHRS_ORIENTATION", 0}};
   const std::string bin = write_bin(dir, "protocol.bin", log, o);
   std::string why;
-  const std::vector<Dumped> theirs = dump(bin, why);
+  const std::vector<Decoded> theirs = decode_with_python(bin, why);
   if (!why.empty()) PLUMB_SKIP_UNLESS_CI("skipped: " + why);
   ASSERT_EQ(theirs.size(), log.size() + log.mag_raw.size() + o.parameters.size());
 
@@ -86,7 +89,7 @@ TEST(DataflashRoundTrip, TheIndependentDecoderReadsEveryMessageAsWrittenAndAsPlu
   mismatched = 0;
   while (reader.next(m)) {
     ASSERT_LT(n, theirs.size());
-    const Dumped& d = theirs[n++];
+    const Decoded& d = theirs[n++];
     ASSERT_EQ(d.name, m.format->name);
     for (const auto& f : m.format->fields) {
       ++fields;

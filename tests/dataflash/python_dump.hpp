@@ -13,15 +13,15 @@
 
 #include "support/test_support.hpp"
 
-namespace plumb::io {
+namespace plumb::io::python_decoder {
 
 // One line of the independent decoder: the message name and label=value pairs.
-struct Dumped {
+struct Decoded {
   std::string name;
   std::map<std::string, std::string> fields;
 };
 
-inline std::vector<Dumped> dump(const std::string& bin, std::string& why) {
+inline std::vector<Decoded> decode_with_python(const std::string& bin, std::string& why) {
   if (std::system("python3 --version > /dev/null 2>&1") != 0) {
     why = "python3 is not installed";
     return {};
@@ -34,12 +34,12 @@ inline std::vector<Dumped> dump(const std::string& bin, std::string& why) {
     why = "dataflash_dump.py failed on " + bin;
     return {};
   }
-  std::vector<Dumped> lines;
+  std::vector<Decoded> lines;
   std::ifstream in(out);
   std::string line;
   while (std::getline(in, line)) {
     std::istringstream words(line);
-    Dumped d;
+    Decoded d;
     words >> d.name;
     std::string kv;
     while (words >> kv) {
@@ -51,7 +51,7 @@ inline std::vector<Dumped> dump(const std::string& bin, std::string& why) {
   return lines;
 }
 
-inline const std::string& field(const Dumped& d, const std::string& name) {
+inline const std::string& field(const Decoded& d, const std::string& name) {
   static const std::string none = "(absent)";
   const auto it = d.fields.find(name);
   return it == d.fields.end() ? none : it->second;
@@ -63,4 +63,4 @@ inline bool same(const std::string& text, double v) {
   return std::strtod(text.c_str(), nullptr) == v;
 }
 
-}  // namespace plumb::io
+}  // namespace plumb::io::python_decoder

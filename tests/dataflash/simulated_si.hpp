@@ -8,7 +8,7 @@
 #include "plumb/io/imu_log.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 
-namespace plumb::io {
+namespace plumb::io::dataflash_test {
 
 // The CLI's simulated protocol in SI units, as an ArduPilot board logs it, with a warm-up,
 // and a magnetometer sample every tenth IMU sample (a field turning slowly, in gauss).
@@ -41,4 +41,4 @@ inline ImuLog simulate_si(std::uint64_t seed) {
   return log;
 }
 
-}  // namespace plumb::io
+}  // namespace plumb::io::dataflash_test
