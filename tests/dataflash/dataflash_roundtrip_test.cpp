@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "dataflash/python_dump.hpp"
+#include "calib/thermal_truth.hpp"
 #include "dataflash/simulated_si.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/calib/thermal_fit.hpp"
@@ -237,22 +238,7 @@ TEST(DataflashRoundTrip, AWarmUpFitsWithinThreeSigmaOfTheTruth) {
   log.source = "simulated warm-up";
   test::TempDir dir;
   const std::string bin = write_bin(dir, "warmup.bin", log);
-  const calib::ThermalCalibration c = calib::fit_thermal(read_log(bin));
-  ASSERT_TRUE(c.gyro.fitted && c.accel.fitted);
-  std::size_t checked = 0;
-  for (const auto s : {Sensor::kGyro, Sensor::kAccel})
-    for (int axis = 0; axis < 3; ++axis)
-      for (int i = 0; i < 5; ++i) {
-        const double t = c.t_min_c + (c.t_max_c - c.t_min_c) * i / 4;
-        const auto& ax = (s == Sensor::kGyro ? c.gyro : c.accel).axes[axis];
-        const double truth = s == Sensor::kGyro
-                                 ? o.gyro_bias(t)[axis]
-                                 : o.accel_bias(t)[axis] - o.accel_bias(c.t_ref_c)[axis];
-        EXPECT_LE(std::abs(ax.value_at(t, c.t_ref_c) - truth), 3 * ax.sigma_at(t, c.t_ref_c))
-            << to_string(s) << " axis " << axis << " at " << t;
-        ++checked;
-      }
-  EXPECT_EQ(checked, 30u);
+  test::expect_thermal_truth(calib::fit_thermal(read_log(bin)), o);
   const auto r = test::run_cli("thermal " + bin + " -o " + dir.path("thermal.yaml"));
   EXPECT_EQ(r.exit_code, 0) << r.err;
 }

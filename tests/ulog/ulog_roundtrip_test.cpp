@@ -1,9 +1,10 @@
-// A simulated protocol written as a PX4 ULog (sensor_accel:0 and sensor_gyro:0, float32 in
-// m/s² and rad/s, as PX4's drivers log them) and as CSV holding the very same numbers: the
-// independent reader (@foxglove/ulog) reads every sample of the ULog back as written, and the
-// two files calibrate to the same figures. The writer is this test's own, from the format
-// specification (https://docs.px4.io/main/en/dev_log/ulog_file_format.html); it is trusted
-// only because the independent reader agrees with it sample for sample.
+// A simulated protocol and a simulated warm-up written as a PX4 ULog (sensor_accel:0 and
+// sensor_gyro:0, float32 in m/s² and rad/s, as PX4's drivers log them): the independent reader
+// (@foxglove/ulog) reads every sample back as written, the protocol calibrates as its CSV twin
+// holding the very same numbers, and the warm-up's thermal fit holds its truth. The writer is
+// this test's own, from the format specification
+// (https://docs.px4.io/main/en/dev_log/ulog_file_format.html); it is trusted only because the
+// independent reader agrees with it sample for sample.
 
 #include <gtest/gtest.h>
 
@@ -14,10 +15,12 @@
 #include <string>
 #include <vector>
 
+#include "calib/thermal_truth.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/io/imu_log.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
+#include "plumb/sim/warmup_simulator.hpp"
 #include "support/test_support.hpp"
 #include "ulog/foxglove_dump.hpp"
 
@@ -208,6 +211,23 @@ TEST(UlogRoundTrip, ASimulatedProtocolCalibratesAsItsCsvTwin) {
   for (int k = 0; k < 3; ++k)
     expect_same(u.calibration.gyroscope->model.bias[k], c.calibration.gyroscope->model.bias[k],
                 "gyro b", k);
+}
+
+// A simulated warm-up (cold start, warming, the bias following a cubic in temperature) as a
+// ULog: the independent reader reads it back as written, and its thermal fit holds the truth
+// within 3 sigma.
+TEST(UlogRoundTrip, AWarmUpFitsWithinThreeSigmaOfTheTruth) {
+  sim::WarmupOptions o;
+  o.seed = 2;
+  const std::vector<Sample> samples = as_float(sim::simulate_warmup(o));
+  test::TempDir dir;
+  const std::string ulg = dir.path("warmup.ulg");
+  {
+    UlogWriter w(ulg);
+    for (const auto& s : samples) w.add(s);
+  }
+  expect_foxglove_reads(ulg, samples);
+  test::expect_thermal_truth(calib::fit_thermal(read_log(ulg)), o);
 }
 
 }  // namespace
