@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "dataflash/python_dump.hpp"
 #include "calib/thermal_truth.hpp"
+#include "dataflash/python_dump.hpp"
 #include "dataflash/simulated_si.hpp"
 #include "plumb/calib/pipeline.hpp"
 #include "plumb/calib/thermal_fit.hpp"
