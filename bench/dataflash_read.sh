@@ -15,25 +15,8 @@ mkdir -p "$WORK"
 BIN=${3:-$WORK/bench_12min_1khz.bin}
 [ -f "$BIN" ] || "$BUILD/plumb" simulate -q -o "$BIN" --units physical --rate 1000 --poses 100 \
   --hold 5 --move 2 --seed 1
-CAL="$WORK/identity.yaml"
+CAL="$(dirname "$0")/identity_si.yaml"
 CSV="$WORK/$(basename "$BIN" .bin).csv"
-cat > "$CAL" <<'YAML'
-format: plumb-calibration/1
-generator: bench/dataflash_read.sh
-accelerometer:
-  model: linear
-  input_units: m/s^2
-  output_units: m/s^2
-  bias: [0, 0, 0]
-  scale: [1, 1, 1]
-  nonorthogonality: [0, 0, 0]
-gyroscope:
-  model: matrix
-  input_units: rad/s
-  output_units: rad/s
-  bias: [0, 0, 0]
-  matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
-YAML
 "$BUILD/plumb" apply -q "$CAL" "$BIN" -o "$CSV"
 ls -l "$BIN" "$CSV"
 PLUMB_BENCH_DATAFLASH=$BIN PLUMB_BENCH_DATAFLASH_CSV=$CSV "$BUILD/bench/plumb_bench" \

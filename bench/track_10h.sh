@@ -10,23 +10,7 @@ WORK=${2:-/tmp/plumb-track-bench}
 PLUMB="$BUILD/plumb"
 . "$(dirname "$0")/still_log.sh"
 REC=$(still_log "$PLUMB" "$WORK" 10)
-CAL="$WORK/identity.yaml"
-cat > "$CAL" <<'YAML'
-format: plumb-calibration/1
-accelerometer:
-  model: linear
-  input_units: m/s^2
-  output_units: m/s^2
-  bias: [0, 0, 0]
-  scale: [1, 1, 1]
-  nonorthogonality: [0, 0, 0]
-gyroscope:
-  model: matrix
-  input_units: rad/s
-  output_units: rad/s
-  bias: [0, 0, 0]
-  matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
-YAML
+CAL="$(dirname "$0")/identity_si.yaml"
 ls -l "$REC"
 for every in 200; do
   /usr/bin/time -f "%e s wall, %M kB max RSS" "$PLUMB" track "$REC" -c "$CAL" \

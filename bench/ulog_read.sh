@@ -16,25 +16,8 @@ HERE=$(dirname "$0")
 mkdir -p "$WORK"
 ULOG=${3:-$WORK/bench_15min_1khz.ulg}
 [ -f "$ULOG" ] || python3 "$HERE/make_ulog.py" "$ULOG" 0.25 1000
-CAL="$WORK/identity.yaml"
+CAL="$HERE/identity_si.yaml"
 CSV="$WORK/$(basename "$ULOG" .ulg).csv"
-cat > "$CAL" <<'YAML'
-format: plumb-calibration/1
-generator: bench/ulog_read.sh
-accelerometer:
-  model: linear
-  input_units: m/s^2
-  output_units: m/s^2
-  bias: [0, 0, 0]
-  scale: [1, 1, 1]
-  nonorthogonality: [0, 0, 0]
-gyroscope:
-  model: matrix
-  input_units: rad/s
-  output_units: rad/s
-  bias: [0, 0, 0]
-  matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
-YAML
 "$BUILD/plumb" apply -q "$CAL" "$ULOG" -o "$CSV"
 ls -l "$ULOG" "$CSV"
 PLUMB_BENCH_ULOG=$ULOG PLUMB_BENCH_ULOG_CSV=$CSV "$BUILD/bench/plumb_bench" \

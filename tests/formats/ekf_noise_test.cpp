@@ -24,21 +24,9 @@ std::set<std::string> defined_names(const std::string& file) {
   return out;
 }
 
-// One hour at 100 Hz with one axis of each sensor clearly the noisiest (so the written figure,
-// the largest axis, is that axis' estimate), the random walks large enough to be seen well
-// below the longest averaging time (a tenth of the record, 360 s): the white noise and the
-// walk cross at 3N²/K² = 75 s (gyroscope) and 19 s (accelerometer).
-sim::StillOptions still() {
-  sim::StillOptions o;
-  o.seed = 21;
-  o.rate_hz = 100;
-  o.duration_s = 3600;
-  o.accel_noise_density << 2e-3, 0.7e-3, 0.7e-3;  // m/s^2/sqrt(Hz)
-  o.accel_bias_walk << 8e-4, 3e-4, 3e-4;          // m/s^3/sqrt(Hz)
-  o.gyro_noise_density << 2e-4, 0.7e-4, 0.7e-4;   // rad/s/sqrt(Hz)
-  o.gyro_bias_walk << 4e-5, 1.5e-5, 1.5e-5;       // rad/s^2/sqrt(Hz)
-  return o;
-}
+// The noisiest axis of each sensor is its first (so the written figure, the largest axis, is
+// that axis' estimate).
+sim::StillOptions still() { return test::hour_at_100hz(21); }
 
 noise::NoiseAnalysis analyze(const sim::StillOptions& o) {
   noise::NoiseAnalysis r;

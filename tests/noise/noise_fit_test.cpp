@@ -152,14 +152,7 @@ TEST(NoiseFit, SigmasCoverTheTruth) {
   int within[2] = {0, 0}, n = 0;
   double z2[2] = {0, 0};
   for (std::uint64_t seed = 21; seed <= 36; ++seed) {
-    sim::StillOptions o;
-    o.seed = seed;
-    o.rate_hz = 100;
-    o.duration_s = 3600;
-    o.accel_noise_density << 2e-3, 0.7e-3, 0.7e-3;  // m/s^2/sqrt(Hz)
-    o.accel_bias_walk << 8e-4, 3e-4, 3e-4;          // m/s^3/sqrt(Hz)
-    o.gyro_noise_density << 2e-4, 0.7e-4, 0.7e-4;   // rad/s/sqrt(Hz)
-    o.gyro_bias_walk << 4e-5, 1.5e-5, 1.5e-5;       // rad/s^2/sqrt(Hz)
+    const sim::StillOptions o = test::hour_at_100hz(seed);
     const auto axes = test::analyze_still(o);
     for (int i = 0; i < 6; ++i) {
       const auto& f = axes[static_cast<std::size_t>(i)].fit;

@@ -21,6 +21,7 @@
 #include "plumb/io/log_reader.hpp"
 #include "plumb/sim/protocol_simulator.hpp"
 #include "plumb/sim/warmup_simulator.hpp"
+#include "support/protocol_options.hpp"
 #include "support/test_support.hpp"
 #include "ulog/foxglove_dump.hpp"
 
@@ -96,24 +97,7 @@ class UlogWriter {
 
 // The CLI's simulated part in SI units, as a PX4 board logs it, with a warm-up.
 sim::ProtocolRecording simulate_si(std::uint64_t seed) {
-  sim::ProtocolOptions o;
-  o.seed = seed;
-  o.rate_hz = 200;
-  o.poses = 24;
-  o.shuffle_poses = true;
-  o.gravity = 9.80665;
-  o.accel.input_units = o.accel.output_units = AccelUnits::kMetersPerSecond2;
-  o.accel.scale = Eigen::Vector3d(1.0064, 0.9969, 0.9937);
-  o.accel.bias << 0.009, -0.05, 0.13;
-  o.accel.nonorthogonality << -0.0156, 0.0531, 0.0034;
-  o.gyro.input_units = o.gyro.output_units = GyroUnits::kRadPerSecond;
-  o.gyro.matrix = Eigen::Matrix3d::Identity() * 1.01;
-  o.gyro.bias << 0.01, -0.02, 0.005;
-  o.accel_noise_density = 150e-6 * 9.80665;
-  o.gyro_noise_density = 0.005 * 3.14159265358979 / 180;
-  o.temp_start_c = 22;
-  o.temp_end_c = 34;
-  return sim::simulate_protocol(o);
+  return sim::simulate_protocol(test::autopilot_si_protocol(seed));
 }
 
 std::vector<Sample> as_float(const ImuLog& log) {

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "io/file_head.hpp"
 #include "plumb/core/error.hpp"
 
 namespace plumb::io::bag {
@@ -220,15 +221,8 @@ Kind kind_of(const std::string& path) {
     }
     return Kind::kNotBag;
   }
-  // Only a regular file is sniffed: reading the first bytes of a pipe, a FIFO or a terminal
-  // would take them from the text reader that comes next (the bag readers seek anyway).
-  if (!std::filesystem::is_regular_file(path, ec)) return Kind::kNotBag;
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return Kind::kNotBag;
-  char head[16] = {};
-  const std::size_t n = std::fread(head, 1, sizeof head, f);
-  std::fclose(f);
-  const std::string_view h(head, n);
+  char head[16];
+  const std::string_view h = file_head(path, head, sizeof head);
   if (h.starts_with("#ROSBAG V")) return Kind::kRos1;
   if (h.starts_with("\x89MCAP")) return Kind::kMcap;
   if (h.size() == 16 && h == std::string_view("SQLite format 3\0", 16)) return Kind::kSqlite;

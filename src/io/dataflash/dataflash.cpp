@@ -13,6 +13,7 @@
 #include <map>
 
 #include "io/dataflash/dataflash_samples.hpp"
+#include "io/file_head.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/dataflash_reader.hpp"
 
@@ -116,16 +117,9 @@ DataflashContents scan(const std::string& path, bool spans) {
 }  // namespace
 
 bool is_dataflash(const std::string& path) {
-  // Only a regular file is sniffed: the first bytes of a pipe, once read, are gone from the
-  // text reader that comes next.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return false;
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  unsigned char head[3] = {};
-  const bool ok = std::fread(head, 1, 3, f) == 3;
-  std::fclose(f);
-  return ok && head[0] == 0xA3 && head[1] == 0x95 && head[2] == 0x80;
+  // A message header (0xA3 0x95) and the FMT message's type, 128: a log opens with FMT.
+  char head[3];
+  return file_head(path, head, sizeof head) == std::string_view("\xA3\x95\x80", 3);
 }
 
 DataflashContents list_dataflash(const std::string& path) { return scan(path, true); }

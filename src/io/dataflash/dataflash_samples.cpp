@@ -10,15 +10,13 @@
 #include <cmath>
 #include <limits>
 
+#include "io/autopilot_topics.hpp"
 #include "plumb/core/error.hpp"
 
 namespace plumb::io::dataflash {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// Samples held for a partner before the oldest is given up (bounded memory when ACC and GYR
-// run at different rates).
-constexpr std::size_t kMaxWaiting = 4096;
 
 // "IMU2" -> {"IMU", 1}; "ACC1" -> {"ACC", 0}; "IMU" -> {"IMU", 0}. Older logs number the
 // instances in the name: IMU, IMU2, IMU3 and MAG, MAG2, MAG3 from 1; ACC1..3 and GYR1..3.
@@ -50,60 +48,15 @@ double to_gauss(const DataflashField& f) {
   return 1e-3;
 }
 
-struct Named {
-  std::string name;
-  int instance = -1;  // -1: not given
-};
+using autopilot::count;
+using autopilot::densest;
+using autopilot::find;
+using autopilot::Named;
+using autopilot::topic_list;
 
 // "IMU:1" -> {IMU, 1}; "ACC" -> {ACC, -1}.
 Named parse_named(const std::string& text, const std::string& path) {
-  Named n;
-  const auto colon = text.find(':');
-  n.name = text.substr(0, colon);
-  if (colon != std::string::npos) {
-    const std::string tail = text.substr(colon + 1);
-    int v = -1;
-    auto [p, ec] = std::from_chars(tail.data(), tail.data() + tail.size(), v);
-    if (ec != std::errc() || p != tail.data() + tail.size() || v < 0 || v > 255)
-      throw InputError(fmt::format(
-          "{}: message '{}': the instance after ':' must be a number 0-255", path, text));
-    n.instance = v;
-  }
-  return n;
-}
-
-const DataflashTopic* find(const DataflashContents& c, const std::string& name, int instance) {
-  for (const auto& t : c.topics)
-    if (t.name == name && (instance < 0 || t.instance == instance)) return &t;
-  return nullptr;
-}
-
-std::uint64_t count(const DataflashContents& c, const std::string& name, int instance) {
-  const DataflashTopic* t = find(c, name, instance);
-  return t ? t->messages : 0;
-}
-
-std::string topic_list(const DataflashContents& c) {
-  std::vector<std::string> items;
-  for (const auto& t : c.topics)
-    if (t.stage != AutopilotStage::kNotAutopilot)
-      items.push_back(fmt::format("{}:{} ({})", t.name, t.instance, t.messages));
-  return items.empty() ? "none" : fmt::format("{}", fmt::join(items, ", "));
-}
-
-int densest(const DataflashContents& c, const std::string& name, std::uint64_t& n,
-            bool paired = false) {
-  int best = -1;
-  n = 0;
-  for (const auto& t : c.topics) {
-    if (t.name != name) continue;
-    const std::uint64_t k = paired ? std::min(t.messages, count(c, "GYR", t.instance)) : t.messages;
-    if (k > n || (k == n && k > 0 && t.instance < best)) {
-      n = k;
-      best = t.instance;
-    }
-  }
-  return best;
+  return autopilot::parse_named(text, path, "message", "a number");
 }
 
 void set_source(AutopilotSource& s, std::string message) {
@@ -143,7 +96,7 @@ void choose_named_imu(Choice& ch, const DataflashContents& c, const Named& n,
 // low-pass filter, at the sensor's rate.
 void choose_default_imu(Choice& ch, const DataflashContents& c) {
   std::uint64_t n_pair = 0, n_imu = 0;
-  const int pair = densest(c, "ACC", n_pair, true);
+  const int pair = densest(c, "ACC", n_pair, "GYR");
   const int imu = densest(c, "IMU", n_imu);
   if (pair >= 0 && n_pair > 0 && n_pair >= n_imu) {
     ch.imu = ImuKind::kPair;
@@ -323,34 +276,9 @@ bool SampleStream::take(const DataflashMessage& m, const Fields& f, ImuSample& i
     got = Got::kImu;
     return true;
   }
-  auto& q = f.role == Role::kAcc ? acc_ : gyr_;
-  q.push_back(s);
-  if (q.size() > kMaxWaiting) {
-    q.pop_front();
-    ++unpaired_;
-  }
-  if (!pair(imu)) return false;
+  if (!pairer_.add(s, f.role == Role::kAcc, imu)) return false;
   got = Got::kImu;
   return true;
-}
-
-// The oldest ACC and GYR samples of the same sample time, as one; samples with no partner
-// (older than the other's oldest) are given up.
-bool SampleStream::pair(ImuSample& out) {
-  while (!acc_.empty() && !gyr_.empty()) {
-    const ImuSample &a = acc_.front(), &g = gyr_.front();
-    if (a.t_us == g.t_us) {
-      out = a;
-      out.w = g.w;
-      out.index = std::min(a.index, g.index);
-      acc_.pop_front();
-      gyr_.pop_front();
-      return true;
-    }
-    ++unpaired_;
-    (a.t_us < g.t_us ? acc_ : gyr_).pop_front();
-  }
-  return false;
 }
 
 SampleStream::Got SampleStream::next(ImuSample& imu, MagSample& mag) {
@@ -358,9 +286,7 @@ SampleStream::Got SampleStream::next(ImuSample& imu, MagSample& mag) {
   Got got = Got::kEnd;
   while (reader_.next(m))
     if (take(m, cache_.of(m), imu, mag, got)) return got;
-  unpaired_ += acc_.size() + gyr_.size();
-  acc_.clear();
-  gyr_.clear();
+  pairer_.finish();
   return Got::kEnd;
 }
 
@@ -370,9 +296,10 @@ std::vector<std::string> SampleStream::notes() const {
     const std::string u = units_text(*format, role, true);
     if (!u.empty()) out.push_back(fmt::format("{} units (FMTU): {}", format->name, u));
   }
-  if (unpaired_ > 0)
-    out.push_back(fmt::format(
-        "{} ACC/GYR samples had no partner of the same sample time and were left out", unpaired_));
+  if (pairer_.unpaired() > 0)
+    out.push_back(
+        fmt::format("{} ACC/GYR samples had no partner of the same sample time and were left out",
+                    pairer_.unpaired()));
   if (untimed_ > 0)
     out.push_back(
         fmt::format("{} sensor messages without a TimeUS or TimeMS were left out", untimed_));

@@ -7,11 +7,11 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "io/imu_pairer.hpp"
 #include "plumb/io/dataflash.hpp"
 #include "plumb/io/dataflash_reader.hpp"
 #include "plumb/io/log_reader.hpp"
@@ -95,14 +95,13 @@ class SampleStream {
 
  private:
   bool take(const DataflashMessage& m, const Fields& f, ImuSample& imu, MagSample& mag, Got& got);
-  bool pair(ImuSample& out);
   void note_units(const Fields& f) { read_.emplace_back(f.format, f.role); }
 
   DataflashReader reader_;
   Choice choice_;
   FieldCache cache_;
-  std::deque<ImuSample> acc_, gyr_;  // samples waiting for their partner
-  std::uint64_t unpaired_ = 0, untimed_ = 0;
+  ImuPairer<ImuSample> pairer_;  // ACC with GYR
+  std::uint64_t untimed_ = 0;
   std::vector<std::pair<const DataflashFormat*, Role>> read_;  // formats read, once each
 };
 

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <limits>
 
+#include "io/file_head.hpp"
 #include "io/ulog/ulog_samples.hpp"
 #include "plumb/core/error.hpp"
 #include "plumb/io/ulog_reader.hpp"
@@ -43,17 +44,8 @@ struct Tally {
 }  // namespace
 
 bool is_ulog(const std::string& path) {
-  // Only a regular file is sniffed: the first bytes of a pipe or FIFO, once read, are gone
-  // from the text reader that comes next.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return false;
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return false;
-  unsigned char head[7] = {};
-  const bool ok = std::fread(head, 1, 7, f) == 7;
-  std::fclose(f);
-  constexpr unsigned char kMagic[7] = {'U', 'L', 'o', 'g', 0x01, 0x12, 0x35};
-  return ok && std::memcmp(head, kMagic, 7) == 0;
+  char head[7];
+  return file_head(path, head, sizeof head) == std::string_view("ULog\x01\x12\x35", 7);
 }
 
 namespace {

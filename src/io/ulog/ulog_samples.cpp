@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 
+#include "io/autopilot_topics.hpp"
 #include "plumb/core/error.hpp"
 
 namespace plumb::io::ulog {
@@ -18,75 +19,16 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // sensor_combined's accelerometer_timestamp_relative when the accelerometer is invalid.
 constexpr double kRelativeInvalid = 2147483647.0;
-// Raw samples held for a partner before the oldest is given up (bounded memory when one of
-// the pair is logged much more often than the other).
-constexpr std::size_t kMaxWaiting = 4096;
 
-struct Named {
-  std::string name;
-  int instance = -1;  // -1: not given
-};
+using autopilot::count;
+using autopilot::densest;
+using autopilot::find;
+using autopilot::Named;
+using autopilot::topic_list;
 
 // "sensor_accel:1" -> {sensor_accel, 1}; "sensor_combined" -> {sensor_combined, -1}.
 Named parse_named(const std::string& text, const std::string& path) {
-  Named n;
-  const auto colon = text.find(':');
-  n.name = text.substr(0, colon);
-  if (colon != std::string::npos) {
-    const std::string tail = text.substr(colon + 1);
-    int v = -1;
-    auto [p, ec] = std::from_chars(tail.data(), tail.data() + tail.size(), v);
-    if (ec != std::errc() || p != tail.data() + tail.size() || v < 0 || v > 255)
-      throw InputError(fmt::format(
-          "{}: topic '{}': the instance after ':' must be a multi_id 0-255", path, text));
-    n.instance = v;
-  }
-  return n;
-}
-
-const UlogTopic* find(const UlogContents& c, const std::string& name, int instance) {
-  for (const auto& t : c.topics)
-    if (t.name == name && (instance < 0 || t.instance == instance)) return &t;
-  return nullptr;
-}
-
-std::uint64_t count(const UlogContents& c, const std::string& name, int instance) {
-  const UlogTopic* t = find(c, name, instance);
-  return t ? t->messages : 0;
-}
-
-std::string topic_list(const UlogContents& c) {
-  std::vector<std::string> items;
-  for (const auto& t : c.topics)
-    if (t.stage != AutopilotStage::kNotAutopilot)
-      items.push_back(fmt::format("{}:{} ({})", t.name, t.instance, t.messages));
-  return items.empty() ? "none" : fmt::format("{}", fmt::join(items, ", "));
-}
-
-// The raw instance with the most accelerometer and gyroscope messages (the lower on a tie).
-int densest_raw(const UlogContents& c, std::uint64_t& n) {
-  int best = -1;
-  n = 0;
-  for (const auto& t : c.topics) {
-    if (t.name != "sensor_accel") continue;
-    const std::uint64_t pairs = std::min(t.messages, count(c, "sensor_gyro", t.instance));
-    if (pairs > n || (pairs == n && pairs > 0 && t.instance < best)) {
-      n = pairs;
-      best = t.instance;
-    }
-  }
-  return best;
-}
-
-int densest(const UlogContents& c, const std::string& name, std::uint64_t& n) {
-  int best = -1;
-  n = 0;
-  for (const auto& t : c.topics)
-    if (t.name == name && (t.messages > n || (t.messages == n && n > 0 && t.instance < best))) {
-      n = t.messages;
-      best = t.instance;
-    }
-  return best;
+  return autopilot::parse_named(text, path, "topic", "a multi_id");
 }
 
 void set_source(AutopilotSource& s, std::string message, AutopilotStage stage, const UlogTopic* t) {
@@ -132,7 +74,7 @@ void choose_named_imu(Choice& ch, const UlogContents& c, const Named& n, const s
 // wants, and PX4 logs it sparsely unless told to.
 void choose_default_imu(Choice& ch, const UlogContents& c) {
   std::uint64_t n_raw = 0, n_comb = count(c, "sensor_combined", -1), n_vimu = 0;
-  const int raw = densest_raw(c, n_raw);
+  const int raw = densest(c, "sensor_accel", n_raw, "sensor_gyro");
   const int vimu = densest(c, "vehicle_imu", n_vimu);
   if (raw >= 0 && n_raw > 0 && n_raw >= n_comb && n_raw >= n_vimu) {
     ch.imu = ImuKind::kRaw;
@@ -315,13 +257,7 @@ bool SampleStream::take(const UlogData& d, const Fields& f, ImuSample& imu, MagS
         got = Got::kImu;
         return true;
       }
-      auto& q = f.role == R::kAccel ? accel_ : gyro_;
-      q.push_back(s);
-      if (q.size() > kMaxWaiting) {
-        q.pop_front();
-        ++unpaired_;
-      }
-      if (pair(imu)) {
+      if (pairer_.add(s, f.role == R::kAccel, imu)) {
         got = Got::kImu;
         return true;
       }
@@ -365,26 +301,6 @@ bool SampleStream::take(const UlogData& d, const Fields& f, ImuSample& imu, MagS
   return false;
 }
 
-// The oldest accelerometer and gyroscope samples of the same sample time, as one; samples
-// with no partner (older than the other's oldest) are given up.
-bool SampleStream::pair(ImuSample& out) {
-  while (!accel_.empty() && !gyro_.empty()) {
-    const ImuSample &a = accel_.front(), &g = gyro_.front();
-    if (a.t_us == g.t_us) {
-      out = a;
-      out.w = g.w;
-      if (!std::isfinite(out.temp_c)) out.temp_c = g.temp_c;
-      out.index = std::min(a.index, g.index);
-      accel_.pop_front();
-      gyro_.pop_front();
-      return true;
-    }
-    ++unpaired_;
-    (a.t_us < g.t_us ? accel_ : gyro_).pop_front();
-  }
-  return false;
-}
-
 SampleStream::Got SampleStream::next(ImuSample& imu, MagSample& mag) {
   UlogData d;
   Got got = Got::kEnd;
@@ -392,19 +308,17 @@ SampleStream::Got SampleStream::next(ImuSample& imu, MagSample& mag) {
     const Fields* f = fields_of(d);
     if (take(d, *f, imu, mag, got)) return got;
   }
-  unpaired_ += accel_.size() + gyro_.size();
-  accel_.clear();
-  gyro_.clear();
+  pairer_.finish();
   return Got::kEnd;
 }
 
 std::vector<std::string> SampleStream::notes() const {
   std::vector<std::string> out;
-  if (unpaired_ > 0)
+  if (pairer_.unpaired() > 0)
     out.push_back(fmt::format(
         "{} sensor_accel/sensor_gyro samples had no partner of the same sample time and were "
         "left out",
-        unpaired_));
+        pairer_.unpaired()));
   if (invalid_accel_ > 0)
     out.push_back(
         fmt::format("{} IMU messages marked invalid (no accelerometer, or a zero "

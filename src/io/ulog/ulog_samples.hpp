@@ -5,11 +5,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "io/imu_pairer.hpp"
 #include "plumb/io/log_reader.hpp"
 #include "plumb/io/ulog.hpp"
 #include "plumb/io/ulog_reader.hpp"
@@ -64,13 +64,12 @@ class SampleStream {
   struct Fields;
   const Fields* fields_of(const UlogData& d);
   bool take(const UlogData& d, const Fields& f, ImuSample& imu, MagSample& mag, Got& got);
-  bool pair(ImuSample& out);
 
   UlogReader reader_;
   Choice choice_;
   std::vector<std::unique_ptr<Fields>> fields_;  // by msg_id, made when first seen
-  std::deque<ImuSample> accel_, gyro_;           // raw samples waiting for their partner
-  std::uint64_t unpaired_ = 0, invalid_accel_ = 0;
+  ImuPairer<ImuSample> pairer_;                  // sensor_accel with sensor_gyro
+  std::uint64_t invalid_accel_ = 0;
 };
 
 }  // namespace plumb::io::ulog
